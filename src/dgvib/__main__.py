@@ -1,0 +1,5 @@
+"""``python -m dgvib``."""
+
+from dgvib.cli import main
+
+main()

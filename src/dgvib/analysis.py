@@ -1,0 +1,263 @@
+"""Orchestration: a validated :class:`Machine` in, a :class:`Result` out.
+
+Converts the file's units to SI once, calls the physics core, and packages the
+numbers. No I/O and no rendering here.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from dgvib import __version__
+from dgvib.config.model import Machine
+from dgvib.errors import ModelError
+from dgvib.physics import criteria, frame, modal, response
+from dgvib.result import (
+    FORMAT_VERSION,
+    Check,
+    Frequencies,
+    ROTOR,
+    Modal,
+    Mode,
+    MountResult,
+    Response,
+    Result,
+    Risk,
+)
+
+TWO_PI = 2.0 * np.pi
+COORDINATES = ("bending", "bounce", "pitch")
+
+
+@dataclass(frozen=True)
+class Excitation:
+    """An excitation frequency to keep clear of. [Hz]"""
+
+    name: str
+    frequency: float
+
+
+def excitations(machine: Machine) -> list[Excitation]:
+    """The rotor excitation (1× shaft speed) first, then the file's further excitations."""
+    shaft = machine.rotor.speed / 60.0
+    out = [Excitation(ROTOR, shaft)]
+    for e in machine.excitations:
+        out.append(Excitation(e.name, e.order * shaft if e.order is not None else float(e.frequency or 0.0)))
+    return out
+
+
+def analyse(machine: Machine, *, elements: int = frame.DEFAULT_ELEMENTS) -> Result:
+    """Run the paper's design check on one machine.
+
+    Parameters
+    ----------
+    machine : Machine
+        A validated machine description (:func:`dgvib.load`).
+    elements : int
+        Target number of finite elements along the frame.
+
+    Raises
+    ------
+    ModelError
+        For an ill-posed model (no pitch stiffness, non-positive-definite
+        reduced stiffness, undamped resonance at the rotor speed).
+    """
+    fr = machine.frame
+    mounts = machine.mounts
+    rotor = machine.rotor
+    x_mount = np.array([m.x for m in mounts])
+    c_mount = np.array([m.stiffness * m.count for m in mounts])
+    eta = np.array([m.loss_factor for m in mounts])
+
+    fm = frame.frame_model(
+        fr.stations,
+        fr.mass_per_length,
+        fr.bending_stiffness,
+        mass_x=[m.x for m in fr.masses],
+        mass=[m.mass for m in fr.masses],
+        inertia=[m.inertia for m in fr.masses],
+        points=[*x_mount, rotor.x],
+        elements=elements,
+    )
+    lam, shapes = frame.free_modes(fm, 1)
+    g_dof = frame.normalise_shape(shapes[:, 0])
+    x_c = fm.centre_of_mass
+    mass_fe, r = fm.mass, fm.rigid
+
+    # Modal constants as FE quadratic forms (physics.md §6). C = p_c²·M uses
+    # the accurately solved eigenvalue instead of re-forming gᵀKg, which loses
+    # digits to the huge element stiffnesses.
+    big_m = float(g_dof @ mass_fe @ g_dof)
+    big_c = float(lam[0] * big_m)
+    m_total = float(r[:, 0] @ mass_fe @ r[:, 0])
+    j_pitch = float(r[:, 1] @ mass_fe @ r[:, 1])
+    m1 = float(r[:, 0] @ mass_fe @ g_dof)
+    m2 = float(r[:, 1] @ mass_fe @ g_dof)
+
+    g_mount = g_dof[fm.index(x_mount)]
+    g_xf = float(g_dof[fm.index([rotor.x])][0])
+    xm = x_mount - x_c
+    xf = rotor.x - x_c
+
+    c0, cx, k, cg2, c2, c3 = (float(v) for v in modal.mount_sums(c_mount, xm, g_mount))
+    c1 = big_c + cg2
+    if not c0 * k - cx * cx > 1e-12 * c0 * k:
+        raise ModelError("the mounts give no pitch stiffness (C0·K − Cx² ≈ 0): place mounts at two or more positions", key="mounts")
+
+    p_c = float(modal.free_bending_frequency(big_c, big_m))
+    p_b = float(modal.mounted_bending_frequency(c1, big_m))
+    p_t = modal.rigid_body_frequencies(m_total, j_pitch, c0, cx, k)
+    kr, mr = modal.reduced_matrices(big_m, m_total, j_pitch, c1, c2, c3, c0, cx, k)
+    try:
+        p_cpl, vectors = modal.coupled_modes(kr, mr)
+        full = np.sqrt(frame.mounted_modes(fm, fm.index(x_mount), c_mount, 3))
+    except np.linalg.LinAlgError:
+        raise ModelError("the reduced stiffness matrix is not positive definite: the mounts do not hold the frame", key="mounts") from None
+    shares = modal.kinetic_energy_shares(vectors, mr)
+
+    # Forced response with hysteretic mount damping, eq. (26).
+    omega = float(response.circular_frequency(rotor.speed))
+    if rotor.unbalance is not None:
+        unbalance = rotor.unbalance
+        basis = f"unbalance U = {rotor.unbalance:g} kg·m (given)"
+    else:
+        grade = float(rotor.balance_grade or 0.0)
+        unbalance = float(response.grade_unbalance(rotor.mass, grade * 1e-3, omega))
+        basis = f"ISO 21940-11 G {grade:g} on a {rotor.mass:g} kg rotor at {rotor.speed:g} rpm: U = {unbalance:.4g} kg·m"
+    f0 = float(response.unbalance_force(unbalance, omega))
+    c_complex = response.complex_stiffness(c_mount, eta)
+    s0, sx, sk, sg2, s2, s3 = modal.mount_sums(c_complex, xm, g_mount)
+    kr_damped, _ = modal.reduced_matrices(big_m, m_total, j_pitch, big_c + sg2, s2, s3, s0, sx, sk)
+    try:
+        amp = response.forced_amplitudes(kr_damped, mr, omega, response.unbalance_load(f0, g_xf, xf))
+    except np.linalg.LinAlgError:
+        raise ModelError(
+            "undamped resonance at the rotor speed: the response is unbounded; give the mounts a loss_factor",
+            key="mounts",
+        ) from None
+    x_fine = _fine_points(fm.nodes)
+    y_fine = response.deflection(amp, frame.interpolate_shape(fm.nodes, g_dof, x_fine), x_fine - x_c)
+    worst = int(np.argmax(np.abs(y_fine)))
+    y_mount = response.deflection(amp, g_mount, xm)
+    per_mount = np.array([m.stiffness for m in mounts]) * (1.0 + 1j * eta)
+
+    freq = Frequencies(
+        free_bending=p_c / TWO_PI,
+        mounted_bending=p_b / TWO_PI,
+        rigid=(float(p_t[0]) / TWO_PI, float(p_t[1]) / TWO_PI),
+        coupled=tuple(float(p) / TWO_PI for p in p_cpl),  # type: ignore[arg-type]
+        full_fe=tuple(float(p) / TWO_PI for p in full),  # type: ignore[arg-type]
+    )
+    modes = tuple(
+        Mode(
+            frequency_hz=freq.coupled[j],
+            name=COORDINATES[int(np.argmax(shares[:, j]))],  # type: ignore[arg-type]
+            shares={COORDINATES[i]: float(shares[i, j]) for i in range(3)},
+        )
+        for j in range(3)
+    )
+    checks = _checks(machine, freq, modes)
+    source = machine.source
+    return Result(
+        file=source.file if source else None,
+        machine=machine.machine.name,
+        status="fail" if any(c.status == "fail" for c in checks) else "pass",
+        excitation_hz=rotor.speed / 60.0,
+        mass=m_total,
+        centre_of_mass=x_c,
+        frequencies=freq,
+        modal=Modal(big_m, m_total, j_pitch, big_c, c0, cx, k, c1, c2, c3, m1, m2, g_xf),
+        modes=modes,  # type: ignore[arg-type]
+        reduction_error=tuple(float(a / b - 1.0) for a, b in zip(p_cpl, full)),  # type: ignore[arg-type]
+        response=Response(
+            force=f0,
+            A_phi=float(abs(amp[0])),
+            A_y=float(abs(amp[1])),
+            A_alpha=float(abs(amp[2])),
+            max_deflection=float(abs(y_fine[worst])),
+            max_deflection_x=float(x_fine[worst]),
+            mount_forces=tuple(float(v) for v in np.abs(per_mount * y_mount)),
+        ),
+        mounts=tuple(MountResult(m.name, m.x, m.count, m.stiffness) for m in mounts),
+        checks=checks,
+        risk=_risk(checks, machine.criteria.separation),
+        unbalance_basis=basis,
+        provenance={
+            "dgvib": __version__,
+            "format": FORMAT_VERSION,
+            "sha256": source.sha256 if source else None,
+        },
+    )
+
+
+def _fine_points(nodes: np.ndarray, per_element: int = 4) -> np.ndarray:
+    """Nodes and ``per_element − 1`` points inside each element. [m]"""
+    s = np.linspace(0.0, 1.0, per_element + 1)[:-1]
+    inner = (nodes[:-1, None] + s[None, :] * np.diff(nodes)[:, None]).ravel()
+    return np.append(inner, nodes[-1])
+
+
+_LABELS = {
+    "mounted_bending": "mounted bending p",
+    "rigid_1": "rigid-body p_T1",
+    "rigid_2": "rigid-body p_T2",
+}
+
+
+def _frequency_of(rule: criteria.Rule, freq: Frequencies, modes: tuple[Mode, ...]) -> tuple[float, str]:
+    name = rule.frequency
+    if name == "mounted_bending":
+        return freq.mounted_bending, _LABELS[name]
+    if name.startswith("rigid_"):
+        return freq.rigid[int(name[-1]) - 1], _LABELS[name]
+    j = int(name[-1]) - 1
+    return freq.coupled[j], f"coupled mode {j + 1} ({modes[j].name})"
+
+
+def _checks(machine: Machine, freq: Frequencies, modes: tuple[Mode, ...]) -> tuple[Check, ...]:
+    crit = machine.criteria
+    exc = excitations(machine)
+    out: list[Check] = []
+    for rule in criteria.RULES:
+        f, label = _frequency_of(rule, freq, modes)
+        if rule.kind == "separation":
+            for e in exc:
+                margin = float(criteria.separation_margin(f, e.frequency))
+                ok = bool(criteria.separation_passes(margin, crit.separation))
+                out.append(Check(rule.code, "separation", f"{label} vs {e.name}", label, f, e.name, e.frequency, margin, crit.separation, "pass" if ok else "fail"))
+        else:
+            rotor = exc[0]
+            ratio = float(criteria.isolation_ratio(rotor.frequency, f))
+            ok = ratio >= crit.isolation_ratio
+            out.append(Check(rule.code, "isolation", f"isolation of {label} from {rotor.name}", label, f, rotor.name, rotor.frequency, ratio, crit.isolation_ratio, "pass" if ok else "fail"))
+    return tuple(out)
+
+
+def _risk(checks: tuple[Check, ...], separation: float) -> Risk:
+    """The partial system nearest its limit (paper §5: judge bending and rigid separately)."""
+
+    def utilisation(c: Check) -> float:
+        # Fraction of the allowed band used: 1 at the limit, above 1 failing.
+        if c.kind == "separation":
+            return separation / max(abs(c.margin), 1e-300)
+        return c.required / max(c.margin, 1e-300)
+
+    partial = [c for c in checks if c.code in ("S101", "S102", "S103", "I101", "I102")]
+    worst = max(partial, key=utilisation)
+    system = "bending" if worst.code == "S101" else "rigid"
+    what = "bending of the frame" if system == "bending" else "rigid-body motion on the mounts"
+    if worst.kind == "separation":
+        side = "above" if worst.margin >= 0 else "below"
+        detail = (
+            f"{worst.frequency_name} = {worst.frequency_hz:.2f} Hz is {abs(worst.margin):.0%} {side} "
+            f"{worst.excitation} ({worst.excitation_hz:.4g} Hz; ±{separation:.0%} required)"
+        )
+    else:
+        detail = (
+            f"isolation ratio f_rotor / {worst.frequency_name.split()[-1]} = {worst.margin:.2f} "
+            f"(at least {worst.required:g} required)"
+        )
+    verdict = "fails" if worst.status == "fail" else "governs"
+    return Risk(system, f"{what} {verdict}: {detail}")

@@ -1,0 +1,188 @@
+"""Read a machine file: bytes -> TOML -> validated :class:`Machine`, or one clear InputError."""
+
+from __future__ import annotations
+
+import difflib
+import hashlib
+import os
+import re
+import tomllib
+from typing import Any
+
+from pydantic import BaseModel, ValidationError
+
+from dgvib.config.locate import Path, key_lines, line_of
+from dgvib.config.model import KeyedError, Machine, Source, toml_type
+from dgvib.errors import InputError
+
+#: Files above this size are refused before they are read: a machine file is
+#: a few kilobytes, and parsing an accidental multi-gigabyte file would hang CI.
+MAX_FILE_BYTES = 10 * 1024 * 1024
+
+
+def read_bytes(path: str | os.PathLike[str]) -> bytes:
+    """Read a file, refusing directories, unreadable and oversized files with an InputError."""
+    name = os.fspath(path)
+    try:
+        size = os.stat(name).st_size
+        if os.path.isdir(name):
+            raise InputError("is a directory, not a machine file", file=name)
+        if size > MAX_FILE_BYTES:
+            raise InputError(f"file is {size / 2**20:.1f} MiB; machine files are limited to {MAX_FILE_BYTES // 2**20} MiB", file=name)
+        with open(name, "rb") as fh:
+            data = fh.read(MAX_FILE_BYTES + 1)
+    except FileNotFoundError:
+        raise InputError("no such file", file=name) from None
+    except PermissionError:
+        raise InputError("permission denied: cannot read the file", file=name) from None
+    except IsADirectoryError:
+        raise InputError("is a directory, not a machine file", file=name) from None
+    except OSError as exc:
+        raise InputError(f"cannot read the file ({exc.strerror or exc})", file=name) from None
+    if len(data) > MAX_FILE_BYTES:
+        raise InputError(f"file exceeds {MAX_FILE_BYTES // 2**20} MiB", file=name)
+    return data
+
+
+def load(path: str | os.PathLike[str]) -> Machine:
+    """Read and validate a machine description (TOML, format 1).
+
+    Raises
+    ------
+    InputError
+        Naming the file, the key and the line of the first problem.
+    """
+    name = os.fspath(path)
+    return loads(read_bytes(name), file=name)
+
+
+def loads(data: bytes | str, file: str = "<string>") -> Machine:
+    """Validate a machine description given as TOML bytes or text."""
+    raw = data.encode() if isinstance(data, str) else data
+    text = decode(raw, file)
+    try:
+        document = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        line = _toml_error_line(str(exc))
+        message = re.sub(r"\s*\(at line \d+, column \d+\)|\s*\(at end of document\)", "", str(exc))
+        raise InputError(f"TOML syntax error: {message}", file=file, line=line) from None
+    except RecursionError:
+        raise InputError("TOML nesting is too deep", file=file) from None
+    machine = validate(document, text, file)
+    machine._source = Source(file, hashlib.sha256(raw).hexdigest())
+    return machine
+
+
+def decode(raw: bytes, file: str) -> str:
+    """UTF-8 text of a file (a BOM is allowed), or an InputError."""
+    if b"\x00" in raw:
+        raise InputError("binary file (contains NUL bytes), not a TOML machine description", file=file)
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = raw[: exc.start].count(b"\n") + 1
+        raise InputError(f"not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset {exc.start}); TOML files must be UTF-8", file=file, line=line) from None
+    if not text.strip():
+        raise InputError("empty file; expected a machine description (try `dgvib init`)", file=file, line=1)
+    return text
+
+
+def validate(document: dict[str, Any], text: str, file: str) -> Machine:
+    """Validate a parsed TOML document against :class:`Machine`."""
+    try:
+        return Machine.model_validate(document)
+    except ValidationError as exc:
+        raise _input_error(exc, text, file) from None
+    except KeyedError as exc:  # raised outside pydantic's wrapping (not expected)
+        raise InputError(exc.message, file=file, key=format_key(exc.key)) from None
+
+
+def format_key(path: Path) -> str:
+    """``('mounts', 2, 'stiffness')`` -> ``mounts[2].stiffness``."""
+    out = ""
+    for part in path:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        else:
+            out += f".{part}" if out else str(part)
+    return out
+
+
+def _input_error(exc: ValidationError, text: str, file: str) -> InputError:
+    error = exc.errors(include_url=False)[0]
+    path: Path = tuple(p for p in error["loc"] if isinstance(p, (str, int)))
+    kind = error["type"]
+    ctx = error.get("ctx") or {}
+    value = error.get("input")
+    if kind == "value_error" and isinstance(ctx.get("error"), KeyedError):
+        keyed: KeyedError = ctx["error"]
+        path = (*path, *keyed.key)
+        message = keyed.message
+    elif kind == "extra_forbidden":
+        message = _unknown_key(path)
+    elif kind == "missing":
+        message = "required key is missing"
+    elif kind in ("model_type", "model_attributes_type", "dict_type"):
+        message = f"expected a table, got {_describe(value)}"
+    elif kind == "list_type":
+        message = f"expected an array, got {_describe(value)}"
+    elif kind in ("string_type", "int_type", "float_type", "bool_type"):
+        message = f"{error['msg'].replace('Input should be', 'expected')}, got {_describe(value)}"
+    elif kind == "dgvib":
+        message = error["msg"]
+    else:
+        message = error["msg"].replace("Input should be", "must be")
+        if kind in ("too_short", "too_long") and isinstance(value, (list, str)):
+            message += f" (it has {len(value)})"
+        elif not isinstance(value, (dict, list)):
+            message += f", got {value!r}"
+    more = exc.error_count() - 1
+    if more:
+        message += f" (and {more} more problem{'s' if more > 1 else ''})"
+    lines = key_lines(text)
+    return InputError(message, file=file, key=format_key(path) or None, line=line_of(lines, path))
+
+
+def _unknown_key(path: Path) -> str:
+    key = str(path[-1])
+    allowed = _fields_at(path[:-1])
+    hint = difflib.get_close_matches(key, allowed, n=1, cutoff=0.6)
+    suggestion = f" (did you mean '{hint[0]}'?)" if hint else f"; allowed here: {', '.join(sorted(allowed))}" if allowed else ""
+    return f"unknown key '{key}'{suggestion}"
+
+
+def _fields_at(path: Path) -> list[str]:
+    """Keys allowed in the table at ``path`` of a machine file."""
+    model: Any = Machine
+    for part in path:
+        if isinstance(part, int):
+            continue
+        field = model.model_fields.get(part)
+        if field is None:
+            return []
+        model = _model_in(field.annotation)
+        if model is None:
+            return []
+    return list(model.model_fields)
+
+
+def _model_in(annotation: Any) -> type[BaseModel] | None:
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return annotation
+    for arg in getattr(annotation, "__args__", ()):
+        found = _model_in(arg)
+        if found is not None:
+            return found
+    return None
+
+
+def _describe(value: Any) -> str:
+    kind = toml_type(value)
+    if isinstance(value, (dict, list)):
+        return kind
+    return f"{kind} {value!r}"
+
+
+def _toml_error_line(message: str) -> int | None:
+    match = re.search(r"at line (\d+)", message)
+    return int(match.group(1)) if match else None

@@ -1,0 +1,247 @@
+"""The machine description, format 1, as a validated model.
+
+One source of truth: this model validates TOML files and notebooks' input
+alike. Quantities are stored as floats in the unit the file documents (m, kg,
+N/m, rpm, mm/s, Hz); :mod:`dgvib.analysis` converts to SI at the physics edge.
+Unknown keys are errors, so a typo is never silently ignored.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Annotated, Any, Literal
+
+from dataclasses import dataclass
+
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    PrivateAttr,
+    StrictStr,
+    model_validator,
+)
+from pydantic_core import PydanticCustomError
+
+from dgvib.config.quantities import KINDS, convert
+from dgvib.physics.criteria import DEFAULT_ISOLATION_RATIO, DEFAULT_SEPARATION
+
+#: Longest array accepted (stations, sections, mounts, masses): far above any
+#: real frame, low enough that a runaway generated file is refused quickly.
+MAX_ITEMS = 10_000
+
+
+@dataclass(frozen=True)
+class Source:
+    """Where a machine description came from: the file as named, and its SHA-256."""
+
+    file: str
+    sha256: str
+
+
+class KeyedError(ValueError):
+    """A cross-field error that belongs to a key below the model it is raised in."""
+
+    def __init__(self, key: tuple[str | int, ...], message: str) -> None:
+        super().__init__(message)
+        self.key = key
+        self.message = message
+
+
+def _quantity(kind_name: str) -> Callable[[Any], float]:
+    kind = KINDS[kind_name]
+
+    def parse(value: Any) -> float:
+        if isinstance(value, bool):
+            raise PydanticCustomError("dgvib", "{message}", {"message": f"expected a number in {kind.label}, got a boolean"})
+        if isinstance(value, (int, float)):
+            return float(value)
+        if isinstance(value, str):
+            try:
+                return convert(value, kind)
+            except ValueError as exc:
+                raise PydanticCustomError("dgvib", "{message}", {"message": str(exc)}) from None
+        raise PydanticCustomError(
+            "dgvib",
+            "{message}",
+            {"message": f"expected a number in {kind.label} or a string with a unit, got {toml_type(value)}"},
+        )
+
+    return parse
+
+
+def _integer(value: Any) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise PydanticCustomError("dgvib", "{message}", {"message": f"expected an integer, got {toml_type(value)} {value!r}"})
+    return value
+
+
+def toml_type(value: Any) -> str:
+    """How a TOML user names the type of ``value``: 'a string', 'an array', ..."""
+    names = {str: "a string", int: "an integer", float: "a float", bool: "a boolean", list: "an array", dict: "a table"}
+    return names.get(type(value), type(value).__name__)
+
+
+def _q(kind: str, description: str, **constraints: Any) -> Any:
+    """Annotated float quantity of a :data:`KINDS` entry, finite, with constraints."""
+    unit = KINDS[kind].label
+    return Annotated[
+        float,
+        BeforeValidator(_quantity(kind), json_schema_input_type=float | str),
+        Field(description=f"{description} [{unit}]", allow_inf_nan=False, **constraints),
+    ]
+
+
+Length = _q("length", "Position along the frame, file coordinates")
+Name = Annotated[StrictStr, Field(min_length=1, max_length=200)]
+Count = Annotated[int, BeforeValidator(_integer, json_schema_input_type=int), Field(ge=1, le=10_000)]
+
+
+class _Table(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=False)
+
+
+class MachineInfo(_Table):
+    """``[machine]``: what the set is."""
+
+    name: Name = Field(description="Name of the generating set")
+    description: StrictStr | None = Field(default=None, max_length=10_000, description="Free text")
+
+
+class LumpedMass(_Table):
+    """``[[frame.masses]]``: a lumped mass on the frame (generator rotor, flywheel...)."""
+
+    name: Name = Field(description="Name of the mass")
+    x: Length = Field(description="Position of its centre")
+    mass: _q("mass", "Mass", gt=0)  # type: ignore[valid-type]
+    inertia: _q("inertia", "Pitch inertia about its own centre", ge=0) = 0.0  # type: ignore[valid-type]
+
+
+class Frame(_Table):
+    """``[frame]``: the common frame with engine and generator, as a beam of sections."""
+
+    stations: list[Length] = Field(min_length=2, max_length=MAX_ITEMS, description="Section boundaries, strictly increasing [m]")
+    mass_per_length: list[_q("mass_per_length", "Mass per length of a section", gt=0)] = Field(  # type: ignore[valid-type]
+        min_length=1, max_length=MAX_ITEMS, description="One per section [kg/m]"
+    )
+    bending_stiffness: list[_q("bending_stiffness", "Bending stiffness E·J of a section", gt=0)] = Field(  # type: ignore[valid-type]
+        min_length=1, max_length=MAX_ITEMS, description="E·J, one per section [N·m²]"
+    )
+    masses: list[LumpedMass] = Field(default_factory=list, max_length=MAX_ITEMS, description="Lumped masses")
+
+    @model_validator(mode="after")
+    def _sections(self) -> Frame:
+        for i in range(1, len(self.stations)):
+            if not self.stations[i] > self.stations[i - 1]:
+                raise KeyedError(
+                    ("stations", i),
+                    f"stations must be strictly increasing: {self.stations[i]:g} m follows {self.stations[i - 1]:g} m",
+                )
+        sections = len(self.stations) - 1
+        for key in ("mass_per_length", "bending_stiffness"):
+            n = len(getattr(self, key))
+            if n != sections:
+                raise KeyedError(
+                    (key,), f"has {n} values; expected {sections}, one per section between the {sections + 1} stations"
+                )
+        return self
+
+    @property
+    def length(self) -> float:
+        """Frame length. [m]"""
+        return self.stations[-1] - self.stations[0]
+
+
+class Mount(_Table):
+    """``[[mounts]]``: identical resilient mounts at one position along the frame."""
+
+    name: Name = Field(description="Name of the mount position")
+    x: Length = Field(description="Position")
+    stiffness: _q("stiffness", "Vertical dynamic stiffness of ONE mount", gt=0)  # type: ignore[valid-type]
+    count: Count = Field(default=1, description="Number of identical mounts at this x (port + starboard)")
+    loss_factor: _q("dimensionless", "Loss factor η of the rubber, C(1 + iη)", ge=0, le=10) = 0.0  # type: ignore[valid-type]
+
+
+class Rotor(_Table):
+    """``[rotor]``: the generator rotor whose unbalance excites the set."""
+
+    speed: _q("speed", "Shaft speed", gt=0, le=1e6)  # type: ignore[valid-type]
+    x: Length = Field(description="Where the unbalance force acts (x_f)")
+    unbalance: _q("unbalance", "Residual unbalance U = m_u·e", gt=0) | None = None  # type: ignore[valid-type]
+    mass: _q("mass", "Rotor mass, with balance_grade", gt=0) | None = None  # type: ignore[valid-type]
+    balance_grade: _q("balance_grade", "ISO 21940-11 balance grade G, with mass", gt=0) | None = None  # type: ignore[valid-type]
+
+    @model_validator(mode="after")
+    def _one_unbalance_form(self) -> Rotor:
+        graded = self.mass is not None or self.balance_grade is not None
+        if self.unbalance is not None and graded:
+            raise KeyedError(
+                ("unbalance",), "give either unbalance, or mass and balance_grade, not both"
+            )
+        if self.unbalance is None and not graded:
+            raise KeyedError(("unbalance",), "missing: give unbalance (kg·m), or mass (kg) and balance_grade (mm/s)")
+        if graded and self.mass is None:
+            raise KeyedError(("mass",), "missing: balance_grade needs the rotor mass")
+        if graded and self.balance_grade is None:
+            raise KeyedError(("balance_grade",), "missing: rotor mass needs a balance_grade (e.g. 6.3 for G 6.3)")
+        return self
+
+
+class Excitation(_Table):
+    """``[[excitations]]``: a further excitation frequency checked for separation."""
+
+    name: Name = Field(description="Name, e.g. 'firing order 4.5'")
+    order: _q("dimensionless", "Multiple of the shaft speed", gt=0, le=1000) | None = None  # type: ignore[valid-type]
+    frequency: _q("frequency", "Fixed frequency", gt=0, le=1e6) | None = None  # type: ignore[valid-type]
+
+    @model_validator(mode="after")
+    def _one_form(self) -> Excitation:
+        if (self.order is None) == (self.frequency is None):
+            raise KeyedError(("order",), "give exactly one of order or frequency")
+        return self
+
+
+class Criteria(_Table):
+    """``[criteria]``: acceptance criteria."""
+
+    separation: _q("dimensionless", "Required relative separation of every natural frequency from every excitation", gt=0, lt=1) = DEFAULT_SEPARATION  # type: ignore[valid-type]
+    isolation_ratio: _q("dimensionless", "Required rotor frequency / rigid-body frequency", gt=0, le=100) = DEFAULT_ISOLATION_RATIO  # type: ignore[valid-type]
+
+
+class Machine(_Table):
+    """A resiliently mounted generating set, as described by a machine file (format 1)."""
+
+    format: Literal[1] = Field(default=1, description="Format version of the machine description")
+    machine: MachineInfo
+    frame: Frame
+    mounts: list[Mount] = Field(min_length=1, max_length=MAX_ITEMS, description="Mount positions")
+    rotor: Rotor
+    excitations: list[Excitation] = Field(default_factory=list, max_length=1000, description="Further excitations")
+    criteria: Criteria = Field(default_factory=Criteria, description="Acceptance criteria")
+    _source: Source | None = PrivateAttr(default=None)
+
+    @property
+    def source(self) -> Source | None:
+        """The file this description was loaded from, if any."""
+        return self._source
+
+    @model_validator(mode="after")
+    def _on_frame(self) -> Machine:
+        lo, hi = self.frame.stations[0], self.frame.stations[-1]
+        slack = 1e-9 * (hi - lo)
+        placed: list[tuple[tuple[str | int, ...], float]] = [
+            *((("frame", "masses", i, "x"), m.x) for i, m in enumerate(self.frame.masses)),
+            *((("mounts", i, "x"), m.x) for i, m in enumerate(self.mounts)),
+            (("rotor", "x"), self.rotor.x),
+        ]
+        for key, x in placed:
+            if not lo - slack <= x <= hi + slack:
+                raise KeyedError(key, f"x = {x:g} m is outside the frame, which spans {lo:g} m to {hi:g} m")
+        xs = [m.x for m in self.mounts]
+        if max(xs) - min(xs) <= slack:
+            raise KeyedError(
+                ("mounts",),
+                f"all mounts stand at x = {xs[0]:g} m, so nothing restrains pitch; place mounts at two or more positions",
+            )
+        return self

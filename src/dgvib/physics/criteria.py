@@ -1,0 +1,65 @@
+"""Design criteria: frequency separation and vibration isolation.
+
+Every check has a stable code, like a linter's rule code; codes are never
+reused for a different meaning. The README lists them (a test keeps it so).
+
+References
+----------
+.. [1] Separation ±20 %: API 618 practice, common class practice (standards.md).
+.. [2] Isolation f/f_n >= 2.5 transmits <= ~20 % (Wärtsilä 34DF product guide:
+   conical genset mounts transmit 10–20 % at f/f_n ≈ 2.5–3.3; standards.md).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+DEFAULT_SEPARATION = 0.20
+DEFAULT_ISOLATION_RATIO = 2.5
+
+Kind = Literal["separation", "isolation"]
+
+
+@dataclass(frozen=True)
+class Rule:
+    """A check's identity: stable code, kind, the frequency it judges, and a summary."""
+
+    code: str
+    kind: Kind
+    frequency: str
+    summary: str
+
+
+RULES: tuple[Rule, ...] = (
+    Rule("S101", "separation", "mounted_bending", "mounted bending frequency p (eq. 20) clear of each excitation"),
+    Rule("S102", "separation", "rigid_1", "rigid-body frequency p_T1 (eq. 22) clear of each excitation"),
+    Rule("S103", "separation", "rigid_2", "rigid-body frequency p_T2 (eq. 22) clear of each excitation"),
+    Rule("S201", "separation", "coupled_1", "coupled 3-DOF frequency 1 clear of each excitation"),
+    Rule("S202", "separation", "coupled_2", "coupled 3-DOF frequency 2 clear of each excitation"),
+    Rule("S203", "separation", "coupled_3", "coupled 3-DOF frequency 3 clear of each excitation"),
+    Rule("I101", "isolation", "rigid_1", "rotor frequency / p_T1 at least the isolation ratio"),
+    Rule("I102", "isolation", "rigid_2", "rotor frequency / p_T2 at least the isolation ratio"),
+)
+
+RULES_BY_CODE = {rule.code: rule for rule in RULES}
+
+
+def separation_margin(frequency: ArrayLike, excitation: ArrayLike) -> NDArray[np.float64]:
+    """Signed relative distance (f − f_e)/f_e of a natural frequency from an excitation. [-]"""
+    fe = np.asarray(excitation, dtype=float)
+    return (np.asarray(frequency, dtype=float) - fe) / fe
+
+
+def separation_passes(margin: ArrayLike, required: float) -> NDArray[np.bool_]:
+    """A frequency is clear when it lies outside f_e·(1 ± required)."""
+    return np.abs(np.asarray(margin, dtype=float)) >= required
+
+
+def isolation_ratio(excitation: ArrayLike, frequency: ArrayLike) -> NDArray[np.float64]:
+    """Frequency ratio f_e/f_n of the rotor excitation to a rigid-body frequency. [-]"""
+    return np.asarray(excitation, dtype=float) / np.asarray(frequency, dtype=float)
+

@@ -1,0 +1,376 @@
+"""Finite-element model of the free–free frame and its bending modes.
+
+The frame (engine + generator + common base frame) is an Euler–Bernoulli beam
+of piecewise-constant mass per length and bending stiffness, with lumped masses
+and pitch inertias at nodes (physics.md §1, §6). Hermite cubic elements with a
+consistent mass matrix; two degrees of freedom per node, ordered
+``(w_0, θ_0, w_1, θ_1, ...)``: deflection [m] and slope [rad].
+
+The free–free stiffness matrix is singular (bounce and pitch). Every eigen
+solve here works in the basis ``T = [R, Z]`` of the rigid modes ``R`` and an
+M-orthogonal complement ``Z``: ``Rᵀ K R`` and ``Rᵀ K Z`` vanish exactly and
+are set to zero rather than computed, so the soft mount springs are never
+swamped by round-off from the ~1e15 N/m element stiffnesses, and the lowest
+frequencies come from the *largest* eigenvalues of the inverse problem.
+
+References
+----------
+.. [1] The dgvib physics notes, ``physics.md`` §6 (paper eq. 1, 5, 8, 12).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+FloatArray = NDArray[np.float64]
+
+#: Default number of elements along the frame. Hermite elements converge as
+#: h⁴; with 48 elements the reported frequencies agree with a 4× finer mesh to
+#: better than 1e-6 (tests/test_frame.py), and finer meshes only add round-off.
+DEFAULT_ELEMENTS = 48
+
+
+def element_stiffness(bending_stiffness: ArrayLike, length: ArrayLike) -> FloatArray:
+    """Hermite beam element stiffness matrices.
+
+    Parameters
+    ----------
+    bending_stiffness : array_like, shape (n,)
+        E·J of each element. [N·m²]
+    length : array_like, shape (n,)
+        Element lengths. [m]
+
+    Returns
+    -------
+    ndarray, shape (n, 4, 4)
+        Stiffness for DOFs (w1, θ1, w2, θ2). [N/m, N, N·m]
+    """
+    ej = np.asarray(bending_stiffness, dtype=float)
+    h = np.asarray(length, dtype=float)
+    k = np.empty((h.size, 4, 4))
+    h2 = h * h
+    rows = (
+        (12.0, 6.0 * h, -12.0, 6.0 * h),
+        (6.0 * h, 4.0 * h2, -6.0 * h, 2.0 * h2),
+        (-12.0, -6.0 * h, 12.0, -6.0 * h),
+        (6.0 * h, 2.0 * h2, -6.0 * h, 4.0 * h2),
+    )
+    for i, row in enumerate(rows):
+        for j, value in enumerate(row):
+            k[:, i, j] = value
+    return k * (ej / h**3)[:, None, None]
+
+
+def element_mass(mass_per_length: ArrayLike, length: ArrayLike) -> FloatArray:
+    """Consistent mass matrices of Hermite beam elements.
+
+    Parameters
+    ----------
+    mass_per_length : array_like, shape (n,)
+        Mass per unit length of each element. [kg/m]
+    length : array_like, shape (n,)
+        Element lengths. [m]
+
+    Returns
+    -------
+    ndarray, shape (n, 4, 4)
+        Mass for DOFs (w1, θ1, w2, θ2). [kg, kg·m, kg·m²]
+    """
+    mu = np.asarray(mass_per_length, dtype=float)
+    h = np.asarray(length, dtype=float)
+    m = np.empty((h.size, 4, 4))
+    h2 = h * h
+    rows = (
+        (156.0, 22.0 * h, 54.0, -13.0 * h),
+        (22.0 * h, 4.0 * h2, 13.0 * h, -3.0 * h2),
+        (54.0, 13.0 * h, 156.0, -22.0 * h),
+        (-13.0 * h, -3.0 * h2, -22.0 * h, 4.0 * h2),
+    )
+    for i, row in enumerate(rows):
+        for j, value in enumerate(row):
+            m[:, i, j] = value
+    return m * (mu * h / 420.0)[:, None, None]
+
+
+def mesh_nodes(
+    stations: ArrayLike, points: ArrayLike = (), elements: int = DEFAULT_ELEMENTS
+) -> FloatArray:
+    """Node positions: every station and point, with intervals subdivided.
+
+    Each interval between consecutive breakpoints gets ``ceil(elements · len/L)``
+    equal elements (at least one), so the mesh is close to uniform with about
+    ``elements`` elements in all.
+
+    Parameters
+    ----------
+    stations : array_like
+        Section boundaries, strictly increasing. [m]
+    points : array_like
+        Further positions that must be nodes (mounts, lumped masses, force). [m]
+    elements : int
+        Target number of elements along the frame.
+
+    Returns
+    -------
+    ndarray
+        Sorted node positions. [m]
+    """
+    st = np.asarray(stations, dtype=float)
+    breaks = np.unique(np.concatenate([st, np.asarray(points, dtype=float).ravel()]))
+    length = st[-1] - st[0]
+    # Points closer than this to a station are the same node: a mount "at" a
+    # station given with round-off must not create a sliver element.
+    breaks = breaks[np.concatenate([[True], np.diff(breaks) > 1e-9 * length])]
+    pieces = [breaks[:1]]
+    for a, b in zip(breaks[:-1], breaks[1:]):
+        n = max(1, int(np.ceil(elements * (b - a) / length - 1e-9)))
+        pieces.append(np.linspace(a, b, n + 1)[1:])
+    return np.concatenate(pieces)
+
+
+def node_index(nodes: FloatArray, x: ArrayLike) -> NDArray[np.intp]:
+    """Index of the node nearest to each position ``x`` (which are nodes)."""
+    idx = np.searchsorted(nodes, np.asarray(x, dtype=float))
+    idx = np.clip(idx, 1, nodes.size - 1)
+    left = nodes[idx - 1]
+    right = nodes[idx]
+    xx = np.asarray(x, dtype=float)
+    return np.where(np.abs(xx - left) <= np.abs(right - xx), idx - 1, idx)
+
+
+def assemble(
+    nodes: FloatArray,
+    stations: ArrayLike,
+    mass_per_length: ArrayLike,
+    bending_stiffness: ArrayLike,
+    mass_x: ArrayLike = (),
+    mass: ArrayLike = (),
+    inertia: ArrayLike = (),
+) -> tuple[FloatArray, FloatArray]:
+    """Global stiffness and mass matrices of the free–free frame.
+
+    Parameters
+    ----------
+    nodes : ndarray
+        Node positions from :func:`mesh_nodes`. [m]
+    stations : array_like
+        Section boundaries. [m]
+    mass_per_length, bending_stiffness : array_like
+        Per section. [kg/m], [N·m²]
+    mass_x, mass, inertia : array_like
+        Lumped masses: positions (nodes) [m], masses [kg] and pitch inertias
+        about their own centres [kg·m²].
+
+    Returns
+    -------
+    (K, M) : ndarray, shape (2·nodes, 2·nodes)
+    """
+    st = np.asarray(stations, dtype=float)
+    h = np.diff(nodes)
+    section = np.clip(np.searchsorted(st, 0.5 * (nodes[:-1] + nodes[1:])) - 1, 0, st.size - 2)
+    ke = element_stiffness(np.asarray(bending_stiffness, dtype=float)[section], h)
+    me = element_mass(np.asarray(mass_per_length, dtype=float)[section], h)
+    ndof = 2 * nodes.size
+    dofs = 2 * np.arange(h.size)[:, None] + np.arange(4)[None, :]
+    rows = np.broadcast_to(dofs[:, :, None], ke.shape)
+    cols = np.broadcast_to(dofs[:, None, :], ke.shape)
+    k = np.zeros((ndof, ndof))
+    m = np.zeros((ndof, ndof))
+    np.add.at(k, (rows, cols), ke)
+    np.add.at(m, (rows, cols), me)
+    at = 2 * node_index(nodes, mass_x)
+    np.add.at(m, (at, at), np.asarray(mass, dtype=float))
+    np.add.at(m, (at + 1, at + 1), np.asarray(inertia, dtype=float))
+    return k, m
+
+
+def rigid_modes(nodes: FloatArray, x_ref: float = 0.0) -> FloatArray:
+    """Rigid-body modes in DOF space: bounce (w = 1) and pitch (w = x − x_ref, θ = 1).
+
+    Returns
+    -------
+    ndarray, shape (2·nodes, 2)
+    """
+    r = np.zeros((2 * nodes.size, 2))
+    r[0::2, 0] = 1.0
+    r[0::2, 1] = nodes - x_ref
+    r[1::2, 1] = 1.0
+    return r
+
+
+def complement_basis(m: FloatArray, r: FloatArray) -> FloatArray:
+    """Orthonormal basis ``Z`` of the M-orthogonal complement of the rigid modes.
+
+    ``Rᵀ M Z = 0`` to round-off, so any shape ``Z a`` satisfies the paper's
+    orthogonality conditions (12): m1 = m2 = 0.
+    """
+    q, _ = np.linalg.qr(m @ r, mode="complete")
+    return q[:, r.shape[1] :]
+
+
+def _inverse_eigh(k: FloatArray, m: FloatArray, count: int) -> tuple[FloatArray, FloatArray]:
+    """Lowest ``count`` eigenpairs of ``k a = λ m a`` for positive definite ``k``.
+
+    Solved as the largest eigenvalues 1/λ of ``L⁻¹ m L⁻ᵀ`` with ``k = L Lᵀ``, so
+    the low eigenvalues carry relative, not absolute, round-off.
+    Eigenvectors are m-normalised.
+    """
+    chol = np.linalg.cholesky(k)
+    b = np.linalg.solve(chol, m)
+    a = np.linalg.solve(chol, b.T)
+    a = 0.5 * (a + a.T)
+    mu, v = np.linalg.eigh(a)
+    mu = mu[::-1][:count]
+    v = v[:, ::-1][:, :count]
+    vec = np.linalg.solve(chol.T, v)
+    vec /= np.sqrt(np.einsum("ij,ik,kj->j", vec, m, vec))
+    return 1.0 / mu, vec
+
+
+@dataclass(frozen=True)
+class FrameModel:
+    """Finite-element matrices of the free–free frame, in deflated form.
+
+    Attributes
+    ----------
+    nodes : ndarray
+        Node positions, file coordinates. [m]
+    stiffness, mass : ndarray
+        Global K [N/m, N, N·m] and M [kg, kg·m, kg·m²].
+    rigid : ndarray
+        Rigid modes R about the centre of mass (bounce, pitch).
+    complement : ndarray
+        Orthonormal basis Z with Rᵀ M Z = 0.
+    stiffness_z, mass_z : ndarray
+        Zᵀ K Z and Zᵀ M Z, the elastic block of the deflated problem.
+    centre_of_mass : float
+        Centre of mass, file coordinates. [m]
+    """
+
+    nodes: FloatArray
+    stiffness: FloatArray
+    mass: FloatArray
+    rigid: FloatArray
+    complement: FloatArray
+    stiffness_z: FloatArray
+    mass_z: FloatArray
+    centre_of_mass: float
+
+    def index(self, x: ArrayLike) -> NDArray[np.intp]:
+        """Deflection-DOF index of the nodes at positions ``x`` (file coordinates)."""
+        return 2 * node_index(self.nodes, x)
+
+
+def frame_model(
+    stations: ArrayLike,
+    mass_per_length: ArrayLike,
+    bending_stiffness: ArrayLike,
+    mass_x: ArrayLike = (),
+    mass: ArrayLike = (),
+    inertia: ArrayLike = (),
+    points: ArrayLike = (),
+    elements: int = DEFAULT_ELEMENTS,
+) -> FrameModel:
+    """Build the deflated FE model of a frame (physics.md §6).
+
+    Parameters
+    ----------
+    stations : array_like
+        Section boundaries, strictly increasing. [m]
+    mass_per_length, bending_stiffness : array_like
+        One per section. [kg/m], [N·m²]
+    mass_x, mass, inertia : array_like
+        Lumped masses: positions [m], masses [kg], pitch inertias [kg·m²].
+    points : array_like
+        Positions that must be nodes: mounts, force. [m]
+    elements : int
+        Target number of elements.
+    """
+    mx = np.asarray(mass_x, dtype=float)
+    nodes = mesh_nodes(stations, np.concatenate([mx, np.asarray(points, dtype=float).ravel()]), elements)
+    k, m = assemble(nodes, stations, mass_per_length, bending_stiffness, mx, mass, inertia)
+    r0 = rigid_modes(nodes)
+    total = r0[:, 0] @ m @ r0[:, 0]
+    x_c = float((r0[:, 0] @ m @ r0[:, 1]) / total)
+    r = rigid_modes(nodes, x_c)
+    z = complement_basis(m, r)
+    kz = z.T @ k @ z
+    mz = z.T @ m @ z
+    return FrameModel(nodes, k, m, r, z, 0.5 * (kz + kz.T), 0.5 * (mz + mz.T), x_c)
+
+
+def free_modes(model: FrameModel, count: int = 1) -> tuple[FloatArray, FloatArray]:
+    """Lowest elastic modes of the free–free frame.
+
+    Returns
+    -------
+    eigenvalues : ndarray, shape (count,)
+        Squared circular frequencies p_c². [rad²/s²]
+    shapes : ndarray, shape (2·nodes, count)
+        Mode shapes in DOF space, M-normalised, free of rigid motion.
+    """
+    lam, a = _inverse_eigh(model.stiffness_z, model.mass_z, count)
+    return lam, model.complement @ a
+
+
+def normalise_shape(shape: FloatArray) -> FloatArray:
+    """Scale a DOF-space shape so that max|g| = 1 over the nodes and g > 0 at the first node."""
+    w = shape[0::2]
+    scale = np.max(np.abs(w))
+    sign = 1.0 if w[0] >= 0 else -1.0
+    return shape * (sign / scale)
+
+
+def mounted_modes(
+    model: FrameModel, mount_dof: ArrayLike, mount_stiffness: ArrayLike, count: int = 3
+) -> FloatArray:
+    """Lowest natural frequencies² of the full FE frame on vertical springs.
+
+    Parameters
+    ----------
+    model : FrameModel
+    mount_dof : array_like of int
+        Deflection-DOF index of each spring (:meth:`FrameModel.index`).
+    mount_stiffness : array_like
+        Total stiffness at each position (count × one mount). [N/m]
+    count : int
+        Number of frequencies.
+
+    Returns
+    -------
+    ndarray, shape (count,)
+        Squared circular frequencies. [rad²/s²]
+
+    Raises
+    ------
+    numpy.linalg.LinAlgError
+        When the springs leave a rigid motion unrestrained.
+    """
+    r, z = model.rigid, model.complement
+    t = np.hstack([r, z])
+    rows = t[np.asarray(mount_dof, dtype=np.intp), :]
+    ks = rows.T @ (np.asarray(mount_stiffness, dtype=float)[:, None] * rows)
+    nr = r.shape[1]
+    ks[nr:, nr:] += model.stiffness_z
+    mt = np.zeros_like(ks)
+    mt[:nr, :nr] = r.T @ model.mass @ r
+    mt[nr:, nr:] = model.mass_z
+    lam, _ = _inverse_eigh(0.5 * (ks + ks.T), mt, count)
+    return lam
+
+
+def interpolate_shape(nodes: FloatArray, shape: FloatArray, x: ArrayLike) -> FloatArray:
+    """Hermite interpolation of a DOF-space shape at positions ``x`` (file coordinates). [m]"""
+    xx = np.asarray(x, dtype=float)
+    e = np.clip(np.searchsorted(nodes, xx) - 1, 0, nodes.size - 2)
+    h = nodes[e + 1] - nodes[e]
+    s = (xx - nodes[e]) / h
+    n1 = 1 - 3 * s**2 + 2 * s**3
+    n2 = h * (s - 2 * s**2 + s**3)
+    n3 = 3 * s**2 - 2 * s**3
+    n4 = h * (-(s**2) + s**3)
+    w, th = shape[0::2], shape[1::2]
+    return n1 * w[e] + n2 * th[e] + n3 * w[e + 1] + n4 * th[e + 1]

@@ -1,0 +1,193 @@
+"""The paper's modal constants and natural frequencies (physics.md §2–§3).
+
+All positions are measured from the centre of mass. Functions broadcast over
+leading axes, so a batch of candidate mount sets (shape ``(..., n)``) is
+evaluated in one call.
+
+References
+----------
+.. [1] "On the Vibrations of Multi-Cylinder Marine Diesel Generators",
+   eq. (5), (8), (18), (20)–(22), (24)–(25).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+FloatArray = NDArray[np.float64]
+
+
+def mount_sums(
+    stiffness: ArrayLike, x: ArrayLike, g: ArrayLike
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Mount sums of eq. (21) and (25), without the frame's own C.
+
+    Parameters
+    ----------
+    stiffness : array_like, shape (..., n)
+        Total stiffness at each mount position (count × one mount); may be
+        complex, C_i(1 + iη_i). [N/m]
+    x : array_like, shape (..., n)
+        Mount positions from the centre of mass. [m]
+    g : array_like, shape (..., n)
+        Bending mode shape at the mounts. [-]
+
+    Returns
+    -------
+    C0, Cx, K, Cg2, C2, C3
+        ΣC_i [N/m], ΣC_i x_i [N], ΣC_i x_i² [N·m], ΣC_i g_i² [N/m],
+        ΣC_i g_i [N/m], ΣC_i g_i x_i [N].
+    """
+    c = np.asarray(stiffness)
+    xx = np.asarray(x, dtype=float)
+    gg = np.asarray(g, dtype=float)
+    return (
+        c.sum(axis=-1),
+        (c * xx).sum(axis=-1),
+        (c * xx * xx).sum(axis=-1),
+        (c * gg * gg).sum(axis=-1),
+        (c * gg).sum(axis=-1),
+        (c * gg * xx).sum(axis=-1),
+    )
+
+
+def free_bending_frequency(bending_stiffness: ArrayLike, modal_mass: ArrayLike) -> FloatArray:
+    """Bending frequency of the free (unsupported) frame, eq. (18): p_c = √(C/M).
+
+    Parameters
+    ----------
+    bending_stiffness : array_like
+        Modal stiffness C = ∫EJ g''² dx. [N/m]
+    modal_mass : array_like
+        Modal mass M = ∫m g² dx. [kg]
+
+    Returns
+    -------
+    ndarray
+        p_c. [rad/s]
+    """
+    return np.sqrt(np.asarray(bending_stiffness, dtype=float) / np.asarray(modal_mass, dtype=float))
+
+
+def mounted_bending_frequency(c1: ArrayLike, modal_mass: ArrayLike) -> FloatArray:
+    """Partial bending frequency of the mounted frame, eq. (20): p = √(C1/M).
+
+    Parameters
+    ----------
+    c1 : array_like
+        C1 = C + ΣC_i g(x_i)². [N/m]
+    modal_mass : array_like
+        M. [kg]
+
+    Returns
+    -------
+    ndarray
+        p. [rad/s]
+    """
+    return np.sqrt(np.asarray(c1, dtype=float) / np.asarray(modal_mass, dtype=float))
+
+
+def rigid_body_frequencies(
+    mass: ArrayLike, inertia: ArrayLike, c0: ArrayLike, cx: ArrayLike, k: ArrayLike
+) -> tuple[FloatArray, FloatArray]:
+    """Partial rigid-body frequencies, roots of the biquadratic eq. (22).
+
+    m·J·p⁴ − (m·K + J·C0)·p² + (C0·K − Cx²) = 0. The discriminant is written as
+    (mK − JC0)² + 4mJ·Cx² (never negative) and the small root comes from
+    Vieta's product, so neither root suffers cancellation.
+
+    Parameters
+    ----------
+    mass : array_like
+        Total mass m. [kg]
+    inertia : array_like
+        Pitch inertia J about the centre of mass. [kg·m²]
+    c0, cx, k : array_like
+        ΣC_i [N/m], ΣC_i x_i [N], ΣC_i x_i² [N·m].
+
+    Returns
+    -------
+    (p_T1, p_T2) : ndarray
+        p_T1 <= p_T2. [rad/s]; NaN where the mounts do not restrain pitch
+        (C0·K − Cx² <= 0).
+    """
+    m = np.asarray(mass, dtype=float)
+    j = np.asarray(inertia, dtype=float)
+    c0 = np.asarray(c0, dtype=float)
+    cx = np.asarray(cx, dtype=float)
+    k = np.asarray(k, dtype=float)
+    a = m * j
+    b = m * k + j * c0
+    c = c0 * k - cx * cx
+    disc = np.sqrt((m * k - j * c0) ** 2 + 4.0 * a * cx * cx)
+    upper = (b + disc) / (2.0 * a)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        lower = np.where(c > 0, c / (a * upper), np.nan)
+    return np.sqrt(lower), np.sqrt(upper)
+
+
+def reduced_matrices(
+    modal_mass: ArrayLike,
+    mass: ArrayLike,
+    inertia: ArrayLike,
+    c1: ArrayLike,
+    c2: ArrayLike,
+    c3: ArrayLike,
+    c0: ArrayLike,
+    cx: ArrayLike,
+    k: ArrayLike,
+) -> tuple[NDArray[np.generic], FloatArray]:
+    """Stiffness and mass matrices of the 3-DOF model (φ, y_c, α), eq. (24).
+
+    Returns
+    -------
+    (K_r, M_r) : ndarray, shape (..., 3, 3)
+        K_r = [[C1, C2, C3], [C2, C0, Cx], [C3, Cx, K]] (complex when the
+        stiffnesses are); M_r = diag(M, m, J) since m1 = m2 = m3 = 0.
+    """
+    rows = [[c1, c2, c3], [c2, c0, cx], [c3, cx, k]]
+    kr = np.stack([np.stack(np.broadcast_arrays(*r), axis=-1) for r in rows], axis=-2)
+    d = np.stack(np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (modal_mass, mass, inertia))), axis=-1)
+    mr = d[..., :, None] * np.eye(3)
+    return kr, mr
+
+
+def coupled_modes(kr: ArrayLike, mr: ArrayLike) -> tuple[FloatArray, FloatArray]:
+    """Natural frequencies and modes of the coupled 3-DOF model, K_r·a = p²·M_r·a.
+
+    Parameters
+    ----------
+    kr : array_like, shape (..., 3, 3)
+        Real (undamped) reduced stiffness.
+    mr : array_like, shape (..., 3, 3)
+        Diagonal reduced mass.
+
+    Returns
+    -------
+    p : ndarray, shape (..., 3)
+        Ascending frequencies. [rad/s]
+    modes : ndarray, shape (..., 3, 3)
+        Columns are mass-normalised mode vectors (A_φ, A_y, A_α).
+    """
+    kr = np.asarray(kr, dtype=float)
+    d = 1.0 / np.sqrt(np.diagonal(np.asarray(mr, dtype=float), axis1=-2, axis2=-1))
+    scaled = d[..., :, None] * kr * d[..., None, :]
+    lam, v = np.linalg.eigh(scaled)
+    if np.any(lam <= 0):
+        raise np.linalg.LinAlgError("reduced stiffness is not positive definite")
+    return np.sqrt(lam), d[..., :, None] * v
+
+
+def kinetic_energy_shares(modes: ArrayLike, mr: ArrayLike) -> FloatArray:
+    """Share of each coordinate (φ, y_c, α) in each mode's kinetic energy.
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+        ``shares[..., i, j]``: share of coordinate i in mode j; columns sum to 1.
+    """
+    a = np.asarray(modes, dtype=float)
+    diag = np.diagonal(np.asarray(mr, dtype=float), axis1=-2, axis2=-1)
+    energy = diag[..., :, None] * a * a
+    return energy / energy.sum(axis=-2, keepdims=True)

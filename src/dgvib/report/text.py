@@ -1,0 +1,179 @@
+"""The human report of ``dgvib check``: rich on a terminal, plain text in a pipe.
+
+Every amplitude is labelled 0-peak; every number carries its unit.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import IO, Any
+
+from dgvib.report.outcome import Outcome, summary
+from dgvib.result import ROTOR, Check, Result
+
+_STATUS_STYLE = {"pass": "bold green", "fail": "bold red", "error": "bold magenta"}
+
+
+def render(outcomes: Sequence[Outcome], file: IO[str], *, color: bool, width: int | None = None) -> None:
+    """Write the report of every file, then a one-line summary when there are several."""
+    from rich.console import Console
+
+    console = Console(
+        file=file,
+        force_terminal=color,
+        no_color=not color,
+        color_system="auto" if color else None,
+        highlight=False,
+        width=width or (None if color else 100),
+        emoji=False,
+        soft_wrap=True,
+    )
+    for i, outcome in enumerate(outcomes):
+        if i:
+            console.print()
+        if outcome.result is not None:
+            _result(console, outcome.result, outcome.file)
+        else:
+            assert outcome.error is not None
+            console.print(f"[{_STATUS_STYLE['error']}]ERROR[/] {_escape(str(outcome.error))}")
+    if len(outcomes) > 1:
+        s = summary(outcomes)
+        console.print()
+        console.print(f"{s['files']} files: {s['passed']} passed, {s['failed']} failed, {s['errors']} could not be evaluated")
+
+
+def _escape(text: str) -> str:
+    from rich.markup import escape
+
+    return escape(text)
+
+
+def _pct(margin: float) -> str:
+    return f"{margin:+.0%}"
+
+
+def _status(status: str, upper: bool = False) -> str:
+    return f"[{_STATUS_STYLE[status]}]{status.upper() if upper else status}[/]"
+
+
+def _result(console: Any, r: Result, file: str) -> None:
+    f = r.frequencies
+    fe = r.excitation_hz
+    rotor_checks = {c.code: c for c in r.checks if c.excitation == ROTOR}
+    sep = next(c.required for c in r.checks if c.kind == "separation")
+    iso = next(c for c in r.checks if c.kind == "isolation").required
+
+    head = f"[bold]{_escape(r.machine)}[/]  ({_escape(file)})  {_status(r.status, upper=True)}"
+    console.print(head)
+    console.print(
+        f"  mass {r.mass / 1000:.3g} t, centre of mass at x = {r.centre_of_mass:.3f} m; "
+        f"rotor {fe * 60:.0f} rpm = {fe:.2f} Hz"
+    )
+
+    table = _table(
+        f"Natural frequencies vs rotor 1× ({fe:.2f} Hz), separation ±{sep:.0%} required",
+        ("frequency", "left"), ("Hz", "right"), ("rpm", "right"), ("f/f_rotor", "right"),
+        ("margin", "right"), ("limit", "right"), ("code", "left"), ("status", "left"),
+    )
+
+    def row(label: str, hz: float, check: Check | None) -> None:
+        cells = [label, f"{hz:.2f}", f"{hz * 60:.0f}", f"{hz / fe:.2f}"]
+        if check is None:
+            cells += ["", "", "", ""]
+        else:
+            cells += [_pct(check.margin), f"±{check.required:.0%}", check.code, _status(check.status)]
+        table.add_row(*cells)
+
+    row("p_c   free bending, eq. 18", f.free_bending, None)
+    row("p     mounted bending, eq. 20", f.mounted_bending, rotor_checks["S101"])
+    row("p_T1  rigid body, eq. 22", f.rigid[0], rotor_checks["S102"])
+    row("p_T2  rigid body, eq. 22", f.rigid[1], rotor_checks["S103"])
+    for j, mode in enumerate(r.modes):
+        share = mode.shares[mode.name]
+        row(f"coupled {j + 1}  {mode.name} {share:.0%}", mode.frequency_hz, rotor_checks[f"S20{j + 1}"])
+    for j, hz in enumerate(f.full_fe):
+        row(f"full FE {j + 1}  reference", hz, None)
+    console.print(table)
+    worst_err = max(r.reduction_error, key=abs)
+    console.print(
+        f"  coupled modes named by their largest share of kinetic energy; 3-DOF reduction vs full FE beam: "
+        f"{', '.join(f'{e:+.1e}' for e in r.reduction_error)} (largest {abs(worst_err):.1e})"
+    )
+
+    iso_checks = [c for c in r.checks if c.kind == "isolation"]
+    console.print(
+        "  isolation f_rotor / p_T (at least "
+        f"{iso:g} required): "
+        + ", ".join(f"{c.code} {c.margin:.2f} {_status(c.status)}" for c in iso_checks)
+    )
+
+    others = _other_excitations(r)
+    if others:
+        t2 = _table(
+            "Further excitations: closest natural frequency",
+            ("excitation", "left"), ("Hz", "right"), ("closest", "left"), ("at Hz", "right"),
+            ("margin", "right"), ("code", "left"), ("status", "left"),
+        )
+        for c in others:
+            t2.add_row(_escape(c.excitation), f"{c.excitation_hz:.2f}", c.frequency_name, f"{c.frequency_hz:.2f}",
+                       _pct(c.margin), c.code, _status(c.status))
+        console.print(t2)
+
+    resp = r.response
+    console.print(f"Forced response at {fe * 60:.0f} rpm, amplitudes 0-peak")
+    console.print(f"  unbalance force F0 = {resp.force:.4g} N  ({_escape(r.unbalance_basis)})")
+    console.print(
+        f"  A_φ = {_um(resp.A_phi)}, A_y = {_um(resp.A_y)}, A_α = {resp.A_alpha * 1e6:.3g} µrad; "
+        f"largest frame deflection {_um(resp.max_deflection)} at x = {resp.max_deflection_x:.2f} m"
+    )
+    t3 = _table(
+        None, ("mount", "left"), ("x m", "right"), ("count", "right"), ("stiffness kN/mm", "right"),
+        ("dynamic force per mount, N 0-peak", "right"),
+    )
+    for mount, force in zip(r.mounts, resp.mount_forces):
+        t3.add_row(_escape(mount.name), f"{mount.x:.3f}", str(mount.count), f"{mount.stiffness / 1e6:.3g}", f"{force:.4g}")
+    console.print(t3)
+
+    failed = r.failed
+    if failed:
+        console.print(f"[{_STATUS_STYLE['fail']}]FAIL[/]: {len(failed)} of {len(r.checks)} checks fail")
+        for c in failed:
+            console.print(f"  {c.code} {_escape(c.name)}: {_margin_text(c)}")
+    else:
+        console.print(f"[{_STATUS_STYLE['pass']}]PASS[/]: all {len(r.checks)} checks pass")
+    console.print(f"  risk: {_escape(r.risk.message)}")
+
+
+def _table(title: str | None, *columns: tuple[str, str]) -> Any:
+    from rich import box
+    from rich.table import Table
+
+    table = Table(title=title, title_justify="left", box=box.SIMPLE_HEAD, pad_edge=False, show_edge=False)
+    for name, justify in columns:
+        table.add_column(name, justify=justify, no_wrap=True)  # type: ignore[arg-type]
+    return table
+
+
+def _um(metres: float) -> str:
+    return f"{metres * 1e6:.3g} µm"
+
+
+def _margin_text(c: Check) -> str:
+    if c.kind == "separation":
+        return f"{c.frequency_hz:.2f} Hz is only {_pct(c.margin)} from {c.excitation_hz:.2f} Hz; it must lie outside ±{c.required:.0%}"
+    return f"ratio {c.margin:.2f} (at least {c.required:g} required)"
+
+
+def _other_excitations(r: Result) -> list[Check]:
+    """For each further excitation, its separation check with the smallest |margin|."""
+    best: dict[str, Check] = {}
+    for c in r.checks:
+        if c.kind != "separation" or c.excitation == ROTOR:
+            continue
+        key = c.excitation
+        if key not in best or abs(c.margin) < abs(best[key].margin) or (
+            math.isclose(abs(c.margin), abs(best[key].margin)) and c.status == "fail"
+        ):
+            best[key] = c
+    return list(best.values())

@@ -1,0 +1,160 @@
+"""The result of a design check: plain frozen data, rendered elsewhere (:mod:`dgvib.report`).
+
+Frequencies are in Hz, positions in m in file coordinates unless a field says
+"from the centre of mass", amplitudes are 0-peak.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from typing import Any, Literal
+
+Status = Literal["pass", "fail"]
+FORMAT_VERSION = 1
+#: Name of the rotor-unbalance excitation (1× shaft speed) in checks.
+ROTOR = "rotor 1×"
+
+
+@dataclass(frozen=True)
+class Frequencies:
+    """Natural frequencies. [Hz]"""
+
+    free_bending: float
+    mounted_bending: float
+    rigid: tuple[float, float]
+    coupled: tuple[float, float, float]
+    full_fe: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Modal:
+    """The paper's constants (eq. 5, 8, 21, 25), centre-of-mass coordinates, SI units.
+
+    M [kg], m [kg], J [kg·m²], C [N/m], C0 [N/m], Cx [N], K [N·m], C1 [N/m],
+    C2 [N/m], C3 [N], m1 [kg], m2 [kg·m] (both round-off small), g_xf [-].
+    """
+
+    M: float
+    m: float
+    J: float
+    C: float
+    C0: float
+    Cx: float
+    K: float
+    C1: float
+    C2: float
+    C3: float
+    m1: float
+    m2: float
+    g_xf: float
+
+
+@dataclass(frozen=True)
+class Mode:
+    """A coupled 3-DOF mode, named by its dominant share of modal kinetic energy."""
+
+    frequency_hz: float
+    name: Literal["bending", "bounce", "pitch"]
+    shares: dict[str, float]
+
+
+@dataclass(frozen=True)
+class Response:
+    """Forced response at rotor speed, eq. (26), amplitudes 0-peak.
+
+    force [N], A_phi [m], A_y [m], A_alpha [rad], max_deflection [m] at
+    max_deflection_x [m], mount_forces [N] in ONE mount of each ``[[mounts]]`` entry.
+    """
+
+    force: float
+    A_phi: float
+    A_y: float
+    A_alpha: float
+    max_deflection: float
+    max_deflection_x: float
+    mount_forces: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class MountResult:
+    """One ``[[mounts]]`` entry as analysed: position [m], count, stiffness of one mount [N/m]."""
+
+    name: str
+    x: float
+    count: int
+    stiffness: float
+
+
+@dataclass(frozen=True)
+class Check:
+    """One check of one natural frequency against one excitation.
+
+    margin is the signed distance (f − f_e)/f_e for separation checks and the
+    ratio f_e/f for isolation checks; required is the criterion it is held to.
+    """
+
+    code: str
+    kind: Literal["separation", "isolation"]
+    name: str
+    frequency_name: str
+    frequency_hz: float
+    excitation: str
+    excitation_hz: float
+    margin: float
+    required: float
+    status: Status
+
+
+@dataclass(frozen=True)
+class Risk:
+    """Which partial system (the paper's point) is closest to its limit, and why."""
+
+    partial_system: Literal["bending", "rigid"]
+    message: str
+
+
+@dataclass(frozen=True)
+class Result:
+    """Everything ``dgvib check`` reports for one machine."""
+
+    file: str | None
+    machine: str
+    status: Status
+    excitation_hz: float
+    mass: float
+    centre_of_mass: float
+    frequencies: Frequencies
+    modal: Modal
+    modes: tuple[Mode, Mode, Mode]
+    reduction_error: tuple[float, float, float]
+    response: Response
+    mounts: tuple[MountResult, ...]
+    checks: tuple[Check, ...]
+    risk: Risk
+    unbalance_basis: str
+    provenance: dict[str, Any]
+
+    @property
+    def failed(self) -> tuple[Check, ...]:
+        """The checks that fail."""
+        return tuple(c for c in self.checks if c.status == "fail")
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON result record (stable key order, lists for tuples)."""
+        d = asdict(self)
+        d["frequencies_hz"] = d.pop("frequencies")
+        d["error"] = None
+        order = [
+            "file", "machine", "status", "error", "excitation_hz", "mass", "centre_of_mass",
+            "frequencies_hz", "modal", "modes", "reduction_error", "response", "mounts", "checks", "risk",
+            "unbalance_basis", "provenance",
+        ]
+        return _lists({k: d[k] for k in order})
+
+
+def _lists(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {k: _lists(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_lists(v) for v in value]
+    return value
