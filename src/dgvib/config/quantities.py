@@ -12,6 +12,7 @@ Shaft speeds and frequencies need care: pint takes a revolution as 2π rad, so
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any
@@ -32,28 +33,56 @@ class Kind:
         The unit a plain number is in (pint syntax).
     label : str
         How the README and messages write that unit.
+    dims : tuple of int
+        Exponents of (mass, length, time).
+    scale : float
+        Size of ``unit`` in SI (cycles per second for rates).
     rate : bool
         A cycles-per-time quantity (shaft speed, frequency); see module docs.
     """
 
     unit: str
     label: str
+    dims: tuple[int, int, int]
+    scale: float = 1.0
     rate: bool = False
 
 
 KINDS: dict[str, Kind] = {
-    "length": Kind("m", "m"),
-    "mass": Kind("kg", "kg"),
-    "inertia": Kind("kg*m^2", "kg·m²"),
-    "mass_per_length": Kind("kg/m", "kg/m"),
-    "bending_stiffness": Kind("N*m^2", "N·m²"),
-    "stiffness": Kind("N/m", "N/m"),
-    "unbalance": Kind("kg*m", "kg·m"),
-    "balance_grade": Kind("mm/s", "mm/s"),
-    "speed": Kind("rpm", "rpm", rate=True),
-    "frequency": Kind("Hz", "Hz", rate=True),
-    "dimensionless": Kind("", "–"),
+    "length": Kind("m", "m", (0, 1, 0)),
+    "mass": Kind("kg", "kg", (1, 0, 0)),
+    "inertia": Kind("kg*m^2", "kg·m²", (1, 2, 0)),
+    "mass_per_length": Kind("kg/m", "kg/m", (1, -1, 0)),
+    "bending_stiffness": Kind("N*m^2", "N·m²", (1, 3, -2)),
+    "stiffness": Kind("N/m", "N/m", (1, 0, -2)),
+    "unbalance": Kind("kg*m", "kg·m", (1, 1, 0)),
+    "balance_grade": Kind("mm/s", "mm/s", (0, 1, -1), 1e-3),
+    "speed": Kind("rpm", "rpm", (0, 0, -1), 1.0 / 60.0, rate=True),
+    "frequency": Kind("Hz", "Hz", (0, 0, -1), rate=True),
+    "dimensionless": Kind("", "–", (0, 0, 0)),
 }
+
+# Fast path for the everyday units, so that a file with "4.5 kN/mm" does not pay
+# pint's start-up (~0.5 s). Anything it does not know goes to pint, which stays
+# the authority: tests/test_quantities.py checks that both agree.
+# symbol: (size in SI, (mass, length, time) exponents, angle: "", "rev" or "rad")
+_BASES: dict[str, tuple[float, tuple[int, int, int], str]] = {
+    "m": (1.0, (0, 1, 0), ""),
+    "g": (1e-3, (1, 0, 0), ""),
+    "t": (1e3, (1, 0, 0), ""),
+    "s": (1.0, (0, 0, 1), ""),
+    "min": (60.0, (0, 0, 1), ""),
+    "h": (3600.0, (0, 0, 1), ""),
+    "N": (1.0, (1, 1, -2), ""),
+    "Hz": (1.0, (0, 0, -1), ""),
+    "rpm": (1.0 / 60.0, (0, 0, -1), "rev"),
+    "rps": (1.0, (0, 0, -1), "rev"),
+    "rad": (1.0, (0, 0, 0), "rad"),
+}
+_PREFIXED = ("m", "g", "t", "s", "N", "Hz")
+_PREFIXES = {"G": 1e9, "M": 1e6, "k": 1e3, "c": 1e-2, "m": 1e-3, "µ": 1e-6, "u": 1e-6, "n": 1e-9}
+_NUMBER = re.compile(r"\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
+_FACTOR = re.compile(r"\s*([*/·]?)\s*([A-Za-zµ]+)(?:\s*(?:\^|\*\*)\s*([-+]?\d))?")
 
 
 @lru_cache(maxsize=1)
@@ -71,12 +100,65 @@ def convert(text: str, kind: Kind) -> float:
     ValueError
         For text that is not a quantity, or of the wrong dimension.
     """
-    import pint
-
     if not text.strip():
         raise ValueError("empty string; expected a number or a quantity such as '2500 mm'")
     if len(text) > MAX_QUANTITY_LENGTH:
         raise ValueError(f"quantity string longer than {MAX_QUANTITY_LENGTH} characters")
+    fast = _fast_convert(text, kind)
+    if fast is not None:
+        return fast
+    return _pint_convert(text, kind)
+
+
+def _fast_convert(text: str, kind: Kind) -> float | None:
+    """Convert common "<number> <unit>" strings without pint; None when unsure."""
+    match = _NUMBER.fullmatch(text)
+    if not match:
+        return None
+    value = float(match.group(1))
+    rest = match.group(2)
+    size, dims, angle = 1.0, [0, 0, 0], {"rev": 0, "rad": 0}
+    pos = 0
+    while pos < len(rest):
+        factor = _FACTOR.match(rest, pos)
+        if not factor or (pos == 0 and factor.group(1) in "*/·" and factor.group(1)):
+            return None
+        base = _symbol(factor.group(2))
+        if base is None:
+            return None
+        power = int(factor.group(3) or 1) * (-1 if factor.group(1) == "/" else 1)
+        f, d, a = base
+        size *= f**power
+        for i in range(3):
+            dims[i] += d[i] * power
+        if a:
+            angle[a] += power
+        pos = factor.end()
+    if tuple(dims) != kind.dims:
+        return None
+    if kind.rate:
+        if angle["rev"] + angle["rad"] > 1 or min(angle.values()) < 0:
+            return None
+        if angle["rad"]:
+            size /= 2.0 * math.pi
+    elif any(angle.values()):
+        return None
+    return value * size / kind.scale
+
+
+def _symbol(name: str) -> tuple[float, tuple[int, int, int], str] | None:
+    if name in _BASES:
+        return _BASES[name]
+    for prefix, scale in _PREFIXES.items():
+        if name.startswith(prefix) and name[len(prefix) :] in _PREFIXED:
+            f, d, a = _BASES[name[len(prefix) :]]
+            return f * scale, d, a
+    return None
+
+
+def _pint_convert(text: str, kind: Kind) -> float:
+    import pint
+
     ureg = _registry()
     try:
         q = ureg.Quantity(text.strip())

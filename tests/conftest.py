@@ -1,0 +1,134 @@
+"""Shared helpers for the physics tests: machines built from parameters, closed forms.
+
+Machines go through the real TOML path (``dgvib.loads``), so the tests exercise what a
+user's file does. Positions are file coordinates [m], SI units throughout.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+import pytest
+import tomli_w
+from scipy.optimize import brentq
+
+import dgvib
+
+CONFIGS = Path(__file__).resolve().parent.parent / "configs"
+
+#: Uniform free–free beam, first and second roots of cosh βL·cos βL = 1 and the
+#: first mode's σ (physics.md §6, §7; Blevins, *Formulas for natural frequency*, tab. 8-1).
+BETA1 = 4.730040745
+BETA2 = 7.853204624
+SIGMA1 = 0.982502215
+
+Mount = dict[str, Any]
+
+
+def mount(x: float, stiffness: float, count: int = 1, loss_factor: float = 0.0, name: str | None = None) -> Mount:
+    """One ``[[mounts]]`` entry: stiffness of ONE mount [N/m], ``count`` mounts at x [m]."""
+    return {"name": name or f"x={x:g}", "x": float(x), "stiffness": float(stiffness),
+            "count": int(count), "loss_factor": float(loss_factor)}
+
+
+def lumped(x: float, mass: float, inertia: float = 0.0, name: str | None = None) -> dict[str, Any]:
+    """One ``[[frame.masses]]`` entry: mass [kg] and pitch inertia [kg·m²] at x [m]."""
+    return {"name": name or f"m@{x:g}", "x": float(x), "mass": float(mass), "inertia": float(inertia)}
+
+
+def machine_dict(
+    stations: Sequence[float],
+    mass_per_length: Sequence[float],
+    bending_stiffness: Sequence[float],
+    mounts: Sequence[Mount],
+    *,
+    masses: Sequence[dict[str, Any]] = (),
+    rotor_x: float | None = None,
+    speed: float = 720.0,
+    unbalance: float | None = 0.2,
+    rotor_mass: float | None = None,
+    balance_grade: float | None = None,
+) -> dict[str, Any]:
+    """A machine description (format 1) as a plain dict, ready for ``tomli_w``."""
+    rotor: dict[str, Any] = {"speed": float(speed), "x": float(stations[-1] if rotor_x is None else rotor_x)}
+    if balance_grade is not None:
+        rotor.update(mass=float(rotor_mass), balance_grade=float(balance_grade))  # type: ignore[arg-type]
+    else:
+        rotor["unbalance"] = float(unbalance)  # type: ignore[arg-type]
+    return {
+        "machine": {"name": "test machine"},
+        "frame": {
+            "stations": [float(s) for s in stations],
+            "mass_per_length": [float(v) for v in mass_per_length],
+            "bending_stiffness": [float(v) for v in bending_stiffness],
+            "masses": [dict(m) for m in masses],
+        },
+        "mounts": [dict(m) for m in mounts],
+        "rotor": rotor,
+    }
+
+
+def load_dict(doc: dict[str, Any]) -> dgvib.Machine:
+    """Validate a machine dict through the TOML text path."""
+    return dgvib.loads(tomli_w.dumps(doc))
+
+
+def make_machine(*args: Any, **kwargs: Any) -> dgvib.Machine:
+    """:func:`machine_dict` → TOML text → validated Machine."""
+    return load_dict(machine_dict(*args, **kwargs))
+
+
+def uniform_machine(
+    length: float = 10.0,
+    mass_per_length: float = 5000.0,
+    bending_stiffness: float = 5e9,
+    mount_offset: float = 4.0,
+    stiffness: float = 2.5e6,
+    count: int = 2,
+    loss_factor: float = 0.0,
+    **kwargs: Any,
+) -> dgvib.Machine:
+    """Uniform beam on two mount stations symmetric about the centre (±mount_offset)."""
+    c = 0.5 * length
+    mounts = [mount(c - mount_offset, stiffness, count, loss_factor, "left"),
+              mount(c + mount_offset, stiffness, count, loss_factor, "right")]
+    kwargs.setdefault("rotor_x", c + mount_offset)
+    return make_machine([0.0, length], [mass_per_length], [bending_stiffness], mounts, **kwargs)
+
+
+def all_frequencies(result: dgvib.Result) -> np.ndarray:
+    """Every reported natural frequency, flat: free, mounted, rigid ×2, coupled ×3, full FE ×3. [Hz]"""
+    f = result.frequencies
+    return np.array([f.free_bending, f.mounted_bending, *f.rigid, *f.coupled, *f.full_fe])
+
+
+def uniform_mode(xi: np.ndarray | float) -> np.ndarray:
+    """First free–free mode of the uniform beam, g(ξ) = cosh βξ + cos βξ − σ(sinh βξ + sin βξ) (g(0) = 2)."""
+    b, s = BETA1, SIGMA1
+    xi = np.asarray(xi, dtype=float)
+    return np.cosh(b * xi) + np.cos(b * xi) - s * (np.sinh(b * xi) + np.sin(b * xi))
+
+
+def uniform_mode_slope(xi: np.ndarray | float) -> np.ndarray:
+    """dg/dξ of :func:`uniform_mode`."""
+    b, s = BETA1, SIGMA1
+    xi = np.asarray(xi, dtype=float)
+    return b * (np.sinh(b * xi) - np.sin(b * xi) - s * (np.cosh(b * xi) + np.cos(b * xi)))
+
+
+def uniform_node() -> float:
+    """First node ξ of the uniform free–free mode (≈ 0.2242), by root finding on the closed form."""
+    return float(brentq(uniform_mode, 0.1, 0.4, xtol=1e-15))
+
+
+@pytest.fixture(scope="session")
+def genset() -> dgvib.Machine:
+    """The realistic, non-uniform 9-cylinder example (lumped masses with inertias)."""
+    return dgvib.load(CONFIGS / "genset-9l-720.toml")
+
+
+@pytest.fixture(scope="session")
+def uniform_config() -> dgvib.Machine:
+    return dgvib.load(CONFIGS / "uniform-beam.toml")

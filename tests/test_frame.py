@@ -1,0 +1,169 @@
+"""The FE frame (physics/frame.py): closed forms, mesh convergence, conditioning.
+
+References: physics.md §6–§7. The uniform free–free beam has
+p_n = (β_n L)²·√(EJ/(m L⁴)) with β_1 L = 4.730040745, β_2 L = 7.853204624.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+import dgvib
+from conftest import BETA1, BETA2, all_frequencies, uniform_machine, uniform_mode
+from dgvib.physics import frame
+
+L, MU, EJ = 10.0, 5000.0, 5e9
+
+
+def closed_form(beta: float, length: float = L, mu: float = MU, ej: float = EJ) -> float:
+    """Free–free uniform beam frequency (β L)²·√(EJ/(m L⁴)). [rad/s]"""
+    return beta**2 * np.sqrt(ej / (mu * length**4))
+
+
+def test_uniform_first_mode_closed_form():
+    fm = frame.frame_model([0.0, L], [MU], [EJ])
+    lam, _ = frame.free_modes(fm, 1)
+    # Hermite elements converge as h⁴; at the default 48 elements the error is ~6e-8,
+    # and βL is given to 10 digits, so 1e-6 is the accuracy physics.md §7 promises.
+    assert_allclose(np.sqrt(lam[0]), closed_form(BETA1), rtol=1e-6)
+
+
+def test_uniform_first_mode_through_analyse():
+    r = dgvib.analyse(uniform_machine())
+    # Same bound as above, through the whole Machine -> Result path (Hz).
+    assert_allclose(r.frequencies.free_bending, closed_form(BETA1) / (2 * np.pi), rtol=1e-6)
+
+
+def test_uniform_second_mode_closed_form():
+    fm = frame.frame_model([0.0, L], [MU], [EJ], elements=96)
+    lam, _ = frame.free_modes(fm, 2)
+    p = np.sqrt(lam)
+    # The second mode has twice the curvature wavenumber, so its h⁴ error is ~(7.85/4.73)⁴
+    # times the first's: ~5e-7 at 48 elements, ~3e-8 at 96. 1e-6 with 96 elements.
+    assert_allclose(p, [closed_form(BETA1), closed_form(BETA2)], rtol=1e-6)
+
+
+def test_uniform_mode_shape_matches_closed_form():
+    fm = frame.frame_model([0.0, L], [MU], [EJ])
+    _, shapes = frame.free_modes(fm, 1)
+    g = frame.normalise_shape(shapes[:, 0])
+    assert g[0] > 0
+    assert_allclose(np.max(np.abs(g[0::2])), 1.0, rtol=1e-15)
+    # Closed form g(ξ)/g(0) with g(0) = 2; the nodal values of the FE eigenvector
+    # converge as h⁴ as well (~1e-7 here); 1e-6 of max|g| = 1.
+    assert_allclose(g[0::2], uniform_mode(fm.nodes / L) / 2.0, atol=1e-6)
+
+
+def test_uniform_orthogonality_m1_m2_vanish():
+    r = dgvib.analyse(uniform_machine())
+    m_total, j = MU * L, MU * L**3 / 12
+    # m1 = ∫m g dx [kg] and m2 = ∫m g x dx [kg·m] are sums of terms of size m·L and J/L
+    # (|g| <= 1); exactly zero in exact arithmetic, so only round-off (~1e-16 relative).
+    assert abs(r.modal.m1) <= 1e-12 * m_total
+    assert abs(r.modal.m2) <= 1e-12 * j / L
+    assert_allclose(r.modal.m, m_total, rtol=1e-13)
+    assert_allclose(r.modal.J, j, rtol=1e-12)
+    # Modal mass of the uniform mode normalised to max|g| = 1: M = m L / 4 (∫g² dξ = 1/4
+    # for g(ξ)/2); FE error of order h⁴ as above.
+    assert_allclose(r.modal.M, m_total / 4, rtol=1e-6)
+
+
+def test_rigid_modes_carry_no_strain_energy():
+    stations = [0.0, 1.5, 4.0, 7.0]
+    fm = frame.frame_model(stations, [3000.0, 6000.0, 4000.0], [2e9, 1e10, 4e9],
+                           mass_x=[2.0], mass=[5000.0], inertia=[800.0], points=[0.5, 6.5])
+    # K R = 0 exactly in exact arithmetic; relative to |K|·|R| round-off only.
+    scale = np.linalg.norm(fm.stiffness) * np.linalg.norm(fm.rigid, axis=0)
+    assert np.all(np.linalg.norm(fm.stiffness @ fm.rigid, axis=0) <= 1e-13 * scale)
+    # Rᵀ M Z = 0: the complement is mass-orthogonal to the rigid modes.
+    rmz = fm.rigid.T @ fm.mass @ fm.complement
+    assert np.max(np.abs(rmz)) <= 1e-12 * np.linalg.norm(fm.mass)
+    # Total mass and centre of mass from the consistent mass matrix equal the integrals.
+    lengths = np.diff(stations)
+    mus = np.array([3000.0, 6000.0, 4000.0])
+    total = float(np.sum(mus * lengths) + 5000.0)
+    centre = float((np.sum(mus * lengths * (np.array(stations[:-1]) + lengths / 2)) + 5000.0 * 2.0) / total)
+    one = fm.rigid[:, 0]
+    assert_allclose(one @ fm.mass @ one, total, rtol=1e-13)
+    assert_allclose(fm.centre_of_mass, centre, rtol=1e-13)
+
+
+def test_mesh_has_nodes_at_all_points():
+    nodes = frame.mesh_nodes([0.0, 3.3, 10.0], [1.234, 9.9, 3.3 + 1e-13], elements=48)
+    for x in (0.0, 1.234, 3.3, 9.9, 10.0):
+        assert np.min(np.abs(nodes - x)) <= 1e-12
+    # A point within round-off of a station must not create a sliver element.
+    assert np.min(np.diff(nodes)) > 1e-3
+
+
+# --- mesh convergence: default mesh vs a 4× finer mesh -------------------------------
+
+
+@pytest.mark.parametrize("which", ["uniform", "genset"])
+def test_mesh_convergence_default_vs_4x(which, genset):
+    machine = uniform_machine() if which == "uniform" else genset
+    coarse = all_frequencies(dgvib.analyse(machine))
+    fine = all_frequencies(dgvib.analyse(machine, elements=4 * frame.DEFAULT_ELEMENTS))
+    # physics.md §6: the default mesh must agree with a 4× refined one within 1e-6
+    # for every reported frequency (h⁴ convergence puts the real difference near 1e-7).
+    assert_allclose(coarse, fine, rtol=1e-6)
+
+
+# --- conditioning: soft mounts on a stiff frame ----------------------------------------
+
+
+def stiff_soft_machine():
+    """Uniform beam, EJ = 1e10 N·m², on two single 1e5 N/m mounts at ±4 m: κ ~ 1e10 and more."""
+    return uniform_machine(bending_stiffness=1e10, stiffness=1e5, count=1)
+
+
+def test_soft_mounts_rigid_frequencies_match_rigid_limit():
+    r = dgvib.analyse(stiff_soft_machine())
+    c0 = 2 * 1e5
+    m_total = MU * L
+    k = c0 * 4.0**2
+    j = MU * L**3 / 12
+    p_bounce = np.sqrt(c0 / m_total)
+    p_pitch = np.sqrt(k / j)
+    p_full = 2 * np.pi * np.array(r.frequencies.full_fe[:2])
+    # Rayleigh: the rigid shapes are trial vectors of the full FE problem, so the full
+    # frequencies can only lie below √(C0/m), √(K/J) (the mounts are symmetric, so the
+    # rigid shapes are the partial modes). Allow round-off 1e-12.
+    assert p_full[0] <= p_bounce * (1 + 1e-12)
+    assert p_full[1] <= p_pitch * (1 + 1e-12)
+    # How far below: bounce couples to the symmetric bending mode through C2 = C0·g(x_i);
+    # second-order perturbation gives δp/p ≈ −½·C2²/(C0·C) with closed forms
+    # g = uniform mode / 2 (max|g| = 1), C = p_c²·M, M = m L/4. Higher symmetric modes
+    # add ~1 % ((4.73/11.0)⁴ share), so the shift must match the estimate within 5 %.
+    # A conditioning loss (a direct eigh(K + K_s, M) is off by 4e-3 at 384 elements)
+    # would be 100× the shift itself.
+    g_i = uniform_mode(0.1) / 2
+    c = closed_form(BETA1, ej=1e10) ** 2 * m_total / 4
+    shift = -0.5 * (c0 * g_i) ** 2 / (c0 * c)
+    assert_allclose(p_full[0] / p_bounce - 1, shift, rtol=0.05)
+    # Pitch couples only to antisymmetric modes, whose p² >= (7.853/4.730)⁴ p_c² ≈ 7.6 p_c²:
+    # |δp/p| <= ½·C0·max g²/(7.6·C) ≈ 1e-5.
+    assert p_pitch - p_full[1] <= 0.5 * c0 / (7.6 * c) * p_pitch
+
+
+def test_soft_mounts_do_not_drift_with_mesh():
+    machine = stiff_soft_machine()
+    coarse = dgvib.analyse(machine, elements=48).frequencies.full_fe
+    fine = dgvib.analyse(machine, elements=384).frequencies.full_fe
+    # Discretisation of the rigid-body frequencies converges as h⁴ (~1e-9 here); round-off
+    # in the deflated solve stays ~1e-8 at 384 elements, while a solve that subtracts
+    # the ~1e14 N/m element stiffnesses loses the 1e5 N/m mounts (errors of 1e-3).
+    assert_allclose(coarse, fine, rtol=1e-6)
+
+
+def test_interpolate_shape_is_exact_for_cubics():
+    nodes = np.array([0.0, 0.7, 2.0, 3.1])
+    x = np.linspace(0.0, 3.1, 31)
+    w = lambda s: 1.0 - 2.0 * s + 0.5 * s**2 - 0.3 * s**3  # noqa: E731
+    dw = lambda s: -2.0 + s - 0.9 * s**2  # noqa: E731
+    shape = np.empty(2 * nodes.size)
+    shape[0::2], shape[1::2] = w(nodes), dw(nodes)
+    # Hermite cubics reproduce any cubic exactly: round-off only.
+    assert_allclose(frame.interpolate_shape(nodes, shape, x), w(x), rtol=1e-13, atol=1e-13)
