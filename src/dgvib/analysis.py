@@ -6,11 +6,13 @@ numbers. No I/O and no rendering here.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import datetime as dt
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from dgvib import __version__
+from dgvib.config.locate import line_of
 from dgvib.config.model import Machine
 from dgvib.errors import ModelError
 from dgvib.physics import criteria, frame, modal, response
@@ -48,7 +50,7 @@ def excitations(machine: Machine) -> list[Excitation]:
     return out
 
 
-def analyse(machine: Machine, *, elements: int = frame.DEFAULT_ELEMENTS) -> Result:
+def analyse(machine: Machine, *, elements: int = frame.DEFAULT_ELEMENTS, today: dt.date | None = None) -> Result:
     """Run the paper's design check on one machine.
 
     Parameters
@@ -57,6 +59,8 @@ def analyse(machine: Machine, *, elements: int = frame.DEFAULT_ELEMENTS) -> Resu
         A validated machine description (:func:`dgvib.load`).
     elements : int
         Target number of finite elements along the frame.
+    today : datetime.date, optional
+        The date waivers are judged on (default: today).
 
     Raises
     ------
@@ -158,7 +162,7 @@ def analyse(machine: Machine, *, elements: int = frame.DEFAULT_ELEMENTS) -> Resu
         )
         for j in range(3)
     )
-    checks = _checks(machine, freq, modes)
+    checks = _waive(machine, _checks(machine, freq, modes), today or dt.date.today())
     source = machine.source
     return Result(
         file=source.file if source else None,
@@ -219,19 +223,41 @@ def _frequency_of(rule: criteria.Rule, freq: Frequencies, modes: tuple[Mode, ...
 def _checks(machine: Machine, freq: Frequencies, modes: tuple[Mode, ...]) -> tuple[Check, ...]:
     crit = machine.criteria
     exc = excitations(machine)
+    lines = machine.source.lines if machine.source else {}
     out: list[Check] = []
     for rule in criteria.RULES:
         f, label = _frequency_of(rule, freq, modes)
+        # Where to look in the file: the frame for bending, the mounts for rigid-body motion.
+        bending = rule.frequency == "mounted_bending" or (rule.frequency.startswith("coupled_") and "bending" in label)
+        key = "frame" if bending else "mounts"
+        line = line_of(lines, ("frame",) if bending else ("mounts", 0))
         if rule.kind == "separation":
             for e in exc:
                 margin = float(criteria.separation_margin(f, e.frequency))
                 ok = bool(criteria.separation_passes(margin, crit.separation))
-                out.append(Check(rule.code, "separation", f"{label} vs {e.name}", label, f, e.name, e.frequency, margin, crit.separation, "pass" if ok else "fail"))
+                out.append(Check(rule.code, "separation", f"{label} vs {e.name}", label, f, e.name, e.frequency, margin, crit.separation, "pass" if ok else "fail", key, line))
         else:
             rotor = exc[0]
             ratio = float(criteria.isolation_ratio(rotor.frequency, f))
             ok = ratio >= crit.isolation_ratio
-            out.append(Check(rule.code, "isolation", f"isolation of {label} from {rotor.name}", label, f, rotor.name, rotor.frequency, ratio, crit.isolation_ratio, "pass" if ok else "fail"))
+            out.append(Check(rule.code, "isolation", f"isolation of {label} from {rotor.name}", label, f, rotor.name, rotor.frequency, ratio, crit.isolation_ratio, "pass" if ok else "fail", key, line))
+    return tuple(out)
+
+
+def _waive(machine: Machine, checks: tuple[Check, ...], today: dt.date) -> tuple[Check, ...]:
+    """Mark failed checks covered by a waiver: "waived" while it holds, still "fail" once expired."""
+    out = []
+    for c in checks:
+        match = [w for w in machine.waivers if w.code == c.code and w.excitation in (None, c.excitation)]
+        if c.status != "fail" or not match:
+            out.append(c)
+            continue
+        w = max(match, key=lambda w: w.expires)
+        info = {"reason": w.reason, "approved_by": w.approved_by, "expires": w.expires.isoformat()}
+        status = "waived" if w.expires >= today else "fail"
+        if status == "fail":
+            info["expired"] = "true"
+        out.append(replace(c, status=status, waiver=info))
     return tuple(out)
 
 

@@ -1,14 +1,17 @@
-"""Command line: ``dgvib check FILE...``.
+"""Command line: ``dgvib check | validate | schema | init``.
 
-Thin: parse options, run :func:`check_file` on each file, hand the outcomes to
-a renderer, exit with a stable status. Heavy modules (numpy, pydantic, rich)
-are imported inside the commands so that ``--help`` is instant.
+Thin: parse options, evaluate each file with :func:`evaluate`, hand the
+outcomes to a renderer, exit with a stable status. Heavy modules (numpy,
+pydantic, rich) are imported inside the commands so that ``--help`` is instant.
 """
 
 from __future__ import annotations
 
+import datetime as dt
 import os
 import sys
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
 from enum import Enum
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Optional
@@ -18,9 +21,11 @@ import typer
 from dgvib import __version__
 
 if TYPE_CHECKING:
+    from dgvib.discover import Target
     from dgvib.report.outcome import Outcome
+    from dgvib.settings import Settings
 
-EXIT_CODES_HELP = "Exit status: 0 every check passes, 1 a check fails, 2 bad input or usage."
+EXIT_CODES_HELP = "Exit status: 0 every check passes, 1 a check fails, 2 a file could not be evaluated or bad usage."
 
 app = typer.Typer(
     name="dgvib",
@@ -44,6 +49,33 @@ class Format(str, Enum):
 
     text = "text"
     json = "json"
+    json_lines = "json-lines"
+    junit = "junit"
+    github = "github"
+    sarif = "sarif"
+    markdown = "markdown"
+
+
+class ValidateFormat(str, Enum):
+    """Output formats of ``dgvib validate``."""
+
+    text = "text"
+    json = "json"
+    github = "github"
+
+
+@dataclass(frozen=True)
+class Options:
+    """Per-run choices that every file's evaluation needs (picklable for --jobs)."""
+
+    config: str | None = None
+    isolated: bool = False
+    select: tuple[str, ...] | None = None
+    ignore: tuple[str, ...] | None = None
+    stdin: bytes | None = None
+    stdin_filename: str = "<stdin>"
+    today: dt.date | None = None
+    analyse: bool = True
 
 
 def _version(value: bool) -> None:
@@ -62,74 +94,262 @@ def _root(
     """Vibration design check for resiliently mounted generating sets."""
 
 
-def check_file(path: str) -> Outcome:
-    """Load, validate and analyse one machine file; never raises for bad input."""
+def settings_for(path: str, options: Options) -> Settings:
+    """The project settings that apply to ``path`` under ``options``."""
+    from dgvib import settings
+
+    if options.isolated:
+        return settings.DEFAULTS
+    if options.config is not None:
+        return settings.read_settings(options.config)
+    return settings.discover(path)
+
+
+def evaluate(target: Target, options: Options = Options()) -> Outcome:
+    """Load, validate and (unless ``options.analyse`` is false) analyse one file.
+
+    Never raises for bad input: the problem becomes the outcome's error.
+    """
     from dgvib.analysis import analyse
-    from dgvib.config.loader import load
+    from dgvib.config.loader import load, loads
+    from dgvib.discover import STDIN
     from dgvib.errors import InputError
     from dgvib.report.outcome import Outcome
+    from dgvib.settings import apply_criteria
 
+    name = options.stdin_filename if target.path == STDIN else target.path
+    if target.error is not None:
+        return Outcome(name, error=target.error)
+    sha = None
     try:
-        machine = load(path)
+        machine = loads(options.stdin or b"", file=name) if target.path == STDIN else load(target.path)
+        sha = machine.source.sha256 if machine.source else None
+        if not options.analyse:
+            return Outcome(name, sha256=sha, valid=True)
+        project = settings_for(name, options)
+        machine = apply_criteria(machine, project)
+        result = analyse(machine, today=options.today)
+        select = options.select if options.select is not None else project.select
+        ignore = options.ignore if options.ignore is not None else project.ignore
+        if select or ignore:
+            result = result.selected(select, ignore)
+        return Outcome(name, result=result, sha256=sha)
     except InputError as exc:
-        return Outcome(path, error=exc)
-    sha = machine.source.sha256 if machine.source else None
-    try:
-        return Outcome(path, result=analyse(machine), sha256=sha)
-    except InputError as exc:
-        exc.file = exc.file or path
-        return Outcome(path, error=exc, sha256=sha)
+        exc.file = exc.file or name
+        return Outcome(name, error=exc, sha256=sha)
     except Exception as exc:  # a bug must still not show the user a traceback
         if os.environ.get("DGVIB_DEBUG"):
             raise
         message = f"internal error ({type(exc).__name__}: {exc}); please report it with this file"
-        return Outcome(path, error=InputError(message, file=path), sha256=sha)
+        return Outcome(name, error=InputError(message, file=name, code="E900"), sha256=sha)
+
+
+def check_file(path: str, options: Options = Options()) -> Outcome:
+    """Evaluate one named file (the Python-API form of ``dgvib check FILE``)."""
+    from dgvib.discover import Target
+
+    return evaluate(Target(path), options)
+
+
+def _evaluate_star(args: tuple[Target, Options]) -> Outcome:
+    return evaluate(*args)
+
+
+def evaluate_all(targets: Sequence[Target], options: Options, jobs: int) -> Iterator[Outcome]:
+    """Outcomes in the order of ``targets``, computed on ``jobs`` processes."""
+    # Small runs are not worth a pool; large ones fork after the heavy imports
+    # so every worker starts warm.
+    if jobs <= 1 or len(targets) < 4 * jobs:
+        for t in targets:
+            yield evaluate(t, options)
+        return
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    import dgvib.analysis  # noqa: F401  (warm the parent before forking)
+    import dgvib.config.loader  # noqa: F401
+
+    method = "fork" if "fork" in multiprocessing.get_all_start_methods() else None
+    context = multiprocessing.get_context(method)
+    chunk = max(1, min(32, len(targets) // (8 * jobs)))
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
+        yield from pool.map(_evaluate_star, [(t, options) for t in targets], chunksize=chunk)
+
+
+def _in_ci() -> bool:
+    return os.environ.get("CI", "").lower() not in ("", "0", "false", "no")
 
 
 def _use_color() -> bool:
     return sys.stdout.isatty() and "NO_COLOR" not in os.environ and os.environ.get("TERM") != "dumb"
 
 
-@app.command(epilog=f"{EXIT_CODES_HELP}\n\nExamples:\n\n  dgvib check configs/genset-9l-720.toml\n\n  dgvib check --format json configs/*.toml > results.json")
-def check(
-    files: Annotated[list[Path], typer.Argument(help="Machine description files (TOML).", show_default=False)],
-    format: Annotated[Format, typer.Option("--format", "-f", help="Output format.")] = Format.text,
-    output: Annotated[
-        Optional[Path], typer.Option("--output", "-o", help="Write the report to this file (atomically) instead of stdout.")
-    ] = None,
-    force: Annotated[bool, typer.Option("--force", help="Allow --output to replace an existing file.")] = False,
-) -> None:
-    """Check natural frequencies, isolation and forced response of each machine file.
+def _codes(values: list[str] | None) -> tuple[str, ...] | None:
+    if values is None:
+        return None
+    out: list[str] = []
+    for v in values:
+        out.extend(p.strip().upper() for p in v.split(",") if p.strip())
+    return tuple(out)
 
-    Every file gets its own result: the partial frequencies of the paper (mounted
+
+def _targets(paths: list[str], exclude: list[str], options: Options) -> list[Target]:
+    from dgvib.discover import targets
+
+    patterns = list(exclude)
+    if not options.isolated:
+        # Settings' exclude globs apply to directory searches from here.
+        start = settings_for(os.path.join(os.getcwd(), "x.toml"), options)
+        patterns.extend(start.exclude)
+    return targets(paths, patterns)
+
+
+PathsArg = Annotated[
+    list[str],
+    typer.Argument(help="Machine files (TOML), directories (searched for *.toml) or - for stdin.", show_default=False),
+]
+FormatOpt = Annotated[
+    Optional[Format],
+    typer.Option(
+        "--format", "-f",
+        help="Output format [default: text; github when GITHUB_ACTIONS=true].",
+        show_default=False,
+    ),
+]
+OutputOpt = Annotated[
+    Optional[Path], typer.Option("--output", "-o", help="Write the report to this file (atomically) instead of stdout.")
+]
+ForceOpt = Annotated[bool, typer.Option("--force", help="Allow --output to replace an existing file.")]
+
+
+@app.command(
+    epilog=(
+        f"{EXIT_CODES_HELP}\n\n"
+        "Examples:\n\n"
+        "  dgvib check configs/genset-9l-720.toml\n\n"
+        "  dgvib check configs/ --format junit --output dgvib.xml\n\n"
+        "  dgvib check . --select S1,I --ignore S103\n\n"
+        "  cat ship.toml | dgvib check - --stdin-filename ship.toml"
+    )
+)
+def check(
+    paths: PathsArg,
+    format: FormatOpt = None,
+    output: OutputOpt = None,
+    force: ForceOpt = False,
+    select: Annotated[Optional[list[str]], typer.Option(help="Only these check codes or prefixes (e.g. S1,I101).")] = None,
+    ignore: Annotated[Optional[list[str]], typer.Option(help="Skip these check codes or prefixes.")] = None,
+    exclude: Annotated[list[str], typer.Option(help="Glob excluded from directory searches (repeatable).")] = [],  # noqa: B006
+    jobs: Annotated[Optional[int], typer.Option("--jobs", "-j", min=1, help="Processes [default: number of cores].")] = None,
+    exit_zero: Annotated[bool, typer.Option("--exit-zero", help="Exit 0 even when checks fail or files are bad.")] = False,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="Text: one line per finding and a summary [default in CI].")] = False,
+    verbose: Annotated[bool, typer.Option("--verbose", "-v", help="Text: the full report even in CI.")] = False,
+    config: Annotated[Optional[Path], typer.Option(help="Settings file to use for every machine file (dgvib.toml or pyproject.toml).")] = None,
+    isolated: Annotated[bool, typer.Option("--isolated", help="Ignore all settings files.")] = False,
+    stdin_filename: Annotated[str, typer.Option(help="Name for the file read from stdin (-), for messages and settings.")] = "<stdin>",
+    show_settings: Annotated[bool, typer.Option("--show-settings", help="Print the settings that apply to each file, and exit.")] = False,
+) -> None:
+    """Check natural frequencies, isolation and forced response of machine files.
+
+    Every file gets its own result: the paper's partial frequencies (mounted
     bending p, rigid body p_T1, p_T2), the coupled 3-DOF frequencies, the full FE
     beam on the mounts for reference, the response to the rotor unbalance
-    (0-peak), and each check with its code, margin and status.
+    (0-peak), and each check with its code, margin and status. One broken file
+    never stops the others.
     """
     from dgvib.report.outcome import exit_status
 
-    outcomes = [check_file(os.fspath(f)) for f in files]
-    for o in outcomes:
-        if o.error is not None and (format is not Format.text or output is not None):
-            # Machine formats carry the error; stderr still gets one line for the log.
-            typer.echo(f"dgvib: {o.error}", err=True)
-    if format is Format.json:
-        from dgvib.report import json as json_report
+    stdin = sys.stdin.buffer.read() if "-" in paths else None
+    options = Options(
+        config=os.fspath(config) if config else None,
+        isolated=isolated,
+        select=_codes(select),
+        ignore=_codes(ignore),
+        stdin=stdin,
+        stdin_filename=stdin_filename,
+    )
+    from dgvib.errors import InputError
 
-        text = json_report.render(outcomes)
-        _emit(text, output, force)
+    try:
+        targets = _targets(paths, exclude, options)
+    except InputError as exc:  # a broken settings file
+        typer.echo(f"dgvib: {exc}", err=True)
+        raise typer.Exit(2) from None
+    if show_settings:
+        _show_settings(targets, options)
+        raise typer.Exit(0)
+    fmt = format or (Format.github if os.environ.get("GITHUB_ACTIONS") == "true" else Format.text)
+    jobs = jobs or os.cpu_count() or 1
+    outcomes: list[Outcome] = []
+    stream = evaluate_all(targets, options, jobs)
+    if fmt is Format.json_lines and output is None:
+        from dgvib.report import jsonlines
+
+        for o in stream:
+            outcomes.append(o)
+            sys.stdout.write(jsonlines.line(o))
+            sys.stdout.flush()
     else:
-        import io
+        outcomes.extend(stream)
+        _report(outcomes, fmt, output, force, quiet=(quiet or _in_ci()) and not verbose)
+    status = exit_status(outcomes)
+    raise typer.Exit(0 if exit_zero else status)
 
+
+def _report(outcomes: list[Outcome], fmt: Format, output: Path | None, force: bool, *, quiet: bool) -> None:
+    if fmt is not Format.text:
+        for o in outcomes:
+            if o.error is not None and fmt is not Format.github:
+                typer.echo(f"dgvib: {o.error}", err=True)  # one line for the job log
+    if fmt is Format.text:
         from dgvib.report import text as text_report
 
         if output is None:
-            text_report.render(outcomes, sys.stdout, color=_use_color())
-        else:
-            buffer = io.StringIO()
-            text_report.render(outcomes, buffer, color=False)
-            _emit(buffer.getvalue(), output, force)
-    raise typer.Exit(exit_status(outcomes))
+            text_report.render(outcomes, sys.stdout, color=_use_color(), concise=quiet)
+            return
+        import io
+
+        buffer = io.StringIO()
+        text_report.render(outcomes, buffer, color=False, concise=quiet)
+        _emit(buffer.getvalue(), output, force)
+        return
+    from importlib import import_module
+
+    module = {
+        Format.json: "json",
+        Format.json_lines: "jsonlines",
+        Format.junit: "junit",
+        Format.github: "github",
+        Format.sarif: "sarif",
+        Format.markdown: "markdown",
+    }[fmt]
+    renderer = import_module(f"dgvib.report.{module}")
+    if fmt is Format.json_lines:
+        text = "".join(renderer.line(o) for o in outcomes)
+    else:
+        text = renderer.render(outcomes)
+    _emit(text, output, force)
+
+
+def _show_settings(targets: Sequence[Target], options: Options) -> None:
+    from dgvib import settings
+    from dgvib.config.loader import load
+    from dgvib.errors import InputError
+
+    for i, t in enumerate(targets):
+        if i:
+            typer.echo("")
+        name = options.stdin_filename if t.path == "-" else t.path
+        try:
+            machine = None if t.error or t.path == "-" else load(t.path)
+        except InputError:
+            machine = None
+        try:
+            lines = settings.describe(name, settings_for(name, options), machine)
+        except InputError as exc:
+            typer.echo(f"dgvib: {exc}", err=True)
+            raise typer.Exit(2) from None
+        typer.echo("\n".join(lines))
 
 
 def _emit(text: str, output: Path | None, force: bool) -> None:
@@ -144,6 +364,74 @@ def _emit(text: str, output: Path | None, force: bool) -> None:
     except InputError as exc:
         typer.echo(f"dgvib: {exc}", err=True)
         raise typer.Exit(2) from None
+
+
+@app.command(epilog=f"Exit status: 0 every file is valid, 2 a file is not.\n\nExample:\n\n  dgvib validate configs/")
+def validate(
+    paths: PathsArg,
+    format: Annotated[ValidateFormat, typer.Option("--format", "-f", help="Output format.")] = ValidateFormat.text,
+    exclude: Annotated[list[str], typer.Option(help="Glob excluded from directory searches (repeatable).")] = [],  # noqa: B006
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="Print only invalid files.")] = False,
+    stdin_filename: Annotated[str, typer.Option(help="Name for the file read from stdin (-).")] = "<stdin>",
+) -> None:
+    """Validate machine files against format 1, without analysing them (fast)."""
+    import json
+
+    stdin = sys.stdin.buffer.read() if "-" in paths else None
+    options = Options(stdin=stdin, stdin_filename=stdin_filename, analyse=False, isolated=True)
+    from dgvib.errors import InputError
+
+    try:
+        outcomes = [evaluate(t, options) for t in _targets(paths, exclude, options)]
+    except InputError as exc:
+        typer.echo(f"dgvib: {exc}", err=True)
+        raise typer.Exit(2) from None
+    bad = [o for o in outcomes if o.error is not None]
+    if format is ValidateFormat.json:
+        doc = {
+            "dgvib": __version__,
+            "results": [
+                {"file": o.file, "status": "error" if o.error else "valid", "error": o.error.to_dict() if o.error else None}
+                for o in outcomes
+            ],
+            "summary": {"files": len(outcomes), "valid": len(outcomes) - len(bad), "errors": len(bad)},
+        }
+        sys.stdout.write(json.dumps(doc, indent=2, ensure_ascii=False) + "\n")
+    elif format is ValidateFormat.github:
+        from dgvib.report import github
+
+        sys.stdout.write(github.render(outcomes))
+    else:
+        for o in outcomes:
+            if o.error is not None:
+                typer.echo(f"{o.error}", err=False)
+            elif not quiet:
+                typer.echo(f"{o.file}: valid")
+        if len(outcomes) > 1 or bad:
+            typer.echo(f"{len(outcomes)} files: {len(outcomes) - len(bad)} valid, {len(bad)} invalid")
+    raise typer.Exit(2 if bad else 0)
+
+
+@app.command(epilog="Example:\n\n  dgvib schema --output dgvib.schema.json\n\nThen put `#:schema ./dgvib.schema.json` on the first line of a machine file.")
+def schema(output: OutputOpt = None, force: ForceOpt = False) -> None:
+    """Print the JSON Schema of the machine description (for editors and check-jsonschema)."""
+    from dgvib.config.schema import schema_text
+
+    _emit(schema_text(), output, force)
+
+
+@app.command(epilog="Example:\n\n  dgvib init ship.toml --name 'MV Example DG1'")
+def init(
+    path: Annotated[Path, typer.Argument(help="File to write.")] = Path("machine.toml"),
+    name: Annotated[str, typer.Option(help="Name of the generating set.")] = "My generating set",
+    schema_ref: Annotated[Optional[str], typer.Option("--schema", help="Add a '#:schema REF' line for editors.")] = None,
+    force: Annotated[bool, typer.Option("--force", help="Replace an existing file.")] = False,
+) -> None:
+    """Write a commented, valid template machine description."""
+    from dgvib.config.template import template
+
+    _emit(template(name, schema=schema_ref), path, force)
+    typer.echo(f"wrote {path}; check it with: dgvib check {path}", err=True)
 
 
 def main() -> None:

@@ -4,6 +4,16 @@ from __future__ import annotations
 
 from typing import Any
 
+#: Stable codes of the problems that stop a file from being evaluated.
+ERROR_CODES = {
+    "E001": "the file cannot be read (missing, unreadable, a directory, too large, binary, not UTF-8, empty)",
+    "E002": "TOML syntax error",
+    "E003": "invalid machine description (unknown key, wrong type, value out of range, inconsistent tables)",
+    "E004": "ill-posed model (no pitch stiffness, reduced stiffness not positive definite, undamped resonance)",
+    "E005": "invalid project settings (dgvib.toml or [tool.dgvib] in pyproject.toml)",
+    "E900": "internal error in dgvib (a bug: please report it)",
+}
+
 
 class InputError(Exception):
     """A machine description that cannot be evaluated.
@@ -18,14 +28,31 @@ class InputError(Exception):
         Dotted key path, e.g. ``mounts[2].stiffness`` (array indices count from 0).
     line : int or None
         1-based line of the key, where it can be found.
+    code : str
+        One of :data:`ERROR_CODES`.
     """
 
-    def __init__(self, message: str, *, file: str | None = None, key: str | None = None, line: int | None = None) -> None:
+    default_code = "E003"
+
+    def __init__(
+        self,
+        message: str,
+        *,
+        file: str | None = None,
+        key: str | None = None,
+        line: int | None = None,
+        code: str | None = None,
+    ) -> None:
         super().__init__(message)
         self.message = message
         self.file = file
         self.key = key
         self.line = line
+        self.code = code or self.default_code
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        # Keep every attribute across process boundaries (check --jobs).
+        return (_rebuild, (type(self), self.message, self.file, self.key, self.line, self.code))
 
     def __str__(self) -> str:
         where = ":".join(str(p) for p in (self.file, self.line) if p is not None)
@@ -33,9 +60,15 @@ class InputError(Exception):
         return f"{where}: {what}" if where else what
 
     def to_dict(self) -> dict[str, Any]:
-        """``{message, key, line}`` as in the JSON report."""
-        return {"message": self.message, "key": self.key, "line": self.line}
+        """``{code, message, key, line}`` as in the JSON report."""
+        return {"code": self.code, "message": self.message, "key": self.key, "line": self.line}
 
 
 class ModelError(InputError):
     """A valid file describing a model that has no meaningful answer (ill-posed)."""
+
+    default_code = "E004"
+
+
+def _rebuild(cls: type[InputError], message: str, file: str | None, key: str | None, line: int | None, code: str) -> InputError:
+    return cls(message, file=file, key=key, line=line, code=code)

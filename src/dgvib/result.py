@@ -6,10 +6,11 @@ Frequencies are in Hz, positions in m in file coordinates unless a field says
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from typing import Any, Literal
 
 Status = Literal["pass", "fail"]
+CheckStatus = Literal["pass", "fail", "waived"]
 FORMAT_VERSION = 1
 #: Name of the rotor-unbalance excitation (1× shaft speed) in checks.
 ROTOR = "rotor 1×"
@@ -91,6 +92,9 @@ class Check:
 
     margin is the signed distance (f − f_e)/f_e for separation checks and the
     ratio f_e/f for isolation checks; required is the criterion it is held to.
+    key and line locate what the check is about in the machine file (the frame
+    for bending, the mounts for rigid-body motion); waiver is the sign-off that
+    accepts a failure (status "waived"), or an expired one (status "fail").
     """
 
     code: str
@@ -102,7 +106,10 @@ class Check:
     excitation_hz: float
     margin: float
     required: float
-    status: Status
+    status: CheckStatus
+    key: str = ""
+    line: int | None = None
+    waiver: dict[str, str] | None = None
 
 
 @dataclass(frozen=True)
@@ -138,6 +145,15 @@ class Result:
     def failed(self) -> tuple[Check, ...]:
         """The checks that fail."""
         return tuple(c for c in self.checks if c.status == "fail")
+
+    def selected(self, select: tuple[str, ...] = (), ignore: tuple[str, ...] = ()) -> Result:
+        """Only the checks whose code starts with a ``select`` prefix (all when empty) and no ``ignore`` prefix."""
+        checks = tuple(
+            c for c in self.checks
+            if (not select or c.code.startswith(select)) and not (ignore and c.code.startswith(ignore))
+        )
+        status: Status = "fail" if any(c.status == "fail" for c in checks) else "pass"
+        return replace(self, checks=checks, status=status)
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON result record (stable key order, lists for tuples)."""

@@ -26,21 +26,21 @@ def read_bytes(path: str | os.PathLike[str]) -> bytes:
     try:
         size = os.stat(name).st_size
         if os.path.isdir(name):
-            raise InputError("is a directory, not a machine file", file=name)
+            raise InputError("is a directory, not a machine file", file=name, code="E001")
         if size > MAX_FILE_BYTES:
-            raise InputError(f"file is {size / 2**20:.1f} MiB; machine files are limited to {MAX_FILE_BYTES // 2**20} MiB", file=name)
+            raise InputError(f"file is {size / 2**20:.1f} MiB; machine files are limited to {MAX_FILE_BYTES // 2**20} MiB", file=name, code="E001")
         with open(name, "rb") as fh:
             data = fh.read(MAX_FILE_BYTES + 1)
     except FileNotFoundError:
-        raise InputError("no such file", file=name) from None
+        raise InputError("no such file", file=name, code="E001") from None
     except PermissionError:
-        raise InputError("permission denied: cannot read the file", file=name) from None
+        raise InputError("permission denied: cannot read the file", file=name, code="E001") from None
     except IsADirectoryError:
-        raise InputError("is a directory, not a machine file", file=name) from None
+        raise InputError("is a directory, not a machine file", file=name, code="E001") from None
     except OSError as exc:
-        raise InputError(f"cannot read the file ({exc.strerror or exc})", file=name) from None
+        raise InputError(f"cannot read the file ({exc.strerror or exc})", file=name, code="E001") from None
     if len(data) > MAX_FILE_BYTES:
-        raise InputError(f"file exceeds {MAX_FILE_BYTES // 2**20} MiB", file=name)
+        raise InputError(f"file exceeds {MAX_FILE_BYTES // 2**20} MiB", file=name, code="E001")
     return data
 
 
@@ -65,25 +65,25 @@ def loads(data: bytes | str, file: str = "<string>") -> Machine:
     except tomllib.TOMLDecodeError as exc:
         line = _toml_error_line(str(exc))
         message = re.sub(r"\s*\(at line \d+, column \d+\)|\s*\(at end of document\)", "", str(exc))
-        raise InputError(f"TOML syntax error: {message}", file=file, line=line) from None
+        raise InputError(f"TOML syntax error: {message}", file=file, line=line, code="E002") from None
     except RecursionError:
-        raise InputError("TOML nesting is too deep", file=file) from None
+        raise InputError("TOML nesting is too deep", file=file, code="E002") from None
     machine = validate(document, text, file)
-    machine._source = Source(file, hashlib.sha256(raw).hexdigest())
+    machine._source = Source(file, hashlib.sha256(raw).hexdigest(), key_lines(text))
     return machine
 
 
 def decode(raw: bytes, file: str) -> str:
     """UTF-8 text of a file (a BOM is allowed), or an InputError."""
     if b"\x00" in raw:
-        raise InputError("binary file (contains NUL bytes), not a TOML machine description", file=file)
+        raise InputError("binary file (contains NUL bytes), not a TOML machine description", file=file, code="E001")
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
         line = raw[: exc.start].count(b"\n") + 1
-        raise InputError(f"not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset {exc.start}); TOML files must be UTF-8", file=file, line=line) from None
+        raise InputError(f"not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset {exc.start}); TOML files must be UTF-8", file=file, line=line, code="E001") from None
     if not text.strip():
-        raise InputError("empty file; expected a machine description (try `dgvib init`)", file=file, line=1)
+        raise InputError("empty file; expected a machine description (try `dgvib init`)", file=file, line=1, code="E001")
     return text
 
 

@@ -11,7 +11,9 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Annotated, Any, Literal
 
-from dataclasses import dataclass
+import difflib
+import datetime as dt
+from dataclasses import dataclass, field
 
 from pydantic import (
     BaseModel,
@@ -25,7 +27,8 @@ from pydantic import (
 from pydantic_core import PydanticCustomError
 
 from dgvib.config.quantities import KINDS, convert
-from dgvib.physics.criteria import DEFAULT_ISOLATION_RATIO, DEFAULT_SEPARATION
+from dgvib.physics.criteria import DEFAULT_ISOLATION_RATIO, DEFAULT_SEPARATION, RULES_BY_CODE
+from dgvib.result import ROTOR
 
 #: Longest array accepted (stations, sections, mounts, masses): far above any
 #: real frame, low enough that a runaway generated file is refused quickly.
@@ -34,10 +37,11 @@ MAX_ITEMS = 10_000
 
 @dataclass(frozen=True)
 class Source:
-    """Where a machine description came from: the file as named, and its SHA-256."""
+    """Where a machine description came from: the file as named, its SHA-256, key lines."""
 
     file: str
     sha256: str
+    lines: dict[tuple[str | int, ...], int] = field(default_factory=dict, compare=False, repr=False)
 
 
 class KeyedError(ValueError):
@@ -209,6 +213,26 @@ class Criteria(_Table):
     isolation_ratio: _q("dimensionless", "Required rotor frequency / rigid-body frequency", gt=0, le=100) = DEFAULT_ISOLATION_RATIO  # type: ignore[valid-type]
 
 
+class Waiver(_Table):
+    """``[[waivers]]``: an engineering sign-off that accepts a failing check until a date."""
+
+    code: StrictStr = Field(description="Check code the waiver accepts, e.g. S203")
+    reason: Annotated[StrictStr, Field(min_length=1, max_length=10_000)] = Field(description="Why the failure is acceptable")
+    approved_by: Name = Field(description="Who signed it off")
+    expires: dt.date = Field(description="Last day the waiver holds (TOML date, e.g. 2027-06-30)")
+    excitation: StrictStr | None = Field(default=None, description="Only for checks against this excitation (its name)")
+
+    @model_validator(mode="after")
+    def _known(self) -> Waiver:
+        if self.code not in RULES_BY_CODE:
+            hint = difflib.get_close_matches(self.code, list(RULES_BY_CODE), n=1, cutoff=0.5)
+            extra = f" (did you mean '{hint[0]}'?)" if hint else f"; codes are {', '.join(RULES_BY_CODE)}"
+            raise KeyedError(("code",), f"unknown check code '{self.code}'{extra}")
+        if not self.reason.strip():
+            raise KeyedError(("reason",), "must say why the failure is acceptable")
+        return self
+
+
 class Machine(_Table):
     """A resiliently mounted generating set, as described by a machine file (format 1)."""
 
@@ -219,6 +243,7 @@ class Machine(_Table):
     rotor: Rotor
     excitations: list[Excitation] = Field(default_factory=list, max_length=1000, description="Further excitations")
     criteria: Criteria = Field(default_factory=Criteria, description="Acceptance criteria")
+    waivers: list[Waiver] = Field(default_factory=list, max_length=1000, description="Signed-off exceptions")
     _source: Source | None = PrivateAttr(default=None)
 
     @property
@@ -238,6 +263,10 @@ class Machine(_Table):
         for key, x in placed:
             if not lo - slack <= x <= hi + slack:
                 raise KeyedError(key, f"x = {x:g} m is outside the frame, which spans {lo:g} m to {hi:g} m")
+        names = {e.name for e in self.excitations} | {ROTOR}
+        for i, w in enumerate(self.waivers):
+            if w.excitation is not None and w.excitation not in names:
+                raise KeyedError(("waivers", i, "excitation"), f"no excitation named {w.excitation!r}; names are {', '.join(sorted(names))}")
         xs = [m.x for m in self.mounts]
         if max(xs) - min(xs) <= slack:
             raise KeyedError(

@@ -21,6 +21,7 @@ class Outcome:
     result: Result | None = None
     error: InputError | None = None
     sha256: str | None = None
+    valid: bool = False  # validated only (``dgvib validate``), not analysed
 
     @property
     def status(self) -> Literal["pass", "fail", "error"]:

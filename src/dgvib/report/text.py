@@ -15,8 +15,17 @@ from dgvib.result import ROTOR, Check, Result
 _STATUS_STYLE = {"pass": "bold green", "fail": "bold red", "error": "bold magenta"}
 
 
-def render(outcomes: Sequence[Outcome], file: IO[str], *, color: bool, width: int | None = None) -> None:
-    """Write the report of every file, then a one-line summary when there are several."""
+def render(
+    outcomes: Sequence[Outcome], file: IO[str], *, color: bool, width: int | None = None, concise: bool = False
+) -> None:
+    """Write the report of every file, then a one-line summary when there are several.
+
+    ``concise``: only one line per finding (``file:line: CODE message``) and the
+    summary, for CI logs.
+    """
+    if concise:
+        _concise(outcomes, file)
+        return
     from rich.console import Console
 
     console = Console(
@@ -25,7 +34,7 @@ def render(outcomes: Sequence[Outcome], file: IO[str], *, color: bool, width: in
         no_color=not color,
         color_system="auto" if color else None,
         highlight=False,
-        width=width or (None if color else 100),
+        width=width or (None if color else 120),
         emoji=False,
         soft_wrap=True,
     )
@@ -41,6 +50,19 @@ def render(outcomes: Sequence[Outcome], file: IO[str], *, color: bool, width: in
         s = summary(outcomes)
         console.print()
         console.print(f"{s['files']} files: {s['passed']} passed, {s['failed']} failed, {s['errors']} could not be evaluated")
+
+
+def _concise(outcomes: Sequence[Outcome], file: IO[str]) -> None:
+    for o in outcomes:
+        if o.error is not None:
+            file.write(f"{o.error} [{o.error.code}]\n")
+            continue
+        assert o.result is not None
+        for c in o.result.failed:
+            where = f"{o.file}:{c.line}" if c.line else o.file
+            file.write(f"{where}: {c.code} {c.name}: {_margin_text(c)}\n")
+    s = summary(outcomes)
+    file.write(f"dgvib: {s['files']} files: {s['passed']} passed, {s['failed']} failed, {s['errors']} could not be evaluated\n")
 
 
 def _escape(text: str) -> str:
@@ -135,6 +157,14 @@ def _result(console: Any, r: Result, file: str) -> None:
         t3.add_row(_escape(mount.name), f"{mount.x:.3f}", str(mount.count), f"{mount.stiffness / 1e6:.3g}", f"{force:.4g}")
     console.print(t3)
 
+    for c in r.checks:
+        if c.status == "waived" or (c.waiver and c.status == "fail"):
+            w = c.waiver or {}
+            state = "waived" if c.status == "waived" else "waiver EXPIRED"
+            console.print(
+                f"  {c.code} {_escape(c.name)}: {state} until {w.get('expires')} by {_escape(w.get('approved_by', ''))}: "
+                f"{_escape(w.get('reason', ''))}"
+            )
     failed = r.failed
     if failed:
         console.print(f"[{_STATUS_STYLE['fail']}]FAIL[/]: {len(failed)} of {len(r.checks)} checks fail")

@@ -1,0 +1,27 @@
+"""``dgvib check --format json-lines``: one JSON record per file, streamed.
+
+Each line is the result record of :func:`dgvib.report.json.record` (the same
+record as in the ``results`` array of the JSON document), compact, on one line.
+No summary line: the CLI writes each line as soon as its file is checked, so a
+consumer can read the stream before the run ends.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterable
+
+from dgvib.report.json import record
+from dgvib.report.outcome import Outcome
+
+
+def line(outcome: Outcome) -> str:
+    """One file's record as a single JSON line, ending in ``"\\n"``."""
+    # json.dumps escapes control characters (including newlines) inside strings,
+    # so a record can never span two lines; U+2028/U+2029 are valid JSON as they are.
+    return json.dumps(record(outcome), ensure_ascii=False, allow_nan=False, separators=(",", ":")) + "\n"
+
+
+def render(outcomes: Iterable[Outcome]) -> str:
+    """Every record, one per line (what the stream adds up to)."""
+    return "".join(line(o) for o in outcomes)

@@ -1,0 +1,112 @@
+"""``dgvib check --format junit``: JUnit XML for GitLab, Jenkins and other CI test reports.
+
+The common JUnit schema (``testsuites > testsuite > testcase > failure | error |
+skipped``): a ``<testsuite>`` per file, named by its path as given, with a
+``<testcase>`` per check (classname = the file, name = ``"CODE check name"``).
+A failed check is a ``<failure type="CODE">``, a waived check is ``<skipped>``
+with the sign-off, and a file that could not be evaluated (a TOML syntax error,
+an invalid description, ...) is one ``<testcase>`` holding an
+``<error type="E00x">``, so broken files show up in the test report, not only on
+stderr. Attributes outside the common schema (timestamps, hostnames, file/line
+on test cases) are left out: the output depends only on the outcomes, and the
+location of a finding is in the text of its failure or error.
+"""
+
+from __future__ import annotations
+
+import re
+import xml.etree.ElementTree as ET
+from collections.abc import Sequence
+
+from dgvib.errors import ERROR_CODES, InputError
+from dgvib.report.outcome import Outcome
+from dgvib.report.text import _margin_text
+from dgvib.result import Check
+
+#: Characters that XML 1.0 does not allow, even escaped (C0 controls but tab,
+#: newline and carriage return; surrogates; U+FFFE, U+FFFF). ElementTree writes
+#: them as they are, which makes the file unparsable, so they are shown as \\xNN.
+_ILLEGAL_XML = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ud800-\udfff\ufffe\uffff]")
+
+
+def _xml_text(text: str) -> str:
+    return _ILLEGAL_XML.sub(lambda m: f"\\x{ord(m.group()):02x}" if ord(m.group()) < 0x100 else f"\\u{ord(m.group()):04x}", text)
+
+
+def _sub(parent: ET.Element, tag: str, text: str | None = None, **attrib: str) -> ET.Element:
+    element = ET.SubElement(parent, tag, {k: _xml_text(v) for k, v in attrib.items()})
+    if text is not None:
+        element.text = _xml_text(text)
+    return element
+
+
+def _where(file: str, key: str | None, line: int | None) -> str:
+    place = f"{file}:{line}" if line is not None else file
+    return f"{place} ({key})" if key else place
+
+
+def testcase_name(check: Check) -> str:
+    """``"S101 mounted bending p vs rotor 1×"``."""
+    return f"{check.code} {check.name}"
+
+
+def error_testcase_name(error: InputError) -> str:
+    """``"E002 TOML syntax error"``: the code and what it stands for."""
+    return f"{error.code} {ERROR_CODES.get(error.code, 'input error')}"
+
+
+def _check_case(suite: ET.Element, file: str, check: Check) -> None:
+    case = _sub(suite, "testcase", classname=file, name=testcase_name(check))
+    detail = _margin_text(check)
+    if check.status == "fail":
+        body = f"{_where(file, check.key, check.line)}: {check.code} {check.name}: {detail}"
+        if check.waiver:
+            body += (f"\nwaiver expired on {check.waiver.get('expires')} "
+                     f"(approved by {check.waiver.get('approved_by')}: {check.waiver.get('reason')})")
+        _sub(case, "failure", body, message=f"{check.name}: {detail}", type=check.code)
+    elif check.status == "waived":
+        w = check.waiver or {}
+        _sub(case, "skipped", f"{_where(file, check.key, check.line)}: {check.code} {check.name}: {detail}",
+             message=f"waived: {w.get('reason', '')} ({w.get('approved_by', '')}, {w.get('expires', '')})")
+
+
+def _error_case(suite: ET.Element, file: str, error: InputError) -> None:
+    case = _sub(suite, "testcase", classname=file, name=error_testcase_name(error))
+    what = f"{error.key}: {error.message}" if error.key else error.message
+    _sub(case, "error", f"{_where(file, None, error.line)}: {error.code} {what}", message=what, type=error.code)
+
+
+def tree(outcomes: Sequence[Outcome]) -> ET.Element:
+    """The ``<testsuites>`` element."""
+    root = ET.Element("testsuites", name="dgvib")
+    totals = dict.fromkeys(("tests", "failures", "errors", "skipped"), 0)
+    for outcome in outcomes:
+        suite = _sub(root, "testsuite", name=outcome.file)
+        if outcome.result is not None:
+            checks = outcome.result.checks
+            counts = {
+                "tests": len(checks),
+                "failures": sum(c.status == "fail" for c in checks),
+                "errors": 0,
+                "skipped": sum(c.status == "waived" for c in checks),
+            }
+            for check in checks:
+                _check_case(suite, outcome.file, check)
+        else:
+            assert outcome.error is not None
+            counts = {"tests": 1, "failures": 0, "errors": 1, "skipped": 0}
+            _error_case(suite, outcome.file, outcome.error)
+        # Attribute order of the schema: name, tests, failures, errors, skipped.
+        for k, v in counts.items():
+            suite.set(k, str(v))
+            totals[k] += v
+    for k in ("tests", "failures", "errors"):  # <testsuites> has no skipped attribute in the schema
+        root.set(k, str(totals[k]))
+    return root
+
+
+def render(outcomes: Sequence[Outcome]) -> str:
+    """The JUnit XML document, UTF-8, indented, ending in a newline."""
+    root = tree(outcomes)
+    ET.indent(root)
+    return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"

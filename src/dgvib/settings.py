@@ -1,0 +1,142 @@
+"""Project settings: default criteria and rule selection for a tree of machine files.
+
+Discovery is ruff's: the closest ``dgvib.toml``, or ``pyproject.toml`` with a
+``[tool.dgvib]`` table, in the machine file's folder or above it applies, and
+only that one (no merging of several files). ``--config FILE`` names one for
+every file; ``--isolated`` ignores them all. A machine file's own
+``[criteria]`` keys override the project's, which override the built-in defaults.
+"""
+
+from __future__ import annotations
+
+import os
+import tomllib
+from dataclasses import dataclass, field
+from functools import lru_cache
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from dgvib.config.model import Criteria, Machine
+from dgvib.errors import InputError
+
+
+class _Table(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class SettingsCriteria(_Table):
+    """``[criteria]`` of a settings file: like a machine file's, every key optional."""
+
+    separation: float | None = Field(default=None, gt=0, lt=1, allow_inf_nan=False)
+    isolation_ratio: float | None = Field(default=None, gt=0, le=100, allow_inf_nan=False)
+
+
+class SettingsFile(_Table):
+    """A ``dgvib.toml`` (or ``[tool.dgvib]``)."""
+
+    criteria: SettingsCriteria = Field(default_factory=SettingsCriteria)
+    select: list[str] = Field(default_factory=list, description="Check code prefixes to run (all when empty)")
+    ignore: list[str] = Field(default_factory=list, description="Check code prefixes to skip")
+    exclude: list[str] = Field(default_factory=list, description="Globs skipped in directory searches")
+
+
+@dataclass(frozen=True)
+class Settings:
+    """The settings that apply to a machine file, and where they came from."""
+
+    source: str | None = None
+    criteria: dict[str, float] = field(default_factory=dict)
+    select: tuple[str, ...] = ()
+    ignore: tuple[str, ...] = ()
+    exclude: tuple[str, ...] = ()
+
+
+DEFAULTS = Settings()
+
+
+def read_settings(path: str) -> Settings:
+    """Read a ``dgvib.toml`` or a ``pyproject.toml`` (its ``[tool.dgvib]``)."""
+    try:
+        with open(path, "rb") as fh:
+            document = tomllib.load(fh)
+    except OSError as exc:
+        raise InputError(f"cannot read settings ({exc.strerror or exc})", file=path, code="E005") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise InputError(f"TOML syntax error in settings: {exc}", file=path, code="E005") from None
+    table: Any = document
+    prefix = ""
+    if os.path.basename(path) == "pyproject.toml":
+        table = document.get("tool", {}).get("dgvib", {})
+        prefix = "tool.dgvib."
+    try:
+        parsed = SettingsFile.model_validate(table)
+    except ValidationError as exc:
+        err = exc.errors(include_url=False)[0]
+        key = prefix + ".".join(str(p) for p in err["loc"])
+        raise InputError(f"{err['msg']}", file=path, key=key, code="E005") from None
+    return Settings(
+        source=path,
+        criteria={k: v for k, v in parsed.criteria.model_dump().items() if v is not None},
+        select=tuple(parsed.select),
+        ignore=tuple(parsed.ignore),
+        exclude=tuple(parsed.exclude),
+    )
+
+
+@lru_cache(maxsize=1024)
+def _settings_in(folder: str) -> Settings | None:
+    """The settings file in ``folder`` itself, or None."""
+    own = os.path.join(folder, "dgvib.toml")
+    if os.path.isfile(own):
+        return read_settings(own)
+    pyproject = os.path.join(folder, "pyproject.toml")
+    if os.path.isfile(pyproject):
+        try:
+            with open(pyproject, "rb") as fh:
+                has_table = "dgvib" in tomllib.load(fh).get("tool", {})
+        except (OSError, tomllib.TOMLDecodeError, UnicodeDecodeError):
+            has_table = False  # someone else's broken pyproject is not ours to judge
+        if has_table:
+            return read_settings(pyproject)
+    return None
+
+
+def discover(machine_file: str) -> Settings:
+    """Settings for ``machine_file``: the closest settings file at or above its folder."""
+    folder = os.path.dirname(os.path.abspath(machine_file))
+    while True:
+        found = _settings_in(folder)
+        if found is not None:
+            return found
+        parent = os.path.dirname(folder)
+        if parent == folder:
+            return DEFAULTS
+        folder = parent
+
+
+def apply_criteria(machine: Machine, settings: Settings) -> Machine:
+    """The machine with project criteria filled in where its own file is silent."""
+    if not settings.criteria:
+        return machine
+    given = machine.criteria.model_fields_set
+    merged = {**settings.criteria, **{k: getattr(machine.criteria, k) for k in given}}
+    return machine.model_copy(update={"criteria": Criteria(**merged)})
+
+
+def describe(machine_file: str, settings: Settings, machine: Machine | None) -> list[str]:
+    """Lines for ``--show-settings``: each setting, its value and where it comes from."""
+    lines = [f"machine file: {machine_file}", f"settings file: {settings.source or '(none: built-in defaults)'}"]
+    given = machine.criteria.model_fields_set if machine is not None else set()
+    for name, f in Criteria.model_fields.items():
+        if name in given and machine is not None:
+            value, origin = getattr(machine.criteria, name), "machine file"
+        elif name in settings.criteria:
+            value, origin = settings.criteria[name], settings.source or ""
+        else:
+            value, origin = f.default, "built-in default"
+        lines.append(f"criteria.{name} = {value:g}   ({origin})")
+    lines.append(f"select = {list(settings.select)}")
+    lines.append(f"ignore = {list(settings.ignore)}")
+    lines.append(f"exclude = {list(settings.exclude)}")
+    return lines
