@@ -85,7 +85,13 @@ def analyse(machine: Machine, *, elements: int = frame.DEFAULT_ELEMENTS, today: 
         points=[*x_mount, rotor.x],
         elements=elements,
     )
-    lam, shapes = frame.free_modes(fm, 1)
+    try:
+        lam, shapes = frame.free_modes(fm, 1)
+    except np.linalg.LinAlgError:
+        raise ModelError(
+            "the frame's finite-element stiffness is numerically singular (extreme ratios of section stiffness?)",
+            key="frame.bending_stiffness",
+        ) from None
     g_dof = frame.normalise_shape(shapes[:, 0])
     x_c = fm.centre_of_mass
     mass_fe, r = fm.mass, fm.rigid
@@ -100,8 +106,8 @@ def analyse(machine: Machine, *, elements: int = frame.DEFAULT_ELEMENTS, today: 
     m1 = float(r[:, 0] @ mass_fe @ g_dof)
     m2 = float(r[:, 1] @ mass_fe @ g_dof)
 
-    g_mount = g_dof[fm.index(x_mount)]
-    g_xf = float(g_dof[fm.index([rotor.x])][0])
+    g_mount = fm.rows(x_mount) @ g_dof
+    g_xf = float((fm.rows([rotor.x]) @ g_dof)[0])
     xm = x_mount - x_c
     xf = rotor.x - x_c
 
@@ -116,7 +122,7 @@ def analyse(machine: Machine, *, elements: int = frame.DEFAULT_ELEMENTS, today: 
     kr, mr = modal.reduced_matrices(big_m, m_total, j_pitch, c1, c2, c3, c0, cx, k)
     try:
         p_cpl, vectors = modal.coupled_modes(kr, mr)
-        full = np.sqrt(frame.mounted_modes(fm, fm.index(x_mount), c_mount, 3))
+        full = np.sqrt(frame.mounted_modes(fm, x_mount, c_mount, 3))
     except np.linalg.LinAlgError:
         raise ModelError("the reduced stiffness matrix is not positive definite: the mounts do not hold the frame", key="mounts") from None
     shares = modal.kinetic_energy_shares(vectors, mr)

@@ -8,6 +8,7 @@ pydantic, rich) are imported inside the commands so that ``--help`` is instant.
 from __future__ import annotations
 
 import datetime as dt
+import hashlib
 import os
 import sys
 from collections.abc import Iterator, Sequence
@@ -111,7 +112,7 @@ def evaluate(target: Target, options: Options = Options()) -> Outcome:
     Never raises for bad input: the problem becomes the outcome's error.
     """
     from dgvib.analysis import analyse
-    from dgvib.config.loader import load, loads
+    from dgvib.config.loader import loads, read_bytes
     from dgvib.discover import STDIN
     from dgvib.errors import InputError
     from dgvib.report.outcome import Outcome
@@ -122,8 +123,9 @@ def evaluate(target: Target, options: Options = Options()) -> Outcome:
         return Outcome(name, error=target.error)
     sha = None
     try:
-        machine = loads(options.stdin or b"", file=name) if target.path == STDIN else load(target.path)
-        sha = machine.source.sha256 if machine.source else None
+        raw = (options.stdin or b"") if target.path == STDIN else read_bytes(target.path)
+        sha = hashlib.sha256(raw).hexdigest()
+        machine = loads(raw, file=name)
         if not options.analyse:
             return Outcome(name, sha256=sha, valid=True)
         project = settings_for(name, options)
@@ -297,10 +299,10 @@ def check(
 
 
 def _report(outcomes: list[Outcome], fmt: Format, output: Path | None, force: bool, *, quiet: bool) -> None:
-    if fmt is not Format.text:
+    if fmt is not Format.github:
         for o in outcomes:
-            if o.error is not None and fmt is not Format.github:
-                typer.echo(f"dgvib: {o.error}", err=True)  # one line for the job log
+            if o.error is not None:
+                typer.echo(f"dgvib: {o.error} [{o.error.code}]", err=True)  # one line each, for the log
     if fmt is Format.text:
         from dgvib.report import text as text_report
 

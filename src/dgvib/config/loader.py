@@ -109,7 +109,10 @@ def format_key(path: Path) -> str:
 
 
 def _input_error(exc: ValidationError, text: str, file: str) -> InputError:
-    error = exc.errors(include_url=False)[0]
+    errors = exc.errors(include_url=False)
+    # A misspelt key shows up twice: as unknown, and its real name as missing.
+    # The unknown key is the cause (and has the "did you mean").
+    error = next((e for e in errors if e["type"] == "extra_forbidden"), errors[0])
     path: Path = tuple(p for p in error["loc"] if isinstance(p, (str, int)))
     kind = error["type"]
     ctx = error.get("ctx") or {}

@@ -46,6 +46,7 @@ def key_lines(text: str) -> dict[Path, int]:
                 for other in [k for k in counters if len(k) > len(names) and k[: len(names)] == names]:
                     del counters[other]
                 table = (*_resolve(names, counters), index)
+                lines.setdefault(table[:-1], number)  # the array of tables as a whole
             else:
                 table = _resolve(names, counters)
             lines.setdefault(table, number)

@@ -82,6 +82,9 @@ _BASES: dict[str, tuple[float, tuple[int, int, int], str]] = {
 _PREFIXED = ("m", "g", "t", "s", "N", "Hz")
 _PREFIXES = {"G": 1e9, "M": 1e6, "k": 1e3, "c": 1e-2, "m": 1e-3, "µ": 1e-6, "u": 1e-6, "n": 1e-9}
 _NUMBER = re.compile(r"\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
+# A number, then the end, a space or the start of a unit: not "kN/mm" (pint: 1 kN/mm)
+# nor "1.2.3" (pint: 1.2 × .3).
+_LEADING_NUMBER = re.compile(r"\s*[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?(?![\d.eE])")
 _FACTOR = re.compile(r"\s*([*/·]?)\s*([A-Za-zµ]+)(?:\s*(?:\^|\*\*)\s*([-+]?\d))?")
 
 
@@ -104,6 +107,8 @@ def convert(text: str, kind: Kind) -> float:
         raise ValueError("empty string; expected a number or a quantity such as '2500 mm'")
     if len(text) > MAX_QUANTITY_LENGTH:
         raise ValueError(f"quantity string longer than {MAX_QUANTITY_LENGTH} characters")
+    if not _LEADING_NUMBER.match(text):
+        raise ValueError(f"cannot read {text!r} as a quantity: expected a number, then a unit, e.g. '4.5 kN/mm'")
     fast = _fast_convert(text, kind)
     if fast is not None:
         return fast

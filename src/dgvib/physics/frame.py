@@ -95,6 +95,13 @@ def element_mass(mass_per_length: ArrayLike, length: ArrayLike) -> FloatArray:
     return m * (mu * h / 420.0)[:, None, None]
 
 
+#: Breakpoints closer than this fraction of the target element length are one
+#: node: a sliver element (EJ/h³ with tiny h) would make K numerically singular.
+#: A mount or mass that falls inside an element is applied through the Hermite
+#: shape functions at its exact position instead.
+SLIVER = 0.1
+
+
 def mesh_nodes(
     stations: ArrayLike, points: ArrayLike = (), elements: int = DEFAULT_ELEMENTS
 ) -> FloatArray:
@@ -102,14 +109,15 @@ def mesh_nodes(
 
     Each interval between consecutive breakpoints gets ``ceil(elements · len/L)``
     equal elements (at least one), so the mesh is close to uniform with about
-    ``elements`` elements in all.
+    ``elements`` elements in all. Breakpoints closer than ``SLIVER · L/elements``
+    to the previous one are dropped (the frame's ends are always kept).
 
     Parameters
     ----------
     stations : array_like
         Section boundaries, strictly increasing. [m]
     points : array_like
-        Further positions that must be nodes (mounts, lumped masses, force). [m]
+        Further positions that should be nodes (mounts, lumped masses, force). [m]
     elements : int
         Target number of elements along the frame.
 
@@ -119,26 +127,70 @@ def mesh_nodes(
         Sorted node positions. [m]
     """
     st = np.asarray(stations, dtype=float)
-    breaks = np.unique(np.concatenate([st, np.asarray(points, dtype=float).ravel()]))
     length = st[-1] - st[0]
-    # Points closer than this to a station are the same node: a mount "at" a
-    # station given with round-off must not create a sliver element.
-    breaks = breaks[np.concatenate([[True], np.diff(breaks) > 1e-9 * length])]
-    pieces = [breaks[:1]]
+    tol = SLIVER * length / elements
+    candidates = np.unique(np.concatenate([st, np.asarray(points, dtype=float).ravel()]))
+    candidates = candidates[(candidates > st[0] + tol) & (candidates < st[-1] - tol)]
+    breaks = [st[0]]
+    for x in candidates:
+        if x - breaks[-1] >= tol:
+            breaks.append(float(x))
+    breaks.append(float(st[-1]))
+    pieces = [np.array(breaks[:1])]
     for a, b in zip(breaks[:-1], breaks[1:]):
         n = max(1, int(np.ceil(elements * (b - a) / length - 1e-9)))
         pieces.append(np.linspace(a, b, n + 1)[1:])
     return np.concatenate(pieces)
 
 
-def node_index(nodes: FloatArray, x: ArrayLike) -> NDArray[np.intp]:
-    """Index of the node nearest to each position ``x`` (which are nodes)."""
-    idx = np.searchsorted(nodes, np.asarray(x, dtype=float))
-    idx = np.clip(idx, 1, nodes.size - 1)
-    left = nodes[idx - 1]
-    right = nodes[idx]
-    xx = np.asarray(x, dtype=float)
-    return np.where(np.abs(xx - left) <= np.abs(right - xx), idx - 1, idx)
+def element_properties(
+    nodes: FloatArray, stations: ArrayLike, mass_per_length: ArrayLike, bending_stiffness: ArrayLike
+) -> tuple[FloatArray, FloatArray]:
+    """Mass per length and E·J of each element from the piecewise-constant sections.
+
+    An element inside one section takes its values. One that spans a dropped
+    sliver section takes the length-weighted mean of m (mass is kept exactly)
+    and of 1/EJ (flexibilities in series add under a common bending moment).
+
+    Returns
+    -------
+    (mass_per_length, bending_stiffness) : ndarray, shape (elements,)
+        [kg/m], [N·m²]
+    """
+    st = np.asarray(stations, dtype=float)
+    mu = np.asarray(mass_per_length, dtype=float)
+    flex = 1.0 / np.asarray(bending_stiffness, dtype=float)
+    # Cumulative integrals of m and 1/EJ at the stations, then at the nodes.
+    cum_m = np.concatenate([[0.0], np.cumsum(mu * np.diff(st))])
+    cum_f = np.concatenate([[0.0], np.cumsum(flex * np.diff(st))])
+    at_m = np.interp(nodes, st, cum_m)
+    at_f = np.interp(nodes, st, cum_f)
+    h = np.diff(nodes)
+    return np.diff(at_m) / h, h / np.diff(at_f)
+
+
+def shape_functions(nodes: FloatArray, x: ArrayLike, derivative: bool = False) -> FloatArray:
+    """Rows that evaluate a DOF-space shape (or its slope) at positions ``x``.
+
+    Hermite cubic interpolation on the element that contains each x; at a
+    node the row is a unit vector on that node's DOF.
+
+    Returns
+    -------
+    ndarray, shape (len(x), 2·nodes)
+    """
+    xx = np.atleast_1d(np.asarray(x, dtype=float))
+    e = np.clip(np.searchsorted(nodes, xx, side="right") - 1, 0, nodes.size - 2)
+    h = nodes[e + 1] - nodes[e]
+    s = np.clip((xx - nodes[e]) / h, 0.0, 1.0)
+    if derivative:
+        n = np.stack([(-6 * s + 6 * s**2) / h, 1 - 4 * s + 3 * s**2, (6 * s - 6 * s**2) / h, -2 * s + 3 * s**2], axis=1)
+    else:
+        n = np.stack([1 - 3 * s**2 + 2 * s**3, h * (s - 2 * s**2 + s**3), 3 * s**2 - 2 * s**3, h * (-(s**2) + s**3)], axis=1)
+    rows = np.zeros((xx.size, 2 * nodes.size))
+    cols = 2 * e[:, None] + np.arange(4)[None, :]
+    np.put_along_axis(rows, cols, n, axis=1)
+    return rows
 
 
 def assemble(
@@ -161,18 +213,17 @@ def assemble(
     mass_per_length, bending_stiffness : array_like
         Per section. [kg/m], [N·m²]
     mass_x, mass, inertia : array_like
-        Lumped masses: positions (nodes) [m], masses [kg] and pitch inertias
-        about their own centres [kg·m²].
+        Lumped masses: positions [m], masses [kg] and pitch inertias about
+        their own centres [kg·m²], applied through the shape functions.
 
     Returns
     -------
     (K, M) : ndarray, shape (2·nodes, 2·nodes)
     """
-    st = np.asarray(stations, dtype=float)
     h = np.diff(nodes)
-    section = np.clip(np.searchsorted(st, 0.5 * (nodes[:-1] + nodes[1:])) - 1, 0, st.size - 2)
-    ke = element_stiffness(np.asarray(bending_stiffness, dtype=float)[section], h)
-    me = element_mass(np.asarray(mass_per_length, dtype=float)[section], h)
+    mu, ej = element_properties(nodes, stations, mass_per_length, bending_stiffness)
+    ke = element_stiffness(ej, h)
+    me = element_mass(mu, h)
     ndof = 2 * nodes.size
     dofs = 2 * np.arange(h.size)[:, None] + np.arange(4)[None, :]
     rows = np.broadcast_to(dofs[:, :, None], ke.shape)
@@ -181,9 +232,11 @@ def assemble(
     m = np.zeros((ndof, ndof))
     np.add.at(k, (rows, cols), ke)
     np.add.at(m, (rows, cols), me)
-    at = 2 * node_index(nodes, mass_x)
-    np.add.at(m, (at, at), np.asarray(mass, dtype=float))
-    np.add.at(m, (at + 1, at + 1), np.asarray(inertia, dtype=float))
+    if np.size(mass_x):
+        nw = shape_functions(nodes, mass_x)
+        nt = shape_functions(nodes, mass_x, derivative=True)
+        m += nw.T @ (np.asarray(mass, dtype=float)[:, None] * nw)
+        m += nt.T @ (np.asarray(inertia, dtype=float)[:, None] * nt)
     return k, m
 
 
@@ -259,9 +312,9 @@ class FrameModel:
     mass_z: FloatArray
     centre_of_mass: float
 
-    def index(self, x: ArrayLike) -> NDArray[np.intp]:
-        """Deflection-DOF index of the nodes at positions ``x`` (file coordinates)."""
-        return 2 * node_index(self.nodes, x)
+    def rows(self, x: ArrayLike, derivative: bool = False) -> FloatArray:
+        """Rows evaluating a DOF-space shape (or its slope) at ``x`` (file coordinates)."""
+        return shape_functions(self.nodes, x, derivative)
 
 
 def frame_model(
@@ -325,15 +378,15 @@ def normalise_shape(shape: FloatArray) -> FloatArray:
 
 
 def mounted_modes(
-    model: FrameModel, mount_dof: ArrayLike, mount_stiffness: ArrayLike, count: int = 3
+    model: FrameModel, mount_x: ArrayLike, mount_stiffness: ArrayLike, count: int = 3
 ) -> FloatArray:
     """Lowest natural frequencies² of the full FE frame on vertical springs.
 
     Parameters
     ----------
     model : FrameModel
-    mount_dof : array_like of int
-        Deflection-DOF index of each spring (:meth:`FrameModel.index`).
+    mount_x : array_like
+        Spring positions, file coordinates. [m]
     mount_stiffness : array_like
         Total stiffness at each position (count × one mount). [N/m]
     count : int
@@ -351,7 +404,7 @@ def mounted_modes(
     """
     r, z = model.rigid, model.complement
     t = np.hstack([r, z])
-    rows = t[np.asarray(mount_dof, dtype=np.intp), :]
+    rows = model.rows(mount_x) @ t
     ks = rows.T @ (np.asarray(mount_stiffness, dtype=float)[:, None] * rows)
     nr = r.shape[1]
     ks[nr:, nr:] += model.stiffness_z
@@ -363,14 +416,5 @@ def mounted_modes(
 
 
 def interpolate_shape(nodes: FloatArray, shape: FloatArray, x: ArrayLike) -> FloatArray:
-    """Hermite interpolation of a DOF-space shape at positions ``x`` (file coordinates). [m]"""
-    xx = np.asarray(x, dtype=float)
-    e = np.clip(np.searchsorted(nodes, xx) - 1, 0, nodes.size - 2)
-    h = nodes[e + 1] - nodes[e]
-    s = (xx - nodes[e]) / h
-    n1 = 1 - 3 * s**2 + 2 * s**3
-    n2 = h * (s - 2 * s**2 + s**3)
-    n3 = 3 * s**2 - 2 * s**3
-    n4 = h * (-(s**2) + s**3)
-    w, th = shape[0::2], shape[1::2]
-    return n1 * w[e] + n2 * th[e] + n3 * w[e + 1] + n4 * th[e + 1]
+    """Hermite interpolation of a DOF-space shape at positions ``x`` (file coordinates)."""
+    return shape_functions(nodes, x) @ shape

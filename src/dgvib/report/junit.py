@@ -20,7 +20,7 @@ from collections.abc import Sequence
 
 from dgvib.errors import ERROR_CODES, InputError
 from dgvib.report.outcome import Outcome
-from dgvib.report.text import _margin_text
+from dgvib.report.text import margin_text
 from dgvib.result import Check
 
 #: Characters that XML 1.0 does not allow, even escaped (C0 controls but tab,
@@ -29,8 +29,13 @@ from dgvib.result import Check
 _ILLEGAL_XML = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ud800-\udfff\ufffe\uffff]")
 
 
+def _visible(match: re.Match[str]) -> str:
+    code = ord(match.group())
+    return f"\\x{code:02x}" if code < 0x100 else f"\\u{code:04x}"
+
+
 def _xml_text(text: str) -> str:
-    return _ILLEGAL_XML.sub(lambda m: f"\\x{ord(m.group()):02x}" if ord(m.group()) < 0x100 else f"\\u{ord(m.group()):04x}", text)
+    return _ILLEGAL_XML.sub(_visible, text)
 
 
 def _sub(parent: ET.Element, tag: str, text: str | None = None, **attrib: str) -> ET.Element:
@@ -57,7 +62,7 @@ def error_testcase_name(error: InputError) -> str:
 
 def _check_case(suite: ET.Element, file: str, check: Check) -> None:
     case = _sub(suite, "testcase", classname=file, name=testcase_name(check))
-    detail = _margin_text(check)
+    detail = margin_text(check)
     if check.status == "fail":
         body = f"{_where(file, check.key, check.line)}: {check.code} {check.name}: {detail}"
         if check.waiver:
@@ -92,8 +97,10 @@ def tree(outcomes: Sequence[Outcome]) -> ET.Element:
             }
             for check in checks:
                 _check_case(suite, outcome.file, check)
+        elif outcome.error is None:  # validated only (``dgvib validate``): one passing case
+            counts = {"tests": 1, "failures": 0, "errors": 0, "skipped": 0}
+            _sub(suite, "testcase", classname=outcome.file, name="valid machine description")
         else:
-            assert outcome.error is not None
             counts = {"tests": 1, "failures": 0, "errors": 1, "skipped": 0}
             _error_case(suite, outcome.file, outcome.error)
         # Attribute order of the schema: name, tests, failures, errors, skipped.

@@ -25,8 +25,10 @@ class Outcome:
 
     @property
     def status(self) -> Literal["pass", "fail", "error"]:
-        """pass, fail, or error (could not be evaluated)."""
-        return self.result.status if self.result is not None else "error"
+        """pass, fail, or error (could not be evaluated); a validated-only file counts as pass."""
+        if self.result is not None:
+            return self.result.status
+        return "pass" if self.valid and self.error is None else "error"
 
 
 def summary(outcomes: Sequence[Outcome]) -> dict[str, int]:

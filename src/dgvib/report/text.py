@@ -43,9 +43,9 @@ def render(
             console.print()
         if outcome.result is not None:
             _result(console, outcome.result, outcome.file)
-        else:
-            assert outcome.error is not None
-            console.print(f"[{_STATUS_STYLE['error']}]ERROR[/] {_escape(str(outcome.error))}")
+        elif outcome.error is not None:
+            # The one-line message goes to stderr (cli); here a pointer only.
+            console.print(f"[{_STATUS_STYLE['error']}]ERROR[/] {_escape(outcome.file)}: could not be evaluated [{outcome.error.code}]")
     if len(outcomes) > 1:
         s = summary(outcomes)
         console.print()
@@ -54,13 +54,11 @@ def render(
 
 def _concise(outcomes: Sequence[Outcome], file: IO[str]) -> None:
     for o in outcomes:
-        if o.error is not None:
-            file.write(f"{o.error} [{o.error.code}]\n")
-            continue
-        assert o.result is not None
+        if o.result is None:
+            continue  # errors are on stderr
         for c in o.result.failed:
             where = f"{o.file}:{c.line}" if c.line else o.file
-            file.write(f"{where}: {c.code} {c.name}: {_margin_text(c)}\n")
+            file.write(f"{where}: {c.code} {c.name}: {margin_text(c)}\n")
     s = summary(outcomes)
     file.write(f"dgvib: {s['files']} files: {s['passed']} passed, {s['failed']} failed, {s['errors']} could not be evaluated\n")
 
@@ -169,7 +167,7 @@ def _result(console: Any, r: Result, file: str) -> None:
     if failed:
         console.print(f"[{_STATUS_STYLE['fail']}]FAIL[/]: {len(failed)} of {len(r.checks)} checks fail")
         for c in failed:
-            console.print(f"  {c.code} {_escape(c.name)}: {_margin_text(c)}")
+            console.print(f"  {c.code} {_escape(c.name)}: {margin_text(c)}")
     else:
         console.print(f"[{_STATUS_STYLE['pass']}]PASS[/]: all {len(r.checks)} checks pass")
     console.print(f"  risk: {_escape(r.risk.message)}")
@@ -189,7 +187,7 @@ def _um(metres: float) -> str:
     return f"{metres * 1e6:.3g} µm"
 
 
-def _margin_text(c: Check) -> str:
+def margin_text(c: Check) -> str:
     if c.kind == "separation":
         return f"{c.frequency_hz:.2f} Hz is only {_pct(c.margin)} from {c.excitation_hz:.2f} Hz; it must lie outside ±{c.required:.0%}"
     return f"ratio {c.margin:.2f} (at least {c.required:g} required)"

@@ -1,0 +1,249 @@
+"""JSON Schema of the machine description (format 1), for editors and CI validators.
+
+One source of truth: the schema is generated from :class:`dgvib.config.model.Machine`
+(``Machine.model_json_schema()``) and post-processed so that the tools people point at
+a TOML file accept it:
+
+- Taplo / Even Better TOML (a ``#:schema ./dgvib.schema.json`` line gives completion
+  and inline errors; its validator is a Rust JSON Schema implementation) and
+  ``check-jsonschema`` (Python ``jsonschema``, reads TOML natively);
+- so: JSON Schema draft-07, ``definitions`` instead of ``$defs``, ``enum`` instead of
+  ``const``, no ``null`` branches (TOML has no null), pydantic's leaked ``gt``/``ge``/
+  ``lt``/``le`` on quantities turned into ``exclusiveMinimum``/``minimum``/... of the
+  number branch, and ``additionalProperties: false`` on every table.
+
+A quantity is ``anyOf`` a number (in the unit the description names) or a string
+"<number> <unit>" (``"4.5 kN/mm"``). The string form is checked only for its shape:
+pint decides the unit and its dimension when dgvib reads the file.
+
+Native TOML dates (``waivers.expires = 2027-06-30``) appear as ``{"type": "string",
+"format": "date"}``: check-jsonschema turns TOML dates into ISO strings
+(``date.isoformat()``) before validating, and Taplo hands them to its validator as
+RFC 3339 strings, so a native date and a quoted ``"2027-06-30"`` both validate.
+
+Rules that pydantic cannot put in a schema but JSON Schema can express are added
+here, each one mirroring a model validator (tests check both agree): the two
+unbalance forms of ``[rotor]``, ``order`` xor ``frequency`` of ``[[excitations]]``,
+the known check codes of ``[[waivers]] code``. Rules JSON Schema cannot express
+(stations increasing, one value per section, positions on the frame) stay in the model.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import typing
+from typing import Any
+
+__all__ = ["DRAFT", "QUANTITY_PATTERN", "machine_schema", "schema_text"]
+
+DRAFT = "http://json-schema.org/draft-07/schema#"
+
+_NUMBER = r"(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+#: A unit starts with something that cannot continue the number (a letter, "/", "(", "%" ...).
+_UNIT = r"\s*[^\s\d.+\-eE].*"
+
+
+def _pattern(signed: bool, unit_required: bool) -> str:
+    sign = "[-+]?" if signed else r"\+?"
+    unit = _UNIT if unit_required else f"(?:{_UNIT})?"
+    return rf"^\s*{sign}{_NUMBER}{unit}$"
+
+
+#: Shape of a quantity string, "<number> <unit>": "720 rpm", "4.5 kN/mm", "2e9 N*m^2".
+QUANTITY_PATTERN = _pattern(signed=True, unit_required=True)
+
+_BOUNDS = {"gt": "exclusiveMinimum", "ge": "minimum", "lt": "exclusiveMaximum", "le": "maximum"}
+_NUMBER_AND_STRING = [{"type": "number"}, {"type": "string"}]
+
+
+def machine_schema() -> dict[str, Any]:
+    """The JSON Schema (draft-07) of a machine description, as a fresh dict."""
+    from dgvib.config.model import Machine
+
+    raw = Machine.model_json_schema(ref_template="#/definitions/{model}")
+    models = _models(Machine)
+    definitions = raw.pop("$defs", {})
+
+    schema: dict[str, Any] = {"$schema": DRAFT}
+    root = _table(raw, Machine, definitions)
+    root["title"] = "dgvib machine description, format 1"
+    schema.update(root)
+    schema["definitions"] = {
+        name: _table(node, models[name], definitions) for name, node in sorted(definitions.items())
+    }
+    _add_rules(schema)
+    return schema
+
+
+def schema_text() -> str:
+    """:func:`machine_schema` as JSON text: indented, keys sorted, one trailing newline."""
+    return json.dumps(machine_schema(), indent=2, sort_keys=True) + "\n"
+
+
+# --------------------------------------------------------------------------- tables
+
+
+def _table(node: dict[str, Any], model: type, definitions: dict[str, Any]) -> dict[str, Any]:
+    """A model's object schema, made draft-07 and editor friendly."""
+    out = {k: v for k, v in node.items() if k != "properties"}
+    out["description"] = _clean(out.get("description", ""))
+    out["additionalProperties"] = False
+    properties = {}
+    for key, prop in node.get("properties", {}).items():
+        field = model.model_fields[key]  # type: ignore[attr-defined]
+        properties[key] = _property(key, prop, field, definitions)
+    out["properties"] = properties
+    required = out.get("required")
+    if required:
+        out["x-taplo"] = {"initKeys": list(required)}
+    return out
+
+
+def _property(key: str, prop: dict[str, Any], field: Any, definitions: dict[str, Any]) -> dict[str, Any]:
+    prop = _drop_null(copy.deepcopy(prop))
+    kind = _kind(field.annotation, field.metadata)
+    if "$ref" in prop:
+        target = definitions[prop["$ref"].rsplit("/", 1)[1]]
+        prop.setdefault("title", key.replace("_", " ").title())
+        prop.setdefault("description", _clean(target.get("description", "")))
+    if "const" in prop:
+        prop["enum"] = [prop.pop("const")]
+    if _is_quantity(prop):
+        prop = _quantity(prop, kind)
+    elif prop.get("type") == "array" and _is_quantity(prop.get("items", {})):
+        prop["items"] = _quantity(prop["items"], kind)
+    else:
+        _bounds(prop, prop)
+    if kind is not None and "[" not in prop.get("description", ""):
+        prop["description"] = f"{prop.get('description', key)} [{kind.label}]".strip()
+    prop.setdefault("title", key.replace("_", " ").title())
+    return prop
+
+
+def _drop_null(prop: dict[str, Any]) -> dict[str, Any]:
+    """``anyOf: [X, {"type": "null"}]`` (an optional key) -> X; TOML has no null."""
+    options = prop.get("anyOf")
+    if isinstance(options, list) and {"type": "null"} in options:
+        rest = [o for o in options if o != {"type": "null"}]
+        del prop["anyOf"]
+        if prop.get("default", 0) is None:
+            del prop["default"]
+        if len(rest) == 1:
+            inner = rest[0]
+            merged = {**inner, **{k: v for k, v in prop.items() if k not in inner or k == "title"}}
+            # the inner (annotated) description carries the unit; keep it
+            if "description" in inner:
+                merged["description"] = inner["description"]
+            return merged
+        prop["anyOf"] = rest
+    return prop
+
+
+def _is_quantity(node: dict[str, Any]) -> bool:
+    return node.get("anyOf") == _NUMBER_AND_STRING
+
+
+def _quantity(node: dict[str, Any], kind: Any) -> dict[str, Any]:
+    """Number in the documented unit, or a "<number> <unit>" string."""
+    number: dict[str, Any] = {"type": "number"}
+    _bounds(node, number)
+    lower = number.get("minimum", number.get("exclusiveMinimum"))
+    signed = lower is None or lower < 0
+    unit_required = kind is None or kind.unit != ""
+    string = {
+        "type": "string",
+        "pattern": _pattern(signed, unit_required),
+        "maxLength": _max_quantity_length(),
+    }
+    out = {k: v for k, v in node.items() if k != "anyOf"}
+    out["anyOf"] = [number, string]
+    return out
+
+
+def _bounds(source: dict[str, Any], target: dict[str, Any]) -> None:
+    """Move pydantic's gt/ge/lt/le (left on nodes it cannot constrain) to draft-07 keywords."""
+    for short, keyword in _BOUNDS.items():
+        if short in source:
+            target[keyword] = source.pop(short)
+
+
+def _max_quantity_length() -> int:
+    from dgvib.config.quantities import MAX_QUANTITY_LENGTH
+
+    return MAX_QUANTITY_LENGTH
+
+
+def _clean(text: str) -> str:
+    """Docstring-style description -> plain text for an editor tooltip."""
+    return " ".join(text.replace("``", "").split())
+
+
+# --------------------------------------------------------------------------- model introspection
+
+
+def _models(root: type) -> dict[str, type]:
+    """Every pydantic model reachable from ``root``, by class name (the definitions' keys)."""
+    from pydantic import BaseModel
+
+    found: dict[str, type] = {}
+
+    def visit(annotation: Any) -> None:
+        if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+            if annotation.__name__ not in found:
+                found[annotation.__name__] = annotation
+                for field in annotation.model_fields.values():
+                    visit(field.annotation)
+            return
+        for arg in typing.get_args(annotation):
+            visit(arg)
+
+    visit(root)
+    return found
+
+
+def _kind(annotation: Any, metadata: list[Any]) -> Any:
+    """The :class:`~dgvib.config.quantities.Kind` of a quantity field, or None.
+
+    Read from the closure of the BeforeValidator that ``model._q`` attaches, so a
+    field whose own ``Field(description=...)`` hides the unit (``x``) still gets it.
+    """
+    from pydantic import BeforeValidator
+
+    from dgvib.config.quantities import Kind
+
+    for meta in [*metadata, *getattr(annotation, "__metadata__", ())]:
+        if isinstance(meta, BeforeValidator):
+            for cell in getattr(meta.func, "__closure__", None) or ():
+                try:
+                    value = cell.cell_contents
+                except ValueError:  # empty cell
+                    continue
+                if isinstance(value, Kind):
+                    return value
+    for arg in typing.get_args(annotation):
+        kind = _kind(arg, [])
+        if kind is not None:
+            return kind
+    return None
+
+
+# --------------------------------------------------------------------------- rules
+
+
+def _add_rules(schema: dict[str, Any]) -> None:
+    """Cross-field rules of the model validators that JSON Schema can express."""
+    from dgvib.physics.criteria import RULES_BY_CODE
+
+    defs = schema["definitions"]
+    rotor = defs.get("Rotor")
+    if rotor is not None:
+        # exactly one form: unbalance, or mass and balance_grade together
+        rotor["oneOf"] = [{"required": ["unbalance"]}, {"required": ["mass"]}]
+        rotor["dependencies"] = {"mass": ["balance_grade"], "balance_grade": ["mass"]}
+    excitation = defs.get("Excitation")
+    if excitation is not None:
+        excitation["oneOf"] = [{"required": ["order"]}, {"required": ["frequency"]}]
+    waiver = defs.get("Waiver")
+    if waiver is not None and "code" in waiver["properties"]:
+        waiver["properties"]["code"]["enum"] = list(RULES_BY_CODE)

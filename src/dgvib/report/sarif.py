@@ -1,0 +1,180 @@
+"""``dgvib check --format sarif``: SARIF 2.1.0 for code-scanning dashboards.
+
+One run; the driver's rules are every check rule (:data:`dgvib.physics.criteria.RULES`)
+followed by every input-error code (:data:`dgvib.errors.ERROR_CODES`), and each
+result's ``ruleIndex`` points into that array. Results: failed checks (level
+``error``), waived checks (level ``note``, with an external suppression whose
+justification is the waiver's reason), and files that could not be evaluated
+(level ``error``, ruleId ``E00x``). Locations are the file as given, as a
+relative URI reference with forward slashes (percent-encoded where a URI needs
+it), with ``region.startLine`` where the line is known. Deterministic: no
+timestamps, fixed key order.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import re
+from collections.abc import Sequence
+from typing import Any
+from urllib.parse import quote
+
+from dgvib import __version__
+from dgvib.errors import ERROR_CODES, InputError
+from dgvib.physics.criteria import RULES
+from dgvib.report.outcome import Outcome
+from dgvib.report.text import margin_text
+from dgvib.result import Check
+
+SCHEMA = "https://json.schemastore.org/sarif-2.1.0.json"
+VERSION = "2.1.0"
+#: Where a reader of the dashboard learns what the tool is. The package's index page
+#: until pyproject.toml names a project home page ([project.urls]).
+INFORMATION_URI = "https://pypi.org/project/dgvib/"
+
+_KIND_TEXT = {
+    "separation": ("Frequency separation: the natural frequency must lie outside ±(required separation) "
+                   "of each excitation frequency."),
+    "isolation": ("Vibration isolation: the rotor frequency divided by the rigid-body frequency "
+                  "must be at least the isolation ratio."),
+}
+
+
+def rules() -> list[dict[str, Any]]:
+    """The driver's rules: check rules, then error codes (the order ``ruleIndex`` refers to)."""
+    out: list[dict[str, Any]] = []
+    for rule in RULES:
+        out.append({
+            "id": rule.code,
+            "name": f"{rule.kind}-{rule.frequency}".replace("_", "-"),
+            "shortDescription": {"text": rule.summary},
+            "fullDescription": {"text": f"{rule.code}: {rule.summary}. {_KIND_TEXT[rule.kind]}"},
+            "defaultConfiguration": {"level": "error"},
+            "properties": {"kind": rule.kind, "frequency": rule.frequency},
+        })
+    for code, description in ERROR_CODES.items():
+        out.append({
+            "id": code,
+            "shortDescription": {"text": description},
+            "fullDescription": {"text": f"{code}: the machine file cannot be evaluated: {description}."},
+            "defaultConfiguration": {"level": "error"},
+            "properties": {"kind": "input"},
+        })
+    return out
+
+
+def _index() -> dict[str, int]:
+    return {rule["id"]: i for i, rule in enumerate(rules())}
+
+
+def artifact_uri(file: str) -> str:
+    """The file as a URI reference: a relative path stays relative; an absolute path becomes ``file://``."""
+    path = file.replace("\\", "/")
+    while path.startswith("./"):
+        path = path[2:]
+    if re.match(r"^[A-Za-z]:/", path):  # Windows drive
+        return "file:///" + quote(path, safe="/:")
+    if path.startswith("/"):
+        return "file://" + quote(path, safe="/")
+    return quote(path, safe="/")
+
+
+def _location(file: str, line: int | None) -> dict[str, Any]:
+    physical: dict[str, Any] = {"artifactLocation": {"uri": artifact_uri(file)}}
+    if line is not None and line >= 1:
+        physical["region"] = {"startLine": line}
+    return {"physicalLocation": physical}
+
+
+def _number(value: float) -> float | None:
+    """A finite number, or None (JSON has no NaN or infinity)."""
+    return value if math.isfinite(value) else None
+
+
+def _fingerprint(*parts: str) -> str:
+    return hashlib.sha256("\0".join(parts).encode("utf-8", "surrogatepass")).hexdigest()
+
+
+def _check_result(file: str, check: Check, index: dict[str, int]) -> dict[str, Any]:
+    message = f"{check.name}: {margin_text(check)}"
+    waiver = check.waiver or {}
+    if check.status == "fail" and waiver:
+        message += (f" (waiver expired on {waiver.get('expires')}, approved by "
+                    f"{waiver.get('approved_by')}: {waiver.get('reason')})")
+    result: dict[str, Any] = {
+        "ruleId": check.code,
+        "ruleIndex": index[check.code],
+        "level": "error" if check.status == "fail" else "note",
+        "message": {"text": message},
+        "locations": [_location(file, check.line)],
+        "partialFingerprints": {"dgvibFinding/v1": _fingerprint(file, check.code, check.name)},
+        "properties": {
+            "status": check.status,
+            "kind": check.kind,
+            "frequency_hz": _number(check.frequency_hz),
+            "excitation": check.excitation,
+            "excitation_hz": _number(check.excitation_hz),
+            "margin": _number(check.margin),
+            "required": _number(check.required),
+            "key": check.key,
+        },
+    }
+    if check.status == "waived":
+        result["suppressions"] = [{
+            "kind": "external",
+            "status": "accepted",
+            "justification": waiver.get("reason", ""),
+            "properties": {"approved_by": waiver.get("approved_by", ""), "expires": waiver.get("expires", "")},
+        }]
+    return result
+
+
+def _error_result(file: str, error: InputError, index: dict[str, int]) -> dict[str, Any]:
+    what = f"{error.key}: {error.message}" if error.key else error.message
+    result: dict[str, Any] = {"ruleId": error.code}
+    if error.code in index:
+        result["ruleIndex"] = index[error.code]
+    result.update({
+        "level": "error",
+        "message": {"text": what},
+        "locations": [_location(file, error.line)],
+        "partialFingerprints": {"dgvibFinding/v1": _fingerprint(file, error.code, error.key or "")},
+        "properties": {"key": error.key},
+    })
+    return result
+
+
+def document(outcomes: Sequence[Outcome]) -> dict[str, Any]:
+    """The SARIF log as a dict."""
+    index = _index()
+    results: list[dict[str, Any]] = []
+    for o in outcomes:
+        if o.error is not None:
+            results.append(_error_result(o.file, o.error, index))
+        if o.result is None:  # an input error, or validated only (nothing to report)
+            continue
+        results.extend(_check_result(o.file, c, index) for c in o.result.checks if c.status in ("fail", "waived"))
+    return {
+        "$schema": SCHEMA,
+        "version": VERSION,
+        "runs": [{
+            "tool": {
+                "driver": {
+                    "name": "dgvib",
+                    "version": __version__,
+                    "semanticVersion": __version__,
+                    "informationUri": INFORMATION_URI,
+                    "rules": rules(),
+                },
+            },
+            "columnKind": "unicodeCodePoints",
+            "results": results,
+        }],
+    }
+
+
+def render(outcomes: Sequence[Outcome]) -> str:
+    """The SARIF log as JSON text, ending in a newline."""
+    return json.dumps(document(outcomes), indent=2, ensure_ascii=False, allow_nan=False) + "\n"
