@@ -229,7 +229,8 @@ def _frequency_of(rule: criteria.Rule, freq: Frequencies, modes: tuple[Mode, ...
 def _checks(machine: Machine, freq: Frequencies, modes: tuple[Mode, ...]) -> tuple[Check, ...]:
     crit = machine.criteria
     exc = excitations(machine)
-    lines = machine.source.lines if machine.source else {}
+    source = machine.source
+    lines = source.lines if source else {}
     out: list[Check] = []
     for rule in criteria.RULES:
         f, label = _frequency_of(rule, freq, modes)

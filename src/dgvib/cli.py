@@ -17,9 +17,15 @@ from enum import Enum
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Optional
 
-import typer
+# dgvib's matrices are a few hundred rows: one BLAS thread is fastest, and
+# threads that spin-wait for busy cores made --jobs runs 30× slower. Set before
+# numpy is imported; a user's explicit setting wins.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
-from dgvib import __version__
+import typer  # noqa: E402
+
+from dgvib import __version__  # noqa: E402
 
 if TYPE_CHECKING:
     from dgvib.discover import Target

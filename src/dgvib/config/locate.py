@@ -86,6 +86,8 @@ def _record_items(lines: dict[Path, int], path: Path, text: str, number: int, it
 
 
 def _strip_comment(line: str) -> str:
+    if "#" not in line:
+        return line
     quote = ""
     for i, ch in enumerate(line):
         if quote:

@@ -107,9 +107,9 @@ def mesh_nodes(
 ) -> FloatArray:
     """Node positions: every station and point, with intervals subdivided.
 
-    Each interval between consecutive breakpoints gets ``ceil(elements · len/L)``
+    Each interval between consecutive breakpoints gets ``round(elements · len/L)``
     equal elements (at least one), so the mesh is close to uniform with about
-    ``elements`` elements in all. Breakpoints closer than ``SLIVER · L/elements``
+    ``elements`` elements in all, none longer than 1.5 L/elements. Breakpoints closer than ``SLIVER · L/elements``
     to the previous one are dropped (the frame's ends are always kept).
 
     Parameters
@@ -129,18 +129,26 @@ def mesh_nodes(
     st = np.asarray(stations, dtype=float)
     length = st[-1] - st[0]
     tol = SLIVER * length / elements
-    candidates = np.unique(np.concatenate([st, np.asarray(points, dtype=float).ravel()]))
-    candidates = candidates[(candidates > st[0] + tol) & (candidates < st[-1] - tol)]
-    breaks = [st[0]]
-    for x in candidates:
-        if x - breaks[-1] >= tol:
-            breaks.append(float(x))
-    breaks.append(float(st[-1]))
+    # Stations first (they bound the material), then the points that are not
+    # within a sliver of a kept breakpoint.
+    breaks = _spaced(st, np.array([st[0], st[-1]]), tol)
+    breaks = _spaced(np.asarray(points, dtype=float).ravel(), breaks, tol)
     pieces = [np.array(breaks[:1])]
     for a, b in zip(breaks[:-1], breaks[1:]):
-        n = max(1, int(np.ceil(elements * (b - a) / length - 1e-9)))
+        n = max(1, int(np.rint(elements * (b - a) / length)))
         pieces.append(np.linspace(a, b, n + 1)[1:])
     return np.concatenate(pieces)
+
+
+def _spaced(candidates: FloatArray, kept: FloatArray, tol: float) -> list[float]:
+    """``kept`` plus each candidate at least ``tol`` from everything kept so far, sorted."""
+    out = np.sort(np.asarray(kept, dtype=float))
+    for x in np.unique(candidates):
+        i = np.searchsorted(out, x)
+        near = (i > 0 and x - out[i - 1] < tol) or (i < out.size and out[i] - x < tol)
+        if not near:
+            out = np.insert(out, i, x)
+    return [float(v) for v in out]
 
 
 def element_properties(
@@ -267,20 +275,45 @@ def complement_basis(m: FloatArray, r: FloatArray) -> FloatArray:
 def _inverse_eigh(k: FloatArray, m: FloatArray, count: int) -> tuple[FloatArray, FloatArray]:
     """Lowest ``count`` eigenpairs of ``k a = λ m a`` for positive definite ``k``.
 
-    Solved as the largest eigenvalues 1/λ of ``L⁻¹ m L⁻ᵀ`` with ``k = L Lᵀ``, so
-    the low eigenvalues carry relative, not absolute, round-off.
+    Solved as the largest eigenvalues 1/λ of ``A = L⁻¹ m L⁻ᵀ`` with ``k = L Lᵀ``,
+    so the low eigenvalues carry relative, not absolute, round-off.
     Eigenvectors are m-normalised.
     """
     chol = np.linalg.cholesky(k)
-    b = np.linalg.solve(chol, m)
-    a = np.linalg.solve(chol, b.T)
-    a = 0.5 * (a + a.T)
-    mu, v = np.linalg.eigh(a)
-    mu = mu[::-1][:count]
-    v = v[:, ::-1][:, :count]
-    vec = np.linalg.solve(chol.T, v)
+    # One solve for L⁻¹ (numpy has no triangular solver), then products only.
+    inv = np.linalg.solve(chol, np.eye(chol.shape[0]))
+    a = inv @ m @ inv.T
+    mu, v = _dominant_eigh(0.5 * (a + a.T), count)
+    vec = inv.T @ v
     vec /= np.sqrt(np.einsum("ij,ik,kj->j", vec, m, vec))
     return 1.0 / mu, vec
+
+
+def _dominant_eigh(a: FloatArray, count: int, tol: float = 1e-13) -> tuple[FloatArray, FloatArray]:
+    """The ``count`` largest eigenpairs of a symmetric positive semi-definite ``a``.
+
+    Subspace iteration with Rayleigh–Ritz on a block of ``count + 4`` vectors:
+    the wanted eigenvalues of the inverse problem are far larger than the rest,
+    so a handful of products replaces a full ``eigh`` (2 ms at n = 160). Falls
+    back to the full decomposition if it does not converge.
+    """
+    n = a.shape[0]
+    block = min(n, count + 4)
+    if block >= n // 2:
+        mu, v = np.linalg.eigh(a)
+        return mu[::-1][:count], v[:, ::-1][:, :count]
+    x = np.random.default_rng(0).standard_normal((n, block))
+    for _ in range(200):
+        q, _ = np.linalg.qr(a @ x)
+        aq = a @ q
+        theta, w = np.linalg.eigh(q.T @ aq)
+        theta, w = theta[::-1], w[:, ::-1]
+        x = q @ w
+        residual = np.linalg.norm(aq @ w[:, :count] - x[:, :count] * theta[:count], axis=0)
+        if np.all(residual <= tol * theta[0]):
+            return theta[:count], x[:, :count]
+    mu, v = np.linalg.eigh(a)
+    return mu[::-1][:count], v[:, ::-1][:, :count]
 
 
 @dataclass(frozen=True)
