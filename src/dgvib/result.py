@@ -6,7 +6,7 @@ Frequencies are in Hz, positions in m in file coordinates unless a field says
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, replace
+from dataclasses import dataclass, replace
 from typing import Any, Literal
 
 Status = Literal["pass", "fail"]
@@ -157,7 +157,7 @@ class Result:
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON result record (stable key order, lists for tuples)."""
-        d = asdict(self)
+        d = _plain(self)
         d["frequencies_hz"] = d.pop("frequencies")
         d["error"] = None
         order = [
@@ -165,12 +165,15 @@ class Result:
             "frequencies_hz", "modal", "modes", "reduction_error", "response", "mounts", "checks", "risk",
             "unbalance_basis", "provenance",
         ]
-        return _lists({k: d[k] for k in order})
+        return {k: d[k] for k in order}
 
 
-def _lists(value: Any) -> Any:
-    if isinstance(value, dict):
-        return {k: _lists(v) for k, v in value.items()}
+def _plain(value: Any) -> Any:
+    """Dataclasses to dicts, tuples to lists (``dataclasses.asdict`` deep-copies: 5× slower)."""
+    if hasattr(value, "__dataclass_fields__"):
+        return {k: _plain(v) for k, v in vars(value).items()}
     if isinstance(value, (list, tuple)):
-        return [_lists(v) for v in value]
+        return [_plain(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
     return value

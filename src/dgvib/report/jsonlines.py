@@ -14,18 +14,11 @@ from collections.abc import Iterable
 from dgvib.report.json import record
 from dgvib.report.outcome import Outcome
 
-#: Characters outside JSON's own escapes that still end a line for some readers.
-#: They can only occur inside JSON strings, where \uXXXX means the same.
-_LINE_BREAKS = {0x85: "\\u0085", 0x2028: "\\u2028", 0x2029: "\\u2029"}
-
-
 def line(outcome: Outcome) -> str:
     """One file's record as a single JSON line, ending in ``"\\n"``."""
-    # json.dumps escapes control characters (including newlines) inside strings;
-    # NEL, LINE SEPARATOR and PARAGRAPH SEPARATOR are escaped too, because
-    # str.splitlines() and some JSON-lines readers break lines at them.
-    text = json.dumps(record(outcome), ensure_ascii=False, allow_nan=False, separators=(",", ":"))
-    return text.translate(_LINE_BREAKS) + "\n"
+    # ASCII escapes keep NEL, LINE SEPARATOR and PARAGRAPH SEPARATOR (which
+    # str.splitlines() and some readers take as line ends) inside the line.
+    return json.dumps(record(outcome), ensure_ascii=True, allow_nan=False, separators=(",", ":")) + "\n"
 
 
 def render(outcomes: Iterable[Outcome]) -> str:
