@@ -6,15 +6,23 @@ user's file does. Positions are file coordinates [m], SI units throughout.
 
 from __future__ import annotations
 
-from pathlib import Path
-from typing import Any, Sequence
+import os
 
-import numpy as np
-import pytest
-import tomli_w
-from scipy.optimize import brentq
+# The FE matrices are at most a few hundred DOFs: BLAS threads only add overhead, and on
+# a loaded 2-core machine OpenBLAS's spinning threads make a 10 ms solve take seconds.
+# Set before numpy is first imported; an explicit setting in the environment wins.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
-import dgvib
+from pathlib import Path  # noqa: E402
+from typing import Any, Sequence  # noqa: E402
+
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+import tomli_w  # noqa: E402
+from scipy.optimize import brentq  # noqa: E402
+
+import dgvib  # noqa: E402
 
 CONFIGS = Path(__file__).resolve().parent.parent / "configs"
 
@@ -98,6 +106,38 @@ def uniform_machine(
     return make_machine([0.0, length], [mass_per_length], [bending_stiffness], mounts, **kwargs)
 
 
+def scaled(doc: dict[str, Any], *, mounts: float = 1.0, mass: float = 1.0, ej: float = 1.0) -> dict[str, Any]:
+    """Copy of a machine with mount stiffnesses, all masses and inertias, or EJ scaled."""
+    fr = doc["frame"]
+    out = {**doc, "frame": {
+        **fr,
+        "mass_per_length": [v * mass for v in fr["mass_per_length"]],
+        "bending_stiffness": [v * ej for v in fr["bending_stiffness"]],
+        "masses": [{**m, "mass": m["mass"] * mass, "inertia": m["inertia"] * mass} for m in fr["masses"]],
+    }}
+    out["mounts"] = [{**m, "stiffness": m["stiffness"] * mounts} for m in doc["mounts"]]
+    return out
+
+
+def mirrored(doc: dict[str, Any]) -> dict[str, Any]:
+    """The frame reversed end for end: x -> L − x, sections reversed, masses and mounts mirrored."""
+    fr = doc["frame"]
+    st_ = fr["stations"]
+    x0, x1 = st_[0], st_[-1]
+    flip = lambda x: x0 + x1 - x  # noqa: E731
+    return {
+        **doc,
+        "frame": {
+            "stations": [flip(x) for x in reversed(st_)],
+            "mass_per_length": list(reversed(fr["mass_per_length"])),
+            "bending_stiffness": list(reversed(fr["bending_stiffness"])),
+            "masses": [{**m, "x": flip(m["x"])} for m in fr["masses"]],
+        },
+        "mounts": [{**m, "x": flip(m["x"])} for m in reversed(doc["mounts"])],
+        "rotor": {**doc["rotor"], "x": flip(doc["rotor"]["x"])},
+    }
+
+
 def all_frequencies(result: dgvib.Result) -> np.ndarray:
     """Every reported natural frequency, flat: free, mounted, rigid ×2, coupled ×3, full FE ×3. [Hz]"""
     f = result.frequencies
@@ -132,3 +172,14 @@ def genset() -> dgvib.Machine:
 @pytest.fixture(scope="session")
 def uniform_config() -> dgvib.Machine:
     return dgvib.load(CONFIGS / "uniform-beam.toml")
+
+
+@pytest.fixture(autouse=True)
+def _not_in_ci(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Tests see dgvib as a developer runs it; a test that wants CI behaviour sets it.
+
+    CI itself runs with CI=true, which makes the text report concise, and GitHub
+    Actions sets GITHUB_ACTIONS, which switches the default format.
+    """
+    for var in ("CI", "GITHUB_ACTIONS", "GITLAB_CI", "NO_COLOR", "FORCE_COLOR"):
+        monkeypatch.delenv(var, raising=False)

@@ -11,7 +11,9 @@ import pytest
 from numpy.testing import assert_allclose
 
 import dgvib
-from conftest import BETA1, BETA2, all_frequencies, uniform_machine, uniform_mode
+from conftest import (
+    BETA1, BETA2, all_frequencies, load_dict, lumped, machine_dict, mirrored, mount, uniform_machine, uniform_mode,
+)
 from dgvib.physics import frame
 
 L, MU, EJ = 10.0, 5000.0, 5e9
@@ -156,6 +158,48 @@ def test_soft_mounts_do_not_drift_with_mesh():
     # in the deflated solve stays ~1e-8 at 384 elements, while a solve that subtracts
     # the ~1e14 N/m element stiffnesses loses the 1e5 N/m mounts (errors of 1e-3).
     assert_allclose(coarse, fine, rtol=1e-6)
+
+
+# --- points close to a section boundary --------------------------------------------
+
+
+def stepped_frame(doc_points):
+    """Two sections with a 3.5× step of m and a 6× step of EJ at x = 3 m, mounts at 1, 9 m + one more."""
+    x_mount, x_mass = doc_points
+    return machine_dict(
+        [0.0, 3.0, 10.0], [2000.0, 7000.0], [2e9, 1.2e10],
+        [mount(1.0, 2.5e6, 2), mount(x_mount, 2.5e6, 2), mount(9.0, 2.5e6, 2)],
+        masses=[lumped(x_mass, 3000.0, 400.0)], rotor_x=9.0,
+    )
+
+
+NEAR_STATION = {
+    # (extra mount x, lumped mass x): within 0.1 element (0.021 m) of the station at 3 m.
+    "mount-15mm-before": (2.985, 6.0),
+    "mount-15mm-after": (3.015, 6.0),
+    "mass-5mm-before": (5.0, 2.995),
+}
+
+
+@pytest.mark.parametrize("case", sorted(NEAR_STATION))
+def test_point_near_station_keeps_the_sections(case):
+    doc = stepped_frame(NEAR_STATION[case])
+    r = dgvib.analyse(load_dict(doc))
+    x_mass = NEAR_STATION[case][1]
+    # Mass, centre of mass and pitch inertia are integrals of the piecewise-constant m(x)
+    # plus the lumped mass: exact for the consistent mass matrix, round-off only.
+    parts = [(2000.0 * 3.0, 1.5, 3.0), (7000.0 * 7.0, 6.5, 7.0)]
+    m_total = sum(m for m, _, _ in parts) + 3000.0
+    x_c = (sum(m * x for m, x, _ in parts) + 3000.0 * x_mass) / m_total
+    j = sum(m * (l**2 / 12 + (x - x_c) ** 2) for m, x, l in parts) + 3000.0 * (x_mass - x_c) ** 2 + 400.0
+    assert_allclose([r.modal.m, r.centre_of_mass, r.modal.J], [m_total, x_c, j], rtol=1e-12)
+    # A mount or mass a few mm from a section boundary must not move or smear the
+    # boundary: the default mesh still agrees with a 4× finer one within 1e-6
+    # (physics.md §6), and the mirrored frame gives the same frequencies (both
+    # discretisations converged to ~1e-7).
+    coarse = all_frequencies(r)
+    assert_allclose(all_frequencies(dgvib.analyse(load_dict(doc), elements=192)), coarse, rtol=1e-6)
+    assert_allclose(all_frequencies(dgvib.analyse(load_dict(mirrored(doc)))), coarse, rtol=1e-6)
 
 
 def test_interpolate_shape_is_exact_for_cubics():

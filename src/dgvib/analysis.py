@@ -51,6 +51,34 @@ def excitations(machine: Machine) -> list[Excitation]:
 
 
 def analyse(machine: Machine, *, elements: int = frame.DEFAULT_ELEMENTS, today: dt.date | None = None) -> Result:
+    # Overflow shows up as a clear ModelError below, not as numpy warnings.
+    with np.errstate(all="ignore"):
+        result = _analyse(machine, elements, today)
+    _require_finite(result)
+    return result
+
+
+def _require_finite(result: Result) -> None:
+    """Refuse results that floating point could not represent (absurd magnitudes in the file)."""
+    d = result.to_dict()
+    numbers = [d["mass"], d["centre_of_mass"], *_numbers(d["frequencies_hz"]), *_numbers(d["modal"]), *_numbers(d["response"])]
+    numbers += [c["margin"] for c in d["checks"]]
+    if not all(np.isfinite(numbers)):
+        raise ModelError(
+            "the analysis overflows floating point (a value in the file is far outside engineering magnitudes)",
+            key="frame",
+        )
+
+
+def _numbers(value: object) -> list[float]:
+    if isinstance(value, dict):
+        return [x for v in value.values() for x in _numbers(v)]
+    if isinstance(value, list):
+        return [x for v in value for x in _numbers(v)]
+    return [float(value)] if isinstance(value, (int, float)) else []
+
+
+def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
     """Run the paper's design check on one machine.
 
     Parameters

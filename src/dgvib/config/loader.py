@@ -149,7 +149,8 @@ def _input_error(exc: ValidationError, text: str, file: str) -> InputError:
 def _unknown_key(path: Path) -> str:
     key = str(path[-1])
     allowed = _fields_at(path[:-1])
-    hint = difflib.get_close_matches(key, allowed, n=1, cutoff=0.6)
+    lowered = {a.lower(): a for a in allowed}
+    hint = [lowered[h] for h in difflib.get_close_matches(key.lower(), list(lowered), n=1, cutoff=0.6)]
     suggestion = f" (did you mean '{hint[0]}'?)" if hint else f"; allowed here: {', '.join(sorted(allowed))}" if allowed else ""
     return f"unknown key '{key}'{suggestion}"
 

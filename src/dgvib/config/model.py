@@ -60,7 +60,10 @@ def _quantity(kind_name: str) -> Callable[[Any], float]:
         if isinstance(value, bool):
             raise PydanticCustomError("dgvib", "{message}", {"message": f"expected a number in {kind.label}, got a boolean"})
         if isinstance(value, (int, float)):
-            return float(value)
+            try:
+                return float(value)
+            except OverflowError:  # a TOML integer beyond any float
+                raise PydanticCustomError("dgvib", "{message}", {"message": f"number too large: {str(value)[:20]}…"}) from None
         if isinstance(value, str):
             try:
                 return convert(value, kind)
@@ -170,7 +173,7 @@ class Mount(_Table):
 class Rotor(_Table):
     """``[rotor]``: the generator rotor whose unbalance excites the set."""
 
-    speed: _q("speed", "Shaft speed", gt=0, le=1e6)  # type: ignore[valid-type]
+    speed: _q("speed", "Shaft speed", ge=1, le=1e6)  # type: ignore[valid-type]
     x: Length = Field(description="Where the unbalance force acts (x_f)")
     unbalance: _q("unbalance", "Residual unbalance U = m_u·e", gt=0) | None = None  # type: ignore[valid-type]
     mass: _q("mass", "Rotor mass, with balance_grade", gt=0) | None = None  # type: ignore[valid-type]
@@ -196,8 +199,8 @@ class Excitation(_Table):
     """``[[excitations]]``: a further excitation frequency checked for separation."""
 
     name: Name = Field(description="Name, e.g. 'firing order 4.5'")
-    order: _q("dimensionless", "Multiple of the shaft speed", gt=0, le=1000) | None = None  # type: ignore[valid-type]
-    frequency: _q("frequency", "Fixed frequency", gt=0, le=1e6) | None = None  # type: ignore[valid-type]
+    order: _q("dimensionless", "Multiple of the shaft speed", ge=0.01, le=1000) | None = None  # type: ignore[valid-type]
+    frequency: _q("frequency", "Fixed frequency", ge=0.01, le=1e6) | None = None  # type: ignore[valid-type]
 
     @model_validator(mode="after")
     def _one_form(self) -> Excitation:
