@@ -21,6 +21,7 @@ import subprocess
 import sys
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import pytest
 from click.testing import Result
@@ -304,6 +305,28 @@ def test_unreadable_file(tmp_path: Path) -> None:
         assert (error["key"], error["line"], error["code"]) == (None, None, "E001")
     finally:
         path.chmod(stat.S_IRUSR | stat.S_IWUSR)
+
+
+def test_unreadable_file_even_as_root(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Root reads chmod-000 files, so the permission error is simulated at open()."""
+    import builtins
+
+    path = tmp_path / "unreadable.toml"
+    shutil.copy(CONFIGS / "uniform-beam.toml", path)
+    real_open = builtins.open
+
+    def guarded(file: Any, *args: Any, **kwargs: Any) -> Any:
+        if os.fspath(file) == str(path):
+            raise PermissionError(13, "Permission denied", str(path))
+        return real_open(file, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "open", guarded)
+    result = run("check", str(path))
+    assert result.exit_code == 2
+    assert "Traceback" not in result.output
+    assert f"{path}: permission denied" in result.output.lower()
+    error = error_of(run("check", "--format", "json", str(path)))
+    assert (error["key"], error["line"], error["code"]) == (None, None, "E001")
 
 
 def test_path_that_does_not_exist(tmp_path: Path) -> None:

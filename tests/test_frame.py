@@ -12,7 +12,16 @@ from numpy.testing import assert_allclose
 
 import dgvib
 from conftest import (
-    BETA1, BETA2, all_frequencies, load_dict, lumped, machine_dict, mirrored, mount, uniform_machine, uniform_mode,
+    BETA1,
+    BETA2,
+    all_frequencies,
+    load_dict,
+    lumped,
+    machine_dict,
+    mirrored,
+    mount,
+    uniform_machine,
+    uniform_mode,
 )
 from dgvib.physics import frame
 
@@ -191,7 +200,7 @@ def test_point_near_station_keeps_the_sections(case):
     parts = [(2000.0 * 3.0, 1.5, 3.0), (7000.0 * 7.0, 6.5, 7.0)]
     m_total = sum(m for m, _, _ in parts) + 3000.0
     x_c = (sum(m * x for m, x, _ in parts) + 3000.0 * x_mass) / m_total
-    j = sum(m * (l**2 / 12 + (x - x_c) ** 2) for m, x, l in parts) + 3000.0 * (x_mass - x_c) ** 2 + 400.0
+    j = sum(m * (length**2 / 12 + (x - x_c) ** 2) for m, x, length in parts) + 3000.0 * (x_mass - x_c) ** 2 + 400.0
     assert_allclose([r.modal.m, r.centre_of_mass, r.modal.J], [m_total, x_c, j], rtol=1e-12)
     # A mount or mass a few mm from a section boundary must not move or smear the
     # boundary: the default mesh still agrees with a 4× finer one within 1e-6

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import datetime as dt
 from dataclasses import dataclass, replace
+from typing import Literal
 
 import numpy as np
 
@@ -18,9 +19,10 @@ from dgvib.errors import ModelError
 from dgvib.physics import criteria, frame, modal, response
 from dgvib.result import (
     FORMAT_VERSION,
-    Check,
-    Frequencies,
     ROTOR,
+    Check,
+    CheckStatus,
+    Frequencies,
     Modal,
     Mode,
     MountResult,
@@ -162,7 +164,7 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
         basis = f"unbalance U = {rotor.unbalance:g} kg·m (given)"
     else:
         grade = float(rotor.balance_grade or 0.0)
-        unbalance = float(response.grade_unbalance(rotor.mass, grade * 1e-3, omega))
+        unbalance = float(response.grade_unbalance(float(rotor.mass or 0.0), grade * 1e-3, omega))
         basis = f"ISO 21940-11 G {grade:g} on a {rotor.mass:g} kg rotor at {rotor.speed:g} rpm: U = {unbalance:.4g} kg·m"
     f0 = float(response.unbalance_force(unbalance, omega))
     c_complex = response.complex_stiffness(c_mount, eta)
@@ -289,7 +291,7 @@ def _waive(machine: Machine, checks: tuple[Check, ...], today: dt.date) -> tuple
             continue
         w = max(match, key=lambda w: w.expires)
         info = {"reason": w.reason, "approved_by": w.approved_by, "expires": w.expires.isoformat()}
-        status = "waived" if w.expires >= today else "fail"
+        status: CheckStatus = "waived" if w.expires >= today else "fail"
         if status == "fail":
             info["expired"] = "true"
         out.append(replace(c, status=status, waiver=info))
@@ -307,7 +309,7 @@ def _risk(checks: tuple[Check, ...], separation: float) -> Risk:
 
     partial = [c for c in checks if c.code in ("S101", "S102", "S103", "I101", "I102")]
     worst = max(partial, key=utilisation)
-    system = "bending" if worst.code == "S101" else "rigid"
+    system: Literal["bending", "rigid"] = "bending" if worst.code == "S101" else "rigid"
     what = "bending of the frame" if system == "bending" else "rigid-body motion on the mounts"
     if worst.kind == "separation":
         side = "above" if worst.margin >= 0 else "below"

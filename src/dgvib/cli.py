@@ -374,7 +374,7 @@ def _emit(text: str, output: Path | None, force: bool) -> None:
         raise typer.Exit(2) from None
 
 
-@app.command(epilog=f"Exit status: 0 every file is valid, 2 a file is not.\n\nExample:\n\n  dgvib validate configs/")
+@app.command(epilog="Exit status: 0 every file is valid, 2 a file is not.\n\nExample:\n\n  dgvib validate configs/")
 def validate(
     paths: PathsArg,
     format: Annotated[ValidateFormat, typer.Option("--format", "-f", help="Output format.")] = ValidateFormat.text,

@@ -8,12 +8,11 @@ Unknown keys are errors, so a typo is never silently ignored.
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from typing import Annotated, Any, Literal
-
-import difflib
 import datetime as dt
+import difflib
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 from pydantic import (
     BaseModel,
@@ -100,7 +99,10 @@ def _q(kind: str, description: str, **constraints: Any) -> Any:
     ]
 
 
-Length = _q("length", "Position along the frame, file coordinates")
+if TYPE_CHECKING:
+    Length = float
+else:
+    Length = _q("length", "Position along the frame, file coordinates")
 Name = Annotated[StrictStr, Field(min_length=1, max_length=200)]
 Count = Annotated[int, BeforeValidator(_integer, json_schema_input_type=int), Field(ge=1, le=10_000)]
 

@@ -140,7 +140,7 @@ def mesh_nodes(
     return np.concatenate(pieces)
 
 
-def _spaced(candidates: FloatArray, kept: FloatArray, tol: float) -> list[float]:
+def _spaced(candidates: ArrayLike, kept: ArrayLike, tol: float) -> list[float]:
     """``kept`` plus each candidate at least ``tol`` from everything kept so far, sorted."""
     out = np.sort(np.asarray(kept, dtype=float))
     for x in np.unique(candidates):

@@ -23,9 +23,9 @@ RESULT_KEYS = (
 def record(outcome: Outcome) -> dict[str, Any]:
     """One result record: the :meth:`Result.to_dict` of a check, or an error record."""
     if outcome.result is not None:
-        rec = outcome.result.to_dict()
-        rec["file"] = outcome.file  # as the user named it (stdin: --stdin-filename)
-        return rec
+        found = outcome.result.to_dict()
+        found["file"] = outcome.file  # as the user named it (stdin: --stdin-filename)
+        return found
     assert outcome.error is not None
     rec: dict[str, Any] = dict.fromkeys(RESULT_KEYS)
     rec.update(file=outcome.file, status="error", error=outcome.error.to_dict())

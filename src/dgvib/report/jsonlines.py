@@ -14,6 +14,7 @@ from collections.abc import Iterable
 from dgvib.report.json import record
 from dgvib.report.outcome import Outcome
 
+
 def line(outcome: Outcome) -> str:
     """One file's record as a single JSON line, ending in ``"\\n"``."""
     # ASCII escapes keep NEL, LINE SEPARATOR and PARAGRAPH SEPARATOR (which
