@@ -214,7 +214,7 @@ def _targets(paths: list[str], exclude: list[str], options: Options) -> list[Tar
 
 PathsArg = Annotated[
     list[str],
-    typer.Argument(help="Machine files (TOML), directories (searched for *.toml) or - for stdin.", show_default=False),
+    typer.Argument(metavar="PATH", help="Machine files (TOML), directories (searched for *.toml) or - for stdin.", show_default=False),
 ]
 FormatOpt = Annotated[
     Optional[Format],
@@ -225,7 +225,7 @@ FormatOpt = Annotated[
     ),
 ]
 OutputOpt = Annotated[
-    Optional[Path], typer.Option("--output", "-o", help="Write the report to this file (atomically) instead of stdout.")
+    Optional[Path], typer.Option("--output", "-o", metavar="FILE", help="Write the report to this file (atomically) instead of stdout.")
 ]
 ForceOpt = Annotated[bool, typer.Option("--force", help="Allow --output to replace an existing file.")]
 
@@ -245,16 +245,16 @@ def check(
     format: FormatOpt = None,
     output: OutputOpt = None,
     force: ForceOpt = False,
-    select: Annotated[Optional[list[str]], typer.Option(help="Only these check codes or prefixes (e.g. S1,I101).")] = None,
-    ignore: Annotated[Optional[list[str]], typer.Option(help="Skip these check codes or prefixes.")] = None,
-    exclude: Annotated[list[str], typer.Option(help="Glob excluded from directory searches (repeatable).")] = [],  # noqa: B006
-    jobs: Annotated[Optional[int], typer.Option("--jobs", "-j", min=1, help="Processes [default: number of cores].")] = None,
+    select: Annotated[Optional[list[str]], typer.Option(metavar="CODES", help="Only these check codes or prefixes (e.g. S1,I101).")] = None,
+    ignore: Annotated[Optional[list[str]], typer.Option(metavar="CODES", help="Skip these check codes or prefixes.")] = None,
+    exclude: Annotated[list[str], typer.Option(metavar="GLOB", help="Glob excluded from directory searches (repeatable).")] = [],  # noqa: B006
+    jobs: Annotated[Optional[int], typer.Option("--jobs", "-j", min=1, metavar="N", help="Processes [default: number of cores].")] = None,
     exit_zero: Annotated[bool, typer.Option("--exit-zero", help="Exit 0 even when checks fail or files are bad.")] = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="Text: one line per finding and a summary [default in CI].")] = False,
     verbose: Annotated[bool, typer.Option("--verbose", "-v", help="Text: the full report even in CI.")] = False,
-    config: Annotated[Optional[Path], typer.Option(help="Settings file to use for every machine file (dgvib.toml or pyproject.toml).")] = None,
+    config: Annotated[Optional[Path], typer.Option(metavar="FILE", help="Settings file to use for every machine file (dgvib.toml or pyproject.toml).")] = None,
     isolated: Annotated[bool, typer.Option("--isolated", help="Ignore all settings files.")] = False,
-    stdin_filename: Annotated[str, typer.Option(help="Name for the file read from stdin (-), for messages and settings.")] = "<stdin>",
+    stdin_filename: Annotated[str, typer.Option(metavar="NAME", help="Name for the file read from stdin (-), for messages and settings.")] = "<stdin>",
     show_settings: Annotated[bool, typer.Option("--show-settings", help="Print the settings that apply to each file, and exit.")] = False,
 ) -> None:
     """Check natural frequencies, isolation and forced response of machine files.
@@ -378,9 +378,9 @@ def _emit(text: str, output: Path | None, force: bool) -> None:
 def validate(
     paths: PathsArg,
     format: Annotated[ValidateFormat, typer.Option("--format", "-f", help="Output format.")] = ValidateFormat.text,
-    exclude: Annotated[list[str], typer.Option(help="Glob excluded from directory searches (repeatable).")] = [],  # noqa: B006
+    exclude: Annotated[list[str], typer.Option(metavar="GLOB", help="Glob excluded from directory searches (repeatable).")] = [],  # noqa: B006
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="Print only invalid files.")] = False,
-    stdin_filename: Annotated[str, typer.Option(help="Name for the file read from stdin (-).")] = "<stdin>",
+    stdin_filename: Annotated[str, typer.Option(metavar="NAME", help="Name for the file read from stdin (-).")] = "<stdin>",
 ) -> None:
     """Validate machine files against format 1, without analysing them (fast)."""
     import json
