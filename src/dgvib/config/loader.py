@@ -7,13 +7,15 @@ import hashlib
 import os
 import re
 import tomllib
-from typing import Any
+from typing import Any, TypeVar
 
 from pydantic import BaseModel, ValidationError
 
 from dgvib.config.locate import Path, key_lines, line_of
 from dgvib.config.model import KeyedError, Machine, Source, toml_type
 from dgvib.errors import InputError
+
+ModelT = TypeVar("ModelT", bound=BaseModel)
 
 #: Files above this size are refused before they are read: a machine file is
 #: a few kilobytes, and parsing an accidental multi-gigabyte file would hang CI.
@@ -59,6 +61,14 @@ def load(path: str | os.PathLike[str]) -> Machine:
 def loads(data: bytes | str, file: str = "<string>") -> Machine:
     """Validate a machine description given as TOML bytes or text."""
     raw = data.encode() if isinstance(data, str) else data
+    document, text = parse(raw, file)
+    machine = validate(document, text, file)
+    machine._source = Source(file, hashlib.sha256(raw).hexdigest(), key_lines(text))
+    return machine
+
+
+def parse(raw: bytes, file: str) -> tuple[dict[str, Any], str]:
+    """TOML document and text of a file's bytes, or an InputError (E001 / E002)."""
     text = decode(raw, file)
     try:
         document = tomllib.loads(text)
@@ -68,9 +78,7 @@ def loads(data: bytes | str, file: str = "<string>") -> Machine:
         raise InputError(f"TOML syntax error: {message}", file=file, line=line, code="E002") from None
     except RecursionError:
         raise InputError("TOML nesting is too deep", file=file, code="E002") from None
-    machine = validate(document, text, file)
-    machine._source = Source(file, hashlib.sha256(raw).hexdigest(), key_lines(text))
-    return machine
+    return document, text
 
 
 def decode(raw: bytes, file: str) -> str:
@@ -89,10 +97,15 @@ def decode(raw: bytes, file: str) -> str:
 
 def validate(document: dict[str, Any], text: str, file: str) -> Machine:
     """Validate a parsed TOML document against :class:`Machine`."""
+    return validate_as(Machine, document, text, file)
+
+
+def validate_as(model: type[ModelT], document: dict[str, Any], text: str, file: str) -> ModelT:
+    """Validate a parsed TOML document against any of dgvib's file models."""
     try:
-        return Machine.model_validate(document)
+        return model.model_validate(document)
     except ValidationError as exc:
-        raise _input_error(exc, text, file) from None
+        raise _input_error(exc, text, file, model) from None
     except KeyedError as exc:  # raised outside pydantic's wrapping (not expected)
         raise InputError(exc.message, file=file, key=format_key(exc.key)) from None
 
@@ -108,7 +121,7 @@ def format_key(path: Path) -> str:
     return out
 
 
-def _input_error(exc: ValidationError, text: str, file: str) -> InputError:
+def _input_error(exc: ValidationError, text: str, file: str, model: type[BaseModel]) -> InputError:
     errors = exc.errors(include_url=False)
     # A misspelt key shows up twice: as unknown, and its real name as missing.
     # The unknown key is the cause (and has the "did you mean").
@@ -122,7 +135,7 @@ def _input_error(exc: ValidationError, text: str, file: str) -> InputError:
         path = (*path, *keyed.key)
         message = keyed.message
     elif kind == "extra_forbidden":
-        message = _unknown_key(path)
+        message = _unknown_key(model, path)
     elif kind == "missing":
         message = "required key is missing"
     elif kind in ("model_type", "model_attributes_type", "dict_type"):
@@ -146,18 +159,18 @@ def _input_error(exc: ValidationError, text: str, file: str) -> InputError:
     return InputError(message, file=file, key=format_key(path) or None, line=line_of(lines, path))
 
 
-def _unknown_key(path: Path) -> str:
+def _unknown_key(root: type[BaseModel], path: Path) -> str:
     key = str(path[-1])
-    allowed = _fields_at(path[:-1])
+    allowed = _fields_at(root, path[:-1])
     lowered = {a.lower(): a for a in allowed}
     hint = [lowered[h] for h in difflib.get_close_matches(key.lower(), list(lowered), n=1, cutoff=0.6)]
     suggestion = f" (did you mean '{hint[0]}'?)" if hint else f"; allowed here: {', '.join(sorted(allowed))}" if allowed else ""
     return f"unknown key '{key}'{suggestion}"
 
 
-def _fields_at(path: Path) -> list[str]:
-    """Keys allowed in the table at ``path`` of a machine file."""
-    model: Any = Machine
+def _fields_at(root: type[BaseModel], path: Path) -> list[str]:
+    """Keys allowed in the table at ``path`` of a file validated by ``root``."""
+    model: Any = root
     for part in path:
         if isinstance(part, int):
             continue

@@ -55,6 +55,7 @@ KINDS: dict[str, Kind] = {
     "mass_per_length": Kind("kg/m", "kg/m", (1, -1, 0)),
     "bending_stiffness": Kind("N*m^2", "N·m²", (1, 3, -2)),
     "stiffness": Kind("N/m", "N/m", (1, 0, -2)),
+    "force": Kind("N", "N", (1, 1, -2)),
     "unbalance": Kind("kg*m", "kg·m", (1, 1, 0)),
     "balance_grade": Kind("mm/s", "mm/s", (0, 1, -1), 1e-3),
     "speed": Kind("rpm", "rpm", (0, 0, -1), 1.0 / 60.0, rate=True),
