@@ -72,4 +72,4 @@ def test_every_error_code_is_documented() -> None:
 def test_codes_are_unique_and_stable_in_form() -> None:
     codes = [r.code for r in RULES] + list(ERROR_CODES)
     assert len(codes) == len(set(codes))
-    assert all(re.fullmatch(r"[SIE]\d{3}", c) for c in codes)
+    assert all(re.fullmatch(r"[SIME]\d{3}", c) for c in codes)

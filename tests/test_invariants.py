@@ -100,7 +100,9 @@ def test_mirror_symmetry(doc):
     ra, rb = a.response, b.response
     assert_allclose([rb.A_phi, rb.A_y, rb.A_alpha, rb.max_deflection],
                     [ra.A_phi, ra.A_y, ra.A_alpha, ra.max_deflection], rtol=1e-7)
-    assert_allclose(rb.mount_forces, ra.mount_forces[::-1], rtol=1e-7)
+    # A mount near a node of the deflection carries a force that is a small difference of
+    # large terms: compare it on the scale of the largest mount force.
+    assert_allclose(rb.mount_forces, ra.mount_forces[::-1], rtol=1e-7, atol=1e-7 * max(ra.mount_forces))
 
 
 @SETTINGS

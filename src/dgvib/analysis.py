@@ -15,8 +15,8 @@ import numpy as np
 from dgvib import __version__
 from dgvib.config.locate import line_of
 from dgvib.config.model import Machine
-from dgvib.errors import ModelError
-from dgvib.physics import criteria, frame, modal, response
+from dgvib.errors import InputError, ModelError
+from dgvib.physics import criteria, frame, modal, response, static
 from dgvib.result import (
     FORMAT_VERSION,
     ROTOR,
@@ -29,6 +29,7 @@ from dgvib.result import (
     Response,
     Result,
     Risk,
+    Static,
 )
 
 TWO_PI = 2.0 * np.pi
@@ -101,8 +102,16 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
     fr = machine.frame
     mounts = machine.mounts
     rotor = machine.rotor
+    for i, m in enumerate(mounts):
+        if m.stiffness is None:
+            raise InputError(
+                f"no stiffness: group {m.group!r} is to be chosen from a catalogue with `dgvib select --write`",
+                key=f"mounts[{i}].stiffness",
+                line=line_of(machine.source.lines, ("mounts", i)) if machine.source else None,
+            )
+    per_mount_c = np.array([float(m.stiffness or 0.0) for m in mounts])
     x_mount = np.array([m.x for m in mounts])
-    c_mount = np.array([m.stiffness * m.count for m in mounts])
+    c_mount = per_mount_c * np.array([m.count for m in mounts])
     eta = np.array([m.loss_factor for m in mounts])
 
     fm = frame.frame_model(
@@ -181,7 +190,8 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
     y_fine = response.deflection(amp, frame.interpolate_shape(fm.nodes, g_dof, x_fine), x_fine - x_c)
     worst = int(np.argmax(np.abs(y_fine)))
     y_mount = response.deflection(amp, g_mount, xm)
-    per_mount = np.array([m.stiffness for m in mounts]) * (1.0 + 1j * eta)
+    per_mount = per_mount_c * (1.0 + 1j * eta)
+    static_result = _static(machine, m_total, xm)
 
     freq = Frequencies(
         free_bending=p_c / TWO_PI,
@@ -198,7 +208,8 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
         )
         for j in range(3)
     )
-    checks = _waive(machine, _checks(machine, freq, modes), today or dt.date.today())
+    checks = _checks(machine, freq, modes) + _static_checks(machine, static_result)
+    checks = _waive(machine, checks, today or dt.date.today())
     source = machine.source
     return Result(
         file=source.file if source else None,
@@ -220,7 +231,8 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
             max_deflection_x=float(x_fine[worst]),
             mount_forces=tuple(float(v) for v in np.abs(per_mount * y_mount)),
         ),
-        mounts=tuple(MountResult(m.name, m.x, m.count, m.stiffness) for m in mounts),
+        static=static_result,
+        mounts=tuple(MountResult(m.name, m.x, m.count, float(m.stiffness or 0.0)) for m in mounts),
         checks=checks,
         risk=_risk(checks, machine.criteria.separation),
         unbalance_basis=basis,
@@ -263,6 +275,8 @@ def _checks(machine: Machine, freq: Frequencies, modes: tuple[Mode, ...]) -> tup
     lines = source.lines if source else {}
     out: list[Check] = []
     for rule in criteria.RULES:
+        if rule.kind == "static":
+            continue  # _static_checks
         f, label = _frequency_of(rule, freq, modes)
         # Where to look in the file: the frame for bending, the mounts for rigid-body motion.
         bending = rule.frequency == "mounted_bending" or (rule.frequency.startswith("coupled_") and "bending" in label)
@@ -278,6 +292,45 @@ def _checks(machine: Machine, freq: Frequencies, modes: tuple[Mode, ...]) -> tup
             ratio = float(criteria.isolation_ratio(rotor.frequency, f))
             ok = ratio >= crit.isolation_ratio
             out.append(Check(rule.code, "isolation", f"isolation of {label} from {rotor.name}", label, f, rotor.name, rotor.frequency, ratio, crit.isolation_ratio, "pass" if ok else "fail", key, line))
+    return tuple(out)
+
+
+def _static(machine: Machine, mass: float, x: np.ndarray) -> Static | None:
+    """Static equilibrium when every mount has a static stiffness, else None."""
+    mounts = machine.mounts
+    if any(m.static_stiffness is None for m in mounts):
+        return None
+    cs = np.array([float(m.static_stiffness or 0.0) for m in mounts])
+    count = np.array([m.count for m in mounts])
+    y, alpha = static.equilibrium(mass, cs * count, x)
+    d = static.deflections(y, alpha, x)
+    return Static(
+        sag=float(y),
+        tilt=float(alpha),
+        loads=tuple(float(v) for v in static.loads(cs, d)),
+        deflections=tuple(float(v) for v in d),
+        level_difference=float(d.max() - d.min()),
+    )
+
+
+def _static_checks(machine: Machine, st: Static | None) -> tuple[Check, ...]:
+    """M101 load vs rated and M102 deflection vs maximum per mount entry; M103 level difference."""
+    if st is None:
+        return ()
+    lines = machine.source.lines if machine.source else {}
+    out: list[Check] = []
+    for i, (m, load, defl) in enumerate(zip(machine.mounts, st.loads, st.deflections)):
+        key, line = f"mounts[{i}]", line_of(lines, ("mounts", i))
+        if m.rated_load is not None:
+            out.append(Check("M101", "static", f"static load of {m.name} vs its rating", m.name, None, "gravity", None,
+                             load, m.rated_load, "pass" if load <= m.rated_load else "fail", key, line))
+        if m.max_deflection is not None:
+            out.append(Check("M102", "static", f"static deflection of {m.name} vs its maximum", m.name, None, "gravity", None,
+                             defl, m.max_deflection, "pass" if defl <= m.max_deflection else "fail", key, line))
+    limit = machine.criteria.max_level_difference
+    out.append(Check("M103", "static", "level difference between mounts", "level difference", None, "gravity", None,
+                     st.level_difference, limit, "pass" if st.level_difference <= limit else "fail", "mounts",
+                     line_of(lines, ("mounts",))))
     return tuple(out)
 
 

@@ -2,6 +2,7 @@
 
 Like ruff: named files are always checked; directories are searched
 recursively for ``*.toml``, skipping hidden folders, project settings files,
+mount catalogues (``[catalogue]`` or ``[[mount]]`` in the first 8 KiB),
 ``--exclude`` globs and whatever ``.gitignore`` files (pathspec's git
 semantics) say git would ignore.
 """
@@ -10,6 +11,7 @@ from __future__ import annotations
 
 import fnmatch
 import os
+import re
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -90,12 +92,25 @@ def _walk(root: str, exclude: Sequence[str], gitignore: bool) -> Iterator[str]:
             kept.append(d)
         dirs[:] = kept
         for name in sorted(files):
-            if not name.endswith(".toml") or name in SETTINGS_FILES:
+            if not name.endswith(".toml") or name in SETTINGS_FILES or _is_catalogue(os.path.join(folder, name)):
                 continue
             full = os.path.join(folder, name)
             if _excluded(os.path.relpath(full, root), exclude) or _ignored(full, specs, False):
                 continue
             yield full
+
+
+_CATALOGUE = re.compile(rb"^[ \t]*(?:\[catalogue\]|\[\[mount\]\])[ \t]*(?:#.*)?$", re.M)
+
+
+def _is_catalogue(path: str) -> bool:
+    """A mount catalogue (``[catalogue]`` or ``[[mount]]`` near the top) is not a machine file."""
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(8192)
+    except OSError:
+        return False  # let the checker report it
+    return bool(_CATALOGUE.search(head))
 
 
 def _ancestor_ignores(root: str) -> list[tuple[str, Any]]:

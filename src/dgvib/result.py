@@ -90,26 +90,44 @@ class MountResult:
 class Check:
     """One check of one natural frequency against one excitation.
 
-    margin is the signed distance (f − f_e)/f_e for separation checks and the
-    ratio f_e/f for isolation checks; required is the criterion it is held to.
+    margin is the signed distance (f − f_e)/f_e for separation checks, the
+    ratio f_e/f for isolation checks, and for static checks the load [N],
+    deflection [m] or level difference [m] (frequency fields are None there);
+    required is the criterion it is held to.
     key and line locate what the check is about in the machine file (the frame
     for bending, the mounts for rigid-body motion); waiver is the sign-off that
     accepts a failure (status "waived"), or an expired one (status "fail").
     """
 
     code: str
-    kind: Literal["separation", "isolation"]
+    kind: Literal["separation", "isolation", "static"]
     name: str
     frequency_name: str
-    frequency_hz: float
+    frequency_hz: float | None
     excitation: str
-    excitation_hz: float
+    excitation_hz: float | None
     margin: float
     required: float
     status: CheckStatus
     key: str = ""
     line: int | None = None
     waiver: dict[str, str] | None = None
+
+
+@dataclass(frozen=True)
+class Static:
+    """Static equilibrium on the static stiffnesses under gravity.
+
+    sag [m] and tilt [rad] of the rigid set; loads [N] and deflections [m]
+    (downward) of ONE mount of each ``[[mounts]]`` entry; level_difference [m]
+    between the most and least deflected mounts.
+    """
+
+    sag: float
+    tilt: float
+    loads: tuple[float, ...]
+    deflections: tuple[float, ...]
+    level_difference: float
 
 
 @dataclass(frozen=True)
@@ -135,6 +153,7 @@ class Result:
     modes: tuple[Mode, Mode, Mode]
     reduction_error: tuple[float, float, float]
     response: Response
+    static: Static | None
     mounts: tuple[MountResult, ...]
     checks: tuple[Check, ...]
     risk: Risk
@@ -162,7 +181,7 @@ class Result:
         d["error"] = None
         order = [
             "file", "machine", "status", "error", "excitation_hz", "mass", "centre_of_mass",
-            "frequencies_hz", "modal", "modes", "reduction_error", "response", "mounts", "checks", "risk",
+            "frequencies_hz", "modal", "modes", "reduction_error", "response", "static", "mounts", "checks", "risk",
             "unbalance_basis", "provenance",
         ]
         return {k: d[k] for k in order}

@@ -26,7 +26,7 @@ from pydantic import (
 from pydantic_core import PydanticCustomError
 
 from dgvib.config.quantities import KINDS, convert
-from dgvib.physics.criteria import DEFAULT_ISOLATION_RATIO, DEFAULT_SEPARATION, RULES_BY_CODE
+from dgvib.physics.criteria import DEFAULT_ISOLATION_RATIO, DEFAULT_LEVEL_DIFFERENCE, DEFAULT_SEPARATION, RULES_BY_CODE
 from dgvib.result import ROTOR
 
 #: Longest array accepted (stations, sections, mounts, masses): far above any
@@ -166,10 +166,21 @@ class Mount(_Table):
     """``[[mounts]]``: identical resilient mounts at one position along the frame."""
 
     name: Name = Field(description="Name of the mount position")
-    x: Length = Field(description="Position")
-    stiffness: _q("stiffness", "Vertical dynamic stiffness of ONE mount", gt=0)  # type: ignore[valid-type]
+    x: Length = Field(description="Position [m]")
+    stiffness: _q("stiffness", "Vertical dynamic stiffness of ONE mount; may be left to `dgvib select` in a group", gt=0) | None = None  # type: ignore[valid-type]
     count: Count = Field(default=1, description="Number of identical mounts at this x (port + starboard)")
     loss_factor: _q("dimensionless", "Loss factor η of the rubber, C(1 + iη)", ge=0, le=10) = 0.0  # type: ignore[valid-type]
+    group: Name | None = Field(default=None, description="Entries of one group get the same mount type in `dgvib select`")
+    type: Name | None = Field(default=None, description="Catalogue type name of the mount (informational; `dgvib select --write` fills it)")
+    static_stiffness: _q("stiffness", "Static stiffness of ONE mount, for the static loads and deflections", gt=0) | None = None  # type: ignore[valid-type]
+    rated_load: _q("force", "Rated static load of ONE mount", gt=0) | None = None  # type: ignore[valid-type]
+    max_deflection: _q("length", "Largest allowed static deflection", gt=0) | None = None  # type: ignore[valid-type]
+
+    @model_validator(mode="after")
+    def _stiffness_or_group(self) -> Mount:
+        if self.stiffness is None and self.group is None:
+            raise KeyedError(("stiffness",), "required key is missing (or give a group to choose the type with `dgvib select`)")
+        return self
 
 
 class Rotor(_Table):
@@ -216,6 +227,24 @@ class Criteria(_Table):
 
     separation: _q("dimensionless", "Required relative separation of every natural frequency from every excitation", gt=0, lt=1) = DEFAULT_SEPARATION  # type: ignore[valid-type]
     isolation_ratio: _q("dimensionless", "Required rotor frequency / rigid-body frequency", gt=0, le=100) = DEFAULT_ISOLATION_RATIO  # type: ignore[valid-type]
+    max_level_difference: _q("length", "Largest difference of static deflection between mounts (one shim each)", gt=0, le=1) = DEFAULT_LEVEL_DIFFERENCE  # type: ignore[valid-type]
+
+
+class SelectGroup(_Table):
+    """``[[select.group]]``: what `dgvib select` may choose for one group."""
+
+    name: Name = Field(description="The group, as in [[mounts]] group")
+    types: list[Name] | None = Field(default=None, min_length=1, max_length=MAX_ITEMS, description="Catalogue types allowed (default: all)")
+    x_options: list[list[Length]] | None = Field(
+        default=None, min_length=1, max_length=1000,
+        description="Alternative positions: each a list with one x per entry of the group, in file order [m]",
+    )
+
+
+class Select(_Table):
+    """``[select]``: the design space of `dgvib select`."""
+
+    group: list[SelectGroup] = Field(default_factory=list, max_length=MAX_ITEMS, description="Per-group choices")
 
 
 class Waiver(_Table):
@@ -249,6 +278,7 @@ class Machine(_Table):
     excitations: list[Excitation] = Field(default_factory=list, max_length=1000, description="Further excitations")
     criteria: Criteria = Field(default_factory=Criteria, description="Acceptance criteria")
     waivers: list[Waiver] = Field(default_factory=list, max_length=1000, description="Signed-off exceptions")
+    select: Select = Field(default_factory=Select, description="Design space for `dgvib select`")
     _source: Source | None = PrivateAttr(default=None)
 
     @property
@@ -272,6 +302,28 @@ class Machine(_Table):
         for i, w in enumerate(self.waivers):
             if w.excitation is not None and w.excitation not in names:
                 raise KeyedError(("waivers", i, "excitation"), f"no excitation named {w.excitation!r}; names are {', '.join(sorted(names))}")
+        groups: dict[str, list[int]] = {}
+        for i, m in enumerate(self.mounts):
+            groups.setdefault(m.group or f"#{i}", []).append(i)
+        seen: set[str] = set()
+        for j, choice in enumerate(self.select.group):
+            name = choice.name
+            where: tuple[str | int, ...] = ("select", "group", j)
+            if name in seen:
+                raise KeyedError((*where, "name"), f"group {name!r} appears twice in [[select.group]]")
+            seen.add(name)
+            if name not in groups:
+                known = ", ".join(sorted(g for g in groups if not g.startswith("#"))) or "none"
+                raise KeyedError((*where, "name"), f"no [[mounts]] entry has group = {name!r}; groups are {known}")
+            for k, option in enumerate(choice.x_options or []):
+                if len(option) != len(groups[name]):
+                    raise KeyedError(
+                        (*where, "x_options", k),
+                        f"has {len(option)} positions; group {name!r} has {len(groups[name])} [[mounts]] entries",
+                    )
+                for x in option:
+                    if not lo - slack <= x <= hi + slack:
+                        raise KeyedError((*where, "x_options", k), f"x = {x:g} m is outside the frame, which spans {lo:g} m to {hi:g} m")
         xs = [m.x for m in self.mounts]
         if max(xs) - min(xs) <= slack:
             raise KeyedError(

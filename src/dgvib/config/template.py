@@ -65,7 +65,8 @@ _COMMENTS: dict[str, dict[str, str]] = {
     "mounts": {
         "": (
             "[[mounts]] Resilient mounts: at least one entry, one per position along the frame.\n"
-            "The mounts must not all stand at one x (nothing would restrain pitch)."
+            "The mounts must not all stand at one x (nothing would restrain pitch).\n"
+            "Further optional keys of an entry are listed at the end of this file."
         ),
         "name": "Name of the mount position.",
         "x": "m. Position, on the frame.",
@@ -105,10 +106,23 @@ _COMMENTS: dict[str, dict[str, str]] = {
             "> 0, default 2.5: f_rotor / p_T >= isolation_ratio for both rigid-body\n"
             "frequencies p_T1 and p_T2 (the mounts then transmit <= ~20 %)."
         ),
+        "max_level_difference": (
+            "m, default 0.002: static deflections of all mounts within 2 mm (one shim each);\n"
+            "checked when every mount has a static_stiffness."
+        ),
     },
 }
 
 _FOOTER = """\
+# Optional keys of a [[mounts]] entry:
+# group = "A"                  # entries of one group get the same type in `dgvib select`
+#                              # (and may then leave out stiffness)
+# type = "CM-45"               # catalogue type name (informational)
+# static_stiffness = 2.3e6     # N/m, ONE mount: with it on every entry, static loads
+#                              # and deflections are reported
+# rated_load = 40e3            # N, rated static load of ONE mount (check M101)
+# max_deflection = 0.012       # m, largest static deflection (check M102)
+
 # A further excitation at a fixed frequency, e.g.:
 # [[excitations]]
 # name = "twice line frequency (60 Hz grid)"
@@ -124,6 +138,16 @@ _FOOTER = """\
 # approved_by = "A. Engineer"
 # expires = 2027-06-30
 # excitation = "2nd order"
+
+# The design space of `dgvib select` (optional), one [[select.group]] per group:
+# [select]
+# [[select.group]] The design space of `dgvib select` for one group of mounts:
+# name (the group), types (catalogue types allowed; default all), x_options
+# (alternative positions: each a list with one x per entry of the group). E.g.:
+# [[select.group]]
+# name = "A"
+# types = ["CM-30", "CM-45"]
+# x_options = [[0.5, 2.5], [0.7, 2.7]]
 """
 
 
@@ -149,7 +173,7 @@ def _data(name: str) -> dict[str, Any]:
             {"name": "2nd order", "order": 2.0},
             {"name": "firing order (9-cylinder four-stroke)", "order": 4.5},
         ],
-        "criteria": {"separation": 0.2, "isolation_ratio": 2.5},
+        "criteria": {"separation": 0.2, "isolation_ratio": 2.5, "max_level_difference": 0.002},
     }
 
 

@@ -8,6 +8,8 @@ References
 .. [1] Separation ±20 %: API 618 practice, common class practice (standards.md).
 .. [2] Isolation f/f_n >= 2.5 transmits <= ~20 % (Wärtsilä 34DF product guide:
    conical genset mounts transmit 10–20 % at f/f_n ≈ 2.5–3.3; standards.md).
+.. [3] Level difference between genset mounts <= 2.0 mm, one shim per mount
+   (Wärtsilä 34DF product guide; standards.md).
 """
 
 from __future__ import annotations
@@ -20,8 +22,10 @@ from numpy.typing import ArrayLike, NDArray
 
 DEFAULT_SEPARATION = 0.20
 DEFAULT_ISOLATION_RATIO = 2.5
+#: Level difference between mounts that one shim per mount can take up. [m]
+DEFAULT_LEVEL_DIFFERENCE = 0.002
 
-Kind = Literal["separation", "isolation"]
+Kind = Literal["separation", "isolation", "static"]
 
 
 @dataclass(frozen=True)
@@ -43,6 +47,9 @@ RULES: tuple[Rule, ...] = (
     Rule("S203", "separation", "coupled_3", "coupled 3-DOF frequency 3 clear of each excitation"),
     Rule("I101", "isolation", "rigid_1", "rotor frequency / p_T1 at least the isolation ratio"),
     Rule("I102", "isolation", "rigid_2", "rotor frequency / p_T2 at least the isolation ratio"),
+    Rule("M101", "static", "load", "static load of each mount at most its rated load"),
+    Rule("M102", "static", "deflection", "static deflection of each mount at most its maximum"),
+    Rule("M103", "static", "level", "static deflections of all mounts within the level difference one shim takes up"),
 )
 
 RULES_BY_CODE = {rule.code: rule for rule in RULES}

@@ -39,6 +39,8 @@ _KIND_TEXT = {
                    "of each excitation frequency."),
     "isolation": ("Vibration isolation: the rotor frequency divided by the rigid-body frequency "
                   "must be at least the isolation ratio."),
+    "static": ("Static equilibrium under gravity on the mounts' static stiffnesses: loads, deflections "
+               "and level difference within the mounts' ratings."),
 }
 
 
@@ -88,9 +90,9 @@ def _location(file: str, line: int | None) -> dict[str, Any]:
     return {"physicalLocation": physical}
 
 
-def _number(value: float) -> float | None:
+def _number(value: float | None) -> float | None:
     """A finite number, or None (JSON has no NaN or infinity)."""
-    return value if math.isfinite(value) else None
+    return value if value is not None and math.isfinite(value) else None
 
 
 def _fingerprint(*parts: str) -> str:

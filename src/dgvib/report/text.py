@@ -155,6 +155,16 @@ def _result(console: Any, r: Result, file: str) -> None:
         t3.add_row(_escape(mount.name), f"{mount.x:.3f}", str(mount.count), f"{mount.stiffness / 1e6:.3g}", f"{force:.4g}")
     console.print(t3)
 
+    if r.static is not None:
+        st = r.static
+        console.print(
+            f"Static equilibrium under gravity: sag {st.sag * 1e3:.2f} mm at the centre of mass, tilt {st.tilt * 1e3:.3f} mrad; "
+            f"level difference {st.level_difference * 1e3:.2f} mm"
+        )
+        t4 = _table(None, ("mount", "left"), ("static load kN", "right"), ("deflection mm", "right"))
+        for mount, load, defl in zip(r.mounts, st.loads, st.deflections):
+            t4.add_row(_escape(mount.name), f"{load / 1e3:.3g}", f"{defl * 1e3:.2f}")
+        console.print(t4)
     for c in r.checks:
         if c.status == "waived" or (c.waiver and c.status == "fail"):
             w = c.waiver or {}
@@ -188,8 +198,13 @@ def _um(metres: float) -> str:
 
 
 def margin_text(c: Check) -> str:
+    """What a check found, in words, for any kind of check."""
     if c.kind == "separation":
         return f"{c.frequency_hz:.2f} Hz is only {_pct(c.margin)} from {c.excitation_hz:.2f} Hz; it must lie outside ±{c.required:.0%}"
+    if c.kind == "static":
+        if c.code == "M101":
+            return f"static load {c.margin / 1e3:.3g} kN (rated {c.required / 1e3:.3g} kN)"
+        return f"{c.margin * 1e3:.3g} mm (at most {c.required * 1e3:.3g} mm)"
     return f"ratio {c.margin:.2f} (at least {c.required:g} required)"
 
 
