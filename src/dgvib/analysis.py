@@ -61,6 +61,71 @@ def analyse(machine: Machine, *, elements: int = frame.DEFAULT_ELEMENTS, today: 
     return result
 
 
+@dataclass(frozen=True)
+class BendingMode:
+    """The frame's first free–free bending mode and the paper's mass-side constants.
+
+    g is the DOF-space shape (max|g| = 1 at the nodes, g > 0 at the first
+    station); M [kg], C [N/m], m [kg], J [kg·m²] about the centre of mass;
+    m1 [kg], m2 [kg·m] round-off small (eq. 12).
+    """
+
+    model: frame.FrameModel
+    g: np.ndarray
+    M: float
+    C: float
+    m: float
+    J: float
+    m1: float
+    m2: float
+
+    def at(self, x: np.ndarray | list[float]) -> np.ndarray:
+        """g at positions x (file coordinates). [-]"""
+        return self.model.rows(x) @ self.g
+
+
+def bending_mode(machine: Machine, points: list[float] | np.ndarray, elements: int = frame.DEFAULT_ELEMENTS) -> BendingMode:
+    """FE of the machine's frame with nodes at ``points`` (mounts, force), and its first bending mode.
+
+    Depends on the frame only (not on the mounts' stiffness), so `dgvib select`
+    computes it once for a whole design space.
+    """
+    fr = machine.frame
+    fm = frame.frame_model(
+        fr.stations,
+        fr.mass_per_length,
+        fr.bending_stiffness,
+        mass_x=[m.x for m in fr.masses],
+        mass=[m.mass for m in fr.masses],
+        inertia=[m.inertia for m in fr.masses],
+        points=points,
+        elements=elements,
+    )
+    try:
+        lam, shapes = frame.free_modes(fm, 1)
+    except np.linalg.LinAlgError:
+        raise ModelError(
+            "the frame's finite-element stiffness is numerically singular (extreme ratios of section stiffness?)",
+            key="frame.bending_stiffness",
+        ) from None
+    g = frame.normalise_shape(shapes[:, 0])
+    mass, r = fm.mass, fm.rigid
+    # Modal constants as FE quadratic forms (physics.md §6). C = p_c²·M uses
+    # the accurately solved eigenvalue instead of re-forming gᵀKg, which loses
+    # digits to the huge element stiffnesses.
+    big_m = float(g @ mass @ g)
+    return BendingMode(
+        model=fm,
+        g=g,
+        M=big_m,
+        C=float(lam[0] * big_m),
+        m=float(r[:, 0] @ mass @ r[:, 0]),
+        J=float(r[:, 1] @ mass @ r[:, 1]),
+        m1=float(r[:, 0] @ mass @ g),
+        m2=float(r[:, 1] @ mass @ g),
+    )
+
+
 def _require_finite(result: Result) -> None:
     """Refuse results that floating point could not represent (absurd magnitudes in the file)."""
     d = result.to_dict()
@@ -114,36 +179,9 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
     c_mount = per_mount_c * np.array([m.count for m in mounts])
     eta = np.array([m.loss_factor for m in mounts])
 
-    fm = frame.frame_model(
-        fr.stations,
-        fr.mass_per_length,
-        fr.bending_stiffness,
-        mass_x=[m.x for m in fr.masses],
-        mass=[m.mass for m in fr.masses],
-        inertia=[m.inertia for m in fr.masses],
-        points=[*x_mount, rotor.x],
-        elements=elements,
-    )
-    try:
-        lam, shapes = frame.free_modes(fm, 1)
-    except np.linalg.LinAlgError:
-        raise ModelError(
-            "the frame's finite-element stiffness is numerically singular (extreme ratios of section stiffness?)",
-            key="frame.bending_stiffness",
-        ) from None
-    g_dof = frame.normalise_shape(shapes[:, 0])
-    x_c = fm.centre_of_mass
-    mass_fe, r = fm.mass, fm.rigid
-
-    # Modal constants as FE quadratic forms (physics.md §6). C = p_c²·M uses
-    # the accurately solved eigenvalue instead of re-forming gᵀKg, which loses
-    # digits to the huge element stiffnesses.
-    big_m = float(g_dof @ mass_fe @ g_dof)
-    big_c = float(lam[0] * big_m)
-    m_total = float(r[:, 0] @ mass_fe @ r[:, 0])
-    j_pitch = float(r[:, 1] @ mass_fe @ r[:, 1])
-    m1 = float(r[:, 0] @ mass_fe @ g_dof)
-    m2 = float(r[:, 1] @ mass_fe @ g_dof)
+    bm = bending_mode(machine, [*x_mount, rotor.x], elements)
+    fm, g_dof, x_c = bm.model, bm.g, bm.model.centre_of_mass
+    big_m, big_c, m_total, j_pitch, m1, m2 = bm.M, bm.C, bm.m, bm.J, bm.m1, bm.m2
 
     g_mount = fm.rows(x_mount) @ g_dof
     g_xf = float((fm.rows([rotor.x]) @ g_dof)[0])

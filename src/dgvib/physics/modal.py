@@ -191,3 +191,87 @@ def kinetic_energy_shares(modes: ArrayLike, mr: ArrayLike) -> FloatArray:
     diag = np.diagonal(np.asarray(mr, dtype=float), axis1=-2, axis2=-1)
     energy = diag[..., :, None] * a * a
     return energy / energy.sum(axis=-2, keepdims=True)
+
+
+def symmetric_eigenvalues_3x3(
+    a11: ArrayLike, a22: ArrayLike, a33: ArrayLike, a12: ArrayLike, a13: ArrayLike, a23: ArrayLike
+) -> FloatArray:
+    """Eigenvalues of many real symmetric 3×3 matrices at once, ascending.
+
+    Cyclic Jacobi rotations over arrays of matrices, the (2, 3) pair first:
+    for eq. (24) that rotation diagonalises the rigid-body block exactly, and
+    the weak bending couplings left then vanish quadratically: two sweeps leave
+    them near 1e-8, a third at round-off. Matrices not yet diagonal get more.
+    Unlike the closed-form trigonometric solution, Jacobi keeps full accuracy
+    when two eigenvalues nearly coincide (bounce and pitch often do).
+
+    Parameters
+    ----------
+    a11, a22, a33, a12, a13, a23 : array_like, same shape
+        The six distinct entries.
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+    """
+    arrays = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (a11, a22, a33, a12, a13, a23)))
+    d = np.stack(arrays[:3], axis=0)
+    o = np.stack(arrays[3:], axis=0)
+    _jacobi(d, o, 3)
+    for _ in range(30):
+        # An off-diagonal below 1e-15 of its diagonals moves the eigenvalues by
+        # its square over the gap: far below round-off.
+        pending = np.any(np.abs(o) > 1e-15 * (np.abs(d[[0, 0, 1]]) + np.abs(d[[1, 2, 2]])), axis=0)
+        if not np.any(pending):
+            break
+        dp, op = d[:, pending], o[:, pending]
+        _jacobi(dp, op, 1)
+        d[:, pending], o[:, pending] = dp, op
+    return np.sort(np.moveaxis(d, 0, -1), axis=-1)
+
+
+#: Jacobi pairs (p, q), the slot of a_pq among (a12, a13, a23), and the slots of
+#: (a_rp, a_rq) for the third index r; the rigid-body pair (1, 2) goes first.
+_PAIRS = ((1, 2, 2, 0, 0, 1), (0, 1, 0, 2, 1, 2), (0, 2, 1, 1, 0, 2))
+
+
+def _jacobi(d: FloatArray, o: FloatArray, sweeps: int) -> None:
+    """In-place Jacobi sweeps on diagonals ``d`` (3, ...) and off-diagonals ``o`` (a12, a13, a23)."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        for _ in range(sweeps):
+            # p, q: the pair zeroed; k: its slot; r: the third index, with slots rp, rq.
+            for p, q, k, r, rp, rq in _PAIRS:
+                apq = o[k]
+                tau = d[q] - d[p]
+                t = 2.0 * apq * np.copysign(1.0, tau) / (np.abs(tau) + np.sqrt(tau * tau + 4.0 * apq * apq))
+                t[apq == 0.0] = 0.0  # apq = tau = 0 gives 0/0: no rotation needed
+                c = 1.0 / np.sqrt(1.0 + t * t)
+                s = t * c
+                d[p] -= t * apq
+                d[q] += t * apq
+                arp, arq = o[rp].copy(), o[rq]
+                o[rp] = c * arp - s * arq
+                o[rq] = s * arp + c * arq
+                o[k] = 0.0
+
+
+def coupled_frequencies(kr: tuple[ArrayLike, ...], mr: tuple[ArrayLike, ArrayLike, ArrayLike]) -> FloatArray:
+    """Coupled 3-DOF frequencies of many designs, without eigenvectors.
+
+    Parameters
+    ----------
+    kr : (C1, C2, C3, C0, Cx, K)
+        Entries of K_r, eq. (24), each an array over designs.
+    mr : (M, m, J)
+        Diagonal of M_r.
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        Ascending frequencies. [rad/s]; NaN where K_r is not positive definite.
+    """
+    c1, c2, c3, c0, cx, k = (np.asarray(v, dtype=float) for v in kr)
+    d = [1.0 / np.sqrt(np.asarray(v, dtype=float)) for v in mr]
+    lam = symmetric_eigenvalues_3x3(c1 * d[0] ** 2, c0 * d[1] ** 2, k * d[2] ** 2, c2 * d[0] * d[1], c3 * d[0] * d[2], cx * d[1] * d[2])
+    with np.errstate(invalid="ignore"):
+        return np.where(lam > 0, np.sqrt(np.abs(lam)), np.nan)

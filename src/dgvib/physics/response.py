@@ -135,3 +135,38 @@ def deflection(amplitudes: ArrayLike, g: ArrayLike, x: ArrayLike) -> ComplexArra
     """
     a = np.asarray(amplitudes)
     return a[..., 0:1] * np.asarray(g) + a[..., 1:2] + a[..., 2:3] * np.asarray(x)
+
+
+def solve_symmetric_3x3(
+    a11: ArrayLike, a22: ArrayLike, a33: ArrayLike, a12: ArrayLike, a13: ArrayLike, a23: ArrayLike, b: ArrayLike
+) -> ComplexArray:
+    """Solve many complex symmetric 3×3 systems A·x = b by the adjugate (Cramer's rule).
+
+    For batches of candidate designs where a loop over ``numpy.linalg.solve``
+    would cost more than the arithmetic; the dynamic stiffness of eq. (26) is
+    3×3 and well conditioned away from undamped resonance.
+
+    Parameters
+    ----------
+    a11 ... a23 : array_like
+        Entries of the symmetric (not Hermitian) matrix, over designs.
+    b : array_like, shape (..., 3)
+        Right-hand sides.
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+    """
+    m11, m22, m33, m12, m13, m23 = (np.asarray(v) for v in (a11, a22, a33, a12, a13, a23))
+    r = np.asarray(b)
+    c11 = m22 * m33 - m23 * m23
+    c12 = m13 * m23 - m12 * m33
+    c13 = m12 * m23 - m13 * m22
+    c22 = m11 * m33 - m13 * m13
+    c23 = m12 * m13 - m11 * m23
+    c33 = m11 * m22 - m12 * m12
+    det = m11 * c11 + m12 * c12 + m13 * c13
+    x1 = (c11 * r[..., 0] + c12 * r[..., 1] + c13 * r[..., 2]) / det
+    x2 = (c12 * r[..., 0] + c22 * r[..., 1] + c23 * r[..., 2]) / det
+    x3 = (c13 * r[..., 0] + c23 * r[..., 1] + c33 * r[..., 2]) / det
+    return np.stack([x1, x2, x3], axis=-1)
