@@ -442,6 +442,140 @@ def init(
     typer.echo(f"wrote {path}; check it with: dgvib check {path}", err=True)
 
 
+class SelectFormat(str, Enum):
+    """Output formats of ``dgvib select``."""
+
+    text = "text"
+    json = "json"
+    csv = "csv"
+
+
+class ObjectiveChoice(str, Enum):
+    """What ``dgvib select`` optimises among feasible designs."""
+
+    force = "force"
+    margin = "margin"
+    cost = "cost"
+
+
+@app.command(
+    epilog=(
+        "Exit status: 0 a feasible design was found, 1 none is feasible, 2 bad input, 130 interrupted "
+        "(the best designs found so far are printed).\n\n"
+        "Examples:\n\n"
+        "  dgvib select ship.toml --catalogue configs/catalogues/illustrative-conical.toml\n\n"
+        "  dgvib select ship.toml -c makerA.toml -c makerB.toml --objective margin --top 5 --write best.toml"
+    )
+)
+def select(
+    machine_file: Annotated[Path, typer.Argument(metavar="MACHINE", help="Machine file; [[mounts]] may carry group = \"...\".")],
+    catalogue: Annotated[list[Path], typer.Option("--catalogue", "-c", metavar="FILE", help="Mount catalogue (repeatable).")],
+    top: Annotated[int, typer.Option(min=1, max=1000, metavar="N", help="How many designs to report.")] = 10,
+    objective: Annotated[ObjectiveChoice, typer.Option(help="Minimise hull force, maximise margin, or minimise cost.")] = ObjectiveChoice.force,
+    format: Annotated[SelectFormat, typer.Option("--format", "-f", help="Output format.")] = SelectFormat.text,
+    write: Annotated[Optional[Path], typer.Option(metavar="FILE", help="Write the machine file with the best design filled in.")] = None,
+    force: Annotated[bool, typer.Option("--force", help="Allow --write to replace an existing file.")] = False,
+    jobs: Annotated[Optional[int], typer.Option("--jobs", "-j", min=1, metavar="N", help="Processes [default: number of cores].")] = None,
+    max_candidates: Annotated[int, typer.Option(metavar="N", help="Refuse design spaces larger than this.")] = 10**9,
+) -> None:
+    """Choose mount types (and positions) from catalogues: every candidate design is checked.
+
+    The candidates are all combinations, over the mount groups, of the allowed
+    catalogue types and position options. Each gets the 3-DOF frequencies and
+    margins of `dgvib check`, the static loads and deflections on the static
+    stiffnesses, and the force into the hull at rotor speed; the feasible ones
+    (every check passes) are ranked by the objective.
+    """
+    import time
+
+    from dgvib import selection
+    from dgvib.config.catalogue import load_catalogue, merge
+    from dgvib.config.loader import parse, read_bytes, validate
+    from dgvib.errors import InputError
+    from dgvib.report import selection as report
+
+    started = time.perf_counter()
+    try:
+        if write is not None and os.path.exists(write) and not force:
+            raise InputError("exists; not overwritten (use --force to replace it)", file=os.fspath(write), code="E001")
+        raw = read_bytes(machine_file)
+        document, text = parse(raw, os.fspath(machine_file))
+        machine = validate(document, text, os.fspath(machine_file))
+        from dgvib.config.locate import key_lines
+        from dgvib.config.model import Source
+
+        machine._source = Source(os.fspath(machine_file), hashlib.sha256(raw).hexdigest(), key_lines(text))
+        types = merge([load_catalogue(c) for c in catalogue])
+        space = selection.design_space(machine, types)
+        if space.size > max_candidates:
+            raise InputError(
+                f"the design space has {space.size:,} candidates (more than --max-candidates {max_candidates:,}); "
+                "group the mounts, restrict [[select.group]] types, or raise --max-candidates",
+                file=os.fspath(machine_file), key="mounts", code="E003",
+            )
+    except InputError as exc:
+        exc.file = exc.file or os.fspath(machine_file)
+        typer.echo(f"dgvib: {exc} [{exc.code}]", err=True)
+        raise typer.Exit(2) from None
+
+    obj = objective.value
+    found = _run_search(space, obj, top, jobs or os.cpu_count() or 1)
+    indices = found.best if found.feasible else found.closest
+    try:
+        designs = sorted((selection.analyse_design(space, document, int(i)) for i in indices),
+                         key=lambda d: selection.design_key(d, obj))
+        front = [selection.analyse_design(space, document, int(i)) for i in found.front[:50]]
+    except InputError as exc:
+        typer.echo(f"dgvib: {exc} [{exc.code}]", err=True)
+        raise typer.Exit(2) from None
+    front.sort(key=lambda d: d.hull_force)
+    rep = report.Report(
+        machine=machine.machine.name,
+        catalogues=tuple(os.fspath(c) for c in catalogue),
+        groups=tuple((g.name, len(g.types), len(g.x_options)) for g in space.groups),
+        objective=obj,
+        evaluated=found.evaluated,
+        space=space.size,
+        feasible=found.feasible,
+        designs=tuple(designs),
+        pareto=tuple(front),
+        interrupted=found.interrupted,
+        seconds=time.perf_counter() - started,
+    )
+    if format is SelectFormat.json:
+        sys.stdout.write(report.render_json(rep))
+    elif format is SelectFormat.csv:
+        sys.stdout.write(report.render_csv(rep))
+    else:
+        report.render_text(rep, sys.stdout, color=_use_color())
+    if write is not None and found.feasible and designs:
+        import tomli_w
+
+        _emit(tomli_w.dumps(designs[0].document), write, force)
+        typer.echo(f"wrote {write}: {', '.join(f'{k}: {v}' for k, v in designs[0].assignment.items())}", err=True)
+    elif write is not None:
+        typer.echo(f"dgvib: no feasible design; {write} not written", err=True)
+    if found.interrupted:
+        raise typer.Exit(130)
+    raise typer.Exit(0 if found.feasible else 1)
+
+
+def _run_search(space: object, objective: str, top: int, jobs: int) -> object:
+    """The search, with a progress bar on a terminal (stderr) and silence elsewhere."""
+    from dgvib import selection
+
+    assert isinstance(space, selection.Space)
+    show = sys.stderr.isatty() and not _in_ci()
+    if not show:
+        return selection.search(space, objective, top, jobs)  # type: ignore[arg-type]
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+    columns = (TextColumn("candidates"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.speed} /s"), TimeRemainingColumn())
+    with Progress(*columns, transient=True) as bar:
+        task = bar.add_task("select", total=space.size)
+        return selection.search(space, objective, top, jobs, lambda n: bar.advance(task, n))  # type: ignore[arg-type]
+
+
 def main() -> None:
     """Console-script entry point."""
     try:

@@ -200,8 +200,9 @@ def symmetric_eigenvalues_3x3(
 
     Cyclic Jacobi rotations over arrays of matrices, the (2, 3) pair first:
     for eq. (24) that rotation diagonalises the rigid-body block exactly, and
-    the weak bending couplings left then vanish quadratically: two sweeps leave
-    them near 1e-8, a third at round-off. Matrices not yet diagonal get more.
+    the weak bending couplings left then vanish quadratically: after two sweeps
+    they move the eigenvalues by far less than round-off. Matrices not yet
+    diagonal get more sweeps.
     Unlike the closed-form trigonometric solution, Jacobi keeps full accuracy
     when two eigenvalues nearly coincide (bounce and pitch often do).
 
@@ -217,11 +218,12 @@ def symmetric_eigenvalues_3x3(
     arrays = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (a11, a22, a33, a12, a13, a23)))
     d = np.stack(arrays[:3], axis=0)
     o = np.stack(arrays[3:], axis=0)
-    _jacobi(d, o, 3)
+    _jacobi(d, o, 2)
     for _ in range(30):
-        # An off-diagonal below 1e-15 of its diagonals moves the eigenvalues by
-        # its square over the gap: far below round-off.
-        pending = np.any(np.abs(o) > 1e-15 * (np.abs(d[[0, 0, 1]]) + np.abs(d[[1, 2, 2]])), axis=0)
+        # An off-diagonal o between diagonals a, b moves the eigenvalues by about
+        # o²/|a − b|: stop when that is below 1e-14 of their size.
+        a, b = d[[0, 0, 1]], d[[1, 2, 2]]
+        pending = np.any(o * o > 1e-14 * np.abs(a - b) * (np.abs(a) + np.abs(b)), axis=0)
         if not np.any(pending):
             break
         dp, op = d[:, pending], o[:, pending]

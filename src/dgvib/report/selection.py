@@ -1,0 +1,161 @@
+"""Renderers of `dgvib select`: text, JSON and CSV.
+
+Frequencies in Hz, forces 0-peak in N, static loads in N, deflections in m
+(text: kN and mm).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import IO, Any
+
+from dgvib import __version__
+from dgvib.selection import Design
+
+
+@dataclass(frozen=True)
+class Report:
+    """What `dgvib select` found, ready to render."""
+
+    machine: str
+    catalogues: tuple[str, ...]
+    groups: tuple[tuple[str, int, int], ...]  # (name, types, position options)
+    objective: str
+    evaluated: int
+    space: int
+    feasible: int
+    designs: tuple[Design, ...]  # best first; the closest candidates when none is feasible
+    pareto: tuple[Design, ...]
+    interrupted: bool
+    seconds: float
+
+
+def design_record(d: Design, rank: int) -> dict[str, Any]:
+    """One design in the JSON report: the numbers of `dgvib check` on the filled-in file."""
+    r = d.result.to_dict()
+    static = r["static"]
+    return {
+        "rank": rank,
+        "assignment": d.assignment,
+        "positions": d.positions,
+        "status": "pass" if d.feasible else "fail",
+        "hull_force": d.hull_force,
+        "margin": d.margin,
+        "static_margin": d.static_margin if math.isfinite(d.static_margin) else None,
+        "cost": d.cost,
+        "frequencies_hz": r["frequencies_hz"],
+        "static": {"loads": static["loads"], "deflections": static["deflections"], "level_difference": static["level_difference"]}
+        if static
+        else None,
+        "checks": r["checks"],
+        "failed": sorted({c["code"] for c in r["checks"] if c["status"] == "fail"}),
+    }
+
+
+def document(rep: Report) -> dict[str, Any]:
+    """The JSON document: ``{"evaluated", "feasible", "designs", ...}``, best first."""
+    return {
+        "dgvib": __version__,
+        "machine": rep.machine,
+        "catalogues": list(rep.catalogues),
+        "objective": rep.objective,
+        "space": rep.space,
+        "evaluated": rep.evaluated,
+        "feasible": rep.feasible,
+        "interrupted": rep.interrupted,
+        "groups": [{"name": n, "types": t, "position_options": x} for n, t, x in rep.groups],
+        "designs": [design_record(d, i + 1) for i, d in enumerate(rep.designs)],
+        "pareto": [
+            {"assignment": d.assignment, "positions": d.positions, "margin": d.margin, "hull_force": d.hull_force}
+            for d in rep.pareto
+        ],
+    }
+
+
+def render_json(rep: Report) -> str:
+    return json.dumps(document(rep), indent=2, ensure_ascii=False, allow_nan=False) + "\n"
+
+
+CSV_COLUMNS = (
+    "rank", "status", "assignment", "positions", "hull_force_n", "margin", "static_margin", "cost",
+    "mounted_bending_hz", "rigid_1_hz", "rigid_2_hz", "coupled_1_hz", "coupled_2_hz", "coupled_3_hz",
+    "max_static_load_n", "max_static_deflection_m", "level_difference_m", "failed",
+)
+
+
+def render_csv(rep: Report) -> str:
+    """One row per design, best first."""
+    out = io.StringIO()
+    w = csv.writer(out, lineterminator="\n")
+    w.writerow(CSV_COLUMNS)
+    for i, d in enumerate(rep.designs):
+        rec = design_record(d, i + 1)
+        f = rec["frequencies_hz"]
+        st = rec["static"] or {"loads": [math.nan], "deflections": [math.nan], "level_difference": math.nan}
+        w.writerow([
+            i + 1, rec["status"], ";".join(f"{k}={v}" for k, v in d.assignment.items()),
+            ";".join(f"{k}={'/'.join(f'{x:g}' for x in v)}" for k, v in d.positions.items()),
+            f"{d.hull_force:.6g}", f"{d.margin:.6g}", f"{d.static_margin:.6g}", "" if d.cost is None else f"{d.cost:g}",
+            f"{f['mounted_bending']:.6g}", f"{f['rigid'][0]:.6g}", f"{f['rigid'][1]:.6g}",
+            *(f"{v:.6g}" for v in f["coupled"]),
+            f"{max(st['loads']):.6g}", f"{max(st['deflections']):.6g}", f"{st['level_difference']:.6g}",
+            " ".join(rec["failed"]),
+        ])
+    return out.getvalue()
+
+
+def render_text(rep: Report, file: IO[str], *, color: bool) -> None:
+    """The human report: counts, the best designs, the Pareto front, or the closest misses."""
+    from rich import box
+    from rich.console import Console
+    from rich.markup import escape
+    from rich.table import Table
+
+    console = Console(file=file, force_terminal=color, no_color=not color, color_system="auto" if color else None,
+                      highlight=False, width=None if color else 140, soft_wrap=True)
+    console.print(f"[bold]{escape(rep.machine)}[/]: mount selection from {', '.join(escape(c) for c in rep.catalogues)}")
+    console.print("  groups: " + "; ".join(f"{escape(n)} ({t} types × {x} positions)" for n, t, x in rep.groups))
+    rate = rep.evaluated / rep.seconds if rep.seconds > 0 else float("inf")
+    done = "INTERRUPTED: " if rep.interrupted else ""
+    console.print(
+        f"  {done}{rep.evaluated:,} of {rep.space:,} candidate designs evaluated in {rep.seconds:.2f} s "
+        f"({rate:,.0f}/s); {rep.feasible:,} feasible; objective: {rep.objective}"
+    )
+    if rep.feasible:
+        title = f"Best {len(rep.designs)} designs (numbers of `dgvib check` on each; forces 0-peak)"
+    else:
+        title = f"No feasible design: the {len(rep.designs)} closest candidates and what fails"
+    table = Table(title=title, title_justify="left", box=box.SIMPLE_HEAD, pad_edge=False, show_edge=False)
+    for col in ("#", "mount types", "p Hz", "p_T1 Hz", "p_T2 Hz", "margin", "max load kN", "max defl mm",
+                "level mm", "hull force N", "cost", "fails"):
+        table.add_column(col, justify="left" if col in ("mount types", "fails") else "right", no_wrap=col != "mount types")
+    for i, d in enumerate(rep.designs):
+        f = d.result.frequencies
+        st = d.result.static
+        where = "; ".join(f"{k}: {v}" + (f" @ {'/'.join(f'{x:g}' for x in d.positions[k])}" if k in d.positions else "")
+                          for k, v in d.assignment.items())
+        fails = " ".join(sorted({c.code for c in d.result.checks if c.status == "fail"}))
+        table.add_row(
+            str(i + 1), escape(where), f"{f.mounted_bending:.2f}", f"{f.rigid[0]:.2f}", f"{f.rigid[1]:.2f}",
+            f"{d.margin:+.0%}", f"{max(st.loads) / 1e3:.1f}" if st else "", f"{max(st.deflections) * 1e3:.1f}" if st else "",
+            f"{st.level_difference * 1e3:.2f}" if st else "", f"{d.hull_force:.4g}",
+            "" if d.cost is None else f"{d.cost:g}", fails or "–",
+        )
+    console.print(table)
+    if rep.pareto:
+        console.print("Pareto front, frequency margin vs hull force (no design beats these on both):")
+        for d in rep.pareto:
+            console.print(f"  margin {d.margin:+.0%}  hull force {d.hull_force:.4g} N  " + escape(", ".join(f"{k}: {v}" for k, v in d.assignment.items())))
+    console.print(
+        "  margin: smallest frequency margin over all checks, as a fraction of the required one (0 = at the limit)"
+    )
+
+
+def best_lines(designs: Sequence[Design]) -> list[str]:
+    """Short lines naming designs, for messages."""
+    return [", ".join(f"{k}: {v}" for k, v in d.assignment.items()) for d in designs]

@@ -1,0 +1,642 @@
+"""`dgvib select`: choose mount types (and positions) from catalogues.
+
+The design space is the product, over the mount groups, of (allowed types ×
+position options). The frame's bending mode and its constants do not depend on
+the mounts, so they are computed once (with FE nodes at every candidate
+position); each candidate then costs a few sums, the 3-DOF frequencies, the
+forced response and the static equilibrium, evaluated over chunks of
+candidates as numpy arrays (:func:`evaluate`). :func:`evaluate_one` is the same
+computation for one design with the single-design functions (eigh, solve); a
+test holds the two to 1e-12. The best designs are finally re-analysed by
+:func:`dgvib.analyse` on the filled-in machine file, so `dgvib check` on the
+written file reproduces the reported numbers exactly.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+
+from dgvib.analysis import BendingMode, bending_mode, excitations
+from dgvib.config.catalogue import CatalogueMount
+from dgvib.config.model import Machine
+from dgvib.errors import InputError
+from dgvib.physics import criteria, modal, response, static
+
+Objective = Literal["force", "margin", "cost"]
+OBJECTIVES: tuple[Objective, ...] = ("force", "margin", "cost")
+#: Candidates per vectorised chunk: large enough to amortise numpy's per-call
+#: overhead, small enough for the temporaries to stay in cache (~20 MB).
+CHUNK = 16384
+#: Largest design space searched unless the caller raises it.
+MAX_CANDIDATES = 10**9
+
+
+@dataclass(frozen=True)
+class Group:
+    """Mount entries that get one type, with the choices for them."""
+
+    name: str
+    entries: tuple[int, ...]
+    types: tuple[CatalogueMount, ...]
+    x_options: tuple[tuple[float, ...], ...]
+
+    @property
+    def options(self) -> int:
+        """Number of (type, position option) choices."""
+        return len(self.types) * len(self.x_options)
+
+    def choice(self, option: int) -> tuple[CatalogueMount, tuple[float, ...], int]:
+        """Type, positions and position-option index of option ``option``."""
+        t, k = divmod(option, len(self.x_options))
+        return self.types[t], self.x_options[k], k
+
+
+@dataclass(frozen=True)
+class Space:
+    """A design space, with the per-option tables the vectorised evaluation gathers from."""
+
+    machine: Machine
+    groups: tuple[Group, ...]
+    mode: BendingMode
+    counts: np.ndarray
+    excitation_hz: np.ndarray
+    force: float
+    omega: float
+    g_xf: float
+    x_f: float
+    tables: tuple[dict[str, np.ndarray], ...] = field(repr=False)
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """Options per group (the mixed radix of candidate indices)."""
+        return tuple(g.options for g in self.groups)
+
+    @property
+    def size(self) -> int:
+        """Number of candidate designs."""
+        return math.prod(self.shape)
+
+    def options(self, index: int) -> tuple[int, ...]:
+        """Option of each group for candidate ``index``."""
+        return tuple(int(v) for v in np.unravel_index(index, self.shape))
+
+
+def design_space(machine: Machine, catalogue: dict[str, CatalogueMount], elements: int | None = None) -> Space:
+    """Groups, choices and precomputed frame data of a machine and a merged catalogue.
+
+    Raises
+    ------
+    InputError
+        For a type name not in the catalogue, or an empty catalogue.
+    """
+    if not catalogue:
+        raise InputError("no mount types: give at least one --catalogue with [[mount]] entries", code="E003")
+    lines = machine.source.lines if machine.source else {}
+    file = machine.source.file if machine.source else None
+    order: dict[str, list[int]] = {}
+    for i, m in enumerate(machine.mounts):
+        order.setdefault(m.group if m.group is not None else f"{m.name} (mounts[{i}])", []).append(i)
+    chosen = {g.name: (j, g) for j, g in enumerate(machine.select.group)}
+    groups = []
+    for name, entries in order.items():
+        j, choice = chosen.get(name, (None, None))
+        names = choice.types if choice is not None and choice.types is not None else sorted(catalogue)
+        types = []
+        for k, t in enumerate(names):
+            if t not in catalogue:
+                key: tuple[str | int, ...] = ("select", "group", int(j or 0), "types", k)
+                raise InputError(
+                    f"type {t!r} is in no catalogue given", file=file, key=f"select.group[{j}].types[{k}]",
+                    line=lines.get(key) or lines.get(key[:-1]), code="E003",
+                )
+            types.append(catalogue[t])
+        own = tuple(machine.mounts[i].x for i in entries)
+        x_options = tuple(tuple(o) for o in choice.x_options) if choice is not None and choice.x_options else (own,)
+        groups.append(Group(name, tuple(entries), tuple(types), x_options))
+
+    points = sorted({x for g in groups for opt in g.x_options for x in opt} | {machine.rotor.x})
+    mode = bending_mode(machine, points, elements) if elements else bending_mode(machine, points)
+    x_c = mode.model.centre_of_mass
+    counts = np.array([m.count for m in machine.mounts], dtype=float)
+    tables = tuple(_table(g, mode, x_c, counts) for g in groups)
+    omega = float(response.circular_frequency(machine.rotor.speed))
+    return Space(
+        machine=machine,
+        groups=tuple(groups),
+        mode=mode,
+        counts=counts,
+        excitation_hz=np.array([e.frequency for e in excitations(machine)]),
+        force=float(response.unbalance_force(_unbalance(machine, omega), omega)),
+        omega=omega,
+        g_xf=float(mode.at([machine.rotor.x])[0]),
+        x_f=machine.rotor.x - x_c,
+        tables=tables,
+    )
+
+
+def _unbalance(machine: Machine, omega: float) -> float:
+    rotor = machine.rotor
+    if rotor.unbalance is not None:
+        return rotor.unbalance
+    return float(response.grade_unbalance(float(rotor.mass or 0.0), float(rotor.balance_grade or 0.0) * 1e-3, omega))
+
+
+def _table(group: Group, mode: BendingMode, x_c: float, counts: np.ndarray) -> dict[str, np.ndarray]:
+    """Per-option values of one group, option = type × position option (type-major).
+
+    The mount sums of eq. (21), (25) and of the static equilibrium are linear in
+    the stiffness, and one group has one type: so a group's share of every sum
+    is its type's stiffness times a position-only sum, tabulated here once.
+    """
+    types = group.types
+    xo = np.array(group.x_options, dtype=float) - x_c  # (X, entries), from the centre of mass
+    go = mode.at((xo + x_c).ravel()).reshape(xo.shape)
+    n = counts[list(group.entries)]
+    geometry = {
+        "C0": np.full(len(xo), n.sum()), "Cx": xo @ n, "K": (xo * xo) @ n,
+        "Cg2": (go * go) @ n, "C2": go @ n, "C3": (go * xo) @ n,
+    }
+    c = np.array([t.stiffness for t in types])
+    eta = np.array([t.loss_factor for t in types])
+    cs = np.array([t.static for t in types])
+    table: dict[str, np.ndarray] = {}
+    for key, values in geometry.items():
+        table[key] = np.outer(c, values).ravel()
+        table["i" + key] = np.outer(c * eta, values).ravel()
+        if key in ("C0", "Cx", "K"):
+            table["s" + key] = np.outer(cs, values).ravel()
+    ones = np.ones(len(xo))
+    table.update(
+        weight=np.outer(c * np.sqrt(1.0 + eta * eta), ones).ravel(),  # |C(1 + iη)| of one mount
+        cs=np.outer(cs, ones).ravel(),
+        load_ratio=np.outer(cs / np.array([t.rated_load for t in types]), ones).ravel(),
+        maxd=np.outer(np.array([t.max_deflection for t in types]), ones).ravel(),
+        cost=np.outer(np.array([t.cost if t.cost is not None else np.nan for t in types]) * n.sum(), ones).ravel(),
+        x_low=np.tile(xo.min(axis=1), len(types)),
+        x_high=np.tile(xo.max(axis=1), len(types)),
+    )
+    # Per position option, for the per-mount forces: x, g and counts of the entries.
+    table["x"], table["g"], table["count"] = xo, go, n
+    return table
+
+
+#: Names of the per-candidate metrics of :func:`evaluate` and :func:`evaluate_one`.
+METRICS = (
+    "mounted_bending", "rigid_1", "rigid_2", "coupled_1", "coupled_2", "coupled_3",
+    "margin", "static_margin", "hull_force", "max_load", "max_deflection", "level_difference", "cost",
+)
+_SUMS = ("C0", "Cx", "K", "Cg2", "C2", "C3", "iC0", "iCx", "iK", "iCg2", "iC2", "iC3", "sC0", "sCx", "sK", "cost")
+
+
+def evaluate(space: Space, indices: np.ndarray) -> dict[str, np.ndarray]:
+    """Metrics of many candidates at once (vectorised over ``indices``).
+
+    Frequencies in Hz; ``margin``: the smallest normalised frequency margin
+    (|f − f_e|/f_e / separation − 1, and isolation ratio / required − 1; ≥ 0
+    passes); ``static_margin`` likewise for load, deflection and level
+    difference; ``hull_force``: Σ count·|force| over every physical mount [N,
+    0-peak]; ``max_load`` [N], ``max_deflection`` [m], ``level_difference``
+    [m] of the static equilibrium; ``cost`` (NaN when a type has none).
+    """
+    idx = np.asarray(indices, dtype=np.int64)
+    digits = np.unravel_index(idx, space.shape)
+    mode = space.mode
+    sums = {key: np.zeros(idx.size) for key in _SUMS}
+    for table, option in zip(space.tables, digits):
+        for key in _SUMS:
+            sums[key] += np.take(table[key], option)
+    c0, cx, k, c2, c3 = sums["C0"], sums["Cx"], sums["K"], sums["C2"], sums["C3"]
+    c1 = mode.C + sums["Cg2"]
+    p = modal.mounted_bending_frequency(c1, mode.M)
+    pt1, pt2 = modal.rigid_body_frequencies(mode.m, mode.J, c0, cx, k)
+    coupled = modal.coupled_frequencies((c1, c2, c3, c0, cx, k), (mode.M, mode.m, mode.J))
+
+    # Forced response, eq. (26): imaginary parts from the mounts' loss factors.
+    w2 = space.omega**2
+    f0 = space.force
+    amp = response.solve_symmetric_3x3(
+        c1 - w2 * mode.M + 1j * sums["iCg2"], c0 - w2 * mode.m + 1j * sums["iC0"], k - w2 * mode.J + 1j * sums["iK"],
+        c2 + 1j * sums["iC2"], c3 + 1j * sums["iC3"], cx + 1j * sums["iCx"],
+        np.array([f0 * space.g_xf, f0, f0 * space.x_f]),
+    )
+    a = [(amp[:, j].real[:, None], amp[:, j].imag[:, None]) for j in range(3)]
+
+    # Static equilibrium: deflection y + x·α is largest at a group's end.
+    ys, alpha = _static(mode.m, sums)
+    hull = np.zeros(idx.size)
+    worst_load = np.full(idx.size, -np.inf)
+    worst_defl = np.full(idx.size, -np.inf)
+    load_use = np.full(idx.size, -np.inf)
+    defl_use = np.full(idx.size, -np.inf)
+    x_low = np.full(idx.size, np.inf)
+    x_high = np.full(idx.size, -np.inf)
+    for table, option in zip(space.tables, digits):
+        if table["x"].shape[0] == 1:  # one position option: broadcast, no gather
+            xg, gg = table["x"], table["g"]
+        else:
+            k_opt = option % table["x"].shape[0]
+            xg, gg = table["x"][k_opt], table["g"][k_opt]
+        re = a[0][0] * gg + a[1][0] + a[2][0] * xg
+        im = a[0][1] * gg + a[1][1] + a[2][1] * xg
+        hull += table["weight"][option] * (np.sqrt(re * re + im * im) @ table["count"])
+        lo, hi = table["x_low"][option], table["x_high"][option]
+        dmax = ys + np.where(alpha > 0, alpha * hi, alpha * lo)
+        load_use = np.maximum(load_use, table["load_ratio"][option] * dmax)
+        defl_use = np.maximum(defl_use, dmax / table["maxd"][option])
+        worst_load = np.maximum(worst_load, table["cs"][option] * dmax)
+        worst_defl = np.maximum(worst_defl, dmax)
+        x_low, x_high = np.minimum(x_low, lo), np.maximum(x_high, hi)
+    level = np.abs(alpha) * (x_high - x_low)
+    crit = space.machine.criteria
+    static_margin = np.minimum(np.minimum(1.0 - load_use, 1.0 - defl_use), 1.0 - level / crit.max_level_difference)
+    out = _frequency_margins(space, p, pt1, pt2, coupled)
+    out.update(
+        static_margin=np.nan_to_num(static_margin, nan=-np.inf),
+        hull_force=hull,
+        max_load=worst_load,
+        max_deflection=worst_defl,
+        level_difference=level,
+        cost=sums["cost"],
+    )
+    return out
+
+
+def _static(mass: float, sums: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """Sag and tilt from the static sums (the 2×2 system of :func:`static.equilibrium`)."""
+    s0, sx, sk = sums["sC0"], sums["sCx"], sums["sK"]
+    weight = mass * static.GRAVITY
+    det = s0 * sk - sx * sx
+    return weight * sk / det, -weight * sx / det
+
+
+def _frequency_margins(space: Space, p: np.ndarray, pt1: np.ndarray, pt2: np.ndarray, coupled: np.ndarray) -> dict[str, np.ndarray]:
+    """Frequencies [Hz] and the smallest normalised margin of the separation and isolation checks."""
+    crit = space.machine.criteria
+    two_pi = 2.0 * np.pi
+    freqs = [p / two_pi, pt1 / two_pi, pt2 / two_pi, coupled[:, 0] / two_pi, coupled[:, 1] / two_pi, coupled[:, 2] / two_pi]
+    margin = np.full(p.shape, np.inf)
+    for f in freqs:
+        for fe in space.excitation_hz:
+            margin = np.minimum(margin, np.abs(f - fe) / fe)
+    margin = margin / crit.separation - 1.0
+    fr = space.excitation_hz[0]
+    for f in freqs[1:3]:
+        margin = np.minimum(margin, fr / f / crit.isolation_ratio - 1.0)
+    out = dict(zip(METRICS[:6], freqs))
+    out["margin"] = np.nan_to_num(margin, nan=-np.inf)
+    return out
+
+
+def _judge(
+    space: Space, freqs: np.ndarray, hull: np.ndarray, load: np.ndarray, defl: np.ndarray, level: np.ndarray,
+    e: dict[str, np.ndarray],
+) -> dict[str, np.ndarray]:
+    """Margins of frequencies (n, 6) [Hz] and static results (n, entries) against the criteria."""
+    crit = space.machine.criteria
+    fe = space.excitation_hz
+    sep = np.abs(criteria.separation_margin(freqs[:, :, None], fe[None, None, :])) / crit.separation - 1.0
+    iso = criteria.isolation_ratio(fe[0], freqs[:, 1:3]) / crit.isolation_ratio - 1.0
+    margin = np.minimum(sep.min(axis=(1, 2)), iso.min(axis=1))
+    static_margin = np.minimum(
+        np.minimum((1.0 - load / e["rated"]).min(axis=1), (1.0 - defl / e["maxd"]).min(axis=1)),
+        1.0 - level / crit.max_level_difference,
+    )
+    out = {name: freqs[:, j] for j, name in enumerate(METRICS[:6])}
+    out.update(
+        margin=np.nan_to_num(margin, nan=-np.inf),
+        static_margin=np.nan_to_num(static_margin, nan=-np.inf),
+        hull_force=hull,
+        max_load=load.max(axis=1),
+        max_deflection=defl.max(axis=1),
+        level_difference=level,
+        cost=e["cost"],
+    )
+    return out
+
+
+def evaluate_one(space: Space, options: Sequence[int]) -> dict[str, float]:
+    """The metrics of :func:`evaluate` for one design, with the single-design functions."""
+    machine, mode = space.machine, space.mode
+    entries = len(machine.mounts)
+    c, eta, cs, rated, maxd, x = (np.empty(entries) for _ in range(6))
+    cost = 0.0
+    x_c = mode.model.centre_of_mass
+    for group, option in zip(space.groups, options):
+        mount_type, xs, _ = group.choice(int(option))
+        for i, xi in zip(group.entries, xs):
+            c[i], eta[i], cs[i] = mount_type.stiffness, mount_type.loss_factor, mount_type.static
+            rated[i], maxd[i], x[i] = mount_type.rated_load, mount_type.max_deflection, xi - x_c
+            cost += (mount_type.cost if mount_type.cost is not None else math.nan) * space.counts[i]
+    g = mode.at(x + x_c)
+    counts = space.counts
+    c0, cx, k_, cg2, c2, c3 = (float(v) for v in modal.mount_sums(c * counts, x, g))
+    c1 = mode.C + cg2
+    pt = modal.rigid_body_frequencies(mode.m, mode.J, c0, cx, k_)
+    kr, mr = modal.reduced_matrices(mode.M, mode.m, mode.J, c1, c2, c3, c0, cx, k_)
+    try:
+        coupled, _ = modal.coupled_modes(kr, mr)
+    except np.linalg.LinAlgError:
+        coupled = np.full(3, np.nan)
+    cc = response.complex_stiffness(c * counts, eta)
+    s0, sx, sk, sg2, s2, s3 = modal.mount_sums(cc, x, g)
+    kd, _ = modal.reduced_matrices(mode.M, mode.m, mode.J, mode.C + sg2, s2, s3, s0, sx, sk)
+    load_vec = response.unbalance_load(space.force, space.g_xf, space.x_f)
+    try:
+        amp = response.forced_amplitudes(kd, mr, space.omega, load_vec)
+        y = response.deflection(amp, g, x)
+        hull = float(np.sum(counts * np.abs(response.complex_stiffness(c, eta) * y)))
+    except np.linalg.LinAlgError:
+        hull = math.inf
+    ys, alpha = static.equilibrium(mode.m, cs * counts, x)
+    defl = static.deflections(ys, alpha, x)
+    load = static.loads(cs, defl)
+    freqs = np.array([[float(modal.mounted_bending_frequency(c1, mode.M)), float(pt[0]), float(pt[1]), *coupled]]) / (2.0 * np.pi)
+    e = {"rated": rated[None, :], "maxd": maxd[None, :], "cost": np.array([cost])}
+    out = _judge(space, freqs, np.array([hull]), load[None, :], defl[None, :], np.array([np.ptp(defl)]), e)
+    return {k: float(v[0]) for k, v in out.items()}
+
+
+def objective_key(metrics: dict[str, np.ndarray], objective: Objective) -> np.ndarray:
+    """Sort key, smaller is better: hull force, minus the margin, or cost (then force)."""
+    if objective == "force":
+        return metrics["hull_force"]
+    if objective == "margin":
+        return -metrics["margin"]
+    return np.where(np.isnan(metrics["cost"]), np.inf, metrics["cost"]) + 1e-12 * metrics["hull_force"]
+
+
+def violation(metrics: dict[str, np.ndarray]) -> np.ndarray:
+    """How far a candidate is from feasible (0 when feasible): the worst shortfall of any margin."""
+    return np.maximum(0.0, -np.minimum(metrics["margin"], metrics["static_margin"]))
+
+
+@dataclass
+class Scan:
+    """What a search found: counts, the best feasible candidates, the closest infeasible, the Pareto front."""
+
+    evaluated: int = 0
+    feasible: int = 0
+    best: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=np.int64))
+    best_key: np.ndarray = field(default_factory=lambda: np.empty(0))
+    closest: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=np.int64))
+    closest_key: np.ndarray = field(default_factory=lambda: np.empty(0))
+    front: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=np.int64))
+    front_margin: np.ndarray = field(default_factory=lambda: np.empty(0))
+    front_force: np.ndarray = field(default_factory=lambda: np.empty(0))
+    interrupted: bool = False
+
+    def add(self, indices: np.ndarray, metrics: dict[str, np.ndarray], objective: Objective, top: int) -> None:
+        """Fold one evaluated chunk into the running results (bounded memory)."""
+        ok = (metrics["margin"] >= 0) & (metrics["static_margin"] >= 0) & np.isfinite(metrics["hull_force"])
+        self.evaluated += indices.size
+        self.feasible += int(ok.sum())
+        if ok.any():
+            self.best, self.best_key = _keep(
+                np.concatenate([self.best, indices[ok]]),
+                np.concatenate([self.best_key, objective_key(metrics, objective)[ok]]),
+                top,
+            )
+            self._front(indices[ok], metrics["margin"][ok], metrics["hull_force"][ok])
+        if self.feasible == 0:
+            self.closest, self.closest_key = _keep(
+                np.concatenate([self.closest, indices]), np.concatenate([self.closest_key, violation(metrics)]), top
+            )
+
+    def _front(self, idx: np.ndarray, margin: np.ndarray, force: np.ndarray) -> None:
+        idx = np.concatenate([self.front, idx])
+        margin = np.concatenate([self.front_margin, margin])
+        force = np.concatenate([self.front_force, force])
+        keep = pareto(margin, force)
+        self.front, self.front_margin, self.front_force = idx[keep], margin[keep], force[keep]
+
+    def merge(self, other: Scan, objective: Objective, top: int) -> None:
+        """Combine the scan of another part of the space."""
+        self.evaluated += other.evaluated
+        self.feasible += other.feasible
+        self.best, self.best_key = _keep(np.concatenate([self.best, other.best]), np.concatenate([self.best_key, other.best_key]), top)
+        self.closest, self.closest_key = _keep(
+            np.concatenate([self.closest, other.closest]), np.concatenate([self.closest_key, other.closest_key]), top
+        )
+        if self.feasible:
+            self.closest, self.closest_key = self.closest[:0], self.closest_key[:0]
+        self._front(other.front, other.front_margin, other.front_force)
+        self.interrupted |= other.interrupted
+
+
+def _keep(indices: np.ndarray, key: np.ndarray, top: int) -> tuple[np.ndarray, np.ndarray]:
+    """The ``top`` smallest keys, ties broken by candidate index (deterministic)."""
+    order = np.lexsort((indices, key))[:top]
+    return indices[order], key[order]
+
+
+def pareto(margin: np.ndarray, force: np.ndarray) -> np.ndarray:
+    """Indices of the designs no other beats on both margin (higher) and hull force (lower)."""
+    if margin.size == 0:
+        return np.empty(0, dtype=np.int64)
+    order = np.lexsort((-margin, force))
+    best = np.maximum.accumulate(margin[order])
+    prior = np.concatenate([[-np.inf], best[:-1]])
+    return np.sort(order[margin[order] > prior])
+
+
+def scan(
+    space: Space,
+    start: int,
+    stop: int,
+    objective: Objective,
+    top: int,
+    progress: Callable[[int], None] | None = None,
+    chunk: int = CHUNK,
+) -> Scan:
+    """Evaluate candidates ``start`` ... ``stop − 1`` chunk by chunk; Ctrl-C keeps what was found."""
+    result = Scan()
+    try:
+        for lo in range(start, stop, chunk):
+            idx = np.arange(lo, min(lo + chunk, stop), dtype=np.int64)
+            with np.errstate(all="ignore"):
+                metrics = evaluate(space, idx)
+            result.add(idx, metrics, objective, top)
+            if progress is not None:
+                progress(idx.size)
+    except KeyboardInterrupt:
+        result.interrupted = True
+    return result
+
+
+def filled_document(document: dict[str, Any], space: Space, options: Sequence[int]) -> dict[str, Any]:
+    """The machine file's TOML document with the chosen mounts filled in; every other key as it was."""
+    import copy
+
+    doc = copy.deepcopy(document)
+    mounts = doc["mounts"]
+    for group, option in zip(space.groups, options):
+        mount_type, xs, _ = group.choice(int(option))
+        for i, x in zip(group.entries, xs):
+            entry = mounts[i]
+            entry["type"] = mount_type.name
+            entry["stiffness"] = float(mount_type.stiffness)
+            entry["loss_factor"] = float(mount_type.loss_factor)
+            entry["static_stiffness"] = float(mount_type.static)
+            entry["rated_load"] = float(mount_type.rated_load)
+            entry["max_deflection"] = float(mount_type.max_deflection)
+            if len(group.x_options) > 1:
+                entry["x"] = float(x)
+    return doc
+
+
+def assignment(space: Space, options: Sequence[int]) -> dict[str, str]:
+    """{group: type name} of a design."""
+    return {g.name: g.choice(int(o))[0].name for g, o in zip(space.groups, options)}
+
+
+def positions(space: Space, options: Sequence[int]) -> dict[str, list[float]]:
+    """{group: x of its entries} for groups with position options."""
+    return {g.name: list(g.choice(int(o))[1]) for g, o in zip(space.groups, options) if len(g.x_options) > 1}
+
+
+def _worker(space: Space, start: int, stop: int, objective: Objective, top: int, done: Any, queue: Any) -> None:
+    """Scan one block in a child process; report progress through a shared counter."""
+    import signal
+
+    def tick(n: int) -> None:
+        with done.get_lock():
+            done.value += n
+
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    queue.put(scan(space, start, stop, objective, top, tick))
+
+
+def search(
+    space: Space,
+    objective: Objective = "force",
+    top: int = 10,
+    jobs: int = 1,
+    progress: Callable[[int], None] | None = None,
+) -> Scan:
+    """Evaluate the whole design space on ``jobs`` processes; Ctrl-C returns the best found so far."""
+    size = space.size
+    if jobs <= 1 or size < 8 * CHUNK:
+        return scan(space, 0, size, objective, top, progress)
+    import multiprocessing as mp
+    import queue as queue_mod
+
+    context = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else None)
+    done = context.Value("q", 0)
+    results: Any = context.Queue()
+    bounds = np.linspace(0, size, jobs + 1).astype(np.int64)
+    workers = [
+        context.Process(target=_worker, args=(space, int(a), int(b), objective, top, done, results), daemon=True)
+        for a, b in zip(bounds[:-1], bounds[1:])
+    ]
+    for w in workers:
+        w.start()
+    total = Scan()
+    parts: list[Scan] = []
+    reported = 0
+    interrupted = False
+    while len(parts) < len(workers):
+        try:
+            parts.append(results.get(timeout=0.1))
+        except queue_mod.Empty:
+            pass
+        except KeyboardInterrupt:
+            interrupted = True  # the workers got SIGINT too and send what they have
+            for w in workers:
+                if w.is_alive() and w.pid is not None:
+                    import os
+                    import signal
+
+                    try:
+                        os.kill(w.pid, signal.SIGINT)
+                    except OSError:
+                        pass
+        if progress is not None:
+            now = done.value
+            if now > reported:
+                progress(now - reported)
+                reported = now
+        if not any(w.is_alive() for w in workers) and results.empty() and len(parts) < len(workers):
+            break  # a worker died without reporting
+    for w in workers:
+        w.join(timeout=1)
+    for part in parts:
+        total.merge(part, objective, top)
+    total.interrupted |= interrupted or len(parts) < len(workers)
+    return total
+
+
+@dataclass(frozen=True)
+class Design:
+    """One candidate, re-analysed as `dgvib check` would analyse the filled-in file.
+
+    hull_force: Σ count·|force| over every physical mount [N, 0-peak], from
+    the check result; margin: the smallest normalised margin of the frequency
+    checks (≥ 0 passes); static_margin likewise for the static checks.
+    """
+
+    index: int
+    options: tuple[int, ...]
+    assignment: dict[str, str]
+    positions: dict[str, list[float]]
+    document: dict[str, Any]
+    result: Any  # dgvib.result.Result
+    hull_force: float
+    margin: float
+    static_margin: float
+    cost: float | None
+
+    @property
+    def feasible(self) -> bool:
+        """Every check passes (waivers are not applied by `dgvib select`)."""
+        return all(c.status == "pass" for c in self.result.checks)
+
+
+def analyse_design(space: Space, document: dict[str, Any], index: int) -> Design:
+    """Fill in candidate ``index`` and analyse it exactly as `dgvib check` analyses the written file."""
+    import tomli_w
+
+    from dgvib.analysis import analyse
+    from dgvib.config.loader import loads
+
+    options = space.options(index)
+    doc = filled_document(document, space, options)
+    name = space.machine.source.file if space.machine.source else "<select>"
+    result = analyse(loads(tomli_w.dumps(doc), file=name))
+    counts = [m.count for m in result.mounts]
+    hull = float(sum(n * f for n, f in zip(counts, result.response.mount_forces)))
+    freq_margins = [
+        abs(c.margin) / c.required - 1.0 if c.kind == "separation" else c.margin / c.required - 1.0
+        for c in result.checks
+        if c.kind != "static"
+    ]
+    static_margins = [1.0 - c.margin / c.required for c in result.checks if c.kind == "static"]
+    costs = [group.choice(int(o))[0].cost for group, o in zip(space.groups, options)]
+    cost = None
+    if all(c is not None for c in costs):
+        cost = float(sum(float(c or 0.0) * float(space.counts[list(g.entries)].sum()) for c, g in zip(costs, space.groups)))
+    return Design(
+        index=index,
+        options=options,
+        assignment=assignment(space, options),
+        positions=positions(space, options),
+        document=doc,
+        result=result,
+        hull_force=hull,
+        margin=min(freq_margins),
+        static_margin=min(static_margins) if static_margins else math.inf,
+        cost=cost,
+    )
+
+
+def design_key(design: Design, objective: Objective) -> tuple[float, int]:
+    """Ranking of re-analysed designs (smaller is better), ties by candidate index."""
+    if objective == "force":
+        return design.hull_force, design.index
+    if objective == "margin":
+        return -design.margin, design.index
+    return (design.cost if design.cost is not None else math.inf) + 1e-12 * design.hull_force, design.index
