@@ -204,7 +204,10 @@ def evaluate(space: Space, indices: np.ndarray) -> dict[str, np.ndarray]:
     [m] of the static equilibrium; ``cost`` (NaN when a type has none).
     """
     idx = np.asarray(indices, dtype=np.int64)
-    digits = np.unravel_index(idx, space.shape)
+    # In a contiguous chunk the slow groups keep one option: use it as a
+    # scalar, so their gathers become broadcasts.
+    digits: list[Any] = [int(d[0]) if d.size and d[0] == d[-1] and np.all(d == d[0]) else d
+                         for d in np.unravel_index(idx, space.shape)]
     mode = space.mode
     sums = {key: np.zeros(idx.size) for key in _SUMS}
     for table, option in zip(space.tables, digits):
@@ -228,29 +231,36 @@ def evaluate(space: Space, indices: np.ndarray) -> dict[str, np.ndarray]:
 
     # Static equilibrium: deflection y + x·α is largest at a group's end.
     ys, alpha = _static(mode.m, sums)
-    hull = np.zeros(idx.size)
+    entries = space.counts.size
+    varying = any(t["x"].shape[0] > 1 for t in space.tables)
+    xs = np.empty((idx.size, entries)) if varying else np.empty(entries)
+    gs = np.empty_like(xs)
+    weights = np.empty((idx.size, entries))
     worst_load = np.full(idx.size, -np.inf)
     worst_defl = np.full(idx.size, -np.inf)
     load_use = np.full(idx.size, -np.inf)
     defl_use = np.full(idx.size, -np.inf)
     x_low = np.full(idx.size, np.inf)
     x_high = np.full(idx.size, -np.inf)
-    for table, option in zip(space.tables, digits):
-        if table["x"].shape[0] == 1:  # one position option: broadcast, no gather
-            xg, gg = table["x"], table["g"]
+    for group, table, option in zip(space.groups, space.tables, digits):
+        cols = list(group.entries)
+        if table["x"].shape[0] == 1 or np.ndim(option) == 0:
+            k_opt = int(option) % table["x"].shape[0] if np.ndim(option) == 0 else 0
+            xs[..., cols], gs[..., cols] = table["x"][k_opt], table["g"][k_opt]
         else:
             k_opt = option % table["x"].shape[0]
-            xg, gg = table["x"][k_opt], table["g"][k_opt]
-        re = a[0][0] * gg + a[1][0] + a[2][0] * xg
-        im = a[0][1] * gg + a[1][1] + a[2][1] * xg
-        hull += table["weight"][option] * (np.sqrt(re * re + im * im) @ table["count"])
-        lo, hi = table["x_low"][option], table["x_high"][option]
+            xs[:, cols], gs[:, cols] = table["x"][k_opt], table["g"][k_opt]
+        weights[:, cols] = np.multiply.outer(np.take(table["weight"], option), table["count"])
+        lo, hi = np.take(table["x_low"], option), np.take(table["x_high"], option)
         dmax = ys + np.where(alpha > 0, alpha * hi, alpha * lo)
-        load_use = np.maximum(load_use, table["load_ratio"][option] * dmax)
-        defl_use = np.maximum(defl_use, dmax / table["maxd"][option])
-        worst_load = np.maximum(worst_load, table["cs"][option] * dmax)
+        load_use = np.maximum(load_use, np.take(table["load_ratio"], option) * dmax)
+        defl_use = np.maximum(defl_use, dmax / np.take(table["maxd"], option))
+        worst_load = np.maximum(worst_load, np.take(table["cs"], option) * dmax)
         worst_defl = np.maximum(worst_defl, dmax)
         x_low, x_high = np.minimum(x_low, lo), np.maximum(x_high, hi)
+    re = a[0][0] * gs + a[1][0] + a[2][0] * xs
+    im = a[0][1] * gs + a[1][1] + a[2][1] * xs
+    hull = np.einsum("ij,ij->i", np.sqrt(re * re + im * im), weights)
     level = np.abs(alpha) * (x_high - x_low)
     crit = space.machine.criteria
     static_margin = np.minimum(np.minimum(1.0 - load_use, 1.0 - defl_use), 1.0 - level / crit.max_level_difference)

@@ -229,7 +229,12 @@ def symmetric_eigenvalues_3x3(
         dp, op = d[:, pending], o[:, pending]
         _jacobi(dp, op, 1)
         d[:, pending], o[:, pending] = dp, op
-    return np.sort(np.moveaxis(d, 0, -1), axis=-1)
+    # Sorting network on the three rows (no arithmetic, so no round-off).
+    lo01, hi01 = np.minimum(d[0], d[1]), np.maximum(d[0], d[1])
+    low = np.minimum(lo01, d[2])
+    high = np.maximum(hi01, d[2])
+    mid = np.maximum(lo01, np.minimum(hi01, d[2]))
+    return np.stack([low, mid, high], axis=-1)
 
 
 #: Jacobi pairs (p, q), the slot of a_pq among (a12, a13, a23), and the slots of

@@ -1,0 +1,93 @@
+"""`dgvib select` throughput (printed ratios, not a timed test).
+
+Targets (issue 4): >= 2,000,000 candidate designs per second per core for
+frequencies + margins + static loads + hull force; >= 40x a straightforward
+loop over candidates calling the single-design functions, measured in the same
+run; peak memory < 500 MB for a 10^8-candidate space (peak RSS printed).
+
+    python benchmarks/select.py [--quick]
+"""
+
+from __future__ import annotations
+
+import sys
+
+# This file's folder is first on sys.path and its name shadows the stdlib
+# module `select` (imported by subprocess, socket, ...): take the folder off.
+if sys.path and sys.path[0] and __file__.startswith(sys.path[0]):
+    sys.path.pop(0)
+
+import argparse  # noqa: E402
+import os  # noqa: E402
+import resource  # noqa: E402
+import time  # noqa: E402
+import tomllib  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "src"))
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+import tomli_w  # noqa: E402
+
+import dgvib  # noqa: E402
+from dgvib import selection  # noqa: E402
+from dgvib.config.catalogue import load_catalogue, merge  # noqa: E402
+
+TARGET_RATE = 2_000_000
+TARGET_RATIO = 40.0
+TARGET_RSS_MB = 500.0
+
+
+def space(position_options: int) -> selection.Space:
+    """The 9L example, its 10 mount positions in 5 groups of 2, 24 types each, x options on one group."""
+    doc = tomllib.loads((ROOT / "configs" / "genset-9l-720.toml").read_text())
+    for i, m in enumerate(doc["mounts"]):
+        m["group"] = f"G{i // 2}"
+        m.pop("stiffness")
+    first = [m["x"] for m in doc["mounts"][:2]]
+    doc["select"] = {"group": [{"name": "G0", "x_options": [[x + 0.02 * k for x in first] for k in range(position_options)]}]}
+    machine = dgvib.loads(tomli_w.dumps(doc))
+    catalogue = merge([load_catalogue(ROOT / "configs" / "catalogues" / "illustrative-conical.toml")])
+    return selection.design_space(machine, catalogue)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--quick", action="store_true", help="skip the full 10^8 search")
+    args = parser.parse_args()
+    full = space(12)
+    print(f"design space: {full.size:,} candidates, groups {full.shape}")
+
+    # Baseline: a loop calling the single-design functions.
+    n_loop = 2000
+    t = time.perf_counter()
+    for i in range(n_loop):
+        selection.evaluate_one(full, full.options(i * 7919))
+    loop_rate = n_loop / (time.perf_counter() - t)
+
+    # Vectorised, one process (per core).
+    n_vec = 2_000_000
+    t = time.perf_counter()
+    found = selection.scan(full, 0, n_vec, "force", 10)
+    vec_rate = found.evaluated / (time.perf_counter() - t)
+    verdict = "ok" if vec_rate >= TARGET_RATE else "BELOW TARGET"
+    print(f"vectorised, 1 process: {vec_rate:,.0f} candidates/s (target >= {TARGET_RATE:,}) {verdict}")
+    ratio = vec_rate / loop_rate
+    print(f"loop over evaluate_one: {loop_rate:,.0f} candidates/s; ratio {ratio:.0f}x (target >= {TARGET_RATIO:.0f}x) "
+          f"{'ok' if ratio >= TARGET_RATIO else 'BELOW TARGET'}")
+
+    if not args.quick:
+        jobs = os.cpu_count() or 1
+        t = time.perf_counter()
+        result = selection.search(full, "force", 10, jobs)
+        dt = time.perf_counter() - t
+        rss = max(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss) / 1024
+        print(f"full search, {jobs} processes: {result.evaluated:,} candidates in {dt:.1f} s = {result.evaluated / dt:,.0f}/s "
+              f"({result.evaluated / dt / jobs:,.0f}/s per core); {result.feasible:,} feasible")
+        print(f"peak RSS (largest process): {rss:.0f} MB (target < {TARGET_RSS_MB:.0f}) {'ok' if rss < TARGET_RSS_MB else 'ABOVE TARGET'}")
+
+
+if __name__ == "__main__":
+    main()
