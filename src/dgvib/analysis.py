@@ -164,7 +164,6 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
         For an ill-posed model (no pitch stiffness, non-positive-definite
         reduced stiffness, undamped resonance at the rotor speed).
     """
-    fr = machine.frame
     mounts = machine.mounts
     rotor = machine.rotor
     for i, m in enumerate(mounts):

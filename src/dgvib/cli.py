@@ -30,6 +30,7 @@ from dgvib import __version__  # noqa: E402
 if TYPE_CHECKING:
     from dgvib.discover import Target
     from dgvib.report.outcome import Outcome
+    from dgvib.selection import Objective, Scan, Space
     from dgvib.settings import Settings
 
 EXIT_CODES_HELP = "Exit status: 0 every check passes, 1 a check fails, 2 a file could not be evaluated or bad usage."
@@ -494,7 +495,6 @@ def select(
     from dgvib.errors import InputError
     from dgvib.report import selection as report
 
-    started = time.perf_counter()
     try:
         if write is not None and os.path.exists(write) and not force:
             raise InputError("exists; not overwritten (use --force to replace it)", file=os.fspath(write), code="E001")
@@ -518,8 +518,10 @@ def select(
         typer.echo(f"dgvib: {exc} [{exc.code}]", err=True)
         raise typer.Exit(2) from None
 
-    obj = objective.value
+    obj: Objective = objective.value  # type: ignore[assignment]
+    started = time.perf_counter()
     found = _run_search(space, obj, top, jobs or os.cpu_count() or 1)
+    searched = time.perf_counter() - started
     indices = found.best if found.feasible else found.closest
     try:
         designs = sorted((selection.analyse_design(space, document, int(i)) for i in indices),
@@ -540,7 +542,7 @@ def select(
         designs=tuple(designs),
         pareto=tuple(front),
         interrupted=found.interrupted,
-        seconds=time.perf_counter() - started,
+        search_seconds=searched,
     )
     if format is SelectFormat.json:
         sys.stdout.write(report.render_json(rep))
@@ -560,20 +562,19 @@ def select(
     raise typer.Exit(0 if found.feasible else 1)
 
 
-def _run_search(space: object, objective: str, top: int, jobs: int) -> object:
+def _run_search(space: Space, objective: Objective, top: int, jobs: int) -> Scan:
     """The search, with a progress bar on a terminal (stderr) and silence elsewhere."""
     from dgvib import selection
 
-    assert isinstance(space, selection.Space)
     show = sys.stderr.isatty() and not _in_ci()
     if not show:
-        return selection.search(space, objective, top, jobs)  # type: ignore[arg-type]
+        return selection.search(space, objective, top, jobs)
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
     columns = (TextColumn("candidates"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.speed} /s"), TimeRemainingColumn())
     with Progress(*columns, transient=True) as bar:
         task = bar.add_task("select", total=space.size)
-        return selection.search(space, objective, top, jobs, lambda n: bar.advance(task, n))  # type: ignore[arg-type]
+        return selection.search(space, objective, top, jobs, lambda n: bar.advance(task, n))
 
 
 def main() -> None:

@@ -247,7 +247,7 @@ def _jacobi(d: FloatArray, o: FloatArray, sweeps: int) -> None:
     with np.errstate(invalid="ignore", divide="ignore"):
         for _ in range(sweeps):
             # p, q: the pair zeroed; k: its slot; r: the third index, with slots rp, rq.
-            for p, q, k, r, rp, rq in _PAIRS:
+            for p, q, k, _r, rp, rq in _PAIRS:
                 apq = o[k]
                 tau = d[q] - d[p]
                 t = 2.0 * apq * np.copysign(1.0, tau) / (np.abs(tau) + np.sqrt(tau * tau + 4.0 * apq * apq))

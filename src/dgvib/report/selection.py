@@ -32,7 +32,7 @@ class Report:
     designs: tuple[Design, ...]  # best first; the closest candidates when none is feasible
     pareto: tuple[Design, ...]
     interrupted: bool
-    seconds: float
+    search_seconds: float
 
 
 def design_record(d: Design, rank: int) -> dict[str, Any]:
@@ -120,10 +120,10 @@ def render_text(rep: Report, file: IO[str], *, color: bool) -> None:
                       highlight=False, width=None if color else 140, soft_wrap=True)
     console.print(f"[bold]{escape(rep.machine)}[/]: mount selection from {', '.join(escape(c) for c in rep.catalogues)}")
     console.print("  groups: " + "; ".join(f"{escape(n)} ({t} types × {x} positions)" for n, t, x in rep.groups))
-    rate = rep.evaluated / rep.seconds if rep.seconds > 0 else float("inf")
+    rate = rep.evaluated / rep.search_seconds if rep.search_seconds > 0 else float("inf")
     done = "INTERRUPTED: " if rep.interrupted else ""
     console.print(
-        f"  {done}{rep.evaluated:,} of {rep.space:,} candidate designs evaluated in {rep.seconds:.2f} s "
+        f"  {done}{rep.evaluated:,} of {rep.space:,} candidate designs evaluated in {rep.search_seconds:.2f} s "
         f"({rate:,.0f}/s); {rep.feasible:,} feasible; objective: {rep.objective}"
     )
     if rep.feasible:
@@ -150,7 +150,11 @@ def render_text(rep: Report, file: IO[str], *, color: bool) -> None:
     if rep.pareto:
         console.print("Pareto front, frequency margin vs hull force (no design beats these on both):")
         for d in rep.pareto:
-            console.print(f"  margin {d.margin:+.0%}  hull force {d.hull_force:.4g} N  " + escape(", ".join(f"{k}: {v}" for k, v in d.assignment.items())))
+            where = ", ".join(
+                f"{k}: {v}" + (f" @ {'/'.join(f'{x:g}' for x in d.positions[k])}" if k in d.positions else "")
+                for k, v in d.assignment.items()
+            )
+            console.print(f"  margin {d.margin:+.1%}  hull force {d.hull_force:.4g} N  {escape(where)}")
     console.print(
         "  margin: smallest frequency margin over all checks, as a fraction of the required one (0 = at the limit)"
     )
