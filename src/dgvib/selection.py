@@ -445,13 +445,19 @@ def _keep(indices: np.ndarray, key: np.ndarray, top: int) -> tuple[np.ndarray, n
 
 
 def pareto(margin: np.ndarray, force: np.ndarray) -> np.ndarray:
-    """Indices of the designs no other beats on both margin (higher) and hull force (lower)."""
+    """Indices of the designs no other beats on both margin (higher) and hull force (lower).
+
+    Exact duplicates do not dominate each other: all of them are kept.
+    """
     if margin.size == 0:
         return np.empty(0, dtype=np.int64)
-    order = np.lexsort((-margin, force))
-    best = np.maximum.accumulate(margin[order])
-    prior = np.concatenate([[-np.inf], best[:-1]])
-    return np.sort(order[margin[order] > prior])
+    pairs, inverse = np.unique(np.stack([force, -margin], axis=1), axis=0, return_inverse=True)
+    # Sorted by force, then by margin (descending): a pair is on the front when
+    # its margin beats every pair of lower force.
+    m = -pairs[:, 1]
+    prior = np.concatenate([[-np.inf], np.maximum.accumulate(m)[:-1]])
+    on_front = m > prior
+    return np.flatnonzero(on_front[inverse.ravel()])
 
 
 def scan(

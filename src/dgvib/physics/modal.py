@@ -215,7 +215,8 @@ def symmetric_eigenvalues_3x3(
     -------
     ndarray, shape (..., 3)
     """
-    arrays = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (a11, a22, a33, a12, a13, a23)))
+    arrays = np.broadcast_arrays(*(np.atleast_1d(np.asarray(v, dtype=float)) for v in (a11, a22, a33, a12, a13, a23)))
+    shape = np.broadcast(*(np.asarray(v) for v in (a11, a22, a33, a12, a13, a23))).shape
     d = np.stack(arrays[:3], axis=0)
     o = np.stack(arrays[3:], axis=0)
     _jacobi(d, o, 2)
@@ -234,7 +235,7 @@ def symmetric_eigenvalues_3x3(
     low = np.minimum(lo01, d[2])
     high = np.maximum(hi01, d[2])
     mid = np.maximum(lo01, np.minimum(hi01, d[2]))
-    return np.stack([low, mid, high], axis=-1)
+    return np.stack([low, mid, high], axis=-1).reshape(*shape, 3)
 
 
 #: Jacobi pairs (p, q), the slot of a_pq among (a12, a13, a23), and the slots of
