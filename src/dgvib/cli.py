@@ -524,8 +524,11 @@ def select(
     searched = time.perf_counter() - started
     indices = found.best if found.feasible else found.closest
     try:
-        designs = sorted((selection.analyse_design(space, document, int(i)) for i in indices),
-                         key=lambda d: selection.design_key(d, obj))
+        analysed = [selection.analyse_design(space, document, int(i)) for i in indices]
+        if found.feasible:
+            designs = sorted(analysed, key=lambda d: selection.design_key(d, obj))
+        else:  # closest first: the smallest shortfall of any margin
+            designs = sorted(analysed, key=lambda d: (-min(d.margin, d.static_margin), d.index))
         front = [selection.analyse_design(space, document, int(i)) for i in found.front[:50]]
     except InputError as exc:
         typer.echo(f"dgvib: {exc} [{exc.code}]", err=True)
