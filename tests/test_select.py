@@ -682,3 +682,29 @@ def test_parallel_search_equals_serial_scan(tmp_path: Path) -> None:
     assert serial.feasible > 0
     assert list(parallel.best) == list(serial.best)
     assert sorted(parallel.front) == sorted(serial.front)
+
+
+def test_ctrl_c_prints_the_best_so_far_and_exits_130(tmp_path: Path) -> None:
+    """A real SIGINT to a running `dgvib select` on a large space (~2e8 candidates)."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    doc = tomllib.loads((ROOT / "configs" / "genset-9l-720.toml").read_text())
+    for i, m in enumerate(doc["mounts"]):
+        if i < 8:
+            m["group"] = f"G{i // 2}"
+    machine = tmp_path / "big.toml"
+    machine.write_text(tomli_w.dumps(doc))
+    cmd = [sys.executable, "-m", "dgvib", "select", str(machine), "--catalogue", str(CATALOGUE), "--format", "json"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    time.sleep(4.0)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err.decode()
+    assert b"Traceback" not in err
+    report = json.loads(out)
+    assert report["interrupted"] is True
+    assert 0 < report["evaluated"] < report["space"]
+    assert report["designs"] and all(d["status"] == "pass" for d in report["designs"])
