@@ -640,9 +640,9 @@ def test_space_over_max_candidates_is_refused(tmp_path: Path) -> None:
 
 def test_interrupt_keeps_the_best_of_the_first_chunk(tmp_path: Path) -> None:
     groups = ["A"] * 3 + ["B"] * 4 + ["C"] * 2 + ["D"]
-    select = [{"name": "D", "types": ["ILC-45-NR"], "x_options": [[10.3], [10.4]]}]
+    select = [{"name": "D", "types": ["ILC-45-NR"], "x_options": [[10.3 + 0.02 * k] for k in range(6)]}]
     space = space_of(write_doc(tmp_path / "ship.toml", machine_doc(groups, select)))
-    assert space.size == 24**3 * 2 > selection.CHUNK
+    assert space.size == 24**3 * 6 > 4 * selection.CHUNK
     calls: list[int] = []
 
     def progress(n: int) -> None:
@@ -651,12 +651,16 @@ def test_interrupt_keeps_the_best_of_the_first_chunk(tmp_path: Path) -> None:
 
     top = 7
     found = selection.scan(space, 0, space.size, "force", top, progress)
+    # The first chunk: a block of the fastest groups' combinations, or a plain chunk.
+    block = selection.block_of(space)
+    first = block.size if block is not None else selection.CHUNK
+    assert first < space.size
     assert found.interrupted
-    assert calls == [selection.CHUNK]
-    assert found.evaluated == selection.CHUNK
+    assert calls == [first]
+    assert found.evaluated == first
 
     # What the first chunk holds, by the single-design path on its feasible candidates.
-    idx = np.arange(selection.CHUNK)
+    idx = np.arange(first)
     with np.errstate(all="ignore"):
         m = selection.evaluate(space, idx)
     maybe = idx[(m["margin"] > -1e-9) & (m["static_margin"] > -1e-9)]
@@ -665,7 +669,7 @@ def test_interrupt_keeps_the_best_of_the_first_chunk(tmp_path: Path) -> None:
     assert len(ok) > top
     assert found.feasible == len(ok)
     assert list(found.best) == ok[:top]
-    assert np.all(found.front < selection.CHUNK)
+    assert np.all(found.front < first)
     assert len(found.closest) == 0
 
 
@@ -708,3 +712,22 @@ def test_ctrl_c_prints_the_best_so_far_and_exits_130(tmp_path: Path) -> None:
     assert report["interrupted"] is True
     assert 0 < report["evaluated"] < report["space"]
     assert report["designs"] and all(d["status"] == "pass" for d in report["designs"])
+
+
+def test_block_path_equals_the_general_vectorised_path(tmp_path: Path) -> None:
+    """evaluate_block (precomputed sums of the fastest groups) gives what evaluate gives."""
+    groups = ["A"] * 3 + ["B"] * 4 + ["C"] * 2 + ["D"]
+    select = [{"name": "A", "x_options": [[0.4, 1.5, 2.6], [0.5, 1.6, 2.7], [0.3, 1.4, 2.5]]}]
+    space = space_of(write_doc(tmp_path / "ship.toml", machine_doc(groups, select)))
+    block = selection.block_of(space)
+    assert block is not None and block.first >= 1
+    for slow in (0, 1, space.size // block.size - 1):
+        fast = selection.evaluate_block(space, block, slow)
+        with np.errstate(all="ignore"):
+            plain = selection.evaluate(space, np.arange(slow * block.size, (slow + 1) * block.size))
+        for name in selection.METRICS:
+            a, b = fast[name], plain[name]
+            both = np.isfinite(a) & np.isfinite(b)
+            assert np.array_equal(np.isfinite(a), np.isfinite(b)), name
+            # rtol 1e-12 with atol 1e-12 for the margins, which cross zero.
+            np.testing.assert_allclose(a[both], b[both], rtol=1e-12, atol=1e-12 if "margin" in name else 0, err_msg=name)

@@ -180,8 +180,10 @@ def _table(group: Group, mode: BendingMode, x_c: float, counts: np.ndarray) -> d
         x_low=np.tile(xo.min(axis=1), len(types)),
         x_high=np.tile(xo.max(axis=1), len(types)),
     )
-    # Per position option, for the per-mount forces: x, g and counts of the entries.
+    # Per position option, for the per-mount forces: x, g and counts of the entries,
+    # and the rows (g, 1, x) that turn (A_φ, A_y, A_α) into deflections.
     table["x"], table["g"], table["count"] = xo, go, n
+    table["basis"] = np.stack([go, np.ones_like(go), xo], axis=1)
     return table
 
 
@@ -208,11 +210,59 @@ def evaluate(space: Space, indices: np.ndarray) -> dict[str, np.ndarray]:
     # scalar, so their gathers become broadcasts.
     digits: list[Any] = [int(d[0]) if d.size and d[0] == d[-1] and np.all(d == d[0]) else d
                          for d in np.unravel_index(idx, space.shape)]
-    mode = space.mode
     sums = {key: np.zeros(idx.size) for key in _SUMS}
     for table, option in zip(space.tables, digits):
         for key in _SUMS:
             sums[key] += np.take(table[key], option)
+    return _evaluate(space, digits, sums, idx.size)
+
+
+def evaluate_block(space: Space, block: Block, slow: int) -> dict[str, np.ndarray]:
+    """:func:`evaluate` of the ``block.size`` consecutive candidates from ``slow · block.size``.
+
+    The fastest-varying groups run through all their combinations, whose share
+    of every sum is precomputed in ``block``; the other groups are fixed.
+    """
+    fixed = np.unravel_index(slow, space.shape[: block.first]) if block.first else ()
+    digits: list[Any] = [int(d) for d in fixed] + list(block.options)
+    sums = {}
+    for key in _SUMS:
+        total = block.sums[key]
+        extra = sum(float(table[key][int(d)]) for table, d in zip(space.tables, fixed))
+        sums[key] = total + extra if extra else total.copy()
+    return _evaluate(space, digits, sums, block.size)
+
+
+@dataclass(frozen=True)
+class Block:
+    """All combinations of the fastest-varying groups, precomputed for :func:`evaluate_block`."""
+
+    first: int
+    size: int
+    options: tuple[np.ndarray, ...]
+    sums: dict[str, np.ndarray]
+
+
+def block_of(space: Space, smallest: int = 4096, largest: int = 4 * CHUNK) -> Block | None:
+    """The block of fastest groups with ``smallest <= size <= largest`` candidates, if there is one."""
+    shape = space.shape
+    for first in range(len(shape)):
+        size = math.prod(shape[first:])
+        if size <= largest:
+            if size < smallest:
+                return None
+            options = tuple(np.unravel_index(np.arange(size), shape[first:]))
+            sums = {key: np.zeros(size) for key in _SUMS}
+            for table, option in zip(space.tables[first:], options):
+                for key in _SUMS:
+                    sums[key] += table[key][option]
+            return Block(first, size, options, sums)
+    return None
+
+
+def _evaluate(space: Space, digits: list[Any], sums: dict[str, np.ndarray], n: int) -> dict[str, np.ndarray]:
+    """The metrics of :func:`evaluate` from each group's options and the mount sums."""
+    mode = space.mode
     c0, cx, k, c2, c3 = sums["C0"], sums["Cx"], sums["K"], sums["C2"], sums["C3"]
     c1 = mode.C + sums["Cg2"]
     p = modal.mounted_bending_frequency(c1, mode.M)
@@ -227,30 +277,30 @@ def evaluate(space: Space, indices: np.ndarray) -> dict[str, np.ndarray]:
         c2 + 1j * sums["iC2"], c3 + 1j * sums["iC3"], cx + 1j * sums["iCx"],
         np.array([f0 * space.g_xf, f0, f0 * space.x_f]),
     )
-    a = [(amp[:, j].real[:, None], amp[:, j].imag[:, None]) for j in range(3)]
+    amp_re, amp_im = np.ascontiguousarray(amp.real), np.ascontiguousarray(amp.imag)
 
     # Static equilibrium: deflection y + x·α is largest at a group's end.
     ys, alpha = _static(mode.m, sums)
-    entries = space.counts.size
-    varying = any(t["x"].shape[0] > 1 for t in space.tables)
-    xs = np.empty((idx.size, entries)) if varying else np.empty(entries)
-    gs = np.empty_like(xs)
-    weights = np.empty((idx.size, entries))
-    worst_load = np.full(idx.size, -np.inf)
-    worst_defl = np.full(idx.size, -np.inf)
-    load_use = np.full(idx.size, -np.inf)
-    defl_use = np.full(idx.size, -np.inf)
-    x_low = np.full(idx.size, np.inf)
-    x_high = np.full(idx.size, -np.inf)
-    for group, table, option in zip(space.groups, space.tables, digits):
-        cols = list(group.entries)
-        if table["x"].shape[0] == 1 or np.ndim(option) == 0:
-            k_opt = int(option) % table["x"].shape[0] if np.ndim(option) == 0 else 0
-            xs[..., cols], gs[..., cols] = table["x"][k_opt], table["g"][k_opt]
+    hull = np.zeros(n)
+    worst_load = np.full(n, -np.inf)
+    worst_defl = np.full(n, -np.inf)
+    load_use = np.full(n, -np.inf)
+    defl_use = np.full(n, -np.inf)
+    x_low = np.full(n, np.inf)
+    x_high = np.full(n, -np.inf)
+    for table, option in zip(space.tables, digits):
+        # Deflection y = g·A_φ + A_y + x·A_α at the group's mounts, eq. (2).
+        positions = table["x"].shape[0]
+        if positions == 1 or np.ndim(option) == 0:
+            k_opt = int(option) % positions if np.ndim(option) == 0 else 0
+            basis = table["basis"][k_opt]  # (3, entries): rows g, 1, x
+            re, im = amp_re @ basis, amp_im @ basis
         else:
-            k_opt = option % table["x"].shape[0]
-            xs[:, cols], gs[:, cols] = table["x"][k_opt], table["g"][k_opt]
-        weights[:, cols] = np.multiply.outer(np.take(table["weight"], option), table["count"])
+            k_opt = option % positions
+            xg, gg = table["x"][k_opt], table["g"][k_opt]
+            re = amp_re[:, 0:1] * gg + amp_re[:, 1:2] + amp_re[:, 2:3] * xg
+            im = amp_im[:, 0:1] * gg + amp_im[:, 1:2] + amp_im[:, 2:3] * xg
+        hull += np.take(table["weight"], option) * (np.sqrt(re * re + im * im) @ table["count"])
         lo, hi = np.take(table["x_low"], option), np.take(table["x_high"], option)
         dmax = ys + np.where(alpha > 0, alpha * hi, alpha * lo)
         load_use = np.maximum(load_use, np.take(table["load_ratio"], option) * dmax)
@@ -258,9 +308,6 @@ def evaluate(space: Space, indices: np.ndarray) -> dict[str, np.ndarray]:
         worst_load = np.maximum(worst_load, np.take(table["cs"], option) * dmax)
         worst_defl = np.maximum(worst_defl, dmax)
         x_low, x_high = np.minimum(x_low, lo), np.maximum(x_high, hi)
-    re = a[0][0] * gs + a[1][0] + a[2][0] * xs
-    im = a[0][1] * gs + a[1][1] + a[2][1] * xs
-    hull = np.einsum("ij,ij->i", np.sqrt(re * re + im * im), weights)
     level = np.abs(alpha) * (x_high - x_low)
     crit = space.machine.criteria
     static_margin = np.minimum(np.minimum(1.0 - load_use, 1.0 - defl_use), 1.0 - level / crit.max_level_difference)
@@ -471,12 +518,22 @@ def scan(
 ) -> Scan:
     """Evaluate candidates ``start`` ... ``stop − 1`` chunk by chunk; Ctrl-C keeps what was found."""
     result = Scan()
+    block = block_of(space)
     try:
-        for lo in range(start, stop, chunk):
-            idx = np.arange(lo, min(lo + chunk, stop), dtype=np.int64)
-            with np.errstate(all="ignore"):
-                metrics = evaluate(space, idx)
+        lo = start
+        while lo < stop:
+            if block is not None and lo % block.size == 0 and lo + block.size <= stop:
+                idx = np.arange(lo, lo + block.size, dtype=np.int64)
+                with np.errstate(all="ignore"):
+                    metrics = evaluate_block(space, block, lo // block.size)
+            else:
+                # Up to the next block boundary (or a plain chunk without blocks).
+                end = min(stop, lo + chunk) if block is None else min(stop, (lo // block.size + 1) * block.size)
+                idx = np.arange(lo, end, dtype=np.int64)
+                with np.errstate(all="ignore"):
+                    metrics = evaluate(space, idx)
             result.add(idx, metrics, objective, top)
+            lo = int(idx[-1]) + 1
             if progress is not None:
                 progress(idx.size)
     except KeyboardInterrupt:
