@@ -229,7 +229,7 @@ def evaluate_block(space: Space, block: Block, slow: int) -> dict[str, np.ndarra
     for key in _SUMS:
         total = block.sums[key]
         extra = sum(float(table[key][int(d)]) for table, d in zip(space.tables, fixed))
-        sums[key] = total + extra if extra else total.copy()
+        sums[key] = total + extra if extra else total  # read-only below
     return _evaluate(space, digits, sums, block.size)
 
 
@@ -337,9 +337,14 @@ def _frequency_margins(space: Space, p: np.ndarray, pt1: np.ndarray, pt2: np.nda
     two_pi = 2.0 * np.pi
     freqs = [p / two_pi, pt1 / two_pi, pt2 / two_pi, coupled[:, 0] / two_pi, coupled[:, 1] / two_pi, coupled[:, 2] / two_pi]
     margin = np.full(p.shape, np.inf)
+    scratch = np.empty(p.shape)
     for f in freqs:
         for fe in space.excitation_hz:
-            margin = np.minimum(margin, np.abs(f - fe) / fe)
+            # |f − f_e| / f_e, in place: this loop runs for every candidate.
+            np.subtract(f, fe, out=scratch)
+            np.abs(scratch, out=scratch)
+            scratch *= 1.0 / fe
+            np.minimum(margin, scratch, out=margin)
     margin = margin / crit.separation - 1.0
     fr = space.excitation_hz[0]
     for f in freqs[1:3]:

@@ -223,8 +223,10 @@ def symmetric_eigenvalues_3x3(
     for _ in range(30):
         # An off-diagonal o between diagonals a, b moves the eigenvalues by about
         # o²/|a − b|: stop when that is below 1e-14 of their size.
-        a, b = d[[0, 0, 1]], d[[1, 2, 2]]
-        pending = np.any(o * o > 1e-14 * np.abs(a - b) * (np.abs(a) + np.abs(b)), axis=0)
+        pending = np.zeros(d.shape[1], dtype=bool)
+        for (p, q), off in zip(((0, 1), (0, 2), (1, 2)), o):
+            a, b = d[p], d[q]
+            pending |= off * off > 1e-14 * np.abs(a - b) * (np.abs(a) + np.abs(b))
         if not np.any(pending):
             break
         dp, op = d[:, pending], o[:, pending]
@@ -255,11 +257,13 @@ def _jacobi(d: FloatArray, o: FloatArray, sweeps: int) -> None:
                 t[apq == 0.0] = 0.0  # apq = tau = 0 gives 0/0: no rotation needed
                 c = 1.0 / np.sqrt(1.0 + t * t)
                 s = t * c
-                d[p] -= t * apq
-                d[q] += t * apq
-                arp, arq = o[rp].copy(), o[rq]
-                o[rp] = c * arp - s * arq
+                shift = t * apq
+                d[p] -= shift
+                d[q] += shift
+                arp, arq = o[rp], o[rq]
+                rotated = c * arp - s * arq  # a new array: arp is still needed
                 o[rq] = s * arp + c * arq
+                o[rp] = rotated
                 o[k] = 0.0
 
 
