@@ -565,6 +565,12 @@ def select(
     raise typer.Exit(0 if found.feasible else 1)
 
 
+def _stderr_console() -> object:
+    from rich.console import Console
+
+    return Console(stderr=True)
+
+
 def _run_search(space: Space, objective: Objective, top: int, jobs: int) -> Scan:
     """The search, with a progress bar on a terminal (stderr) and silence elsewhere."""
     from dgvib import selection
@@ -572,10 +578,15 @@ def _run_search(space: Space, objective: Objective, top: int, jobs: int) -> Scan
     show = sys.stderr.isatty() and not _in_ci()
     if not show:
         return selection.search(space, objective, top, jobs)
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, ProgressColumn, Task, TextColumn, TimeRemainingColumn
+    from rich.text import Text
 
-    columns = (TextColumn("candidates"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.speed} /s"), TimeRemainingColumn())
-    with Progress(*columns, transient=True) as bar:
+    class Rate(ProgressColumn):
+        def render(self, task: Task) -> Text:
+            return Text(f"{task.speed:,.0f}/s" if task.speed else "–/s")
+
+    columns = (TextColumn("candidates"), BarColumn(), MofNCompleteColumn(), Rate(), TextColumn("ETA"), TimeRemainingColumn())
+    with Progress(*columns, transient=True, console=_stderr_console()) as bar:
         task = bar.add_task("select", total=space.size)
         return selection.search(space, objective, top, jobs, lambda n: bar.advance(task, n))
 
