@@ -565,12 +565,6 @@ def select(
     raise typer.Exit(0 if found.feasible else 1)
 
 
-def _stderr_console() -> object:
-    from rich.console import Console
-
-    return Console(stderr=True)
-
-
 def _run_search(space: Space, objective: Objective, top: int, jobs: int) -> Scan:
     """The search, with a progress bar on a terminal (stderr) and silence elsewhere."""
     from dgvib import selection
@@ -578,7 +572,15 @@ def _run_search(space: Space, objective: Objective, top: int, jobs: int) -> Scan
     show = sys.stderr.isatty() and not _in_ci()
     if not show:
         return selection.search(space, objective, top, jobs)
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, ProgressColumn, Task, TextColumn, TimeRemainingColumn
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        ProgressColumn,
+        Task,
+        TextColumn,
+        TimeRemainingColumn,
+    )
     from rich.text import Text
 
     class Rate(ProgressColumn):
@@ -586,7 +588,9 @@ def _run_search(space: Space, objective: Objective, top: int, jobs: int) -> Scan
             return Text(f"{task.speed:,.0f}/s" if task.speed else "–/s")
 
     columns = (TextColumn("candidates"), BarColumn(), MofNCompleteColumn(), Rate(), TextColumn("ETA"), TimeRemainingColumn())
-    with Progress(*columns, transient=True, console=_stderr_console()) as bar:
+    from rich.console import Console
+
+    with Progress(*columns, transient=True, console=Console(stderr=True)) as bar:
         task = bar.add_task("select", total=space.size)
         return selection.search(space, objective, top, jobs, lambda n: bar.advance(task, n))
 
