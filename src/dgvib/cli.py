@@ -443,6 +443,15 @@ def init(
     typer.echo(f"wrote {path}; check it with: dgvib check {path}", err=True)
 
 
+def _register_decompose() -> None:
+    from dgvib.cli_decompose import EPILOG, decompose_command
+
+    app.command("decompose", epilog=EPILOG)(decompose_command)
+
+
+_register_decompose()
+
+
 class SelectFormat(str, Enum):
     """Output formats of ``dgvib select``."""
 

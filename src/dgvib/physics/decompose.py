@@ -314,3 +314,54 @@ def _signs(n: int, changes: tuple[int, ...]) -> FloatArray:
     for c in changes:
         s[c:] *= -1.0
     return s
+
+
+def modal_assurance(a: ArrayLike, b: ArrayLike) -> float:
+    """Modal assurance criterion of two shapes, MAC = |aᴴb|² / ((aᴴa)(bᴴb)).
+
+    1 for shapes that differ only by a (complex) factor, 0 for orthogonal ones;
+    independent of either shape's scale and of a common phase.
+
+    Parameters
+    ----------
+    a, b : array_like, shape (n,)
+        Shapes at the same points, real or complex, any units. [-]
+
+    Returns
+    -------
+    float
+        MAC. [-]
+
+    References
+    ----------
+    .. [1] R. J. Allemang, D. L. Brown, "A correlation coefficient for modal vector
+       analysis", Proc. 1st International Modal Analysis Conference, 1982, 110-116.
+    """
+    aa = np.asarray(a).ravel()
+    bb = np.asarray(b).ravel()
+    den = float(np.real(np.vdot(aa, aa)) * np.real(np.vdot(bb, bb)))
+    if not den > 0:
+        raise ValueError("MAC of a zero shape")
+    return float(abs(np.vdot(aa, bb)) ** 2 / den)
+
+
+def scale_factor(measured: ArrayLike, model: ArrayLike) -> complex | float:
+    """Least-squares factor s with measured ≈ s·model: s = modelᴴ·measured / modelᴴ·model.
+
+    Parameters
+    ----------
+    measured, model : array_like, shape (n,)
+        Shapes at the same points in one unit, real or complex. [u]
+
+    Returns
+    -------
+    float or complex
+        s (complex when either shape is). [-]
+    """
+    y = np.asarray(measured).ravel()
+    p = np.asarray(model).ravel()
+    den = float(np.real(np.vdot(p, p)))
+    if not den > 0:
+        raise ValueError("the model's shape is zero at every point")
+    s = np.vdot(p, y) / den
+    return complex(s) if np.iscomplexobj(s) else float(s)
