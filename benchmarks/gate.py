@@ -10,11 +10,17 @@ measured here on a sample of the same files.
 
 from __future__ import annotations
 
-import argparse
+import sys
+
+# This folder is first on sys.path, and benchmarks/select.py would shadow the
+# stdlib module `select` (imported by subprocess): take the folder off.
+if sys.path and sys.path[0] and __file__.startswith(sys.path[0]):
+    sys.path.pop(0)
+
+import argparse  # noqa: E402
 import os
 import random
 import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path

@@ -10,10 +10,16 @@ interleaved, median of repeats; the analysis itself well under 20 ms for a
 
 from __future__ import annotations
 
-import argparse
+import sys
+
+# This folder is first on sys.path, and benchmarks/select.py would shadow the
+# stdlib module `select` (imported by subprocess): take the folder off.
+if sys.path and sys.path[0] and __file__.startswith(sys.path[0]):
+    sys.path.pop(0)
+
+import argparse  # noqa: E402
 import statistics
 import subprocess
-import sys
 import time
 from pathlib import Path
 

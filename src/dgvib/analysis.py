@@ -128,22 +128,17 @@ def bending_mode(machine: Machine, points: list[float] | np.ndarray, elements: i
 
 def _require_finite(result: Result) -> None:
     """Refuse results that floating point could not represent (absurd magnitudes in the file)."""
-    d = result.to_dict()
-    numbers = [d["mass"], d["centre_of_mass"], *_numbers(d["frequencies_hz"]), *_numbers(d["modal"]), *_numbers(d["response"])]
-    numbers += [c["margin"] for c in d["checks"]]
-    if not all(np.isfinite(numbers)):
+    f, r = result.frequencies, result.response
+    numbers = [
+        result.mass, result.centre_of_mass, f.free_bending, f.mounted_bending, *f.rigid, *f.coupled, *f.full_fe,
+        *vars(result.modal).values(), r.force, r.A_phi, r.A_y, r.A_alpha, r.max_deflection, *r.mount_forces,
+        *(c.margin for c in result.checks),
+    ]
+    if not np.all(np.isfinite(numbers)):
         raise ModelError(
             "the analysis overflows floating point (a value in the file is far outside engineering magnitudes)",
             key="frame",
         )
-
-
-def _numbers(value: object) -> list[float]:
-    if isinstance(value, dict):
-        return [x for v in value.values() for x in _numbers(v)]
-    if isinstance(value, list):
-        return [x for v in value for x in _numbers(v)]
-    return [float(value)] if isinstance(value, (int, float)) else []
 
 
 def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:

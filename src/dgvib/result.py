@@ -187,12 +187,15 @@ class Result:
         return {k: d[k] for k in order}
 
 
+_SCALARS = (int, float, str, bool, type(None))
+
+
 def _plain(value: Any) -> Any:
     """Dataclasses to dicts, tuples to lists (``dataclasses.asdict`` deep-copies: 5× slower)."""
     if hasattr(value, "__dataclass_fields__"):
-        return {k: _plain(v) for k, v in vars(value).items()}
+        return {k: v if type(v) in _SCALARS else _plain(v) for k, v in vars(value).items()}
     if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
+        return [v if type(v) in _SCALARS else _plain(v) for v in value]
     if isinstance(value, dict):
         return {k: _plain(v) for k, v in value.items()}
     return value

@@ -20,6 +20,7 @@ References
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass
 
 import numpy as np
@@ -142,13 +143,13 @@ def mesh_nodes(
 
 def _spaced(candidates: ArrayLike, kept: ArrayLike, tol: float) -> list[float]:
     """``kept`` plus each candidate at least ``tol`` from everything kept so far, sorted."""
-    out = np.sort(np.asarray(kept, dtype=float))
-    for x in np.unique(candidates):
-        i = np.searchsorted(out, x)
-        near = (i > 0 and x - out[i - 1] < tol) or (i < out.size and out[i] - x < tol)
+    out = sorted(float(v) for v in np.ravel(kept))
+    for x in np.unique(np.asarray(candidates, dtype=float)).tolist():
+        i = bisect.bisect_left(out, x)
+        near = (i > 0 and x - out[i - 1] < tol) or (i < len(out) and out[i] - x < tol)
         if not near:
-            out = np.insert(out, i, x)
-    return [float(v) for v in out]
+            out.insert(i, x)
+    return out
 
 
 def element_properties(
