@@ -637,3 +637,15 @@ def test_examples_load():
         m = dgvib.load(path)
         assert m.machine.name
         assert math.isfinite(m.rotor.speed)
+
+
+@pytest.mark.parametrize("name", sorted(p.name for p in Path(__file__).resolve().parents[1].joinpath("configs").glob("*.toml")))
+def test_table_lines_agree_with_key_lines(name):
+    """The cheap header scan used for check locations gives the same lines as the full locator."""
+    from dgvib.config.locate import key_lines, table_lines
+
+    text = (Path(__file__).resolve().parents[1] / "configs" / name).read_text(encoding="utf-8")
+    tables = table_lines(text)
+    full = key_lines(text)
+    assert tables and all(full.get(k) == v for k, v in tables.items())
+    assert ("mounts",) in tables and ("mounts", 0) in tables and ("frame",) in tables

@@ -304,7 +304,7 @@ def _checks(machine: Machine, freq: Frequencies, modes: tuple[Mode, ...]) -> tup
     crit = machine.criteria
     exc = excitations(machine)
     source = machine.source
-    lines = source.lines if source else {}
+    lines = source.tables if source else {}
     out: list[Check] = []
     for rule in criteria.RULES:
         if rule.kind == "static":
@@ -349,7 +349,7 @@ def _static_checks(machine: Machine, st: Static | None) -> tuple[Check, ...]:
     """M101 load vs rated and M102 deflection vs maximum per mount entry; M103 level difference."""
     if st is None:
         return ()
-    lines = machine.source.lines if machine.source else {}
+    lines = machine.source.tables if machine.source else {}
     out: list[Check] = []
     for i, (m, load, defl) in enumerate(zip(machine.mounts, st.loads, st.deflections)):
         key, line = f"mounts[{i}]", line_of(lines, ("mounts", i))

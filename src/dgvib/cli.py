@@ -510,10 +510,9 @@ def select(
         raw = read_bytes(machine_file)
         document, text = parse(raw, os.fspath(machine_file))
         machine = validate(document, text, os.fspath(machine_file))
-        from dgvib.config.locate import key_lines
         from dgvib.config.model import Source
 
-        machine._source = Source(os.fspath(machine_file), hashlib.sha256(raw).hexdigest(), key_lines(text))
+        machine._source = Source(os.fspath(machine_file), hashlib.sha256(raw).hexdigest(), text)
         types = merge([load_catalogue(c) for c in catalogue])
         space = selection.design_space(machine, types)
         if space.size > max_candidates:

@@ -32,7 +32,7 @@ from pydantic import BeforeValidator, Field, PrivateAttr, StrictStr, model_valid
 from pydantic_core import PydanticCustomError
 
 from dgvib.config.loader import parse, read_bytes, validate_as
-from dgvib.config.locate import key_lines, line_of
+from dgvib.config.locate import line_of
 from dgvib.config.model import MAX_ITEMS, KeyedError, Name, Source, _q, _Table, toml_type
 from dgvib.errors import InputError
 
@@ -203,7 +203,7 @@ def loads_catalogue(data: bytes | str, file: str = "<string>") -> Catalogue:
     raw = data.encode() if isinstance(data, str) else data
     document, text = parse(raw, file)
     catalogue = validate_as(Catalogue, document, text, file)
-    catalogue._source = Source(file, hashlib.sha256(raw).hexdigest(), key_lines(text))
+    catalogue._source = Source(file, hashlib.sha256(raw).hexdigest(), text)
     return catalogue
 
 

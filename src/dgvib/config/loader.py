@@ -63,7 +63,7 @@ def loads(data: bytes | str, file: str = "<string>") -> Machine:
     raw = data.encode() if isinstance(data, str) else data
     document, text = parse(raw, file)
     machine = validate(document, text, file)
-    machine._source = Source(file, hashlib.sha256(raw).hexdigest(), key_lines(text))
+    machine._source = Source(file, hashlib.sha256(raw).hexdigest(), text)
     return machine
 
 

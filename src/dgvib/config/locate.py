@@ -106,3 +106,29 @@ def line_of(lines: dict[Path, int], path: Path) -> int | None:
         if path[:n] in lines:
             return lines[path[:n]]
     return None
+
+
+_TABLE = re.compile(r"^[ \t]*(\[\[?)[ \t]*([A-Za-z0-9_.-]+)[ \t]*\]\]?", re.M)
+
+
+def table_lines(text: str) -> dict[Path, int]:
+    """Lines of the table headers only (``[frame]``, ``[[mounts]]`` ...): a cheap subset of :func:`key_lines`.
+
+    For the locations of check results, which point at tables, not keys.
+    """
+    out: dict[Path, int] = {}
+    counters: dict[str, int] = {}
+    line, last = 1, 0
+    for match in _TABLE.finditer(text):
+        line += text.count("\n", last, match.start())
+        last = match.start()
+        name = match.group(2)
+        if match.group(1) == "[[":
+            index = counters.get(name, -1) + 1
+            counters[name] = index
+            path: Path = (*name.split("."), index)
+            out.setdefault(path[:-1], line)
+        else:
+            path = tuple(name.split("."))
+        out.setdefault(path, line)
+    return out

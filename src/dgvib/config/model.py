@@ -12,6 +12,7 @@ import datetime as dt
 import difflib
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 from pydantic import (
@@ -36,11 +37,29 @@ MAX_ITEMS = 10_000
 
 @dataclass(frozen=True)
 class Source:
-    """Where a machine description came from: the file as named, its SHA-256, key lines."""
+    """Where a description came from: the file as named, its SHA-256, and its text.
+
+    ``lines`` (key path -> line) is worked out from the text when first asked for:
+    most files are checked without ever needing it.
+    """
 
     file: str
     sha256: str
-    lines: dict[tuple[str | int, ...], int] = field(default_factory=dict, compare=False, repr=False)
+    text: str = field(default="", compare=False, repr=False)
+
+    @cached_property
+    def lines(self) -> dict[tuple[str | int, ...], int]:
+        """Line of each table, key and array element (see :func:`dgvib.config.locate.key_lines`)."""
+        from dgvib.config.locate import key_lines
+
+        return key_lines(self.text)
+
+    @cached_property
+    def tables(self) -> dict[tuple[str | int, ...], int]:
+        """Line of each table header only: cheap, for locating check results."""
+        from dgvib.config.locate import table_lines
+
+        return table_lines(self.text)
 
 
 class KeyedError(ValueError):
