@@ -167,7 +167,8 @@ def _table(group: Group, mode: BendingMode, x_c: float, counts: np.ndarray) -> d
     table: dict[str, np.ndarray] = {}
     for key, values in geometry.items():
         table[key] = np.outer(c, values).ravel()
-        table["i" + key] = np.outer(c * eta, values).ravel()
+        # Complex stiffness C(1 + iη): its sums feed eq. (26) directly.
+        table["z" + key] = np.outer(c * (1.0 + 1j * eta), values).ravel()
         if key in ("C0", "Cx", "K"):
             table["s" + key] = np.outer(cs, values).ravel()
     ones = np.ones(len(xo))
@@ -192,7 +193,7 @@ METRICS = (
     "mounted_bending", "rigid_1", "rigid_2", "coupled_1", "coupled_2", "coupled_3",
     "margin", "static_margin", "hull_force", "max_load", "max_deflection", "level_difference", "cost",
 )
-_SUMS = ("C0", "Cx", "K", "Cg2", "C2", "C3", "iC0", "iCx", "iK", "iCg2", "iC2", "iC3", "sC0", "sCx", "sK", "cost")
+_SUMS = ("C0", "Cx", "K", "Cg2", "C2", "C3", "zC0", "zCx", "zK", "zCg2", "zC2", "zC3", "sC0", "sCx", "sK", "cost")
 
 
 def evaluate(space: Space, indices: np.ndarray) -> dict[str, np.ndarray]:
@@ -210,7 +211,7 @@ def evaluate(space: Space, indices: np.ndarray) -> dict[str, np.ndarray]:
     # scalar, so their gathers become broadcasts.
     digits: list[Any] = [int(d[0]) if d.size and d[0] == d[-1] and np.all(d == d[0]) else d
                          for d in np.unravel_index(idx, space.shape)]
-    sums = {key: np.zeros(idx.size) for key in _SUMS}
+    sums = {key: np.zeros(idx.size, dtype=complex if key[0] == "z" else float) for key in _SUMS}
     for table, option in zip(space.tables, digits):
         for key in _SUMS:
             sums[key] += np.take(table[key], option)
@@ -228,7 +229,7 @@ def evaluate_block(space: Space, block: Block, slow: int) -> dict[str, np.ndarra
     sums = {}
     for key in _SUMS:
         total = block.sums[key]
-        extra = sum(float(table[key][int(d)]) for table, d in zip(space.tables, fixed))
+        extra = sum(table[key][int(d)] for table, d in zip(space.tables, fixed))
         sums[key] = total + extra if extra else total  # read-only below
     return _evaluate(space, digits, sums, block.size)
 
@@ -252,7 +253,7 @@ def block_of(space: Space, smallest: int = 4096, largest: int = 4 * CHUNK) -> Bl
             if size < smallest:
                 return None
             options = tuple(np.unravel_index(np.arange(size), shape[first:]))
-            sums = {key: np.zeros(size) for key in _SUMS}
+            sums = {key: np.zeros(size, dtype=complex if key[0] == "z" else float) for key in _SUMS}
             for table, option in zip(space.tables[first:], options):
                 for key in _SUMS:
                     sums[key] += table[key][option]
@@ -273,8 +274,8 @@ def _evaluate(space: Space, digits: list[Any], sums: dict[str, np.ndarray], n: i
     w2 = space.omega**2
     f0 = space.force
     amp = response.solve_symmetric_3x3(
-        c1 - w2 * mode.M + 1j * sums["iCg2"], c0 - w2 * mode.m + 1j * sums["iC0"], k - w2 * mode.J + 1j * sums["iK"],
-        c2 + 1j * sums["iC2"], c3 + 1j * sums["iC3"], cx + 1j * sums["iCx"],
+        sums["zCg2"] + (mode.C - w2 * mode.M), sums["zC0"] - w2 * mode.m, sums["zK"] - w2 * mode.J,
+        sums["zC2"], sums["zC3"], sums["zCx"],
         np.array([f0 * space.g_xf, f0, f0 * space.x_f]),
     )
     amp_re, amp_im = np.ascontiguousarray(amp.real), np.ascontiguousarray(amp.imag)
@@ -336,15 +337,16 @@ def _frequency_margins(space: Space, p: np.ndarray, pt1: np.ndarray, pt2: np.nda
     crit = space.machine.criteria
     two_pi = 2.0 * np.pi
     freqs = [p / two_pi, pt1 / two_pi, pt2 / two_pi, coupled[:, 0] / two_pi, coupled[:, 1] / two_pi, coupled[:, 2] / two_pi]
+    fe = space.excitation_hz[:, None]
+    inv = 1.0 / fe
+    scratch = np.empty((fe.shape[0], p.size))
     margin = np.full(p.shape, np.inf)
-    scratch = np.empty(p.shape)
     for f in freqs:
-        for fe in space.excitation_hz:
-            # |f − f_e| / f_e, in place: this loop runs for every candidate.
-            np.subtract(f, fe, out=scratch)
-            np.abs(scratch, out=scratch)
-            scratch *= 1.0 / fe
-            np.minimum(margin, scratch, out=margin)
+        # min over excitations of |f − f_e| / f_e, in place: this runs for every candidate.
+        np.subtract(f, fe, out=scratch)
+        np.abs(scratch, out=scratch)
+        scratch *= inv
+        np.minimum(margin, scratch.min(axis=0), out=margin)
     margin = margin / crit.separation - 1.0
     fr = space.excitation_hz[0]
     for f in freqs[1:3]:

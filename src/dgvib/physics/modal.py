@@ -253,8 +253,9 @@ def _jacobi(d: FloatArray, o: FloatArray, sweeps: int) -> None:
             for p, q, k, _r, rp, rq in _PAIRS:
                 apq = o[k]
                 tau = d[q] - d[p]
-                t = 2.0 * apq * np.copysign(1.0, tau) / (np.abs(tau) + np.sqrt(tau * tau + 4.0 * apq * apq))
-                t[apq == 0.0] = 0.0  # apq = tau = 0 gives 0/0: no rotation needed
+                h = 2.0 * apq
+                # tan of the rotation, the smaller root; the 1e-300 makes apq = tau = 0 a no-op, not 0/0.
+                t = h * np.copysign(1.0, tau) / (np.abs(tau) + np.sqrt(tau * tau + h * h) + 1e-300)
                 c = 1.0 / np.sqrt(1.0 + t * t)
                 s = t * c
                 shift = t * apq
