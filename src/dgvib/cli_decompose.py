@@ -94,11 +94,12 @@ def decompose_command(
         typer.echo(f"dgvib: {exc} [{exc.code}]", err=True)
         raise typer.Exit(2) from None
 
+    from dgvib.fileio import write_atomic
     from dgvib.report import decomposition as report
 
     if plot is not None and fmt is not None:
         try:
-            _write_bytes(plot, report.render_plot(result, fmt), force)
+            write_atomic(plot, report.render_plot(result, fmt), force=force)
         except InputError as exc:
             typer.echo(f"dgvib: {exc} [{exc.code}]", err=True)
             raise typer.Exit(2) from None
@@ -147,32 +148,3 @@ def _plot_format(path: Path, force: bool) -> str:
     return fmt
 
 
-def _write_bytes(path: Path, data: bytes, force: bool) -> None:
-    """Write ``data`` atomically (temporary file in the same folder, then rename); no clobber without ``force``."""
-    import tempfile
-
-    from dgvib.errors import InputError
-
-    name = os.fspath(path)
-    folder = os.path.dirname(os.path.abspath(name))
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=".dgvib-", suffix=".tmp", dir=folder)
-    except OSError as exc:
-        raise InputError(f"cannot write here ({exc.strerror or exc})", file=name, code="E001") from None
-    try:
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; a plot is an ordinary file
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        if not force and os.path.exists(name):
-            raise InputError("appeared while writing; not overwritten (use --force)", file=name, code="E001")
-        os.replace(tmp, name)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise

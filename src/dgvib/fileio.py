@@ -8,8 +8,8 @@ import tempfile
 from dgvib.errors import InputError
 
 
-def write_atomic(path: str | os.PathLike[str], text: str, *, force: bool = False) -> None:
-    """Write ``text`` to ``path`` via a temporary file in the same folder and a rename.
+def write_atomic(path: str | os.PathLike[str], text: str | bytes, *, force: bool = False) -> None:
+    """Write ``text`` (or bytes) to ``path`` via a temporary file in the same folder and a rename.
 
     A reader sees the old file or the whole new one, never a half-written one,
     even when the process is killed mid-write.
@@ -21,21 +21,25 @@ def write_atomic(path: str | os.PathLike[str], text: str, *, force: bool = False
     """
     name = os.fspath(path)
     if os.path.isdir(name):
-        raise InputError("is a directory; give a file name to write", file=name)
+        raise InputError("is a directory; give a file name to write", file=name, code="E001")
     if os.path.exists(name) and not force:
-        raise InputError("exists; not overwritten (use --force to replace it)", file=name)
+        raise InputError("exists; not overwritten (use --force to replace it)", file=name, code="E001")
     folder = os.path.dirname(os.path.abspath(name))
     try:
         fd, tmp = tempfile.mkstemp(prefix=".dgvib-", suffix=".tmp", dir=folder)
     except OSError as exc:
-        raise InputError(f"cannot write here ({exc.strerror or exc})", file=name) from None
+        raise InputError(f"cannot write here ({exc.strerror or exc})", file=name, code="E001") from None
     try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
-            fh.write(text)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; the result is an ordinary file
+        data = text.encode("utf-8") if isinstance(text, str) else text
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
         if not force and os.path.exists(name):
-            raise InputError("appeared while writing; not overwritten (use --force)", file=name)
+            raise InputError("appeared while writing; not overwritten (use --force)", file=name, code="E001")
         os.replace(tmp, name)
     except BaseException:
         try:
