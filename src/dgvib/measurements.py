@@ -63,7 +63,7 @@ from typing import TYPE_CHECKING, Annotated, Any, Literal
 from pydantic import BeforeValidator, Field, PrivateAttr, StrictStr, model_validator
 from pydantic_core import PydanticCustomError
 
-from dgvib.config.loader import format_key, parse, read_bytes, validate_as
+from dgvib.config.loader import decode, format_key, parse, read_bytes, validate_as
 from dgvib.config.locate import Path, key_lines, line_of
 from dgvib.config.model import MAX_ITEMS, Count, KeyedError, _q, _Table
 from dgvib.config.quantities import KINDS, convert
@@ -432,7 +432,7 @@ def load_survey(path: str | os.PathLike[str]) -> Survey:
 def loads_survey(data: bytes | str, file: str = "<string>", kind: Literal["csv", "toml"] = "csv") -> Survey:
     """Validate a survey given as CSV or TOML bytes or text."""
     raw = data.encode() if isinstance(data, str) else data
-    text = _decode(raw, file)
+    text = decode(raw, file, what="measurement file", hint="CSV or TOML")
     sha = hashlib.sha256(raw).hexdigest()
     if kind == "toml":
         document, text = parse(raw, file)
@@ -451,22 +451,6 @@ def loads_survey(data: bytes | str, file: str = "<string>", kind: Literal["csv",
         raise
     survey._source = source
     return survey
-
-
-def _decode(raw: bytes, file: str) -> str:
-    if b"\x00" in raw:
-        raise InputError("binary file (contains NUL bytes), not a measurement file", file=file, code="E001")
-    try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        line = raw[: exc.start].count(b"\n") + 1
-        raise InputError(
-            f"not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset {exc.start}); save the measurement file as UTF-8",
-            file=file, line=line, code="E001",
-        ) from None
-    if not text.strip():
-        raise InputError("empty file; expected a measurement file (CSV or TOML)", file=file, line=1, code="E001")
-    return text
 
 
 def _parse_key(key: str | None) -> Path:

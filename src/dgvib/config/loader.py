@@ -81,17 +81,20 @@ def parse(raw: bytes, file: str) -> tuple[dict[str, Any], str]:
     return document, text
 
 
-def decode(raw: bytes, file: str) -> str:
-    """UTF-8 text of a file (a BOM is allowed), or an InputError."""
+def decode(raw: bytes, file: str, what: str = "machine description", hint: str = "try `dgvib init`") -> str:
+    """UTF-8 text of a file (a BOM is allowed), or an InputError naming ``what`` the file should be."""
     if b"\x00" in raw:
-        raise InputError("binary file (contains NUL bytes), not a TOML machine description", file=file, code="E001")
+        raise InputError(f"binary file (contains NUL bytes), not a {what}", file=file, code="E001")
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
         line = raw[: exc.start].count(b"\n") + 1
-        raise InputError(f"not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset {exc.start}); TOML files must be UTF-8", file=file, line=line, code="E001") from None
+        raise InputError(
+            f"not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset {exc.start}); save the {what} as UTF-8",
+            file=file, line=line, code="E001",
+        ) from None
     if not text.strip():
-        raise InputError("empty file; expected a machine description (try `dgvib init`)", file=file, line=1, code="E001")
+        raise InputError(f"empty file; expected a {what} ({hint})", file=file, line=1, code="E001")
     return text
 
 
