@@ -443,13 +443,14 @@ def init(
     typer.echo(f"wrote {path}; check it with: dgvib check {path}", err=True)
 
 
-def _register_decompose() -> None:
-    from dgvib.cli_decompose import EPILOG, decompose_command
+def _register_measurement_commands() -> None:
+    from dgvib import cli_calibrate, cli_decompose
 
-    app.command("decompose", epilog=EPILOG)(decompose_command)
+    app.command("decompose", epilog=cli_decompose.EPILOG)(cli_decompose.decompose_command)
+    app.command("calibrate", epilog=cli_calibrate.EPILOG)(cli_calibrate.calibrate_command)
 
 
-_register_decompose()
+_register_measurement_commands()
 
 
 class SelectFormat(str, Enum):

@@ -1,0 +1,424 @@
+"""Orchestration of `dgvib calibrate`: fit a mount stiffness factor and a frame EJ factor to measurements.
+
+The model is the machine file with every ``[[mounts]]`` ``stiffness`` multiplied by
+``s_c`` and every ``frame.bending_stiffness`` multiplied by ``s_ej`` (nothing else
+changes: static stiffness, masses, loss factors stay as given). The two factors
+are found by bounded least squares (:func:`scipy.optimize.least_squares`, in
+log space) on dimensionless residuals:
+
+- measured natural frequencies f_i, matched in ascending order to the lowest
+  mounted frequencies of the full FE model (``Result.frequencies.full_fe``):
+  r_i = f_model,i / f_i − 1;
+- a measured deflection shape (a survey): the model's forced response at the
+  survey's frequency (else the rotor speed) at the measured points, after the
+  best scale factor (complex with phases; real on magnitudes without), against
+  the measured values: r_k = (y_k − s·p_k) / rms(y) (real and imaginary parts
+  with phases).
+
+All residuals carry unit weight. The factors' covariance is s²·(JᵀJ)⁻¹ at the
+solution, with s² = Σr² / (m − 2) (m residuals) and J the Jacobian in log
+factors; the standard errors given are of the factors themselves (σ_s = s·σ_ln s).
+No I/O here apart from what the caller passes in.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from dgvib.config.model import Machine
+from dgvib.errors import InputError, ModelError
+from dgvib.measurements import Points, Survey
+from dgvib.result import Result
+
+#: Bounds of both factors. [-]
+BOUNDS = (0.1, 10.0)
+#: Most measured frequencies: the full FE model reports its three lowest mounted modes.
+MAX_FREQUENCIES = 3
+#: Fewest measured points of a shape (a scale factor and at least two more to judge the shape).
+MIN_SHAPE_POINTS = 3
+#: A factor this close (relative, in log space) to a bound is reported as at the bound.
+AT_BOUND = 1e-3
+FREQUENCIES_FROM = "full_fe"
+FREQUENCIES_NOTE = "matched in ascending order to the lowest mounted frequencies of the full FE model (full_fe)"
+
+
+@dataclass(frozen=True)
+class ShapeMatch:
+    """The model's forced-response shape at the survey's points against the measurement.
+
+    Attributes
+    ----------
+    frequency : float
+        Frequency of the comparison. [Hz]
+    frequency_from : str
+        ``"survey"`` or ``"rotor speed"``.
+    compared : str
+        ``"complex"`` (phases given) or ``"magnitudes"``.
+    scale : complex or float
+        Best factor, measured ≈ scale · model (model in the survey's unit). [-]
+    mac : float
+        Modal assurance criterion of measured and predicted shapes. [-]
+    misfit : float
+        ‖y − s·p‖ / ‖y‖ after the best scale. [-]
+    model : ndarray
+        The model's prediction at the points, survey's unit (complex). [u]
+    """
+
+    frequency: float
+    frequency_from: str
+    compared: str
+    scale: complex | float
+    mac: float
+    misfit: float
+    model: np.ndarray
+
+
+@dataclass(frozen=True)
+class Factor:
+    """One fitted factor with its standard error (NaN when not determined). [-]"""
+
+    name: str
+    value: float
+    sigma: float
+    at_bound: bool
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """The result of `dgvib calibrate`.
+
+    Attributes
+    ----------
+    machine : str
+        The machine's name.
+    file : str or None
+        The machine file.
+    survey_file : str or None
+    mount_factor, frame_factor : Factor
+        s_c (all mount stiffnesses) and s_ej (all bending stiffnesses).
+    correlation : float
+        Correlation coefficient of the two factors' estimates (NaN if not determined). [-]
+    measured : tuple of float
+        Measured frequencies. [Hz]
+    before, after : tuple of float
+        The matched model frequencies of the original and of the calibrated machine. [Hz]
+    shape_before, shape_after : ShapeMatch or None
+        With a survey.
+    residual : float
+        ‖r‖ at the solution (dimensionless residuals). [-]
+    residual_before : float
+        ‖r‖ of the original machine. [-]
+    residuals : int
+        Number of residuals m.
+    dof : int
+        m − 2.
+    converged : bool
+        least_squares' success flag.
+    message : str
+        least_squares' status message.
+    evaluations : int
+        Model evaluations of the fit.
+    notes : tuple of str
+    result_before, result_after : Result
+        Full analyses of the original and calibrated machines.
+    document : dict
+        The calibrated machine file's TOML document.
+    """
+
+    machine: str
+    file: str | None
+    survey_file: str | None
+    mount_factor: Factor
+    frame_factor: Factor
+    correlation: float
+    measured: tuple[float, ...]
+    before: tuple[float, ...]
+    after: tuple[float, ...]
+    shape_before: ShapeMatch | None
+    shape_after: ShapeMatch | None
+    residual: float
+    residual_before: float
+    residuals: int
+    dof: int
+    converged: bool
+    message: str
+    evaluations: int
+    notes: tuple[str, ...]
+    result_before: Result
+    result_after: Result
+    document: dict[str, Any]
+
+
+def scaled_document(document: dict[str, Any], machine: Machine, mount_factor: float, frame_factor: float) -> dict[str, Any]:
+    """The machine file's TOML document with ``stiffness`` of every mount × s_c and every ``bending_stiffness`` × s_ej.
+
+    The new values are written in SI (N/m, N·m²) from the validated machine, so
+    a quantity string such as ``"2.6 kN/mm"`` becomes a number; every other key
+    is kept as it was.
+
+    Raises
+    ------
+    InputError
+        For a mount without a stiffness (to be chosen with `dgvib select --write` first).
+    """
+    doc = copy.deepcopy(document)
+    for i, (entry, mount) in enumerate(zip(doc["mounts"], machine.mounts)):
+        if mount.stiffness is None:
+            raise InputError(
+                f"no stiffness: group {mount.group!r} is to be chosen from a catalogue with `dgvib select --write` before calibrating",
+                file=machine.source.file if machine.source else None,
+                key=f"mounts[{i}].stiffness",
+            )
+        entry["stiffness"] = float(mount.stiffness) * float(mount_factor)
+    doc["frame"]["bending_stiffness"] = [float(v) * float(frame_factor) for v in machine.frame.bending_stiffness]
+    return doc
+
+
+def _validated(document: dict[str, Any], file: str) -> Machine:
+    from dgvib.config.loader import validate
+
+    return validate(document, "", file)
+
+
+def _shape(machine: Machine, survey: Survey, pts: Points) -> ShapeMatch:
+    """The model's forced response at the survey's points, compared with the measurement."""
+    from dgvib.analysis import bending_mode
+    from dgvib.decomposition import model_response
+    from dgvib.physics import decompose as fit
+
+    if survey.frequency is not None:
+        frequency, source = float(survey.frequency), "survey"
+    else:
+        frequency, source = machine.rotor.speed / 60.0, "rotor speed"
+    bm = bending_mode(machine, [*(m.x for m in machine.mounts), machine.rotor.x])
+    factor = survey.displacement_factor(frequency)
+    assert factor is not None  # the frequency is known here
+    with np.errstate(all="ignore"):
+        amp = model_response(machine, bm, frequency) / factor
+    model = bm.at(pts.x) * amp[0] + amp[1] + (pts.x - bm.model.centre_of_mass) * amp[2]
+    measured, predicted, compared = _compared(pts, model)
+    if not (np.all(np.isfinite(predicted)) and np.any(predicted != 0)):
+        raise ModelError("the model predicts no motion at the measured points", key="rotor")
+    scale = fit.scale_factor(measured, predicted)
+    misfit = float(np.linalg.norm(measured - scale * predicted) / np.linalg.norm(measured))
+    return ShapeMatch(frequency, source, compared, scale, fit.modal_assurance(measured, predicted), misfit, model)
+
+
+def _compared(pts: Points, model: np.ndarray) -> tuple[np.ndarray, np.ndarray, str]:
+    if pts.phase is not None:
+        return pts.value * np.exp(1j * np.deg2rad(pts.phase)), model, "complex"
+    return np.abs(pts.value), np.abs(model), "magnitudes"
+
+
+def _shape_residuals(match: ShapeMatch, pts: Points) -> np.ndarray:
+    measured, predicted, _ = _compared(pts, match.model)
+    rms = float(np.linalg.norm(measured)) / math.sqrt(measured.size)
+    r = (measured - match.scale * predicted) / rms
+    return np.concatenate([r.real, r.imag]) if np.iscomplexobj(r) else np.asarray(r, dtype=float)
+
+
+def survey_points(survey: Survey, machine: Machine) -> Points:
+    """The survey's points on the machine's frame, checked to lie on it."""
+    from dgvib.decomposition import LENGTH_TOLERANCE
+
+    fr = machine.frame
+    start, span = float(fr.stations[0]), float(fr.length)
+    if survey.length is not None and abs(survey.length - span) > LENGTH_TOLERANCE * span:
+        raise survey.error(("length",), f"length = {survey.length:g} m, but the machine's frame is {span:g} m long")
+    pts = survey.points(span, start)
+    slack = 1e-9 * span
+    for x, entry in zip(pts.x, pts.entry):
+        if not start - slack <= x <= start + span + slack:
+            raise survey.error(("x", entry), f"x = {x:g} m is outside the frame, which spans {start:g} m to {start + span:g} m")
+    if pts.x.size < MIN_SHAPE_POINTS:
+        raise survey.error(("value",), f"{pts.x.size} measured points; a shape needs at least {MIN_SHAPE_POINTS}")
+    return pts
+
+
+def calibrate(
+    machine: Machine,
+    document: dict[str, Any],
+    *,
+    survey: Survey | None = None,
+    frequencies: list[float] | tuple[float, ...] = (),
+    use_shape: bool = True,
+) -> Calibration:
+    """Fit s_c (mount stiffness) and s_ej (frame bending stiffness) to measured frequencies and/or a shape.
+
+    Parameters
+    ----------
+    machine : Machine
+        The validated machine file.
+    document : dict
+        Its TOML document (as parsed), for the calibrated file.
+    survey : Survey, optional
+        A measured deflection shape.
+    frequencies : sequence of float
+        Measured natural frequencies, ascending, at most three. [Hz]
+    use_shape : bool
+        Fit the survey's shape (else the survey is not used).
+
+    Raises
+    ------
+    InputError
+        Too few data for two factors, too many frequencies, a survey off the frame,
+        a mount without stiffness.
+    ModelError
+        When the model cannot be evaluated (e.g. undamped resonance at the survey's frequency).
+    """
+    from scipy.optimize import least_squares  # type: ignore[import-untyped]
+
+    from dgvib.analysis import analyse
+
+    file = machine.source.file if machine.source else "<machine>"
+    measured = tuple(float(f) for f in frequencies)
+    if len(measured) > MAX_FREQUENCIES:
+        raise InputError(f"{len(measured)} frequencies given; the model has {MAX_FREQUENCIES} to match them to", code="E003")
+    if any(not (math.isfinite(f) and f > 0) for f in measured):
+        raise InputError("frequencies must be positive and finite", code="E003")
+    if any(b <= a for a, b in zip(measured, measured[1:])):
+        raise InputError("frequencies must be given in ascending order (they are matched to the model's lowest, in order)", code="E003")
+    pts = survey_points(survey, machine) if survey is not None and use_shape else None
+    n_shape = 0 if pts is None else pts.x.size * (2 if pts.phase is not None else 1)
+    m = len(measured) + n_shape
+    if m < 2:
+        raise InputError("two factors need at least two data: give two or more --frequencies, or a survey", code="E003")
+    notes: list[str] = []
+    if pts is None:
+        notes.append("no shape fitted: frequencies only")
+    if not measured:
+        notes.append("no frequencies given: the shape alone may not separate mount and frame stiffness")
+    if pts is not None and pts.phase is None:
+        notes.append("survey without phases: magnitudes compared")
+
+    scaled_document(document, machine, 1.0, 1.0)  # refuses mounts without stiffness before any work
+    evaluations = 0
+    cache: dict[tuple[float, float], tuple[np.ndarray, Result | None, ShapeMatch | None]] = {}
+
+    def model(q: np.ndarray) -> tuple[np.ndarray, Result | None, ShapeMatch | None]:
+        nonlocal evaluations
+        key = (float(q[0]), float(q[1]))
+        if key in cache:
+            return cache[key]
+        evaluations += 1
+        mach = _validated(scaled_document(document, machine, math.exp(key[0]), math.exp(key[1])), file)
+        parts: list[np.ndarray] = []
+        result = None
+        if measured:
+            result = analyse(mach)
+            f = np.array(result.frequencies.full_fe[: len(measured)])
+            parts.append(f / np.array(measured) - 1.0)
+        match = None
+        if pts is not None and survey is not None:
+            match = _shape(mach, survey, pts)
+            parts.append(_shape_residuals(match, pts))
+        out = (np.concatenate(parts), result, match)
+        cache[key] = out
+        return out
+
+    lo, hi = math.log(BOUNDS[0]), math.log(BOUNDS[1])
+    r0, _, shape0 = model(np.zeros(2))
+    fit = least_squares(
+        lambda q: model(q)[0], np.zeros(2), bounds=([lo, lo], [hi, hi]), method="trf", x_scale=1.0,
+        xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=200,
+    )
+    q = np.asarray(fit.x, dtype=float)
+    r = np.asarray(fit.fun, dtype=float)
+    jac = np.asarray(fit.jac, dtype=float)
+    dof = m - 2
+    cov = np.full((2, 2), np.nan)
+    if dof > 0:
+        s2 = float(r @ r) / dof
+        jtj = jac.T @ jac
+        if np.linalg.matrix_rank(jtj) == 2 and np.linalg.cond(jtj) < 1e14:
+            cov = s2 * np.linalg.inv(jtj)
+        else:
+            notes.append("the data do not determine both factors (JᵀJ singular): no uncertainty")
+    else:
+        notes.append("as many data as factors: the fit is exact and gives no uncertainty")
+    values = np.exp(q)
+    sigma = values * np.sqrt(np.diag(cov))
+    corr = float(cov[0, 1] / math.sqrt(cov[0, 0] * cov[1, 1])) if np.all(np.isfinite(cov)) else float("nan")
+    at_bound = [bool(min(abs(v - lo), abs(v - hi)) < AT_BOUND * (hi - lo)) for v in q]
+    for name, flag in zip(("mount stiffness", "frame bending stiffness"), at_bound):
+        if flag:
+            notes.append(f"the {name} factor is at a bound {BOUNDS}: the data or the model do not fit within them")
+    if not fit.success:
+        notes.append(f"the fit did not converge: {fit.message}")
+    document_after = scaled_document(document, machine, float(values[0]), float(values[1]))
+    after_machine = _validated(document_after, file)
+    result_before = analyse(machine)
+    result_after = analyse(after_machine)
+    shape_after = _shape(after_machine, survey, pts) if pts is not None and survey is not None else None
+    return Calibration(
+        machine=machine.machine.name,
+        file=machine.source.file if machine.source else None,
+        survey_file=survey.source.file if survey is not None and survey.source else None,
+        mount_factor=Factor("mount stiffness", float(values[0]), float(sigma[0]), at_bound[0]),
+        frame_factor=Factor("frame bending stiffness", float(values[1]), float(sigma[1]), at_bound[1]),
+        correlation=corr,
+        measured=measured,
+        before=tuple(result_before.frequencies.full_fe[: len(measured)]),
+        after=tuple(result_after.frequencies.full_fe[: len(measured)]),
+        shape_before=shape0,
+        shape_after=shape_after,
+        residual=float(np.linalg.norm(r)),
+        residual_before=float(np.linalg.norm(r0)),
+        residuals=m,
+        dof=dof,
+        converged=bool(fit.success),
+        message=str(fit.message),
+        evaluations=evaluations,
+        notes=tuple(notes),
+        result_before=result_before,
+        result_after=result_after,
+        document=document_after,
+    )
+
+
+def to_dict(cal: Calibration) -> dict[str, Any]:
+    """The JSON view of a calibration (NaN as null)."""
+
+    def num(v: float) -> float | None:
+        return float(v) if math.isfinite(v) else None
+
+    def factor(f: Factor) -> dict[str, Any]:
+        return {"value": f.value, "sigma": num(f.sigma), "at_bound": f.at_bound}
+
+    def shape(s: ShapeMatch | None) -> dict[str, Any] | None:
+        if s is None:
+            return None
+        return {"frequency": s.frequency, "frequency_from": s.frequency_from, "compared": s.compared,
+                "scale": abs(s.scale), "mac": s.mac, "misfit": s.misfit}
+
+    return {
+        "machine": cal.machine,
+        "file": cal.file,
+        "survey": cal.survey_file,
+        "mount_stiffness_factor": factor(cal.mount_factor),
+        "bending_stiffness_factor": factor(cal.frame_factor),
+        "correlation": num(cal.correlation),
+        "bounds": list(BOUNDS),
+        "frequencies": {
+            "matched_to": FREQUENCIES_FROM,
+            "measured": list(cal.measured),
+            "before": list(cal.before),
+            "after": list(cal.after),
+            "full_fe_before": list(cal.result_before.frequencies.full_fe),
+            "full_fe_after": list(cal.result_after.frequencies.full_fe),
+        },
+        "shape_before": shape(cal.shape_before),
+        "shape_after": shape(cal.shape_after),
+        "residual": cal.residual,
+        "residual_before": cal.residual_before,
+        "residuals": cal.residuals,
+        "dof": cal.dof,
+        "converged": cal.converged,
+        "evaluations": cal.evaluations,
+        "notes": list(cal.notes),
+    }

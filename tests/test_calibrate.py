@@ -1,0 +1,230 @@
+"""`dgvib calibrate`: recover known stiffness factors from synthetic measurements, write the calibrated file.
+
+The synthetic "measured" machine is a shipped config with every mount stiffness × 1.3
+and every bending stiffness × 0.8. Its full-FE frequencies (rounded to 4 significant
+digits, as a report would give them) and its forced-response shape at the rotor speed
+(with 0.3 % complex noise and an arbitrary phase reference) are the measurements; the
+original config is calibrated against them.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+import tomllib
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+import typer
+from typer.testing import CliRunner
+
+import dgvib
+from dgvib.analysis import bending_mode
+from dgvib.calibration import calibrate, scaled_document
+from dgvib.cli_calibrate import EPILOG, calibrate_command
+from dgvib.config.loader import load, parse, read_bytes, validate
+from dgvib.decomposition import model_response
+
+CONFIGS = Path(__file__).resolve().parent.parent / "configs"
+GENSET = CONFIGS / "genset-9l-720.toml"
+BEAM = CONFIGS / "uniform-beam.toml"
+TRUE_C, TRUE_EJ = 1.3, 0.8
+NOISE = 0.003
+#: Standard errors allowed between the fitted and the true factors (about 1e-4 two-sided for a normal error).
+K_SIGMA = 4.0
+
+
+def make_app() -> typer.Typer:
+    app = typer.Typer()
+    app.command("calibrate", epilog=EPILOG)(calibrate_command)
+
+    @app.command("other")
+    def _other() -> None:  # a second command, so that `calibrate` is a subcommand as in dgvib
+        pass
+
+    return app
+
+
+runner = CliRunner()
+
+
+def run(*args: str | Path) -> Any:
+    return runner.invoke(make_app(), ["calibrate", *map(str, args)])
+
+
+def document(path: Path) -> dict[str, Any]:
+    return parse(read_bytes(path), str(path))[0]
+
+
+def truth(path: Path) -> dgvib.Machine:
+    machine = load(path)
+    return validate(scaled_document(document(path), machine, TRUE_C, TRUE_EJ), "", str(path))
+
+
+def measured_frequencies(machine: dgvib.Machine) -> list[float]:
+    return [float(f"{f:.4g}") for f in dgvib.analyse(machine).frequencies.full_fe]
+
+
+def write_survey(machine: dgvib.Machine, path: Path, *, points: int = 27, seed: int = 6, phases: bool = True) -> Path:
+    """The machine's forced response at the rotor speed at ``points`` equally spaced points, as a survey CSV (µm 0-pk)."""
+    fr = machine.frame
+    x = np.linspace(float(fr.stations[0]), float(fr.stations[0]) + float(fr.length), points)
+    bm = bending_mode(machine, [*(m.x for m in machine.mounts), machine.rotor.x])
+    frequency = machine.rotor.speed / 60.0
+    amp = model_response(machine, bm, frequency) / 1e-6  # µm
+    y = bm.at(x) * amp[0] + amp[1] + (x - bm.model.centre_of_mass) * amp[2]
+    rng = np.random.default_rng(seed)
+    rms = float(np.linalg.norm(y)) / math.sqrt(points)
+    y = y + NOISE * rms * (rng.standard_normal(points) + 1j * rng.standard_normal(points)) / math.sqrt(2)
+    y = y * np.exp(1j * np.deg2rad(37.0))  # the survey's phase reference is arbitrary
+    lines = ["# quantity = displacement", "# unit = µm", "# convention = 0-pk", f"# frequency = {frequency:g} Hz",
+             f"# count = {points}", "point;value;phase" if phases else "point;value"]
+    for k, v in enumerate(y, start=1):
+        lines.append(f"{k};{abs(v):.6g};{math.degrees(math.atan2(v.imag, v.real)):.4f}" if phases else f"{k};{abs(v):.6g}")
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path
+
+
+@pytest.fixture(scope="module")
+def genset_run(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
+    """One CLI calibration of the genset against its stiffened/softened twin, with --write and JSON."""
+    tmp = tmp_path_factory.mktemp("calibrate")
+    true = truth(GENSET)
+    survey = write_survey(true, tmp / "survey.csv")
+    freqs = measured_frequencies(true)
+    out = tmp / "calibrated.toml"
+    res = run(GENSET, "--survey", survey, "--frequencies", ",".join(f"{f:g}" for f in freqs), "--write", out, "--format", "json")
+    assert res.exit_code == 0, res.output
+    return {"json": json.loads(res.stdout), "written": out, "measured": freqs, "tmp": tmp, "survey": survey}
+
+
+def test_recovers_known_factors_from_frequencies_and_shape(genset_run: dict[str, Any]) -> None:
+    data = genset_run["json"]
+    for key, true in (("mount_stiffness_factor", TRUE_C), ("bending_stiffness_factor", TRUE_EJ)):
+        fitted, sigma = data[key]["value"], data[key]["sigma"]
+        assert sigma is not None and 0 < sigma < 0.01, (key, sigma)  # the data pin the factor down to about 1 %
+        assert abs(fitted - true) <= K_SIGMA * sigma, (key, fitted, sigma)
+        assert not data[key]["at_bound"]
+    assert data["dof"] == 3 + 2 * 27 - 2
+    assert data["converged"]
+    assert data["residual"] < data["residual_before"]
+    # Residuals are noise: about NOISE per shape point (two parts of NOISE/√2 each).
+    assert data["residual"] / math.sqrt(data["dof"]) == pytest.approx(NOISE / math.sqrt(2), rel=0.3)
+    assert data["shape_after"]["mac"] > 0.999
+    assert data["shape_after"]["compared"] == "complex"
+    assert data["frequencies"]["matched_to"] == "full_fe"
+    for measured, after in zip(genset_run["measured"], data["frequencies"]["after"]):
+        assert after == pytest.approx(measured, rel=2e-3)
+
+
+def test_recovers_factors_from_frequencies_only() -> None:
+    machine = load(BEAM)
+    true = truth(BEAM)
+    cal = calibrate(machine, document(BEAM), frequencies=[f for f in dgvib.analyse(true).frequencies.full_fe])
+    # Exact frequencies: the factors come back to the solver's tolerance.
+    assert cal.mount_factor.value == pytest.approx(TRUE_C, rel=1e-6)
+    assert cal.frame_factor.value == pytest.approx(TRUE_EJ, rel=1e-6)
+    assert cal.residual < 1e-8
+    assert cal.dof == 1
+
+
+def test_magnitudes_only_survey(tmp_path: Path) -> None:
+    true = truth(GENSET)
+    survey = write_survey(true, tmp_path / "mag.csv", phases=False)
+    freqs = measured_frequencies(true)
+    res = run(GENSET, "--survey", survey, "--frequencies", f"{freqs[0]:g},{freqs[2]:g}", "--format", "json")
+    assert res.exit_code == 0, res.output
+    data = json.loads(res.stdout)
+    assert data["shape_after"]["compared"] == "magnitudes"
+    assert data["dof"] == 2 + 27 - 2
+    for key, value in (("mount_stiffness_factor", TRUE_C), ("bending_stiffness_factor", TRUE_EJ)):
+        assert abs(data[key]["value"] - value) <= K_SIGMA * data[key]["sigma"], data[key]
+
+
+def test_write_round_trip(genset_run: dict[str, Any]) -> None:
+    data, written = genset_run["json"], genset_run["written"]
+    before, after = document(GENSET), tomllib.loads(written.read_text(encoding="utf-8"))
+    s_c = data["mount_stiffness_factor"]["value"]
+    s_ej = data["bending_stiffness_factor"]["value"]
+    machine = load(GENSET)
+    # Only the scaled stiffnesses differ, and by exactly the fitted factors (in SI).
+    for i, (old, new, m) in enumerate(zip(before["mounts"], after["mounts"], machine.mounts)):
+        assert new["stiffness"] == pytest.approx(float(m.stiffness or 0) * s_c, rel=1e-12), i
+        assert {k: v for k, v in old.items() if k != "stiffness"} == {k: v for k, v in new.items() if k != "stiffness"}
+    assert after["frame"]["bending_stiffness"] == pytest.approx([v * s_ej for v in machine.frame.bending_stiffness], rel=1e-12)
+    rest_old, rest_new = copy.deepcopy(before), copy.deepcopy(after)
+    for doc in (rest_old, rest_new):
+        for m in doc["mounts"]:
+            del m["stiffness"]
+        del doc["frame"]["bending_stiffness"]
+    assert rest_old == rest_new
+    # The written file analyses to the fitted frequencies.
+    result = dgvib.analyse(load(written))
+    assert list(result.frequencies.full_fe) == pytest.approx(data["frequencies"]["full_fe_after"], rel=1e-12)
+    assert list(result.frequencies.full_fe) == pytest.approx(data["frequencies"]["after"], rel=1e-12)
+
+
+def test_refuses_to_overwrite(genset_run: dict[str, Any]) -> None:
+    target = genset_run["tmp"] / "existing.toml"
+    target.write_text("keep me\n", encoding="utf-8")
+    res = run(GENSET, "--frequencies", "4.5,4.6,30", "--write", target)
+    assert res.exit_code == 2
+    assert "exists" in res.stderr and "--force" in res.stderr
+    assert target.read_text(encoding="utf-8") == "keep me\n"
+    res = run(BEAM, "--frequencies", "2.5,3.3,34", "--write", target, "--force")
+    assert res.exit_code == 0, res.output
+    assert dgvib.analyse(load(target)).frequencies.full_fe[2] == pytest.approx(34, rel=1e-3)
+
+
+def test_text_report() -> None:
+    res = run(BEAM, "--frequencies", "2.5,3.3,34")
+    assert res.exit_code == 0, res.output
+    out = res.stdout
+    assert "mount stiffness" in out and "frame bending stiffness" in out and "±" in out
+    assert "measured" in out and "before" in out and "after" in out
+    assert "full FE" in out
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        ((BEAM,), "--survey"),
+        ((BEAM, "--frequencies", "2.5,abc"), "cannot read"),
+        ((BEAM, "--frequencies", "2.5,-3"), "positive"),
+        ((BEAM, "--frequencies", "3.3,2.5"), "ascending"),
+        ((BEAM, "--frequencies", "1,2,3,4"), "4 frequencies"),
+        ((BEAM, "--frequencies", "2.5"), "at least two"),
+        ((CONFIGS / "missing.toml", "--frequencies", "2.5,3.3"), "no such file"),
+        ((BEAM, "--survey", CONFIGS / "missing.csv"), "no such file"),
+        ((BEAM, "--frequencies", "2.5,3.3", "--format", "xml"), "xml"),
+    ],
+)
+def test_bad_input_exits_2(args: tuple[Any, ...], message: str) -> None:
+    res = run(*args)
+    assert res.exit_code == 2, res.output
+    assert message in res.output
+
+
+def test_survey_off_the_frame_exits_2(tmp_path: Path) -> None:
+    survey = tmp_path / "off.csv"
+    survey.write_text("# quantity = displacement\n# convention = 0-pk\nx;value\n1;10\n5;12\n12;9\n", encoding="utf-8")
+    res = run(BEAM, "--survey", survey)
+    assert res.exit_code == 2
+    assert "outside the frame" in res.stderr
+
+
+def test_mount_without_stiffness_exits_2(tmp_path: Path) -> None:
+    import tomli_w
+
+    doc = document(BEAM)
+    for m in doc["mounts"]:
+        del m["stiffness"]
+        m["group"] = "all"
+    path = tmp_path / "unchosen.toml"
+    path.write_text(tomli_w.dumps(doc), encoding="utf-8")
+    res = run(path, "--frequencies", "2.5,3.3,34")
+    assert res.exit_code == 2, res.output
+    assert "no stiffness" in res.stderr and "dgvib select" in res.stderr
