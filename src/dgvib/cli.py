@@ -22,6 +22,8 @@ from typing import TYPE_CHECKING, Annotated, Optional
 # numpy is imported; a user's explicit setting wins.
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
+# dgvib uses no pydantic plugins; looking for them costs importlib.metadata (~25 ms a start).
+os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
 
 import typer  # noqa: E402
 
