@@ -19,12 +19,19 @@ from typing import Any, Sequence  # noqa: E402
 
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
+from hypothesis import settings as _hypothesis_settings  # noqa: E402
 import tomli_w  # noqa: E402
 from scipy.optimize import brentq  # noqa: E402
 
 import dgvib  # noqa: E402
 
 CONFIGS = Path(__file__).resolve().parent.parent / "configs"
+
+# In CI the property tests draw the same examples every run: a red build is then
+# always reproducible, never a rare draw. Locally they explore new examples.
+_hypothesis_settings.register_profile("ci", derandomize=True, deadline=None, print_blob=True)
+if os.environ.get("CI", "").lower() not in ("", "0", "false", "no"):
+    _hypothesis_settings.load_profile("ci")
 
 #: Uniform free–free beam, first and second roots of cosh βL·cos βL = 1 and the
 #: first mode's σ (physics.md §6, §7; Blevins, *Formulas for natural frequency*, tab. 8-1).

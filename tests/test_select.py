@@ -711,7 +711,10 @@ def test_ctrl_c_prints_the_best_so_far_and_exits_130(tmp_path: Path) -> None:
     report = json.loads(out)
     assert report["interrupted"] is True
     assert 0 < report["evaluated"] < report["space"]
-    assert report["designs"] and all(d["status"] == "pass" for d in report["designs"])
+    # The best found so far: feasible designs if any were found yet, else the closest ones.
+    assert report["designs"]
+    if report["feasible"]:
+        assert all(d["status"] == "pass" for d in report["designs"])
 
 
 def test_block_path_equals_the_general_vectorised_path(tmp_path: Path) -> None:
