@@ -19,8 +19,8 @@ from typing import Any, Sequence  # noqa: E402
 
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
-from hypothesis import settings as _hypothesis_settings  # noqa: E402
 import tomli_w  # noqa: E402
+from hypothesis import settings as _hypothesis_settings  # noqa: E402
 from scipy.optimize import brentq  # noqa: E402
 
 import dgvib  # noqa: E402
