@@ -504,12 +504,25 @@ def test_neither_unbalance_form():
     assert "unbalance" in err.message and "balance_grade" in err.message
 
 
-@pytest.mark.parametrize(("present", "missing"), [("mass = 1200.0", "rotor.balance_grade"), ("balance_grade = 6.3", "rotor.mass")])
-def test_half_of_the_graded_unbalance_form(present, missing):
-    text = edit(BEAM, "unbalance = 0.2", present)
+def test_balance_grade_without_mass_is_an_error():
+    text = edit(BEAM, "unbalance = 0.2", "balance_grade = 6.3")
     err = load_error(text)
-    assert err.key == missing
+    assert err.key == "rotor.mass"
     assert err.line == line_no(text, "[rotor]")
+
+
+@pytest.mark.parametrize(("speed", "grade"), [(720, 6.3), (950, 6.3), (951, 2.5), (1800, 2.5)])
+def test_rotor_mass_alone_takes_the_iso_21940_default_grade(speed, grade):
+    """ISO 21940-11 (standards.md): generators G 6.3 up to 950 r/min, G 2.5 above; the report says so."""
+    import math
+    import re
+
+    text = edit(BEAM, "unbalance = 0.2", "mass = 1200.0")
+    text = re.sub(r"(?m)^speed = .*$", f"speed = {speed}", text, count=1)
+    result = dgvib.analyse(dgvib.loads(text))
+    omega = 2 * math.pi * speed / 60
+    assert result.response.force == pytest.approx(1200.0 * grade * 1e-3 * omega, rel=1e-12)
+    assert f"G {grade:g}" in result.unbalance_basis and "assumed" in result.unbalance_basis
 
 
 @pytest.mark.parametrize("count", ["2.5", "2.0", '"2"', "0", "-1"])

@@ -329,7 +329,6 @@ BAD: dict[str, Callable[[dict[str, Any]], None]] = {
     "both-unbalance-forms": lambda d: d["rotor"].update(mass=8000.0, balance_grade=6.3),
     "no-unbalance": _delete("rotor", "unbalance"),
     "grade-without-mass": lambda d: d["rotor"].update(balance_grade=6.3),
-    "mass-without-grade": lambda d: (d["rotor"].pop("unbalance"), d["rotor"].update(mass=8000.0)),
     "excitation-both": _set(("excitations",), [{"name": "e", "order": 2, "frequency": 24.0}]),
     "excitation-neither": _set(("excitations",), [{"name": "e"}]),
     "waiver-unknown-code": lambda d: (_waiver(d, dt.date(2027, 6, 30)), d["waivers"][0].update(code="S999")),

@@ -204,9 +204,10 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
         unbalance = rotor.unbalance
         basis = f"unbalance U = {rotor.unbalance:g} kg·m (given)"
     else:
-        grade = float(rotor.balance_grade or 0.0)
+        grade = float(rotor.balance_grade) if rotor.balance_grade is not None else response.default_balance_grade(rotor.speed)
         unbalance = float(response.grade_unbalance(float(rotor.mass or 0.0), grade * 1e-3, omega))
-        basis = f"ISO 21940-11 G {grade:g} on a {rotor.mass:g} kg rotor at {rotor.speed:g} rpm: U = {unbalance:.4g} kg·m"
+        given = "" if rotor.balance_grade is not None else " (assumed: no balance_grade given; ISO 21940-11 default for generators at this speed)"
+        basis = f"ISO 21940-11 G {grade:g}{given} on a {rotor.mass:g} kg rotor at {rotor.speed:g} rpm: U = {unbalance:.4g} kg·m"
     f0 = float(response.unbalance_force(unbalance, omega))
     c_complex = response.complex_stiffness(c_mount, eta)
     s0, sx, sk, sg2, s2, s3 = modal.mount_sums(c_complex, xm, g_mount)

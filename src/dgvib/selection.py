@@ -143,7 +143,8 @@ def _unbalance(machine: Machine, omega: float) -> float:
     rotor = machine.rotor
     if rotor.unbalance is not None:
         return rotor.unbalance
-    return float(response.grade_unbalance(float(rotor.mass or 0.0), float(rotor.balance_grade or 0.0) * 1e-3, omega))
+    grade = float(rotor.balance_grade) if rotor.balance_grade is not None else response.default_balance_grade(rotor.speed)
+    return float(response.grade_unbalance(float(rotor.mass or 0.0), grade * 1e-3, omega))
 
 
 def _table(group: Group, mode: BendingMode, x_c: float, counts: np.ndarray) -> dict[str, np.ndarray]:

@@ -209,7 +209,7 @@ class Rotor(_Table):
     x: Length = Field(description="Where the unbalance force acts (x_f)")
     unbalance: _q("unbalance", "Residual unbalance U = m_u·e", gt=0) | None = None  # type: ignore[valid-type]
     mass: _q("mass", "Rotor mass, with balance_grade", gt=0) | None = None  # type: ignore[valid-type]
-    balance_grade: _q("balance_grade", "ISO 21940-11 balance grade G, with mass", gt=0) | None = None  # type: ignore[valid-type]
+    balance_grade: _q("balance_grade", "ISO 21940-11 balance grade G, with mass (default G 6.3 up to 950 rpm, G 2.5 above)", gt=0) | None = None  # type: ignore[valid-type]
 
     @model_validator(mode="after")
     def _one_unbalance_form(self) -> Rotor:
@@ -222,8 +222,6 @@ class Rotor(_Table):
             raise KeyedError(("unbalance",), "missing: give unbalance (kg·m), or mass (kg) and balance_grade (mm/s)")
         if graded and self.mass is None:
             raise KeyedError(("mass",), "missing: balance_grade needs the rotor mass")
-        if graded and self.balance_grade is None:
-            raise KeyedError(("balance_grade",), "missing: rotor mass needs a balance_grade (e.g. 6.3 for G 6.3)")
         return self
 
 

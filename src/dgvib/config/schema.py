@@ -238,9 +238,9 @@ def _add_rules(schema: dict[str, Any]) -> None:
     defs = schema["definitions"]
     rotor = defs.get("Rotor")
     if rotor is not None:
-        # exactly one form: unbalance, or mass and balance_grade together
+        # exactly one form: unbalance, or mass (with balance_grade, default by speed)
         rotor["oneOf"] = [{"required": ["unbalance"]}, {"required": ["mass"]}]
-        rotor["dependencies"] = {"mass": ["balance_grade"], "balance_grade": ["mass"]}
+        rotor["dependencies"] = {"balance_grade": ["mass"]}
     excitation = defs.get("Excitation")
     if excitation is not None:
         excitation["oneOf"] = [{"required": ["order"]}, {"required": ["frequency"]}]

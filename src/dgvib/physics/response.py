@@ -60,6 +60,15 @@ def grade_unbalance(rotor_mass: ArrayLike, balance_grade: ArrayLike, omega: Arra
     return np.asarray(rotor_mass, dtype=float) * np.asarray(balance_grade, dtype=float) / np.asarray(omega, dtype=float)
 
 
+def default_balance_grade(speed_rpm: float) -> float:
+    """ISO 21940-11 balance grade of an electric machine rotor when none is given. [mm/s]
+
+    G 6.3 for maximum rated speeds up to 950 r/min, G 2.5 above (generators with
+    shaft height >= 80 mm; standards.md).
+    """
+    return 6.3 if speed_rpm <= 950.0 else 2.5
+
+
 def complex_stiffness(stiffness: ArrayLike, loss_factor: ArrayLike) -> ComplexArray:
     """Hysteretic mount stiffness C(1 + iη). [N/m]"""
     return np.asarray(stiffness, dtype=float) * (1.0 + 1j * np.asarray(loss_factor, dtype=float))
