@@ -16,7 +16,7 @@ from dgvib import __version__
 from dgvib.config.locate import line_of
 from dgvib.config.model import Machine
 from dgvib.errors import InputError, ModelError
-from dgvib.physics import criteria, frame, modal, response, static
+from dgvib.physics import criteria, frame, iso8528, modal, response, static
 from dgvib.result import (
     FORMAT_VERSION,
     ROTOR,
@@ -28,6 +28,7 @@ from dgvib.result import (
     MountResult,
     Response,
     Result,
+    IsoEvaluation,
     Risk,
     Static,
 )
@@ -265,6 +266,7 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
             mount_forces=tuple(float(v) for v in np.abs(per_mount * y_mount)),
         ),
         static=static_result,
+        iso8528=_iso8528(machine, float(np.abs(y_fine).max()), rotor.speed / 60.0),
         mounts=tuple(MountResult(m.name, m.x, m.count, float(m.stiffness or 0.0)) for m in mounts),
         checks=checks,
         risk=_risk(checks, machine.criteria.separation),
@@ -326,6 +328,39 @@ def _checks(machine: Machine, freq: Frequencies, modes: tuple[Mode, ...]) -> tup
             ok = ratio >= crit.isolation_ratio
             out.append(Check(rule.code, "isolation", f"isolation of {label} from {rotor.name}", label, f, rotor.name, rotor.frequency, ratio, crit.isolation_ratio, "pass" if ok else "fail", key, line))
     return tuple(out)
+
+
+def _iso8528(machine: Machine, amplitude: float, frequency_hz: float) -> IsoEvaluation | None:
+    """Largest frame vibration at rotor speed against ISO 8528-9, when the rated power is given.
+
+    One harmonic (the rotor's): r.m.s. = 0-peak/√2; velocity ω·d, acceleration ω²·d.
+    """
+    power = machine.machine.power
+    if power is None:
+        return None
+    row = iso8528.limit_row(machine.rotor.speed, power)
+    d_rms = float(iso8528.overall_rms([amplitude], [frequency_hz]))  # m
+    measured = {
+        "displacement_mm": d_rms * 1e3,
+        "velocity_mm_s": float(iso8528.velocity_from_displacement(d_rms, frequency_hz)) * 1e3,
+        "acceleration_m_s2": float(iso8528.acceleration_from_displacement(d_rms, frequency_hz)),
+    }
+    if row is None:
+        values = {k: {"value": v, "engine": None, "value1": None, "value2": None, "generator": "no limit", "engine_status": "no limit"}
+                  for k, v in measured.items()}
+        return IsoEvaluation(None, False, iso8528.NO_ROW, values)
+    values = {}
+    for key, limits in (("displacement_mm", row.displacement), ("velocity_mm_s", row.velocity), ("acceleration_m_s2", row.acceleration)):
+        v = measured[key]
+        values[key] = {
+            "value": v,
+            "engine": limits.engine,
+            "value1": limits.value1,
+            "value2": limits.value2,
+            "generator": iso8528.evaluate(v, limits.value1, limits.value2),
+            "engine_status": iso8528.evaluate(v, limits.engine, limits.engine) if limits.engine is not None else "no limit",
+        }
+    return IsoEvaluation(f"{row.speed_band} r/min, {row.power_band} kW", row.uncertain, row.note, values)
 
 
 def _static(machine: Machine, mass: float, x: np.ndarray) -> Static | None:

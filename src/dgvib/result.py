@@ -131,6 +131,22 @@ class Static:
 
 
 @dataclass(frozen=True)
+class IsoEvaluation:
+    """The forced response at rotor speed against ISO 8528-9 (overall r.m.s., largest along the frame).
+
+    row: the table row ("<speed band>, <power band>") or None when the table has
+    none; values: displacement [mm], velocity [mm/s], acceleration [m/s²], each
+    {value, engine, value1, value2, generator, engine_status} with statuses
+    acceptable / assess / fail / no limit.
+    """
+
+    row: str | None
+    uncertain: bool
+    note: str
+    values: dict[str, dict[str, Any]]
+
+
+@dataclass(frozen=True)
 class Risk:
     """Which partial system (the paper's point) is closest to its limit, and why."""
 
@@ -154,6 +170,7 @@ class Result:
     reduction_error: tuple[float, float, float]
     response: Response
     static: Static | None
+    iso8528: IsoEvaluation | None
     mounts: tuple[MountResult, ...]
     checks: tuple[Check, ...]
     risk: Risk
@@ -181,7 +198,7 @@ class Result:
         d["error"] = None
         order = [
             "file", "machine", "status", "error", "excitation_hz", "mass", "centre_of_mass",
-            "frequencies_hz", "modal", "modes", "reduction_error", "response", "static", "mounts", "checks", "risk",
+            "frequencies_hz", "modal", "modes", "reduction_error", "response", "static", "iso8528", "mounts", "checks", "risk",
             "unbalance_basis", "provenance",
         ]
         return {k: d[k] for k in order}

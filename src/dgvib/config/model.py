@@ -135,6 +135,7 @@ class MachineInfo(_Table):
 
     name: Name = Field(description="Name of the generating set")
     description: StrictStr | None = Field(default=None, max_length=10_000, description="Free text")
+    power: _q("power", "Rated power at cos φ = 0.8, selects the ISO 8528-9 limit row", gt=0, le=1e6) | None = None  # type: ignore[valid-type]
 
 
 class LumpedMass(_Table):

@@ -56,6 +56,7 @@ KINDS: dict[str, Kind] = {
     "bending_stiffness": Kind("N*m^2", "N·m²", (1, 3, -2)),
     "stiffness": Kind("N/m", "N/m", (1, 0, -2)),
     "force": Kind("N", "N", (1, 1, -2)),
+    "power": Kind("kW", "kW", (1, 2, -3), 1e3),
     "unbalance": Kind("kg*m", "kg·m", (1, 1, 0)),
     "balance_grade": Kind("mm/s", "mm/s", (0, 1, -1), 1e-3),
     "speed": Kind("rpm", "rpm", (0, 0, -1), 1.0 / 60.0, rate=True),
@@ -75,12 +76,13 @@ _BASES: dict[str, tuple[float, tuple[int, int, int], str]] = {
     "min": (60.0, (0, 0, 1), ""),
     "h": (3600.0, (0, 0, 1), ""),
     "N": (1.0, (1, 1, -2), ""),
+    "W": (1.0, (1, 2, -3), ""),
     "Hz": (1.0, (0, 0, -1), ""),
     "rpm": (1.0 / 60.0, (0, 0, -1), "rev"),
     "rps": (1.0, (0, 0, -1), "rev"),
     "rad": (1.0, (0, 0, 0), "rad"),
 }
-_PREFIXED = ("m", "g", "t", "s", "N", "Hz")
+_PREFIXED = ("m", "g", "t", "s", "N", "Hz", "W")
 _PREFIXES = {"G": 1e9, "M": 1e6, "k": 1e3, "c": 1e-2, "m": 1e-3, "µ": 1e-6, "u": 1e-6, "n": 1e-9}
 _NUMBER = re.compile(r"\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
 # A number, then the end, a space or the start of a unit: not "kN/mm" (pint: 1 kN/mm)

@@ -45,6 +45,7 @@ _COMMENTS: dict[str, dict[str, str]] = {
         "": "[machine] What the set is.",
         "name": "Name of the generating set (required string).",
         "description": "Free text (optional).",
+        "power": "kW. Rated power at cos phi = 0.8 (optional): selects the ISO 8528-9 limit row.",
     },
     "frame": {
         "": "[frame] The common frame with engine and generator, as a beam of sections.",
@@ -157,6 +158,7 @@ def _data(name: str) -> dict[str, Any]:
         "machine": {
             "name": name,
             "description": "Template from `dgvib init`: illustrative numbers, replace them with the machine's.",
+            "power": 1500.0,
         },
         "frame": {
             "stations": [0.0, 2.0, 4.0, 6.0, 8.0],
