@@ -23,12 +23,12 @@ from dgvib.result import (
     Check,
     CheckStatus,
     Frequencies,
+    IsoEvaluation,
     Modal,
     Mode,
     MountResult,
     Response,
     Result,
-    IsoEvaluation,
     Risk,
     Static,
 )

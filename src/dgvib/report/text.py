@@ -156,14 +156,14 @@ def _result(console: Any, r: Result, file: str) -> None:
     console.print(t3)
 
     if r.iso8528 is not None:
-        iso = r.iso8528
-        if iso.row is None:
-            console.print(f"ISO 8528-9: {_escape(iso.note)} for this speed and power (largest frame vibration shown, r.m.s.)")
+        evaluation = r.iso8528
+        if evaluation.row is None:
+            console.print(f"ISO 8528-9: {_escape(evaluation.note)} for this speed and power (largest frame vibration shown, r.m.s.)")
         else:
-            flag = " (uncertain row: " + _escape(iso.note) + ")" if iso.uncertain else ""
-            console.print(f"ISO 8528-9 row {_escape(iso.row)}{flag}; largest frame vibration, overall r.m.s.:")
+            flag = " (uncertain row: " + _escape(evaluation.note) + ")" if evaluation.uncertain else ""
+            console.print(f"ISO 8528-9 row {_escape(evaluation.row)}{flag}; largest frame vibration, overall r.m.s.:")
         units = {"displacement_mm": "mm", "velocity_mm_s": "mm/s", "acceleration_m_s2": "m/s²"}
-        for key, v in iso.values.items():
+        for key, v in evaluation.values.items():
             lim = "" if v["value1"] is None else f" (generator value 1 {v['value1']:g}, value 2 {v['value2']:g})"
             eng = "" if v["engine"] is None else f"; engine limit {v['engine']:g}: {v['engine_status']}"
             console.print(f"  {key.split('_')[0]} {v['value']:.3g} {units[key]}: {v['generator']}{lim}{eng}")
