@@ -224,17 +224,13 @@ def _shape_residuals(match: ShapeMatch, pts: Points) -> np.ndarray:
 
 def survey_points(survey: Survey, machine: Machine) -> Points:
     """The survey's points on the machine's frame, checked to lie on it."""
-    from dgvib.decomposition import LENGTH_TOLERANCE
+    from dgvib.decomposition import LENGTH_TOLERANCE, points_on_frame
 
     fr = machine.frame
     start, span = float(fr.stations[0]), float(fr.length)
     if survey.length is not None and abs(survey.length - span) > LENGTH_TOLERANCE * span:
         raise survey.error(("length",), f"length = {survey.length:g} m, but the machine's frame is {span:g} m long")
-    pts = survey.points(span, start)
-    slack = 1e-9 * span
-    for x, entry in zip(pts.x, pts.entry):
-        if not start - slack <= x <= start + span + slack:
-            raise survey.error(("x", entry), f"x = {x:g} m is outside the frame, which spans {start:g} m to {start + span:g} m")
+    pts = points_on_frame(survey, start, span)
     if pts.x.size < MIN_SHAPE_POINTS:
         raise survey.error(("value",), f"{pts.x.size} measured points; a shape needs at least {MIN_SHAPE_POINTS}")
     return pts

@@ -17,6 +17,8 @@ from typing import IO, TYPE_CHECKING, Annotated, Optional
 
 import typer
 
+from dgvib.cli_decompose import UsageError  # one usage error for the measurement commands
+
 if TYPE_CHECKING:
     from dgvib.calibration import Calibration
 
@@ -27,10 +29,6 @@ EPILOG = (
     "  dgvib calibrate ship.toml --survey survey.csv --frequencies 4.1,4.2 --write calibrated.toml\n\n"
     "  dgvib calibrate ship.toml --survey survey.csv --format json"
 )
-
-
-class UsageError(Exception):
-    """Bad usage of the command line: one line on stderr, exit 2."""
 
 
 class CalibrateFormat(str, Enum):

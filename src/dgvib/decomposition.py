@@ -135,6 +135,16 @@ class Decomposition:
         return self.survey.unit_label
 
 
+
+def points_on_frame(survey: Survey, start: float, span: float) -> Points:
+    """The survey's measured points, each checked to lie on the frame [start, start + span]. [m]"""
+    pts = survey.points(span, start)
+    slack = 1e-9 * span
+    for x, entry in zip(pts.x, pts.entry):
+        if not start - slack <= x <= start + span + slack:
+            raise survey.error(("x", entry), f"x = {x:g} m is outside the frame, which spans {start:g} m to {start + span:g} m")
+    return pts
+
 def decompose(
     survey: Survey, machine: Machine | None = None, length: float | None = None, *, machine_file: str | None = None
 ) -> Decomposition:
@@ -188,11 +198,7 @@ def decompose(
             return fit.uniform_free_free_mode(np.asarray(x, dtype=float) - start, span)
 
         shape = f"uniform free-free beam, L = {span:g} m (beta = {fit.BETA1}, sigma = {fit.SIGMA1})"
-    pts = survey.points(span, start)
-    slack = 1e-9 * span
-    for x, entry in zip(pts.x, pts.entry):
-        if not start - slack <= x <= start + span + slack:
-            raise survey.error(("x", entry), f"x = {x:g} m is outside the frame, which spans {start:g} m to {start + span:g} m")
+    pts = points_on_frame(survey, start, span)
     if pts.x.size < MIN_POINTS:
         raise survey.error(
             ("value",),
