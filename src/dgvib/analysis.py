@@ -12,17 +12,18 @@ from typing import Literal
 
 import numpy as np
 
-from dgvib import __version__
+from dgvib import __version__, dynamics
 from dgvib.config.locate import line_of
 from dgvib.config.model import Machine
-from dgvib.errors import InputError, ModelError
-from dgvib.physics import criteria, frame, iso8528, modal, response, static
+from dgvib.errors import ModelError
+from dgvib.physics import criteria, frame, iso8528, modal, reduced, static
 from dgvib.result import (
     FORMAT_VERSION,
     ROTOR,
     Check,
     CheckStatus,
     Frequencies,
+    HarmonicResponse,
     IsoEvaluation,
     Modal,
     Mode,
@@ -34,7 +35,6 @@ from dgvib.result import (
 )
 
 TWO_PI = 2.0 * np.pi
-COORDINATES = ("bending", "bounce", "pitch")
 
 
 @dataclass(frozen=True)
@@ -91,40 +91,8 @@ def bending_mode(machine: Machine, points: list[float] | np.ndarray, elements: i
     Depends on the frame only (not on the mounts' stiffness), so `dgvib select`
     computes it once for a whole design space.
     """
-    fr = machine.frame
-    fm = frame.frame_model(
-        fr.stations,
-        fr.mass_per_length,
-        fr.bending_stiffness,
-        mass_x=[m.x for m in fr.masses],
-        mass=[m.mass for m in fr.masses],
-        inertia=[m.inertia for m in fr.masses],
-        points=points,
-        elements=elements,
-    )
-    try:
-        lam, shapes = frame.free_modes(fm, 1)
-    except np.linalg.LinAlgError:
-        raise ModelError(
-            "the frame's finite-element stiffness is numerically singular (extreme ratios of section stiffness?)",
-            key="frame.bending_stiffness",
-        ) from None
-    g = frame.normalise_shape(shapes[:, 0])
-    mass, r = fm.mass, fm.rigid
-    # Modal constants as FE quadratic forms (physics.md §6). C = p_c²·M uses
-    # the accurately solved eigenvalue instead of re-forming gᵀKg, which loses
-    # digits to the huge element stiffnesses.
-    big_m = float(g @ mass @ g)
-    return BendingMode(
-        model=fm,
-        g=g,
-        M=big_m,
-        C=float(lam[0] * big_m),
-        m=float(r[:, 0] @ mass @ r[:, 0]),
-        J=float(r[:, 1] @ mass @ r[:, 1]),
-        m1=float(r[:, 0] @ mass @ g),
-        m2=float(r[:, 1] @ mass @ g),
-    )
+    bm = dynamics.bending_modes(machine, points, 1, elements)
+    return BendingMode(bm.model, bm.g[:, 0], float(bm.M[0]), float(bm.C[0]), bm.m, bm.J, float(bm.m1[0]), float(bm.m2[0]))
 
 
 def _require_finite(result: Result) -> None:
@@ -162,85 +130,76 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
     """
     mounts = machine.mounts
     rotor = machine.rotor
-    for i, m in enumerate(mounts):
-        if m.stiffness is None:
-            raise InputError(
-                f"no stiffness: group {m.group!r} is to be chosen from a catalogue with `dgvib select --write`",
-                key=f"mounts[{i}].stiffness",
-                line=line_of(machine.source.lines, ("mounts", i)) if machine.source else None,
-            )
-    per_mount_c = np.array([float(m.stiffness or 0.0) for m in mounts])
-    x_mount = np.array([m.x for m in mounts])
-    c_mount = per_mount_c * np.array([m.count for m in mounts])
-    eta = np.array([m.loss_factor for m in mounts])
+    ms = dynamics.mounted_set(machine, elements)
+    bm = ms.modes
+    n_bend = bm.count
+    fm, x_c = bm.model, ms.centre_of_mass
+    x_mount = ms.mount_x
+    c_mount = ms.mount_stiffness.real * ms.counts
 
-    bm = bending_mode(machine, [*x_mount, rotor.x], elements)
-    fm, g_dof, x_c = bm.model, bm.g, bm.model.centre_of_mass
-    big_m, big_c, m_total, j_pitch, m1, m2 = bm.M, bm.C, bm.m, bm.J, bm.m1, bm.m2
-
-    g_mount = fm.rows(x_mount) @ g_dof
-    g_xf = float((fm.rows([rotor.x]) @ g_dof)[0])
+    # The paper's partial systems and constants use the first bending mode (eq. 20–25).
+    g_mount = bm.at(x_mount)[:, 0]
+    g_xf = float(bm.at([rotor.x])[0, 0])
     xm = x_mount - x_c
-    xf = rotor.x - x_c
-
     c0, cx, k, cg2, c2, c3 = (float(v) for v in modal.mount_sums(c_mount, xm, g_mount))
+    big_m, big_c = float(bm.M[0]), float(bm.C[0])
     c1 = big_c + cg2
     if not c0 * k - cx * cx > 1e-12 * c0 * k:
         raise ModelError("the mounts give no pitch stiffness (C0·K − Cx² ≈ 0): place mounts at two or more positions", key="mounts")
 
     p_c = float(modal.free_bending_frequency(big_c, big_m))
     p_b = float(modal.mounted_bending_frequency(c1, big_m))
-    p_t = modal.rigid_body_frequencies(m_total, j_pitch, c0, cx, k)
-    kr, mr = modal.reduced_matrices(big_m, m_total, j_pitch, c1, c2, c3, c0, cx, k)
+    p_t = modal.rigid_body_frequencies(bm.m, bm.J, c0, cx, k)
+    kr3, mr3 = modal.reduced_matrices(big_m, bm.m, bm.J, c1, c2, c3, c0, cx, k)
     try:
-        p_cpl, vectors = modal.coupled_modes(kr, mr)
-        full = np.sqrt(frame.mounted_modes(fm, x_mount, c_mount, 3))
+        p_cpl, vectors = reduced.natural_frequencies(ms.kr_undamped, ms.mr)
+        p_paper = p_cpl if n_bend == 1 else modal.coupled_modes(kr3, mr3)[0]
+        full = np.sqrt(frame.mounted_modes(fm, x_mount, c_mount, n_bend + 3))
     except np.linalg.LinAlgError:
         raise ModelError("the reduced stiffness matrix is not positive definite: the mounts do not hold the frame", key="mounts") from None
-    shares = modal.kinetic_energy_shares(vectors, mr)
+    shares = modal.kinetic_energy_shares(vectors, ms.mr)
+    names = coordinate_names(n_bend)
 
-    # Forced response with hysteretic mount damping, eq. (26).
-    omega = float(response.circular_frequency(rotor.speed))
-    if rotor.unbalance is not None:
-        unbalance = rotor.unbalance
-        basis = f"unbalance U = {rotor.unbalance:g} kg·m (given)"
-    else:
-        grade = float(rotor.balance_grade) if rotor.balance_grade is not None else response.default_balance_grade(rotor.speed)
-        unbalance = float(response.grade_unbalance(float(rotor.mass or 0.0), grade * 1e-3, omega))
-        given = "" if rotor.balance_grade is not None else " (assumed: no balance_grade given; ISO 21940-11 default for generators at this speed)"
-        basis = f"ISO 21940-11 G {grade:g}{given} on a {rotor.mass:g} kg rotor at {rotor.speed:g} rpm: U = {unbalance:.4g} kg·m"
-    f0 = float(response.unbalance_force(unbalance, omega))
-    c_complex = response.complex_stiffness(c_mount, eta)
-    s0, sx, sk, sg2, s2, s3 = modal.mount_sums(c_complex, xm, g_mount)
-    kr_damped, _ = modal.reduced_matrices(big_m, m_total, j_pitch, big_c + sg2, s2, s3, s0, sx, sk)
-    try:
-        amp = response.forced_amplitudes(kr_damped, mr, omega, response.unbalance_load(f0, g_xf, xf))
-    except np.linalg.LinAlgError:
-        raise ModelError(
-            "undamped resonance at the rotor speed: the response is unbounded; give the mounts a loss_factor",
-            key="mounts",
-        ) from None
+    # Forced response of every harmonic at the rated speed, hysteretic damping, eq. (26).
     x_fine = _fine_points(fm.nodes)
-    y_fine = response.deflection(amp, frame.interpolate_shape(fm.nodes, g_dof, x_fine), x_fine - x_c)
-    worst = int(np.argmax(np.abs(y_fine)))
-    y_mount = response.deflection(amp, g_mount, xm)
-    per_mount = per_mount_c * (1.0 + 1j * eta)
-    static_result = _static(machine, m_total, xm)
+    responses = []
+    for h in ms.harmonics:
+        amp = ms.amplitudes(h, [rotor.speed])[0]
+        if not np.all(np.isfinite(amp)):
+            raise ModelError(
+                f"undamped resonance at the rotor speed ({h.name}): the response is unbounded; give the mounts a loss_factor",
+                key="mounts",
+            )
+        y_fine = ms.deflection(amp, x_fine)
+        worst = int(np.argmax(np.abs(y_fine)))
+        responses.append((h, amp, y_fine, HarmonicResponse(
+            name=h.name,
+            kind=h.kind,
+            frequency_hz=float(h.frequency_at(rotor.speed)),
+            load=float(h.load_at(rotor.speed, rotor.speed)),
+            max_deflection=float(abs(y_fine[worst])),
+            max_deflection_x=float(x_fine[worst]),
+            mount_forces=tuple(float(v) for v in np.abs(ms.mount_forces(amp))),
+            hull_force=float(abs(ms.hull_force(amp))),
+        )))
+    rotor_load, amp, _, rotor_response = responses[0]
+    static_result = _static(machine, bm.m, xm)
 
     freq = Frequencies(
         free_bending=p_c / TWO_PI,
         mounted_bending=p_b / TWO_PI,
         rigid=(float(p_t[0]) / TWO_PI, float(p_t[1]) / TWO_PI),
-        coupled=tuple(float(p) / TWO_PI for p in p_cpl),  # type: ignore[arg-type]
-        full_fe=tuple(float(p) / TWO_PI for p in full),  # type: ignore[arg-type]
+        coupled=tuple(float(p) / TWO_PI for p in p_cpl),
+        full_fe=tuple(float(p) / TWO_PI for p in full[:-1]),
+        next_full_fe=float(full[-1]) / TWO_PI,
     )
     modes = tuple(
         Mode(
             frequency_hz=freq.coupled[j],
-            name=COORDINATES[int(np.argmax(shares[:, j]))],  # type: ignore[arg-type]
-            shares={COORDINATES[i]: float(shares[i, j]) for i in range(3)},
+            name=names[int(np.argmax(shares[:, j]))],
+            shares={names[i]: float(shares[i, j]) for i in range(n_bend + 2)},
         )
-        for j in range(3)
+        for j in range(n_bend + 2)
     )
     checks = _checks(machine, freq, modes) + _static_checks(machine, static_result)
     checks = _waive(machine, checks, today or dt.date.today())
@@ -250,33 +209,41 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
         machine=machine.machine.name,
         status="fail" if any(c.status == "fail" for c in checks) else "pass",
         excitation_hz=rotor.speed / 60.0,
-        mass=m_total,
+        mass=bm.m,
         centre_of_mass=x_c,
         frequencies=freq,
-        modal=Modal(big_m, m_total, j_pitch, big_c, c0, cx, k, c1, c2, c3, m1, m2, g_xf),
-        modes=modes,  # type: ignore[arg-type]
-        reduction_error=tuple(float(a / b - 1.0) for a, b in zip(p_cpl, full)),  # type: ignore[arg-type]
+        modal=Modal(big_m, bm.m, bm.J, big_c, c0, cx, k, c1, c2, c3, float(bm.m1[0]), float(bm.m2[0]), g_xf),
+        modes=modes,
+        reduction_error=tuple(float(a / b - 1.0) for a, b in zip(p_cpl, full)),
         response=Response(
-            force=f0,
+            force=rotor_response.load,
             A_phi=float(abs(amp[0])),
-            A_y=float(abs(amp[1])),
-            A_alpha=float(abs(amp[2])),
-            max_deflection=float(abs(y_fine[worst])),
-            max_deflection_x=float(x_fine[worst]),
-            mount_forces=tuple(float(v) for v in np.abs(per_mount * y_mount)),
+            A_y=float(abs(amp[n_bend])),
+            A_alpha=float(abs(amp[n_bend + 1])),
+            max_deflection=rotor_response.max_deflection,
+            max_deflection_x=rotor_response.max_deflection_x,
+            mount_forces=rotor_response.mount_forces,
         ),
         static=static_result,
-        iso8528=_iso8528(machine, float(np.abs(y_fine).max()), rotor.speed / 60.0),
+        iso8528=_iso8528(machine, ms, [(h, a) for h, a, _, _ in responses], x_fine),
         mounts=tuple(MountResult(m.name, m.x, m.count, float(m.stiffness or 0.0)) for m in mounts),
         checks=checks,
         risk=_risk(checks, machine.criteria.separation),
-        unbalance_basis=basis,
+        unbalance_basis=dynamics.rotor_harmonic(machine)[1],
         provenance={
             "dgvib": __version__,
             "format": FORMAT_VERSION,
             "sha256": source.sha256 if source else None,
         },
+        bending_modes=n_bend,
+        paper_reduction_error=tuple(float(a / b - 1.0) for a, b in zip(p_paper, full)),  # type: ignore[arg-type]
+        harmonics=tuple(r for _, _, _, r in responses),
     )
+
+
+def coordinate_names(bending: int) -> tuple[str, ...]:
+    """Names of the reduced model's coordinates: bending, bending 2 …, bounce, pitch."""
+    return ("bending", *(f"bending {k}" for k in range(2, bending + 1)), "bounce", "pitch")
 
 
 def _fine_points(nodes: np.ndarray, per_element: int = 4) -> np.ndarray:
@@ -299,12 +266,18 @@ def _frequency_of(rule: criteria.Rule, freq: Frequencies, modes: tuple[Mode, ...
         return freq.mounted_bending, _LABELS[name]
     if name.startswith("rigid_"):
         return freq.rigid[int(name[-1]) - 1], _LABELS[name]
-    j = int(name[-1]) - 1
+    j = int(name.split("_")[-1]) - 1
     return freq.coupled[j], f"coupled mode {j + 1} ({modes[j].name})"
 
 
+def _judged(rule: criteria.Rule, modes: tuple[Mode, ...]) -> list[criteria.Rule]:
+    """The rule, or for S204 one rule per coupled mode beyond the third (bending_modes > 1)."""
+    if rule.frequency != "coupled_higher":
+        return [rule]
+    return [replace(rule, frequency=f"coupled_{j + 1}") for j in range(3, len(modes))]
+
+
 def _checks(machine: Machine, freq: Frequencies, modes: tuple[Mode, ...]) -> tuple[Check, ...]:
-    crit = machine.criteria
     exc = excitations(machine)
     source = machine.source
     lines = source.tables if source else {}
@@ -312,6 +285,17 @@ def _checks(machine: Machine, freq: Frequencies, modes: tuple[Mode, ...]) -> tup
     for rule in criteria.RULES:
         if rule.kind == "static":
             continue  # _static_checks
+        out.extend(_judge(machine, rule, freq, modes, exc, lines))
+    return tuple(out)
+
+
+def _judge(
+    machine: Machine, general: criteria.Rule, freq: Frequencies, modes: tuple[Mode, ...],
+    exc: list[Excitation], lines: dict[tuple[str | int, ...], int],
+) -> list[Check]:
+    crit = machine.criteria
+    out: list[Check] = []
+    for rule in _judged(general, modes):
         f, label = _frequency_of(rule, freq, modes)
         # Where to look in the file: the frame for bending, the mounts for rigid-body motion.
         bending = rule.frequency == "mounted_bending" or (rule.frequency.startswith("coupled_") and "bending" in label)
@@ -327,40 +311,75 @@ def _checks(machine: Machine, freq: Frequencies, modes: tuple[Mode, ...]) -> tup
             ratio = float(criteria.isolation_ratio(rotor.frequency, f))
             ok = ratio >= crit.isolation_ratio
             out.append(Check(rule.code, "isolation", f"isolation of {label} from {rotor.name}", label, f, rotor.name, rotor.frequency, ratio, crit.isolation_ratio, "pass" if ok else "fail", key, line))
-    return tuple(out)
+    return out
 
 
-def _iso8528(machine: Machine, amplitude: float, frequency_hz: float) -> IsoEvaluation | None:
-    """Largest frame vibration at rotor speed against ISO 8528-9, when the rated power is given.
+_ISO_QUANTITIES = ("displacement_mm", "velocity_mm_s", "acceleration_m_s2")
 
-    One harmonic (the rotor's): r.m.s. = 0-peak/√2; velocity ω·d, acceleration ω²·d.
+
+def _iso8528(
+    machine: Machine, ms: dynamics.MountedSet, solved: list[tuple[dynamics.Harmonic, np.ndarray]], x_fine: np.ndarray
+) -> IsoEvaluation | None:
+    """Frame vibration at rated speed against ISO 8528-9, when the rated power is given.
+
+    Overall r.m.s. over every harmonic load (:func:`dgvib.dynamics.overall_rms`),
+    the largest along the frame and at the frame ends and mounts.
     """
     power = machine.machine.power
     if power is None:
         return None
-    row = iso8528.limit_row(machine.rotor.speed, power)
-    d_rms = float(iso8528.overall_rms([amplitude], [frequency_hz]))  # m
-    measured = {
-        "displacement_mm": d_rms * 1e3,
-        "velocity_mm_s": float(iso8528.velocity_from_displacement(d_rms, frequency_hz)) * 1e3,
-        "acceleration_m_s2": float(iso8528.acceleration_from_displacement(d_rms, frequency_hz)),
-    }
-    if row is None:
-        values = {k: {"value": v, "engine": None, "value1": None, "value2": None, "generator": "no limit", "engine_status": "no limit"}
-                  for k, v in measured.items()}
-        return IsoEvaluation(None, False, iso8528.NO_ROW, values)
+    speed = machine.rotor.speed
+    fr = machine.frame
+    named = [("frame end", fr.stations[0]), *((m.name, m.x) for m in machine.mounts), ("frame end", fr.stations[-1])]
+    x_all = np.concatenate([x_fine, [x for _, x in named]])
+    y = np.stack([ms.deflection(a, x_all) for _, a in solved])
+    f = np.array([float(h.frequency_at(speed)) for h, _ in solved])
+    # mm, mm/s and m/s² at every point.
+    measured = np.stack([dynamics.overall_rms(y, f, 0) * 1e3, dynamics.overall_rms(y, f, 1) * 1e3, dynamics.overall_rms(y, f, 2)])
+    row = iso8528.limit_row(speed, power)
+    limits = (row.displacement, row.velocity, row.acceleration) if row is not None else (None, None, None)
+
+    def verdicts(q: int, v: float) -> tuple[str, str]:
+        lim = limits[q]
+        if lim is None:
+            return "no limit", "no limit"
+        engine = iso8528.evaluate(v, lim.engine, lim.engine) if lim.engine is not None else "no limit"
+        return iso8528.evaluate(v, lim.value1, lim.value2), engine
+
     values = {}
-    for key, limits in (("displacement_mm", row.displacement), ("velocity_mm_s", row.velocity), ("acceleration_m_s2", row.acceleration)):
-        v = measured[key]
+    for q, key in enumerate(_ISO_QUANTITIES):
+        v = float(measured[q, : x_fine.size].max())
+        lim = limits[q]
+        generator, engine = verdicts(q, v)
         values[key] = {
             "value": v,
-            "engine": limits.engine,
-            "value1": limits.value1,
-            "value2": limits.value2,
-            "generator": iso8528.evaluate(v, limits.value1, limits.value2),
-            "engine_status": iso8528.evaluate(v, limits.engine, limits.engine) if limits.engine is not None else "no limit",
+            "engine": lim.engine if lim is not None else None,
+            "value1": lim.value1 if lim is not None else None,
+            "value2": lim.value2 if lim is not None else None,
+            "generator": generator,
+            "engine_status": engine,
         }
-    return IsoEvaluation(f"{row.speed_band} r/min, {row.power_band} kW", row.uncertain, row.note, values)
+    points = []
+    for j, (name, x) in enumerate(named):
+        col = x_fine.size + j
+        point: dict[str, object] = {"name": name, "x": float(x)}
+        found = []
+        for q, key in enumerate(_ISO_QUANTITIES):
+            point[key] = float(measured[q, col])
+            found.append(verdicts(q, float(measured[q, col])))
+        point["generator"] = _worst([g for g, _ in found])
+        point["engine_status"] = _worst([e for _, e in found])
+        points.append(point)
+    if row is None:
+        return IsoEvaluation(None, False, iso8528.NO_ROW, values, tuple(points))
+    return IsoEvaluation(f"{row.speed_band} r/min, {row.power_band} kW", row.uncertain, row.note, values, tuple(points))
+
+
+_SEVERITY = ("no limit", "acceptable", "assess", "fail")
+
+
+def _worst(statuses: list[str]) -> str:
+    return max(statuses, key=_SEVERITY.index)
 
 
 def _static(machine: Machine, mass: float, x: np.ndarray) -> Static | None:

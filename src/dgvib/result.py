@@ -18,13 +18,19 @@ ROTOR = "rotor 1×"
 
 @dataclass(frozen=True)
 class Frequencies:
-    """Natural frequencies. [Hz]"""
+    """Natural frequencies. [Hz]
+
+    coupled: the reduced model's N + 2 (N = ``[model] bending_modes``); full_fe:
+    as many of the full FE beam on springs; next_full_fe: the full FE frequency
+    after those, a mode the reduced model leaves out.
+    """
 
     free_bending: float
     mounted_bending: float
     rigid: tuple[float, float]
-    coupled: tuple[float, float, float]
-    full_fe: tuple[float, float, float]
+    coupled: tuple[float, ...]
+    full_fe: tuple[float, ...]
+    next_full_fe: float
 
 
 @dataclass(frozen=True)
@@ -52,10 +58,13 @@ class Modal:
 
 @dataclass(frozen=True)
 class Mode:
-    """A coupled 3-DOF mode, named by its dominant share of modal kinetic energy."""
+    """A coupled mode of the reduced model, named by its dominant share of modal kinetic energy.
+
+    Names: "bending" (first bending mode), "bending 2" …, "bounce", "pitch".
+    """
 
     frequency_hz: float
-    name: Literal["bending", "bounce", "pitch"]
+    name: str
     shares: dict[str, float]
 
 
@@ -74,6 +83,25 @@ class Response:
     max_deflection: float
     max_deflection_x: float
     mount_forces: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class HarmonicResponse:
+    """One harmonic load at the rated speed, amplitudes 0-peak.
+
+    kind: unbalance, force or moment; load: its force [N] or couple [N·m];
+    max_deflection [m] at max_deflection_x [m]; mount_forces [N] in ONE mount
+    of each ``[[mounts]]`` entry; hull_force [N], the net force into the hull.
+    """
+
+    name: str
+    kind: str
+    frequency_hz: float
+    load: float
+    max_deflection: float
+    max_deflection_x: float
+    mount_forces: tuple[float, ...]
+    hull_force: float
 
 
 @dataclass(frozen=True)
@@ -132,18 +160,22 @@ class Static:
 
 @dataclass(frozen=True)
 class IsoEvaluation:
-    """The forced response at rotor speed against ISO 8528-9 (overall r.m.s., largest along the frame).
+    """The forced response at rated speed against ISO 8528-9, overall r.m.s. over all harmonics.
 
     row: the table row ("<speed band>, <power band>") or None when the table has
-    none; values: displacement [mm], velocity [mm/s], acceleration [m/s²], each
-    {value, engine, value1, value2, generator, engine_status} with statuses
-    acceptable / assess / fail / no limit.
+    none; values: the largest along the frame of displacement [mm], velocity
+    [mm/s] and acceleration [m/s²], each {value, engine, value1, value2,
+    generator, engine_status} with statuses acceptable / assess / fail / no
+    limit; points: the same at the frame ends and mounts, each {name, x,
+    displacement_mm, velocity_mm_s, acceleration_m_s2, generator, engine_status}
+    with the worst status of the three quantities.
     """
 
     row: str | None
     uncertain: bool
     note: str
     values: dict[str, dict[str, Any]]
+    points: tuple[dict[str, Any], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -166,8 +198,8 @@ class Result:
     centre_of_mass: float
     frequencies: Frequencies
     modal: Modal
-    modes: tuple[Mode, Mode, Mode]
-    reduction_error: tuple[float, float, float]
+    modes: tuple[Mode, ...]
+    reduction_error: tuple[float, ...]
     response: Response
     static: Static | None
     iso8528: IsoEvaluation | None
@@ -176,6 +208,9 @@ class Result:
     risk: Risk
     unbalance_basis: str
     provenance: dict[str, Any]
+    bending_modes: int = 1
+    paper_reduction_error: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    harmonics: tuple[HarmonicResponse, ...] = ()
 
     @property
     def failed(self) -> tuple[Check, ...]:
@@ -198,8 +233,8 @@ class Result:
         d["error"] = None
         order = [
             "file", "machine", "status", "error", "excitation_hz", "mass", "centre_of_mass",
-            "frequencies_hz", "modal", "modes", "reduction_error", "response", "static", "iso8528", "mounts", "checks", "risk",
-            "unbalance_basis", "provenance",
+            "frequencies_hz", "modal", "bending_modes", "modes", "reduction_error", "paper_reduction_error", "response",
+            "harmonics", "static", "iso8528", "mounts", "checks", "risk", "unbalance_basis", "provenance",
         ]
         return {k: d[k] for k in order}
 

@@ -227,17 +227,49 @@ class Rotor(_Table):
 
 
 class Excitation(_Table):
-    """``[[excitations]]``: a further excitation frequency checked for separation."""
+    """``[[excitations]]``: a further excitation, checked for separation; with a force or couple also a load.
+
+    Without ``force`` or ``moment`` it only names a frequency to keep clear of.
+    With one, it is also a harmonic load solved like the rotor unbalance (e.g. an
+    engine's free couple). The amplitude is 0-peak at the rotor's rated speed.
+    """
 
     name: Name = Field(description="Name, e.g. 'firing order 4.5'")
     order: _q("dimensionless", "Multiple of the shaft speed", ge=0.01, le=1000) | None = None  # type: ignore[valid-type]
     frequency: _q("frequency", "Fixed frequency", ge=0.01, le=1e6) | None = None  # type: ignore[valid-type]
+    force: _q("force", "Amplitude (0-peak) of a vertical force at x", gt=0) | None = None  # type: ignore[valid-type]
+    moment: _q("moment", "Amplitude (0-peak) of a pitching couple M0, e.g. an engine free couple", gt=0) | None = None  # type: ignore[valid-type]
+    x: Length | None = Field(default=None, description="Where the force or couple acts (a couple: the engine's crankshaft centre)")
+    speed_law: Literal["constant", "quadratic"] = Field(
+        default="constant",
+        description="How the amplitude varies with shaft speed in `dgvib sweep`: constant, or quadratic (inertia forces and free couples, ∝ n²)",
+    )
 
     @model_validator(mode="after")
     def _one_form(self) -> Excitation:
         if (self.order is None) == (self.frequency is None):
             raise KeyedError(("order",), "give exactly one of order or frequency")
+        if self.force is not None and self.moment is not None:
+            raise KeyedError(("moment",), "give either force or moment, not both (use two [[excitations]])")
+        if (self.force is not None or self.moment is not None) and self.x is None:
+            raise KeyedError(("x",), f"missing: where the {'force' if self.force is not None else 'moment'} acts")
+        if self.x is not None and self.force is None and self.moment is None:
+            raise KeyedError(("x",), "x is only used with force or moment")
         return self
+
+    @property
+    def loaded(self) -> bool:
+        """True when the excitation is a load, not only a frequency."""
+        return self.force is not None or self.moment is not None
+
+
+class Model(_Table):
+    """``[model]``: how the frame is reduced."""
+
+    bending_modes: Count = Field(
+        default=1, le=8,
+        description="Free-free bending modes in the reduced model (1 = the paper's 3-DOF model; N gives N + 2 coordinates)",
+    )
 
 
 class Criteria(_Table):
@@ -294,6 +326,7 @@ class Machine(_Table):
     mounts: list[Mount] = Field(min_length=1, max_length=MAX_ITEMS, description="Mount positions")
     rotor: Rotor
     excitations: list[Excitation] = Field(default_factory=list, max_length=1000, description="Further excitations")
+    model: Model = Field(default_factory=Model, description="Reduced-model options")
     criteria: Criteria = Field(default_factory=Criteria, description="Acceptance criteria")
     waivers: list[Waiver] = Field(default_factory=list, max_length=1000, description="Signed-off exceptions")
     select: Select = Field(default_factory=Select, description="Design space for `dgvib select`")
@@ -312,6 +345,7 @@ class Machine(_Table):
             *((("frame", "masses", i, "x"), m.x) for i, m in enumerate(self.frame.masses)),
             *((("mounts", i, "x"), m.x) for i, m in enumerate(self.mounts)),
             (("rotor", "x"), self.rotor.x),
+            *((("excitations", i, "x"), e.x) for i, e in enumerate(self.excitations) if e.x is not None),
         ]
         for key, x in placed:
             if not lo - slack <= x <= hi + slack:

@@ -56,6 +56,7 @@ KINDS: dict[str, Kind] = {
     "bending_stiffness": Kind("N*m^2", "N·m²", (1, 3, -2)),
     "stiffness": Kind("N/m", "N/m", (1, 0, -2)),
     "force": Kind("N", "N", (1, 1, -2)),
+    "moment": Kind("N*m", "N·m", (1, 2, -2)),
     "power": Kind("kW", "kW", (1, 2, -3), 1e3),
     "unbalance": Kind("kg*m", "kg·m", (1, 1, 0)),
     "balance_grade": Kind("mm/s", "mm/s", (0, 1, -1), 1e-3),

@@ -96,6 +96,10 @@ _COMMENTS: dict[str, dict[str, str]] = {
         "name": "Name of the excitation.",
         "order": "Multiple of the shaft speed, > 0.",
         "frequency": "Hz. Fixed frequency, > 0.",
+        "force": "N. Optional: a vertical force of this amplitude (0-peak) at x, solved like the unbalance.",
+        "moment": "N*m. Optional: a pitching couple M0 (0-peak), e.g. an engine free couple, at x.",
+        "x": "m. Where the force or couple acts (with force or moment).",
+        "speed_law": '"constant" (default) or "quadratic": amplitude ~ speed^2 in `dgvib sweep` (inertia forces).',
     },
     "criteria": {
         "": "[criteria] Acceptance criteria (optional table; these are the defaults).",
@@ -128,6 +132,22 @@ _FOOTER = """\
 # [[excitations]]
 # name = "twice line frequency (60 Hz grid)"
 # frequency = 120          # Hz
+
+# An excitation may also be a load (force, N, or moment, N*m, 0-peak at rated
+# speed, at x), solved like the unbalance and combined with it as r.m.s.; e.g. the
+# free 1st-order couple of an in-line engine, which grows with speed squared:
+# [[excitations]]
+# name = "1st-order free couple"
+# order = 1
+# moment = 20e3            # N*m
+# x = 3.5                  # m, crankshaft centre
+# speed_law = "quadratic"  # constant (default) or quadratic
+
+# [model] How the frame is reduced: bending_modes = 1 (default) is the paper's
+# 3-DOF model; N > 1 adds the next free-free bending modes (N + 2 coordinates) and
+# checks the extra coupled modes (S204).
+# [model]
+# bending_modes = 2
 
 # [[waivers]] An engineering sign-off that accepts a failing check until a date:
 # code (a check code, e.g. "S101"), reason (required, why the failure is
