@@ -116,7 +116,9 @@ def expected_from_toml(path: Path) -> dict:
     shaft_hz = si(rotor["speed"]) / 60.0
     excitations = [shaft_hz]
     for e in doc.get("excitations", []):
-        excitations.append(e["order"] * shaft_hz if "order" in e else si(e["frequency"]))
+        f = e["order"] * shaft_hz if "order" in e else si(e["frequency"])
+        if f not in excitations:  # one at an earlier one's frequency adds no checks
+            excitations.append(f)
     omega = 2 * math.pi * shaft_hz
     if "unbalance" in rotor:
         force = si(rotor["unbalance"]) * omega**2

@@ -11,7 +11,8 @@ import pytest
 import dgvib
 
 CONFIGS = Path(__file__).resolve().parent.parent / "configs"
-BASE = (CONFIGS / "genset-9l-720.toml").read_text(encoding="utf-8")
+# The rotor unbalance alone: the engine couples' load keys removed (one harmonic).
+BASE = re.sub(r'(?m)^(moment = .*|x = 3\.6|speed_law = .*)$', "", (CONFIGS / "genset-9l-720.toml").read_text(encoding="utf-8"))
 
 
 def with_power(power: str | None, speed: float = 720.0) -> dgvib.Result:

@@ -46,11 +46,17 @@ class Excitation:
 
 
 def excitations(machine: Machine) -> list[Excitation]:
-    """The rotor excitation (1× shaft speed) first, then the file's further excitations."""
+    """The rotor excitation (1× shaft speed) first, then the file's further excitations.
+
+    An excitation at the frequency of an earlier one (a 1st-order couple at the
+    rotor's) is left out: its checks would repeat the earlier one's.
+    """
     shaft = machine.rotor.speed / 60.0
     out = [Excitation(ROTOR, shaft)]
     for e in machine.excitations:
-        out.append(Excitation(e.name, e.order * shaft if e.order is not None else float(e.frequency or 0.0)))
+        f = e.order * shaft if e.order is not None else float(e.frequency or 0.0)
+        if all(abs(f - o.frequency) > 1e-9 * f for o in out):
+            out.append(Excitation(e.name, f))
     return out
 
 
@@ -329,8 +335,7 @@ def _iso8528(
     if power is None:
         return None
     speed = machine.rotor.speed
-    fr = machine.frame
-    named = [("frame end", fr.stations[0]), *((m.name, m.x) for m in machine.mounts), ("frame end", fr.stations[-1])]
+    named = dynamics.locations(machine)
     x_all = np.concatenate([x_fine, [x for _, x in named]])
     y = np.stack([ms.deflection(a, x_all) for _, a in solved])
     f = np.array([float(h.frequency_at(speed)) for h, _ in solved])

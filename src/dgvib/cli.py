@@ -445,14 +445,15 @@ def init(
     typer.echo(f"wrote {path}; check it with: dgvib check {path}", err=True)
 
 
-def _register_measurement_commands() -> None:
-    from dgvib import cli_calibrate, cli_decompose
+def _register_commands() -> None:
+    from dgvib import cli_calibrate, cli_decompose, cli_sweep
 
+    app.command("sweep", epilog=cli_sweep.EPILOG)(cli_sweep.sweep_command)
     app.command("decompose", epilog=cli_decompose.EPILOG)(cli_decompose.decompose_command)
     app.command("calibrate", epilog=cli_calibrate.EPILOG)(cli_calibrate.calibrate_command)
 
 
-_register_measurement_commands()
+_register_commands()
 
 
 class SelectFormat(str, Enum):

@@ -264,6 +264,16 @@ def mounted_set(machine: Machine, elements: int = frame.DEFAULT_ELEMENTS, bendin
     )
 
 
+def locations(machine: Machine) -> tuple[tuple[str, float], ...]:
+    """Where the response is reported: the frame's ends and every mount, as (name, x [m])."""
+    fr = machine.frame
+    return (
+        (f"frame end x = {fr.stations[0]:g} m", fr.stations[0]),
+        *((m.name, m.x) for m in machine.mounts),
+        (f"frame end x = {fr.stations[-1]:g} m", fr.stations[-1]),
+    )
+
+
 def overall_rms(amplitudes: ArrayLike, frequencies_hz: ArrayLike, derivative: int = 0) -> FloatArray:
     """Overall r.m.s. over harmonics of 0-peak amplitudes, or of their velocity or acceleration.
 

@@ -80,7 +80,8 @@ def _status(status: str, upper: bool = False) -> str:
 def _result(console: Any, r: Result, file: str) -> None:
     f = r.frequencies
     fe = r.excitation_hz
-    rotor_checks = {c.code: c for c in r.checks if c.excitation == ROTOR}
+    rotor_checks = {(c.code, c.frequency_name): c for c in r.checks if c.excitation == ROTOR}
+    by_code = {code: c for (code, _), c in reversed(list(rotor_checks.items()))}
     sep = next(c.required for c in r.checks if c.kind == "separation")
     iso = next(c for c in r.checks if c.kind == "isolation").required
 
@@ -106,20 +107,20 @@ def _result(console: Any, r: Result, file: str) -> None:
         table.add_row(*cells)
 
     row("p_c   free bending, eq. 18", f.free_bending, None)
-    row("p     mounted bending, eq. 20", f.mounted_bending, rotor_checks["S101"])
-    row("p_T1  rigid body, eq. 22", f.rigid[0], rotor_checks["S102"])
-    row("p_T2  rigid body, eq. 22", f.rigid[1], rotor_checks["S103"])
+    row("p     mounted bending, eq. 20", f.mounted_bending, by_code.get("S101"))
+    row("p_T1  rigid body, eq. 22", f.rigid[0], by_code.get("S102"))
+    row("p_T2  rigid body, eq. 22", f.rigid[1], by_code.get("S103"))
     for j, mode in enumerate(r.modes):
         share = mode.shares[mode.name]
-        row(f"coupled {j + 1}  {mode.name} {share:.0%}", mode.frequency_hz, rotor_checks[f"S20{j + 1}"])
+        code = f"S20{j + 1}" if j < 3 else "S204"
+        row(f"coupled {j + 1}  {mode.name} {share:.0%}", mode.frequency_hz,
+            rotor_checks.get((code, f"coupled mode {j + 1} ({mode.name})")))
     for j, hz in enumerate(f.full_fe):
         row(f"full FE {j + 1}  reference", hz, None)
+    row(f"full FE {len(f.full_fe) + 1}  not in the reduced model", f.next_full_fe, None)
     console.print(table)
-    worst_err = max(r.reduction_error, key=abs)
-    console.print(
-        f"  coupled modes named by their largest share of kinetic energy; 3-DOF reduction vs full FE beam: "
-        f"{', '.join(f'{e:+.1e}' for e in r.reduction_error)} (largest {abs(worst_err):.1e})"
-    )
+    console.print("  coupled modes named by their largest share of kinetic energy")
+    _reduction(console, r, sep)
 
     iso_checks = [c for c in r.checks if c.kind == "isolation"]
     console.print(
@@ -154,6 +155,17 @@ def _result(console: Any, r: Result, file: str) -> None:
     for mount, force in zip(r.mounts, resp.mount_forces):
         t3.add_row(_escape(mount.name), f"{mount.x:.3f}", str(mount.count), f"{mount.stiffness / 1e6:.3g}", f"{force:.4g}")
     console.print(t3)
+    if len(r.harmonics) > 1:
+        t5 = _table(
+            f"Every harmonic load at {fe * 60:.0f} rpm, amplitudes 0-peak (solved separately)",
+            ("load", "left"), ("kind", "left"), ("Hz", "right"), ("amplitude", "right"),
+            ("largest deflection µm", "right"), ("at x m", "right"), ("hull force N", "right"),
+        )
+        for h in r.harmonics:
+            unit = "N·m" if h.kind == "moment" else "N"
+            t5.add_row(_escape(h.name), h.kind, f"{h.frequency_hz:.2f}", f"{h.load:.4g} {unit}",
+                       f"{h.max_deflection * 1e6:.3g}", f"{h.max_deflection_x:.2f}", f"{h.hull_force:.4g}")
+        console.print(t5)
 
     if r.iso8528 is not None:
         evaluation = r.iso8528
@@ -167,6 +179,15 @@ def _result(console: Any, r: Result, file: str) -> None:
             lim = "" if v["value1"] is None else f" (generator value 1 {v['value1']:g}, value 2 {v['value2']:g})"
             eng = "" if v["engine"] is None else f"; engine limit {v['engine']:g}: {v['engine_status']}"
             console.print(f"  {key.split('_')[0]} {v['value']:.3g} {units[key]}: {v['generator']}{lim}{eng}")
+        if evaluation.points:
+            t6 = _table(
+                None, ("point", "left"), ("x m", "right"), ("displacement mm", "right"), ("velocity mm/s", "right"),
+                ("acceleration m/s²", "right"), ("generator", "left"), ("engine", "left"),
+            )
+            for p in evaluation.points:
+                t6.add_row(_escape(str(p["name"])), f"{p['x']:.2f}", f"{p['displacement_mm']:.3g}", f"{p['velocity_mm_s']:.3g}",
+                           f"{p['acceleration_m_s2']:.3g}", str(p["generator"]), str(p["engine_status"]))
+            console.print(t6)
     if r.static is not None:
         st = r.static
         console.print(
@@ -193,6 +214,45 @@ def _result(console: Any, r: Result, file: str) -> None:
     else:
         console.print(f"[{_STATUS_STYLE['pass']}]PASS[/]: all {len(r.checks)} checks pass")
     console.print(f"  risk: {_escape(r.risk.message)}")
+
+
+def _reduction(console: Any, r: Result, separation: float) -> None:
+    """How far the reduced model is from the full FE beam, and whether the paper's N = 1 is enough."""
+    f = r.frequencies
+    worst = max(r.paper_reduction_error, key=abs)
+    console.print(
+        "  the paper's 3-DOF model (1 bending mode) vs the full FE beam on springs: "
+        + ", ".join(f"{e:+.1e}" for e in r.paper_reduction_error) + f" (largest {abs(worst):.1e})"
+    )
+    if r.bending_modes > 1:
+        console.print(
+            f"  with {r.bending_modes} bending modes ({r.bending_modes + 2} coordinates): largest "
+            f"{max(abs(e) for e in r.reduction_error):.1e}"
+        )
+    near = [
+        (name, hz) for name, hz in _excitation_frequencies(r)
+        if abs(f.next_full_fe - hz) < separation * hz
+    ]
+    if near:
+        name, hz = near[0]
+        console.print(
+            f"  [{_STATUS_STYLE['fail']}]note[/]: the full FE beam has a mode at {f.next_full_fe:.2f} Hz that the reduced "
+            f"model leaves out, within ±{separation:.0%} of {_escape(name)} ({hz:.2f} Hz): "
+            f"set [model] bending_modes = {r.bending_modes + 1} to check it"
+        )
+    else:
+        console.print(
+            f"  the first mode left out ({f.next_full_fe:.2f} Hz, full FE) is clear of every excitation by ±{separation:.0%}: "
+            f"{r.bending_modes} bending mode{'s' if r.bending_modes > 1 else ''} enough"
+        )
+
+
+def _excitation_frequencies(r: Result) -> list[tuple[str, float]]:
+    seen: dict[str, float] = {}
+    for c in r.checks:
+        if c.kind == "separation" and c.excitation_hz is not None:
+            seen.setdefault(c.excitation, c.excitation_hz)
+    return list(seen.items())
 
 
 def _table(title: str | None, *columns: tuple[str, str]) -> Any:

@@ -1,0 +1,139 @@
+"""Renderers of ``dgvib sweep``: a table for people, JSON and CSV for programs.
+
+JSON and CSV carry SI units (m, m/s, N), the table engineering units (µm, mm/s,
+N); every value is an overall r.m.s. over the harmonic loads.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from typing import IO, Any
+
+from dgvib import __version__
+from dgvib.sweep import Sweep
+
+
+def _number(v: float) -> float | None:
+    """JSON has no NaN: a missing transmissibility (no exciting force) is null."""
+    return float(v) if math.isfinite(v) else None
+
+
+def to_dict(s: Sweep) -> dict[str, Any]:
+    """The JSON record: ``points`` [{rpm, …}] over speed and ``peaks`` [{rpm, mode, amplitude, …}]."""
+    names = [n for n, _ in s.locations]
+    return {
+        "file": s.file,
+        "machine": s.machine,
+        "rated_rpm": s.rated_rpm,
+        "separation": s.separation,
+        "units": {
+            "rpm": "r/min", "displacement_rms": "m", "velocity_rms": "m/s", "mount_forces_rms": "N (one mount)",
+            "hull_force_rms": "N", "exciting_force_rms": "N", "transmissibility": "-", "amplitude": "m r.m.s.",
+        },
+        "locations": [{"name": n, "x": x} for n, x in s.locations],
+        "harmonics": [{"name": n, "kind": k, "order": o, "frequency_hz": f} for n, k, o, f in s.harmonics],
+        "natural_frequencies_hz": [{"mode": m, "frequency_hz": f} for m, f in zip(s.mode_names, s.natural_frequencies)],
+        "points": [
+            {
+                "rpm": float(s.rpm[i]),
+                "largest_displacement_rms": float(s.largest[i]),
+                "largest_at": names[int(s.displacement[i].argmax())],
+                "displacement_rms": dict(zip(names, map(float, s.displacement[i]))),
+                "velocity_rms": dict(zip(names, map(float, s.velocity[i]))),
+                "mount_forces_rms": dict(zip(s.mounts, map(float, s.mount_forces[i]))),
+                "hull_force_rms": float(s.hull_force[i]),
+                "exciting_force_rms": float(s.exciting_force[i]),
+                "transmissibility": _number(float(s.transmissibility[i])),
+            }
+            for i in range(s.rpm.size)
+        ],
+        "peaks": [
+            {
+                "rpm": p.rpm, "mode": p.mode, "amplitude": p.amplitude, "location": p.location,
+                "harmonic": p.harmonic, "frequency_hz": p.frequency_hz, "natural_frequency_hz": p.natural_frequency_hz,
+            }
+            for p in s.peaks
+        ],
+        "provenance": {"dgvib": __version__},
+    }
+
+
+def render_json(s: Sweep) -> str:
+    return json.dumps(to_dict(s), indent=2, ensure_ascii=False) + "\n"
+
+
+def render_csv(s: Sweep) -> str:
+    """One row per speed: rpm, displacement and velocity r.m.s. per location, force per mount, hull force, transmissibility."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    names = [n for n, _ in s.locations]
+    w.writerow([
+        "rpm",
+        *(f"displacement_rms_m[{n}]" for n in names),
+        *(f"velocity_rms_m_s[{n}]" for n in names),
+        *(f"mount_force_rms_N[{m}]" for m in s.mounts),
+        "hull_force_rms_N", "exciting_force_rms_N", "transmissibility",
+    ])
+    for i in range(s.rpm.size):
+        t = float(s.transmissibility[i])
+        w.writerow([
+            f"{s.rpm[i]:.6g}",
+            *(f"{v:.6g}" for v in s.displacement[i]),
+            *(f"{v:.6g}" for v in s.velocity[i]),
+            *(f"{v:.6g}" for v in s.mount_forces[i]),
+            f"{s.hull_force[i]:.6g}", f"{s.exciting_force[i]:.6g}", f"{t:.6g}" if math.isfinite(t) else "",
+        ])
+    return buf.getvalue()
+
+
+def render_text(s: Sweep, file: IO[str], *, color: bool, width: int | None = None) -> None:
+    """The table over speed, the natural frequencies and the peaks found."""
+    from rich import box
+    from rich.console import Console
+    from rich.markup import escape
+    from rich.table import Table
+
+    console = Console(file=file, force_terminal=color, no_color=not color, color_system="auto" if color else None,
+                      highlight=False, width=width or (None if color else 120), emoji=False, soft_wrap=True)
+    band = (s.rated_rpm * (1 - s.separation), s.rated_rpm * (1 + s.separation))
+    console.print(f"[bold]{escape(s.machine)}[/]  ({escape(s.file or '<machine>')})")
+    console.print(
+        f"  damped response {s.rpm[0]:.0f}-{s.rpm[-1]:.0f} rpm, rated {s.rated_rpm:.0f} rpm "
+        f"(operating band {band[0]:.0f}-{band[1]:.0f} rpm); loads: " + ", ".join(escape(h[0]) for h in s.harmonics)
+    )
+    console.print(
+        "  natural frequencies: "
+        + ", ".join(f"{escape(m)} {f:.2f} Hz ({60 * f:.0f} rpm at 1×)" for m, f in zip(s.mode_names, s.natural_frequencies))
+    )
+    table = Table(title="Overall r.m.s. over the loads", title_justify="left", box=box.SIMPLE_HEAD, pad_edge=False, show_edge=False)
+    for name in ("rpm", "largest µm", "at", "velocity mm/s", "hull force N", "transmissibility"):
+        table.add_column(name, justify="left" if name == "at" else "right", no_wrap=True)
+    names = [n for n, _ in s.locations]
+    for i in range(s.rpm.size):
+        j = int(s.displacement[i].argmax())
+        t = float(s.transmissibility[i])
+        in_band = band[0] <= s.rpm[i] <= band[1]
+        table.add_row(
+            f"{s.rpm[i]:.0f}" + (" *" if in_band else ""),
+            f"{s.displacement[i, j] * 1e6:.3g}",
+            escape(names[j]),
+            f"{s.velocity[i].max() * 1e3:.3g}",
+            f"{s.hull_force[i]:.4g}",
+            f"{t:.3g}" if math.isfinite(t) else "–",
+        )
+    console.print(table)
+    console.print("  * inside the operating band rated × (1 ± separation)")
+    if not s.peaks:
+        console.print("Peaks: none in this range (no resonance crossed)")
+        return
+    peaks = Table(title="Peaks", title_justify="left", box=box.SIMPLE_HEAD, pad_edge=False, show_edge=False)
+    for name in ("rpm", "amplitude µm r.m.s.", "at", "load", "Hz", "mode", "mode Hz", ""):
+        peaks.add_column(name, justify="right" if name in ("rpm", "amplitude µm r.m.s.", "Hz", "mode Hz") else "left", no_wrap=True)
+    for p in s.peaks:
+        warn = "[bold red]in operating band[/]" if band[0] <= p.rpm <= band[1] else ""
+        peaks.add_row(f"{p.rpm:.0f}", f"{p.amplitude * 1e6:.3g}", escape(p.location), escape(p.harmonic),
+                      f"{p.frequency_hz:.2f}", escape(p.mode), f"{p.natural_frequency_hz:.2f}", warn)
+    console.print(peaks)

@@ -1,0 +1,230 @@
+"""Damped response over a range of shaft speeds (run-up), with its peaks.
+
+Orchestration over :mod:`dgvib.dynamics` (no I/O, no rendering): every harmonic
+load is solved at every speed; values combine over harmonics as overall r.m.s.
+(:func:`dgvib.dynamics.overall_rms`). Rendered by :mod:`dgvib.report.sweep`,
+drawn by :mod:`dgvib.plots`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dgvib import dynamics
+from dgvib.config.model import Machine
+from dgvib.dynamics import MountedSet, mounted_set
+from dgvib.errors import ModelError
+from dgvib.physics import frame, reduced
+
+FloatArray = NDArray[np.float64]
+
+#: Default range as a multiple of the rated speed (issue: 0 to 1.25× rated).
+DEFAULT_TOP = 1.25
+DEFAULT_POINTS = 91
+#: Speeds searched for peaks, whatever the output's resolution.
+_SEARCH_POINTS = 2001
+
+
+@dataclass(frozen=True)
+class Peak:
+    """A resonance peak of the largest frame amplitude over speed.
+
+    rpm: shaft speed of the peak; amplitude: largest overall r.m.s.
+    displacement [m] there, at ``location``; harmonic: the load that dominates
+    it, at frequency_hz; mode: the coupled mode nearest that frequency, e.g.
+    "coupled 1 (pitch)", at natural_frequency_hz.
+    """
+
+    rpm: float
+    amplitude: float
+    location: str
+    harmonic: str
+    frequency_hz: float
+    mode: str
+    natural_frequency_hz: float
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """The response of one machine over shaft speed, overall r.m.s. over all harmonic loads.
+
+    Arrays over speeds (k) and locations (frame ends and mounts, ``locations``):
+    displacement [m] and velocity [m/s] r.m.s.; mount_forces [N] r.m.s. in ONE
+    mount of each ``[[mounts]]`` entry; hull_force [N] r.m.s., the net force
+    into the hull; exciting_force [N] r.m.s. of the force loads (couples have
+    none); transmissibility = hull_force / exciting_force (NaN without force).
+    """
+
+    file: str | None
+    machine: str
+    rated_rpm: float
+    separation: float
+    rpm: FloatArray
+    locations: tuple[tuple[str, float], ...]
+    mounts: tuple[str, ...]
+    harmonics: tuple[tuple[str, str, float | None, float | None], ...]
+    natural_frequencies: tuple[float, ...]
+    mode_names: tuple[str, ...]
+    displacement: FloatArray
+    velocity: FloatArray
+    mount_forces: FloatArray
+    hull_force: FloatArray
+    exciting_force: FloatArray
+    transmissibility: FloatArray
+    peaks: tuple[Peak, ...]
+
+    @property
+    def largest(self) -> FloatArray:
+        """Largest displacement r.m.s. over the locations at each speed. [m]"""
+        return np.asarray(self.displacement.max(axis=1), dtype=float)
+
+
+@dataclass(frozen=True)
+class _Solved:
+    displacement: FloatArray
+    velocity: FloatArray
+    mount_forces: FloatArray
+    hull_force: FloatArray
+    exciting_force: FloatArray
+    per_harmonic: FloatArray  # largest 0-peak displacement of each harmonic alone, (H, k)
+
+
+def _solve(ms: MountedSet, rpm: FloatArray, x: FloatArray) -> _Solved:
+    """Every harmonic at every speed, combined as overall r.m.s."""
+    freqs, y, fm, hull, exc = [], [], [], [], []
+    for h in ms.harmonics:
+        a = ms.amplitudes(h, rpm)
+        if not np.all(np.isfinite(a)):
+            raise ModelError(
+                f"undamped resonance in the speed range ({h.name}): the response is unbounded; give the mounts a loss_factor",
+                key="mounts",
+            )
+        freqs.append(h.frequency_at(rpm))
+        y.append(ms.deflection(a, x))
+        fm.append(ms.mount_forces(a))
+        hull.append(ms.hull_force(a))
+        exc.append(h.load_at(rpm, ms.rated_rpm) if h.kind != "moment" else np.zeros(rpm.shape))
+    f = np.stack(freqs)  # (H, k)
+    y_all, fm_all, hull_all, exc_all = np.stack(y), np.stack(fm), np.stack(hull), np.stack(exc)
+    # Harmonics of one order coincide at every speed and add in magnitude (phases
+    # unknown, as in dynamics.overall_rms); a fixed frequency meets an order at one
+    # speed only, where treating the two as distinct changes nothing visible.
+    keys = [("order", h.order) if h.order is not None else ("fixed", h.frequency) for h in ms.harmonics]
+    distinct = list(dict.fromkeys(keys))
+    which = np.array([distinct.index(k) for k in keys])
+    f_group = np.stack([f[keys.index(k)] for k in distinct])  # (G, k)
+
+    def rms(values: NDArray[np.generic], derivative: int = 0) -> FloatArray:
+        a = np.abs(values)
+        summed = np.zeros((len(distinct), *a.shape[1:]))
+        np.add.at(summed, which, a)
+        scale = (2.0 * np.pi * f_group) ** derivative
+        summed *= scale.reshape(*scale.shape, *([1] * (a.ndim - 2)))
+        return np.asarray(np.sqrt(np.sum(summed * summed, axis=0) / 2.0), dtype=float)
+
+    return _Solved(
+        displacement=rms(y_all),
+        velocity=rms(y_all, 1),
+        mount_forces=rms(fm_all),
+        hull_force=rms(hull_all),
+        exciting_force=rms(exc_all),
+        per_harmonic=np.abs(y_all).max(axis=2),
+    )
+
+
+def sweep(
+    machine: Machine,
+    start: float = 0.0,
+    stop: float | None = None,
+    points: int = DEFAULT_POINTS,
+    *,
+    elements: int = frame.DEFAULT_ELEMENTS,
+) -> Sweep:
+    """Damped response of ``machine`` from ``start`` to ``stop`` rpm (default 1.25 × rated).
+
+    Raises
+    ------
+    ValueError
+        For an empty or negative range or fewer than 2 points.
+    ModelError
+        For an undamped resonance inside the range.
+    """
+    rated = machine.rotor.speed
+    top = DEFAULT_TOP * rated if stop is None else float(stop)
+    if not (np.isfinite(start) and np.isfinite(top)) or start < 0 or top <= start:
+        raise ValueError(f"the speed range must satisfy 0 <= from < to, got {start:g} to {top:g} rpm")
+    if points < 2:
+        raise ValueError(f"--points must be at least 2, got {points}")
+    if all(m.loss_factor == 0 for m in machine.mounts):
+        raise ModelError(
+            "no mount has a loss_factor, so the response is unbounded at every resonance in the range; "
+            "give the mounts a loss_factor (0.05-0.15 is typical of rubber)",
+            key="mounts[0].loss_factor",
+        )
+    ms = mounted_set(machine, elements)
+    locations = dynamics.locations(machine)
+    x = np.array([loc for _, loc in locations])
+    rpm = np.linspace(start, top, points)
+    solved = _solve(ms, rpm, x)
+    p, vectors = reduced.natural_frequencies(ms.kr_undamped, ms.mr)
+    natural = p / (2.0 * np.pi)
+    from dgvib.analysis import coordinate_names
+    from dgvib.physics.modal import kinetic_energy_shares
+
+    names = coordinate_names(ms.modes.count)
+    shares = kinetic_energy_shares(vectors, ms.mr)
+    mode_names = tuple(f"coupled {j + 1} ({names[int(np.argmax(shares[:, j]))]})" for j in range(p.size))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        transmissibility = np.where(solved.exciting_force > 0, solved.hull_force / solved.exciting_force, np.nan)
+    source = machine.source
+    return Sweep(
+        file=source.file if source else None,
+        machine=machine.machine.name,
+        rated_rpm=rated,
+        separation=machine.criteria.separation,
+        rpm=rpm,
+        locations=locations,
+        mounts=tuple(m.name for m in machine.mounts),
+        harmonics=tuple((h.name, h.kind, h.order, h.frequency) for h in ms.harmonics),
+        natural_frequencies=tuple(float(v) for v in natural),
+        mode_names=mode_names,
+        displacement=solved.displacement,
+        velocity=solved.velocity,
+        mount_forces=solved.mount_forces,
+        hull_force=solved.hull_force,
+        exciting_force=solved.exciting_force,
+        transmissibility=transmissibility,
+        peaks=_peaks(ms, start, top, x, [n for n, _ in locations], natural, mode_names),
+    )
+
+
+def _peaks(
+    ms: MountedSet, start: float, stop: float, x: FloatArray, names: list[str], natural: FloatArray, mode_names: tuple[str, ...]
+) -> tuple[Peak, ...]:
+    """Local maxima of the largest amplitude, found on a fine grid and refined by a bounded 1-D search."""
+    from scipy.optimize import minimize_scalar
+    from scipy.signal import find_peaks
+
+    grid = np.linspace(start, stop, _SEARCH_POINTS)
+    largest = _solve(ms, grid, x).displacement.max(axis=1)
+    # Prominence keeps resonances and drops round-off ripples on a flat response.
+    found, _ = find_peaks(largest, prominence=1e-3 * float(largest.max(initial=0.0)))
+    step = grid[1] - grid[0]
+    out = []
+    for i in found:
+        res = minimize_scalar(
+            lambda n: -float(_solve(ms, np.array([n]), x).displacement.max()),
+            bounds=(grid[i] - step, grid[i] + step), method="bounded", options={"xatol": 1e-6 * max(step, 1.0)},
+        )
+        rpm = float(res.x)
+        solved = _solve(ms, np.array([rpm]), x)
+        where = int(np.argmax(solved.displacement[0]))
+        h = int(np.argmax(solved.per_harmonic[:, 0]))
+        harmonic = ms.harmonics[h]
+        f = float(harmonic.frequency_at(rpm))
+        j = int(np.argmin(np.abs(natural - f)))
+        out.append(Peak(rpm, float(solved.displacement[0, where]), names[where], harmonic.name, f, mode_names[j], float(natural[j])))
+    return tuple(out)

@@ -1,0 +1,174 @@
+"""`dgvib sweep`: the damped response over speed against closed forms and against `dgvib check`."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from typer.testing import CliRunner
+
+import dgvib
+from dgvib.cli import app
+from dgvib.sweep import sweep
+
+CONFIGS = Path(__file__).resolve().parent.parent / "configs"
+NINE = CONFIGS / "genset-9l-720.toml"
+RESONANT = CONFIGS / "genset-bending-resonance.toml"
+
+
+def bounce_set(eta: float = 0.1, stiffness: float = 1e6, unbalance: float = 0.1, speed: float = 600.0) -> str:
+    """A stiff uniform 4 m frame on two symmetric mount pairs, unbalance at the centre of mass: one bounce mode."""
+    return f"""
+[machine]
+name = "bounce oscillator"
+[frame]
+stations = [0.0, 1.0, 2.0, 3.0, 4.0]
+mass_per_length = [1000, 1000, 1000, 1000]
+bending_stiffness = [1e13, 1e13, 1e13, 1e13]
+[[mounts]]
+name = "A"
+x = 0.5
+stiffness = {stiffness}
+loss_factor = {eta}
+[[mounts]]
+name = "B"
+x = 3.5
+stiffness = {stiffness}
+loss_factor = {eta}
+[rotor]
+speed = {speed}
+x = 2.0
+unbalance = {unbalance}
+"""
+
+
+@settings(max_examples=20, deadline=None)
+@given(eta=st.floats(0.02, 0.3), stiffness=st.floats(2e5, 5e6))
+def test_peak_of_an_unbalanced_oscillator_is_the_closed_form(eta: float, stiffness: float) -> None:
+    # |X| = U·ω² / |k(1 + iη) − m·ω²| is largest at ω² = ω_n²(1 + η²), where
+    # |X| = U·√(1 + η²) / (m·η) (hysteretic damping; unbalance force U·ω²).
+    m, u = 4000.0, 0.1
+    omega_n = math.sqrt(2 * stiffness / m)
+    n_peak = 60 / (2 * math.pi) * omega_n * math.sqrt(1 + eta * eta)
+    s = sweep(dgvib.loads(bounce_set(eta, stiffness, u)), 0.0, 3 * n_peak, 31)
+    assert len(s.peaks) == 1
+    p = s.peaks[0]
+    assert p.rpm == pytest.approx(n_peak, rel=1e-5)
+    assert p.amplitude == pytest.approx(u * math.sqrt(1 + eta * eta) / (m * eta) / math.sqrt(2), rel=1e-4)
+    assert p.mode.endswith("(bounce)") and p.natural_frequency_hz == pytest.approx(omega_n / (2 * math.pi), rel=1e-6)
+
+
+def test_transmissibility_is_one_at_standstill_and_the_closed_form_above() -> None:
+    eta, k, m = 0.1, 1e6, 4000.0
+    s = sweep(dgvib.loads(bounce_set(eta, k)), 1.0, 2000.0, 200)
+    w = 2 * math.pi * s.rpm / 60
+    # Net hull force / exciting force of one hysteretic oscillator: |k(1 + iη)| / |k(1 + iη) − m·ω²|.
+    expected = abs(k * (1 + 1j * eta)) / np.abs(2 * k * (1 + 1j * eta) - m * w**2) * 2
+    np.testing.assert_allclose(s.transmissibility, expected, rtol=1e-5)
+    assert s.transmissibility[0] == pytest.approx(1.0, abs=1e-4)
+
+
+def test_standstill_has_no_unbalance_force() -> None:
+    s = sweep(dgvib.load(NINE), 0.0, 100.0, 3)
+    assert s.exciting_force[0] == 0 and math.isnan(s.transmissibility[0]) and s.largest[0] == 0
+
+
+def test_at_rated_speed_the_sweep_is_what_check_reports() -> None:
+    machine = dgvib.load(NINE)
+    r = dgvib.analyse(machine)
+    s = sweep(machine, 360.0, 720.0, 2)  # the last point is the rated speed
+    rotor = r.harmonics[0]
+    assert r.harmonics[0].name == "rotor 1×" and len(r.harmonics) == 3
+    # The mount forces combine the three loads: same frequency in magnitude, then r.m.s.
+    loads = {h.name: h for h in r.harmonics}
+    one = np.add(rotor.mount_forces, loads["1st-order free couple"].mount_forces)
+    two = np.array(loads["2nd-order free couple"].mount_forces)
+    np.testing.assert_allclose(s.mount_forces[-1], np.sqrt((one**2 + two**2) / 2), rtol=1e-10)
+    # The rotor load alone: exciting force r.m.s. = F0/√2.
+    assert s.exciting_force[-1] == pytest.approx(r.response.force / math.sqrt(2), rel=1e-12)
+
+
+def test_the_bending_resonance_is_found_where_the_mode_meets_the_rotor() -> None:
+    machine = dgvib.load(RESONANT)
+    r = dgvib.analyse(machine)
+    s = sweep(machine)
+    bending = [p for p in s.peaks if "bending" in p.mode]
+    assert len(bending) == 1
+    f = next(m.frequency_hz for m in r.modes if m.name == "bending")
+    # Light damping: the peak sits within η of the natural frequency, at the rotor order.
+    assert bending[0].rpm == pytest.approx(60 * f, rel=0.02)
+    assert bending[0].harmonic == "rotor 1×"
+    assert s.rpm[0] == 0 and s.rpm[-1] == pytest.approx(1.25 * machine.rotor.speed)
+
+
+def test_more_points_do_not_move_the_peaks() -> None:
+    machine = dgvib.load(RESONANT)
+    coarse, fine = sweep(machine, points=5), sweep(machine, points=400)
+    assert [p.rpm for p in coarse.peaks] == pytest.approx([p.rpm for p in fine.peaks], rel=1e-9)
+
+
+def test_json_and_csv_carry_the_same_numbers() -> None:
+    runner = CliRunner()
+    js = runner.invoke(app, ["sweep", str(NINE), "--format", "json", "--points", "7"])
+    assert js.exit_code == 0, js.output
+    doc = json.loads(js.stdout)
+    assert [p["rpm"] for p in doc["points"]] == pytest.approx(list(np.linspace(0, 900, 7)))
+    assert {"rpm", "mode", "amplitude"} <= set(doc["peaks"][0])
+    cs = runner.invoke(app, ["sweep", str(NINE), "--format", "csv", "--points", "7"])
+    rows = list(csv.DictReader(io.StringIO(cs.stdout)))
+    assert len(rows) == 7
+    for row, point in zip(rows, doc["points"]):
+        assert float(row["hull_force_rms_N"]) == pytest.approx(point["hull_force_rms"], rel=1e-5)
+        assert float(row["displacement_rms_m[M10]"]) == pytest.approx(point["displacement_rms"]["M10"], rel=1e-5)
+
+
+def test_exit_status_is_a_gate_on_the_operating_band() -> None:
+    runner = CliRunner()
+    assert runner.invoke(app, ["sweep", str(NINE)]).exit_code == 0
+    failing = runner.invoke(app, ["sweep", str(RESONANT)])
+    assert failing.exit_code == 1 and "in operating band" in failing.stdout
+    assert runner.invoke(app, ["sweep", str(RESONANT), "--exit-zero"]).exit_code == 0
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--from", "900", "--to", "100"], "0 <= from < to"),
+        (["--from", "fast"], "--from"),
+        (["--to", "-5"], "--to"),
+        (["--from", "12 kg"], "--from"),
+    ],
+)
+def test_bad_ranges_exit_2(args: list[str], message: str) -> None:
+    r = CliRunner().invoke(app, ["sweep", str(NINE), *args])
+    assert r.exit_code == 2 and message in r.stderr and "Traceback" not in r.output
+
+
+def test_an_undamped_set_is_refused_with_the_key(tmp_path: Path) -> None:
+    f = tmp_path / "undamped.toml"
+    f.write_text(bounce_set(eta=0.0), encoding="utf-8")
+    r = CliRunner().invoke(app, ["sweep", str(f)])
+    assert r.exit_code == 2 and "mounts[0].loss_factor" in r.stderr and str(f) in r.stderr
+
+
+def test_speed_options_take_units_and_decimal_commas() -> None:
+    runner = CliRunner()
+    a = json.loads(runner.invoke(app, ["sweep", str(NINE), "-f", "json", "--from", "5 Hz", "--to", "720,0", "-n", "2"]).stdout)
+    assert [p["rpm"] for p in a["points"]] == pytest.approx([300.0, 720.0])
+
+
+def test_output_is_not_clobbered(tmp_path: Path) -> None:
+    out = tmp_path / "runup.csv"
+    out.write_text("mine", encoding="utf-8")
+    runner = CliRunner()
+    r = runner.invoke(app, ["sweep", str(NINE), "-f", "csv", "-o", str(out)])
+    assert r.exit_code == 2 and out.read_text(encoding="utf-8") == "mine"
+    assert runner.invoke(app, ["sweep", str(NINE), "-f", "csv", "-o", str(out), "--force"]).exit_code == 0
+    assert out.read_text(encoding="utf-8").startswith("rpm,")
