@@ -548,3 +548,11 @@ def test_real_exit_codes_console_script(tmp_path):
     assert proc.returncode == 2
     assert run([exe, "check"]).returncode == 2
     assert dgvib.__version__ in run([exe, "--version"]).stdout
+
+
+@pytest.mark.parametrize("selection", [["--select", "S1"], ["--select", "I"], ["--select", "M"], ["--ignore", "S201"]])
+def test_text_report_of_a_selection(selection: list[str]) -> None:
+    # The text report must not assume a kind of check survived --select/--ignore.
+    r = CliRunner().invoke(app, ["check", str(CONFIGS / "uniform-beam.toml"), *selection])
+    assert r.exit_code == 0, r.output
+    assert "separation ±20% required" in r.stdout and "internal error" not in r.output

@@ -242,6 +242,8 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
             "sha256": source.sha256 if source else None,
         },
         bending_modes=n_bend,
+        excitations={e.name: e.frequency for e in excitations(machine)},
+        criteria={k: float(v) for k, v in machine.criteria.model_dump().items()},
         paper_reduction_error=tuple(float(a / b - 1.0) for a, b in zip(p_paper, full)),  # type: ignore[arg-type]
         harmonics=tuple(r for _, _, _, r in responses),
     )

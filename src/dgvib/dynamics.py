@@ -293,9 +293,9 @@ def overall_rms(amplitudes: ArrayLike, frequencies_hz: ArrayLike, derivative: in
     """
     a = np.abs(np.asarray(amplitudes))
     f = np.asarray(frequencies_hz, dtype=float)
-    distinct, which = np.unique(np.round(f, 9), return_inverse=True)
-    summed = np.zeros((distinct.size, *a.shape[1:]))
+    _, first, which = np.unique(np.round(f, 9), return_index=True, return_inverse=True)
+    summed = np.zeros((first.size, *a.shape[1:]))
     np.add.at(summed, which, a)
-    scale = (2.0 * np.pi * distinct) ** derivative
+    scale = (2.0 * np.pi * f[first]) ** derivative
     summed *= scale.reshape(-1, *([1] * (a.ndim - 1)))
     return np.asarray(np.sqrt(np.sum(summed * summed, axis=0) / 2.0), dtype=float)

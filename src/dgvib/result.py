@@ -6,7 +6,7 @@ Frequencies are in Hz, positions in m in file coordinates unless a field says
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Any, Literal
 
 Status = Literal["pass", "fail"]
@@ -209,6 +209,10 @@ class Result:
     unbalance_basis: str
     provenance: dict[str, Any]
     bending_modes: int = 1
+    #: Every excitation checked for separation: name -> frequency [Hz].
+    excitations: dict[str, float] = field(default_factory=dict)
+    #: The criteria applied: separation, isolation_ratio, max_level_difference [m].
+    criteria: dict[str, float] = field(default_factory=dict)
     paper_reduction_error: tuple[float, float, float] = (0.0, 0.0, 0.0)
     harmonics: tuple[HarmonicResponse, ...] = ()
 
@@ -232,7 +236,7 @@ class Result:
         d["frequencies_hz"] = d.pop("frequencies")
         d["error"] = None
         order = [
-            "file", "machine", "status", "error", "excitation_hz", "mass", "centre_of_mass",
+            "file", "machine", "status", "error", "excitation_hz", "excitations", "criteria", "mass", "centre_of_mass",
             "frequencies_hz", "modal", "bending_modes", "modes", "reduction_error", "paper_reduction_error", "response",
             "harmonics", "static", "iso8528", "mounts", "checks", "risk", "unbalance_basis", "provenance",
         ]

@@ -9,6 +9,7 @@ import math
 from collections.abc import Sequence
 from typing import IO, Any
 
+from dgvib.physics.criteria import DEFAULT_ISOLATION_RATIO, DEFAULT_SEPARATION
 from dgvib.report.outcome import Outcome, summary
 from dgvib.result import ROTOR, Check, Result
 
@@ -82,8 +83,8 @@ def _result(console: Any, r: Result, file: str) -> None:
     fe = r.excitation_hz
     rotor_checks = {(c.code, c.frequency_name): c for c in r.checks if c.excitation == ROTOR}
     by_code = {code: c for (code, _), c in reversed(list(rotor_checks.items()))}
-    sep = next(c.required for c in r.checks if c.kind == "separation")
-    iso = next(c for c in r.checks if c.kind == "isolation").required
+    sep = r.criteria.get("separation", DEFAULT_SEPARATION)
+    iso = r.criteria.get("isolation_ratio", DEFAULT_ISOLATION_RATIO)
 
     head = f"[bold]{_escape(r.machine)}[/]  ({_escape(file)})  {_status(r.status, upper=True)}"
     console.print(head)
@@ -123,11 +124,12 @@ def _result(console: Any, r: Result, file: str) -> None:
     _reduction(console, r, sep)
 
     iso_checks = [c for c in r.checks if c.kind == "isolation"]
-    console.print(
-        "  isolation f_rotor / p_T (at least "
-        f"{iso:g} required): "
-        + ", ".join(f"{c.code} {c.margin:.2f} {_status(c.status)}" for c in iso_checks)
-    )
+    if iso_checks:
+        console.print(
+            "  isolation f_rotor / p_T (at least "
+            f"{iso:g} required): "
+            + ", ".join(f"{c.code} {c.margin:.2f} {_status(c.status)}" for c in iso_checks)
+        )
 
     others = _other_excitations(r)
     if others:
@@ -229,10 +231,7 @@ def _reduction(console: Any, r: Result, separation: float) -> None:
             f"  with {r.bending_modes} bending modes ({r.bending_modes + 2} coordinates): largest "
             f"{max(abs(e) for e in r.reduction_error):.1e}"
         )
-    near = [
-        (name, hz) for name, hz in _excitation_frequencies(r)
-        if abs(f.next_full_fe - hz) < separation * hz
-    ]
+    near = [(name, hz) for name, hz in r.excitations.items() if abs(f.next_full_fe - hz) < separation * hz]
     if near:
         name, hz = near[0]
         console.print(
@@ -245,14 +244,6 @@ def _reduction(console: Any, r: Result, separation: float) -> None:
             f"  the first mode left out ({f.next_full_fe:.2f} Hz, full FE) is clear of every excitation by ±{separation:.0%}: "
             f"{r.bending_modes} bending mode{'s' if r.bending_modes > 1 else ''} enough"
         )
-
-
-def _excitation_frequencies(r: Result) -> list[tuple[str, float]]:
-    seen: dict[str, float] = {}
-    for c in r.checks:
-        if c.kind == "separation" and c.excitation_hz is not None:
-            seen.setdefault(c.excitation, c.excitation_hz)
-    return list(seen.items())
 
 
 def _table(title: str | None, *columns: tuple[str, str]) -> Any:
