@@ -172,3 +172,20 @@ def test_output_is_not_clobbered(tmp_path: Path) -> None:
     assert r.exit_code == 2 and out.read_text(encoding="utf-8") == "mine"
     assert runner.invoke(app, ["sweep", str(NINE), "-f", "csv", "-o", str(out), "--force"]).exit_code == 0
     assert out.read_text(encoding="utf-8").startswith("rpm,")
+
+
+def test_largest_is_sought_along_the_whole_frame() -> None:
+    # At rated speed the largest r.m.s. displacement is check's ISO displacement
+    # (all loads) and, for the rotor alone, its largest deflection / √2.
+    machine = dgvib.load(NINE)
+    r = dgvib.analyse(machine)
+    s = sweep(machine, 0.0, machine.rotor.speed, 2)
+    assert r.iso8528 is not None
+    assert s.largest[-1] * 1e3 == pytest.approx(r.iso8528.values["displacement_mm"]["value"], rel=1e-12)
+    one = dgvib.analyse(dgvib.loads(RESONANT.read_text(encoding="utf-8")))
+    s1 = sweep(dgvib.load(RESONANT), 600.0, 720.0, 2)
+    assert s1.largest[-1] == pytest.approx(one.response.max_deflection / math.sqrt(2), rel=1e-12)
+    assert s1.largest_x[-1] == pytest.approx(one.response.max_deflection_x)
+    # Between mounts the frame can move more than at any mount or end.
+    inner = sweep(dgvib.load(RESONANT), 675.0, 675.0 + 1e-9, 2)
+    assert inner.largest[0] > inner.displacement[0].max()

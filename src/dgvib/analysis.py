@@ -167,7 +167,7 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
     names = coordinate_names(n_bend)
 
     # Forced response of every harmonic at the rated speed, hysteretic damping, eq. (26).
-    x_fine = _fine_points(fm.nodes)
+    x_fine = dynamics.frame_points(fm.nodes)
     responses = []
     for h in ms.harmonics:
         amp = ms.amplitudes(h, [rotor.speed])[0]
@@ -252,13 +252,6 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
 def coordinate_names(bending: int) -> tuple[str, ...]:
     """Names of the reduced model's coordinates: bending, bending 2 …, bounce, pitch."""
     return ("bending", *(f"bending {k}" for k in range(2, bending + 1)), "bounce", "pitch")
-
-
-def _fine_points(nodes: np.ndarray, per_element: int = 4) -> np.ndarray:
-    """Nodes and ``per_element − 1`` points inside each element. [m]"""
-    s = np.linspace(0.0, 1.0, per_element + 1)[:-1]
-    inner = (nodes[:-1, None] + s[None, :] * np.diff(nodes)[:, None]).ravel()
-    return np.append(inner, nodes[-1])
 
 
 _LABELS = {

@@ -446,9 +446,11 @@ def init(
 
 
 def _register_commands() -> None:
-    from dgvib import cli_calibrate, cli_decompose, cli_sweep
+    from dgvib import cli_calibrate, cli_decompose, cli_plot, cli_sweep
 
     app.command("sweep", epilog=cli_sweep.EPILOG)(cli_sweep.sweep_command)
+    app.command("plot", epilog=cli_plot.PLOT_EPILOG)(cli_plot.plot_command)
+    app.command("report", epilog=cli_plot.REPORT_EPILOG)(cli_plot.report_command)
     app.command("decompose", epilog=cli_decompose.EPILOG)(cli_decompose.decompose_command)
     app.command("calibrate", epilog=cli_calibrate.EPILOG)(cli_calibrate.calibrate_command)
 

@@ -264,6 +264,13 @@ def mounted_set(machine: Machine, elements: int = frame.DEFAULT_ELEMENTS, bendin
     )
 
 
+def frame_points(nodes: FloatArray, per_element: int = 4) -> FloatArray:
+    """The FE nodes and ``per_element − 1`` points inside each element: where "largest along the frame" looks. [m]"""
+    s = np.linspace(0.0, 1.0, per_element + 1)[:-1]
+    inner = (nodes[:-1, None] + s[None, :] * np.diff(nodes)[:, None]).ravel()
+    return np.append(inner, nodes[-1])
+
+
 def locations(machine: Machine) -> tuple[tuple[str, float], ...]:
     """Where the response is reported: the frame's ends and every mount, as (name, x [m])."""
     fr = machine.frame

@@ -52,7 +52,9 @@ class Sweep:
     """The response of one machine over shaft speed, overall r.m.s. over all harmonic loads.
 
     Arrays over speeds (k) and locations (frame ends and mounts, ``locations``):
-    displacement [m] and velocity [m/s] r.m.s.; mount_forces [N] r.m.s. in ONE
+    displacement [m] and velocity [m/s] r.m.s.; largest_displacement [m] and
+    largest_x [m]: the largest r.m.s. displacement anywhere along the frame (FE
+    nodes, points inside the elements, ends and mounts) and where; mount_forces [N] r.m.s. in ONE
     mount of each ``[[mounts]]`` entry; hull_force [N] r.m.s., the net force
     into the hull; exciting_force [N] r.m.s. of the force loads (couples have
     none); transmissibility = hull_force / exciting_force (NaN without force).
@@ -70,6 +72,8 @@ class Sweep:
     mode_names: tuple[str, ...]
     displacement: FloatArray
     velocity: FloatArray
+    largest_displacement: FloatArray
+    largest_x: FloatArray
     mount_forces: FloatArray
     hull_force: FloatArray
     exciting_force: FloatArray
@@ -78,8 +82,8 @@ class Sweep:
 
     @property
     def largest(self) -> FloatArray:
-        """Largest displacement r.m.s. over the locations at each speed. [m]"""
-        return np.asarray(self.displacement.max(axis=1), dtype=float)
+        """Largest displacement r.m.s. anywhere along the frame at each speed. [m]"""
+        return self.largest_displacement
 
 
 @dataclass(frozen=True)
@@ -166,9 +170,13 @@ def sweep(
         )
     ms = mounted_set(machine, elements)
     locations = dynamics.locations(machine)
-    x = np.array([loc for _, loc in locations])
+    named = len(locations)
+    # The named locations first, then the frame's fine points for "largest along the frame".
+    x = np.concatenate([[loc for _, loc in locations], dynamics.frame_points(ms.modes.model.nodes)])
+    point_names = [n for n, _ in locations] + [f"x = {v:.2f} m" for v in x[named:]]
     rpm = np.linspace(start, top, points)
     solved = _solve(ms, rpm, x)
+    worst = solved.displacement.argmax(axis=1)
     p, vectors = reduced.natural_frequencies(ms.kr_undamped, ms.mr)
     natural = p / (2.0 * np.pi)
     from dgvib.analysis import coordinate_names
@@ -191,13 +199,15 @@ def sweep(
         harmonics=tuple((h.name, h.kind, h.order, h.frequency) for h in ms.harmonics),
         natural_frequencies=tuple(float(v) for v in natural),
         mode_names=mode_names,
-        displacement=solved.displacement,
-        velocity=solved.velocity,
+        displacement=solved.displacement[:, :named],
+        velocity=solved.velocity[:, :named],
+        largest_displacement=solved.displacement.max(axis=1),
+        largest_x=x[worst],
         mount_forces=solved.mount_forces,
         hull_force=solved.hull_force,
         exciting_force=solved.exciting_force,
         transmissibility=transmissibility,
-        peaks=_peaks(ms, start, top, x, [n for n, _ in locations], natural, mode_names),
+        peaks=_peaks(ms, start, top, x, point_names, natural, mode_names),
     )
 
 

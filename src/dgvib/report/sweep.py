@@ -30,7 +30,7 @@ def to_dict(s: Sweep) -> dict[str, Any]:
         "rated_rpm": s.rated_rpm,
         "separation": s.separation,
         "units": {
-            "rpm": "r/min", "displacement_rms": "m", "velocity_rms": "m/s", "mount_forces_rms": "N (one mount)",
+            "rpm": "r/min", "displacement_rms": "m", "largest_displacement_rms": "m", "largest_x": "m", "velocity_rms": "m/s", "mount_forces_rms": "N (one mount)",
             "hull_force_rms": "N", "exciting_force_rms": "N", "transmissibility": "-", "amplitude": "m r.m.s.",
         },
         "locations": [{"name": n, "x": x} for n, x in s.locations],
@@ -40,7 +40,7 @@ def to_dict(s: Sweep) -> dict[str, Any]:
             {
                 "rpm": float(s.rpm[i]),
                 "largest_displacement_rms": float(s.largest[i]),
-                "largest_at": names[int(s.displacement[i].argmax())],
+                "largest_x": float(s.largest_x[i]),
                 "displacement_rms": dict(zip(names, map(float, s.displacement[i]))),
                 "velocity_rms": dict(zip(names, map(float, s.velocity[i]))),
                 "mount_forces_rms": dict(zip(s.mounts, map(float, s.mount_forces[i]))),
@@ -71,7 +71,7 @@ def render_csv(s: Sweep) -> str:
     w = csv.writer(buf, lineterminator="\n")
     names = [n for n, _ in s.locations]
     w.writerow([
-        "rpm",
+        "rpm", "largest_displacement_rms_m", "largest_x_m",
         *(f"displacement_rms_m[{n}]" for n in names),
         *(f"velocity_rms_m_s[{n}]" for n in names),
         *(f"mount_force_rms_N[{m}]" for m in s.mounts),
@@ -80,7 +80,7 @@ def render_csv(s: Sweep) -> str:
     for i in range(s.rpm.size):
         t = float(s.transmissibility[i])
         w.writerow([
-            f"{s.rpm[i]:.6g}",
+            f"{s.rpm[i]:.6g}", f"{s.largest[i]:.6g}", f"{s.largest_x[i]:.6g}",
             *(f"{v:.6g}" for v in s.displacement[i]),
             *(f"{v:.6g}" for v in s.velocity[i]),
             *(f"{v:.6g}" for v in s.mount_forces[i]),
@@ -109,17 +109,15 @@ def render_text(s: Sweep, file: IO[str], *, color: bool, width: int | None = Non
         + ", ".join(f"{escape(m)} {f:.2f} Hz ({60 * f:.0f} rpm at 1×)" for m, f in zip(s.mode_names, s.natural_frequencies))
     )
     table = Table(title="Overall r.m.s. over the loads", title_justify="left", box=box.SIMPLE_HEAD, pad_edge=False, show_edge=False)
-    for name in ("rpm", "largest µm", "at", "velocity mm/s", "hull force N", "transmissibility"):
-        table.add_column(name, justify="left" if name == "at" else "right", no_wrap=True)
-    names = [n for n, _ in s.locations]
+    for name in ("rpm", "largest µm", "at x m", "velocity mm/s", "hull force N", "transmissibility"):
+        table.add_column(name, justify="right", no_wrap=True)
     for i in range(s.rpm.size):
-        j = int(s.displacement[i].argmax())
         t = float(s.transmissibility[i])
         in_band = band[0] <= s.rpm[i] <= band[1]
         table.add_row(
             f"{s.rpm[i]:.0f}" + (" *" if in_band else ""),
-            f"{s.displacement[i, j] * 1e6:.3g}",
-            escape(names[j]),
+            f"{s.largest[i] * 1e6:.3g}",
+            f"{s.largest_x[i]:.2f}",
             f"{s.velocity[i].max() * 1e3:.3g}",
             f"{s.hull_force[i]:.4g}",
             f"{t:.3g}" if math.isfinite(t) else "–",

@@ -1,0 +1,204 @@
+"""``dgvib plot`` and ``dgvib report``: the design-review pictures and the HTML report.
+
+Written to be registered on the main app with
+``app.command("plot", epilog=PLOT_EPILOG)(plot_command)`` and
+``app.command("report", epilog=REPORT_EPILOG)(report_command)``. numpy,
+pydantic and matplotlib are imported inside the commands, so ``--help`` stays
+instant and a missing matplotlib is one clear message.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+import os
+from collections.abc import Callable
+from enum import Enum
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated
+
+import typer
+
+if TYPE_CHECKING:
+    from dgvib.config.model import Machine
+    from dgvib.result import Result
+
+PLOT_FORMATS = ("png", "svg", "pdf")
+REPORT_SUFFIXES = (".html", ".htm")
+_NEEDS_MATPLOTLIB = "needs matplotlib, which is not installed: install the plot extra (pip install 'dgvib[plot]')"
+
+PLOT_EPILOG = (
+    "Kinds: modes (the frame to scale with mounts, masses and loads; the bending modes g(x); the coupled mode "
+    "shapes), response (largest frame amplitude vs shaft speed, r.m.s., with the operating band and the peaks), "
+    "interference (Campbell diagram: natural frequencies vs excitation orders, crossings in the operating band "
+    "highlighted), stiffness (natural frequencies vs a factor on every mount stiffness, with the excitations' "
+    "keep-clear bands), all (the four in one figure; as PDF one page each).\n\n"
+    "Exit status: 0 the file was written, 2 bad input, an ill-posed model, or bad usage.\n\n"
+    "Examples:\n\n"
+    "  dgvib plot configs/genset-9l-720.toml --out genset.png\n\n"
+    "  dgvib plot ship.toml --out campbell.svg --kind interference\n\n"
+    "  dgvib plot ship.toml --out review.pdf --force"
+)
+
+REPORT_EPILOG = (
+    "The page holds the provenance (file, SHA-256, dgvib version), every check with its margin, the natural "
+    "frequencies and reduction error, the forced response to every harmonic load, the ISO 8528-9 evaluation, "
+    "the run-up peaks and the four pictures of `dgvib plot`. It is one file with inline SVG and CSS: no "
+    "scripts, no links, opens offline.\n\n"
+    "Exit status: 0 the report was written (whether the design passes or not: see `dgvib check`), "
+    "2 bad input, an ill-posed model, or bad usage.\n\n"
+    "Examples:\n\n"
+    "  dgvib report configs/genset-9l-720.toml --out genset-review.html\n\n"
+    "  dgvib report ship.toml --out review.html --force"
+)
+
+
+class UsageError(Exception):
+    """Bad usage of the command line: one line on stderr, exit 2."""
+
+
+class PlotKind(str, Enum):
+    """Pictures of ``dgvib plot``."""
+
+    modes = "modes"
+    response = "response"
+    interference = "interference"
+    stiffness = "stiffness"
+    all = "all"
+
+
+MachineArg = Annotated[Path, typer.Argument(metavar="MACHINE", help="Machine file (TOML).", show_default=False)]
+
+
+def plot_command(
+    machine: MachineArg,
+    out: Annotated[
+        Path,
+        typer.Option("--out", "-o", metavar="FILE", help="Picture to write: .png, .svg or .pdf (the suffix sets the format).",
+                     show_default=False),
+    ],
+    kind: Annotated[PlotKind, typer.Option("--kind", "-k", help="Which picture.")] = PlotKind.all,
+    force: Annotated[bool, typer.Option("--force", help="Allow --out to replace an existing file.")] = False,
+) -> None:
+    """Draw the design-review pictures of a machine: mode shapes, run-up, Campbell diagram, stiffness map.
+
+    The numbers are those of `dgvib check` (the project's criteria apply):
+    coupled natural frequencies of the reduced model (N bending modes, bounce,
+    pitch), the damped response over 0 ... 1.25 × rated speed (overall r.m.s. of
+    every harmonic load; needs mount loss factors), and the natural frequencies
+    with every mount stiffness scaled by 0.1 ... 10.
+    """
+
+    def work() -> bytes:
+        fmt = _plot_format(out)
+        _check_target(out, force)
+        _require_matplotlib("plot")
+        from dgvib import plots
+
+        model = _load(machine)
+        return plots.render(model, kind.value, fmt, result=_analyse(model, dt.date.today()))  # type: ignore[arg-type]
+
+    _run(machine, out, force, work)
+
+
+def report_command(
+    machine: MachineArg,
+    out: Annotated[
+        Path, typer.Option("--out", "-o", metavar="FILE", help="HTML file to write (.html).", show_default=False),
+    ],
+    force: Annotated[bool, typer.Option("--force", help="Allow --out to replace an existing file.")] = False,
+) -> None:
+    """Write a self-contained HTML design-review report of a machine: checks, frequencies, response, pictures.
+
+    The numbers are those of `dgvib check` (the project's criteria and
+    select/ignore settings apply; waivers are judged on today's date, which the
+    report prints).
+    """
+
+    def work() -> bytes:
+        if out.suffix.lower() not in REPORT_SUFFIXES:
+            raise UsageError(f"--out {os.fspath(out)}: the report is HTML; give a file name ending in .html")
+        _check_target(out, force)
+        _require_matplotlib("report")
+        from dgvib.report import html
+
+        model = _load(machine)
+        today = dt.date.today()
+        return html.build(model, _analyse(model, today), judged_on=today).encode("utf-8")
+
+    _run(machine, out, force, work)
+
+
+# ----------------------------------------------------------------------------- shared steps
+
+
+def _run(machine: Path, out: Path, force: bool, work: Callable[[], bytes]) -> None:
+    """Do the work, write --out atomically, and exit: 0 written, 2 with one line on stderr."""
+    from dgvib.errors import InputError
+
+    name = os.fspath(machine)
+    try:
+        data = work()
+        from dgvib.fileio import write_atomic
+
+        write_atomic(out, data, force=force)
+    except UsageError as exc:
+        typer.echo(f"dgvib: {exc}", err=True)
+        raise typer.Exit(2) from None
+    except InputError as exc:  # ModelError too; errors about --out name that file
+        exc.file = exc.file or name
+        typer.echo(f"dgvib: {exc} [{exc.code}]", err=True)
+        raise typer.Exit(2) from None
+    except Exception as exc:  # a bug must still not show the user a traceback
+        if os.environ.get("DGVIB_DEBUG"):
+            raise
+        typer.echo(f"dgvib: {name}: internal error ({type(exc).__name__}: {exc}); please report it with this file [E900]", err=True)
+        raise typer.Exit(2) from None
+    typer.echo(f"wrote {out}", err=True)
+    raise typer.Exit(0)
+
+
+def _plot_format(path: Path) -> str:
+    """The picture's format from the --out suffix."""
+    fmt = path.suffix.lower().lstrip(".")
+    if fmt not in PLOT_FORMATS:
+        raise UsageError(f"--out {os.fspath(path)}: unknown format {path.suffix or '(no suffix)'!r}; use .png, .svg or .pdf")
+    return fmt
+
+
+def _check_target(path: Path, force: bool) -> None:
+    """Refuse a directory, and an existing file without --force, before any work."""
+    from dgvib.errors import InputError
+
+    name = os.fspath(path)
+    if os.path.isdir(name):
+        raise InputError("is a directory; give a file name for --out", file=name, code="E001")
+    if os.path.exists(name) and not force:
+        raise InputError("exists; not overwritten (use --force to replace it)", file=name, code="E001")
+
+
+def _require_matplotlib(command: str) -> None:
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        raise UsageError(f"{command} {_NEEDS_MATPLOTLIB}") from None
+
+
+def _load(path: Path) -> Machine:
+    """The machine as ``dgvib check`` sees it: the project's criteria filled in (InputError if bad)."""
+    from dgvib.settings import load_machine
+
+    return load_machine(path)
+
+
+def _analyse(machine: Machine, today: dt.date) -> Result:
+    """The analysis with the project's select/ignore settings applied, as ``dgvib check`` reports it."""
+    from dgvib.analysis import analyse
+    from dgvib.settings import discover
+
+    result = analyse(machine, today=today)
+    source = machine.source
+    if source is not None:
+        project = discover(source.file)
+        if project.select or project.ignore:
+            result = result.selected(project.select, project.ignore)
+    return result

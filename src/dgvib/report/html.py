@@ -1,0 +1,434 @@
+"""The design-review report of ``dgvib report``: one self-contained HTML page.
+
+Inline CSS, the pictures as inline SVG (:mod:`dgvib.plots`), no scripts, no
+links, no network: the file can be mailed, archived and opened offline. Every
+string that comes from the machine file (names, descriptions, waiver reasons)
+is escaped with :func:`html.escape`. Amplitudes at the rated speed are 0-peak
+(as in ``dgvib check``); the run-up response and ISO 8528-9 values are overall
+r.m.s.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+from collections.abc import Iterable, Mapping, Sequence
+from html import escape
+from typing import TYPE_CHECKING, Any
+
+from dgvib.result import ROTOR, Check, Result
+
+if TYPE_CHECKING:
+    from dgvib.config.model import Machine
+    from dgvib.plots import Pictures
+    from dgvib.sweep import Sweep
+
+#: The pictures of the report, in page order: (key, caption).
+PICTURES: tuple[tuple[str, str], ...] = (
+    ("modes", "Frame, free–free bending modes and coupled mode shapes"),
+    ("response", "Run-up response: largest frame displacement vs shaft speed (overall r.m.s.)"),
+    ("interference", "Interference (Campbell) diagram"),
+    ("stiffness", "Stiffness map: natural frequencies vs a factor on every mount stiffness"),
+)
+
+_CSS = """
+:root { --fail: #b71c1c; --fail-bg: #fdecea; --pass: #1b5e20; --pass-bg: #e8f5e9; --waived: #8a6d00; --waived-bg: #fff8e1;
+        --rule: #d0d7de; --muted: #57606a; }
+* { box-sizing: border-box; }
+body { font-family: "DejaVu Sans", "Segoe UI", Helvetica, Arial, sans-serif; font-size: 14px; line-height: 1.45;
+       color: #1f2328; margin: 0 auto; max-width: 1200px; padding: 24px 32px 48px; }
+h1 { font-size: 22px; margin: 0 0 4px; }
+h2 { font-size: 17px; margin: 32px 0 8px; padding-bottom: 4px; border-bottom: 1px solid var(--rule); }
+h3 { font-size: 14px; margin: 18px 0 6px; }
+p { margin: 6px 0; }
+.muted { color: var(--muted); }
+.badge { display: inline-block; padding: 2px 10px; border-radius: 12px; font-weight: bold; letter-spacing: 0.04em; }
+.badge.pass { color: var(--pass); background: var(--pass-bg); border: 1px solid var(--pass); }
+.badge.fail { color: var(--fail); background: var(--fail-bg); border: 1px solid var(--fail); }
+table { border-collapse: collapse; margin: 6px 0 10px; font-size: 13px; }
+th, td { border-bottom: 1px solid var(--rule); padding: 3px 10px 3px 0; text-align: left; vertical-align: top; }
+th { font-weight: 600; border-bottom: 2px solid #8c959f; white-space: nowrap; }
+td.num, th.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
+td.code { font-family: "DejaVu Sans Mono", Consolas, monospace; white-space: nowrap; }
+tr.fail td { background: var(--fail-bg); }
+tr.fail td.status { color: var(--fail); font-weight: bold; }
+tr.waived td { background: var(--waived-bg); }
+tr.waived td.status { color: var(--waived); font-weight: bold; }
+td.status { white-space: nowrap; }
+table.kv th { border-bottom: 1px solid var(--rule); font-weight: 600; padding-right: 16px; }
+td.hash { font-family: "DejaVu Sans Mono", Consolas, monospace; font-size: 12px; word-break: break-all; }
+.risk { padding: 8px 12px; border-left: 4px solid #8c959f; background: #f6f8fa; margin: 10px 0; }
+.risk.fail { border-left-color: var(--fail); background: var(--fail-bg); }
+figure { margin: 12px 0 20px; }
+figure svg { max-width: 100%; height: auto; display: block; }
+figcaption { color: var(--muted); font-size: 12px; margin-top: 4px; }
+footer { margin-top: 40px; color: var(--muted); font-size: 12px; border-top: 1px solid var(--rule); padding-top: 8px; }
+@media print { body { max-width: none; padding: 0; font-size: 11px; } h2 { break-after: avoid; }
+               figure, table { break-inside: avoid; } }
+"""
+
+
+def _e(value: object) -> str:
+    """Escape any value for HTML text or attribute."""
+    return escape(str(value), quote=True)
+
+
+def _load(value: float, unit: str) -> str:
+    """A force [N] or couple [N·m], in k… above 10 000."""
+    return f"{value / 1e3:.4g} k{unit}" if abs(value) >= 1e4 else f"{value:.4g} {unit}"
+
+
+def _num(value: float | None, fmt: str = ".4g", unit: str = "") -> str:
+    if value is None:
+        return "–"
+    text = format(value, fmt)
+    return f"{text} {unit}".rstrip()
+
+
+Cell = str | tuple[str, str]
+
+
+def _table(head: Sequence[tuple[str, bool]], rows: Iterable[tuple[str, Sequence[Cell]]], cls: str = "") -> str:
+    """A table: ``head`` (label, numeric) and rows (row class, cells already escaped, or (cell class, cell))."""
+    out = [f'<table class="{cls}">' if cls else "<table>", "<thead><tr>"]
+    out += [f'<th class="num">{_e(h)}</th>' if numeric else f"<th>{_e(h)}</th>" for h, numeric in head]
+    out.append("</tr></thead><tbody>")
+    for row_cls, cells in rows:
+        out.append(f'<tr class="{row_cls}">' if row_cls else "<tr>")
+        for (_, numeric), cell in zip(head, cells):
+            cell_cls, text = cell if isinstance(cell, tuple) else ("num" if numeric else "", cell)
+            out.append(f'<td class="{cell_cls}">{text}</td>' if cell_cls else f"<td>{text}</td>")
+        out.append("</tr>")
+    out.append("</tbody></table>")
+    return "".join(out)
+
+
+def _kv(rows: Iterable[tuple[str, str]], cls: str = "kv") -> str:
+    """A two-column key/value table; values already escaped."""
+    body = "".join(f"<tr><th>{_e(k)}</th><td>{v}</td></tr>" for k, v in rows)
+    return f'<table class="{cls}"><tbody>{body}</tbody></table>'
+
+
+# ----------------------------------------------------------------------------- sections
+
+
+def margin_text(c: Check) -> tuple[str, str]:
+    """The margin and the requirement of a check, in words with units."""
+    if c.kind == "separation":
+        return f"{c.margin:+.1%}", f"outside ±{c.required:.0%}"
+    if c.kind == "isolation":
+        return f"{c.margin:.2f}", f"≥ {c.required:g}"
+    if c.code == "M101":
+        return f"{c.margin / 1e3:.3g} kN", f"≤ {c.required / 1e3:.3g} kN"
+    return f"{c.margin * 1e3:.3g} mm", f"≤ {c.required * 1e3:.3g} mm"
+
+
+def _checks(r: Result) -> str:
+    head = [("code", False), ("check", False), ("frequency", True), ("excitation", False), ("margin", True),
+            ("required", True), ("status", False), ("note", False)]
+    rows: list[tuple[str, Sequence[Cell]]] = []
+    for c in r.checks:
+        margin, required = margin_text(c)
+        freq = "–" if c.frequency_hz is None else f"{c.frequency_hz:.2f} Hz"
+        exc = _e(c.excitation) + ("" if c.excitation_hz is None else f" ({c.excitation_hz:.4g} Hz)")
+        note = ""
+        if c.waiver:
+            w = c.waiver
+            state = "waiver EXPIRED" if c.status == "fail" else "waived"
+            note = (f"{state} until {_e(w.get('expires', ''))} by {_e(w.get('approved_by', ''))}: "
+                    f"{_e(w.get('reason', ''))}")
+        where = f" (line {c.line})" if c.line else ""
+        cells: list[Cell] = [
+            ("code", _e(c.code)), _e(c.name) + f'<span class="muted">{_e(where)}</span>', freq, exc,
+            _e(margin), _e(required), ("status", _e(c.status.upper())), note,
+        ]
+        rows.append((c.status if c.status != "pass" else "", cells))
+    table = _table(head, rows)
+    failed = len(r.failed)
+    waived = sum(c.status == "waived" for c in r.checks)
+    summary = f"{len(r.checks)} checks: {failed} fail" + (f", {waived} waived" if waived else "")
+    return f"<p>{_e(summary)}. Failed rows are highlighted.</p>{table}"
+
+
+def _frequencies(r: Result) -> str:
+    f = r.frequencies
+    fe = r.excitation_hz
+    partial = _table(
+        [("", False), ("frequency", False), ("Hz", True), ("rpm", True), ("f / f_rotor", True)],
+        [("", [symbol, _e(label), f"{hz:.3f}", f"{hz * 60:.0f}", f"{hz / fe:.2f}"]) for symbol, label, hz in (
+            ("p<sub>c</sub>", "free–free bending, eq. (18)", f.free_bending),
+            ("p", "mounted bending (partial system), eq. (20)", f.mounted_bending),
+            ("p<sub>T1</sub>", "rigid body on the mounts (partial system), eq. (22)", f.rigid[0]),
+            ("p<sub>T2</sub>", "rigid body on the mounts (partial system), eq. (22)", f.rigid[1]),
+        )],
+    )
+    rows: list[tuple[str, Sequence[Cell]]] = []
+    for j, mode in enumerate(r.modes):
+        full = f.full_fe[j] if j < len(f.full_fe) else None
+        err = r.reduction_error[j] if j < len(r.reduction_error) else None
+        paper = r.paper_reduction_error[j] if j < len(r.paper_reduction_error) else None
+        shares = ", ".join(f"{_e(k)} {v:.0%}" for k, v in mode.shares.items())
+        rows.append(("", [
+            f"coupled {j + 1}: {_e(mode.name)}", f"{mode.frequency_hz:.3f}", f"{mode.frequency_hz * 60:.0f}",
+            _num(full, ".3f"), _num(err, "+.1e"), _num(paper, "+.1e"), shares,
+        ]))
+    rows.append(("", [
+        f"full FE mode {len(r.modes) + 1}: first outside the reduced model", "–", f"{f.next_full_fe * 60:.0f}",
+        f"{f.next_full_fe:.3f}", "–", "–", "left out of the reduced model; raise [model] bending_modes to include it",
+    ]))
+    coupled = _table(
+        [("mode", False), ("reduced model Hz", True), ("rpm", True), ("full FE Hz", True), ("reduction error", True),
+         ("paper 3-DOF error", True), ("share of kinetic energy", False)],
+        rows,
+    )
+    worst = max((abs(e) for e in r.reduction_error), default=0.0)
+    return (
+        f"<h3>Partial systems (the paper's design rule)</h3>{partial}"
+        f"<h3>Coupled modes of the reduced model ({r.bending_modes} bending mode{'s' if r.bending_modes > 1 else ''}"
+        " + bounce + pitch) against the full FE beam on the mounts</h3>"
+        f"{coupled}<p class=\"muted\">Reduction error = reduced / full FE − 1 (a Ritz reduction is never lower); "
+        f"largest {worst:.1e}. Paper 3-DOF error: the paper's model with one bending mode.</p>"
+    )
+
+
+def _harmonics(r: Result) -> str:
+    resp = r.response
+    out = [
+        f"<p>Rotor unbalance: F0 = {resp.force:.4g} N 0-peak ({_e(r.unbalance_basis)}). "
+        f"A_φ = {resp.A_phi * 1e6:.3g} µm, A_y = {resp.A_y * 1e6:.3g} µm, A_α = {resp.A_alpha * 1e6:.3g} µrad (0-peak).</p>"
+    ]
+    rows: list[tuple[str, Sequence[Cell]]] = [("", [
+        _e(h.name), _e(h.kind), f"{h.frequency_hz:.4g}", _load(h.load, "N·m" if h.kind == "moment" else "N"),
+        f"{h.max_deflection * 1e6:.3g}", f"{h.max_deflection_x:.2f}", f"{h.hull_force:.4g}",
+    ]) for h in r.harmonics]
+    out.append(_table(
+        [("load", False), ("kind", False), ("Hz", True), ("amplitude 0-peak", True), ("largest deflection µm 0-peak", True),
+         ("at x m", True), ("hull force N 0-peak", True)],
+        rows,
+    ))
+    head = [("mount", False), ("x m", True), ("count", True), ("stiffness kN/mm", True)]
+    head += [(f"{h.name}: N 0-peak", True) for h in r.harmonics]
+    mrows = []
+    for i, m in enumerate(r.mounts):
+        cells = [_e(m.name), f"{m.x:.3f}", str(m.count), f"{m.stiffness / 1e6:.3g}"]
+        cells += [f"{h.mount_forces[i]:.4g}" for h in r.harmonics]
+        mrows.append(("", cells))
+    out.append("<h3>Dynamic force in ONE mount of each entry, per load</h3>")
+    out.append(_table(head, mrows))
+    return "".join(out)
+
+
+_ISO_UNITS = {"displacement_mm": ("displacement", "mm"), "velocity_mm_s": ("velocity", "mm/s"),
+              "acceleration_m_s2": ("acceleration", "m/s²")}
+
+
+def _iso(r: Result) -> str:
+    evaluation = r.iso8528
+    if evaluation is None:
+        return "<p>Not evaluated: give <code>[machine] power</code> (kW) to select the ISO 8528-9 row.</p>"
+    if evaluation.row is None:
+        head = f"<p>{_e(evaluation.note)} for this speed and power; the largest frame vibration is shown (overall r.m.s.).</p>"
+    else:
+        flag = f" (uncertain row: {_e(evaluation.note)})" if evaluation.uncertain else ""
+        head = f"<p>Row {_e(evaluation.row)}{flag}. Largest along the frame, overall r.m.s. over all harmonic loads:</p>"
+    rows = []
+    for key, v in evaluation.values.items():
+        name, unit = _ISO_UNITS.get(key, (key, ""))
+        worst = "fail" if "fail" in (v.get("generator"), v.get("engine_status")) else ""
+        rows.append((worst, [
+            _e(name), f"{v['value']:.3g} {_e(unit)}", _num(v.get("value1"), "g"), _num(v.get("value2"), "g"),
+            _e(v.get("generator", "")), _num(v.get("engine"), "g"), _e(v.get("engine_status", "")),
+        ]))
+    values = _table(
+        [("quantity", False), ("value r.m.s.", True), ("generator value 1", True), ("value 2", True),
+         ("generator", False), ("engine limit", True), ("engine", False)],
+        rows,
+    )
+    prow = []
+    for p in evaluation.points:
+        worst = "fail" if "fail" in (p.get("generator"), p.get("engine_status")) else ""
+        prow.append((worst, [
+            _e(p.get("name", "")), f"{p.get('x', 0.0):.3f}", f"{p.get('displacement_mm', 0.0):.3g}",
+            f"{p.get('velocity_mm_s', 0.0):.3g}", f"{p.get('acceleration_m_s2', 0.0):.3g}",
+            _e(p.get("generator", "")), _e(p.get("engine_status", "")),
+        ]))
+    points = _table(
+        [("point", False), ("x m", True), ("displacement mm", True), ("velocity mm/s", True), ("acceleration m/s²", True),
+         ("generator", False), ("engine", False)],
+        prow,
+    ) if prow else ""
+    return head + values + ("<h3>At the frame ends and mounts (overall r.m.s.)</h3>" + points if points else "")
+
+
+def _static(r: Result) -> str:
+    st = r.static
+    if st is None:
+        return ""
+    rows = [("", [_e(m.name), f"{load / 1e3:.3g}", f"{d * 1e3:.2f}"]) for m, load, d in zip(r.mounts, st.loads, st.deflections)]
+    return (
+        "<h2>Static equilibrium under gravity</h2>"
+        f"<p>Sag {st.sag * 1e3:.2f} mm at the centre of mass, tilt {st.tilt * 1e3:.3f} mrad, "
+        f"level difference {st.level_difference * 1e3:.2f} mm.</p>"
+        + _table([("mount", False), ("static load kN (one mount)", True), ("deflection mm", True)], rows)
+    )
+
+
+def _peaks(sweep: Sweep | None, note: str) -> str:
+    if sweep is None:
+        return f"<p>No run-up response: {_e(note)}</p>" if note else ""
+    lo, hi = sweep.rated_rpm * (1 - sweep.separation), sweep.rated_rpm * (1 + sweep.separation)
+    if not sweep.peaks:
+        return "<p>No resonance peak in the speed range.</p>"
+    rows = []
+    for p in sweep.peaks:
+        inside = lo <= p.rpm <= hi
+        rows.append(("fail" if inside else "", [
+            f"{p.rpm:.1f}", f"{p.amplitude * 1e6:.3g}", _e(p.location), _e(p.harmonic), f"{p.frequency_hz:.3f}",
+            _e(p.mode), f"{p.natural_frequency_hz:.3f}", "IN the operating band" if inside else "outside",
+        ]))
+    return (
+        f"<h3>Resonance peaks, {sweep.rpm[0]:.0f}–{sweep.rpm[-1]:.0f} rpm (operating band {lo:.0f}–{hi:.0f} rpm)</h3>"
+        + _table(
+            [("rpm", True), ("amplitude µm r.m.s.", True), ("where", False), ("dominant load", False), ("load Hz", True),
+             ("nearest mode", False), ("mode Hz", True), ("band", False)],
+            rows,
+        )
+    )
+
+
+def _figure(svgs: Mapping[str, str], key: str) -> str:
+    svg = svgs.get(key)
+    if not svg:
+        return ""
+    caption = dict(PICTURES)[key]
+    return f"<figure>{svg}<figcaption>{_e(caption)}</figcaption></figure>"
+
+
+def _provenance(r: Result, judged_on: dt.date | None) -> str:
+    p = dict(r.provenance)
+    rows = [
+        ("machine file", _e(r.file or "(not from a file)")),
+        ("SHA-256", f'<span class="hash">{_e(p.pop("sha256", None) or "–")}</span>'),
+        ("dgvib version", _e(p.pop("dgvib", "–"))),
+        ("result format", _e(p.pop("format", "–"))),
+    ]
+    rows += [(str(k), _e(v)) for k, v in p.items()]
+    if judged_on is not None:
+        rows.append(("waivers judged on", _e(judged_on.isoformat())))
+    return _kv(rows)
+
+
+# ----------------------------------------------------------------------------- page
+
+
+def render(
+    result: Result,
+    *,
+    svgs: Mapping[str, str] | None = None,
+    sweep: Sweep | None = None,
+    sweep_note: str = "",
+    description: str | None = None,
+    judged_on: dt.date | None = None,
+) -> str:
+    """The HTML page of one analysed machine.
+
+    Parameters
+    ----------
+    result : Result
+        The analysis (:func:`dgvib.analyse`).
+    svgs : mapping, optional
+        Inline ``<svg>`` elements by picture key (:data:`PICTURES`), from :func:`dgvib.plots.to_svg`.
+    sweep : Sweep, optional
+        The run-up, for the peaks table; ``sweep_note`` says why there is none.
+    description : str, optional
+        ``[machine] description``.
+    judged_on : datetime.date, optional
+        The date the waivers were judged on (printed).
+    """
+    svgs = svgs or {}
+    r = result
+    fe = r.excitation_hz
+    status = r.status
+    badge = f'<span class="badge {status}">{status.upper()}</span>'
+    risk_cls = "risk fail" if status == "fail" else "risk"
+    excitations = sorted({(c.excitation, c.excitation_hz) for c in r.checks if c.excitation_hz is not None},
+                         key=lambda e: (e[0] != ROTOR, e[1] or 0.0))
+    summary = _kv([
+        ("mass", f"{r.mass / 1e3:.4g} t"),
+        ("centre of mass", f"x = {r.centre_of_mass:.3f} m"),
+        ("rated speed", f"{fe * 60:.0f} rpm = {fe:.3f} Hz"),
+        ("excitations checked", ", ".join(f"{_e(n)} ({hz:.4g} Hz)" for n, hz in excitations)),
+        ("reduced model", f"{r.bending_modes} bending mode{'s' if r.bending_modes > 1 else ''} + bounce + pitch"),
+    ])
+    parts = [
+        "<!DOCTYPE html>",
+        '<html lang="en"><head><meta charset="utf-8">',
+        '<meta name="viewport" content="width=device-width, initial-scale=1">',
+        f"<title>{_e(r.machine)}: dgvib design review</title>",
+        f"<style>{_CSS}</style></head><body>",
+        f"<header><h1>{_e(r.machine)}</h1>",
+        f'<p class="muted">{_e(description)}</p>' if description else "",
+        f"<p>Vibration design review {badge}</p></header>",
+        f'<div class="{risk_cls}"><strong>Risk:</strong> {_e(r.risk.message)}</div>',
+        "<h2>Provenance</h2>", _provenance(r, judged_on),
+        "<h2>Machine</h2>", summary,
+        "<h2>Checks</h2>", _checks(r),
+        "<h2>Natural frequencies</h2>", _frequencies(r),
+        _figure(svgs, "modes"),
+        f"<h2>Forced response at {fe * 60:.0f} rpm (0-peak)</h2>", _harmonics(r),
+        "<h2>ISO 8528-9 evaluation</h2>", _iso(r),
+        _static(r),
+        "<h2>Run-up response</h2>", _figure(svgs, "response"), _peaks(sweep, sweep_note),
+        "<h2>Interference diagram</h2>", _figure(svgs, "interference"),
+        "<h2>Stiffness map</h2>",
+        "<p>Every mount stiffness multiplied by s; the frame as it is. Choose s so that no curve enters a shaded "
+        "band and the rigid-body modes stay below the isolation limit.</p>",
+        _figure(svgs, "stiffness"),
+        f"<footer>dgvib {_e(r.provenance.get('dgvib', ''))}, result format {_e(r.provenance.get('format', ''))}. "
+        "Model after “On the Vibrations of Multi-Cylinder Marine Diesel Generators”: the frame is an elastic beam "
+        "on the mounts (bending modes, bounce, pitch). Amplitudes at rated speed are 0-peak; run-up and ISO 8528-9 "
+        "values are overall r.m.s.</footer>",
+        "</body></html>",
+    ]
+    return "\n".join(p for p in parts if p) + "\n"
+
+
+def build(
+    machine: Machine,
+    result: Result | None = None,
+    *,
+    pictures: Pictures | None = None,
+    sweep: Sweep | None = None,
+    judged_on: dt.date | None = None,
+) -> str:
+    """Analyse (if not given), sweep, draw every picture and render the page. Needs matplotlib.
+
+    Raises
+    ------
+    ModelError
+        For an ill-posed model (an undamped run-up only leaves the response out).
+    """
+    from dgvib import plots
+    from dgvib.errors import ModelError
+
+    if result is None:
+        from dgvib.analysis import analyse
+
+        result = analyse(machine, today=judged_on)
+    note = ""
+    if sweep is None:
+        from dgvib.sweep import sweep as run_sweep
+
+        try:
+            sweep = run_sweep(machine, points=plots.SWEEP_POINTS)
+        except ModelError as exc:
+            note = exc.message
+    data = pictures if pictures is not None else plots.pictures(machine, result, sweep=sweep)
+    figures: dict[str, Any] = {
+        "modes": plots.draw_modes(data.modes),
+        "response": plots.draw_response(data.response) if data.response is not None else None,
+        "interference": plots.draw_interference(data.interference),
+        "stiffness": plots.draw_stiffness(data.stiffness),
+    }
+    svgs = {key: plots.to_svg(fig, f"dgvib-{key}") for key, fig in figures.items() if fig is not None}
+    return render(result, svgs=svgs, sweep=sweep, sweep_note=note or data.response_note,
+                  description=machine.machine.description, judged_on=judged_on)
