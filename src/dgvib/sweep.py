@@ -8,7 +8,7 @@ drawn by :mod:`dgvib.plots`.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -96,6 +96,28 @@ class _Solved:
     per_harmonic: FloatArray  # largest 0-peak displacement of each harmonic alone, (H, k)
 
 
+#: Speeds solved at once: bounds the complex (loads × speeds × points) arrays to ~10 MB.
+_BLOCK = 1000
+
+
+def _solve_in_blocks(ms: MountedSet, rpm: FloatArray, x: FloatArray, named: int) -> tuple[_Solved, FloatArray, FloatArray]:
+    """:func:`_solve` over blocks of speeds, keeping the named locations and the largest along the frame.
+
+    Returns the solution at the first ``named`` points, and the largest
+    displacement over all points with its position, at every speed.
+    """
+    kept, largest, where = [], [], []
+    for i in range(0, rpm.size, _BLOCK):
+        part = _solve(ms, rpm[i : i + _BLOCK], x)
+        largest.append(part.displacement.max(axis=1))
+        where.append(x[part.displacement.argmax(axis=1)])
+        # Copies, not views: a view would keep the whole block alive.
+        kept.append(replace(part, displacement=part.displacement[:, :named].copy(), velocity=part.velocity[:, :named].copy()))
+    fields = _Solved.__dataclass_fields__
+    joined = _Solved(*(np.concatenate([getattr(p, f) for p in kept], axis=1 if f == "per_harmonic" else 0) for f in fields))
+    return joined, np.concatenate(largest), np.concatenate(where)
+
+
 def _solve(ms: MountedSet, rpm: FloatArray, x: FloatArray) -> _Solved:
     """Every harmonic at every speed, combined as overall r.m.s."""
     freqs, y, fm, hull, exc = [], [], [], [], []
@@ -175,8 +197,7 @@ def sweep(
     x = np.concatenate([[loc for _, loc in locations], dynamics.frame_points(ms.modes.model.nodes)])
     point_names = [n for n, _ in locations] + [f"x = {v:.2f} m" for v in x[named:]]
     rpm = np.linspace(start, top, points)
-    solved = _solve(ms, rpm, x)
-    worst = solved.displacement.argmax(axis=1)
+    solved, largest, largest_x = _solve_in_blocks(ms, rpm, x, named)
     p, vectors = reduced.natural_frequencies(ms.kr_undamped, ms.mr)
     natural = p / (2.0 * np.pi)
     from dgvib.analysis import coordinate_names
@@ -199,10 +220,10 @@ def sweep(
         harmonics=tuple((h.name, h.kind, h.order, h.frequency) for h in ms.harmonics),
         natural_frequencies=tuple(float(v) for v in natural),
         mode_names=mode_names,
-        displacement=solved.displacement[:, :named],
-        velocity=solved.velocity[:, :named],
-        largest_displacement=solved.displacement.max(axis=1),
-        largest_x=x[worst],
+        displacement=solved.displacement,
+        velocity=solved.velocity,
+        largest_displacement=largest,
+        largest_x=largest_x,
         mount_forces=solved.mount_forces,
         hull_force=solved.hull_force,
         exciting_force=solved.exciting_force,
