@@ -189,3 +189,32 @@ def test_largest_is_sought_along_the_whole_frame() -> None:
     # Between mounts the frame can move more than at any mount or end.
     inner = sweep(dgvib.load(RESONANT), 675.0, 675.0 + 1e-9, 2)
     assert inner.largest[0] > inner.displacement[0].max()
+
+
+_SPEEDS = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True).map(repr),
+    st.integers(-10**6, 10**6).map(str),
+    st.text(max_size=12),
+    st.sampled_from(["12 Hz", "720 rpm", "0,5", "1e400", "-0", "nan", "inf", "10 kg", "", " "]),
+)
+
+
+@settings(max_examples=40, deadline=None)
+@given(low=_SPEEDS, high=_SPEEDS)
+def test_any_speed_options_exit_cleanly(low: str, high: str) -> None:
+    r = CliRunner().invoke(app, ["sweep", str(RESONANT), "--from", low, "--to", high, "-n", "3", "-f", "json"])
+    assert r.exit_code in (0, 1, 2), r.output
+    assert "Traceback" not in r.output and "internal error" not in r.output
+    if r.exit_code == 2:
+        assert r.stderr.startswith("dgvib: ") and r.stderr.count("\n") == 1
+    else:
+        doc = json.loads(r.stdout)
+        assert doc["points"][0]["rpm"] < doc["points"][-1]["rpm"]
+
+
+def test_a_wide_range_still_finds_the_narrow_peaks() -> None:
+    # 0-100 000 rpm: the even grid alone steps 50 rpm, wider than a resonance.
+    machine = dgvib.load(RESONANT)
+    near, wide = sweep(machine), sweep(machine, 0.0, 1e5, 3)
+    assert [p.rpm for p in near.peaks] == pytest.approx([p.rpm for p in wide.peaks][: len(near.peaks)], rel=1e-7)
+    assert CliRunner().invoke(app, ["sweep", str(RESONANT), "--to", "2e6"]).exit_code == 2

@@ -24,8 +24,12 @@ FloatArray = NDArray[np.float64]
 #: Default range as a multiple of the rated speed (issue: 0 to 1.25× rated).
 DEFAULT_TOP = 1.25
 DEFAULT_POINTS = 91
-#: Speeds searched for peaks, whatever the output's resolution.
+#: Speeds searched for peaks, whatever the output's resolution, plus a dense
+#: cluster around every speed where an order meets a natural frequency.
 _SEARCH_POINTS = 2001
+_CLUSTER = np.linspace(-0.3, 0.3, 121)
+#: Highest speed swept, the bound of [rotor] speed. [rpm]
+MAX_RPM = 1e6
 
 
 @dataclass(frozen=True)
@@ -182,6 +186,8 @@ def sweep(
     top = DEFAULT_TOP * rated if stop is None else float(stop)
     if not (np.isfinite(start) and np.isfinite(top)) or start < 0 or top <= start:
         raise ValueError(f"the speed range must satisfy 0 <= from < to, got {start:g} to {top:g} rpm")
+    if top > MAX_RPM:
+        raise ValueError(f"the speed range must end at or below {MAX_RPM:g} rpm (as [rotor] speed), got {top:g} rpm")
     if points < 2:
         raise ValueError(f"--points must be at least 2, got {points}")
     if all(m.loss_factor == 0 for m in machine.mounts):
@@ -190,6 +196,16 @@ def sweep(
             "give the mounts a loss_factor (0.05-0.15 is typical of rubber)",
             key="mounts[0].loss_factor",
         )
+    # Overflow at absurd magnitudes shows up as a ModelError, not as numpy warnings.
+    with np.errstate(all="ignore"):
+        try:
+            return _sweep(machine, start, top, points, elements)
+        except np.linalg.LinAlgError:
+            raise ModelError("the response cannot be solved in this speed range (values far outside engineering magnitudes)", key="rotor") from None
+
+
+def _sweep(machine: Machine, start: float, top: float, points: int, elements: int) -> Sweep:
+    rated = machine.rotor.speed
     ms = mounted_set(machine, elements)
     locations = dynamics.locations(machine)
     named = len(locations)
@@ -232,6 +248,21 @@ def sweep(
     )
 
 
+def _search_grid(ms: MountedSet, start: float, stop: float, natural: FloatArray) -> FloatArray:
+    """Evenly spaced speeds, and ±30 % around each speed where an order meets a natural frequency.
+
+    A lightly damped resonance is narrow (half-power width ≈ η·n); the clusters
+    find it however wide the range is.
+    """
+    parts = [np.linspace(start, stop, _SEARCH_POINTS)]
+    for h in ms.harmonics:
+        if h.order is not None:
+            for f in natural:
+                local = 60.0 * f / h.order * (1.0 + _CLUSTER)
+                parts.append(local[(local > start) & (local < stop)])
+    return np.unique(np.concatenate(parts))
+
+
 def _peaks(
     ms: MountedSet, start: float, stop: float, x: FloatArray, names: list[str], natural: FloatArray, mode_names: tuple[str, ...]
 ) -> tuple[Peak, ...]:
@@ -239,16 +270,16 @@ def _peaks(
     from scipy.optimize import minimize_scalar
     from scipy.signal import find_peaks
 
-    grid = np.linspace(start, stop, _SEARCH_POINTS)
+    grid = _search_grid(ms, start, stop, natural)
     largest = _solve(ms, grid, x).displacement.max(axis=1)
     # Prominence keeps resonances and drops round-off ripples on a flat response.
     found, _ = find_peaks(largest, prominence=1e-3 * float(largest.max(initial=0.0)))
-    step = grid[1] - grid[0]
     out = []
     for i in found:
+        lo, hi = float(grid[i - 1]), float(grid[i + 1])
         res = minimize_scalar(
             lambda n: -float(_solve(ms, np.array([n]), x).displacement.max()),
-            bounds=(grid[i] - step, grid[i] + step), method="bounded", options={"xatol": 1e-6 * max(step, 1.0)},
+            bounds=(lo, hi), method="bounded", options={"xatol": 1e-6 * (hi - lo)},
         )
         rpm = float(res.x)
         solved = _solve(ms, np.array([rpm]), x)
