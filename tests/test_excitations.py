@@ -422,3 +422,18 @@ def test_mirror_symmetry_with_excitations(n, kind, station, order, amount):
     yb = mb.deflection(mb.amplitudes(mb.harmonics[-1], [720.0])[0], mb.mount_x)
     sign = 1.0 if kind == "force" else -1.0
     assert_allclose(yb[::-1], sign * ya, rtol=1e-7, atol=1e-7 * np.max(np.abs(ya)))
+
+
+@pytest.mark.parametrize("command", ["check", "sweep"])
+@pytest.mark.parametrize("amount", [1e200, 1e308])
+def test_absurd_loads_are_refused_with_their_key_and_line(tmp_path: Path, command: str, amount: float) -> None:
+    # The example plus one absurd couple.
+    base = (CONFIGS / "genset-9l-720.toml").read_text(encoding="utf-8")  # with power: the ISO r.m.s. overflows
+    text = base + f'\n[[excitations]]\nname = "huge couple"\norder = 2\nx = 3.0\nmoment = {amount!r}\n'
+    f = tmp_path / "huge.toml"
+    f.write_text(text, encoding="utf-8")
+    index = tomllib.loads(text)["excitations"].__len__() - 1
+    line = len(text.splitlines())
+    r = CliRunner().invoke(app, [command, str(f)])
+    assert r.exit_code == 2, r.output
+    assert f"{f}:{line}: excitations[{index}].moment:" in r.stderr and "overflows" in r.stderr and "Traceback" not in r.output

@@ -177,6 +177,11 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
                 key="mounts",
             )
         y_fine = ms.deflection(amp, x_fine)
+        if not np.all(np.isfinite(y_fine)):
+            raise ModelError(
+                f"the response to {h.name} overflows floating point (a value far outside engineering magnitudes)",
+                key=h.where, line=line_of(machine.source.lines, h.key) if machine.source else None,
+            )
         worst = int(np.argmax(np.abs(y_fine)))
         responses.append((h, amp, y_fine, HarmonicResponse(
             name=h.name,
@@ -336,6 +341,12 @@ def _iso8528(
     f = np.array([float(h.frequency_at(speed)) for h, _ in solved])
     # mm, mm/s and m/s² at every point.
     measured = np.stack([dynamics.overall_rms(y, f, 0) * 1e3, dynamics.overall_rms(y, f, 1) * 1e3, dynamics.overall_rms(y, f, 2)])
+    if not np.all(np.isfinite(measured)):
+        culprit = solved[int(np.argmax(np.abs(y).max(axis=1)))][0]
+        raise ModelError(
+            f"the vibration under {culprit.name} overflows floating point (a value far outside engineering magnitudes)",
+            key=culprit.where, line=line_of(machine.source.lines, culprit.key) if machine.source else None,
+        )
     row = iso8528.limit_row(speed, power)
     limits = (row.displacement, row.velocity, row.acceleration) if row is not None else (None, None, None)
 

@@ -125,6 +125,13 @@ class Harmonic:
     order: float | None
     frequency: float | None
     speed_law: SpeedLaw
+    #: Where the load is given in the machine file, for messages.
+    key: tuple[str | int, ...] = ("rotor",)
+
+    @property
+    def where(self) -> str:
+        """The key as messages name it: ``rotor`` or ``excitations[2].moment``."""
+        return "".join(f"[{k}]" if isinstance(k, int) else ("." if i else "") + k for i, k in enumerate(self.key))
 
     def frequency_at(self, rpm: ArrayLike) -> FloatArray:
         """Frequency of the load at shaft speeds ``rpm``. [Hz]"""
@@ -161,11 +168,14 @@ def rotor_harmonic(machine: Machine) -> tuple[Harmonic, str]:
 def harmonics(machine: Machine) -> tuple[Harmonic, ...]:
     """Every harmonic load: the rotor unbalance first, then the loaded ``[[excitations]]`` in file order."""
     out = [rotor_harmonic(machine)[0]]
-    for e in machine.excitations:
+    for i, e in enumerate(machine.excitations):
         if not e.loaded:
             continue
         kind: Kind = "force" if e.force is not None else "moment"
-        out.append(Harmonic(e.name, kind, float(e.force or e.moment or 0.0), float(e.x or 0.0), e.order, e.frequency, e.speed_law))
+        out.append(Harmonic(
+            e.name, kind, float(e.force or e.moment or 0.0), float(e.x or 0.0), e.order, e.frequency, e.speed_law,
+            key=("excitations", i, kind),
+        ))
     return tuple(out)
 
 

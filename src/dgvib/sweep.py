@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dgvib import dynamics
+from dgvib.config.locate import line_of
 from dgvib.config.model import Machine
 from dgvib.dynamics import MountedSet, mounted_set
 from dgvib.errors import ModelError
@@ -214,6 +215,12 @@ def _sweep(machine: Machine, start: float, top: float, points: int, elements: in
     point_names = [n for n, _ in locations] + [f"x = {v:.2f} m" for v in x[named:]]
     rpm = np.linspace(start, top, points)
     solved, largest, largest_x = _solve_in_blocks(ms, rpm, x, named)
+    if not all(np.all(np.isfinite(v)) for v in (largest, solved.velocity, solved.mount_forces, solved.hull_force)):
+        culprit = ms.harmonics[int(np.argmax(np.nan_to_num(solved.per_harmonic, nan=np.inf).max(axis=1)))]
+        raise ModelError(
+            f"the response to {culprit.name} overflows floating point (a value far outside engineering magnitudes)",
+            key=culprit.where, line=line_of(machine.source.lines, culprit.key) if machine.source else None,
+        )
     p, vectors = reduced.natural_frequencies(ms.kr_undamped, ms.mr)
     natural = p / (2.0 * np.pi)
     from dgvib.analysis import coordinate_names
