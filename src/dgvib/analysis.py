@@ -16,7 +16,7 @@ from dgvib import __version__, dynamics
 from dgvib.config.locate import line_of
 from dgvib.config.model import Machine
 from dgvib.errors import ModelError
-from dgvib.physics import criteria, frame, iso8528, modal, reduced, static
+from dgvib.physics import criteria, frame, iso8528, modal, static
 from dgvib.result import (
     FORMAT_VERSION,
     ROTOR,
@@ -157,14 +157,14 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
     p_b = float(modal.mounted_bending_frequency(c1, big_m))
     p_t = modal.rigid_body_frequencies(bm.m, bm.J, c0, cx, k)
     kr3, mr3 = modal.reduced_matrices(big_m, bm.m, bm.J, c1, c2, c3, c0, cx, k)
+    coupled = ms.coupled
+    p_cpl, shares = coupled.p, coupled.shares
+    names = dynamics.coordinate_names(n_bend)
     try:
-        p_cpl, vectors = reduced.natural_frequencies(ms.kr_undamped, ms.mr)
         p_paper = p_cpl if n_bend == 1 else modal.coupled_modes(kr3, mr3)[0]
         full = np.sqrt(frame.mounted_modes(fm, x_mount, c_mount, n_bend + 3))
     except np.linalg.LinAlgError:
         raise ModelError("the reduced stiffness matrix is not positive definite: the mounts do not hold the frame", key="mounts") from None
-    shares = modal.kinetic_energy_shares(vectors, ms.mr)
-    names = coordinate_names(n_bend)
 
     # Forced response of every harmonic at the rated speed, hysteretic damping, eq. (26).
     x_fine = dynamics.frame_points(fm.nodes)
@@ -207,7 +207,7 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
     modes = tuple(
         Mode(
             frequency_hz=freq.coupled[j],
-            name=names[int(np.argmax(shares[:, j]))],
+            name=coupled.names[j],
             shares={names[i]: float(shares[i, j]) for i in range(n_bend + 2)},
         )
         for j in range(n_bend + 2)
@@ -252,11 +252,6 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
         paper_reduction_error=tuple(float(a / b - 1.0) for a, b in zip(p_paper, full)),  # type: ignore[arg-type]
         harmonics=tuple(r for _, _, _, r in responses),
     )
-
-
-def coordinate_names(bending: int) -> tuple[str, ...]:
-    """Names of the reduced model's coordinates: bending, bending 2 …, bounce, pitch."""
-    return ("bending", *(f"bending {k}" for k in range(2, bending + 1)), "bounce", "pitch")
 
 
 _LABELS = {

@@ -70,6 +70,7 @@ def calibrate_command(
     not kept); an existing file only with --force.
     """
     from dgvib.errors import InputError
+    from dgvib.fileio import refuse_to_clobber
 
     survey_name = os.fspath(survey) if survey is not None else None
     try:
@@ -77,7 +78,7 @@ def calibrate_command(
         if survey is None and not measured:
             raise UsageError("give --survey FILE and/or --frequencies F1,F2,...")
         if write is not None:
-            _check_target(write, force)
+            refuse_to_clobber(write, force=force, option="--write")
         from dgvib.config.loader import parse, read_bytes, validate
 
         name = os.fspath(machine)
@@ -140,17 +141,6 @@ def _frequencies(text: str) -> list[float]:
             raise UsageError(f"--frequencies: {p.strip()!r} is not a positive frequency")
         out.append(f)
     return out
-
-
-def _check_target(path: Path, force: bool) -> None:
-    """Refuse a directory, or an existing file without --force, before any work."""
-    from dgvib.errors import InputError
-
-    name = os.fspath(path)
-    if os.path.isdir(name):
-        raise InputError("is a directory; give a file name for --write", file=name, code="E001")
-    if os.path.exists(name) and not force:
-        raise InputError("exists; not overwritten (use --force to replace it)", file=name, code="E001")
 
 
 def _sigma(v: float) -> str:

@@ -130,17 +130,14 @@ def _length(text: str) -> float:
 
 def _plot_format(path: Path, force: bool) -> str:
     """The plot's format from its suffix; refuse an existing file and a missing matplotlib before any work."""
-    from dgvib.errors import InputError
+    from dgvib.fileio import refuse_to_clobber
     from dgvib.report.decomposition import PLOT_FORMATS
 
     name = os.fspath(path)
     fmt = path.suffix.lower().lstrip(".")
     if fmt not in PLOT_FORMATS:
         raise UsageError(f"--plot {name}: unknown format {path.suffix or '(no suffix)'!r}; use .png, .svg or .pdf")
-    if os.path.isdir(name):
-        raise InputError("is a directory; give a file name for --plot", file=name, code="E001")
-    if os.path.exists(name) and not force:
-        raise InputError("exists; not overwritten (use --force to replace it)", file=name, code="E001")
+    refuse_to_clobber(name, force=force, option="--plot")
     try:
         import matplotlib  # type: ignore[import-not-found]  # noqa: F401  (only for --plot)
     except ImportError:

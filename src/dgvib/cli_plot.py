@@ -89,8 +89,10 @@ def plot_command(
     """
 
     def work() -> bytes:
+        from dgvib.fileio import refuse_to_clobber
+
         fmt = _plot_format(out)
-        _check_target(out, force)
+        refuse_to_clobber(out, force=force, option="--out")
         _require_matplotlib("plot")
         from dgvib import plots
 
@@ -115,9 +117,11 @@ def report_command(
     """
 
     def work() -> bytes:
+        from dgvib.fileio import refuse_to_clobber
+
         if out.suffix.lower() not in REPORT_SUFFIXES:
             raise UsageError(f"--out {os.fspath(out)}: the report is HTML; give a file name ending in .html")
-        _check_target(out, force)
+        refuse_to_clobber(out, force=force, option="--out")
         _require_matplotlib("report")
         from dgvib.report import html
 
@@ -163,17 +167,6 @@ def _plot_format(path: Path) -> str:
     if fmt not in PLOT_FORMATS:
         raise UsageError(f"--out {os.fspath(path)}: unknown format {path.suffix or '(no suffix)'!r}; use .png, .svg or .pdf")
     return fmt
-
-
-def _check_target(path: Path, force: bool) -> None:
-    """Refuse a directory, and an existing file without --force, before any work."""
-    from dgvib.errors import InputError
-
-    name = os.fspath(path)
-    if os.path.isdir(name):
-        raise InputError("is a directory; give a file name for --out", file=name, code="E001")
-    if os.path.exists(name) and not force:
-        raise InputError("exists; not overwritten (use --force to replace it)", file=name, code="E001")
 
 
 def _require_matplotlib(command: str) -> None:

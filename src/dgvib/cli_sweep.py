@@ -101,9 +101,8 @@ def sweep_command(
         except InputError as exc:
             typer.echo(f"dgvib: {exc} [{exc.code}]", err=True)
             raise typer.Exit(2) from None
-    lo, hi = result.rated_rpm * (1 - result.separation), result.rated_rpm * (1 + result.separation)
-    in_band = [p for p in result.peaks if lo <= p.rpm <= hi]
-    raise typer.Exit(1 if in_band and not exit_zero else 0)
+    resonant = any(result.in_band(p.rpm) for p in result.peaks)
+    raise typer.Exit(1 if resonant and not exit_zero else 0)
 
 
 def _speed(text: str, option: str) -> float:

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Literal
 
 import numpy as np
@@ -23,7 +24,7 @@ from numpy.typing import ArrayLike, NDArray
 from dgvib.config.locate import line_of
 from dgvib.config.model import Machine
 from dgvib.errors import InputError, ModelError
-from dgvib.physics import frame, reduced, response
+from dgvib.physics import frame, modal, reduced, response
 from dgvib.result import ROTOR
 
 FloatArray = NDArray[np.float64]
@@ -103,6 +104,26 @@ def bending_modes(machine: Machine, points: Sequence[float] | FloatArray, count:
         m1=r[:, 0] @ mass @ g,
         m2=r[:, 1] @ mass @ g,
     )
+
+
+def coordinate_names(bending: int) -> tuple[str, ...]:
+    """Names of the reduced model's coordinates: bending, bending 2 …, bounce, pitch."""
+    return ("bending", *(f"bending {k}" for k in range(2, bending + 1)), "bounce", "pitch")
+
+
+@dataclass(frozen=True)
+class CoupledModes:
+    """Natural modes of the undamped reduced model, K_r·a = p²·M_r·a.
+
+    p: ascending [rad/s]; vectors: mass-normalised columns; shares[i, j]: share
+    of coordinate i in the kinetic energy of mode j; names: each mode's
+    dominant coordinate (:func:`coordinate_names`).
+    """
+
+    p: FloatArray
+    vectors: FloatArray
+    shares: FloatArray
+    names: tuple[str, ...]
 
 
 Kind = Literal["unbalance", "force", "moment"]
@@ -197,6 +218,24 @@ class MountedSet:
     mr: FloatArray
     harmonics: tuple[Harmonic, ...]
     rated_rpm: float
+
+    @cached_property
+    def coupled(self) -> CoupledModes:
+        """The coupled natural modes, solved once.
+
+        Raises
+        ------
+        ModelError
+            When the reduced stiffness is not positive definite.
+        """
+        try:
+            p, vectors = reduced.natural_frequencies(self.kr_undamped, self.mr)
+        except np.linalg.LinAlgError:
+            raise ModelError("the reduced stiffness matrix is not positive definite: the mounts do not hold the frame", key="mounts") from None
+        shares = modal.kinetic_energy_shares(vectors, self.mr)
+        coordinates = coordinate_names(self.modes.count)
+        names = tuple(coordinates[int(np.argmax(shares[:, j]))] for j in range(p.size))
+        return CoupledModes(p, vectors, shares, names)
 
     @property
     def centre_of_mass(self) -> float:

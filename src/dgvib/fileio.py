@@ -8,6 +8,19 @@ import tempfile
 from dgvib.errors import InputError
 
 
+def refuse_to_clobber(path: str | os.PathLike[str], *, force: bool, option: str | None = None) -> None:
+    """Raise InputError for a directory, or an existing file unless ``force``; commands call it before any work.
+
+    ``option`` names the command-line option the path came from, for the message.
+    """
+    name = os.fspath(path)
+    if os.path.isdir(name):
+        where = f"for {option}" if option else "to write"
+        raise InputError(f"is a directory; give a file name {where}", file=name, code="E001")
+    if os.path.exists(name) and not force:
+        raise InputError("exists; not overwritten (use --force to replace it)", file=name, code="E001")
+
+
 def write_atomic(path: str | os.PathLike[str], text: str | bytes, *, force: bool = False) -> None:
     """Write ``text`` (or bytes) to ``path`` via a temporary file in the same folder and a rename.
 
@@ -20,10 +33,7 @@ def write_atomic(path: str | os.PathLike[str], text: str | bytes, *, force: bool
         When ``path`` exists and ``force`` is false, or cannot be written.
     """
     name = os.fspath(path)
-    if os.path.isdir(name):
-        raise InputError("is a directory; give a file name to write", file=name, code="E001")
-    if os.path.exists(name) and not force:
-        raise InputError("exists; not overwritten (use --force to replace it)", file=name, code="E001")
+    refuse_to_clobber(name, force=force)
     folder = os.path.dirname(os.path.abspath(name))
     try:
         fd, tmp = tempfile.mkstemp(prefix=".dgvib-", suffix=".tmp", dir=folder)

@@ -247,15 +247,6 @@ def _mounted(machine: Machine, mounted: dynamics.MountedSet | None) -> dynamics.
     return mounted if mounted is not None else dynamics.mounted_set(machine)
 
 
-def _coupled(ms: dynamics.MountedSet) -> tuple[FloatArray, FloatArray]:
-    """Coupled natural frequencies [Hz] and mode vectors of the undamped reduced model."""
-    try:
-        p, vectors = reduced.natural_frequencies(ms.kr_undamped, ms.mr)
-    except np.linalg.LinAlgError:
-        raise ModelError("the reduced stiffness matrix is not positive definite: the mounts do not hold the frame", key="mounts") from None
-    return p / _TWO_PI, vectors
-
-
 def _zero_crossings(x: FloatArray, y: FloatArray) -> FloatArray:
     """Positions where y changes sign, by linear interpolation. [m]"""
     s = np.sign(y)
@@ -279,7 +270,7 @@ def modes_data(
     stations = np.asarray(fr.stations, dtype=float)
     x = np.unique(np.concatenate([np.linspace(stations[0], stations[-1], points), ms.modes.model.nodes]))
     g = ms.modes.at(x)
-    freqs, vectors = _coupled(ms)
+    freqs, vectors = ms.coupled.p / _TWO_PI, ms.coupled.vectors
     shapes = ms.rows(x) @ vectors
     scale = np.empty(freqs.size)
     for j in range(freqs.size):
@@ -323,7 +314,7 @@ def response_data(sweep: Sweep) -> ResponseData:
         mode_names=sweep.mode_names,
         rated_rpm=sweep.rated_rpm,
         separation=sep,
-        band_rpm=(sweep.rated_rpm * (1.0 - sep), sweep.rated_rpm * (1.0 + sep)),
+        band_rpm=sweep.operating_band,
         peaks=tuple(PeakMark(p.rpm, p.amplitude * 1e6, p.mode, p.harmonic, p.location) for p in sweep.peaks),
         harmonics=tuple(h[0] for h in sweep.harmonics),
         at_rated_um=float(np.interp(sweep.rated_rpm, sweep.rpm, sweep.largest)) * 1e6,
@@ -978,7 +969,7 @@ def to_bytes(fig: Figure, fmt: str) -> bytes:
 
     buffer = io.BytesIO()
     with rc_context({"svg.hashsalt": "dgvib"}):
-        fig.savefig(buffer, format=fmt, dpi=DPI, metadata=_metadata(fmt))
+        fig.savefig(buffer, format=fmt, dpi=DPI, metadata=without_dates(fmt))
     return buffer.getvalue()
 
 
@@ -1009,7 +1000,7 @@ def _pdf_pages(data: Pictures) -> bytes:
     return buffer.getvalue()
 
 
-def _metadata(fmt: str) -> dict[str, Any]:
+def without_dates(fmt: str) -> dict[str, Any]:
     """No creation dates, so the same input writes the same file."""
     if fmt == "svg":
         return {"Date": None}

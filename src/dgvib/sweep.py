@@ -18,7 +18,7 @@ from dgvib.config.locate import line_of
 from dgvib.config.model import Machine
 from dgvib.dynamics import MountedSet, mounted_set
 from dgvib.errors import ModelError
-from dgvib.physics import frame, reduced
+from dgvib.physics import frame
 
 FloatArray = NDArray[np.float64]
 
@@ -84,6 +84,16 @@ class Sweep:
     exciting_force: FloatArray
     transmissibility: FloatArray
     peaks: tuple[Peak, ...]
+
+    @property
+    def operating_band(self) -> tuple[float, float]:
+        """Speeds the natural frequencies must keep clear of: rated × (1 ± separation). [rpm]"""
+        return self.rated_rpm * (1.0 - self.separation), self.rated_rpm * (1.0 + self.separation)
+
+    def in_band(self, rpm: float) -> bool:
+        """True when ``rpm`` lies in the operating band."""
+        lo, hi = self.operating_band
+        return lo <= rpm <= hi
 
     @property
     def largest(self) -> FloatArray:
@@ -221,14 +231,8 @@ def _sweep(machine: Machine, start: float, top: float, points: int, elements: in
             f"the response to {culprit.name} overflows floating point (a value far outside engineering magnitudes)",
             key=culprit.where, line=line_of(machine.source.lines, culprit.key) if machine.source else None,
         )
-    p, vectors = reduced.natural_frequencies(ms.kr_undamped, ms.mr)
-    natural = p / (2.0 * np.pi)
-    from dgvib.analysis import coordinate_names
-    from dgvib.physics.modal import kinetic_energy_shares
-
-    names = coordinate_names(ms.modes.count)
-    shares = kinetic_energy_shares(vectors, ms.mr)
-    mode_names = tuple(f"coupled {j + 1} ({names[int(np.argmax(shares[:, j]))]})" for j in range(p.size))
+    natural = ms.coupled.p / (2.0 * np.pi)
+    mode_names = tuple(f"coupled {j + 1} ({name})" for j, name in enumerate(ms.coupled.names))
     with np.errstate(invalid="ignore", divide="ignore"):
         transmissibility = np.where(solved.exciting_force > 0, solved.hull_force / solved.exciting_force, np.nan)
     source = machine.source

@@ -210,6 +210,8 @@ def render_plot(d: Decomposition, fmt: str) -> bytes:
     from matplotlib.backends.backend_agg import FigureCanvasAgg  # type: ignore[import-not-found]
     from matplotlib.figure import Figure  # type: ignore[import-not-found]
 
+    from dgvib.plots import without_dates
+
     r = d.result
     a_phi, a_y, a_alpha = r.amplitudes
     x = np.linspace(d.start, d.start + d.length, 241)
@@ -236,14 +238,5 @@ def render_plot(d: Decomposition, fmt: str) -> bytes:
     ax.grid(True, alpha=0.3)
     fig.tight_layout()
     buffer = io.BytesIO()
-    fig.savefig(buffer, format=fmt, metadata=_metadata(fmt))
+    fig.savefig(buffer, format=fmt, metadata=without_dates(fmt))
     return buffer.getvalue()
-
-
-def _metadata(fmt: str) -> dict[str, Any]:
-    """No creation dates, so the same input writes the same file."""
-    if fmt == "svg":
-        return {"Date": None}
-    if fmt == "pdf":
-        return {"CreationDate": None}
-    return {}

@@ -275,12 +275,12 @@ def _static(r: Result) -> str:
 def _peaks(sweep: Sweep | None, note: str) -> str:
     if sweep is None:
         return f"<p>No run-up response: {_e(note)}</p>" if note else ""
-    lo, hi = sweep.rated_rpm * (1 - sweep.separation), sweep.rated_rpm * (1 + sweep.separation)
+    lo, hi = sweep.operating_band
     if not sweep.peaks:
         return "<p>No resonance peak in the speed range.</p>"
     rows = []
     for p in sweep.peaks:
-        inside = lo <= p.rpm <= hi
+        inside = sweep.in_band(p.rpm)
         rows.append(("fail" if inside else "", [
             f"{p.rpm:.1f}", f"{p.amplitude * 1e6:.3g}", _e(p.location), _e(p.harmonic), f"{p.frequency_hz:.3f}",
             _e(p.mode), f"{p.natural_frequency_hz:.3f}", "IN the operating band" if inside else "outside",

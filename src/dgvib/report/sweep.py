@@ -98,7 +98,7 @@ def render_text(s: Sweep, file: IO[str], *, color: bool, width: int | None = Non
 
     console = Console(file=file, force_terminal=color, no_color=not color, color_system="auto" if color else None,
                       highlight=False, width=width or (None if color else 120), emoji=False, soft_wrap=True)
-    band = (s.rated_rpm * (1 - s.separation), s.rated_rpm * (1 + s.separation))
+    band = s.operating_band
     console.print(f"[bold]{escape(s.machine)}[/]  ({escape(s.file or '<machine>')})")
     console.print(
         f"  damped response {s.rpm[0]:.0f}-{s.rpm[-1]:.0f} rpm, rated {s.rated_rpm:.0f} rpm "
@@ -113,7 +113,7 @@ def render_text(s: Sweep, file: IO[str], *, color: bool, width: int | None = Non
         table.add_column(name, justify="right", no_wrap=True)
     for i in range(s.rpm.size):
         t = float(s.transmissibility[i])
-        in_band = band[0] <= s.rpm[i] <= band[1]
+        in_band = s.in_band(float(s.rpm[i]))
         table.add_row(
             f"{s.rpm[i]:.0f}" + (" *" if in_band else ""),
             f"{s.largest[i] * 1e6:.3g}",
@@ -131,7 +131,7 @@ def render_text(s: Sweep, file: IO[str], *, color: bool, width: int | None = Non
     for name in ("rpm", "amplitude µm r.m.s.", "at", "load", "Hz", "mode", "mode Hz", ""):
         peaks.add_column(name, justify="right" if name in ("rpm", "amplitude µm r.m.s.", "Hz", "mode Hz") else "left", no_wrap=True)
     for p in s.peaks:
-        warn = "[bold red]in operating band[/]" if band[0] <= p.rpm <= band[1] else ""
+        warn = "[bold red]in operating band[/]" if s.in_band(p.rpm) else ""
         peaks.add_row(f"{p.rpm:.0f}", f"{p.amplitude * 1e6:.3g}", escape(p.location), escape(p.harmonic),
                       f"{p.frequency_hz:.2f}", escape(p.mode), f"{p.natural_frequency_hz:.2f}", warn)
     console.print(peaks)
