@@ -358,3 +358,32 @@ def test_text_report_with_three_bending_modes(tmp_path: Path):
     result = CliRunner().invoke(app, ["check", str(path)], env={"NO_COLOR": "1"})
     assert result.exit_code == 0, result.output
     assert "bending 3" in result.stdout
+
+
+# --- the first mode the reduced model leaves out --------------------------------------------
+
+BETA3 = 10.99560784  # third root of cos βL·cosh βL = 1
+
+
+@pytest.mark.parametrize(("n", "beta"), [(1, BETA2), (2, BETA3)])
+def test_first_mode_left_out_is_the_next_free_free_mode(n: int, beta: float) -> None:
+    # On very soft mounts the full FE beam's (N + 3)-th frequency is the (N + 1)-th free–free bending mode.
+    doc = config("uniform-beam.toml")
+    doc["model"] = {"bending_modes": n}
+    for m in doc["mounts"]:
+        m["stiffness"] *= 1e-2
+    r = dgvib.analyse(load_dict(doc))
+    assert_allclose(TWO_PI * r.frequencies.next_full_fe, beta**2 * np.sqrt(EJ / (MU * L**4)), rtol=1e-5)
+
+
+def test_report_says_when_the_paper_model_is_not_enough() -> None:
+    # An excitation near the second bending mode (98.16 Hz), outside the N = 1 model: the report says so.
+    doc = config("uniform-beam.toml")
+    doc["excitations"] = [{"name": "probe", "frequency": 90.0}]
+    f = load_dict(doc)
+    out = CliRunner().invoke(app, ["check", "-", "--stdin-filename", "probe.toml"], input=tomli_w.dumps(doc))
+    assert "set [model] bending_modes = 2 to check it" in out.stdout, out.output
+    r = dgvib.analyse(f)
+    assert abs(r.frequencies.next_full_fe - 90.0) < 0.2 * 90.0
+    clear = CliRunner().invoke(app, ["check", str(CONFIGS / "uniform-beam.toml")])
+    assert "1 bending mode enough" in clear.stdout

@@ -218,3 +218,15 @@ def test_a_wide_range_still_finds_the_narrow_peaks() -> None:
     near, wide = sweep(machine), sweep(machine, 0.0, 1e5, 3)
     assert [p.rpm for p in near.peaks] == pytest.approx([p.rpm for p in wide.peaks][: len(near.peaks)], rel=1e-7)
     assert CliRunner().invoke(app, ["sweep", str(RESONANT), "--to", "2e6"]).exit_code == 2
+
+
+def test_velocity_of_one_harmonic_is_omega_times_displacement() -> None:
+    # The rotor alone: every location's velocity r.m.s. is 2π·(n/60)·displacement r.m.s.
+    s = sweep(dgvib.load(RESONANT), 100.0, 900.0, 9)
+    omega = 2 * math.pi * s.rpm / 60
+    np.testing.assert_allclose(s.velocity, omega[:, None] * s.displacement, rtol=1e-12)
+    # Two orders: sqrt(Σ (ω_k·d_k)²/2) lies between ω_1·d and ω_2·d of the combined displacement.
+    both = sweep(dgvib.load(NINE), 100.0, 900.0, 9)
+    w = 2 * math.pi * both.rpm[:, None] / 60
+    assert np.all(both.velocity >= w * both.displacement * (1 - 1e-12))
+    assert np.all(both.velocity <= 2 * w * both.displacement * (1 + 1e-12))

@@ -237,7 +237,7 @@ def _reduction(console: Any, r: Result, separation: float) -> None:
         console.print(
             f"  [{_STATUS_STYLE['fail']}]note[/]: the full FE beam has a mode at {f.next_full_fe:.2f} Hz that the reduced "
             f"model leaves out, within ±{separation:.0%} of {_escape(name)} ({hz:.2f} Hz): "
-            f"set [model] bending_modes = {r.bending_modes + 1} to check it"
+            f"set {_escape('[model]')} bending_modes = {r.bending_modes + 1} to check it"
         )
     else:
         console.print(
