@@ -31,8 +31,8 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import tomli_w  # noqa: E402
 
 import dgvib  # noqa: E402
-from dgvib import selection  # noqa: E402
-from dgvib.config.catalogue import load_catalogue, merge  # noqa: E402
+from dgvib.analysis import selection  # noqa: E402
+from dgvib.io.catalogue import load_catalogue, merge  # noqa: E402
 
 TARGET_RATE = 2_000_000
 TARGET_RATIO = 40.0

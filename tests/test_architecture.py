@@ -38,7 +38,7 @@ def test_physics_imports_only_numpy(module: str) -> None:
 def test_physics_import_pulls_in_no_front_end() -> None:
     code = (
         "import sys, dgvib.physics.frame, dgvib.physics.modal, dgvib.physics.response, dgvib.physics.criteria\n"
-        "bad = [m for m in ('typer', 'rich', 'pydantic', 'pint', 'dgvib.config', 'dgvib.cli') if m in sys.modules]\n"
+        "bad = [m for m in ('typer', 'rich', 'pydantic', 'pint', 'dgvib.io', 'dgvib.cli') if m in sys.modules]\n"
         "print(bad)"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout

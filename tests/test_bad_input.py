@@ -258,7 +258,7 @@ def error_of(result: Result) -> dict[str, object]:
 
 def test_file_over_10_mb_is_refused_before_parsing(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """A valid machine padded with comments to 11 MiB: refused by size, the parser never runs."""
-    import dgvib.config.loader as loader
+    import dgvib.io.loader as loader
 
     def no_parse(*args: object, **kwargs: object) -> None:
         raise AssertionError("the parser ran on a file over the size limit")

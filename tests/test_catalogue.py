@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import dgvib
-from dgvib.config.catalogue import (
+from dgvib.io.catalogue import (
     DEFAULT_DYNAMIC_RATIO,
     Catalogue,
     CatalogueMount,

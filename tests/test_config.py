@@ -655,7 +655,7 @@ def test_examples_load():
 @pytest.mark.parametrize("name", sorted(p.name for p in Path(__file__).resolve().parents[1].joinpath("configs").glob("*.toml")))
 def test_table_lines_agree_with_key_lines(name):
     """The cheap header scan used for check locations gives the same lines as the full locator."""
-    from dgvib.config.locate import key_lines, table_lines
+    from dgvib.io.locate import key_lines, table_lines
 
     text = (Path(__file__).resolve().parents[1] / "configs" / name).read_text(encoding="utf-8")
     tables = table_lines(text)

@@ -27,10 +27,10 @@ from typer.testing import CliRunner
 
 import dgvib
 from conftest import uniform_mode
-from dgvib.analysis import bending_mode
-from dgvib.cli_decompose import decompose_command
-from dgvib.measurements import loads_survey, parse_number
-from dgvib.physics import decompose as phys
+from dgvib.analysis.check import bending_mode
+from dgvib.cli.decompose import decompose_command
+from dgvib.io.survey import loads_survey, parse_number
+from dgvib.physics import shape_fit as phys
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "configs" / "measurements" / "paper-720rpm.csv"
@@ -561,7 +561,7 @@ def test_mac_and_scale_factor_closed_forms() -> None:
 
 
 def test_model_response_at_rotor_speed_is_the_check_response() -> None:
-    from dgvib.decomposition import model_response
+    from dgvib.analysis.decomposition import model_response
 
     machine = dgvib.load(GENSET)
     bm = bending_mode(machine, [*(m.x for m in machine.mounts), machine.rotor.x])
@@ -572,7 +572,7 @@ def test_model_response_at_rotor_speed_is_the_check_response() -> None:
 
 def model_survey(tmp_path: Path, factor: complex, with_phase: bool) -> tuple[Path, np.ndarray]:
     """Velocity r.m.s. [mm/s] at 12 Hz, = factor × the model's displacement converted by hand."""
-    from dgvib.decomposition import model_response
+    from dgvib.analysis.decomposition import model_response
 
     machine = dgvib.load(GENSET)
     bm = bending_mode(machine, [*(m.x for m in machine.mounts), machine.rotor.x])

@@ -1,4 +1,4 @@
-"""``[[excitations]]`` as loads: vertical forces and pitching couples (dynamics.py, physics/reduced.py).
+"""``[[excitations]]`` as loads: vertical forces and pitching couples (mounted.py, physics/reduced.py).
 
 References, none of them the code under test: the rotor unbalance (a force of the same
 size at the same point is the same load); virtual work of a couple as the limit of two
@@ -24,7 +24,7 @@ from typer.testing import CliRunner
 
 import dgvib
 from conftest import BETA1, BETA2, CONFIGS, all_frequencies, load_dict, mirrored
-from dgvib import dynamics
+from dgvib.model import mounted
 from dgvib.cli import app
 from dgvib.physics import reduced
 
@@ -105,7 +105,7 @@ def free_free_slope(beta: float, xi: float) -> float:
     return float(0.5 * beta / L * (np.sinh(b) - np.sin(b) - sigma * (np.cosh(b) + np.cos(b))))
 
 
-def pair_load(ms: dynamics.MountedSet, moment: float, x: float, d: float) -> np.ndarray:
+def pair_load(ms: mounted.MountedSet, moment: float, x: float, d: float) -> np.ndarray:
     """Generalised force of +M0/d at x + d/2 and −M0/d at x − d/2, from the rows ψ."""
     rows = ms.rows([x - d / 2, x + d / 2])
     return (moment / d) * (rows[1] - rows[0])
@@ -113,7 +113,7 @@ def pair_load(ms: dynamics.MountedSet, moment: float, x: float, d: float) -> np.
 
 def test_couple_is_the_limit_of_a_force_pair():
     m0, x = 2.0e4, 3.0
-    ms = dynamics.mounted_set(load_dict(config("uniform-beam.toml", [couple("couple", m0, x)], bending_modes=2)))
+    ms = mounted.mounted_set(load_dict(config("uniform-beam.toml", [couple("couple", m0, x)], bending_modes=2)))
     h = ms.harmonics[-1]
     q = ms.load(h, [ms.rated_rpm])[0]
     # Virtual work on y' = Σ g_k'·φ_k + α: (M0 g_1'(x), M0 g_2'(x), 0, M0), the slopes from
@@ -137,7 +137,7 @@ def test_couple_is_the_limit_of_a_force_pair():
 
 def test_couple_pair_limit_on_a_nonuniform_frame():
     m0, x = 2.0e4, 4.0
-    ms = dynamics.mounted_set(load_dict(config("genset-9l-720.toml", [couple("couple", m0, x)], bending_modes=4)))
+    ms = mounted.mounted_set(load_dict(config("genset-9l-720.toml", [couple("couple", m0, x)], bending_modes=4)))
     q = ms.load(ms.harmonics[-1], [ms.rated_rpm])[0]
     # Curvature of the FE shapes jumps a little at nodes, so below d ~ one element the
     # central difference converges as d·(jump) instead of d²: measured 3e-6 at d = 6 mm.
@@ -149,7 +149,7 @@ def test_couple_pair_limit_on_a_nonuniform_frame():
 # --- 3. the static limit ----------------------------------------------------------------------
 
 
-def hull_moment(ms: dynamics.MountedSet, amplitudes: np.ndarray) -> complex:
+def hull_moment(ms: mounted.MountedSet, amplitudes: np.ndarray) -> complex:
     """Moment Σ n_i F_i (x_i − x_c) of the mount forces on the hull, n_i mounts of force F_i per entry."""
     return complex((ms.counts * ms.mount_forces(amplitudes)) @ (ms.mount_x - ms.centre_of_mass))
 
@@ -158,9 +158,9 @@ def hull_moment(ms: dynamics.MountedSet, amplitudes: np.ndarray) -> complex:
 @given(x=st.floats(0.0, 10.8), kind=st.sampled_from(["force", "moment"]), n=st.integers(1, 4))
 def test_static_limit_transmits_the_load(x, kind, n):
     machine = load_dict(config("genset-9l-720.toml", bending_modes=n))  # η = 0.1 at every mount
-    ms = dynamics.mounted_set(machine)
+    ms = mounted.mounted_set(machine)
     size = 5e3
-    h = dynamics.Harmonic("load", kind, size, x, 1.0, None, "constant")
+    h = mounted.Harmonic("load", kind, size, x, 1.0, None, "constant")
     q = ms.load(h, [720.0])[0]
     arm = x - ms.centre_of_mass
     # Statics: the mounts carry the load, F into the hull with moment F·(x − x_c); a couple
@@ -197,21 +197,21 @@ def test_speed_laws(rpm, amplitude, kind, order):
     n = np.array(rpm)
     rated = 720.0
     fixed = 37.0 if order is None else None
-    quadratic = dynamics.Harmonic("q", kind, amplitude, 3.0, order, fixed, "quadratic")
-    constant = dynamics.Harmonic("c", kind, amplitude, 3.0, order, fixed, "constant")
+    quadratic = mounted.Harmonic("q", kind, amplitude, 3.0, order, fixed, "quadratic")
+    constant = mounted.Harmonic("c", kind, amplitude, 3.0, order, fixed, "constant")
     assert_allclose(quadratic.load_at(n, rated), amplitude * (n / rated) ** 2, rtol=1e-15)
     assert_allclose(constant.load_at(n, rated), amplitude, rtol=1e-15)
     assert_allclose(quadratic.load_at(rated, rated), amplitude, rtol=1e-15)
     assert_allclose(quadratic.frequency_at(n), 37.0 if order is None else order * n / 60, rtol=1e-15)
     # Amplitudes: the loads differ by (n/n_rated)² at the same frequency, so the
     # responses do too (η = 0.1: no resonance makes them singular).
-    ms = dynamics.mounted_set(load_dict(config("genset-9l-720.toml", bending_modes=2)))
+    ms = mounted.mounted_set(load_dict(config("genset-9l-720.toml", bending_modes=2)))
     aq, ac = ms.amplitudes(quadratic, n), ms.amplitudes(constant, n)
     assert_allclose(aq, ac * ((n / rated) ** 2)[:, None], rtol=1e-12, atol=0)
 
 
 def test_unbalance_speed_law_is_u_omega_squared(genset):
-    ms = dynamics.mounted_set(genset)
+    ms = mounted.mounted_set(genset)
     rotor = ms.harmonics[0]
     n = np.array([300.0, 720.0, 1000.0])
     u = rotor.amplitude  # kg·m
@@ -236,7 +236,7 @@ def rms_rtol(derivative: int, f: float) -> float:
 @SETTINGS
 @given(a=complex_amplitudes, f=frequencies, derivative=st.sampled_from([0, 1, 2]))
 def test_rms_of_one_harmonic(a, f, derivative):
-    got = dynamics.overall_rms(np.array([a]), np.array([f]), derivative)
+    got = mounted.overall_rms(np.array([a]), np.array([f]), derivative)
     assert_allclose(got, abs(a) * (TWO_PI * f) ** derivative / np.sqrt(2), rtol=rms_rtol(derivative, f))
 
 
@@ -246,20 +246,20 @@ def test_rms_of_one_harmonic(a, f, derivative):
 def test_rms_of_two_harmonics(a, b, f, ratio, derivative):
     g = f * ratio
     amps = np.array([a, b])
-    got = dynamics.overall_rms(amps, np.array([f, g]), derivative)
+    got = mounted.overall_rms(amps, np.array([f, g]), derivative)
     # Distinct frequencies: uncorrelated, sqrt((A² + B²)/2) of the derivatives (×ω each).
     wa, wb = (TWO_PI * f) ** derivative, (TWO_PI * g) ** derivative
     rtol = rms_rtol(derivative, f)
     assert_allclose(got, np.sqrt(((wa * abs(a)) ** 2 + (wb * abs(b)) ** 2) / 2), rtol=rtol, atol=1e-300)
     # The same frequency: magnitudes add first (phase unknown, the worst case).
-    same = dynamics.overall_rms(amps, np.array([f, f]), derivative)
+    same = mounted.overall_rms(amps, np.array([f, f]), derivative)
     assert_allclose(same, wa * (abs(a) + abs(b)) / np.sqrt(2), rtol=rtol, atol=1e-300)
     # Worst case bounds every actual phase: |A + B e^{iθ}| ≤ |A| + |B|.
     assert same * (1 + rtol) >= wa * abs(a + b) / np.sqrt(2)
     # Order of the harmonics does not matter; points broadcast along the other axes.
-    assert_allclose(dynamics.overall_rms(amps[::-1], np.array([g, f]), derivative), got, rtol=1e-14)
+    assert_allclose(mounted.overall_rms(amps[::-1], np.array([g, f]), derivative), got, rtol=1e-14)
     grid = np.stack([amps, 2 * amps], axis=1)  # two points
-    assert_allclose(dynamics.overall_rms(grid, np.array([f, g]), derivative), [got, 2 * got], rtol=1e-14, atol=1e-300)
+    assert_allclose(mounted.overall_rms(grid, np.array([f, g]), derivative), [got, 2 * got], rtol=1e-14, atol=1e-300)
 
 
 # --- 6. ISO 8528-9 over all harmonics ---------------------------------------------------------
@@ -308,7 +308,7 @@ def test_iso_evaluation_combines_all_harmonics(order):
         if order != 1.0:
             assert v < vr + ve  # the r.s.s. rule is not the magnitude sum
     # At the frame ends and mounts, from the complex response of each harmonic.
-    ms = dynamics.mounted_set(machine)
+    ms = mounted.mounted_set(machine)
     points = both.iso8528.points
     fr = machine.frame
     assert [p["x"] for p in points] == [fr.stations[0], *(m.x for m in machine.mounts), fr.stations[-1]]
@@ -417,7 +417,7 @@ def test_mirror_symmetry_with_excitations(n, kind, station, order, amount):
         assert_allclose(hb.hull_force, ha.hull_force, rtol=1e-7, atol=1e-7 * scale)
     # The complex response mirrors: y'(L − x) = y(x) for a force; a positive couple seen
     # in the mirror turns the other way, so y'(L − x) = −y(x).
-    ma, mb = dynamics.mounted_set(load_dict(doc)), dynamics.mounted_set(load_dict(flipped))
+    ma, mb = mounted.mounted_set(load_dict(doc)), mounted.mounted_set(load_dict(flipped))
     ya = ma.deflection(ma.amplitudes(ma.harmonics[-1], [720.0])[0], ma.mount_x)
     yb = mb.deflection(mb.amplitudes(mb.harmonics[-1], [720.0])[0], mb.mount_x)
     sign = 1.0 if kind == "force" else -1.0

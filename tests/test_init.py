@@ -8,8 +8,8 @@ import tomllib
 import pytest
 
 import dgvib
-from dgvib.config.schema import machine_schema
-from dgvib.config.template import template
+from dgvib.io.schema import machine_schema
+from dgvib.io.template import template
 
 
 def test_template_validates() -> None:

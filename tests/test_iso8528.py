@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dgvib.physics import iso8528
-from dgvib.physics.iso8528 import (
+from dgvib.standards import iso8528
+from dgvib.standards.iso8528 import (
     ISO8528_TABLE,
     acceleration_from_displacement,
     acceleration_from_velocity,

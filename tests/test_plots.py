@@ -1,6 +1,6 @@
 """The pictures and the HTML report: the plotted data equal the computed data, and the commands work.
 
-The data functions of :mod:`dgvib.plots` are compared with the analysis they
+The data functions of :mod:`dgvib.plot.figures` are compared with the analysis they
 draw (BendingModes, the reduced eigenproblem, Sweep, Result, an independent
 analyse of a scaled machine); the drawn Figures are checked to carry exactly
 those arrays; the HTML page is checked to be self-contained and escaped; the
@@ -23,10 +23,11 @@ from numpy.testing import assert_allclose
 from typer.testing import CliRunner
 
 import dgvib
-from dgvib import dynamics, plots
+from dgvib.model import mounted
+from dgvib.plot import figures as plots
 from dgvib.physics import reduced
-from dgvib.result import ROTOR
-from dgvib.sweep import sweep
+from dgvib.analysis.result import ROTOR
+from dgvib.analysis.runup import sweep
 
 pytest.importorskip("matplotlib")
 
@@ -71,7 +72,7 @@ def _by_label(ax, label: str):
 
 
 def test_modes_g_is_the_bending_mode(genset: dgvib.Machine) -> None:
-    ms = dynamics.mounted_set(genset)
+    ms = mounted.mounted_set(genset)
     d = plots.modes_data(genset, mounted=ms)
     assert_allclose(d.g, ms.modes.at(d.x), rtol=0, atol=1e-14)
     assert_allclose(d.bending_hz, np.sqrt(ms.modes.C / ms.modes.M) / (2 * np.pi), rtol=RTOL)
@@ -84,7 +85,7 @@ def test_modes_g_is_the_bending_mode(genset: dgvib.Machine) -> None:
 
 
 def test_coupled_shapes_are_the_eigenvectors(genset: dgvib.Machine) -> None:
-    ms = dynamics.mounted_set(genset)
+    ms = mounted.mounted_set(genset)
     result = dgvib.analyse(genset)
     d = plots.modes_data(genset, result, mounted=ms)
     p, vectors = reduced.natural_frequencies(ms.kr_undamped, ms.mr)
@@ -341,7 +342,7 @@ def test_html_iso_and_harmonics(genset: dgvib.Machine) -> None:
 
 
 def make_app() -> typer.Typer:
-    from dgvib.cli_plot import PLOT_EPILOG, REPORT_EPILOG, plot_command, report_command
+    from dgvib.cli.pictures import PLOT_EPILOG, REPORT_EPILOG, plot_command, report_command
 
     app = typer.Typer(add_completion=False, rich_markup_mode=None, pretty_exceptions_enable=False)
     app.command("plot", epilog=PLOT_EPILOG)(plot_command)
@@ -434,14 +435,14 @@ def test_help_teaches_with_examples() -> None:
 
 
 def test_imports_stay_lazy() -> None:
-    """dgvib.plots needs no matplotlib until it draws; the command module needs no numpy for --help."""
+    """dgvib.plot.figures needs no matplotlib until it draws; the command module needs no numpy for --help."""
     import subprocess
 
     def loaded(code: str) -> str:
         return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
 
-    assert loaded("import sys, dgvib.plots, dgvib.report.html, dgvib.cli_plot; print('matplotlib' in sys.modules)") == "False"
-    assert loaded("import sys, dgvib.cli_plot; print('numpy' in sys.modules or 'pydantic' in sys.modules)") == "False"
+    assert loaded("import sys, dgvib.plot.figures, dgvib.report.html, dgvib.cli.pictures; print('matplotlib' in sys.modules)") == "False"
+    assert loaded("import sys, dgvib.cli.pictures; print('numpy' in sys.modules or 'pydantic' in sys.modules)") == "False"
 
 
 def test_same_input_same_file(resonant: dgvib.Machine, resonant_result) -> None:

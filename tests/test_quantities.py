@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from dgvib.config.quantities import KINDS, _fast_convert, _pint_convert, convert
+from dgvib.io.units import KINDS, _fast_convert, _pint_convert, convert
 
 EVERYDAY = [
     ("720 rpm", "speed", 720.0),

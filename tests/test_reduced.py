@@ -1,4 +1,4 @@
-"""The reduced model with N bending modes, ``[model] bending_modes = N`` (physics/reduced.py, dynamics.py).
+"""The reduced model with N bending modes, ``[model] bending_modes = N`` (physics/reduced.py, mounted.py).
 
 References, none of them the code under test: the paper's 3-DOF matrices (eq. 24–25,
 physics/modal.py) for N = 1; the Ritz bounds of the full FE beam on springs; closed-form
@@ -24,7 +24,7 @@ from typer.testing import CliRunner
 
 import dgvib
 from conftest import BETA2, CONFIGS, load_dict, uniform_mode, uniform_mode_slope
-from dgvib import dynamics
+from dgvib.model import mounted
 from dgvib.cli import app
 from dgvib.physics import frame, modal, reduced
 
@@ -232,7 +232,7 @@ def test_s204_can_be_waived():
 
 def test_bending_modes_are_mass_orthogonal(genset):
     points = [m.x for m in genset.mounts] + [genset.rotor.x]
-    bm = dynamics.bending_modes(genset, points, 4)
+    bm = mounted.bending_modes(genset, points, 4)
     fm = bm.model
     length = genset.frame.length
     assert bm.count == 4
@@ -254,13 +254,13 @@ def test_bending_modes_are_mass_orthogonal(genset):
     assert np.all(w[0] > 0)
     assert np.all(np.diff(bm.C / bm.M) > 0)
     # The first mode does not depend on how many are asked for.
-    one = dynamics.bending_modes(genset, points, 1)
+    one = mounted.bending_modes(genset, points, 1)
     assert_allclose(one.g[:, 0], bm.g[:, 0], atol=1e-9)
     assert_allclose(one.C[0] / one.M[0], bm.C[0] / bm.M[0], rtol=1e-11)
 
 
 def test_uniform_free_free_modes_closed_form(uniform_config):
-    bm = dynamics.bending_modes(uniform_config, [1.0, 9.0], 4)
+    bm = mounted.bending_modes(uniform_config, [1.0, 9.0], 4)
     beta = free_free_roots(4)
     # βL of Blevins (conftest.BETA2) and the root found here agree to the 10 digits given.
     assert_allclose(beta[1], BETA2, rtol=1e-10)
@@ -281,7 +281,7 @@ def test_uniform_free_free_modes_closed_form(uniform_config):
 # --- forced response against the full FE beam on springs ---------------------------------
 
 
-def full_fe_deflection(machine: dgvib.Machine, ms: dynamics.MountedSet, harmonic: dynamics.Harmonic,
+def full_fe_deflection(machine: dgvib.Machine, ms: mounted.MountedSet, harmonic: mounted.Harmonic,
                        rpm: float, elements: int = 192) -> tuple[np.ndarray, complex]:
     """Deflection at the mounts and net hull force of the full FE beam on complex springs.
 
@@ -330,7 +330,7 @@ def test_forced_response_converges_to_full_fe(genset, load):
     rpm = machine.rotor.speed
     errors, hull = {}, {}
     for n in (1, 2, 4):
-        ms = dynamics.mounted_set(machine, bending=n)
+        ms = mounted.mounted_set(machine, bending=n)
         h = ms.harmonics[0 if load == "unbalance" else -1]
         assert h.kind == ("unbalance" if load == "unbalance" else "moment")
         y_fe, hull_fe = full_fe_deflection(machine, ms, h, rpm)

@@ -31,8 +31,8 @@ import pytest
 import tomli_w
 
 import dgvib
-from dgvib.config.schema import DRAFT, QUANTITY_PATTERN, machine_schema, schema_text
-from dgvib.config.template import template
+from dgvib.io.schema import DRAFT, QUANTITY_PATTERN, machine_schema, schema_text
+from dgvib.io.template import template
 from dgvib.errors import InputError
 
 jsonschema = pytest.importorskip("jsonschema")
@@ -514,7 +514,7 @@ def test_round_trip_and_deterministic(schema: dict[str, Any]) -> None:
     assert text.isascii()
     env = {**os.environ, "PYTHONHASHSEED": "12345"}
     fresh = subprocess.run(
-        [sys.executable, "-c", "import sys; from dgvib.config.schema import schema_text; sys.stdout.write(schema_text())"],
+        [sys.executable, "-c", "import sys; from dgvib.io.schema import schema_text; sys.stdout.write(schema_text())"],
         capture_output=True, text=True, env=env, check=True, timeout=60,
     ).stdout
     assert fresh == text

@@ -27,9 +27,9 @@ from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 import dgvib
-from dgvib import selection
+from dgvib.analysis import selection
 from dgvib.cli import app
-from dgvib.config.catalogue import load_catalogue, merge
+from dgvib.io.catalogue import load_catalogue, merge
 from dgvib.physics import modal, response
 
 ROOT = Path(__file__).resolve().parents[1]

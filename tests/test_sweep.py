@@ -16,7 +16,7 @@ from typer.testing import CliRunner
 
 import dgvib
 from dgvib.cli import app
-from dgvib.sweep import sweep
+from dgvib.analysis.runup import sweep
 
 CONFIGS = Path(__file__).resolve().parent.parent / "configs"
 NINE = CONFIGS / "genset-9l-720.toml"

@@ -19,18 +19,18 @@ __version__ = "0.1.0"
 __all__ = ["InputError", "Machine", "Result", "__version__", "analyse", "load", "loads"]
 
 if TYPE_CHECKING:
-    from dgvib.analysis import analyse
-    from dgvib.config import Machine, load, loads
+    from dgvib.analysis.check import analyse
+    from dgvib.io import Machine, load, loads
     from dgvib.errors import InputError
-    from dgvib.result import Result
+    from dgvib.analysis.result import Result
 
 _LAZY = {
-    "analyse": "dgvib.analysis",
-    "load": "dgvib.config",
-    "loads": "dgvib.config",
-    "Machine": "dgvib.config",
+    "analyse": "dgvib.analysis.check",
+    "load": "dgvib.io",
+    "loads": "dgvib.io",
+    "Machine": "dgvib.io",
     "InputError": "dgvib.errors",
-    "Result": "dgvib.result",
+    "Result": "dgvib.analysis.result",
 }
 
 

@@ -1,6 +1,6 @@
 """The design-review report of ``dgvib report``: one self-contained HTML page.
 
-Inline CSS, the pictures as inline SVG (:mod:`dgvib.plots`), no scripts, no
+Inline CSS, the pictures as inline SVG (:mod:`dgvib.plot.figures`), no scripts, no
 links, no network: the file can be mailed, archived and opened offline. Every
 string that comes from the machine file (names, descriptions, waiver reasons)
 is escaped with :func:`html.escape`. Amplitudes at the rated speed are 0-peak
@@ -15,12 +15,12 @@ from collections.abc import Iterable, Mapping, Sequence
 from html import escape
 from typing import TYPE_CHECKING, Any
 
-from dgvib.result import ROTOR, Check, Result
+from dgvib.analysis.result import ROTOR, Check, Result
 
 if TYPE_CHECKING:
-    from dgvib.config.model import Machine
-    from dgvib.plots import Pictures
-    from dgvib.sweep import Sweep
+    from dgvib.io.machine import Machine
+    from dgvib.plot.figures import Pictures
+    from dgvib.analysis.runup import Sweep
 
 #: The pictures of the report, in page order: (key, caption).
 PICTURES: tuple[tuple[str, str], ...] = (
@@ -336,7 +336,7 @@ def render(
     result : Result
         The analysis (:func:`dgvib.analyse`).
     svgs : mapping, optional
-        Inline ``<svg>`` elements by picture key (:data:`PICTURES`), from :func:`dgvib.plots.to_svg`.
+        Inline ``<svg>`` elements by picture key (:data:`PICTURES`), from :func:`dgvib.plot.figures.to_svg`.
     sweep : Sweep, optional
         The run-up, for the peaks table; ``sweep_note`` says why there is none.
     description : str, optional
@@ -407,16 +407,16 @@ def build(
     ModelError
         For an ill-posed model (an undamped run-up only leaves the response out).
     """
-    from dgvib import plots
+    from dgvib.plot import figures as plots
     from dgvib.errors import ModelError
 
     if result is None:
-        from dgvib.analysis import analyse
+        from dgvib.analysis.check import analyse
 
         result = analyse(machine, today=judged_on)
     note = ""
     if sweep is None:
-        from dgvib.sweep import sweep as run_sweep
+        from dgvib.analysis.runup import sweep as run_sweep
 
         try:
             sweep = run_sweep(machine, points=plots.SWEEP_POINTS)

@@ -26,7 +26,7 @@ from dgvib.errors import ERROR_CODES, InputError
 from dgvib.physics.criteria import RULES
 from dgvib.report.outcome import Outcome
 from dgvib.report.text import margin_text
-from dgvib.result import Check
+from dgvib.analysis.result import Check
 
 SCHEMA = "https://json.schemastore.org/sarif-2.1.0.json"
 VERSION = "2.1.0"

@@ -11,7 +11,7 @@ from typing import IO, Any
 
 from dgvib.physics.criteria import DEFAULT_ISOLATION_RATIO, DEFAULT_SEPARATION
 from dgvib.report.outcome import Outcome, summary
-from dgvib.result import ROTOR, Check, Result
+from dgvib.analysis.result import ROTOR, Check, Result
 
 _STATUS_STYLE = {"pass": "bold green", "fail": "bold red", "error": "bold magenta"}
 

@@ -2,7 +2,7 @@
 
 One source of truth: this model validates TOML files and notebooks' input
 alike. Quantities are stored as floats in the unit the file documents (m, kg,
-N/m, rpm, mm/s, Hz); :mod:`dgvib.analysis` converts to SI at the physics edge.
+N/m, rpm, mm/s, Hz); :mod:`dgvib.analysis.check` converts to SI at the physics edge.
 Unknown keys are errors, so a typo is never silently ignored.
 """
 
@@ -26,9 +26,9 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
-from dgvib.config.quantities import KINDS, convert
+from dgvib.io.units import KINDS, convert
 from dgvib.physics.criteria import DEFAULT_ISOLATION_RATIO, DEFAULT_LEVEL_DIFFERENCE, DEFAULT_SEPARATION, RULES_BY_CODE
-from dgvib.result import ROTOR
+from dgvib.analysis.result import ROTOR
 
 #: Longest array accepted (stations, sections, mounts, masses): far above any
 #: real frame, low enough that a runaway generated file is refused quickly.
@@ -49,15 +49,15 @@ class Source:
 
     @cached_property
     def lines(self) -> dict[tuple[str | int, ...], int]:
-        """Line of each table, key and array element (see :func:`dgvib.config.locate.key_lines`)."""
-        from dgvib.config.locate import key_lines
+        """Line of each table, key and array element (see :func:`dgvib.io.locate.key_lines`)."""
+        from dgvib.io.locate import key_lines
 
         return key_lines(self.text)
 
     @cached_property
     def tables(self) -> dict[tuple[str | int, ...], int]:
         """Line of each table header only: cheap, for locating check results."""
-        from dgvib.config.locate import table_lines
+        from dgvib.io.locate import table_lines
 
         return table_lines(self.text)
 

@@ -1,7 +1,7 @@
 """The mounted set as a linear system: N bending modes, harmonic loads, response at any speed.
 
 Orchestration over :mod:`dgvib.physics` (no I/O): turns a validated
-:class:`~dgvib.config.model.Machine` into the reduced model with
+:class:`~dgvib.io.machine.Machine` into the reduced model with
 ``[model] bending_modes`` modes (physics.md §6, :mod:`dgvib.physics.reduced`)
 and solves each harmonic load (rotor unbalance, ``[[excitations]]`` forces and
 couples) at any shaft speed. ``dgvib check`` evaluates it at the rated speed,
@@ -21,11 +21,11 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from dgvib.config.locate import line_of
-from dgvib.config.model import Machine
+from dgvib.io.locate import line_of
+from dgvib.io.machine import Machine
 from dgvib.errors import InputError, ModelError
 from dgvib.physics import frame, modal, reduced, response
-from dgvib.result import ROTOR
+from dgvib.analysis.result import ROTOR
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
@@ -335,7 +335,7 @@ def overall_rms(amplitudes: ArrayLike, frequencies_hz: ArrayLike, derivative: in
 
     Harmonics at one frequency are added in magnitude first: their phases are
     not known, so this is the worst case. Distinct frequencies then combine as
-    sqrt(Σ A²/2) (:func:`dgvib.physics.iso8528.overall_rms`, which this
+    sqrt(Σ A²/2) (:func:`dgvib.standards.iso8528.overall_rms`, which this
     extends to coinciding and zero frequencies: a sweep starts at standstill).
 
     Parameters

@@ -61,12 +61,12 @@ def sweep_command(
 
     name = os.fspath(machine)
     try:
-        from dgvib.settings import load_machine
+        from dgvib.io.settings import load_machine
 
         model = load_machine(machine)
         low = _speed(start, "--from")
         high = _speed(stop, "--to") if stop is not None else None
-        from dgvib.sweep import sweep
+        from dgvib.analysis.runup import sweep
 
         try:
             result = sweep(model, low, high, points)
@@ -78,7 +78,7 @@ def sweep_command(
         typer.echo(f"dgvib: {exc} [{exc.code}]", err=True)
         raise typer.Exit(2) from None
 
-    from dgvib.report import sweep as report
+    from dgvib.report import runup_tables as report
 
     if format is SweepFormat.json:
         text = report.render_json(result)
@@ -94,7 +94,7 @@ def sweep_command(
     if output is None:
         sys.stdout.write(text)
     else:
-        from dgvib.fileio import write_atomic
+        from dgvib.io.atomic import write_atomic
 
         try:
             write_atomic(output, text, force=force)
@@ -107,9 +107,9 @@ def sweep_command(
 
 def _speed(text: str, option: str) -> float:
     """A speed option in rpm: ``720``, ``720,5``, ``"12 Hz"``."""
-    from dgvib.config.quantities import KINDS, convert
+    from dgvib.io.units import KINDS, convert
     from dgvib.errors import InputError
-    from dgvib.measurements import decimal_comma
+    from dgvib.io.survey import decimal_comma
 
     value = decimal_comma(text)
     try:

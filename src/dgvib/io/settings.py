@@ -17,7 +17,7 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from dgvib.config.model import Criteria, Machine
+from dgvib.io.machine import Criteria, Machine
 from dgvib.errors import InputError
 
 
@@ -147,7 +147,7 @@ def load_machine(path: str | os.PathLike[str]) -> Machine:
 
     For the one-file commands (sweep, plot, report). Raises InputError.
     """
-    from dgvib.config.loader import load
+    from dgvib.io.loader import load
 
     name = os.fspath(path)
     return apply_criteria(load(name), discover(name))

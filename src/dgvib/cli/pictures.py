@@ -19,8 +19,8 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 if TYPE_CHECKING:
-    from dgvib.config.model import Machine
-    from dgvib.result import Result
+    from dgvib.io.machine import Machine
+    from dgvib.analysis.result import Result
 
 PLOT_FORMATS = ("png", "svg", "pdf")
 REPORT_SUFFIXES = (".html", ".htm")
@@ -89,12 +89,12 @@ def plot_command(
     """
 
     def work() -> bytes:
-        from dgvib.fileio import refuse_to_clobber
+        from dgvib.io.atomic import refuse_to_clobber
 
         fmt = _plot_format(out)
         refuse_to_clobber(out, force=force, option="--out")
         _require_matplotlib("plot")
-        from dgvib import plots
+        from dgvib.plot import figures as plots
 
         model = _load(machine)
         return plots.render(model, kind.value, fmt, result=_analyse(model, dt.date.today()))  # type: ignore[arg-type]
@@ -117,7 +117,7 @@ def report_command(
     """
 
     def work() -> bytes:
-        from dgvib.fileio import refuse_to_clobber
+        from dgvib.io.atomic import refuse_to_clobber
 
         if out.suffix.lower() not in REPORT_SUFFIXES:
             raise UsageError(f"--out {os.fspath(out)}: the report is HTML; give a file name ending in .html")
@@ -142,7 +142,7 @@ def _run(machine: Path, out: Path, force: bool, work: Callable[[], bytes]) -> No
     name = os.fspath(machine)
     try:
         data = work()
-        from dgvib.fileio import write_atomic
+        from dgvib.io.atomic import write_atomic
 
         write_atomic(out, data, force=force)
     except UsageError as exc:
@@ -178,15 +178,15 @@ def _require_matplotlib(command: str) -> None:
 
 def _load(path: Path) -> Machine:
     """The machine as ``dgvib check`` sees it: the project's criteria filled in (InputError if bad)."""
-    from dgvib.settings import load_machine
+    from dgvib.io.settings import load_machine
 
     return load_machine(path)
 
 
 def _analyse(machine: Machine, today: dt.date) -> Result:
     """The analysis with the project's select/ignore settings applied, as ``dgvib check`` reports it."""
-    from dgvib.analysis import analyse
-    from dgvib.settings import discover
+    from dgvib.analysis.check import analyse
+    from dgvib.io.settings import discover
 
     result = analyse(machine, today=today)
     source = machine.source

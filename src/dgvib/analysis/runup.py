@@ -1,9 +1,9 @@
 """Damped response over a range of shaft speeds (run-up), with its peaks.
 
-Orchestration over :mod:`dgvib.dynamics` (no I/O, no rendering): every harmonic
+Orchestration over :mod:`dgvib.model.mounted` (no I/O, no rendering): every harmonic
 load is solved at every speed; values combine over harmonics as overall r.m.s.
-(:func:`dgvib.dynamics.overall_rms`). Rendered by :mod:`dgvib.report.sweep`,
-drawn by :mod:`dgvib.plots`.
+(:func:`dgvib.model.mounted.overall_rms`). Rendered by :mod:`dgvib.report.runup_tables`,
+drawn by :mod:`dgvib.plot.figures`.
 """
 
 from __future__ import annotations
@@ -13,10 +13,10 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import NDArray
 
-from dgvib import dynamics
-from dgvib.config.locate import line_of
-from dgvib.config.model import Machine
-from dgvib.dynamics import MountedSet, mounted_set
+from dgvib.model import mounted
+from dgvib.io.locate import line_of
+from dgvib.io.machine import Machine
+from dgvib.model.mounted import MountedSet, mounted_set
 from dgvib.errors import ModelError
 from dgvib.physics import frame
 
@@ -151,7 +151,7 @@ def _solve(ms: MountedSet, rpm: FloatArray, x: FloatArray) -> _Solved:
     f = np.stack(freqs)  # (H, k)
     y_all, fm_all, hull_all, exc_all = np.stack(y), np.stack(fm), np.stack(hull), np.stack(exc)
     # Harmonics of one order coincide at every speed and add in magnitude (phases
-    # unknown, as in dynamics.overall_rms); a fixed frequency meets an order at one
+    # unknown, as in mounted.overall_rms); a fixed frequency meets an order at one
     # speed only, where treating the two as distinct changes nothing visible.
     keys = [("order", h.order) if h.order is not None else ("fixed", h.frequency) for h in ms.harmonics]
     distinct = list(dict.fromkeys(keys))
@@ -218,10 +218,10 @@ def sweep(
 def _sweep(machine: Machine, start: float, top: float, points: int, elements: int) -> Sweep:
     rated = machine.rotor.speed
     ms = mounted_set(machine, elements)
-    locations = dynamics.locations(machine)
+    locations = mounted.locations(machine)
     named = len(locations)
     # The named locations first, then the frame's fine points for "largest along the frame".
-    x = np.concatenate([[loc for _, loc in locations], dynamics.frame_points(ms.modes.model.nodes)])
+    x = np.concatenate([[loc for _, loc in locations], mounted.frame_points(ms.modes.model.nodes)])
     point_names = [n for n, _ in locations] + [f"x = {v:.2f} m" for v in x[named:]]
     rpm = np.linspace(start, top, points)
     solved, largest, largest_x = _solve_in_blocks(ms, rpm, x, named)

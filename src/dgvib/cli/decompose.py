@@ -74,15 +74,15 @@ def decompose_command(
             raise UsageError("give --machine FILE or --length L, not both")
         span = _length(length) if length is not None else None
         fmt = _plot_format(plot, force) if plot is not None else None
-        from dgvib.measurements import load_survey
+        from dgvib.io.survey import load_survey
 
         data = load_survey(survey)
         model = None
         if machine is not None:
-            from dgvib.config.loader import load
+            from dgvib.io.loader import load
 
             model = load(machine)
-        from dgvib.decomposition import decompose
+        from dgvib.analysis.decomposition import decompose
 
         result = decompose(data, model, span, machine_file=os.fspath(machine) if machine is not None else None)
     except UsageError as exc:
@@ -94,8 +94,8 @@ def decompose_command(
         typer.echo(f"dgvib: {exc} [{exc.code}]", err=True)
         raise typer.Exit(2) from None
 
-    from dgvib.fileio import write_atomic
-    from dgvib.report import decomposition as report
+    from dgvib.io.atomic import write_atomic
+    from dgvib.report import decomposition_tables as report
 
     if plot is not None and fmt is not None:
         try:
@@ -115,8 +115,8 @@ def decompose_command(
 
 def _length(text: str) -> float:
     """--length as metres: ``10.8``, ``10,8``, ``"10800 mm"``."""
-    from dgvib.config.quantities import KINDS, convert
-    from dgvib.measurements import decimal_comma
+    from dgvib.io.units import KINDS, convert
+    from dgvib.io.survey import decimal_comma
 
     value = decimal_comma(text)
     try:
@@ -130,8 +130,8 @@ def _length(text: str) -> float:
 
 def _plot_format(path: Path, force: bool) -> str:
     """The plot's format from its suffix; refuse an existing file and a missing matplotlib before any work."""
-    from dgvib.fileio import refuse_to_clobber
-    from dgvib.report.decomposition import PLOT_FORMATS
+    from dgvib.io.atomic import refuse_to_clobber
+    from dgvib.report.decomposition_tables import PLOT_FORMATS
 
     name = os.fspath(path)
     fmt = path.suffix.lower().lstrip(".")

@@ -11,8 +11,8 @@ from typing import Any, TypeVar
 
 from pydantic import BaseModel, ValidationError
 
-from dgvib.config.locate import Path, key_lines, line_of
-from dgvib.config.model import KeyedError, Machine, Source, toml_type
+from dgvib.io.locate import Path, key_lines, line_of
+from dgvib.io.machine import KeyedError, Machine, Source, toml_type
 from dgvib.errors import InputError
 
 ModelT = TypeVar("ModelT", bound=BaseModel)

@@ -30,10 +30,10 @@ from typing import Any
 
 import numpy as np
 
-from dgvib.config.model import Machine
+from dgvib.io.machine import Machine
 from dgvib.errors import InputError, ModelError
-from dgvib.measurements import Points, Survey
-from dgvib.result import Result
+from dgvib.io.survey import Points, Survey
+from dgvib.analysis.result import Result
 
 #: Bounds of both factors. [-]
 BOUNDS = (0.1, 10.0)
@@ -180,16 +180,16 @@ def scaled_document(document: dict[str, Any], machine: Machine, mount_factor: fl
 
 
 def _validated(document: dict[str, Any], file: str) -> Machine:
-    from dgvib.config.loader import validate
+    from dgvib.io.loader import validate
 
     return validate(document, "", file)
 
 
 def _shape(machine: Machine, survey: Survey, pts: Points) -> ShapeMatch:
     """The model's forced response at the survey's points, compared with the measurement."""
-    from dgvib.analysis import bending_mode
-    from dgvib.decomposition import model_response
-    from dgvib.physics import decompose as fit
+    from dgvib.analysis.check import bending_mode
+    from dgvib.analysis.decomposition import model_response
+    from dgvib.physics import shape_fit as fit
 
     if survey.frequency is not None:
         frequency, source = float(survey.frequency), "survey"
@@ -224,7 +224,7 @@ def _shape_residuals(match: ShapeMatch, pts: Points) -> np.ndarray:
 
 def survey_points(survey: Survey, machine: Machine) -> Points:
     """The survey's points on the machine's frame, checked to lie on it."""
-    from dgvib.decomposition import LENGTH_TOLERANCE, points_on_frame
+    from dgvib.analysis.decomposition import LENGTH_TOLERANCE, points_on_frame
 
     fr = machine.frame
     start, span = float(fr.stations[0]), float(fr.length)
@@ -269,7 +269,7 @@ def calibrate(
     """
     from scipy.optimize import least_squares  # type: ignore[import-untyped]
 
-    from dgvib.analysis import analyse
+    from dgvib.analysis.check import analyse
 
     file = machine.source.file if machine.source else "<machine>"
     measured = tuple(float(f) for f in frequencies)

@@ -17,10 +17,10 @@ from typing import IO, TYPE_CHECKING, Annotated, Optional
 
 import typer
 
-from dgvib.cli_decompose import UsageError  # one usage error for the measurement commands
+from dgvib.cli.decompose import UsageError  # one usage error for the measurement commands
 
 if TYPE_CHECKING:
-    from dgvib.calibration import Calibration
+    from dgvib.analysis.calibration import Calibration
 
 EPILOG = (
     "Exit status: 0 calibrated, 2 bad input, a model that cannot be evaluated, or bad usage.\n\n"
@@ -70,7 +70,7 @@ def calibrate_command(
     not kept); an existing file only with --force.
     """
     from dgvib.errors import InputError
-    from dgvib.fileio import refuse_to_clobber
+    from dgvib.io.atomic import refuse_to_clobber
 
     survey_name = os.fspath(survey) if survey is not None else None
     try:
@@ -79,7 +79,7 @@ def calibrate_command(
             raise UsageError("give --survey FILE and/or --frequencies F1,F2,...")
         if write is not None:
             refuse_to_clobber(write, force=force, option="--write")
-        from dgvib.config.loader import parse, read_bytes, validate
+        from dgvib.io.loader import parse, read_bytes, validate
 
         name = os.fspath(machine)
         raw = read_bytes(name)
@@ -87,21 +87,21 @@ def calibrate_command(
         model = validate(document, text, name)
         import hashlib
 
-        from dgvib.config.model import Source
+        from dgvib.io.machine import Source
 
         model._source = Source(name, hashlib.sha256(raw).hexdigest(), text)
         data = None
         if survey is not None:
-            from dgvib.measurements import load_survey
+            from dgvib.io.survey import load_survey
 
             data = load_survey(survey)
-        from dgvib.calibration import calibrate
+        from dgvib.analysis.calibration import calibrate
 
         result = calibrate(model, document, survey=data, frequencies=measured)
         if write is not None:
             import tomli_w
 
-            from dgvib.fileio import write_atomic
+            from dgvib.io.atomic import write_atomic
 
             write_atomic(write, tomli_w.dumps(result.document), force=force)
     except UsageError as exc:
@@ -116,7 +116,7 @@ def calibrate_command(
     if write is not None:
         typer.echo(f"wrote {write}", err=True)
     if format is CalibrateFormat.json:
-        from dgvib.calibration import to_dict
+        from dgvib.analysis.calibration import to_dict
 
         out = to_dict(result)
         out["written"] = os.fspath(write) if write is not None else None
@@ -149,7 +149,7 @@ def _sigma(v: float) -> str:
 
 def render_text(cal: Calibration, out: IO[str]) -> None:
     """A short human-readable report."""
-    from dgvib.calibration import BOUNDS, FREQUENCIES_NOTE
+    from dgvib.analysis.calibration import BOUNDS, FREQUENCIES_NOTE
 
     w = out.write
     w(f"Calibration of {cal.machine}" + (f" ({cal.file})" if cal.file else "") + "\n")

@@ -30,10 +30,10 @@ import typer  # noqa: E402
 from dgvib import __version__  # noqa: E402
 
 if TYPE_CHECKING:
-    from dgvib.discover import Target
+    from dgvib.io.discover import Target
     from dgvib.report.outcome import Outcome
-    from dgvib.selection import Objective, Scan, Space
-    from dgvib.settings import Settings
+    from dgvib.analysis.selection import Objective, Scan, Space
+    from dgvib.io.settings import Settings
 
 EXIT_CODES_HELP = "Exit status: 0 every check passes, 1 a check fails, 2 a file could not be evaluated or bad usage."
 
@@ -106,7 +106,7 @@ def _root(
 
 def settings_for(path: str, options: Options) -> Settings:
     """The project settings that apply to ``path`` under ``options``."""
-    from dgvib import settings
+    from dgvib.io import settings
 
     if options.isolated:
         return settings.DEFAULTS
@@ -120,12 +120,12 @@ def evaluate(target: Target, options: Options = Options()) -> Outcome:
 
     Never raises for bad input: the problem becomes the outcome's error.
     """
-    from dgvib.analysis import analyse
-    from dgvib.config.loader import loads, read_bytes
-    from dgvib.discover import STDIN
+    from dgvib.analysis.check import analyse
+    from dgvib.io.loader import loads, read_bytes
+    from dgvib.io.discover import STDIN
     from dgvib.errors import InputError
     from dgvib.report.outcome import Outcome
-    from dgvib.settings import apply_criteria
+    from dgvib.io.settings import apply_criteria
 
     name = options.stdin_filename if target.path == STDIN else target.path
     if target.error is not None:
@@ -157,7 +157,7 @@ def evaluate(target: Target, options: Options = Options()) -> Outcome:
 
 def check_file(path: str, options: Options = Options()) -> Outcome:
     """Evaluate one named file (the Python-API form of ``dgvib check FILE``)."""
-    from dgvib.discover import Target
+    from dgvib.io.discover import Target
 
     return evaluate(Target(path), options)
 
@@ -177,8 +177,8 @@ def evaluate_all(targets: Sequence[Target], options: Options, jobs: int) -> Iter
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
-    import dgvib.analysis  # noqa: F401  (warm the parent before forking)
-    import dgvib.config.loader  # noqa: F401
+    import dgvib.analysis.check  # noqa: F401  (warm the parent before forking)
+    import dgvib.io.loader  # noqa: F401
 
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else None
     context = multiprocessing.get_context(method)
@@ -205,7 +205,7 @@ def _codes(values: list[str] | None) -> tuple[str, ...] | None:
 
 
 def _targets(paths: list[str], exclude: list[str], options: Options) -> list[Target]:
-    from dgvib.discover import targets
+    from dgvib.io.discover import targets
 
     patterns = list(exclude)
     if not options.isolated:
@@ -343,8 +343,8 @@ def _report(outcomes: list[Outcome], fmt: Format, output: Path | None, force: bo
 
 
 def _show_settings(targets: Sequence[Target], options: Options) -> None:
-    from dgvib import settings
-    from dgvib.config.loader import load
+    from dgvib.io import settings
+    from dgvib.io.loader import load
     from dgvib.errors import InputError
 
     for i, t in enumerate(targets):
@@ -368,7 +368,7 @@ def _emit(text: str, output: Path | None, force: bool) -> None:
         sys.stdout.write(text)
         return
     from dgvib.errors import InputError
-    from dgvib.fileio import write_atomic
+    from dgvib.io.atomic import write_atomic
 
     try:
         write_atomic(output, text, force=force)
@@ -426,7 +426,7 @@ def validate(
 @app.command(epilog="Example:\n\n  dgvib schema --output dgvib.schema.json\n\nThen put `#:schema ./dgvib.schema.json` on the first line of a machine file.")
 def schema(output: OutputOpt = None, force: ForceOpt = False) -> None:
     """Print the JSON Schema of the machine description (for editors and check-jsonschema)."""
-    from dgvib.config.schema import schema_text
+    from dgvib.io.schema import schema_text
 
     _emit(schema_text(), output, force)
 
@@ -439,14 +439,14 @@ def init(
     force: Annotated[bool, typer.Option("--force", help="Replace an existing file.")] = False,
 ) -> None:
     """Write a commented, valid template machine description."""
-    from dgvib.config.template import template
+    from dgvib.io.template import template
 
     _emit(template(name, schema=schema_ref), path, force)
     typer.echo(f"wrote {path}; check it with: dgvib check {path}", err=True)
 
 
 def _register_commands() -> None:
-    from dgvib import cli_calibrate, cli_decompose, cli_plot, cli_sweep
+    from dgvib.cli import calibrate as cli_calibrate, decompose as cli_decompose, pictures as cli_plot, sweep as cli_sweep
 
     app.command("sweep", epilog=cli_sweep.EPILOG)(cli_sweep.sweep_command)
     app.command("plot", epilog=cli_plot.PLOT_EPILOG)(cli_plot.plot_command)
@@ -504,11 +504,11 @@ def select(
     """
     import time
 
-    from dgvib import selection
-    from dgvib.config.catalogue import load_catalogue, merge
-    from dgvib.config.loader import parse, read_bytes, validate
+    from dgvib.analysis import selection
+    from dgvib.io.catalogue import load_catalogue, merge
+    from dgvib.io.loader import parse, read_bytes, validate
     from dgvib.errors import InputError
-    from dgvib.report import selection as report
+    from dgvib.report import selection_tables as report
 
     try:
         if write is not None and os.path.exists(write) and not force:
@@ -516,7 +516,7 @@ def select(
         raw = read_bytes(machine_file)
         document, text = parse(raw, os.fspath(machine_file))
         machine = validate(document, text, os.fspath(machine_file))
-        from dgvib.config.model import Source
+        from dgvib.io.machine import Source
 
         machine._source = Source(os.fspath(machine_file), hashlib.sha256(raw).hexdigest(), text)
         types = merge([load_catalogue(c) for c in catalogue])
@@ -581,7 +581,7 @@ def select(
 
 def _run_search(space: Space, objective: Objective, top: int, jobs: int) -> Scan:
     """The search, with a progress bar on a terminal (stderr) and silence elsewhere."""
-    from dgvib import selection
+    from dgvib.analysis import selection
 
     show = sys.stderr.isatty() and not _in_ci()
     if not show:

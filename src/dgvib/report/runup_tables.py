@@ -13,7 +13,7 @@ import math
 from typing import IO, Any
 
 from dgvib import __version__
-from dgvib.sweep import Sweep
+from dgvib.analysis.runup import Sweep
 
 
 def _number(v: float) -> float | None:

@@ -63,10 +63,10 @@ from typing import TYPE_CHECKING, Annotated, Any, Literal
 from pydantic import BeforeValidator, Field, PrivateAttr, StrictStr, model_validator
 from pydantic_core import PydanticCustomError
 
-from dgvib.config.loader import decode, format_key, parse, read_bytes, validate_as
-from dgvib.config.locate import Path, key_lines, line_of
-from dgvib.config.model import MAX_ITEMS, Count, KeyedError, _q, _Table
-from dgvib.config.quantities import KINDS, convert
+from dgvib.io.loader import decode, format_key, parse, read_bytes, validate_as
+from dgvib.io.locate import Path, key_lines, line_of
+from dgvib.io.machine import MAX_ITEMS, Count, KeyedError, _q, _Table
+from dgvib.io.units import KINDS, convert
 from dgvib.errors import InputError
 
 if TYPE_CHECKING:

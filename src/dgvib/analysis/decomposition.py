@@ -3,7 +3,7 @@
 Chooses the bending shape g (the machine frame's first free–free mode as in
 ``dgvib check``, or the uniform free–free beam of a given length), the reference
 x (centre of mass, or the midpoint), signs magnitude-only data, and calls the
-pure fit in :mod:`dgvib.physics.decompose`. No I/O and no rendering here.
+pure fit in :mod:`dgvib.physics.shape_fit`. No I/O and no rendering here.
 """
 
 from __future__ import annotations
@@ -13,11 +13,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dgvib.analysis import BendingMode, bending_mode
-from dgvib.config.model import Machine
+from dgvib.analysis.check import BendingMode, bending_mode
+from dgvib.io.machine import Machine
 from dgvib.errors import ModelError
-from dgvib.measurements import Points, Survey
-from dgvib.physics import decompose as fit
+from dgvib.io.survey import Points, Survey
+from dgvib.physics import shape_fit as fit
 
 #: Fewest measured points: three amplitudes, and at least one more to judge the fit.
 MIN_POINTS = 4
@@ -153,7 +153,7 @@ def decompose(
     Parameters
     ----------
     survey : Survey
-        A validated measurement file (:func:`dgvib.measurements.load_survey`).
+        A validated measurement file (:func:`dgvib.io.survey.load_survey`).
     machine : Machine, optional
         Take g from this machine's frame (FE, meshed as ``dgvib check`` meshes
         it) and x about its centre of mass; positions are on its coordinates.

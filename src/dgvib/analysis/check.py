@@ -12,12 +12,14 @@ from typing import Literal
 
 import numpy as np
 
-from dgvib import __version__, dynamics
-from dgvib.config.locate import line_of
-from dgvib.config.model import Machine
+from dgvib import __version__
+from dgvib.model import mounted
+from dgvib.io.locate import line_of
+from dgvib.io.machine import Machine
 from dgvib.errors import ModelError
-from dgvib.physics import criteria, frame, iso8528, modal, static
-from dgvib.result import (
+from dgvib.physics import criteria, frame, modal, static
+from dgvib.standards import iso8528
+from dgvib.analysis.result import (
     FORMAT_VERSION,
     ROTOR,
     Check,
@@ -97,7 +99,7 @@ def bending_mode(machine: Machine, points: list[float] | np.ndarray, elements: i
     Depends on the frame only (not on the mounts' stiffness), so `dgvib select`
     computes it once for a whole design space.
     """
-    bm = dynamics.bending_modes(machine, points, 1, elements)
+    bm = mounted.bending_modes(machine, points, 1, elements)
     return BendingMode(bm.model, bm.g[:, 0], float(bm.M[0]), float(bm.C[0]), bm.m, bm.J, float(bm.m1[0]), float(bm.m2[0]))
 
 
@@ -136,7 +138,7 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
     """
     mounts = machine.mounts
     rotor = machine.rotor
-    ms = dynamics.mounted_set(machine, elements)
+    ms = mounted.mounted_set(machine, elements)
     bm = ms.modes
     n_bend = bm.count
     fm, x_c = bm.model, ms.centre_of_mass
@@ -159,7 +161,7 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
     kr3, mr3 = modal.reduced_matrices(big_m, bm.m, bm.J, c1, c2, c3, c0, cx, k)
     coupled = ms.coupled
     p_cpl, shares = coupled.p, coupled.shares
-    names = dynamics.coordinate_names(n_bend)
+    names = mounted.coordinate_names(n_bend)
     try:
         p_paper = p_cpl if n_bend == 1 else modal.coupled_modes(kr3, mr3)[0]
         full = np.sqrt(frame.mounted_modes(fm, x_mount, c_mount, n_bend + 3))
@@ -167,7 +169,7 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
         raise ModelError("the reduced stiffness matrix is not positive definite: the mounts do not hold the frame", key="mounts") from None
 
     # Forced response of every harmonic at the rated speed, hysteretic damping, eq. (26).
-    x_fine = dynamics.frame_points(fm.nodes)
+    x_fine = mounted.frame_points(fm.nodes)
     responses = []
     for h in ms.harmonics:
         amp = ms.amplitudes(h, [rotor.speed])[0]
@@ -240,7 +242,7 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
         mounts=tuple(MountResult(m.name, m.x, m.count, float(m.stiffness or 0.0)) for m in mounts),
         checks=checks,
         risk=_risk(checks, machine.criteria.separation),
-        unbalance_basis=dynamics.rotor_harmonic(machine)[1],
+        unbalance_basis=mounted.rotor_harmonic(machine)[1],
         provenance={
             "dgvib": __version__,
             "format": FORMAT_VERSION,
@@ -319,23 +321,23 @@ _ISO_QUANTITIES = ("displacement_mm", "velocity_mm_s", "acceleration_m_s2")
 
 
 def _iso8528(
-    machine: Machine, ms: dynamics.MountedSet, solved: list[tuple[dynamics.Harmonic, np.ndarray]], x_fine: np.ndarray
+    machine: Machine, ms: mounted.MountedSet, solved: list[tuple[mounted.Harmonic, np.ndarray]], x_fine: np.ndarray
 ) -> IsoEvaluation | None:
     """Frame vibration at rated speed against ISO 8528-9, when the rated power is given.
 
-    Overall r.m.s. over every harmonic load (:func:`dgvib.dynamics.overall_rms`),
+    Overall r.m.s. over every harmonic load (:func:`dgvib.model.mounted.overall_rms`),
     the largest along the frame and at the frame ends and mounts.
     """
     power = machine.machine.power
     if power is None:
         return None
     speed = machine.rotor.speed
-    named = dynamics.locations(machine)
+    named = mounted.locations(machine)
     x_all = np.concatenate([x_fine, [x for _, x in named]])
     y = np.stack([ms.deflection(a, x_all) for _, a in solved])
     f = np.array([float(h.frequency_at(speed)) for h, _ in solved])
     # mm, mm/s and m/s² at every point.
-    measured = np.stack([dynamics.overall_rms(y, f, 0) * 1e3, dynamics.overall_rms(y, f, 1) * 1e3, dynamics.overall_rms(y, f, 2)])
+    measured = np.stack([mounted.overall_rms(y, f, 0) * 1e3, mounted.overall_rms(y, f, 1) * 1e3, mounted.overall_rms(y, f, 2)])
     if not np.all(np.isfinite(measured)):
         culprit = solved[int(np.argmax(np.abs(y).max(axis=1)))][0]
         raise ModelError(

@@ -21,9 +21,9 @@ from typing import Any, Literal
 
 import numpy as np
 
-from dgvib.analysis import BendingMode, bending_mode, excitations
-from dgvib.config.catalogue import CatalogueMount
-from dgvib.config.model import Machine
+from dgvib.analysis.check import BendingMode, bending_mode, excitations
+from dgvib.io.catalogue import CatalogueMount
+from dgvib.io.machine import Machine
 from dgvib.errors import InputError
 from dgvib.physics import criteria, modal, response, static
 
@@ -665,7 +665,7 @@ class Design:
     assignment: dict[str, str]
     positions: dict[str, list[float]]
     document: dict[str, Any]
-    result: Any  # dgvib.result.Result
+    result: Any  # dgvib.analysis.result.Result
     hull_force: float
     margin: float
     static_margin: float
@@ -681,8 +681,8 @@ def analyse_design(space: Space, document: dict[str, Any], index: int) -> Design
     """Fill in candidate ``index`` and analyse it exactly as `dgvib check` analyses the written file."""
     import tomli_w
 
-    from dgvib.analysis import analyse
-    from dgvib.config.loader import loads
+    from dgvib.analysis.check import analyse
+    from dgvib.io.loader import loads
 
     options = space.options(index)
     doc = filled_document(document, space, options)

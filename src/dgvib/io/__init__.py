@@ -1,6 +1,6 @@
 """Config layer: TOML machine descriptions -> validated :class:`Machine` models."""
 
-from dgvib.config.loader import load, loads
-from dgvib.config.model import Machine
+from dgvib.io.loader import load, loads
+from dgvib.io.machine import Machine
 
 __all__ = ["Machine", "load", "loads"]

@@ -16,8 +16,8 @@ from typing import IO, Any
 import numpy as np
 
 from dgvib import __version__
-from dgvib.decomposition import Decomposition
-from dgvib.physics.decompose import PARAMETERS
+from dgvib.analysis.decomposition import Decomposition
+from dgvib.physics.shape_fit import PARAMETERS
 
 PART_NAMES = {"A_phi": "bending", "A_y": "bounce", "A_alpha": "pitch"}
 PLOT_FORMATS = ("png", "svg", "pdf")
@@ -210,7 +210,7 @@ def render_plot(d: Decomposition, fmt: str) -> bytes:
     from matplotlib.backends.backend_agg import FigureCanvasAgg  # type: ignore[import-not-found]
     from matplotlib.figure import Figure  # type: ignore[import-not-found]
 
-    from dgvib.plots import without_dates
+    from dgvib.plot.figures import without_dates
 
     r = d.result
     a_phi, a_y, a_alpha = r.amplitudes

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from typing import IO, Any
 
 from dgvib import __version__
-from dgvib.selection import Design
+from dgvib.analysis.selection import Design
 
 
 @dataclass(frozen=True)

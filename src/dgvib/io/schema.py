@@ -1,6 +1,6 @@
 """JSON Schema of the machine description (format 1), for editors and CI validators.
 
-One source of truth: the schema is generated from :class:`dgvib.config.model.Machine`
+One source of truth: the schema is generated from :class:`dgvib.io.machine.Machine`
 (``Machine.model_json_schema()``) and post-processed so that the tools people point at
 a TOML file accept it:
 
@@ -59,7 +59,7 @@ _NUMBER_AND_STRING = [{"type": "number"}, {"type": "string"}]
 
 def machine_schema() -> dict[str, Any]:
     """The JSON Schema (draft-07) of a machine description, as a fresh dict."""
-    from dgvib.config.model import Machine
+    from dgvib.io.machine import Machine
 
     raw = Machine.model_json_schema(ref_template="#/definitions/{model}")
     models = _models(Machine)
@@ -169,7 +169,7 @@ def _bounds(source: dict[str, Any], target: dict[str, Any]) -> None:
 
 
 def _max_quantity_length() -> int:
-    from dgvib.config.quantities import MAX_QUANTITY_LENGTH
+    from dgvib.io.units import MAX_QUANTITY_LENGTH
 
     return MAX_QUANTITY_LENGTH
 
@@ -203,14 +203,14 @@ def _models(root: type) -> dict[str, type]:
 
 
 def _kind(annotation: Any, metadata: list[Any]) -> Any:
-    """The :class:`~dgvib.config.quantities.Kind` of a quantity field, or None.
+    """The :class:`~dgvib.io.units.Kind` of a quantity field, or None.
 
     Read from the closure of the BeforeValidator that ``model._q`` attaches, so a
     field whose own ``Field(description=...)`` hides the unit (``x``) still gets it.
     """
     from pydantic import BeforeValidator
 
-    from dgvib.config.quantities import Kind
+    from dgvib.io.units import Kind
 
     for meta in [*metadata, *getattr(annotation, "__metadata__", ())]:
         if isinstance(meta, BeforeValidator):

@@ -31,9 +31,9 @@ from typing import Annotated, Any, Literal
 from pydantic import BeforeValidator, Field, PrivateAttr, StrictStr, model_validator
 from pydantic_core import PydanticCustomError
 
-from dgvib.config.loader import parse, read_bytes, validate_as
-from dgvib.config.locate import line_of
-from dgvib.config.model import MAX_ITEMS, KeyedError, Name, Source, _q, _Table, toml_type
+from dgvib.io.loader import parse, read_bytes, validate_as
+from dgvib.io.locate import line_of
+from dgvib.io.machine import MAX_ITEMS, KeyedError, Name, Source, _q, _Table, toml_type
 from dgvib.errors import InputError
 
 __all__ = [

@@ -4,11 +4,11 @@ Each picture is two functions: a pure one that computes the arrays to plot as a
 small frozen dataclass (``*_data``; tested against the analysis), and a
 ``draw_*`` that turns that data into a matplotlib :class:`~matplotlib.figure.Figure`.
 matplotlib is imported inside the drawing functions only, with the Agg canvas
-and no pyplot state, so ``import dgvib.plots`` needs no matplotlib and no display.
+and no pyplot state, so ``import dgvib.plot.figures`` needs no matplotlib and no display.
 
 Units in the data are the plotted ones and say so in their names (``_hz``,
 ``_um``, ``rpm``); positions are file coordinates [m]. Amplitudes of the
-response are overall r.m.s. over every harmonic load (:mod:`dgvib.sweep`).
+response are overall r.m.s. over every harmonic load (:mod:`dgvib.analysis.runup`).
 """
 
 from __future__ import annotations
@@ -22,17 +22,17 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from dgvib import dynamics
-from dgvib.config.model import Machine
+from dgvib.model.mounted import MountedSet, mounted_set
+from dgvib.io.machine import Machine
 from dgvib.errors import ModelError
 from dgvib.physics import reduced
-from dgvib.result import ROTOR, Result
+from dgvib.analysis.result import ROTOR, Result
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure, SubFigure
 
-    from dgvib.sweep import Sweep
+    from dgvib.analysis.runup import Sweep
 
 FloatArray = NDArray[np.float64]
 Kind = Literal["modes", "response", "interference", "stiffness", "all"]
@@ -124,7 +124,7 @@ class PeakMark:
 
 @dataclass(frozen=True)
 class ResponseData:
-    """Largest frame amplitude over shaft speed, from a :class:`~dgvib.sweep.Sweep`.
+    """Largest frame amplitude over shaft speed, from a :class:`~dgvib.analysis.runup.Sweep`.
 
     rpm: shaft speeds; largest_um: largest overall r.m.s. displacement along the
     frame [µm]; per_location_um: (len(rpm), locations)
@@ -238,13 +238,13 @@ class StiffnessData:
 def _analysed(machine: Machine, result: Result | None) -> Result:
     if result is not None:
         return result
-    from dgvib.analysis import analyse
+    from dgvib.analysis.check import analyse
 
     return analyse(machine)
 
 
-def _mounted(machine: Machine, mounted: dynamics.MountedSet | None) -> dynamics.MountedSet:
-    return mounted if mounted is not None else dynamics.mounted_set(machine)
+def _mounted(machine: Machine, mounted: MountedSet | None) -> MountedSet:
+    return mounted if mounted is not None else mounted_set(machine)
 
 
 def _zero_crossings(x: FloatArray, y: FloatArray) -> FloatArray:
@@ -255,7 +255,7 @@ def _zero_crossings(x: FloatArray, y: FloatArray) -> FloatArray:
 
 
 def modes_data(
-    machine: Machine, result: Result | None = None, *, mounted: dynamics.MountedSet | None = None, points: int = MODE_POINTS
+    machine: Machine, result: Result | None = None, *, mounted: MountedSet | None = None, points: int = MODE_POINTS
 ) -> ModesData:
     """The frame, its bending modes g_k(x) and the N + 2 coupled mode shapes along it.
 
@@ -301,7 +301,7 @@ def modes_data(
 
 
 def response_data(sweep: Sweep) -> ResponseData:
-    """The run-up picture's arrays from a sweep (:func:`dgvib.sweep.sweep`), in µm r.m.s."""
+    """The run-up picture's arrays from a sweep (:func:`dgvib.analysis.runup.sweep`), in µm r.m.s."""
     sep = sweep.separation
     return ResponseData(
         machine=sweep.machine,
@@ -366,7 +366,7 @@ def stiffness_data(
     machine: Machine,
     result: Result | None = None,
     *,
-    mounted: dynamics.MountedSet | None = None,
+    mounted: MountedSet | None = None,
     scales: Sequence[float] | FloatArray | None = None,
 ) -> StiffnessData:
     """Coupled natural frequencies with every mount stiffness scaled by s (the frame unchanged).
@@ -374,7 +374,7 @@ def stiffness_data(
     K_r(s) = diag(C_k) + Σ s·C_i·ψ_iψ_iᵀ (:func:`dgvib.physics.reduced.reduced_stiffness`);
     the bending modes g_k do not depend on the mounts, so one FE solve serves every s.
     """
-    from dgvib.analysis import excitations
+    from dgvib.analysis.check import excitations
 
     r = _analysed(machine, result)
     ms = _mounted(machine, mounted)
@@ -897,11 +897,11 @@ def pictures(
     ``response = None`` and the reason in ``response_note``.
     """
     r = _analysed(machine, result)
-    ms = dynamics.mounted_set(machine)
+    ms = mounted_set(machine)
     note = ""
     resp = None
     if sweep is None:
-        from dgvib.sweep import sweep as run_sweep
+        from dgvib.analysis.runup import sweep as run_sweep
 
         try:
             sweep = run_sweep(machine, points=sweep_points)
@@ -952,7 +952,7 @@ def figure(
         return draw_stiffness(stiffness_data(machine, r))
     if kind == "response":
         if sweep is None:
-            from dgvib.sweep import sweep as run_sweep
+            from dgvib.analysis.runup import sweep as run_sweep
 
             sweep = run_sweep(machine, points=SWEEP_POINTS)
         return draw_response(response_data(sweep))

@@ -1,0 +1,1 @@
+"""The mounted set: a validated machine turned into the reduced linear model (no I/O)."""

@@ -1,0 +1,1 @@
+"""matplotlib figures of results (imported only by the commands that draw)."""
