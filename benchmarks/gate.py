@@ -45,7 +45,7 @@ def machine(rng: random.Random, i: int) -> str:
         f'# generated machine {i}\n[machine]\nname = "generated {i}"\n[frame]\nstations = [{stations}]\n'
         f"mass_per_length = [{mpl}]\nbending_stiffness = [{ej}]\n"
         f'[[frame.masses]]\nname = "rotor"\nx = {xr:.4f}\nmass = {rng.uniform(4, 14):.2f}e3\ninertia = 2000\n'
-        f'{mounts}[rotor]\nspeed = 720\nx = {xr:.4f}\nmass = {rng.uniform(4, 14):.2f}e3\nbalance_grade = 6.3\n'
+        f"{mounts}[rotor]\nspeed = 720\nx = {xr:.4f}\nmass = {rng.uniform(4, 14):.2f}e3\nbalance_grade = 6.3\n"
         f'[[excitations]]\nname = "order 2"\norder = 2\n'
     )
 
@@ -73,11 +73,15 @@ def main() -> None:
         files = sorted(folder.iterdir())[: args.sample]
         t = time.perf_counter()
         for f in files:
-            subprocess.run([py, "-m", "dgvib", "check", str(f), "--format", "json"], env=env, capture_output=True, check=False)
+            subprocess.run(
+                [py, "-m", "dgvib", "check", str(f), "--format", "json"], env=env, capture_output=True, check=False
+            )
         single = (time.perf_counter() - t) / len(files)
     rate = args.files / batch
     verdict = "ok" if rate >= TARGET_RATE else "BELOW TARGET"
-    print(f"one call, {args.files} files, {os.cpu_count()} cores: {batch:.2f} s = {rate:.0f} files/s (target >= {TARGET_RATE:.0f}) {verdict}")
+    print(
+        f"one call, {args.files} files, {os.cpu_count()} cores: {batch:.2f} s = {rate:.0f} files/s (target >= {TARGET_RATE:.0f}) {verdict}"
+    )
     print(f"one process per file (mean of {len(files)}): {single * 1e3:.0f} ms/file = {1 / single:.1f} files/s")
     print(f"ratio one call / one process per file: {rate * single:.1f}x faster")
 

@@ -46,7 +46,9 @@ def space(position_options: int) -> selection.Space:
         m["group"] = f"G{i // 2}"
         m.pop("stiffness")
     first = [m["x"] for m in doc["mounts"][:2]]
-    doc["select"] = {"group": [{"name": "G0", "x_options": [[x + 0.02 * k for x in first] for k in range(position_options)]}]}
+    doc["select"] = {
+        "group": [{"name": "G0", "x_options": [[x + 0.02 * k for x in first] for k in range(position_options)]}]
+    }
     machine = dgvib.loads(tomli_w.dumps(doc))
     catalogue = merge([load_catalogue(ROOT / "configs" / "catalogues" / "illustrative-conical.toml")])
     return selection.design_space(machine, catalogue)
@@ -74,18 +76,30 @@ def main() -> None:
     verdict = "ok" if vec_rate >= TARGET_RATE else "BELOW TARGET"
     print(f"vectorised, 1 process: {vec_rate:,.0f} candidates/s (target >= {TARGET_RATE:,}) {verdict}")
     ratio = vec_rate / loop_rate
-    print(f"loop over evaluate_one: {loop_rate:,.0f} candidates/s; ratio {ratio:.0f}x (target >= {TARGET_RATIO:.0f}x) "
-          f"{'ok' if ratio >= TARGET_RATIO else 'BELOW TARGET'}")
+    print(
+        f"loop over evaluate_one: {loop_rate:,.0f} candidates/s; ratio {ratio:.0f}x (target >= {TARGET_RATIO:.0f}x) "
+        f"{'ok' if ratio >= TARGET_RATIO else 'BELOW TARGET'}"
+    )
 
     if not args.quick:
         jobs = os.cpu_count() or 1
         t = time.perf_counter()
         result = selection.search(full, "force", 10, jobs)
         dt = time.perf_counter() - t
-        rss = max(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss) / 1024
-        print(f"full search, {jobs} processes: {result.evaluated:,} candidates in {dt:.1f} s = {result.evaluated / dt:,.0f}/s "
-              f"({result.evaluated / dt / jobs:,.0f}/s per core); {result.feasible:,} feasible")
-        print(f"peak RSS (largest process): {rss:.0f} MB (target < {TARGET_RSS_MB:.0f}) {'ok' if rss < TARGET_RSS_MB else 'ABOVE TARGET'}")
+        rss = (
+            max(
+                resource.getrusage(resource.RUSAGE_SELF).ru_maxrss,
+                resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss,
+            )
+            / 1024
+        )
+        print(
+            f"full search, {jobs} processes: {result.evaluated:,} candidates in {dt:.1f} s = {result.evaluated / dt:,.0f}/s "
+            f"({result.evaluated / dt / jobs:,.0f}/s per core); {result.feasible:,} feasible"
+        )
+        print(
+            f"peak RSS (largest process): {rss:.0f} MB (target < {TARGET_RSS_MB:.0f}) {'ok' if rss < TARGET_RSS_MB else 'ABOVE TARGET'}"
+        )
 
 
 if __name__ == "__main__":

@@ -40,7 +40,8 @@ def thirty_sections() -> str:
     mpl = ", ".join(f"{6000 + 150 * (i % 7):.0f}" for i in range(n))
     ej = ", ".join(f"{(1.0 + 0.05 * (i % 5)) * 1e10:.4g}" for i in range(n))
     mounts = "\n".join(
-        f'[[mounts]]\nname = "M{k}"\nx = {0.5 + k:.2f}\nstiffness = 2.5e6\ncount = 2\nloss_factor = 0.1\n' for k in range(10)
+        f'[[mounts]]\nname = "M{k}"\nx = {0.5 + k:.2f}\nstiffness = 2.5e6\ncount = 2\nloss_factor = 0.1\n'
+        for k in range(10)
     )
     return (
         f'[machine]\nname = "30 sections"\n[frame]\nstations = [{stations}]\nmass_per_length = [{mpl}]\n'
@@ -71,7 +72,9 @@ def main() -> None:
         t = statistics.median(times)
         ratio = t / b
         verdict = "ok" if ratio <= TARGET_RATIO else "ABOVE TARGET"
-        print(f"dgvib check configs/{name:28s} {t * 1e3:7.1f} ms  ratio {ratio:.2f} (target <= {TARGET_RATIO}) {verdict}")
+        print(
+            f"dgvib check configs/{name:28s} {t * 1e3:7.1f} ms  ratio {ratio:.2f} (target <= {TARGET_RATIO}) {verdict}"
+        )
 
     sys.path.insert(0, str(ROOT / "src"))
     import dgvib
@@ -83,7 +86,9 @@ def main() -> None:
         t = time.perf_counter()
         dgvib.analyse(machine)
         times.append(time.perf_counter() - t)
-    print(f"analyse() of a 30-section frame, 10 mount positions: {statistics.median(times) * 1e3:.2f} ms (median of 50)")
+    print(
+        f"analyse() of a 30-section frame, 10 mount positions: {statistics.median(times) * 1e3:.2f} ms (median of 50)"
+    )
 
 
 if __name__ == "__main__":

@@ -44,8 +44,13 @@ Mount = dict[str, Any]
 
 def mount(x: float, stiffness: float, count: int = 1, loss_factor: float = 0.0, name: str | None = None) -> Mount:
     """One ``[[mounts]]`` entry: stiffness of ONE mount [N/m], ``count`` mounts at x [m]."""
-    return {"name": name or f"x={x:g}", "x": float(x), "stiffness": float(stiffness),
-            "count": int(count), "loss_factor": float(loss_factor)}
+    return {
+        "name": name or f"x={x:g}",
+        "x": float(x),
+        "stiffness": float(stiffness),
+        "count": int(count),
+        "loss_factor": float(loss_factor),
+    }
 
 
 def lumped(x: float, mass: float, inertia: float = 0.0, name: str | None = None) -> dict[str, Any]:
@@ -107,8 +112,10 @@ def uniform_machine(
 ) -> dgvib.Machine:
     """Uniform beam on two mount stations symmetric about the centre (±mount_offset)."""
     c = 0.5 * length
-    mounts = [mount(c - mount_offset, stiffness, count, loss_factor, "left"),
-              mount(c + mount_offset, stiffness, count, loss_factor, "right")]
+    mounts = [
+        mount(c - mount_offset, stiffness, count, loss_factor, "left"),
+        mount(c + mount_offset, stiffness, count, loss_factor, "right"),
+    ]
     kwargs.setdefault("rotor_x", c + mount_offset)
     return make_machine([0.0, length], [mass_per_length], [bending_stiffness], mounts, **kwargs)
 
@@ -116,12 +123,15 @@ def uniform_machine(
 def scaled(doc: dict[str, Any], *, mounts: float = 1.0, mass: float = 1.0, ej: float = 1.0) -> dict[str, Any]:
     """Copy of a machine with mount stiffnesses, all masses and inertias, or EJ scaled."""
     fr = doc["frame"]
-    out = {**doc, "frame": {
-        **fr,
-        "mass_per_length": [v * mass for v in fr["mass_per_length"]],
-        "bending_stiffness": [v * ej for v in fr["bending_stiffness"]],
-        "masses": [{**m, "mass": m["mass"] * mass, "inertia": m["inertia"] * mass} for m in fr["masses"]],
-    }}
+    out = {
+        **doc,
+        "frame": {
+            **fr,
+            "mass_per_length": [v * mass for v in fr["mass_per_length"]],
+            "bending_stiffness": [v * ej for v in fr["bending_stiffness"]],
+            "masses": [{**m, "mass": m["mass"] * mass, "inertia": m["inertia"] * mass} for m in fr["masses"]],
+        },
+    }
     out["mounts"] = [{**m, "stiffness": m["stiffness"] * mounts} for m in doc["mounts"]]
     return out
 

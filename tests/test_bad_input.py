@@ -378,7 +378,11 @@ def _uniform_with(old: str, new: str) -> str:
 #: (case, text, key the error must name or None when any key or none will do)
 EXTREME = [
     # A 401-digit integer literal is valid TOML; float() of it overflows.
-    ("integer-beyond-float", _uniform_with("stiffness = 2.5e6               #", "stiffness = 1" + "0" * 400 + " #"), "mounts[0].stiffness"),
+    (
+        "integer-beyond-float",
+        _uniform_with("stiffness = 2.5e6               #", "stiffness = 1" + "0" * 400 + " #"),
+        "mounts[0].stiffness",
+    ),
     # Valid by the model's rules (> 0, finite), but the analysis overflows to nan.
     ("mass-per-length-1e300", _uniform_with("mass_per_length = [5000.0]", "mass_per_length = [1e300]"), None),
     # A subnormal shaft speed: the excitation frequency underflows to 0, margins divide by it.

@@ -80,10 +80,18 @@ def write_survey(machine: dgvib.Machine, path: Path, *, points: int = 27, seed: 
     rms = float(np.linalg.norm(y)) / math.sqrt(points)
     y = y + NOISE * rms * (rng.standard_normal(points) + 1j * rng.standard_normal(points)) / math.sqrt(2)
     y = y * np.exp(1j * np.deg2rad(37.0))  # the survey's phase reference is arbitrary
-    lines = ["# quantity = displacement", "# unit = µm", "# convention = 0-pk", f"# frequency = {frequency:g} Hz",
-             f"# count = {points}", "point;value;phase" if phases else "point;value"]
+    lines = [
+        "# quantity = displacement",
+        "# unit = µm",
+        "# convention = 0-pk",
+        f"# frequency = {frequency:g} Hz",
+        f"# count = {points}",
+        "point;value;phase" if phases else "point;value",
+    ]
     for k, v in enumerate(y, start=1):
-        lines.append(f"{k};{abs(v):.6g};{math.degrees(math.atan2(v.imag, v.real)):.4f}" if phases else f"{k};{abs(v):.6g}")
+        lines.append(
+            f"{k};{abs(v):.6g};{math.degrees(math.atan2(v.imag, v.real)):.4f}" if phases else f"{k};{abs(v):.6g}"
+        )
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
     return path
 
@@ -96,7 +104,17 @@ def genset_run(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
     survey = write_survey(true, tmp / "survey.csv")
     freqs = measured_frequencies(true)
     out = tmp / "calibrated.toml"
-    res = run(GENSET, "--survey", survey, "--frequencies", ",".join(f"{f:g}" for f in freqs), "--write", out, "--format", "json")
+    res = run(
+        GENSET,
+        "--survey",
+        survey,
+        "--frequencies",
+        ",".join(f"{f:g}" for f in freqs),
+        "--write",
+        out,
+        "--format",
+        "json",
+    )
     assert res.exit_code == 0, res.output
     return {"json": json.loads(res.stdout), "written": out, "measured": freqs, "tmp": tmp, "survey": survey}
 
@@ -154,7 +172,9 @@ def test_write_round_trip(genset_run: dict[str, Any]) -> None:
     for i, (old, new, m) in enumerate(zip(before["mounts"], after["mounts"], machine.mounts)):
         assert new["stiffness"] == pytest.approx(float(m.stiffness or 0) * s_c, rel=1e-12), i
         assert {k: v for k, v in old.items() if k != "stiffness"} == {k: v for k, v in new.items() if k != "stiffness"}
-    assert after["frame"]["bending_stiffness"] == pytest.approx([v * s_ej for v in machine.frame.bending_stiffness], rel=1e-12)
+    assert after["frame"]["bending_stiffness"] == pytest.approx(
+        [v * s_ej for v in machine.frame.bending_stiffness], rel=1e-12
+    )
     rest_old, rest_new = copy.deepcopy(before), copy.deepcopy(after)
     for doc in (rest_old, rest_new):
         for m in doc["mounts"]:

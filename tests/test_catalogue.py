@@ -105,7 +105,9 @@ def _rigid_set(machine: dgvib.Machine) -> tuple[float, float, float]:
     lumped = machine.frame.masses
     mass = ms.sum() + sum(m.mass for m in lumped)
     com = (ms @ xs + sum(m.mass * m.x for m in lumped)) / mass
-    inertia = (ms * (length**2 / 12 + (xs - com) ** 2)).sum() + sum(m.inertia + m.mass * (m.x - com) ** 2 for m in lumped)
+    inertia = (ms * (length**2 / 12 + (xs - com) ** 2)).sum() + sum(
+        m.inertia + m.mass * (m.x - com) ** 2 for m in lumped
+    )
     return float(mass), float(com), float(inertia)
 
 
@@ -161,11 +163,19 @@ def test_shipped_catalogue_carries_the_bending_resonance_set(shipped: Catalogue)
 
 def test_unit_strings_are_converted_to_si() -> None:
     text = entry(
-        stiffness='"3.2 kN/mm"', static_stiffness='"2.5 kN/mm"', rated_load='"25 kN"', max_deflection='"8 mm"', loss_factor="0.1"
+        stiffness='"3.2 kN/mm"',
+        static_stiffness='"2.5 kN/mm"',
+        rated_load='"25 kN"',
+        max_deflection='"8 mm"',
+        loss_factor="0.1",
     )
     m = loads_catalogue(text).mount[0]
-    assert (m.stiffness, m.static_stiffness, m.rated_load, m.max_deflection) == pytest.approx((3.2e6, 2.5e6, 25e3, 8e-3))
-    plain = loads_catalogue(entry(stiffness="3.2e6", static_stiffness="2.5e6", rated_load="25000", max_deflection="0.008")).mount[0]
+    assert (m.stiffness, m.static_stiffness, m.rated_load, m.max_deflection) == pytest.approx(
+        (3.2e6, 2.5e6, 25e3, 8e-3)
+    )
+    plain = loads_catalogue(
+        entry(stiffness="3.2e6", static_stiffness="2.5e6", rated_load="25000", max_deflection="0.008")
+    ).mount[0]
     assert plain.stiffness == pytest.approx(m.stiffness) and plain.static == pytest.approx(m.static)
     assert plain.rated_load == pytest.approx(m.rated_load) and plain.max_deflection == pytest.approx(m.max_deflection)
 
@@ -230,7 +240,11 @@ def test_both_static_forms_is_an_error_keyed_on_dynamic_ratio() -> None:
 )
 def test_out_of_range_and_wrong_values_are_keyed(fields: dict[str, str | None], key: str) -> None:
     name = fields.pop("name", None)
-    text = entry() + (f"[[mount]]\nname = {name}\nstiffness = 1e6\nrated_load = 1\nmax_deflection = 1\n" if name else entry("T2", **fields))
+    text = entry() + (
+        f"[[mount]]\nname = {name}\nstiffness = 1e6\nrated_load = 1\nmax_deflection = 1\n"
+        if name
+        else entry("T2", **fields)
+    )
     with pytest.raises(InputError) as err:
         loads_catalogue(text, file="bad.toml")
     assert err.value.key == f"mount[1].{key}"

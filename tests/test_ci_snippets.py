@@ -65,7 +65,9 @@ def test_github_actions_snippet(workspace: Path) -> None:
     assert "| file |" in summary.read_text()
     sarif = json.loads((workspace / "dgvib.sarif").read_text())
     assert sarif["version"] == "2.1.0" and sarif["runs"][0]["results"]
-    assert re.search(r"^::error file=configs/genset-bending-resonance\.toml,line=\d+,title=S101::", results[2].stdout, re.M)
+    assert re.search(
+        r"^::error file=configs/genset-bending-resonance\.toml,line=\d+,title=S101::", results[2].stdout, re.M
+    )
 
 
 def test_gitlab_snippet(workspace: Path) -> None:

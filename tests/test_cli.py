@@ -190,8 +190,18 @@ def test_exit_code_usage_errors(args):
 # ---------------------------------------------------------------- JSON document
 
 RESULT_KEYS = {
-    "file", "machine", "status", "error", "excitation_hz", "mass", "centre_of_mass",
-    "frequencies_hz", "modal", "response", "checks", "provenance",
+    "file",
+    "machine",
+    "status",
+    "error",
+    "excitation_hz",
+    "mass",
+    "centre_of_mass",
+    "frequencies_hz",
+    "modal",
+    "response",
+    "checks",
+    "provenance",
 }
 MODAL_KEYS = {"M", "m", "J", "C", "C0", "Cx", "K", "C1", "C2", "C3", "m1", "m2", "g_xf"}
 RESPONSE_KEYS = {"force", "A_phi", "A_y", "A_alpha", "max_deflection", "mount_forces"}
@@ -213,7 +223,10 @@ def test_json_document_shape():
         f = r["frequencies_hz"]
         assert set(f) >= {"free_bending", "mounted_bending", "rigid", "coupled", "full_fe"}
         assert len(f["rigid"]) == 2 and len(f["coupled"]) == 3 and len(f["full_fe"]) == 3
-        assert all(isinstance(v, float) and v > 0 for v in [f["free_bending"], f["mounted_bending"], *f["rigid"], *f["coupled"], *f["full_fe"]])
+        assert all(
+            isinstance(v, float) and v > 0
+            for v in [f["free_bending"], f["mounted_bending"], *f["rigid"], *f["coupled"], *f["full_fe"]]
+        )
         assert f["coupled"] == sorted(f["coupled"]) and f["full_fe"] == sorted(f["full_fe"])
         assert MODAL_KEYS <= set(r["modal"])
         assert RESPONSE_KEYS <= set(r["response"])
@@ -414,7 +427,11 @@ def test_text_report_no_color_env():
     assert not ANSI.search(result.stdout)
 
 
-@pytest.mark.parametrize("env", [{}, {"NO_COLOR": "1"}, {"TERM": "xterm-256color", "FORCE_COLOR": "1"}], ids=["plain", "NO_COLOR", "FORCE_COLOR"])
+@pytest.mark.parametrize(
+    "env",
+    [{}, {"NO_COLOR": "1"}, {"TERM": "xterm-256color", "FORCE_COLOR": "1"}],
+    ids=["plain", "NO_COLOR", "FORCE_COLOR"],
+)
 def test_text_in_a_real_pipe_has_no_escape_codes(env):
     proc = run([script(), "check", str(PASSING), str(FAILING)], env=env)
     assert proc.returncode == 1

@@ -132,30 +132,86 @@ UNIT_CASES = [
     ("speed rpm", "speed = 720.0", 'speed = "720 rpm"', "", _speed, 720.0, 1e-12),
     ("speed Hz is revolutions/s", "speed = 720.0", 'speed = "12 Hz"', "", _speed, 720.0, 1e-12),
     ("speed rad/s", "speed = 720.0", 'speed = "75.398223686 rad/s"', "", _speed, 720.0, 1e-9),
-    ("stiffness kN/mm", "stiffness = 2.5e6", 'stiffness = "4.5 kN/mm"', "", lambda m: m.mounts[0].stiffness, 4.5e6, 1e-12),
+    (
+        "stiffness kN/mm",
+        "stiffness = 2.5e6",
+        'stiffness = "4.5 kN/mm"',
+        "",
+        lambda m: m.mounts[0].stiffness,
+        4.5e6,
+        1e-12,
+    ),
     ("mass t", "mass = 1200.0", 'mass = "12 t"', "", lambda m: m.frame.masses[0].mass, 12000.0, 1e-12),
     ("inertia", "inertia = 300.0", 'inertia = "300 kg*m^2"', "", lambda m: m.frame.masses[0].inertia, 300.0, 1e-12),
-    ("mass per length t/m", "[5000.0, 4000.0]", '["3 t/m", 4000.0]', "", lambda m: m.frame.mass_per_length[0], 3000.0, 1e-12),
+    (
+        "mass per length t/m",
+        "[5000.0, 4000.0]",
+        '["3 t/m", 4000.0]',
+        "",
+        lambda m: m.frame.mass_per_length[0],
+        3000.0,
+        1e-12,
+    ),
     ("EJ GN*m^2", "[5.0e9, 4.0e9]", '[5.0e9, "2 GN*m^2"]', "", lambda m: m.frame.bending_stiffness[1], 2e9, 1e-12),
     ("unbalance g*m", "unbalance = 0.2", 'unbalance = "400 g*m"', "", lambda m: m.rotor.unbalance, 0.4, 1e-12),
-    ("station mm in array", "[0.0, 4.0, 10.0]", '[0.0, "2500 mm", 10.0]', "", lambda m: m.frame.stations[1], 2.5, 1e-12),
+    (
+        "station mm in array",
+        "[0.0, 4.0, 10.0]",
+        '[0.0, "2500 mm", 10.0]',
+        "",
+        lambda m: m.frame.stations[1],
+        2.5,
+        1e-12,
+    ),
     ("rotor x mm", "x = 9.0\nunbalance", 'x = "9000 mm"\nunbalance', "", lambda m: m.rotor.x, 9.0, 1e-12),
     ("mount x mm", "x = 1.0", 'x = "1000 mm"', "", lambda m: m.mounts[0].x, 1.0, 1e-12),
-    ("excitation Hz", "frequency = 120.0", 'frequency = "120 Hz"', "", lambda m: m.excitations[1].frequency, 120.0, 1e-12),
-    ("excitation rpm", "frequency = 120.0", 'frequency = "7200 rpm"', "", lambda m: m.excitations[1].frequency, 120.0, 1e-12),
+    (
+        "excitation Hz",
+        "frequency = 120.0",
+        'frequency = "120 Hz"',
+        "",
+        lambda m: m.excitations[1].frequency,
+        120.0,
+        1e-12,
+    ),
+    (
+        "excitation rpm",
+        "frequency = 120.0",
+        'frequency = "7200 rpm"',
+        "",
+        lambda m: m.excitations[1].frequency,
+        120.0,
+        1e-12,
+    ),
     ("order dimensionless", "order = 2", 'order = "2"', "", lambda m: m.excitations[0].order, 2.0, 1e-12),
     # spelled out: these go past any fast path to pint, where the 2π trap lives
     ("speed hertz (pint)", "speed = 720.0", 'speed = "12 hertz"', "", _speed, 720.0, 1e-12),
     ("speed revolution/minute (pint)", "speed = 720.0", 'speed = "720 revolution/minute"', "", _speed, 720.0, 1e-12),
     ("speed radian/second (pint)", "speed = 720.0", 'speed = "75.398223686 radian/second"', "", _speed, 720.0, 1e-9),
-    ("excitation revolution/minute (pint)", "frequency = 120.0", 'frequency = "7200 revolution/minute"', "",
-     lambda m: m.excitations[1].frequency, 120.0, 1e-12),
-    ("stiffness kilonewton/millimeter (pint)", "stiffness = 2.5e6", 'stiffness = "4.5 kilonewton/millimeter"', "",
-     lambda m: m.mounts[0].stiffness, 4.5e6, 1e-12),
+    (
+        "excitation revolution/minute (pint)",
+        "frequency = 120.0",
+        'frequency = "7200 revolution/minute"',
+        "",
+        lambda m: m.excitations[1].frequency,
+        120.0,
+        1e-12,
+    ),
+    (
+        "stiffness kilonewton/millimeter (pint)",
+        "stiffness = 2.5e6",
+        'stiffness = "4.5 kilonewton/millimeter"',
+        "",
+        lambda m: m.mounts[0].stiffness,
+        4.5e6,
+        1e-12,
+    ),
 ]
 
 
-@pytest.mark.parametrize(("what", "old", "new", "after", "get", "expected", "rel"), UNIT_CASES, ids=[c[0] for c in UNIT_CASES])
+@pytest.mark.parametrize(
+    ("what", "old", "new", "after", "get", "expected", "rel"), UNIT_CASES, ids=[c[0] for c in UNIT_CASES]
+)
 def test_unit_strings(what, old, new, after, get, expected, rel):
     m = dgvib.loads(edit(BEAM, old, new, after))
     assert get(m) == pytest.approx(expected, rel=rel)
@@ -202,7 +258,9 @@ def test_quantity_strings_and_plain_numbers_give_the_same_analysis():
     assert units["excitation_hz"] == pytest.approx(plain["excitation_hz"], rel=1e-12)
     assert units["mass"] == pytest.approx(plain["mass"], rel=1e-12)
     assert flat(units["response"]) == pytest.approx(flat(plain["response"]), rel=1e-9)
-    assert [c["excitation_hz"] for c in units["checks"]] == pytest.approx([c["excitation_hz"] for c in plain["checks"]], rel=1e-12)
+    assert [c["excitation_hz"] for c in units["checks"]] == pytest.approx(
+        [c["excitation_hz"] for c in plain["checks"]], rel=1e-12
+    )
     assert [c["status"] for c in units["checks"]] == [c["status"] for c in plain["checks"]]
 
 
@@ -242,7 +300,9 @@ print('pint' in sys.modules)
 
 
 def _pint_imported(path: Path) -> bool:
-    proc = subprocess.run([sys.executable, "-c", _PINT_PROBE, str(path)], capture_output=True, text=True, timeout=120, cwd=ROOT)
+    proc = subprocess.run(
+        [sys.executable, "-c", _PINT_PROBE, str(path)], capture_output=True, text=True, timeout=120, cwd=ROOT
+    )
     assert proc.returncode == 0, proc.stderr
     return proc.stdout.strip().splitlines()[-1] == "True"
 
@@ -477,12 +537,14 @@ def test_all_mounts_at_one_x():
     assert err.key == "mounts"
     assert "pitch" in err.message
     # The line is known: the mounts' tables (or their x lines) are in the file.
-    mount_lines = {n for n, s in enumerate(text.splitlines(), start=1) if s.strip() == "[[mounts]]" or s.startswith("x = 1.0")}
+    mount_lines = {
+        n for n, s in enumerate(text.splitlines(), start=1) if s.strip() == "[[mounts]]" or s.startswith("x = 1.0")
+    }
     assert err.line in mount_lines, f"line {err.line} is not a line of the mounts"
 
 
 def test_single_mount_entry_is_refused():
-    text = BEAM.split("[[mounts]]\nname = \"right\"")[0] + "[rotor]" + BEAM.split("[rotor]")[1]
+    text = BEAM.split('[[mounts]]\nname = "right"')[0] + "[rotor]" + BEAM.split("[rotor]")[1]
     err = load_error(text)
     assert err.key == "mounts"
     assert "pitch" in err.message
@@ -606,7 +668,11 @@ def test_machine_defaults_from_toml_file():
 def test_machine_model_accepts_unit_strings_from_python():
     data = {**MINIMAL, "rotor": {"speed": "12 Hz", "x": "9000 mm", "unbalance": "200 g*m"}}
     m = dgvib.Machine.model_validate(data)
-    assert (m.rotor.speed, m.rotor.x, m.rotor.unbalance) == (pytest.approx(720.0), pytest.approx(9.0), pytest.approx(0.2))
+    assert (m.rotor.speed, m.rotor.x, m.rotor.unbalance) == (
+        pytest.approx(720.0),
+        pytest.approx(9.0),
+        pytest.approx(0.2),
+    )
 
 
 def test_machine_model_forbids_extra_keys_from_python():
@@ -652,7 +718,9 @@ def test_examples_load():
         assert math.isfinite(m.rotor.speed)
 
 
-@pytest.mark.parametrize("name", sorted(p.name for p in Path(__file__).resolve().parents[1].joinpath("configs").glob("*.toml")))
+@pytest.mark.parametrize(
+    "name", sorted(p.name for p in Path(__file__).resolve().parents[1].joinpath("configs").glob("*.toml"))
+)
 def test_table_lines_agree_with_key_lines(name):
     """The cheap header scan used for check locations gives the same lines as the full locator."""
     from dgvib.io.locate import key_lines, table_lines

@@ -40,9 +40,31 @@ UNIFORM = ROOT / "configs" / "uniform-beam.toml"
 #: The paper's table ("Experimental results"), typed in again from the paper: point -> RMS.
 #: Points 2 and 3 have no value there.
 PAPER_TABLE = {
-    1: 14.5, 4: 15.6, 5: 16, 6: 15, 7: 15, 8: 15, 9: 13, 10: 12, 11: 11.8, 12: 10.5, 13: 10.5,
-    14: 9.8, 15: 8.8, 16: 8.6, 17: 7.6, 18: 7, 19: 6.6, 20: 6, 21: 5.6, 22: 5, 23: 4.6, 24: 4.25,
-    25: 4, 26: 4, 27: 3.8,
+    1: 14.5,
+    4: 15.6,
+    5: 16,
+    6: 15,
+    7: 15,
+    8: 15,
+    9: 13,
+    10: 12,
+    11: 11.8,
+    12: 10.5,
+    13: 10.5,
+    14: 9.8,
+    15: 8.8,
+    16: 8.6,
+    17: 7.6,
+    18: 7,
+    19: 6.6,
+    20: 6,
+    21: 5.6,
+    22: 5,
+    23: 4.6,
+    24: 4.25,
+    25: 4,
+    26: 4,
+    27: 3.8,
 }
 
 HEADER = "# quantity = velocity\n# unit = mm/s\n# convention = rms\n# frequency = 12 Hz\n"
@@ -98,15 +120,25 @@ def reference_fit(g: np.ndarray, x: np.ndarray, y: np.ndarray) -> dict:
     s2 = float(r @ r) / (n - 3)
     se = np.sqrt(s2 * np.diag(np.linalg.inv(a.T @ a)))
     r2 = 1.0 - float(r @ r) / float(((y - y.mean()) ** 2).sum())
-    return {"coef": coef, "se": se, "r2": r2, "rms": math.sqrt(float(r @ r) / n),
-            "cond": float(np.linalg.cond(a / np.linalg.norm(a, axis=0))), "fitted": a @ coef}
+    return {
+        "coef": coef,
+        "se": se,
+        "r2": r2,
+        "rms": math.sqrt(float(r @ r) / n),
+        "cond": float(np.linalg.cond(a / np.linalg.norm(a, axis=0))),
+        "fitted": a @ coef,
+    }
 
 
-def synthetic_csv(x: np.ndarray, values: np.ndarray, length: float | None = None, phase: np.ndarray | None = None) -> str:
+def synthetic_csv(
+    x: np.ndarray, values: np.ndarray, length: float | None = None, phase: np.ndarray | None = None
+) -> str:
     head = HEADER + (f"# length = {length} m\n" if length is not None else "")
     cols = "x;value" + (";phase" if phase is not None else "")
-    rows = [f"{float(xi)!r};{float(v)!r}" + (f";{float(p)!r}" if phase is not None else "") for xi, v, p in
-            zip(x, values, phase if phase is not None else values)]
+    rows = [
+        f"{float(xi)!r};{float(v)!r}" + (f";{float(p)!r}" if phase is not None else "")
+        for xi, v, p in zip(x, values, phase if phase is not None else values)
+    ]
     return head + cols + "\n" + "\n".join(rows) + "\n"
 
 
@@ -332,12 +364,17 @@ def paper_rows(sep: str, decimal: str, quote: bool = False) -> str:
         ("semicolon-comma.csv", HEADER + "# count = 27\npoint;value\n" + paper_rows(";", ",")),
         ("comma-quoted.csv", HEADER + "# count = 27\npoint,value\n" + paper_rows(",", ",", quote=True)),
         ("tab-comma.tsv", HEADER + "# count = 27\npoint\tvalue\n" + paper_rows("\t", ",")),
-        ("toml-strings.toml", 'quantity = "velocity"\nconvention = "rms"\nfrequency = "12 Hz"\ncount = 27\n'
-         f"point = {list(PAPER_TABLE)}\nvalue = [{', '.join(repr(f'{v:g}'.replace('.', ',')) for v in PAPER_TABLE.values())}]\n"),
+        (
+            "toml-strings.toml",
+            'quantity = "velocity"\nconvention = "rms"\nfrequency = "12 Hz"\ncount = 27\n'
+            f"point = {list(PAPER_TABLE)}\nvalue = [{', '.join(repr(f'{v:g}'.replace('.', ',')) for v in PAPER_TABLE.values())}]\n",
+        ),
     ],
 )
 def test_decimal_commas_are_read(tmp_path: Path, name: str, text: str) -> None:
-    reference = run_json(write(tmp_path, "dots.csv", HEADER + "# count = 27\npoint,value\n" + paper_rows(",", ".")), "--length", 4)
+    reference = run_json(
+        write(tmp_path, "dots.csv", HEADER + "# count = 27\npoint,value\n" + paper_rows(",", ".")), "--length", 4
+    )
     doc = run_json(write(tmp_path, name, text), "--length", "4,0")
     assert [p["measured"] for p in doc["points"]] == list(PAPER_TABLE.values())
     np.testing.assert_array_equal(amplitudes(doc), amplitudes(reference))
@@ -383,19 +420,49 @@ def test_explicit_positions_with_units(tmp_path: Path) -> None:
 
 BAD_CSV = [
     # (name, text, line, fragment)
-    ("not-a-number", HEADER + "# count = 5\npoint;value\n1;3\n2;abc\n", 8, "value: cannot read 'abc' as a number (column 2)"),
-    ("comma-in-comma-csv", HEADER + "# count = 5\npoint,value\n1,3\n2,4,5\n", 8, "decimal comma in a comma-separated file"),
-    ("setting-typo", HEADER.replace("convention", "convension"), 3, "unknown setting 'convension' (did you mean 'convention'?)"),
-    ("wrong-unit", HEADER.replace("mm/s", "mm") + "# count = 5\nvalue\n1\n2\n3\n4\n5\n", 2, "unit: 'mm' is not a velocity unit"),
+    (
+        "not-a-number",
+        HEADER + "# count = 5\npoint;value\n1;3\n2;abc\n",
+        8,
+        "value: cannot read 'abc' as a number (column 2)",
+    ),
+    (
+        "comma-in-comma-csv",
+        HEADER + "# count = 5\npoint,value\n1,3\n2,4,5\n",
+        8,
+        "decimal comma in a comma-separated file",
+    ),
+    (
+        "setting-typo",
+        HEADER.replace("convention", "convension"),
+        3,
+        "unknown setting 'convension' (did you mean 'convention'?)",
+    ),
+    (
+        "wrong-unit",
+        HEADER.replace("mm/s", "mm") + "# count = 5\nvalue\n1\n2\n3\n4\n5\n",
+        2,
+        "unit: 'mm' is not a velocity unit",
+    ),
     ("point-beyond-count", HEADER + "# count = 5\npoint;value\n1;3\n6;4\n", 8, "point 6 is beyond count = 5"),
     ("point-twice", HEADER + "# count = 5\npoint;value\n1;3\n2;4\n1;5\n", 9, "point 1 appears twice"),
     ("point-not-integer", HEADER + "# count = 5\npoint;value\n1;3\n2,5;4\n", 8, "expected a point number"),
     ("count-mismatch", HEADER + "# count = 5\nvalue\n1\n2\n3\n", 6, "has 3 entries but count = 5"),
     ("unknown-column", HEADER + "# count = 5\npoint;valeu\n1;3\n", 6, "unknown column 'valeu' (did you mean 'value'?)"),
     ("no-header", HEADER + "# count = 3\n1;3\n2;4\n", 6, "must be the header"),
-    ("bad-quantity", HEADER.replace("velocity", "speed") + "# count = 4\nvalue\n1\n2\n3\n4\n", 1, "quantity: must be 'displacement', 'velocity' or 'acceleration'"),
+    (
+        "bad-quantity",
+        HEADER.replace("velocity", "speed") + "# count = 4\nvalue\n1\n2\n3\n4\n",
+        1,
+        "quantity: must be 'displacement', 'velocity' or 'acceleration'",
+    ),
     ("set-twice", HEADER + "# convention = 0-pk\n", 5, "set twice (first on line 3)"),
-    ("x-outside-frame", HEADER + "# length = 10 m\nx;value\n0;1\n5;2\n10;3\n12;4\n", 10, "x = 12 m is outside the frame"),
+    (
+        "x-outside-frame",
+        HEADER + "# length = 10 m\nx;value\n0;1\n5;2\n10;3\n12;4\n",
+        10,
+        "x = 12 m is outside the frame",
+    ),
     ("too-few-points", HEADER + "# length = 10 m\nx;value\n0;1\n5;2\n10;3\n", 6, "the split needs at least 4"),
     ("x-and-count", HEADER + "# count = 3\n# length = 10 m\nx;value\n0;1\n5;2\n10;3\n", 5, "give either x"),
     ("no-length", HEADER + "x;value\n0;1\n5;2\n10;3\n7;4\n", 5, "no frame length"),
@@ -404,7 +471,9 @@ BAD_CSV = [
 
 
 @pytest.mark.parametrize("name, text, line, fragment", BAD_CSV, ids=[b[0] for b in BAD_CSV])
-def test_bad_csv_files_exit_2_naming_file_and_line(tmp_path: Path, name: str, text: str, line: int, fragment: str) -> None:
+def test_bad_csv_files_exit_2_naming_file_and_line(
+    tmp_path: Path, name: str, text: str, line: int, fragment: str
+) -> None:
     path = write(tmp_path, f"{name}.csv", text)
     args = [path, "--length", 10] if name == "length-conflict" else [path]
     result = invoke(*args)
@@ -417,7 +486,9 @@ def test_bad_csv_files_exit_2_naming_file_and_line(tmp_path: Path, name: str, te
 
 
 def test_missing_required_setting_names_the_key(tmp_path: Path) -> None:
-    path = write(tmp_path, "noconv.csv", HEADER.replace("# convention = rms\n", "") + "# count = 5\nvalue\n1\n2\n3\n4\n5\n")
+    path = write(
+        tmp_path, "noconv.csv", HEADER.replace("# convention = rms\n", "") + "# count = 5\nvalue\n1\n2\n3\n4\n5\n"
+    )
     result = invoke(path, "--length", 10)
     assert result.exit_code == 2
     assert result.stderr.strip() == f"dgvib: {path}: convention: required key is missing [E003]"
@@ -426,10 +497,26 @@ def test_missing_required_setting_names_the_key(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     "text, line, fragment",
     [
-        ('quantity = "velocity"\nconvention = "rms"\ncount = 4\nlength = 10\nvalue = [1, 2,\n  "x", 4]\n', 6, "value[2]: cannot read 'x' as a number"),
-        ('quantity = "velocity"\nconvention = "rms"\nlength = 10\nx = [0, 1, 2, 3]\nvalue = [1, 2, 3]\n', 4, "x: has 4 entries; value has 3"),
-        ('quantity = "velocity"\nconvention = "rms"\nlength = 10\nx = [0, 1, 2, 3]\nvalue = [1, 2, 3, 4]\nvalu = 3\n', 6, "unknown key 'valu'"),
-        ('quantity = "velocity"\nconvention = "rms"\nlength = 10\nx = [0, 1, 2, 3]\nvalue = [1, 2, 3, 4]\nphase = [0, 10, "", 5]\n', 6, "phase[2]: missing"),
+        (
+            'quantity = "velocity"\nconvention = "rms"\ncount = 4\nlength = 10\nvalue = [1, 2,\n  "x", 4]\n',
+            6,
+            "value[2]: cannot read 'x' as a number",
+        ),
+        (
+            'quantity = "velocity"\nconvention = "rms"\nlength = 10\nx = [0, 1, 2, 3]\nvalue = [1, 2, 3]\n',
+            4,
+            "x: has 4 entries; value has 3",
+        ),
+        (
+            'quantity = "velocity"\nconvention = "rms"\nlength = 10\nx = [0, 1, 2, 3]\nvalue = [1, 2, 3, 4]\nvalu = 3\n',
+            6,
+            "unknown key 'valu'",
+        ),
+        (
+            'quantity = "velocity"\nconvention = "rms"\nlength = 10\nx = [0, 1, 2, 3]\nvalue = [1, 2, 3, 4]\nphase = [0, 10, "", 5]\n',
+            6,
+            "phase[2]: missing",
+        ),
         ('quantity = "velocity"\nconvention = = "rms"\n', 2, "TOML syntax error"),
     ],
 )
@@ -443,7 +530,11 @@ def test_bad_toml_surveys_name_key_and_line(tmp_path: Path, text: str, line: int
 
 @pytest.mark.parametrize(
     "content, fragment",
-    [(b"", "empty file; expected a measurement file"), (b"\x00\x01", "binary file"), (b"# quantity = velocity\n\xff\n", "not UTF-8")],
+    [
+        (b"", "empty file; expected a measurement file"),
+        (b"\x00\x01", "binary file"),
+        (b"# quantity = velocity\n\xff\n", "not UTF-8"),
+    ],
 )
 def test_unreadable_surveys(tmp_path: Path, content: bytes, fragment: str) -> None:
     path = tmp_path / "x.csv"
@@ -477,12 +568,31 @@ def test_bad_usage_exits_2(tmp_path: Path) -> None:
 
 def test_json_keys() -> None:
     doc = run_json(PAPER, "--length", 4)
-    required = {"A_y", "A_alpha", "A_phi", "r2", "residual", "note", "standard_error", "condition", "units",
-                "quantity", "unit", "convention", "x_ref", "x_ref_is", "points", "points_missing", "displacement_0pk"}
+    required = {
+        "A_y",
+        "A_alpha",
+        "A_phi",
+        "r2",
+        "residual",
+        "note",
+        "standard_error",
+        "condition",
+        "units",
+        "quantity",
+        "unit",
+        "convention",
+        "x_ref",
+        "x_ref_is",
+        "points",
+        "points_missing",
+        "displacement_0pk",
+    }
     assert required <= doc.keys()
     assert doc["note"].startswith("magnitudes only: treated as in phase, signed by continuity")
     assert doc["units"] == {"A_phi": "mm/s", "A_y": "mm/s", "A_alpha": "mm/s/m"}
-    assert {"point", "x", "x_about_ref", "g", "measured", "fitted", "rigid", "bending", "residual"} <= doc["points"][0].keys()
+    assert {"point", "x", "x_about_ref", "g", "measured", "fitted", "rigid", "bending", "residual"} <= doc["points"][
+        0
+    ].keys()
     for p in doc["points"]:
         assert p["fitted"] == pytest.approx(p["rigid"] + p["bending"], abs=1e-12)
         assert p["residual"] == pytest.approx(p["measured"] - p["fitted"], abs=1e-12)

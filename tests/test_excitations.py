@@ -86,8 +86,9 @@ def test_split_force_at_one_frequency_adds_in_magnitude(share):
     doc = config("genset-9l-720.toml")
     x, total = 1.5, 3000.0
     one = dgvib.analyse(load_dict({**doc, "excitations": [force("whole", total, x, 2.0)]}))
-    two = dgvib.analyse(load_dict({**doc, "excitations": [force("a", share * total, x, 2.0),
-                                                          force("b", (1 - share) * total, x, 2.0)]}))
+    two = dgvib.analyse(
+        load_dict({**doc, "excitations": [force("a", share * total, x, 2.0), force("b", (1 - share) * total, x, 2.0)]})
+    )
     assert one.iso8528 is not None and two.iso8528 is not None
     for key in QUANTITIES:
         assert_allclose(two.iso8528.values[key]["value"], one.iso8528.values[key]["value"], rtol=1e-12)
@@ -191,8 +192,12 @@ def test_doubling_the_load_doubles_the_response():
 
 
 @SETTINGS
-@given(rpm=st.lists(st.floats(100.0, 1500.0), min_size=1, max_size=5), amplitude=st.floats(1.0, 1e5),
-       kind=st.sampled_from(["force", "moment"]), order=st.sampled_from([None, 0.5, 1.0, 2.0]))
+@given(
+    rpm=st.lists(st.floats(100.0, 1500.0), min_size=1, max_size=5),
+    amplitude=st.floats(1.0, 1e5),
+    kind=st.sampled_from(["force", "moment"]),
+    order=st.sampled_from([None, 0.5, 1.0, 2.0]),
+)
 def test_speed_laws(rpm, amplitude, kind, order):
     n = np.array(rpm)
     rated = 720.0
@@ -222,8 +227,9 @@ def test_unbalance_speed_law_is_u_omega_squared(genset):
 # --- 5. overall r.m.s. --------------------------------------------------------------------------
 
 # Magnitude and phase; engineering magnitudes (squares of |A| < 1e-154 m would underflow).
-complex_amplitudes = st.builds(lambda r, t: r * np.exp(1j * t), st.just(0.0) | st.floats(1e-12, 1e-2),
-                               st.floats(0.0, TWO_PI))
+complex_amplitudes = st.builds(
+    lambda r, t: r * np.exp(1j * t), st.just(0.0) | st.floats(1e-12, 1e-2), st.floats(0.0, TWO_PI)
+)
 frequencies = st.floats(0.1, 500.0)
 
 
@@ -241,8 +247,13 @@ def test_rms_of_one_harmonic(a, f, derivative):
 
 
 @SETTINGS
-@given(a=complex_amplitudes, b=complex_amplitudes, f=frequencies, ratio=st.floats(1.001, 10.0),
-       derivative=st.sampled_from([0, 1, 2]))
+@given(
+    a=complex_amplitudes,
+    b=complex_amplitudes,
+    f=frequencies,
+    ratio=st.floats(1.001, 10.0),
+    derivative=st.sampled_from([0, 1, 2]),
+)
 def test_rms_of_two_harmonics(a, b, f, ratio, derivative):
     g = f * ratio
     amps = np.array([a, b])
@@ -328,7 +339,9 @@ def test_iso_evaluation_combines_all_harmonics(order):
     for p in points:
         assert p["generator"] in STATUSES and p["engine_status"] in STATUSES
         assert p["generator"] == worst([verdict(p[k], values[k]["value1"], values[k]["value2"]) for k in QUANTITIES])
-        assert p["engine_status"] == worst([verdict(p[k], values[k]["engine"], values[k]["engine"]) for k in QUANTITIES])
+        assert p["engine_status"] == worst(
+            [verdict(p[k], values[k]["engine"], values[k]["engine"]) for k in QUANTITIES]
+        )
     for key in QUANTITIES:
         assert values[key]["generator"] == verdict(values[key]["value"], values[key]["value1"], values[key]["value2"])
 
@@ -345,19 +358,34 @@ def check(tmp_path: Path, doc: dict[str, Any], *args: str) -> Any:
 
 
 BAD = {
-    "force-and-moment": ({"excitations": [{"name": "e", "order": 2.0, "force": 1e3, "moment": 1e3, "x": 5.0}]},
-                         "excitations[0].moment", "not both"),
+    "force-and-moment": (
+        {"excitations": [{"name": "e", "order": 2.0, "force": 1e3, "moment": 1e3, "x": 5.0}]},
+        "excitations[0].moment",
+        "not both",
+    ),
     "force-without-x": ({"excitations": [{"name": "e", "order": 2.0, "force": 1e3}]}, "excitations[0].x", "missing"),
     "moment-without-x": ({"excitations": [{"name": "e", "order": 2.0, "moment": 1e3}]}, "excitations[0].x", "missing"),
     "x-without-load": ({"excitations": [{"name": "e", "order": 2.0, "x": 5.0}]}, "excitations[0].x", "only used with"),
-    "x-outside-frame": ({"excitations": [{"name": "e", "order": 2.0, "force": 1e3, "x": 10.5}]},
-                        "excitations[0].x", "outside the frame"),
-    "negative-force": ({"excitations": [{"name": "e", "order": 2.0, "force": -1e3, "x": 5.0}]},
-                       "excitations[0].force", "greater than 0"),
-    "moment-wrong-unit": ({"excitations": [{"name": "e", "order": 2.0, "moment": "20 kN", "x": 5.0}]},
-                          "excitations[0].moment", "expected a quantity in N·m"),
-    "bad-speed-law": ({"excitations": [{"name": "e", "order": 2.0, "force": 1e3, "x": 5.0, "speed_law": "cubic"}]},
-                      "excitations[0].speed_law", "'constant' or 'quadratic'"),
+    "x-outside-frame": (
+        {"excitations": [{"name": "e", "order": 2.0, "force": 1e3, "x": 10.5}]},
+        "excitations[0].x",
+        "outside the frame",
+    ),
+    "negative-force": (
+        {"excitations": [{"name": "e", "order": 2.0, "force": -1e3, "x": 5.0}]},
+        "excitations[0].force",
+        "greater than 0",
+    ),
+    "moment-wrong-unit": (
+        {"excitations": [{"name": "e", "order": 2.0, "moment": "20 kN", "x": 5.0}]},
+        "excitations[0].moment",
+        "expected a quantity in N·m",
+    ),
+    "bad-speed-law": (
+        {"excitations": [{"name": "e", "order": 2.0, "force": 1e3, "x": 5.0, "speed_law": "cubic"}]},
+        "excitations[0].speed_law",
+        "'constant' or 'quadratic'",
+    ),
     "bending-modes-0": ({"model": {"bending_modes": 0}}, "model.bending_modes", "greater than or equal to 1"),
     "bending-modes-9": ({"model": {"bending_modes": 9}}, "model.bending_modes", "less than or equal to 8"),
     "bending-modes-2.5": ({"model": {"bending_modes": 2.5}}, "model.bending_modes", "integer"),
@@ -398,8 +426,13 @@ def mirror(doc: dict[str, Any]) -> dict[str, Any]:
 
 
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(n=st.integers(1, 3), kind=st.sampled_from(["force", "moment"]), station=st.integers(0, 24),
-       order=st.sampled_from([0.5, 2.0, 3.0]), amount=st.floats(1e3, 5e4))
+@given(
+    n=st.integers(1, 3),
+    kind=st.sampled_from(["force", "moment"]),
+    station=st.integers(0, 24),
+    order=st.sampled_from([0.5, 2.0, 3.0]),
+    amount=st.floats(1e3, 5e4),
+)
 def test_mirror_symmetry_with_excitations(n, kind, station, order, amount):
     doc = config("genset-9l-720.toml", bending_modes=n)
     # On a station (multiples of 0.45 m), so that no breakpoint comes within a sliver of another.
@@ -436,4 +469,8 @@ def test_absurd_loads_are_refused_with_their_key_and_line(tmp_path: Path, comman
     line = len(text.splitlines())
     r = CliRunner().invoke(app, [command, str(f)])
     assert r.exit_code == 2, r.output
-    assert f"{f}:{line}: excitations[{index}].moment:" in r.stderr and "overflows" in r.stderr and "Traceback" not in r.output
+    assert (
+        f"{f}:{line}: excitations[{index}].moment:" in r.stderr
+        and "overflows" in r.stderr
+        and "Traceback" not in r.output
+    )

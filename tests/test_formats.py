@@ -54,8 +54,10 @@ def outcome_of(text: str, file: str) -> Outcome:
 
 
 def waiver(code: str, expires: str, reason: str = REASON) -> str:
-    return (f'\n[[waivers]]\ncode = "{code}"\nreason = "{reason}"\n'
-            f'approved_by = "A. Engineer, vibration lead"\nexpires = {expires}\n')
+    return (
+        f'\n[[waivers]]\ncode = "{code}"\nreason = "{reason}"\n'
+        f'approved_by = "A. Engineer, vibration lead"\nexpires = {expires}\n'
+    )
 
 
 FAILING_TEXT = FAILING.read_text(encoding="utf-8")
@@ -156,8 +158,12 @@ def test_junit_structure(outcomes: list[Outcome]) -> None:
         assert {k: int(suite.get(k)) for k in counts} == counts
         if o.result is not None:
             r = o.result
-            assert counts == {"tests": len(r.checks), "failures": len(r.failed), "errors": 0,
-                              "skipped": sum(c.status == "waived" for c in r.checks)}
+            assert counts == {
+                "tests": len(r.checks),
+                "failures": len(r.failed),
+                "errors": 0,
+                "skipped": sum(c.status == "waived" for c in r.checks),
+            }
             assert [c.get("name") for c in cases] == [f"{c.code} {c.name}" for c in r.checks]
         for k in totals:
             totals[k] += counts[k]
@@ -216,7 +222,11 @@ def test_junit_with_junitparser(outcomes: list[Outcome], tmp_path: Path) -> None
         cases = list(suite)
         kinds = [type(r).__name__ for case in cases for r in case.result]
         assert (suite.tests, suite.failures, suite.errors, suite.skipped) == (
-            len(cases), kinds.count("Failure"), kinds.count("Error"), kinds.count("Skipped"))
+            len(cases),
+            kinds.count("Failure"),
+            kinds.count("Error"),
+            kinds.count("Skipped"),
+        )
         if o.error is not None:
             (case,) = cases
             (err,) = case.result
@@ -289,7 +299,8 @@ def test_sarif_results_consistent_with_rules(cases: dict[str, Outcome], outcomes
     rules = run["tool"]["driver"]["rules"]
     results = run["results"]
     expected = sum(1 for o in outcomes if o.error) + sum(
-        1 for o in outcomes if o.result for c in o.result.checks if c.status in ("fail", "waived"))
+        1 for o in outcomes if o.result for c in o.result.checks if c.status in ("fail", "waived")
+    )
     assert len(results) == expected
     for res in results:
         assert rules[res["ruleIndex"]]["id"] == res["ruleId"]
@@ -376,8 +387,13 @@ def test_github_one_command_per_finding(cases: dict[str, Outcome], outcomes: lis
     assert sorted(c["title"] for c in fail) == sorted(c.code for c in cases["fail"].result.failed)
     assert all(c["cmd"] == "error" and c["line"] == str(cases["fail"].result.failed[0].line) for c in fail)
     (syntax,) = [c for c in findings if c["file"] == cases["syntax"].file]
-    assert syntax == {"cmd": "error", "file": "bad/syntax-error.toml", "line": "1", "title": "E002",
-                      "message": cases["syntax"].error.message}
+    assert syntax == {
+        "cmd": "error",
+        "file": "bad/syntax-error.toml",
+        "line": "1",
+        "title": "E002",
+        "message": cases["syntax"].error.message,
+    }
     (unknown,) = [c for c in findings if c["file"] == cases["unknown"].file]
     assert unknown["title"] == "E003" and unknown["line"] == str(cases["unknown"].error.line)
     assert unknown["message"] == f"machine.nmae: {cases['unknown'].error.message}"
@@ -392,10 +408,19 @@ def test_github_line_omitted_when_unknown() -> None:
     assert cmd == {"cmd": "error", "file": "gone.toml", "title": "E001", "message": "no such file"}
 
 
-@pytest.mark.parametrize("message", [
-    "100% sure", "line one\nline two", "cr\r\nlf", "a, b, c", "key: value", "%0A is not a newline",
-    "::error::injected", "all of them: 50%,\n::warning file=x::y\r",
-])
+@pytest.mark.parametrize(
+    "message",
+    [
+        "100% sure",
+        "line one\nline two",
+        "cr\r\nlf",
+        "a, b, c",
+        "key: value",
+        "%0A is not a newline",
+        "::error::injected",
+        "all of them: 50%,\n::warning file=x::y\r",
+    ],
+)
 def test_github_escaping_round_trips(message: str) -> None:
     file = "dir, with: 100% odd\nname.toml"
     exc = InputError(message, file=file, line=7, code="E003")
@@ -427,8 +452,13 @@ def test_markdown_table_has_a_row_per_file(cases: dict[str, Outcome], outcomes: 
     assert [r[0] for r in rows] == [markdown.escape(o.file) for o in outcomes]
     row = dict(zip([o.file for o in outcomes], rows))
     f = cases["fail"].result.frequencies
-    assert row[cases["fail"].file][2:] == ["fail", f"{f.mounted_bending:.2f}", f"{f.rigid[0]:.2f}",
-                                           f"{f.rigid[1]:.2f}", "S101, S203"]
+    assert row[cases["fail"].file][2:] == [
+        "fail",
+        f"{f.mounted_bending:.2f}",
+        f"{f.rigid[0]:.2f}",
+        f"{f.rigid[1]:.2f}",
+        "S101, S203",
+    ]
     assert row[cases["pass"].file][2] == "pass" and row[cases["pass"].file][6] == ""
     assert row[cases["waived"].file][6] == "S203; waived: S101"
     assert row[cases["syntax"].file][2] == "error E002"
@@ -469,6 +499,10 @@ def test_validated_only_outcomes_are_not_findings(cases: dict[str, Outcome], sar
     assert [r["ruleId"] for r in doc["runs"][0]["results"]] == ["E002"]
     suite = junit_tree(outcomes).find("testsuite")
     assert (suite.get("name"), suite.get("tests"), suite.get("failures"), suite.get("errors")) == (
-        valid.file, "1", "0", "0")
+        valid.file,
+        "1",
+        "0",
+        "0",
+    )
     (_header, _rule, *rows) = table_rows(markdown.render(outcomes))
     assert [r[2] for r in rows] == ["valid", "error E002"]

@@ -83,8 +83,15 @@ def test_uniform_orthogonality_m1_m2_vanish():
 
 def test_rigid_modes_carry_no_strain_energy():
     stations = [0.0, 1.5, 4.0, 7.0]
-    fm = frame.frame_model(stations, [3000.0, 6000.0, 4000.0], [2e9, 1e10, 4e9],
-                           mass_x=[2.0], mass=[5000.0], inertia=[800.0], points=[0.5, 6.5])
+    fm = frame.frame_model(
+        stations,
+        [3000.0, 6000.0, 4000.0],
+        [2e9, 1e10, 4e9],
+        mass_x=[2.0],
+        mass=[5000.0],
+        inertia=[800.0],
+        points=[0.5, 6.5],
+    )
     # K R = 0 exactly in exact arithmetic; relative to |K|·|R| round-off only.
     scale = np.linalg.norm(fm.stiffness) * np.linalg.norm(fm.rigid, axis=0)
     assert np.all(np.linalg.norm(fm.stiffness @ fm.rigid, axis=0) <= 1e-13 * scale)
@@ -176,9 +183,12 @@ def stepped_frame(doc_points):
     """Two sections with a 3.5× step of m and a 6× step of EJ at x = 3 m, mounts at 1, 9 m + one more."""
     x_mount, x_mass = doc_points
     return machine_dict(
-        [0.0, 3.0, 10.0], [2000.0, 7000.0], [2e9, 1.2e10],
+        [0.0, 3.0, 10.0],
+        [2000.0, 7000.0],
+        [2e9, 1.2e10],
         [mount(1.0, 2.5e6, 2), mount(x_mount, 2.5e6, 2), mount(9.0, 2.5e6, 2)],
-        masses=[lumped(x_mass, 3000.0, 400.0)], rotor_x=9.0,
+        masses=[lumped(x_mass, 3000.0, 400.0)],
+        rotor_x=9.0,
     )
 
 

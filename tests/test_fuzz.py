@@ -32,7 +32,9 @@ RAW = {p.name: p.read_bytes() for p in CONFIG_FILES}
 ENV = {"DGVIB_DEBUG": "1", "NO_COLOR": "1", "GITHUB_ACTIONS": None}
 
 # ~150 examples over the module; each runs the whole check (load, analyse, render).
-FUZZ = settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+FUZZ = settings(
+    max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large]
+)
 FUZZ_BYTES = settings(FUZZ, max_examples=50)
 
 Path_ = tuple[str | int, ...]
@@ -42,9 +44,34 @@ Path_ = tuple[str | int, ...]
 _SPECIAL_FLOATS = [0.0, -0.0, -1.0, math.nan, math.inf, -math.inf, 1e308, -1e308, 5e-324, 1e-300, 2.5]
 _SPECIAL_INTS = [0, -1, 1, 2, 10_000, 10_001, 2**63 - 1, -(2**63), 10**400]
 _UNIT_STRINGS = [
-    "720 rpm", "12 Hz", "4 kN", "2500 mm", "3 t/m", "2 GN*m^2", "400 g*m", "4.5 kN/mm", "12 t", "",
-    " ", "nan", "inf", "nan rpm", "inf m", "-5 kg", "0 m", "1e999 m", "1e-999 m", "5 rpm rpm", "m", "12 Hz/s",
-    "3 °C", "2 **", "1/0 m", "(", "1e308 km", "12 Hz" * 40,
+    "720 rpm",
+    "12 Hz",
+    "4 kN",
+    "2500 mm",
+    "3 t/m",
+    "2 GN*m^2",
+    "400 g*m",
+    "4.5 kN/mm",
+    "12 t",
+    "",
+    " ",
+    "nan",
+    "inf",
+    "nan rpm",
+    "inf m",
+    "-5 kg",
+    "0 m",
+    "1e999 m",
+    "1e-999 m",
+    "5 rpm rpm",
+    "m",
+    "12 Hz/s",
+    "3 °C",
+    "2 **",
+    "1/0 m",
+    "(",
+    "1e308 km",
+    "12 Hz" * 40,
 ]
 
 scalars = st.one_of(
@@ -133,7 +160,9 @@ def mutated_documents(draw: Any) -> tuple[str, dict[str, Any], list[str]]:
             array = _get(doc, path)
             i = draw(st.integers(0, len(array) - 1))
             if op == "duplicate":
-                array.insert(i, json.loads(json.dumps(array[i], default=str)) if isinstance(array[i], (dict, list)) else array[i])
+                array.insert(
+                    i, json.loads(json.dumps(array[i], default=str)) if isinstance(array[i], (dict, list)) else array[i]
+                )
             else:
                 del array[i]
         elif op == "rename":
@@ -147,7 +176,9 @@ def mutated_documents(draw: Any) -> tuple[str, dict[str, Any], list[str]]:
         else:  # insert an unknown key into some table
             tables = [()] + [p for p in paths if isinstance(_get(doc, p), dict)]
             path = draw(st.sampled_from(tables))
-            _get(doc, path)[draw(keys | st.sampled_from(["stifness", "unbalence", "sped", "x ", "colour"]))] = draw(values)
+            _get(doc, path)[draw(keys | st.sampled_from(["stifness", "unbalence", "sped", "x ", "colour"]))] = draw(
+                values
+            )
         log.append(f"{op} {path!r}" if op != "insert" else f"insert into {path!r}")
     return name, doc, log
 
@@ -177,7 +208,11 @@ def mutated_bytes(draw: Any) -> tuple[str, bytes]:
         elif op == "truncate":
             del data[i:]
         else:  # splice a TOML-significant token
-            data[i:i] = draw(st.sampled_from([b"[", b"]", b"[[", b"=", b'"', b"'''", b"#", b",", b"\n", b"nan", b"-inf", b"\xef\xbb\xbf", b"\r"]))
+            data[i:i] = draw(
+                st.sampled_from(
+                    [b"[", b"]", b"[[", b"=", b'"', b"'''", b"#", b",", b"\n", b"nan", b"-inf", b"\xef\xbb\xbf", b"\r"]
+                )
+            )
     return name, bytes(data)
 
 

@@ -127,7 +127,10 @@ def test_select_and_ignore_by_code_prefix() -> None:
 
 
 def waived(text: str, expires: str, code: str = "S101") -> str:
-    return text + f'\n[[waivers]]\ncode = "{code}"\nreason = "bending measured on the sister ship"\napproved_by = "A. Engineer"\nexpires = {expires}\n'
+    return (
+        text
+        + f'\n[[waivers]]\ncode = "{code}"\nreason = "bending measured on the sister ship"\napproved_by = "A. Engineer"\nexpires = {expires}\n'
+    )
 
 
 def test_waivers_accept_failures_until_they_expire(tmp_path: Path) -> None:
@@ -242,7 +245,20 @@ def test_output_is_never_half_written_when_interrupted(tmp_path: Path) -> None:
     report = tmp_path / "out" / "report.json"
     report.parent.mkdir()
     report.write_text('{"old": true}\n')
-    cmd = [sys.executable, "-m", "dgvib", "check", str(tmp_path), "--format", "json", "--output", str(report), "--force", "-j", "1"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "dgvib",
+        "check",
+        str(tmp_path),
+        "--format",
+        "json",
+        "--output",
+        str(report),
+        "--force",
+        "-j",
+        "1",
+    ]
     for delay in (0.5, 1.0, 1.5):
         proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
         time.sleep(delay)

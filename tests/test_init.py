@@ -75,7 +75,7 @@ def test_every_key_is_explained() -> None:
     for name, table in tables(schema, ""):
         header = re.search(rf"^(# )?\[\[?{re.escape(name)}\]\]?$", text, re.M)
         assert header, name
-        section = text[header.start():]
+        section = text[header.start() :]
         for key in table["properties"]:
             assert re.search(rf"^(# )?{key} = |\b{key}\b", section, re.M), (name, key)
 

@@ -42,8 +42,7 @@ def machines(draw: Any) -> dict[str, Any]:
         for k in sorted(draw(st.sets(st.integers(0, GRID), min_size=2, max_size=5)))
     ]
     rotor_x = length * draw(st.integers(0, GRID)) / GRID
-    return machine_dict(stations, mu, ej, mounts, masses=masses, rotor_x=rotor_x,
-                        unbalance=draw(st.floats(0.05, 1.0)))
+    return machine_dict(stations, mu, ej, mounts, masses=masses, rotor_x=rotor_x, unbalance=draw(st.floats(0.05, 1.0)))
 
 
 def analyse(doc: dict[str, Any]) -> dgvib.Result:
@@ -98,8 +97,9 @@ def test_mirror_symmetry(doc):
     # and the mount forces in reverse order. With η = 0.1 the dynamic stiffness has a
     # condition below ~1e3, so round-off grows to ~1e-10 at most; 1e-7.
     ra, rb = a.response, b.response
-    assert_allclose([rb.A_phi, rb.A_y, rb.A_alpha, rb.max_deflection],
-                    [ra.A_phi, ra.A_y, ra.A_alpha, ra.max_deflection], rtol=1e-7)
+    assert_allclose(
+        [rb.A_phi, rb.A_y, rb.A_alpha, rb.max_deflection], [ra.A_phi, ra.A_y, ra.A_alpha, ra.max_deflection], rtol=1e-7
+    )
     # A mount near a node of the deflection carries a force that is a small difference of
     # large terms: compare it on the scale of the largest mount force.
     assert_allclose(rb.mount_forces, ra.mount_forces[::-1], rtol=1e-7, atol=1e-7 * max(ra.mount_forces))
@@ -184,9 +184,13 @@ def test_rayleigh_bound_of_assumed_uniform_mode(doc):
     fr = doc["frame"]
     x_mounts = [m["x"] for m in doc["mounts"]]
     fm = frame.frame_model(
-        fr["stations"], fr["mass_per_length"], fr["bending_stiffness"],
-        mass_x=[m["x"] for m in fr["masses"]], mass=[m["mass"] for m in fr["masses"]],
-        inertia=[m["inertia"] for m in fr["masses"]], points=[*x_mounts, doc["rotor"]["x"]],
+        fr["stations"],
+        fr["mass_per_length"],
+        fr["bending_stiffness"],
+        mass_x=[m["x"] for m in fr["masses"]],
+        mass=[m["mass"] for m in fr["masses"]],
+        inertia=[m["inertia"] for m in fr["masses"]],
+        points=[*x_mounts, doc["rotor"]["x"]],
     )
     quotient = rayleigh_quotient(fm, fr["stations"][0], fr["stations"][-1] - fr["stations"][0])
     lam, _ = frame.free_modes(fm, 1)

@@ -12,12 +12,14 @@ import dgvib
 
 CONFIGS = Path(__file__).resolve().parent.parent / "configs"
 # The rotor unbalance alone: the engine couples' load keys removed (one harmonic).
-BASE = re.sub(r'(?m)^(moment = .*|x = 3\.6|speed_law = .*)$', "", (CONFIGS / "genset-9l-720.toml").read_text(encoding="utf-8"))
+BASE = re.sub(
+    r"(?m)^(moment = .*|x = 3\.6|speed_law = .*)$", "", (CONFIGS / "genset-9l-720.toml").read_text(encoding="utf-8")
+)
 
 
 def with_power(power: str | None, speed: float = 720.0) -> dgvib.Result:
     text = re.sub(r"(?m)^power = .*$", "" if power is None else f"power = {power}", BASE, count=1)
-    text = re.sub(r'(?m)^speed = .*$', f"speed = {speed}", text, count=1)
+    text = re.sub(r"(?m)^speed = .*$", f"speed = {speed}", text, count=1)
     return dgvib.analyse(dgvib.loads(text))
 
 

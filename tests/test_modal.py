@@ -70,8 +70,11 @@ def test_symmetric_nonuniform_rigid_frequencies():
     assert abs(r.modal.Cx) <= 1e-12 * c0 * 8.0
     assert_allclose(r.frequencies.rigid, np.sqrt([c0 / m_total, k / j]) / TWO_PI, rtol=1e-12)
     assert abs(r.modal.C3) <= 1e-9 * c0 * 8.0
-    assert_allclose(r.frequencies.coupled[np.argmin(np.abs(np.array(r.frequencies.coupled) - r.frequencies.rigid[1]))],
-                    r.frequencies.rigid[1], rtol=1e-12)
+    assert_allclose(
+        r.frequencies.coupled[np.argmin(np.abs(np.array(r.frequencies.coupled) - r.frequencies.rigid[1]))],
+        r.frequencies.rigid[1],
+        rtol=1e-12,
+    )
 
 
 def test_biquadratic_roots_match_2x2_eigenproblem():
@@ -108,8 +111,11 @@ def test_biquadratic_nearly_singular_small_root():
 
 @pytest.mark.parametrize("machine", ["uniform", "stiff", "genset"])
 def test_energy_shares_sum_to_one(machine, genset):
-    m = {"uniform": uniform_machine, "stiff": lambda: uniform_machine(bending_stiffness=5e11),
-         "genset": lambda: genset}[machine]()
+    m = {
+        "uniform": uniform_machine,
+        "stiff": lambda: uniform_machine(bending_stiffness=5e11),
+        "genset": lambda: genset,
+    }[machine]()
     r = dgvib.analyse(m)
     for mode in r.modes:
         shares = np.array([mode.shares[k] for k in ("bending", "bounce", "pitch")])

@@ -99,7 +99,9 @@ def test_coupled_shapes_are_the_eigenvectors(genset: dgvib.Machine) -> None:
         y_all = ms.deflection(vectors[:, j], d.x).real
         scale = 1.0 / y_all[np.argmax(np.abs(y_all))]
         assert_allclose(d.shapes[at_mounts, j], scale * y, rtol=1e-12, atol=1e-14)
-        assert_allclose(ms.deflection(d.amplitudes[:, j], ms.mount_x).real, d.shapes[at_mounts, j], rtol=1e-12, atol=1e-14)
+        assert_allclose(
+            ms.deflection(d.amplitudes[:, j], ms.mount_x).real, d.shapes[at_mounts, j], rtol=1e-12, atol=1e-14
+        )
         assert np.max(np.abs(d.shapes[:, j])) == pytest.approx(1.0) and d.shapes[:, j].max() == pytest.approx(1.0)
 
 
@@ -217,9 +219,15 @@ def test_stiffness_map_is_the_analysis_of_scaled_mounts(genset: dgvib.Machine) -
         assert_allclose(other.frequencies_hz[0], independent.frequencies.coupled, rtol=RTOL)
     # Bands: every excitation f_e·(1 ± separation); isolation limit f_rotor / ratio.
     assert [(b.name, b.frequency_hz) for b in d.bands] == [
-        (ROTOR, 12.0), ("2nd-order free couple", 24.0), ("firing order", 54.0), ("twice line frequency (60 Hz grid)", 120.0)
+        (ROTOR, 12.0),
+        ("2nd-order free couple", 24.0),
+        ("firing order", 54.0),
+        ("twice line frequency (60 Hz grid)", 120.0),
     ]
-    assert all(b.low_hz == pytest.approx(0.8 * b.frequency_hz) and b.high_hz == pytest.approx(1.2 * b.frequency_hz) for b in d.bands)
+    assert all(
+        b.low_hz == pytest.approx(0.8 * b.frequency_hz) and b.high_hz == pytest.approx(1.2 * b.frequency_hz)
+        for b in d.bands
+    )
     assert d.isolation_hz == pytest.approx(12.0 / 2.5)
     assert d.mount_stiffness == pytest.approx(2.6e6)
 
@@ -234,7 +242,9 @@ def test_stiffness_map_is_the_analysis_of_scaled_mounts(genset: dgvib.Machine) -
 
 def test_rigid_frequencies_scale_as_root_s_when_bending_is_stiff(genset: dgvib.Machine) -> None:
     frame = genset.frame
-    stiff = genset.model_copy(update={"frame": frame.model_copy(update={"bending_stiffness": [v * 1e4 for v in frame.bending_stiffness]})})
+    stiff = genset.model_copy(
+        update={"frame": frame.model_copy(update={"bending_stiffness": [v * 1e4 for v in frame.bending_stiffness]})}
+    )
     s = np.array([0.1, 0.5, 1.0, 4.0, 10.0])
     d = plots.stiffness_data(stiff, scales=s)
     # physics.md §7: all C_i × s ⇒ p_T × √s. The rigid modes' coupling to a bending
@@ -286,9 +296,15 @@ def test_spread_keeps_labels_apart_and_in_range() -> None:
 
 @pytest.fixture(scope="module")
 def page(resonant_result, resonant_sweep) -> str:
-    text = RESONANT.read_text(encoding="utf-8").replace(
-        'name = "720 rpm genset on a soft, long frame (fails: bending resonance)"', 'name = "<script>x</script> & Co"', 1
-    ).replace('name = "M1"', 'name = "M1 <b>port</b>"', 1)
+    text = (
+        RESONANT.read_text(encoding="utf-8")
+        .replace(
+            'name = "720 rpm genset on a soft, long frame (fails: bending resonance)"',
+            'name = "<script>x</script> & Co"',
+            1,
+        )
+        .replace('name = "M1"', 'name = "M1 <b>port</b>"', 1)
+    )
     machine = dgvib.loads(text, file="evil.toml")
     from dgvib.report import html
 
@@ -441,8 +457,15 @@ def test_imports_stay_lazy() -> None:
     def loaded(code: str) -> str:
         return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
 
-    assert loaded("import sys, dgvib.plot.figures, dgvib.report.html, dgvib.cli.pictures; print('matplotlib' in sys.modules)") == "False"
-    assert loaded("import sys, dgvib.cli.pictures; print('numpy' in sys.modules or 'pydantic' in sys.modules)") == "False"
+    assert (
+        loaded(
+            "import sys, dgvib.plot.figures, dgvib.report.html, dgvib.cli.pictures; print('matplotlib' in sys.modules)"
+        )
+        == "False"
+    )
+    assert (
+        loaded("import sys, dgvib.cli.pictures; print('numpy' in sys.modules or 'pydantic' in sys.modules)") == "False"
+    )
 
 
 def test_same_input_same_file(resonant: dgvib.Machine, resonant_result) -> None:

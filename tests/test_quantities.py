@@ -57,13 +57,39 @@ def test_wrong_dimension_is_an_error(text: str) -> None:
         convert(text, KINDS["speed"])
 
 
-SYMBOLS = ["m", "mm", "cm", "km", "g", "kg", "t", "s", "ms", "min", "h", "N", "kN", "MN", "GN", "Hz", "kHz", "rpm", "rad"]
+SYMBOLS = [
+    "m",
+    "mm",
+    "cm",
+    "km",
+    "g",
+    "kg",
+    "t",
+    "s",
+    "ms",
+    "min",
+    "h",
+    "N",
+    "kN",
+    "MN",
+    "GN",
+    "Hz",
+    "kHz",
+    "rpm",
+    "rad",
+]
 
 
 @settings(max_examples=300, deadline=None)
 @given(
     value=st.floats(min_value=1e-6, max_value=1e9, allow_nan=False),
-    factors=st.lists(st.tuples(st.sampled_from(["*", "/", " "]), st.sampled_from(SYMBOLS), st.sampled_from(["", "^2", "^-1", "**3"])), min_size=1, max_size=3),
+    factors=st.lists(
+        st.tuples(
+            st.sampled_from(["*", "/", " "]), st.sampled_from(SYMBOLS), st.sampled_from(["", "^2", "^-1", "**3"])
+        ),
+        min_size=1,
+        max_size=3,
+    ),
     kind=st.sampled_from(sorted(KINDS)),
 )
 def test_fast_path_agrees_with_pint(value: float, factors: list[tuple[str, str, str]], kind: str) -> None:

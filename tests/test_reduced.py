@@ -48,7 +48,9 @@ def free_free_roots(count: int) -> np.ndarray:
     """First ``count`` roots βL of cosh βL·cos βL = 1 (free–free beam), by root finding."""
     f = lambda b: np.cosh(b) * np.cos(b) - 1.0  # noqa: E731
     # Root k lies within 0.02 of its asymptote (k + 1/2)π (4.730 against 4.712 for k = 1).
-    return np.array([brentq(f, (k + 0.5) * np.pi - 0.3, (k + 0.5) * np.pi + 0.3, xtol=1e-14) for k in range(1, count + 1)])
+    return np.array(
+        [brentq(f, (k + 0.5) * np.pi - 0.3, (k + 0.5) * np.pi + 0.3, xtol=1e-14) for k in range(1, count + 1)]
+    )
 
 
 def free_free_shape(beta: float, xi: np.ndarray) -> np.ndarray:
@@ -75,8 +77,13 @@ def mount_sets(draw: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 @SETTINGS
-@given(mounts=mount_sets(), big_c=st.floats(1e7, 1e10), big_m=st.floats(1e3, 5e4),
-       m=st.floats(1e4, 2e5), j=st.floats(1e4, 2e6))
+@given(
+    mounts=mount_sets(),
+    big_c=st.floats(1e7, 1e10),
+    big_m=st.floats(1e3, 5e4),
+    m=st.floats(1e4, 2e5),
+    j=st.floats(1e4, 2e6),
+)
 def test_one_mode_is_the_papers_three_dof_model(mounts, big_c, big_m, m, j):
     c, x, g = mounts
     psi = reduced.coordinates(g[:, None], x)
@@ -187,8 +194,12 @@ def probed(n: int, waivers: tuple[dict[str, Any], ...] = ()) -> dgvib.Machine:
 
 
 def waiver(expires: dt.date, excitation: str | None = None) -> dict[str, Any]:
-    w = {"code": "S204", "reason": "second bending mode measured on the sister set", "approved_by": "A. Engineer",
-         "expires": expires}
+    w = {
+        "code": "S204",
+        "reason": "second bending mode measured on the sister set",
+        "approved_by": "A. Engineer",
+        "expires": expires,
+    }
     return {**w, "excitation": excitation} if excitation else w
 
 
@@ -281,8 +292,9 @@ def test_uniform_free_free_modes_closed_form(uniform_config):
 # --- forced response against the full FE beam on springs ---------------------------------
 
 
-def full_fe_deflection(machine: dgvib.Machine, ms: mounted.MountedSet, harmonic: mounted.Harmonic,
-                       rpm: float, elements: int = 192) -> tuple[np.ndarray, complex]:
+def full_fe_deflection(
+    machine: dgvib.Machine, ms: mounted.MountedSet, harmonic: mounted.Harmonic, rpm: float, elements: int = 192
+) -> tuple[np.ndarray, complex]:
     """Deflection at the mounts and net hull force of the full FE beam on complex springs.
 
     (K + K_s − ω²M)·u = F·N(x_f)ᵀ (or M0·N'(x)ᵀ for a couple), on its own finer mesh, in
@@ -290,9 +302,14 @@ def full_fe_deflection(machine: dgvib.Machine, ms: mounted.MountedSet, harmonic:
     """
     fr = machine.frame
     fm = frame.frame_model(
-        fr.stations, fr.mass_per_length, fr.bending_stiffness,
-        mass_x=[m.x for m in fr.masses], mass=[m.mass for m in fr.masses], inertia=[m.inertia for m in fr.masses],
-        points=[*ms.mount_x, harmonic.x], elements=elements,
+        fr.stations,
+        fr.mass_per_length,
+        fr.bending_stiffness,
+        mass_x=[m.x for m in fr.masses],
+        mass=[m.mass for m in fr.masses],
+        inertia=[m.inertia for m in fr.masses],
+        points=[*ms.mount_x, harmonic.x],
+        elements=elements,
     )
     t = np.hstack([fm.rigid, fm.complement])
     at_mounts = fm.rows(ms.mount_x) @ t

@@ -78,8 +78,10 @@ def asymmetric_machine():
 CASES = {
     # name: (machine factory, stations as (x, stiffness of one mount, count, η))
     "uniform": (lambda: uniform_machine(), ((1.0, 2.5e6, 2, 0.0), (9.0, 2.5e6, 2, 0.0))),
-    "uniform-damped": (lambda: uniform_machine(loss_factor=0.15, speed=900.0),
-                       ((1.0, 2.5e6, 2, 0.15), (9.0, 2.5e6, 2, 0.15))),
+    "uniform-damped": (
+        lambda: uniform_machine(loss_factor=0.15, speed=900.0),
+        ((1.0, 2.5e6, 2, 0.15), (9.0, 2.5e6, 2, 0.15)),
+    ),
     "asymmetric": (asymmetric_machine, ((0.6, 3e6, 2, 0.05), (7.1, 2e6, 3, 0.2))),
 }
 

@@ -113,7 +113,9 @@ def run_check_jsonschema(cmd: list[str], files: list[Path], schema_file: Path) -
     """check-jsonschema on many files at once; its JSON report, with the exit code."""
     proc = subprocess.run(
         [*cmd, "--output-format", "json", "--schemafile", str(schema_file), *map(str, files)],
-        capture_output=True, text=True, timeout=120,
+        capture_output=True,
+        text=True,
+        timeout=120,
     )
     report = json.loads(proc.stdout)
     report["returncode"] = proc.returncode
@@ -232,10 +234,14 @@ GOOD: dict[str, Callable[[dict[str, Any]], None]] = {
         d["rotor"].update(speed="12 Hz", unbalance="200 g*m"),
     ),
     "graded-rotor": lambda d: (d["rotor"].pop("unbalance"), d["rotor"].update(mass="8 t", balance_grade=6.3)),
-    "excitations": lambda d: d.update(excitations=[{"name": "2nd", "order": 2}, {"name": "line", "frequency": "120 Hz"}]),
+    "excitations": lambda d: d.update(
+        excitations=[{"name": "2nd", "order": 2}, {"name": "line", "frequency": "120 Hz"}]
+    ),
     "negative-origin": lambda d: (
         d["frame"].update(stations=[-5.0, 5.0]),
-        d["mounts"][0].update(x=-4.0), d["mounts"][1].update(x=4.0), d["rotor"].update(x=4.0),
+        d["mounts"][0].update(x=-4.0),
+        d["mounts"][1].update(x=4.0),
+        d["rotor"].update(x=4.0),
     ),
     "format-and-criteria": lambda d: d.update(format=1, criteria={"separation": "20 %", "isolation_ratio": 3}),
 }
@@ -386,11 +392,35 @@ def test_is_draft07_and_well_formed(schema: dict[str, Any]) -> None:
 #: annotations; anything else (pydantic's "gt", "discriminator", draft 2019+ keywords)
 #: would be ignored by one tool or the other.
 KEYWORDS = {
-    "$schema", "$ref", "title", "description", "default", "examples", "type", "enum",
-    "properties", "additionalProperties", "required", "dependencies", "definitions",
-    "items", "minItems", "maxItems", "minLength", "maxLength", "pattern", "format",
-    "minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum",
-    "anyOf", "oneOf", "allOf", "not", "x-taplo",
+    "$schema",
+    "$ref",
+    "title",
+    "description",
+    "default",
+    "examples",
+    "type",
+    "enum",
+    "properties",
+    "additionalProperties",
+    "required",
+    "dependencies",
+    "definitions",
+    "items",
+    "minItems",
+    "maxItems",
+    "minLength",
+    "maxLength",
+    "pattern",
+    "format",
+    "minimum",
+    "maximum",
+    "exclusiveMinimum",
+    "exclusiveMaximum",
+    "anyOf",
+    "oneOf",
+    "allOf",
+    "not",
+    "x-taplo",
 }
 
 
@@ -441,13 +471,18 @@ def test_every_quantity_states_its_unit(schema: dict[str, Any]) -> None:
 def test_descriptions_carry_the_right_units(schema: dict[str, Any]) -> None:
     fields = {(t, k): p["description"] for t, k, p in walk_fields(schema)}
     expected = {
-        ("[frame]", "stations"): "[m]", ("[frame]", "mass_per_length"): "[kg/m]",
-        ("[[mounts]]", "stiffness"): "[N/m]", ("[rotor]", "speed"): "[rpm]",
-        ("[rotor]", "unbalance"): "[kg·m]", ("[rotor]", "balance_grade"): "[mm/s]",
-        ("[[excitations]]", "frequency"): "[Hz]", ("[[frame.masses]]", "inertia"): "[kg·m²]",
-        ("[[frame.masses]]", "x"): "[m]", ("[rotor]", "x"): "[m]",
+        ("[frame]", "stations"): "[m]",
+        ("[frame]", "mass_per_length"): "[kg/m]",
+        ("[[mounts]]", "stiffness"): "[N/m]",
+        ("[rotor]", "speed"): "[rpm]",
+        ("[rotor]", "unbalance"): "[kg·m]",
+        ("[rotor]", "balance_grade"): "[mm/s]",
+        ("[[excitations]]", "frequency"): "[Hz]",
+        ("[[frame.masses]]", "inertia"): "[kg·m²]",
+        ("[[frame.masses]]", "x"): "[m]",
+        ("[rotor]", "x"): "[m]",
     }
-    assert {k: fields[k][-len(v):] for k, v in expected.items()} == expected
+    assert {k: fields[k][-len(v) :] for k, v in expected.items()} == expected
 
 
 def test_bounds_are_draft07_numbers(schema: dict[str, Any]) -> None:
@@ -466,8 +501,25 @@ def test_expires_is_a_date(schema: dict[str, Any]) -> None:
     assert (expires["type"], expires["format"]) == ("string", "date")
 
 
-@pytest.mark.parametrize("text", ["720 rpm", "12 Hz", "4.5 kN/mm", "12 t", "3 t/m", "2 GN*m^2", "400 g*m",
-                                  "2500 mm", "2.6e6 N/m", "1e3kg", " 5 m ", "+3 m", ".5 m", "-2 m"])
+@pytest.mark.parametrize(
+    "text",
+    [
+        "720 rpm",
+        "12 Hz",
+        "4.5 kN/mm",
+        "12 t",
+        "3 t/m",
+        "2 GN*m^2",
+        "400 g*m",
+        "2500 mm",
+        "2.6e6 N/m",
+        "1e3kg",
+        " 5 m ",
+        "+3 m",
+        ".5 m",
+        "-2 m",
+    ],
+)
 def test_pattern_accepts_readme_quantities(text: str) -> None:
     assert re.fullmatch(QUANTITY_PATTERN, text)
 
@@ -479,8 +531,9 @@ def test_pattern_rejects_non_quantities(text: str) -> None:
 
 def test_pattern_rejects_only_what_the_model_rejects() -> None:
     """A string the stiffness pattern refuses is refused by dgvib too."""
-    pattern = next(o for o in machine_schema()["definitions"]["Mount"]["properties"]["stiffness"]["anyOf"]
-                   if o["type"] == "string")["pattern"]
+    pattern = next(
+        o for o in machine_schema()["definitions"]["Mount"]["properties"]["stiffness"]["anyOf"] if o["type"] == "string"
+    )["pattern"]
     for text in ["12", "-3 kN/mm", "1e5", "x", " "]:
         assert not re.search(pattern, text)
         doc = valid_doc()
@@ -515,7 +568,11 @@ def test_round_trip_and_deterministic(schema: dict[str, Any]) -> None:
     env = {**os.environ, "PYTHONHASHSEED": "12345"}
     fresh = subprocess.run(
         [sys.executable, "-c", "import sys; from dgvib.io.schema import schema_text; sys.stdout.write(schema_text())"],
-        capture_output=True, text=True, env=env, check=True, timeout=60,
+        capture_output=True,
+        text=True,
+        env=env,
+        check=True,
+        timeout=60,
     ).stdout
     assert fresh == text
 

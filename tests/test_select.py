@@ -161,8 +161,14 @@ def small(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
     code, report, err = select_json(machine, "--top", 8, "--write", best)
     space = space_of(machine)
     return {
-        "machine": machine, "best": best, "code": code, "report": report, "stderr": err,
-        "check": check_json(best) if best.exists() else None, "space": space, "brute": brute_force(space),
+        "machine": machine,
+        "best": best,
+        "code": code,
+        "report": report,
+        "stderr": err,
+        "check": check_json(best) if best.exists() else None,
+        "space": space,
+        "brute": brute_force(space),
     }
 
 
@@ -186,8 +192,11 @@ def test_vectorised_and_single_design_paths_agree(tmp_path: Path) -> None:
     groups = ["A"] * 2 + ["B"] * 3 + ["C"] * 2 + ["D"] * 3
     select = [
         {"name": "A", "x_options": [[0.4, 1.5], [0.0, 1.9]]},
-        {"name": "D", "types": sorted(catalogue())[:12],
-         "x_options": [[8.1, 9.2, 10.3], [7.9, 9.0, 10.6], [8.3, 9.4, 10.8]]},
+        {
+            "name": "D",
+            "types": sorted(catalogue())[:12],
+            "x_options": [[8.1, 9.2, 10.3], [7.9, 9.0, 10.6], [8.3, 9.4, 10.8]],
+        },
     ]
     space = space_of(write_doc(tmp_path / "ship.toml", machine_doc(groups, select)))
     assert len(space.groups) == 4 and space.shape == (48, 24, 24, 36)
@@ -377,8 +386,10 @@ def test_select_json_write_and_check_reproduces(small: dict[str, Any]) -> None:
     rep, chk = small["report"], small["check"]
     assert small["code"] == 0, small["stderr"]
     assert {"evaluated", "feasible", "designs"} <= set(rep)
-    assert rep["evaluated"] == SMALL_SIZE == math.prod(
-        len(g["types"]) * len(g.get("x_options", [None])) for g in SMALL_SELECT
+    assert (
+        rep["evaluated"]
+        == SMALL_SIZE
+        == math.prod(len(g["types"]) * len(g.get("x_options", [None])) for g in SMALL_SELECT)
     )
     assert 0 < rep["feasible"] <= rep["evaluated"]
     designs = rep["designs"]
@@ -413,8 +424,13 @@ def test_every_reported_design_is_what_check_gives(small: dict[str, Any], tmp_pa
         xs = {g: list(v) for g, v in d["positions"].items()}
         for m in doc["mounts"]:
             t = types[d["assignment"][m["group"]]]
-            m.update(stiffness=t.stiffness, loss_factor=t.loss_factor, static_stiffness=t.static,
-                     rated_load=t.rated_load, max_deflection=t.max_deflection)
+            m.update(
+                stiffness=t.stiffness,
+                loss_factor=t.loss_factor,
+                static_stiffness=t.static,
+                rated_load=t.rated_load,
+                max_deflection=t.max_deflection,
+            )
             if m["group"] in xs:
                 m["x"] = xs[m["group"]].pop(0)
         assert doc != source
@@ -437,7 +453,12 @@ def test_written_file_round_trips(small: dict[str, Any]) -> None:
         t = types[best["assignment"][m["group"]]]
         assert m["type"] == t.name
         assert (m["stiffness"], m["loss_factor"], m["static_stiffness"], m["rated_load"], m["max_deflection"]) == (
-            t.stiffness, t.loss_factor, t.static, t.rated_load, t.max_deflection)
+            t.stiffness,
+            t.loss_factor,
+            t.static,
+            t.rated_load,
+            t.max_deflection,
+        )
         if m["group"] in moved:
             assert m["x"] == x_of[m["group"]].pop(0)
 
@@ -682,7 +703,9 @@ def test_parallel_search_equals_serial_scan(tmp_path: Path) -> None:
     serial = selection.scan(space, 0, space.size, "force", 10)
     parallel = selection.search(space, "force", 10, jobs=2)
     assert not serial.interrupted and not parallel.interrupted
-    assert (parallel.evaluated, parallel.feasible) == (serial.evaluated, serial.feasible) == (space.size, serial.feasible)
+    assert (
+        (parallel.evaluated, parallel.feasible) == (serial.evaluated, serial.feasible) == (space.size, serial.feasible)
+    )
     assert serial.feasible > 0
     assert list(parallel.best) == list(serial.best)
     assert sorted(parallel.front) == sorted(serial.front)
@@ -733,4 +756,6 @@ def test_block_path_equals_the_general_vectorised_path(tmp_path: Path) -> None:
             both = np.isfinite(a) & np.isfinite(b)
             assert np.array_equal(np.isfinite(a), np.isfinite(b)), name
             # rtol 1e-12 with atol 1e-12 for the margins, which cross zero.
-            np.testing.assert_allclose(a[both], b[both], rtol=1e-12, atol=1e-12 if "margin" in name else 0, err_msg=name)
+            np.testing.assert_allclose(
+                a[both], b[both], rtol=1e-12, atol=1e-12 if "margin" in name else 0, err_msg=name
+            )

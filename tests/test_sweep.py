@@ -160,7 +160,9 @@ def test_an_undamped_set_is_refused_with_the_key(tmp_path: Path) -> None:
 
 def test_speed_options_take_units_and_decimal_commas() -> None:
     runner = CliRunner()
-    a = json.loads(runner.invoke(app, ["sweep", str(NINE), "-f", "json", "--from", "5 Hz", "--to", "720,0", "-n", "2"]).stdout)
+    a = json.loads(
+        runner.invoke(app, ["sweep", str(NINE), "-f", "json", "--from", "5 Hz", "--to", "720,0", "-n", "2"]).stdout
+    )
     assert [p["rpm"] for p in a["points"]] == pytest.approx([300.0, 720.0])
 
 
@@ -193,7 +195,7 @@ def test_largest_is_sought_along_the_whole_frame() -> None:
 
 _SPEEDS = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True).map(repr),
-    st.integers(-10**6, 10**6).map(str),
+    st.integers(-(10**6), 10**6).map(str),
     st.text(max_size=12),
     st.sampled_from(["12 Hz", "720 rpm", "0,5", "1e400", "-0", "nan", "inf", "10 kg", "", " "]),
 )

@@ -70,5 +70,7 @@ class ModelError(InputError):
     default_code = "E004"
 
 
-def _rebuild(cls: type[InputError], message: str, file: str | None, key: str | None, line: int | None, code: str) -> InputError:
+def _rebuild(
+    cls: type[InputError], message: str, file: str | None, key: str | None, line: int | None, code: str
+) -> InputError:
     return cls(message, file=file, key=key, line=line, code=code)

@@ -154,7 +154,9 @@ class Calibration:
     document: dict[str, Any]
 
 
-def scaled_document(document: dict[str, Any], machine: Machine, mount_factor: float, frame_factor: float) -> dict[str, Any]:
+def scaled_document(
+    document: dict[str, Any], machine: Machine, mount_factor: float, frame_factor: float
+) -> dict[str, Any]:
     """The machine file's TOML document with ``stiffness`` of every mount × s_c and every ``bending_stiffness`` × s_ej.
 
     The new values are written in SI (N/m, N·m²) from the validated machine, so
@@ -274,11 +276,16 @@ def calibrate(
     file = machine.source.file if machine.source else "<machine>"
     measured = tuple(float(f) for f in frequencies)
     if len(measured) > MAX_FREQUENCIES:
-        raise InputError(f"{len(measured)} frequencies given; the model has {MAX_FREQUENCIES} to match them to", code="E003")
+        raise InputError(
+            f"{len(measured)} frequencies given; the model has {MAX_FREQUENCIES} to match them to", code="E003"
+        )
     if any(not (math.isfinite(f) and f > 0) for f in measured):
         raise InputError("frequencies must be positive and finite", code="E003")
     if any(b <= a for a, b in zip(measured, measured[1:])):
-        raise InputError("frequencies must be given in ascending order (they are matched to the model's lowest, in order)", code="E003")
+        raise InputError(
+            "frequencies must be given in ascending order (they are matched to the model's lowest, in order)",
+            code="E003",
+        )
     pts = survey_points(survey, machine) if survey is not None and use_shape else None
     n_shape = 0 if pts is None else pts.x.size * (2 if pts.phase is not None else 1)
     m = len(measured) + n_shape
@@ -320,8 +327,15 @@ def calibrate(
     lo, hi = math.log(BOUNDS[0]), math.log(BOUNDS[1])
     r0, _, shape0 = model(np.zeros(2))
     fit = least_squares(
-        lambda q: model(q)[0], np.zeros(2), bounds=([lo, lo], [hi, hi]), method="trf", x_scale=1.0,
-        xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=200,
+        lambda q: model(q)[0],
+        np.zeros(2),
+        bounds=([lo, lo], [hi, hi]),
+        method="trf",
+        x_scale=1.0,
+        xtol=1e-12,
+        ftol=1e-12,
+        gtol=1e-12,
+        max_nfev=200,
     )
     q = np.asarray(fit.x, dtype=float)
     r = np.asarray(fit.fun, dtype=float)
@@ -389,8 +403,14 @@ def to_dict(cal: Calibration) -> dict[str, Any]:
     def shape(s: ShapeMatch | None) -> dict[str, Any] | None:
         if s is None:
             return None
-        return {"frequency": s.frequency, "frequency_from": s.frequency_from, "compared": s.compared,
-                "scale": abs(s.scale), "mac": s.mac, "misfit": s.misfit}
+        return {
+            "frequency": s.frequency,
+            "frequency_from": s.frequency_from,
+            "compared": s.compared,
+            "scale": abs(s.scale),
+            "mac": s.mac,
+            "misfit": s.misfit,
+        }
 
     return {
         "machine": cal.machine,

@@ -93,22 +93,38 @@ class BendingMode:
         return self.model.rows(x) @ self.g
 
 
-def bending_mode(machine: Machine, points: list[float] | np.ndarray, elements: int = frame.DEFAULT_ELEMENTS) -> BendingMode:
+def bending_mode(
+    machine: Machine, points: list[float] | np.ndarray, elements: int = frame.DEFAULT_ELEMENTS
+) -> BendingMode:
     """FE of the machine's frame with nodes at ``points`` (mounts, force), and its first bending mode.
 
     Depends on the frame only (not on the mounts' stiffness), so `dgvib select`
     computes it once for a whole design space.
     """
     bm = mounted.bending_modes(machine, points, 1, elements)
-    return BendingMode(bm.model, bm.g[:, 0], float(bm.M[0]), float(bm.C[0]), bm.m, bm.J, float(bm.m1[0]), float(bm.m2[0]))
+    return BendingMode(
+        bm.model, bm.g[:, 0], float(bm.M[0]), float(bm.C[0]), bm.m, bm.J, float(bm.m1[0]), float(bm.m2[0])
+    )
 
 
 def _require_finite(result: Result) -> None:
     """Refuse results that floating point could not represent (absurd magnitudes in the file)."""
     f, r = result.frequencies, result.response
     numbers = [
-        result.mass, result.centre_of_mass, f.free_bending, f.mounted_bending, *f.rigid, *f.coupled, *f.full_fe,
-        *vars(result.modal).values(), r.force, r.A_phi, r.A_y, r.A_alpha, r.max_deflection, *r.mount_forces,
+        result.mass,
+        result.centre_of_mass,
+        f.free_bending,
+        f.mounted_bending,
+        *f.rigid,
+        *f.coupled,
+        *f.full_fe,
+        *vars(result.modal).values(),
+        r.force,
+        r.A_phi,
+        r.A_y,
+        r.A_alpha,
+        r.max_deflection,
+        *r.mount_forces,
         *(c.margin for c in result.checks),
     ]
     if not np.all(np.isfinite(numbers)):
@@ -153,7 +169,9 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
     big_m, big_c = float(bm.M[0]), float(bm.C[0])
     c1 = big_c + cg2
     if not c0 * k - cx * cx > 1e-12 * c0 * k:
-        raise ModelError("the mounts give no pitch stiffness (C0·K − Cx² ≈ 0): place mounts at two or more positions", key="mounts")
+        raise ModelError(
+            "the mounts give no pitch stiffness (C0·K − Cx² ≈ 0): place mounts at two or more positions", key="mounts"
+        )
 
     p_c = float(modal.free_bending_frequency(big_c, big_m))
     p_b = float(modal.mounted_bending_frequency(c1, big_m))
@@ -166,7 +184,9 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
         p_paper = p_cpl if n_bend == 1 else modal.coupled_modes(kr3, mr3)[0]
         full = np.sqrt(frame.mounted_modes(fm, x_mount, c_mount, n_bend + 3))
     except np.linalg.LinAlgError:
-        raise ModelError("the reduced stiffness matrix is not positive definite: the mounts do not hold the frame", key="mounts") from None
+        raise ModelError(
+            "the reduced stiffness matrix is not positive definite: the mounts do not hold the frame", key="mounts"
+        ) from None
 
     # Forced response of every harmonic at the rated speed, hysteretic damping, eq. (26).
     x_fine = mounted.frame_points(fm.nodes)
@@ -182,19 +202,27 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
         if not np.all(np.isfinite(y_fine)):
             raise ModelError(
                 f"the response to {h.name} overflows floating point (a value far outside engineering magnitudes)",
-                key=h.where, line=line_of(machine.source.lines, h.key) if machine.source else None,
+                key=h.where,
+                line=line_of(machine.source.lines, h.key) if machine.source else None,
             )
         worst = int(np.argmax(np.abs(y_fine)))
-        responses.append((h, amp, y_fine, HarmonicResponse(
-            name=h.name,
-            kind=h.kind,
-            frequency_hz=float(h.frequency_at(rotor.speed)),
-            load=float(h.load_at(rotor.speed, rotor.speed)),
-            max_deflection=float(abs(y_fine[worst])),
-            max_deflection_x=float(x_fine[worst]),
-            mount_forces=tuple(float(v) for v in np.abs(ms.mount_forces(amp))),
-            hull_force=float(abs(ms.hull_force(amp))),
-        )))
+        responses.append(
+            (
+                h,
+                amp,
+                y_fine,
+                HarmonicResponse(
+                    name=h.name,
+                    kind=h.kind,
+                    frequency_hz=float(h.frequency_at(rotor.speed)),
+                    load=float(h.load_at(rotor.speed, rotor.speed)),
+                    max_deflection=float(abs(y_fine[worst])),
+                    max_deflection_x=float(x_fine[worst]),
+                    mount_forces=tuple(float(v) for v in np.abs(ms.mount_forces(amp))),
+                    hull_force=float(abs(ms.hull_force(amp))),
+                ),
+            )
+        )
     rotor_load, amp, _, rotor_response = responses[0]
     static_result = _static(machine, bm.m, xm)
 
@@ -293,8 +321,12 @@ def _checks(machine: Machine, freq: Frequencies, modes: tuple[Mode, ...]) -> tup
 
 
 def _judge(
-    machine: Machine, general: criteria.Rule, freq: Frequencies, modes: tuple[Mode, ...],
-    exc: list[Excitation], lines: dict[tuple[str | int, ...], int],
+    machine: Machine,
+    general: criteria.Rule,
+    freq: Frequencies,
+    modes: tuple[Mode, ...],
+    exc: list[Excitation],
+    lines: dict[tuple[str | int, ...], int],
 ) -> list[Check]:
     crit = machine.criteria
     out: list[Check] = []
@@ -308,12 +340,42 @@ def _judge(
             for e in exc:
                 margin = float(criteria.separation_margin(f, e.frequency))
                 ok = bool(criteria.separation_passes(margin, crit.separation))
-                out.append(Check(rule.code, "separation", f"{label} vs {e.name}", label, f, e.name, e.frequency, margin, crit.separation, "pass" if ok else "fail", key, line))
+                out.append(
+                    Check(
+                        rule.code,
+                        "separation",
+                        f"{label} vs {e.name}",
+                        label,
+                        f,
+                        e.name,
+                        e.frequency,
+                        margin,
+                        crit.separation,
+                        "pass" if ok else "fail",
+                        key,
+                        line,
+                    )
+                )
         else:
             rotor = exc[0]
             ratio = float(criteria.isolation_ratio(rotor.frequency, f))
             ok = ratio >= crit.isolation_ratio
-            out.append(Check(rule.code, "isolation", f"isolation of {label} from {rotor.name}", label, f, rotor.name, rotor.frequency, ratio, crit.isolation_ratio, "pass" if ok else "fail", key, line))
+            out.append(
+                Check(
+                    rule.code,
+                    "isolation",
+                    f"isolation of {label} from {rotor.name}",
+                    label,
+                    f,
+                    rotor.name,
+                    rotor.frequency,
+                    ratio,
+                    crit.isolation_ratio,
+                    "pass" if ok else "fail",
+                    key,
+                    line,
+                )
+            )
     return out
 
 
@@ -337,12 +399,15 @@ def _iso8528(
     y = np.stack([ms.deflection(a, x_all) for _, a in solved])
     f = np.array([float(h.frequency_at(speed)) for h, _ in solved])
     # mm, mm/s and m/s² at every point.
-    measured = np.stack([mounted.overall_rms(y, f, 0) * 1e3, mounted.overall_rms(y, f, 1) * 1e3, mounted.overall_rms(y, f, 2)])
+    measured = np.stack(
+        [mounted.overall_rms(y, f, 0) * 1e3, mounted.overall_rms(y, f, 1) * 1e3, mounted.overall_rms(y, f, 2)]
+    )
     if not np.all(np.isfinite(measured)):
         culprit = solved[int(np.argmax(np.abs(y).max(axis=1)))][0]
         raise ModelError(
             f"the vibration under {culprit.name} overflows floating point (a value far outside engineering magnitudes)",
-            key=culprit.where, line=line_of(machine.source.lines, culprit.key) if machine.source else None,
+            key=culprit.where,
+            line=line_of(machine.source.lines, culprit.key) if machine.source else None,
         )
     row = iso8528.limit_row(speed, power)
     limits = (row.displacement, row.velocity, row.acceleration) if row is not None else (None, None, None)
@@ -417,15 +482,56 @@ def _static_checks(machine: Machine, st: Static | None) -> tuple[Check, ...]:
     for i, (m, load, defl) in enumerate(zip(machine.mounts, st.loads, st.deflections)):
         key, line = f"mounts[{i}]", line_of(lines, ("mounts", i))
         if m.rated_load is not None:
-            out.append(Check("M101", "static", f"static load of {m.name} vs its rating", m.name, None, "gravity", None,
-                             load, m.rated_load, "pass" if load <= m.rated_load else "fail", key, line))
+            out.append(
+                Check(
+                    "M101",
+                    "static",
+                    f"static load of {m.name} vs its rating",
+                    m.name,
+                    None,
+                    "gravity",
+                    None,
+                    load,
+                    m.rated_load,
+                    "pass" if load <= m.rated_load else "fail",
+                    key,
+                    line,
+                )
+            )
         if m.max_deflection is not None:
-            out.append(Check("M102", "static", f"static deflection of {m.name} vs its maximum", m.name, None, "gravity", None,
-                             defl, m.max_deflection, "pass" if defl <= m.max_deflection else "fail", key, line))
+            out.append(
+                Check(
+                    "M102",
+                    "static",
+                    f"static deflection of {m.name} vs its maximum",
+                    m.name,
+                    None,
+                    "gravity",
+                    None,
+                    defl,
+                    m.max_deflection,
+                    "pass" if defl <= m.max_deflection else "fail",
+                    key,
+                    line,
+                )
+            )
     limit = machine.criteria.max_level_difference
-    out.append(Check("M103", "static", "level difference between mounts", "level difference", None, "gravity", None,
-                     st.level_difference, limit, "pass" if st.level_difference <= limit else "fail", "mounts",
-                     line_of(lines, ("mounts",))))
+    out.append(
+        Check(
+            "M103",
+            "static",
+            "level difference between mounts",
+            "level difference",
+            None,
+            "gravity",
+            None,
+            st.level_difference,
+            limit,
+            "pass" if st.level_difference <= limit else "fail",
+            "mounts",
+            line_of(lines, ("mounts",)),
+        )
+    )
     return tuple(out)
 
 

@@ -135,15 +135,17 @@ class Decomposition:
         return self.survey.unit_label
 
 
-
 def points_on_frame(survey: Survey, start: float, span: float) -> Points:
     """The survey's measured points, each checked to lie on the frame [start, start + span]. [m]"""
     pts = survey.points(span, start)
     slack = 1e-9 * span
     for x, entry in zip(pts.x, pts.entry):
         if not start - slack <= x <= start + span + slack:
-            raise survey.error(("x", entry), f"x = {x:g} m is outside the frame, which spans {start:g} m to {start + span:g} m")
+            raise survey.error(
+                ("x", entry), f"x = {x:g} m is outside the frame, which spans {start:g} m to {start + span:g} m"
+            )
     return pts
+
 
 def decompose(
     survey: Survey, machine: Machine | None = None, length: float | None = None, *, machine_file: str | None = None
@@ -176,7 +178,9 @@ def decompose(
         fr = machine.frame
         start, span = float(fr.stations[0]), float(fr.length)
         if own is not None and abs(own - span) > LENGTH_TOLERANCE * span:
-            raise survey.error(("length",), f"length = {own:g} m, but the frame of {machine_file or 'the machine'} is {span:g} m long")
+            raise survey.error(
+                ("length",), f"length = {own:g} m, but the frame of {machine_file or 'the machine'} is {span:g} m long"
+            )
         # The same FE nodes as `dgvib check` (mounts and rotor), so g is normalised identically.
         bm = bending_mode(machine, [*(m.x for m in machine.mounts), machine.rotor.x])
         x_ref, x_ref_is = float(bm.model.centre_of_mass), "centre of mass"
@@ -221,7 +225,9 @@ def decompose(
             note = f"{IN_PHASE_NOTE} ({f'sign changes between points {where}' if changes else 'no sign change found'})"
         result = fit.fit_shape(g, xr, y)
     except ValueError as exc:
-        raise ModelError(f"cannot split the shape: {exc}", file=file, key="x" if survey.x is not None else "count") from None
+        raise ModelError(
+            f"cannot split the shape: {exc}", file=file, key="x" if survey.x is not None else "count"
+        ) from None
     correlation, why = (None, None)
     if machine is not None and bm is not None:
         correlation, why = _correlate(survey, machine, bm, pts, xr, g)
@@ -273,7 +279,9 @@ def model_response(machine: Machine, bm: BendingMode, frequency: float) -> np.nd
         unbalance = float(rotor.unbalance)
     else:
         omega_rotor = float(response.circular_frequency(rotor.speed))
-        unbalance = float(response.grade_unbalance(float(rotor.mass or 0.0), float(rotor.balance_grade or 0.0) * 1e-3, omega_rotor))
+        unbalance = float(
+            response.grade_unbalance(float(rotor.mass or 0.0), float(rotor.balance_grade or 0.0) * 1e-3, omega_rotor)
+        )
     omega = 2.0 * np.pi * frequency
     f0 = float(response.unbalance_force(unbalance, omega))
     s0, sx, sk, sg2, s2, s3 = modal.mount_sums(response.complex_stiffness(c_mount, eta), x_mount - x_c, g_mount)
@@ -281,7 +289,9 @@ def model_response(machine: Machine, bm: BendingMode, frequency: float) -> np.nd
     try:
         return response.forced_amplitudes(kr, mr, omega, response.unbalance_load(f0, g_xf, rotor.x - x_c))
     except np.linalg.LinAlgError:
-        raise ModelError(f"undamped resonance at {frequency:g} Hz: give the mounts a loss_factor", key="mounts") from None
+        raise ModelError(
+            f"undamped resonance at {frequency:g} Hz: give the mounts a loss_factor", key="mounts"
+        ) from None
 
 
 def _correlate(
@@ -289,7 +299,11 @@ def _correlate(
 ) -> tuple[Correlation | None, str | None]:
     if any(m.stiffness is None for m in machine.mounts):
         return None, "no model correlation: some mounts have no stiffness (choose them with `dgvib select --write`)"
-    frequency, source = (float(survey.frequency), "survey") if survey.frequency is not None else (machine.rotor.speed / 60.0, "rotor speed")
+    frequency, source = (
+        (float(survey.frequency), "survey")
+        if survey.frequency is not None
+        else (machine.rotor.speed / 60.0, "rotor speed")
+    )
     factor = survey.displacement_factor(frequency)
     if factor is None:  # not reached: the frequency is always known here
         return None, "no model correlation: the survey's quantity needs a frequency"

@@ -224,7 +224,8 @@ class Result:
     def selected(self, select: tuple[str, ...] = (), ignore: tuple[str, ...] = ()) -> Result:
         """Only the checks whose code starts with a ``select`` prefix (all when empty) and no ``ignore`` prefix."""
         checks = tuple(
-            c for c in self.checks
+            c
+            for c in self.checks
             if (not select or c.code.startswith(select)) and not (ignore and c.code.startswith(ignore))
         )
         status: Status = "fail" if any(c.status == "fail" for c in checks) else "pass"
@@ -236,9 +237,30 @@ class Result:
         d["frequencies_hz"] = d.pop("frequencies")
         d["error"] = None
         order = [
-            "file", "machine", "status", "error", "excitation_hz", "excitations", "criteria", "mass", "centre_of_mass",
-            "frequencies_hz", "modal", "bending_modes", "modes", "reduction_error", "paper_reduction_error", "response",
-            "harmonics", "static", "iso8528", "mounts", "checks", "risk", "unbalance_basis", "provenance",
+            "file",
+            "machine",
+            "status",
+            "error",
+            "excitation_hz",
+            "excitations",
+            "criteria",
+            "mass",
+            "centre_of_mass",
+            "frequencies_hz",
+            "modal",
+            "bending_modes",
+            "modes",
+            "reduction_error",
+            "paper_reduction_error",
+            "response",
+            "harmonics",
+            "static",
+            "iso8528",
+            "mounts",
+            "checks",
+            "risk",
+            "unbalance_basis",
+            "provenance",
         ]
         return {k: d[k] for k in order}
 

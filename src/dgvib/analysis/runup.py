@@ -115,7 +115,9 @@ class _Solved:
 _BLOCK = 1000
 
 
-def _solve_in_blocks(ms: MountedSet, rpm: FloatArray, x: FloatArray, named: int) -> tuple[_Solved, FloatArray, FloatArray]:
+def _solve_in_blocks(
+    ms: MountedSet, rpm: FloatArray, x: FloatArray, named: int
+) -> tuple[_Solved, FloatArray, FloatArray]:
     """:func:`_solve` over blocks of speeds, keeping the named locations and the largest along the frame.
 
     Returns the solution at the first ``named`` points, and the largest
@@ -127,9 +129,13 @@ def _solve_in_blocks(ms: MountedSet, rpm: FloatArray, x: FloatArray, named: int)
         largest.append(part.displacement.max(axis=1))
         where.append(x[part.displacement.argmax(axis=1)])
         # Copies, not views: a view would keep the whole block alive.
-        kept.append(replace(part, displacement=part.displacement[:, :named].copy(), velocity=part.velocity[:, :named].copy()))
+        kept.append(
+            replace(part, displacement=part.displacement[:, :named].copy(), velocity=part.velocity[:, :named].copy())
+        )
     fields = _Solved.__dataclass_fields__
-    joined = _Solved(*(np.concatenate([getattr(p, f) for p in kept], axis=1 if f == "per_harmonic" else 0) for f in fields))
+    joined = _Solved(
+        *(np.concatenate([getattr(p, f) for p in kept], axis=1 if f == "per_harmonic" else 0) for f in fields)
+    )
     return joined, np.concatenate(largest), np.concatenate(where)
 
 
@@ -212,7 +218,10 @@ def sweep(
         try:
             return _sweep(machine, start, top, points, elements)
         except np.linalg.LinAlgError:
-            raise ModelError("the response cannot be solved in this speed range (values far outside engineering magnitudes)", key="rotor") from None
+            raise ModelError(
+                "the response cannot be solved in this speed range (values far outside engineering magnitudes)",
+                key="rotor",
+            ) from None
 
 
 def _sweep(machine: Machine, start: float, top: float, points: int, elements: int) -> Sweep:
@@ -229,7 +238,8 @@ def _sweep(machine: Machine, start: float, top: float, points: int, elements: in
         culprit = ms.harmonics[int(np.argmax(np.nan_to_num(solved.per_harmonic, nan=np.inf).max(axis=1)))]
         raise ModelError(
             f"the response to {culprit.name} overflows floating point (a value far outside engineering magnitudes)",
-            key=culprit.where, line=line_of(machine.source.lines, culprit.key) if machine.source else None,
+            key=culprit.where,
+            line=line_of(machine.source.lines, culprit.key) if machine.source else None,
         )
     natural = ms.coupled.p / (2.0 * np.pi)
     mode_names = tuple(f"coupled {j + 1} ({name})" for j, name in enumerate(ms.coupled.names))
@@ -275,7 +285,13 @@ def _search_grid(ms: MountedSet, start: float, stop: float, natural: FloatArray)
 
 
 def _peaks(
-    ms: MountedSet, start: float, stop: float, x: FloatArray, names: list[str], natural: FloatArray, mode_names: tuple[str, ...]
+    ms: MountedSet,
+    start: float,
+    stop: float,
+    x: FloatArray,
+    names: list[str],
+    natural: FloatArray,
+    mode_names: tuple[str, ...],
 ) -> tuple[Peak, ...]:
     """Local maxima of the largest amplitude, found on a fine grid and refined by a bounded 1-D search."""
     from scipy.optimize import minimize_scalar
@@ -290,7 +306,9 @@ def _peaks(
         lo, hi = float(grid[i - 1]), float(grid[i + 1])
         res = minimize_scalar(
             lambda n: -float(_solve(ms, np.array([n]), x).displacement.max()),
-            bounds=(lo, hi), method="bounded", options={"xatol": 1e-6 * (hi - lo)},
+            bounds=(lo, hi),
+            method="bounded",
+            options={"xatol": 1e-6 * (hi - lo)},
         )
         rpm = float(res.x)
         solved = _solve(ms, np.array([rpm]), x)
@@ -299,5 +317,15 @@ def _peaks(
         harmonic = ms.harmonics[h]
         f = float(harmonic.frequency_at(rpm))
         j = int(np.argmin(np.abs(natural - f)))
-        out.append(Peak(rpm, float(solved.displacement[0, where]), names[where], harmonic.name, f, mode_names[j], float(natural[j])))
+        out.append(
+            Peak(
+                rpm,
+                float(solved.displacement[0, where]),
+                names[where],
+                harmonic.name,
+                f,
+                mode_names[j],
+                float(natural[j]),
+            )
+        )
     return tuple(out)

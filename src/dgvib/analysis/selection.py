@@ -111,8 +111,11 @@ def design_space(machine: Machine, catalogue: dict[str, CatalogueMount], element
             if t not in catalogue:
                 key: tuple[str | int, ...] = ("select", "group", int(j or 0), "types", k)
                 raise InputError(
-                    f"type {t!r} is in no catalogue given", file=file, key=f"select.group[{j}].types[{k}]",
-                    line=lines.get(key) or lines.get(key[:-1]), code="E003",
+                    f"type {t!r} is in no catalogue given",
+                    file=file,
+                    key=f"select.group[{j}].types[{k}]",
+                    line=lines.get(key) or lines.get(key[:-1]),
+                    code="E003",
                 )
             types.append(catalogue[t])
         own = tuple(machine.mounts[i].x for i in entries)
@@ -143,7 +146,9 @@ def _unbalance(machine: Machine, omega: float) -> float:
     rotor = machine.rotor
     if rotor.unbalance is not None:
         return rotor.unbalance
-    grade = float(rotor.balance_grade) if rotor.balance_grade is not None else response.default_balance_grade(rotor.speed)
+    grade = (
+        float(rotor.balance_grade) if rotor.balance_grade is not None else response.default_balance_grade(rotor.speed)
+    )
     return float(response.grade_unbalance(float(rotor.mass or 0.0), grade * 1e-3, omega))
 
 
@@ -159,8 +164,12 @@ def _table(group: Group, mode: BendingMode, x_c: float, counts: np.ndarray) -> d
     go = mode.at((xo + x_c).ravel()).reshape(xo.shape)
     n = counts[list(group.entries)]
     geometry = {
-        "C0": np.full(len(xo), n.sum()), "Cx": xo @ n, "K": (xo * xo) @ n,
-        "Cg2": (go * go) @ n, "C2": go @ n, "C3": (go * xo) @ n,
+        "C0": np.full(len(xo), n.sum()),
+        "Cx": xo @ n,
+        "K": (xo * xo) @ n,
+        "Cg2": (go * go) @ n,
+        "C2": go @ n,
+        "C3": (go * xo) @ n,
     }
     c = np.array([t.stiffness for t in types])
     eta = np.array([t.loss_factor for t in types])
@@ -191,8 +200,19 @@ def _table(group: Group, mode: BendingMode, x_c: float, counts: np.ndarray) -> d
 
 #: Names of the per-candidate metrics of :func:`evaluate` and :func:`evaluate_one`.
 METRICS = (
-    "mounted_bending", "rigid_1", "rigid_2", "coupled_1", "coupled_2", "coupled_3",
-    "margin", "static_margin", "hull_force", "max_load", "max_deflection", "level_difference", "cost",
+    "mounted_bending",
+    "rigid_1",
+    "rigid_2",
+    "coupled_1",
+    "coupled_2",
+    "coupled_3",
+    "margin",
+    "static_margin",
+    "hull_force",
+    "max_load",
+    "max_deflection",
+    "level_difference",
+    "cost",
 )
 _SUMS = ("C0", "Cx", "K", "Cg2", "C2", "C3", "zC0", "zCx", "zK", "zCg2", "zC2", "zC3", "sC0", "sCx", "sK", "cost")
 
@@ -210,8 +230,9 @@ def evaluate(space: Space, indices: np.ndarray) -> dict[str, np.ndarray]:
     idx = np.asarray(indices, dtype=np.int64)
     # In a contiguous chunk the slow groups keep one option: use it as a
     # scalar, so their gathers become broadcasts.
-    digits: list[Any] = [int(d[0]) if d.size and d[0] == d[-1] and np.all(d == d[0]) else d
-                         for d in np.unravel_index(idx, space.shape)]
+    digits: list[Any] = [
+        int(d[0]) if d.size and d[0] == d[-1] and np.all(d == d[0]) else d for d in np.unravel_index(idx, space.shape)
+    ]
     sums = {key: np.zeros(idx.size, dtype=complex if key[0] == "z" else float) for key in _SUMS}
     for table, option in zip(space.tables, digits):
         for key in _SUMS:
@@ -275,8 +296,12 @@ def _evaluate(space: Space, digits: list[Any], sums: dict[str, np.ndarray], n: i
     w2 = space.omega**2
     f0 = space.force
     amp = response.solve_symmetric_3x3(
-        sums["zCg2"] + (mode.C - w2 * mode.M), sums["zC0"] - w2 * mode.m, sums["zK"] - w2 * mode.J,
-        sums["zC2"], sums["zC3"], sums["zCx"],
+        sums["zCg2"] + (mode.C - w2 * mode.M),
+        sums["zC0"] - w2 * mode.m,
+        sums["zK"] - w2 * mode.J,
+        sums["zC2"],
+        sums["zC3"],
+        sums["zCx"],
         np.array([f0 * space.g_xf, f0, f0 * space.x_f]),
     )
     amp_re, amp_im = np.ascontiguousarray(amp.real), np.ascontiguousarray(amp.imag)
@@ -333,11 +358,20 @@ def _static(mass: float, sums: dict[str, np.ndarray]) -> tuple[np.ndarray, np.nd
     return weight * sk / det, -weight * sx / det
 
 
-def _frequency_margins(space: Space, p: np.ndarray, pt1: np.ndarray, pt2: np.ndarray, coupled: np.ndarray) -> dict[str, np.ndarray]:
+def _frequency_margins(
+    space: Space, p: np.ndarray, pt1: np.ndarray, pt2: np.ndarray, coupled: np.ndarray
+) -> dict[str, np.ndarray]:
     """Frequencies [Hz] and the smallest normalised margin of the separation and isolation checks."""
     crit = space.machine.criteria
     two_pi = 2.0 * np.pi
-    freqs = [p / two_pi, pt1 / two_pi, pt2 / two_pi, coupled[:, 0] / two_pi, coupled[:, 1] / two_pi, coupled[:, 2] / two_pi]
+    freqs = [
+        p / two_pi,
+        pt1 / two_pi,
+        pt2 / two_pi,
+        coupled[:, 0] / two_pi,
+        coupled[:, 1] / two_pi,
+        coupled[:, 2] / two_pi,
+    ]
     fe = space.excitation_hz[:, None]
     inv = 1.0 / fe
     scratch = np.empty((fe.shape[0], p.size))
@@ -358,7 +392,12 @@ def _frequency_margins(space: Space, p: np.ndarray, pt1: np.ndarray, pt2: np.nda
 
 
 def _judge(
-    space: Space, freqs: np.ndarray, hull: np.ndarray, load: np.ndarray, defl: np.ndarray, level: np.ndarray,
+    space: Space,
+    freqs: np.ndarray,
+    hull: np.ndarray,
+    load: np.ndarray,
+    defl: np.ndarray,
+    level: np.ndarray,
     e: dict[str, np.ndarray],
 ) -> dict[str, np.ndarray]:
     """Margins of frequencies (n, 6) [Hz] and static results (n, entries) against the criteria."""
@@ -420,7 +459,9 @@ def evaluate_one(space: Space, options: Sequence[int]) -> dict[str, float]:
     ys, alpha = static.equilibrium(mode.m, cs * counts, x)
     defl = static.deflections(ys, alpha, x)
     load = static.loads(cs, defl)
-    freqs = np.array([[float(modal.mounted_bending_frequency(c1, mode.M)), float(pt[0]), float(pt[1]), *coupled]]) / (2.0 * np.pi)
+    freqs = np.array([[float(modal.mounted_bending_frequency(c1, mode.M)), float(pt[0]), float(pt[1]), *coupled]]) / (
+        2.0 * np.pi
+    )
     e = {"rated": rated[None, :], "maxd": maxd[None, :], "cost": np.array([cost])}
     out = _judge(space, freqs, np.array([hull]), load[None, :], defl[None, :], np.array([np.ptp(defl)]), e)
     return {k: float(v[0]) for k, v in out.items()}
@@ -483,7 +524,9 @@ class Scan:
         """Combine the scan of another part of the space."""
         self.evaluated += other.evaluated
         self.feasible += other.feasible
-        self.best, self.best_key = _keep(np.concatenate([self.best, other.best]), np.concatenate([self.best_key, other.best_key]), top)
+        self.best, self.best_key = _keep(
+            np.concatenate([self.best, other.best]), np.concatenate([self.best_key, other.best_key]), top
+        )
         self.closest, self.closest_key = _keep(
             np.concatenate([self.closest, other.closest]), np.concatenate([self.closest_key, other.closest_key]), top
         )
@@ -699,7 +742,9 @@ def analyse_design(space: Space, document: dict[str, Any], index: int) -> Design
     costs = [group.choice(int(o))[0].cost for group, o in zip(space.groups, options)]
     cost = None
     if all(c is not None for c in costs):
-        cost = float(sum(float(c or 0.0) * float(space.counts[list(g.entries)].sum()) for c, g in zip(costs, space.groups)))
+        cost = float(
+            sum(float(c or 0.0) * float(space.counts[list(g.entries)].sum()) for c, g in zip(costs, space.groups))
+        )
     return Design(
         index=index,
         options=options,

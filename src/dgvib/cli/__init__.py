@@ -217,18 +217,26 @@ def _targets(paths: list[str], exclude: list[str], options: Options) -> list[Tar
 
 PathsArg = Annotated[
     list[str],
-    typer.Argument(metavar="PATH", help="Machine files (TOML), directories (searched for *.toml) or - for stdin.", show_default=False),
+    typer.Argument(
+        metavar="PATH",
+        help="Machine files (TOML), directories (searched for *.toml) or - for stdin.",
+        show_default=False,
+    ),
 ]
 FormatOpt = Annotated[
     Optional[Format],
     typer.Option(
-        "--format", "-f",
+        "--format",
+        "-f",
         help="Output format [default: text; github when GITHUB_ACTIONS=true].",
         show_default=False,
     ),
 ]
 OutputOpt = Annotated[
-    Optional[Path], typer.Option("--output", "-o", metavar="FILE", help="Write the report to this file (atomically) instead of stdout.")
+    Optional[Path],
+    typer.Option(
+        "--output", "-o", metavar="FILE", help="Write the report to this file (atomically) instead of stdout."
+    ),
 ]
 ForceOpt = Annotated[bool, typer.Option("--force", help="Allow --output to replace an existing file.")]
 
@@ -248,17 +256,38 @@ def check(
     format: FormatOpt = None,
     output: OutputOpt = None,
     force: ForceOpt = False,
-    select: Annotated[Optional[list[str]], typer.Option(metavar="CODES", help="Only these check codes or prefixes (e.g. S1,I101).")] = None,
-    ignore: Annotated[Optional[list[str]], typer.Option(metavar="CODES", help="Skip these check codes or prefixes.")] = None,
-    exclude: Annotated[list[str], typer.Option(metavar="GLOB", help="Glob excluded from directory searches (repeatable).")] = [],  # noqa: B006
-    jobs: Annotated[Optional[int], typer.Option("--jobs", "-j", min=1, metavar="N", help="Processes [default: number of cores].")] = None,
-    exit_zero: Annotated[bool, typer.Option("--exit-zero", help="Exit 0 even when checks fail or files are bad.")] = False,
-    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="Text: one line per finding and a summary [default in CI].")] = False,
+    select: Annotated[
+        Optional[list[str]], typer.Option(metavar="CODES", help="Only these check codes or prefixes (e.g. S1,I101).")
+    ] = None,
+    ignore: Annotated[
+        Optional[list[str]], typer.Option(metavar="CODES", help="Skip these check codes or prefixes.")
+    ] = None,
+    exclude: Annotated[
+        list[str], typer.Option(metavar="GLOB", help="Glob excluded from directory searches (repeatable).")
+    ] = [],  # noqa: B006
+    jobs: Annotated[
+        Optional[int], typer.Option("--jobs", "-j", min=1, metavar="N", help="Processes [default: number of cores].")
+    ] = None,
+    exit_zero: Annotated[
+        bool, typer.Option("--exit-zero", help="Exit 0 even when checks fail or files are bad.")
+    ] = False,
+    quiet: Annotated[
+        bool, typer.Option("--quiet", "-q", help="Text: one line per finding and a summary [default in CI].")
+    ] = False,
     verbose: Annotated[bool, typer.Option("--verbose", "-v", help="Text: the full report even in CI.")] = False,
-    config: Annotated[Optional[Path], typer.Option(metavar="FILE", help="Settings file to use for every machine file (dgvib.toml or pyproject.toml).")] = None,
+    config: Annotated[
+        Optional[Path],
+        typer.Option(
+            metavar="FILE", help="Settings file to use for every machine file (dgvib.toml or pyproject.toml)."
+        ),
+    ] = None,
     isolated: Annotated[bool, typer.Option("--isolated", help="Ignore all settings files.")] = False,
-    stdin_filename: Annotated[str, typer.Option(metavar="NAME", help="Name for the file read from stdin (-), for messages and settings.")] = "<stdin>",
-    show_settings: Annotated[bool, typer.Option("--show-settings", help="Print the settings that apply to each file, and exit.")] = False,
+    stdin_filename: Annotated[
+        str, typer.Option(metavar="NAME", help="Name for the file read from stdin (-), for messages and settings.")
+    ] = "<stdin>",
+    show_settings: Annotated[
+        bool, typer.Option("--show-settings", help="Print the settings that apply to each file, and exit.")
+    ] = False,
 ) -> None:
     """Check natural frequencies, isolation and forced response of machine files.
 
@@ -381,9 +410,13 @@ def _emit(text: str, output: Path | None, force: bool) -> None:
 def validate(
     paths: PathsArg,
     format: Annotated[ValidateFormat, typer.Option("--format", "-f", help="Output format.")] = ValidateFormat.text,
-    exclude: Annotated[list[str], typer.Option(metavar="GLOB", help="Glob excluded from directory searches (repeatable).")] = [],  # noqa: B006
+    exclude: Annotated[
+        list[str], typer.Option(metavar="GLOB", help="Glob excluded from directory searches (repeatable).")
+    ] = [],  # noqa: B006
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="Print only invalid files.")] = False,
-    stdin_filename: Annotated[str, typer.Option(metavar="NAME", help="Name for the file read from stdin (-).")] = "<stdin>",
+    stdin_filename: Annotated[
+        str, typer.Option(metavar="NAME", help="Name for the file read from stdin (-).")
+    ] = "<stdin>",
 ) -> None:
     """Validate machine files against format 1, without analysing them (fast)."""
     import json
@@ -402,7 +435,11 @@ def validate(
         doc = {
             "dgvib": __version__,
             "results": [
-                {"file": o.file, "status": "error" if o.error else "valid", "error": o.error.to_dict() if o.error else None}
+                {
+                    "file": o.file,
+                    "status": "error" if o.error else "valid",
+                    "error": o.error.to_dict() if o.error else None,
+                }
                 for o in outcomes
             ],
             "summary": {"files": len(outcomes), "valid": len(outcomes) - len(bad), "errors": len(bad)},
@@ -423,7 +460,9 @@ def validate(
     raise typer.Exit(2 if bad else 0)
 
 
-@app.command(epilog="Example:\n\n  dgvib schema --output dgvib.schema.json\n\nThen put `#:schema ./dgvib.schema.json` on the first line of a machine file.")
+@app.command(
+    epilog="Example:\n\n  dgvib schema --output dgvib.schema.json\n\nThen put `#:schema ./dgvib.schema.json` on the first line of a machine file."
+)
 def schema(output: OutputOpt = None, force: ForceOpt = False) -> None:
     """Print the JSON Schema of the machine description (for editors and check-jsonschema)."""
     from dgvib.io.schema import schema_text
@@ -435,7 +474,9 @@ def schema(output: OutputOpt = None, force: ForceOpt = False) -> None:
 def init(
     path: Annotated[Path, typer.Argument(help="File to write.")] = Path("machine.toml"),
     name: Annotated[str, typer.Option(help="Name of the generating set.")] = "My generating set",
-    schema_ref: Annotated[Optional[str], typer.Option("--schema", help="Add a '#:schema REF' line for editors.")] = None,
+    schema_ref: Annotated[
+        Optional[str], typer.Option("--schema", help="Add a '#:schema REF' line for editors.")
+    ] = None,
     force: Annotated[bool, typer.Option("--force", help="Replace an existing file.")] = False,
 ) -> None:
     """Write a commented, valid template machine description."""
@@ -446,7 +487,12 @@ def init(
 
 
 def _register_commands() -> None:
-    from dgvib.cli import calibrate as cli_calibrate, decompose as cli_decompose, pictures as cli_plot, sweep as cli_sweep
+    from dgvib.cli import (
+        calibrate as cli_calibrate,
+        decompose as cli_decompose,
+        pictures as cli_plot,
+        sweep as cli_sweep,
+    )
 
     app.command("sweep", epilog=cli_sweep.EPILOG)(cli_sweep.sweep_command)
     app.command("plot", epilog=cli_plot.PLOT_EPILOG)(cli_plot.plot_command)
@@ -484,14 +530,24 @@ class ObjectiveChoice(str, Enum):
     )
 )
 def select(
-    machine_file: Annotated[Path, typer.Argument(metavar="MACHINE", help="Machine file; [[mounts]] may carry group = \"...\".")],
-    catalogue: Annotated[list[Path], typer.Option("--catalogue", "-c", metavar="FILE", help="Mount catalogue (repeatable).")],
+    machine_file: Annotated[
+        Path, typer.Argument(metavar="MACHINE", help='Machine file; [[mounts]] may carry group = "...".')
+    ],
+    catalogue: Annotated[
+        list[Path], typer.Option("--catalogue", "-c", metavar="FILE", help="Mount catalogue (repeatable).")
+    ],
     top: Annotated[int, typer.Option(min=1, max=1000, metavar="N", help="How many designs to report.")] = 10,
-    objective: Annotated[ObjectiveChoice, typer.Option(help="Minimise hull force, maximise margin, or minimise cost.")] = ObjectiveChoice.force,
+    objective: Annotated[
+        ObjectiveChoice, typer.Option(help="Minimise hull force, maximise margin, or minimise cost.")
+    ] = ObjectiveChoice.force,
     format: Annotated[SelectFormat, typer.Option("--format", "-f", help="Output format.")] = SelectFormat.text,
-    write: Annotated[Optional[Path], typer.Option(metavar="FILE", help="Write the machine file with the best design filled in.")] = None,
+    write: Annotated[
+        Optional[Path], typer.Option(metavar="FILE", help="Write the machine file with the best design filled in.")
+    ] = None,
     force: Annotated[bool, typer.Option("--force", help="Allow --write to replace an existing file.")] = False,
-    jobs: Annotated[Optional[int], typer.Option("--jobs", "-j", min=1, metavar="N", help="Processes [default: number of cores].")] = None,
+    jobs: Annotated[
+        Optional[int], typer.Option("--jobs", "-j", min=1, metavar="N", help="Processes [default: number of cores].")
+    ] = None,
     max_candidates: Annotated[int, typer.Option(metavar="N", help="Refuse design spaces larger than this.")] = 10**9,
 ) -> None:
     """Choose mount types (and positions) from catalogues: every candidate design is checked.
@@ -525,7 +581,9 @@ def select(
             raise InputError(
                 f"the design space has {space.size:,} candidates (more than --max-candidates {max_candidates:,}); "
                 "group the mounts, restrict [[select.group]] types, or raise --max-candidates",
-                file=os.fspath(machine_file), key="mounts", code="E003",
+                file=os.fspath(machine_file),
+                key="mounts",
+                code="E003",
             )
     except InputError as exc:
         exc.file = exc.file or os.fspath(machine_file)
@@ -601,7 +659,14 @@ def _run_search(space: Space, objective: Objective, top: int, jobs: int) -> Scan
         def render(self, task: Task) -> Text:
             return Text(f"{task.speed:,.0f}/s" if task.speed else "–/s")
 
-    columns = (TextColumn("candidates"), BarColumn(), MofNCompleteColumn(), Rate(), TextColumn("ETA"), TimeRemainingColumn())
+    columns = (
+        TextColumn("candidates"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        Rate(),
+        TextColumn("ETA"),
+        TimeRemainingColumn(),
+    )
     from rich.console import Console
 
     with Progress(*columns, transient=True, console=Console(stderr=True)) as bar:

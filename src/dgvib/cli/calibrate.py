@@ -46,7 +46,9 @@ def calibrate_command(
     ] = None,
     frequencies: Annotated[
         Optional[str],
-        typer.Option("--frequencies", metavar="F1,F2,...", help="Measured natural frequencies [Hz], ascending, at most 3."),
+        typer.Option(
+            "--frequencies", metavar="F1,F2,...", help="Measured natural frequencies [Hz], ascending, at most 3."
+        ),
     ] = None,
     write: Annotated[
         Optional[Path],
@@ -136,7 +138,9 @@ def _frequencies(text: str) -> list[float]:
         try:
             f = float(p)
         except ValueError:
-            raise UsageError(f"--frequencies: cannot read {p.strip()!r} as a number (Hz, separated by commas)") from None
+            raise UsageError(
+                f"--frequencies: cannot read {p.strip()!r} as a number (Hz, separated by commas)"
+            ) from None
         if not (math.isfinite(f) and f > 0):
             raise UsageError(f"--frequencies: {p.strip()!r} is not a positive frequency")
         out.append(f)
@@ -161,19 +165,28 @@ def render_text(cal: Calibration, out: IO[str]) -> None:
         w(f"  {f.name:<24} {f.value:.5g} ± {_sigma(f.sigma)}{flag}\n")
     if math.isfinite(cal.correlation):
         w(f"  correlation of the two estimates: {cal.correlation:+.3f}\n")
-    w(f"residual ‖r‖: {cal.residual:.4g} (before {cal.residual_before:.4g}); {cal.residuals} residuals, {cal.dof} degrees of freedom\n")
+    w(
+        f"residual ‖r‖: {cal.residual:.4g} (before {cal.residual_before:.4g}); {cal.residuals} residuals, {cal.dof} degrees of freedom\n"
+    )
     if cal.measured:
         w(f"frequencies [Hz], {FREQUENCIES_NOTE}:\n")
         w(f"  {'measured':>10} {'before':>10} {'after':>10}\n")
         for m, b, a in zip(cal.measured, cal.before, cal.after):
             w(f"  {m:>10.4g} {b:>10.4g} {a:>10.4g}\n")
     ff_b, ff_a = cal.result_before.frequencies.full_fe, cal.result_after.frequencies.full_fe
-    w("full FE mounted frequencies [Hz]: before " + ", ".join(f"{v:.4g}" for v in ff_b)
-      + "; after " + ", ".join(f"{v:.4g}" for v in ff_a) + "\n")
+    w(
+        "full FE mounted frequencies [Hz]: before "
+        + ", ".join(f"{v:.4g}" for v in ff_b)
+        + "; after "
+        + ", ".join(f"{v:.4g}" for v in ff_a)
+        + "\n"
+    )
     if cal.shape_before is not None and cal.shape_after is not None:
         sb, sa = cal.shape_before, cal.shape_after
-        w(f"shape at {sa.frequency:.4g} Hz ({sa.frequency_from}; {sa.compared}): "
-          f"MAC {sb.mac:.4f} -> {sa.mac:.4f}, misfit {sb.misfit:.4g} -> {sa.misfit:.4g}, "
-          f"scale |s| {abs(sb.scale):.4g} -> {abs(sa.scale):.4g}\n")
+        w(
+            f"shape at {sa.frequency:.4g} Hz ({sa.frequency_from}; {sa.compared}): "
+            f"MAC {sb.mac:.4f} -> {sa.mac:.4f}, misfit {sb.misfit:.4g} -> {sa.misfit:.4g}, "
+            f"scale |s| {abs(sb.scale):.4g} -> {abs(sa.scale):.4g}\n"
+        )
     for note in cal.notes:
         w(f"note: {note}\n")

@@ -38,19 +38,27 @@ class DecomposeFormat(str, Enum):
 
 
 def decompose_command(
-    survey: Annotated[Path, typer.Argument(metavar="SURVEY", help="Measurement file: CSV, or TOML (*.toml).", show_default=False)],
+    survey: Annotated[
+        Path, typer.Argument(metavar="SURVEY", help="Measurement file: CSV, or TOML (*.toml).", show_default=False)
+    ],
     machine: Annotated[
         Optional[Path],
-        typer.Option("--machine", "-m", metavar="FILE", help="Machine file: g from its frame, x about its centre of mass."),
+        typer.Option(
+            "--machine", "-m", metavar="FILE", help="Machine file: g from its frame, x about its centre of mass."
+        ),
     ] = None,
     length: Annotated[
         Optional[str],
-        typer.Option("--length", "-L", metavar="L", help="Frame length [m] of a uniform free-free beam (no --machine)."),
+        typer.Option(
+            "--length", "-L", metavar="L", help="Frame length [m] of a uniform free-free beam (no --machine)."
+        ),
     ] = None,
     format: Annotated[DecomposeFormat, typer.Option("--format", "-f", help="Output format.")] = DecomposeFormat.text,
     plot: Annotated[
         Optional[Path],
-        typer.Option("--plot", metavar="FILE", help="Also draw the shape and its parts (.png, .svg or .pdf; needs matplotlib)."),
+        typer.Option(
+            "--plot", metavar="FILE", help="Also draw the shape and its parts (.png, .svg or .pdf; needs matplotlib)."
+        ),
     ] = None,
     force: Annotated[bool, typer.Option("--force", help="Allow --plot to replace an existing file.")] = False,
 ) -> None:
@@ -143,5 +151,3 @@ def _plot_format(path: Path, force: bool) -> str:
     except ImportError:
         raise UsageError("--plot needs matplotlib, which is not installed (pip install matplotlib)") from None
     return fmt
-
-

@@ -73,8 +73,13 @@ def plot_command(
     machine: MachineArg,
     out: Annotated[
         Path,
-        typer.Option("--out", "-o", metavar="FILE", help="Picture to write: .png, .svg or .pdf (the suffix sets the format).",
-                     show_default=False),
+        typer.Option(
+            "--out",
+            "-o",
+            metavar="FILE",
+            help="Picture to write: .png, .svg or .pdf (the suffix sets the format).",
+            show_default=False,
+        ),
     ],
     kind: Annotated[PlotKind, typer.Option("--kind", "-k", help="Which picture.")] = PlotKind.all,
     force: Annotated[bool, typer.Option("--force", help="Allow --out to replace an existing file.")] = False,
@@ -105,7 +110,8 @@ def plot_command(
 def report_command(
     machine: MachineArg,
     out: Annotated[
-        Path, typer.Option("--out", "-o", metavar="FILE", help="HTML file to write (.html).", show_default=False),
+        Path,
+        typer.Option("--out", "-o", metavar="FILE", help="HTML file to write (.html).", show_default=False),
     ],
     force: Annotated[bool, typer.Option("--force", help="Allow --out to replace an existing file.")] = False,
 ) -> None:
@@ -155,7 +161,10 @@ def _run(machine: Path, out: Path, force: bool, work: Callable[[], bytes]) -> No
     except Exception as exc:  # a bug must still not show the user a traceback
         if os.environ.get("DGVIB_DEBUG"):
             raise
-        typer.echo(f"dgvib: {name}: internal error ({type(exc).__name__}: {exc}); please report it with this file [E900]", err=True)
+        typer.echo(
+            f"dgvib: {name}: internal error ({type(exc).__name__}: {exc}); please report it with this file [E900]",
+            err=True,
+        )
         raise typer.Exit(2) from None
     typer.echo(f"wrote {out}", err=True)
     raise typer.Exit(0)
@@ -165,7 +174,9 @@ def _plot_format(path: Path) -> str:
     """The picture's format from the --out suffix."""
     fmt = path.suffix.lower().lstrip(".")
     if fmt not in PLOT_FORMATS:
-        raise UsageError(f"--out {os.fspath(path)}: unknown format {path.suffix or '(no suffix)'!r}; use .png, .svg or .pdf")
+        raise UsageError(
+            f"--out {os.fspath(path)}: unknown format {path.suffix or '(no suffix)'!r}; use .png, .svg or .pdf"
+        )
     return fmt
 
 

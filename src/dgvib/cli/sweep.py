@@ -38,15 +38,21 @@ def sweep_command(
         str, typer.Option("--from", metavar="RPM", help="Lowest shaft speed, rpm (or with a unit: '10 Hz').")
     ] = "0",
     stop: Annotated[
-        Optional[str], typer.Option("--to", metavar="RPM", help="Highest shaft speed [default: 1.25 × rated].", show_default=False)
+        Optional[str],
+        typer.Option("--to", metavar="RPM", help="Highest shaft speed [default: 1.25 × rated].", show_default=False),
     ] = None,
-    points: Annotated[int, typer.Option("--points", "-n", min=2, max=100_000, help="Speeds in the table, evenly spaced.")] = 91,
+    points: Annotated[
+        int, typer.Option("--points", "-n", min=2, max=100_000, help="Speeds in the table, evenly spaced.")
+    ] = 91,
     format: Annotated[SweepFormat, typer.Option("--format", "-f", help="Output format.")] = SweepFormat.text,
     output: Annotated[
-        Optional[Path], typer.Option("--output", "-o", metavar="FILE", help="Write the output to FILE instead of stdout.")
+        Optional[Path],
+        typer.Option("--output", "-o", metavar="FILE", help="Write the output to FILE instead of stdout."),
     ] = None,
     force: Annotated[bool, typer.Option("--force", help="Allow --output to replace an existing file.")] = False,
-    exit_zero: Annotated[bool, typer.Option("--exit-zero", help="Exit 0 even when a peak lies in the operating band.")] = False,
+    exit_zero: Annotated[
+        bool, typer.Option("--exit-zero", help="Exit 0 even when a peak lies in the operating band.")
+    ] = False,
 ) -> None:
     """Damped response over shaft speed (run-up): amplitudes, mount forces, hull force, peaks.
 

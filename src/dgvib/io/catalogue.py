@@ -62,7 +62,9 @@ def _plain_number(value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         shown = f" {value!r}" if isinstance(value, (str, bool)) else ""
         raise PydanticCustomError(
-            "dgvib", "{message}", {"message": f"expected a plain number (in any currency), got {toml_type(value)}{shown}"}
+            "dgvib",
+            "{message}",
+            {"message": f"expected a plain number (in any currency), got {toml_type(value)}{shown}"},
         )
     try:
         return float(value)
@@ -91,13 +93,18 @@ class CatalogueMount(_Table):
 
     name: Name = Field(description="Type name, unique across the catalogue")
     stiffness: _q("stiffness", "Vertical dynamic stiffness of ONE mount", gt=0)  # type: ignore[valid-type]
-    static_stiffness: _q("stiffness", "Vertical static stiffness of ONE mount (or give dynamic_ratio)", gt=0) | None = None  # type: ignore[valid-type]
-    dynamic_ratio: _q(  # type: ignore[valid-type]
-        "dimensionless",
-        f"Dynamic / static stiffness (or give static_stiffness); {DEFAULT_DYNAMIC_RATIO} when neither is given",
-        ge=MIN_DYNAMIC_RATIO,
-        le=MAX_DYNAMIC_RATIO,
-    ) | None = None
+    static_stiffness: _q("stiffness", "Vertical static stiffness of ONE mount (or give dynamic_ratio)", gt=0) | None = (
+        None  # type: ignore[valid-type]
+    )
+    dynamic_ratio: (
+        _q(  # type: ignore[valid-type]
+            "dimensionless",
+            f"Dynamic / static stiffness (or give static_stiffness); {DEFAULT_DYNAMIC_RATIO} when neither is given",
+            ge=MIN_DYNAMIC_RATIO,
+            le=MAX_DYNAMIC_RATIO,
+        )
+        | None
+    ) = None
     loss_factor: _q("dimensionless", "Loss factor η of the rubber, C(1 + iη)", ge=0, le=10) = 0.0  # type: ignore[valid-type]
     rated_load: _q("force", "Rated static load of ONE mount", gt=0)  # type: ignore[valid-type]
     max_deflection: _q("length", "Largest allowed static deflection", gt=0)  # type: ignore[valid-type]
@@ -107,9 +114,7 @@ class CatalogueMount(_Table):
     @model_validator(mode="after")
     def _one_static_form(self) -> CatalogueMount:
         if self.static_stiffness is not None and self.dynamic_ratio is not None:
-            raise KeyedError(
-                ("dynamic_ratio",), "give either static_stiffness or dynamic_ratio, not both"
-            )
+            raise KeyedError(("dynamic_ratio",), "give either static_stiffness or dynamic_ratio, not both")
         if self.static_stiffness is not None:
             ratio = self.stiffness / self.static_stiffness
             if not MIN_DYNAMIC_RATIO <= ratio <= MAX_DYNAMIC_RATIO:
@@ -249,9 +254,7 @@ def _differences(a: CatalogueMount, b: CatalogueMount) -> list[str]:
     out = []
     for field, x in a.data().items():
         y = b.data()[field]
-        same = x == y or (
-            field == "static" and x is not None and y is not None and math.isclose(x, y, rel_tol=1e-12)
-        )
+        same = x == y or (field == "static" and x is not None and y is not None and math.isclose(x, y, rel_tol=1e-12))
         if not same:
             label = "static stiffness" if field == "static" else field
             unit = f" {units[field]}" if field in units else ""

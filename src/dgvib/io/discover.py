@@ -53,7 +53,11 @@ def targets(paths: Sequence[str], exclude: Sequence[str] = (), gitignore: bool =
         if os.path.isdir(path):
             found = sorted(_walk(path, exclude, gitignore))
             if not found:
-                out.append(Target(path, InputError("no machine files (*.toml) found in this directory", file=path, code="E001")))
+                out.append(
+                    Target(
+                        path, InputError("no machine files (*.toml) found in this directory", file=path, code="E001")
+                    )
+                )
             for f in found:
                 key = os.path.normpath(f)
                 if key not in seen:

@@ -30,7 +30,11 @@ def read_bytes(path: str | os.PathLike[str]) -> bytes:
         if os.path.isdir(name):
             raise InputError("is a directory, not a machine file", file=name, code="E001")
         if size > MAX_FILE_BYTES:
-            raise InputError(f"file is {size / 2**20:.1f} MiB; machine files are limited to {MAX_FILE_BYTES // 2**20} MiB", file=name, code="E001")
+            raise InputError(
+                f"file is {size / 2**20:.1f} MiB; machine files are limited to {MAX_FILE_BYTES // 2**20} MiB",
+                file=name,
+                code="E001",
+            )
         with open(name, "rb") as fh:
             data = fh.read(MAX_FILE_BYTES + 1)
     except FileNotFoundError:
@@ -91,7 +95,9 @@ def decode(raw: bytes, file: str, what: str = "machine description", hint: str =
         line = raw[: exc.start].count(b"\n") + 1
         raise InputError(
             f"not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset {exc.start}); save the {what} as UTF-8",
-            file=file, line=line, code="E001",
+            file=file,
+            line=line,
+            code="E001",
         ) from None
     if not text.strip():
         raise InputError(f"empty file; expected a {what} ({hint})", file=file, line=1, code="E001")
@@ -167,7 +173,9 @@ def _unknown_key(root: type[BaseModel], path: Path) -> str:
     allowed = _fields_at(root, path[:-1])
     lowered = {a.lower(): a for a in allowed}
     hint = [lowered[h] for h in difflib.get_close_matches(key.lower(), list(lowered), n=1, cutoff=0.6)]
-    suggestion = f" (did you mean '{hint[0]}'?)" if hint else f"; allowed here: {', '.join(sorted(allowed))}" if allowed else ""
+    suggestion = (
+        f" (did you mean '{hint[0]}'?)" if hint else f"; allowed here: {', '.join(sorted(allowed))}" if allowed else ""
+    )
     return f"unknown key '{key}'{suggestion}"
 
 

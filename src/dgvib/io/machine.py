@@ -76,12 +76,16 @@ def _quantity(kind_name: str) -> Callable[[Any], float]:
 
     def parse(value: Any) -> float:
         if isinstance(value, bool):
-            raise PydanticCustomError("dgvib", "{message}", {"message": f"expected a number in {kind.label}, got a boolean"})
+            raise PydanticCustomError(
+                "dgvib", "{message}", {"message": f"expected a number in {kind.label}, got a boolean"}
+            )
         if isinstance(value, (int, float)):
             try:
                 return float(value)
             except OverflowError:  # a TOML integer beyond any float
-                raise PydanticCustomError("dgvib", "{message}", {"message": f"number too large: {str(value)[:20]}…"}) from None
+                raise PydanticCustomError(
+                    "dgvib", "{message}", {"message": f"number too large: {str(value)[:20]}…"}
+                ) from None
         if isinstance(value, str):
             try:
                 return convert(value, kind)
@@ -98,7 +102,9 @@ def _quantity(kind_name: str) -> Callable[[Any], float]:
 
 def _integer(value: Any) -> int:
     if isinstance(value, bool) or not isinstance(value, int):
-        raise PydanticCustomError("dgvib", "{message}", {"message": f"expected an integer, got {toml_type(value)} {value!r}"})
+        raise PydanticCustomError(
+            "dgvib", "{message}", {"message": f"expected an integer, got {toml_type(value)} {value!r}"}
+        )
     return value
 
 
@@ -150,7 +156,9 @@ class LumpedMass(_Table):
 class Frame(_Table):
     """``[frame]``: the common frame with engine and generator, as a beam of sections."""
 
-    stations: list[Length] = Field(min_length=2, max_length=MAX_ITEMS, description="Section boundaries, strictly increasing [m]")
+    stations: list[Length] = Field(
+        min_length=2, max_length=MAX_ITEMS, description="Section boundaries, strictly increasing [m]"
+    )
     mass_per_length: list[_q("mass_per_length", "Mass per length of a section", gt=0)] = Field(  # type: ignore[valid-type]
         min_length=1, max_length=MAX_ITEMS, description="One per section [kg/m]"
     )
@@ -187,19 +195,30 @@ class Mount(_Table):
 
     name: Name = Field(description="Name of the mount position")
     x: Length = Field(description="Position [m]")
-    stiffness: _q("stiffness", "Vertical dynamic stiffness of ONE mount; may be left to `dgvib select` in a group", gt=0) | None = None  # type: ignore[valid-type]
+    stiffness: (
+        _q("stiffness", "Vertical dynamic stiffness of ONE mount; may be left to `dgvib select` in a group", gt=0)
+        | None
+    ) = None  # type: ignore[valid-type]
     count: Count = Field(default=1, description="Number of identical mounts at this x (port + starboard)")
     loss_factor: _q("dimensionless", "Loss factor η of the rubber, C(1 + iη)", ge=0, le=10) = 0.0  # type: ignore[valid-type]
-    group: Name | None = Field(default=None, description="Entries of one group get the same mount type in `dgvib select`")
-    type: Name | None = Field(default=None, description="Catalogue type name of the mount (informational; `dgvib select --write` fills it)")
-    static_stiffness: _q("stiffness", "Static stiffness of ONE mount, for the static loads and deflections", gt=0) | None = None  # type: ignore[valid-type]
+    group: Name | None = Field(
+        default=None, description="Entries of one group get the same mount type in `dgvib select`"
+    )
+    type: Name | None = Field(
+        default=None, description="Catalogue type name of the mount (informational; `dgvib select --write` fills it)"
+    )
+    static_stiffness: (
+        _q("stiffness", "Static stiffness of ONE mount, for the static loads and deflections", gt=0) | None
+    ) = None  # type: ignore[valid-type]
     rated_load: _q("force", "Rated static load of ONE mount", gt=0) | None = None  # type: ignore[valid-type]
     max_deflection: _q("length", "Largest allowed static deflection", gt=0) | None = None  # type: ignore[valid-type]
 
     @model_validator(mode="after")
     def _stiffness_or_group(self) -> Mount:
         if self.stiffness is None and self.group is None:
-            raise KeyedError(("stiffness",), "required key is missing (or give a group to choose the type with `dgvib select`)")
+            raise KeyedError(
+                ("stiffness",), "required key is missing (or give a group to choose the type with `dgvib select`)"
+            )
         return self
 
 
@@ -210,15 +229,16 @@ class Rotor(_Table):
     x: Length = Field(description="Where the unbalance force acts (x_f)")
     unbalance: _q("unbalance", "Residual unbalance U = m_u·e", gt=0) | None = None  # type: ignore[valid-type]
     mass: _q("mass", "Rotor mass, with balance_grade", gt=0) | None = None  # type: ignore[valid-type]
-    balance_grade: _q("balance_grade", "ISO 21940-11 balance grade G, with mass (default G 6.3 up to 950 rpm, G 2.5 above)", gt=0) | None = None  # type: ignore[valid-type]
+    balance_grade: (
+        _q("balance_grade", "ISO 21940-11 balance grade G, with mass (default G 6.3 up to 950 rpm, G 2.5 above)", gt=0)
+        | None
+    ) = None  # type: ignore[valid-type]
 
     @model_validator(mode="after")
     def _one_unbalance_form(self) -> Rotor:
         graded = self.mass is not None or self.balance_grade is not None
         if self.unbalance is not None and graded:
-            raise KeyedError(
-                ("unbalance",), "give either unbalance, or mass and balance_grade, not both"
-            )
+            raise KeyedError(("unbalance",), "give either unbalance, or mass and balance_grade, not both")
         if self.unbalance is None and not graded:
             raise KeyedError(("unbalance",), "missing: give unbalance (kg·m), or mass (kg) and balance_grade (mm/s)")
         if graded and self.mass is None:
@@ -239,7 +259,9 @@ class Excitation(_Table):
     frequency: _q("frequency", "Fixed frequency", ge=0.01, le=1e6) | None = None  # type: ignore[valid-type]
     force: _q("force", "Amplitude (0-peak) of a vertical force at x", gt=0) | None = None  # type: ignore[valid-type]
     moment: _q("moment", "Amplitude (0-peak) of a pitching couple M0, e.g. an engine free couple", gt=0) | None = None  # type: ignore[valid-type]
-    x: Length | None = Field(default=None, description="Where the force or couple acts (a couple: the engine's crankshaft centre)")
+    x: Length | None = Field(
+        default=None, description="Where the force or couple acts (a couple: the engine's crankshaft centre)"
+    )
     speed_law: Literal["constant", "quadratic"] = Field(
         default="constant",
         description="How the amplitude varies with shaft speed in `dgvib sweep`: constant, or quadratic (inertia forces and free couples, ∝ n²)",
@@ -267,7 +289,8 @@ class Model(_Table):
     """``[model]``: how the frame is reduced."""
 
     bending_modes: Count = Field(
-        default=1, le=8,
+        default=1,
+        le=8,
         description="Free-free bending modes in the reduced model (1 = the paper's 3-DOF model; N gives N + 2 coordinates)",
     )
 
@@ -275,18 +298,28 @@ class Model(_Table):
 class Criteria(_Table):
     """``[criteria]``: acceptance criteria."""
 
-    separation: _q("dimensionless", "Required relative separation of every natural frequency from every excitation", gt=0, lt=1) = DEFAULT_SEPARATION  # type: ignore[valid-type]
-    isolation_ratio: _q("dimensionless", "Required rotor frequency / rigid-body frequency", gt=0, le=100) = DEFAULT_ISOLATION_RATIO  # type: ignore[valid-type]
-    max_level_difference: _q("length", "Largest difference of static deflection between mounts (one shim each)", gt=0, le=1) = DEFAULT_LEVEL_DIFFERENCE  # type: ignore[valid-type]
+    separation: _q(
+        "dimensionless", "Required relative separation of every natural frequency from every excitation", gt=0, lt=1
+    ) = DEFAULT_SEPARATION  # type: ignore[valid-type]
+    isolation_ratio: _q("dimensionless", "Required rotor frequency / rigid-body frequency", gt=0, le=100) = (
+        DEFAULT_ISOLATION_RATIO  # type: ignore[valid-type]
+    )
+    max_level_difference: _q(
+        "length", "Largest difference of static deflection between mounts (one shim each)", gt=0, le=1
+    ) = DEFAULT_LEVEL_DIFFERENCE  # type: ignore[valid-type]
 
 
 class SelectGroup(_Table):
     """``[[select.group]]``: what `dgvib select` may choose for one group."""
 
     name: Name = Field(description="The group, as in [[mounts]] group")
-    types: list[Name] | None = Field(default=None, min_length=1, max_length=MAX_ITEMS, description="Catalogue types allowed (default: all)")
+    types: list[Name] | None = Field(
+        default=None, min_length=1, max_length=MAX_ITEMS, description="Catalogue types allowed (default: all)"
+    )
     x_options: list[list[Length]] | None = Field(
-        default=None, min_length=1, max_length=1000,
+        default=None,
+        min_length=1,
+        max_length=1000,
         description="Alternative positions: each a list with one x per entry of the group, in file order [m]",
     )
 
@@ -301,7 +334,9 @@ class Waiver(_Table):
     """``[[waivers]]``: an engineering sign-off that accepts a failing check until a date."""
 
     code: StrictStr = Field(description="Check code the waiver accepts, e.g. S203")
-    reason: Annotated[StrictStr, Field(min_length=1, max_length=10_000)] = Field(description="Why the failure is acceptable")
+    reason: Annotated[StrictStr, Field(min_length=1, max_length=10_000)] = Field(
+        description="Why the failure is acceptable"
+    )
     approved_by: Name = Field(description="Who signed it off")
     expires: dt.date = Field(description="Last day the waiver holds (TOML date, e.g. 2027-06-30)")
     excitation: StrictStr | None = Field(default=None, description="Only for checks against this excitation (its name)")
@@ -353,7 +388,10 @@ class Machine(_Table):
         names = {e.name for e in self.excitations} | {ROTOR}
         for i, w in enumerate(self.waivers):
             if w.excitation is not None and w.excitation not in names:
-                raise KeyedError(("waivers", i, "excitation"), f"no excitation named {w.excitation!r}; names are {', '.join(sorted(names))}")
+                raise KeyedError(
+                    ("waivers", i, "excitation"),
+                    f"no excitation named {w.excitation!r}; names are {', '.join(sorted(names))}",
+                )
         groups: dict[str, list[int]] = {}
         for i, m in enumerate(self.mounts):
             groups.setdefault(m.group or f"#{i}", []).append(i)
@@ -375,7 +413,10 @@ class Machine(_Table):
                     )
                 for x in option:
                     if not lo - slack <= x <= hi + slack:
-                        raise KeyedError((*where, "x_options", k), f"x = {x:g} m is outside the frame, which spans {lo:g} m to {hi:g} m")
+                        raise KeyedError(
+                            (*where, "x_options", k),
+                            f"x = {x:g} m is outside the frame, which spans {lo:g} m to {hi:g} m",
+                        )
         xs = [m.x for m in self.mounts]
         if max(xs) - min(xs) <= slack:
             raise KeyedError(

@@ -99,9 +99,7 @@ class MeasuredQuantity:
 
 
 QUANTITIES: dict[str, MeasuredQuantity] = {
-    "displacement": MeasuredQuantity(
-        "µm", {"µm": 1e-6, "um": 1e-6, "mm": 1e-3, "m": 1.0}, {"um": "µm"}, 0
-    ),
+    "displacement": MeasuredQuantity("µm", {"µm": 1e-6, "um": 1e-6, "mm": 1e-3, "m": 1.0}, {"um": "µm"}, 0),
     "velocity": MeasuredQuantity("mm/s", {"mm/s": 1e-3, "m/s": 1.0}, {}, 1),
     "acceleration": MeasuredQuantity(
         "m/s²",
@@ -114,9 +112,18 @@ QUANTITIES: dict[str, MeasuredQuantity] = {
 #: Factor from each convention to the 0-peak amplitude of a sinusoid.
 TO_ZERO_PEAK: dict[str, float] = {"0-pk": 1.0, "rms": math.sqrt(2.0), "pk-pk": 0.5}
 _CONVENTION_ALIASES = {
-    "0-pk": "0-pk", "0-peak": "0-pk", "peak": "0-pk", "pk": "0-pk", "0pk": "0-pk",
-    "rms": "rms", "r.m.s.": "rms", "r.m.s": "rms",
-    "pk-pk": "pk-pk", "peak-peak": "pk-pk", "peak-to-peak": "pk-pk", "p-p": "pk-pk",
+    "0-pk": "0-pk",
+    "0-peak": "0-pk",
+    "peak": "0-pk",
+    "pk": "0-pk",
+    "0pk": "0-pk",
+    "rms": "rms",
+    "r.m.s.": "rms",
+    "r.m.s": "rms",
+    "pk-pk": "pk-pk",
+    "peak-peak": "pk-pk",
+    "peak-to-peak": "pk-pk",
+    "p-p": "pk-pk",
 }
 
 #: Setting names of a CSV header / top-level keys of a TOML survey, then the columns.
@@ -161,7 +168,9 @@ def _optional_number(value: Any) -> float | None:
         try:
             out = float(value)
         except OverflowError:
-            raise PydanticCustomError("dgvib", "{message}", {"message": f"number too large: {str(value)[:20]}…"}) from None
+            raise PydanticCustomError(
+                "dgvib", "{message}", {"message": f"number too large: {str(value)[:20]}…"}
+            ) from None
     elif isinstance(value, str):
         try:
             out = parse_number(value)
@@ -190,7 +199,9 @@ def _convention(value: Any) -> Any:
 
 def _point_number(value: Any) -> int:
     if isinstance(value, bool) or not isinstance(value, int):
-        raise PydanticCustomError("dgvib", "{message}", {"message": f"expected a point number (integer), got {value!r}"})
+        raise PydanticCustomError(
+            "dgvib", "{message}", {"message": f"expected a point number (integer), got {value!r}"}
+        )
     return value
 
 
@@ -199,8 +210,12 @@ if TYPE_CHECKING:
     Frequency = float
     FrameLength = float
 else:
-    Length = Annotated[_q("length", "Position along the frame, machine file coordinates"), BeforeValidator(decimal_comma)]
-    Frequency = Annotated[_q("frequency", "Frequency of the measured vibration", gt=0, le=1e6), BeforeValidator(decimal_comma)]
+    Length = Annotated[
+        _q("length", "Position along the frame, machine file coordinates"), BeforeValidator(decimal_comma)
+    ]
+    Frequency = Annotated[
+        _q("frequency", "Frequency of the measured vibration", gt=0, le=1e6), BeforeValidator(decimal_comma)
+    ]
     FrameLength = Annotated[_q("length", "Frame length", gt=0), BeforeValidator(decimal_comma)]
 Value = Annotated[float | None, BeforeValidator(_optional_number, json_schema_input_type=float | str)]
 PointNumber = Annotated[int, BeforeValidator(_point_number, json_schema_input_type=int), Field(ge=1, le=MAX_ITEMS)]
@@ -257,13 +272,25 @@ class Points:
 class Survey(_Table):
     """A vibration survey: amplitudes of one quantity at points along the frame."""
 
-    description: StrictStr | None = Field(default=None, max_length=10_000, description="Free text: what, where, when, with what")
-    quantity: Annotated[QuantityName, BeforeValidator(_lower)] = Field(description="displacement, velocity or acceleration")
-    unit: Annotated[StrictStr, BeforeValidator(_strip)] | None = Field(default=None, description="Unit of the values (default µm, mm/s or m/s² by quantity)")
-    convention: Annotated[Convention, BeforeValidator(_convention)] = Field(description="Amplitude convention: 0-pk, rms or pk-pk")
+    description: StrictStr | None = Field(
+        default=None, max_length=10_000, description="Free text: what, where, when, with what"
+    )
+    quantity: Annotated[QuantityName, BeforeValidator(_lower)] = Field(
+        description="displacement, velocity or acceleration"
+    )
+    unit: Annotated[StrictStr, BeforeValidator(_strip)] | None = Field(
+        default=None, description="Unit of the values (default µm, mm/s or m/s² by quantity)"
+    )
+    convention: Annotated[Convention, BeforeValidator(_convention)] = Field(
+        description="Amplitude convention: 0-pk, rms or pk-pk"
+    )
     frequency: Frequency | None = Field(default=None, description="Frequency of the measured vibration [Hz]")
-    length: FrameLength | None = Field(default=None, description="Frame length over which `count` points are equally spaced [m]")
-    count: Count | None = Field(default=None, description="Number of equally spaced points, first and last at the frame ends")
+    length: FrameLength | None = Field(
+        default=None, description="Frame length over which `count` points are equally spaced [m]"
+    )
+    count: Count | None = Field(
+        default=None, description="Number of equally spaced points, first and last at the frame ends"
+    )
     point: list[PointNumber] | None = Field(default=None, max_length=MAX_ITEMS, description="Point numbers (1-based)")
     x: list[Length] | None = Field(default=None, max_length=MAX_ITEMS, description="Point positions [m]")
     value: list[Value] = Field(min_length=1, max_length=MAX_ITEMS, description="Amplitudes; empty: not measured")
@@ -286,13 +313,20 @@ class Survey(_Table):
         n = len(self.value)
         q = QUANTITIES[self.quantity]
         if self.unit is not None and self.unit not in q.units:
-            raise KeyedError(("unit",), f"'{self.unit}' is not a {self.quantity} unit; use one of {', '.join(_spellings(q))}")
+            raise KeyedError(
+                ("unit",), f"'{self.unit}' is not a {self.quantity} unit; use one of {', '.join(_spellings(q))}"
+            )
         if all(v is None for v in self.value):
             raise KeyedError(("value",), "no measured values (every value is empty)")
         if self.x is not None and self.count is not None:
-            raise KeyedError(("count",), "give either x (a position per point) or count (equally spaced points), not both")
+            raise KeyedError(
+                ("count",), "give either x (a position per point) or count (equally spaced points), not both"
+            )
         if self.x is None and self.count is None:
-            raise KeyedError(("x",), "missing: give x (the position of each point, m) or count (equally spaced points over the frame)")
+            raise KeyedError(
+                ("x",),
+                "missing: give x (the position of each point, m) or count (equally spaced points over the frame)",
+            )
         for name in ("point", "x", "phase"):
             column = getattr(self, name)
             if column is not None and len(column) != n:
@@ -498,13 +532,17 @@ def _read_csv(text: str, file: str) -> tuple[dict[str, Any], dict[Path, int]]:
     columns: dict[str, list[Any]] = {name: [] for name in header}
     for i, (number, cells) in enumerate(rows):
         cells = [c.strip() for c in cells]
-        if len(cells) > len(header) and any(cells[len(header):]):
+        if len(cells) > len(header) and any(cells[len(header) :]):
             hint = (
                 " (a decimal comma in a comma-separated file? use ';' as the separator or quote the number)"
-                if delimiter == "," else ""
+                if delimiter == ","
+                else ""
             )
             raise InputError(
-                f"row has {len(cells)} fields, the header names {len(header)}{hint}", file=file, line=number, code="E003"
+                f"row has {len(cells)} fields, the header names {len(header)}{hint}",
+                file=file,
+                line=number,
+                code="E003",
             )
         cells += [""] * (len(header) - len(cells))
         for col, (name, cell) in enumerate(zip(header, cells), start=1):
@@ -521,7 +559,10 @@ def _setting(document: dict[str, Any], lines: dict[Path, int], name: str, value:
         suggestion = f" (did you mean '{hint[0]}'?)" if hint else f"; settings are {', '.join(SETTINGS)}"
         raise InputError(
             f"unknown setting '{name}'{suggestion}. For a plain comment, do not write 'name = value'",
-            file=file, line=number, key=name, code="E003",
+            file=file,
+            line=number,
+            key=name,
+            code="E003",
         )
     if key in document:
         raise InputError(f"set twice (first on line {lines[(key,)]})", file=file, line=number, key=key, code="E003")
@@ -537,7 +578,12 @@ def _setting(document: dict[str, Any], lines: dict[Path, int], name: str, value:
 
 
 def _header(
-    cells: list[str], number: int, file: str, document: dict[str, Any], lines: dict[Path, int], factors: dict[str, float]
+    cells: list[str],
+    number: int,
+    file: str,
+    document: dict[str, Any],
+    lines: dict[Path, int],
+    factors: dict[str, float],
 ) -> list[str]:
     names: list[str] = []
     for col, cell in enumerate(cells, start=1):
@@ -548,14 +594,18 @@ def _header(
                 message = f"column {col} of the header is empty"
             else:
                 if _DECIMAL.fullmatch(cell.strip()):
-                    message = "the first row that is not a comment must be the header naming the columns, e.g. 'point;value'"
+                    message = (
+                        "the first row that is not a comment must be the header naming the columns, e.g. 'point;value'"
+                    )
                 else:
                     hint = difflib.get_close_matches(name or cell.strip().lower(), COLUMNS, n=1, cutoff=0.6)
                     extra = f" (did you mean '{hint[0]}'?)" if hint else f"; columns are {', '.join(COLUMNS)}"
                     message = f"unknown column '{cell.strip()}'{extra}"
             raise InputError(message, file=file, line=number, code="E003")
         if name in names:
-            raise InputError(f"column '{name}' appears twice in the header", file=file, line=number, key=name, code="E003")
+            raise InputError(
+                f"column '{name}' appears twice in the header", file=file, line=number, key=name, code="E003"
+            )
         unit = match.group(2) if match else None
         if unit:
             factors[name] = _column_unit(name, unit, number, file, document, lines)
@@ -566,13 +616,18 @@ def _header(
     return names
 
 
-def _column_unit(name: str, unit: str, number: int, file: str, document: dict[str, Any], lines: dict[Path, int]) -> float:
+def _column_unit(
+    name: str, unit: str, number: int, file: str, document: dict[str, Any], lines: dict[Path, int]
+) -> float:
     """Factor to the column's documented unit (x: m, phase: deg); a value unit becomes the survey's unit."""
     if name == "value":
         if "unit" in document and document["unit"].strip() != unit:
             raise InputError(
                 f"the header says [{unit}] but line {lines[('unit',)]} says unit = {document['unit']}",
-                file=file, line=number, key="unit", code="E003",
+                file=file,
+                line=number,
+                key="unit",
+                code="E003",
             )
         document["unit"] = unit
         lines[("unit",)] = number
@@ -594,15 +649,24 @@ def _cell(name: str, cell: str, factor: float, number: int, col: int, file: str)
     if name == "point":
         if not _INTEGER.fullmatch(cell):
             what = "empty" if not cell else f"{cell!r}"
-            raise InputError(f"expected a point number (a positive integer), got {what} (column {col})",
-                             file=file, line=number, key=name, code="E003")
+            raise InputError(
+                f"expected a point number (a positive integer), got {what} (column {col})",
+                file=file,
+                line=number,
+                key=name,
+                code="E003",
+            )
         return int(cell)
     if not cell:
         if name == "x":
-            raise InputError(f"empty position (column {col}); every row needs its x", file=file, line=number, key=name, code="E003")
+            raise InputError(
+                f"empty position (column {col}); every row needs its x", file=file, line=number, key=name, code="E003"
+            )
         return ""
     try:
         value = parse_number(cell)
     except ValueError:
-        raise InputError(f"cannot read {cell!r} as a number (column {col})", file=file, line=number, key=name, code="E003") from None
+        raise InputError(
+            f"cannot read {cell!r} as a number (column {col})", file=file, line=number, key=name, code="E003"
+        ) from None
     return value * factor

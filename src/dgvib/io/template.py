@@ -269,11 +269,20 @@ def template(name: str = "My generating set", schema: str | None = None) -> str:
         keys = _keys(mount, c["mounts"]) if i == 0 else tomli_w.dumps(mount)
         parts.append("\n" + head + "[[mounts]]\n" + keys)
     parts.append(
-        "\n" + _comment(c["rotor"][""]) + "[rotor]\n" + _keys(data["rotor"], c["rotor"], shown={"unbalance": "unbalance = 0.2        # instead of mass and balance_grade"})
+        "\n"
+        + _comment(c["rotor"][""])
+        + "[rotor]\n"
+        + _keys(
+            data["rotor"], c["rotor"], shown={"unbalance": "unbalance = 0.2        # instead of mass and balance_grade"}
+        )
     )
     for i, excitation in enumerate(data["excitations"]):
         head = _comment(c["excitations"][""]) if i == 0 else ""
-        keys = _keys(excitation, c["excitations"], shown={"frequency": "frequency = 120       # instead of order"}) if i == 0 else tomli_w.dumps(excitation)
+        keys = (
+            _keys(excitation, c["excitations"], shown={"frequency": "frequency = 120       # instead of order"})
+            if i == 0
+            else tomli_w.dumps(excitation)
+        )
         parts.append("\n" + head + "[[excitations]]\n" + keys)
     parts.append("\n" + _comment(c["criteria"][""]) + "[criteria]\n" + _keys(data["criteria"], c["criteria"]))
     parts.append("\n" + _FOOTER)

@@ -182,9 +182,7 @@ def _pint_convert(text: str, kind: Kind) -> float:
     try:
         return float(q.to(kind.unit).magnitude)
     except pint.errors.DimensionalityError:
-        raise ValueError(
-            f"{text!r} has dimension {_dimension(q)}; expected a quantity in {kind.label}"
-        ) from None
+        raise ValueError(f"{text!r} has dimension {_dimension(q)}; expected a quantity in {kind.label}") from None
 
 
 def _convert_rate(q: Any, text: str, kind: Kind) -> float:

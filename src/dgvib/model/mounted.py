@@ -60,7 +60,9 @@ class BendingModes:
         return self.model.rows(np.atleast_1d(np.asarray(x, dtype=float)), derivative) @ self.g
 
 
-def bending_modes(machine: Machine, points: Sequence[float] | FloatArray, count: int = 1, elements: int = frame.DEFAULT_ELEMENTS) -> BendingModes:
+def bending_modes(
+    machine: Machine, points: Sequence[float] | FloatArray, count: int = 1, elements: int = frame.DEFAULT_ELEMENTS
+) -> BendingModes:
     """FE model of the machine's frame with nodes at ``points``, and its first ``count`` bending modes.
 
     Depends on the frame only, not on the mounts' stiffness.
@@ -179,9 +181,17 @@ def rotor_harmonic(machine: Machine) -> tuple[Harmonic, str]:
         basis = f"unbalance U = {rotor.unbalance:g} kg·m (given)"
     else:
         omega = float(response.circular_frequency(rotor.speed))
-        grade = float(rotor.balance_grade) if rotor.balance_grade is not None else response.default_balance_grade(rotor.speed)
+        grade = (
+            float(rotor.balance_grade)
+            if rotor.balance_grade is not None
+            else response.default_balance_grade(rotor.speed)
+        )
         unbalance = float(response.grade_unbalance(float(rotor.mass or 0.0), grade * 1e-3, omega))
-        given = "" if rotor.balance_grade is not None else " (assumed: no balance_grade given; ISO 21940-11 default for generators at this speed)"
+        given = (
+            ""
+            if rotor.balance_grade is not None
+            else " (assumed: no balance_grade given; ISO 21940-11 default for generators at this speed)"
+        )
         basis = f"ISO 21940-11 G {grade:g}{given} on a {rotor.mass:g} kg rotor at {rotor.speed:g} rpm: U = {unbalance:.4g} kg·m"
     return Harmonic(ROTOR, "unbalance", unbalance, rotor.x, 1.0, None, "unbalance"), basis
 
@@ -193,10 +203,18 @@ def harmonics(machine: Machine) -> tuple[Harmonic, ...]:
         if not e.loaded:
             continue
         kind: Kind = "force" if e.force is not None else "moment"
-        out.append(Harmonic(
-            e.name, kind, float(e.force or e.moment or 0.0), float(e.x or 0.0), e.order, e.frequency, e.speed_law,
-            key=("excitations", i, kind),
-        ))
+        out.append(
+            Harmonic(
+                e.name,
+                kind,
+                float(e.force or e.moment or 0.0),
+                float(e.x or 0.0),
+                e.order,
+                e.frequency,
+                e.speed_law,
+                key=("excitations", i, kind),
+            )
+        )
     return tuple(out)
 
 
@@ -231,7 +249,9 @@ class MountedSet:
         try:
             p, vectors = reduced.natural_frequencies(self.kr_undamped, self.mr)
         except np.linalg.LinAlgError:
-            raise ModelError("the reduced stiffness matrix is not positive definite: the mounts do not hold the frame", key="mounts") from None
+            raise ModelError(
+                "the reduced stiffness matrix is not positive definite: the mounts do not hold the frame", key="mounts"
+            ) from None
         shares = modal.kinetic_energy_shares(vectors, self.mr)
         coordinates = coordinate_names(self.modes.count)
         names = tuple(coordinates[int(np.argmax(shares[:, j]))] for j in range(p.size))

@@ -45,7 +45,12 @@ RULES: tuple[Rule, ...] = (
     Rule("S201", "separation", "coupled_1", "coupled 3-DOF frequency 1 clear of each excitation"),
     Rule("S202", "separation", "coupled_2", "coupled 3-DOF frequency 2 clear of each excitation"),
     Rule("S203", "separation", "coupled_3", "coupled 3-DOF frequency 3 clear of each excitation"),
-    Rule("S204", "separation", "coupled_higher", "coupled frequencies 4 and above ([model] bending_modes > 1) clear of each excitation"),
+    Rule(
+        "S204",
+        "separation",
+        "coupled_higher",
+        "coupled frequencies 4 and above ([model] bending_modes > 1) clear of each excitation",
+    ),
     Rule("I101", "isolation", "rigid_1", "rotor frequency / p_T1 at least the isolation ratio"),
     Rule("I102", "isolation", "rigid_2", "rotor frequency / p_T2 at least the isolation ratio"),
     Rule("M101", "static", "load", "static load of each mount at most its rated load"),
@@ -70,4 +75,3 @@ def separation_passes(margin: ArrayLike, required: float) -> NDArray[np.bool_]:
 def isolation_ratio(excitation: ArrayLike, frequency: ArrayLike) -> NDArray[np.float64]:
     """Frequency ratio f_e/f_n of the rotor excitation to a rigid-body frequency. [-]"""
     return np.asarray(excitation, dtype=float) / np.asarray(frequency, dtype=float)
-

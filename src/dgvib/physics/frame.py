@@ -103,9 +103,7 @@ def element_mass(mass_per_length: ArrayLike, length: ArrayLike) -> FloatArray:
 SLIVER = 0.1
 
 
-def mesh_nodes(
-    stations: ArrayLike, points: ArrayLike = (), elements: int = DEFAULT_ELEMENTS
-) -> FloatArray:
+def mesh_nodes(stations: ArrayLike, points: ArrayLike = (), elements: int = DEFAULT_ELEMENTS) -> FloatArray:
     """Node positions: every station and point, with intervals subdivided.
 
     Each interval between consecutive breakpoints gets ``round(elements · len/L)``
@@ -195,7 +193,9 @@ def shape_functions(nodes: FloatArray, x: ArrayLike, derivative: bool = False) -
     if derivative:
         n = np.stack([(-6 * s + 6 * s**2) / h, 1 - 4 * s + 3 * s**2, (6 * s - 6 * s**2) / h, -2 * s + 3 * s**2], axis=1)
     else:
-        n = np.stack([1 - 3 * s**2 + 2 * s**3, h * (s - 2 * s**2 + s**3), 3 * s**2 - 2 * s**3, h * (-(s**2) + s**3)], axis=1)
+        n = np.stack(
+            [1 - 3 * s**2 + 2 * s**3, h * (s - 2 * s**2 + s**3), 3 * s**2 - 2 * s**3, h * (-(s**2) + s**3)], axis=1
+        )
     rows = np.zeros((xx.size, 2 * nodes.size))
     cols = 2 * e[:, None] + np.arange(4)[None, :]
     np.put_along_axis(rows, cols, n, axis=1)
@@ -411,9 +411,7 @@ def normalise_shape(shape: FloatArray) -> FloatArray:
     return shape * (sign / scale)
 
 
-def mounted_modes(
-    model: FrameModel, mount_x: ArrayLike, mount_stiffness: ArrayLike, count: int = 3
-) -> FloatArray:
+def mounted_modes(model: FrameModel, mount_x: ArrayLike, mount_stiffness: ArrayLike, count: int = 3) -> FloatArray:
     """Lowest natural frequencies² of the full FE frame on vertical springs.
 
     Parameters

@@ -285,6 +285,8 @@ def coupled_frequencies(kr: tuple[ArrayLike, ...], mr: tuple[ArrayLike, ArrayLik
     """
     c1, c2, c3, c0, cx, k = (np.asarray(v, dtype=float) for v in kr)
     d = [1.0 / np.sqrt(np.asarray(v, dtype=float)) for v in mr]
-    lam = symmetric_eigenvalues_3x3(c1 * d[0] ** 2, c0 * d[1] ** 2, k * d[2] ** 2, c2 * d[0] * d[1], c3 * d[0] * d[2], cx * d[1] * d[2])
+    lam = symmetric_eigenvalues_3x3(
+        c1 * d[0] ** 2, c0 * d[1] ** 2, k * d[2] ** 2, c2 * d[0] * d[1], c3 * d[0] * d[2], cx * d[1] * d[2]
+    )
     with np.errstate(invalid="ignore"):
         return np.where(lam > 0, np.sqrt(np.abs(lam)), np.nan)

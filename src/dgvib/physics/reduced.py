@@ -59,7 +59,9 @@ def reduced_mass(modal_mass: ArrayLike, mass: float, inertia: float) -> FloatArr
     return np.diag(np.concatenate([np.atleast_1d(np.asarray(modal_mass, dtype=float)), [mass, inertia]]))
 
 
-def reduced_stiffness(modal_stiffness: ArrayLike, mount_rows: ArrayLike, mount_stiffness: ArrayLike) -> NDArray[np.generic]:
+def reduced_stiffness(
+    modal_stiffness: ArrayLike, mount_rows: ArrayLike, mount_stiffness: ArrayLike
+) -> NDArray[np.generic]:
     """K_r = diag(C_1 … C_N, 0, 0) + Σ C_i ψ_iψ_iᵀ, eq. (24)–(25) extended.
 
     Parameters

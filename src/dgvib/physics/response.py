@@ -122,7 +122,9 @@ def unbalance_load(force: ArrayLike, g_xf: ArrayLike, x_f: ArrayLike) -> FloatAr
         Force position from the centre of mass. [m]
     """
     f = np.asarray(force, dtype=float)
-    return np.stack(np.broadcast_arrays(f * np.asarray(g_xf, dtype=float), f, f * np.asarray(x_f, dtype=float)), axis=-1)
+    return np.stack(
+        np.broadcast_arrays(f * np.asarray(g_xf, dtype=float), f, f * np.asarray(x_f, dtype=float)), axis=-1
+    )
 
 
 def deflection(amplitudes: ArrayLike, g: ArrayLike, x: ArrayLike) -> ComplexArray:

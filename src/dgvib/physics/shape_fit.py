@@ -287,7 +287,8 @@ def sign_by_continuity(g: ArrayLike, x: ArrayLike, magnitude: ArrayLike) -> Sign
     if n and np.any(np.diff(xx) <= 0):
         raise ValueError("positions must be strictly increasing for the sign search")
     interior = [
-        i for i in range(1, n - 1)
+        i
+        for i in range(1, n - 1)
         if m[i] <= m[i - 1] and m[i] <= m[i + 1] and m[i] < m[i - 1] + m[i + 1] and m[i] < CANDIDATE_DEPTH * m.max()
     ]
     candidates = sorted(sorted(interior, key=lambda i: m[i])[:MAX_CANDIDATES])

@@ -50,7 +50,9 @@ def equilibrium(mass: ArrayLike, total_static: ArrayLike, x: ArrayLike) -> tuple
 
 def deflections(y: ArrayLike, alpha: ArrayLike, x: ArrayLike) -> FloatArray:
     """Static deflection y + x·α at each mount position (downward). [m]"""
-    return np.asarray(y, dtype=float)[..., None] + np.asarray(alpha, dtype=float)[..., None] * np.asarray(x, dtype=float)
+    return np.asarray(y, dtype=float)[..., None] + np.asarray(alpha, dtype=float)[..., None] * np.asarray(
+        x, dtype=float
+    )
 
 
 def loads(static_stiffness: ArrayLike, deflection: ArrayLike) -> FloatArray:

@@ -51,10 +51,10 @@ STIFFNESS_SCALES = np.unique(np.append(np.logspace(-1.0, 1.0, 101), 1.0))
 DPI = 150
 
 _TWO_PI = 2.0 * np.pi
-_BAND = "#d62728"        # operating band / rotor excitation
+_BAND = "#d62728"  # operating band / rotor excitation
 _BAND_ALPHA = 0.12
 _GREY = "0.45"
-_FIXED = "#8e44ad"       # fixed-frequency excitations
+_FIXED = "#8e44ad"  # fixed-frequency excitations
 
 
 # ----------------------------------------------------------------------------- data
@@ -283,7 +283,9 @@ def modes_data(
         machine=machine.machine.name,
         stations=stations,
         centre_of_mass=ms.centre_of_mass,
-        mounts=tuple(Mark(m.name, m.x, float(m.stiffness or 0.0), m.count, "mount", m.loss_factor) for m in machine.mounts),
+        mounts=tuple(
+            Mark(m.name, m.x, float(m.stiffness or 0.0), m.count, "mount", m.loss_factor) for m in machine.mounts
+        ),
         masses=tuple(Mark(m.name, m.x, m.mass, 1, "mass") for m in fr.masses),
         loads=loads,
         x=x,
@@ -389,10 +391,14 @@ def stiffness_data(
         try:
             p, _ = reduced.natural_frequencies(kr, ms.mr)
         except np.linalg.LinAlgError:
-            raise ModelError("the reduced stiffness matrix is not positive definite: the mounts do not hold the frame", key="mounts") from None
+            raise ModelError(
+                "the reduced stiffness matrix is not positive definite: the mounts do not hold the frame", key="mounts"
+            ) from None
         out[i] = p / _TWO_PI
     sep = machine.criteria.separation
-    bands = tuple(Band(e.name, e.frequency, e.frequency * (1.0 - sep), e.frequency * (1.0 + sep)) for e in excitations(machine))
+    bands = tuple(
+        Band(e.name, e.frequency, e.frequency * (1.0 - sep), e.frequency * (1.0 + sep)) for e in excitations(machine)
+    )
     stiff = {float(m.stiffness or 0.0) for m in machine.mounts}
     return StiffnessData(
         machine=r.machine,
@@ -473,8 +479,15 @@ def spread(targets: Sequence[float], gap: float, low: float = 0.0, high: float =
 
 
 def _label_right(
-    ax: Axes, ys: Sequence[float], labels: Sequence[str], colours: Sequence[str], fontsize: float = 8.0,
-    at: float = 1.0, offset: float = 0.03, lift: float = 0.0, boxed: bool = False,
+    ax: Axes,
+    ys: Sequence[float],
+    labels: Sequence[str],
+    colours: Sequence[str],
+    fontsize: float = 8.0,
+    at: float = 1.0,
+    offset: float = 0.03,
+    lift: float = 0.0,
+    boxed: bool = False,
 ) -> None:
     """Labels beside ``at`` (axes fraction; left of it for a negative ``offset``) at data heights ``ys``.
 
@@ -493,8 +506,17 @@ def _label_right(
     box = {"boxstyle": "round,pad=0.15", "facecolor": "white", "edgecolor": "none", "alpha": 0.85} if boxed else None
     for y0, y1, text, colour in zip(frac, placed, labels, colours):
         ax.annotate(
-            text, xy=(at, y0), xycoords="axes fraction", xytext=(at + offset, y1), textcoords="axes fraction",
-            fontsize=fontsize, color=colour, va="center", ha="left" if offset >= 0 else "right", annotation_clip=False, bbox=box,
+            text,
+            xy=(at, y0),
+            xycoords="axes fraction",
+            xytext=(at + offset, y1),
+            textcoords="axes fraction",
+            fontsize=fontsize,
+            color=colour,
+            va="center",
+            ha="left" if offset >= 0 else "right",
+            annotation_clip=False,
+            bbox=box,
             arrowprops={"arrowstyle": "-", "color": colour, "linewidth": 0.6, "shrinkA": 0, "shrinkB": 0},
         )
 
@@ -554,29 +576,51 @@ def draw_modes(data: ModesData, figure: Figure | SubFigure | None = None) -> Fig
 
     # Free–free bending modes.
     for k in range(data.g.shape[1]):
-        ax_g.plot(data.x, data.g[:, k], color=f"C{(k + 3) % 10}", linewidth=1.8 if k == 0 else 1.2,
-                  linestyle="-" if k == 0 else "--", label=f"g{'' if data.g.shape[1] == 1 else '_' + str(k + 1)}(x): free–free bending mode {k + 1}, p_c = {data.bending_hz[k]:.2f} Hz")
+        ax_g.plot(
+            data.x,
+            data.g[:, k],
+            color=f"C{(k + 3) % 10}",
+            linewidth=1.8 if k == 0 else 1.2,
+            linestyle="-" if k == 0 else "--",
+            label=f"g{'' if data.g.shape[1] == 1 else '_' + str(k + 1)}(x): free–free bending mode {k + 1}, p_c = {data.bending_hz[k]:.2f} Hz",
+        )
     ax_g.axhline(0.0, color="0.6", linewidth=0.7)
     for n in data.nodes:
         ax_g.plot([n], [0.0], marker="o", markersize=4, color="k", linestyle="none")
         ax_g.annotate(f"node {n:.2f} m", (n, 0.0), xytext=(3, -11), textcoords="offset points", fontsize=7.5)
-    ax_g.plot([data.rotor_x], [data.g_at_rotor], marker="v", color=_BAND, markersize=6, linestyle="none",
-              label=f"rotor at x_f = {data.rotor_x:g} m: g(x_f) = {data.g_at_rotor:.2f}")
+    ax_g.plot(
+        [data.rotor_x],
+        [data.g_at_rotor],
+        marker="v",
+        color=_BAND,
+        markersize=6,
+        linestyle="none",
+        label=f"rotor at x_f = {data.rotor_x:g} m: g(x_f) = {data.g_at_rotor:.2f}",
+    )
     ax_g.set_ylabel("g(x) [-]\n(max |g| = 1)")
     ax_g.set_ylim(-1.25, 1.25)
     ax_g.legend(fontsize=7.5, loc="upper center", ncol=1 if data.g.shape[1] > 1 else 2, framealpha=0.9)
-    ax_g.set_title("Free–free bending modes of the frame (shape functions of the reduced model)", fontsize=9, loc="left")
+    ax_g.set_title(
+        "Free–free bending modes of the frame (shape functions of the reduced model)", fontsize=9, loc="left"
+    )
 
     # Coupled mode shapes.
     for j in range(data.shapes.shape[1]):
-        ax_y.plot(data.x, data.shapes[:, j], color=_mode_colour(j), linewidth=1.6,
-                  label=f"{_mode_label(j, data.names[j], data.frequencies_hz[j])}, {data.share[j]:.0%} {data.names[j]}")
+        ax_y.plot(
+            data.x,
+            data.shapes[:, j],
+            color=_mode_colour(j),
+            linewidth=1.6,
+            label=f"{_mode_label(j, data.names[j], data.frequencies_hz[j])}, {data.share[j]:.0%} {data.names[j]}",
+        )
     ax_y.axhline(0.0, color="0.6", linewidth=0.7)
     ax_y.set_ylim(-1.3, 1.3)
     ax_y.set_ylabel("y(x) [-]\n(max |y| = 1)")
     ax_y.set_xlabel("x along the frame [m]")
     ax_y.legend(fontsize=7.5, loc="lower center", ncol=2 if data.shapes.shape[1] > 3 else 1, framealpha=0.9)
-    ax_y.set_title("Coupled mode shapes on the mounts  y(x) = Σ g_k(x)·a_k + a_y + (x − x_c)·a_α", fontsize=9, loc="left")
+    ax_y.set_title(
+        "Coupled mode shapes on the mounts  y(x) = Σ g_k(x)·a_k + a_y + (x − x_c)·a_α", fontsize=9, loc="left"
+    )
     for ax in (ax_g, ax_y):
         for m in data.mounts:
             ax.axvline(m.x, color="0.82", linewidth=0.7, zorder=0)
@@ -597,13 +641,24 @@ def _draw_frame(ax: Axes, data: ModesData) -> None:
     length = x1 - x0
     half = 0.11
     ax.set_ylim(-1.55, 1.55)
-    ax.add_patch(Rectangle((x0, -half), length, 2 * half, facecolor="#b9c4cf", edgecolor="#34495e", linewidth=1.0, zorder=2))
+    ax.add_patch(
+        Rectangle((x0, -half), length, 2 * half, facecolor="#b9c4cf", edgecolor="#34495e", linewidth=1.0, zorder=2)
+    )
     for s in data.stations[1:-1]:
         ax.plot([s, s], [-half, half], color="#7f8c8d", linewidth=0.4, zorder=3)
     ax.plot([data.centre_of_mass], [0.0], marker="+", markersize=8, markeredgewidth=1.4, color="k", zorder=5)
-    ax.annotate(f"centre of mass x_c = {data.centre_of_mass:.2f} m", (data.centre_of_mass, 0.0), xytext=(6, 0),
-                textcoords="offset points", fontsize=6.5, ha="left", va="center", zorder=5, color="k",
-                bbox={"boxstyle": "square,pad=0.1", "facecolor": "#b9c4cf", "edgecolor": "none"})
+    ax.annotate(
+        f"centre of mass x_c = {data.centre_of_mass:.2f} m",
+        (data.centre_of_mass, 0.0),
+        xytext=(6, 0),
+        textcoords="offset points",
+        fontsize=6.5,
+        ha="left",
+        va="center",
+        zorder=5,
+        color="k",
+        bbox={"boxstyle": "square,pad=0.1", "facecolor": "#b9c4cf", "edgecolor": "none"},
+    )
 
     # Springs: a zigzag from the beam to the ground, a hatch line for the ground.
     ground = -0.75
@@ -622,13 +677,27 @@ def _draw_frame(ax: Axes, data: ModesData) -> None:
     labels = [m.name if same else f"{m.name}\n{_kn_per_mm(m.value)} ×{m.count}" for m in data.mounts]
     rows = _rows(ax, [(m.x, lab) for m, lab in zip(data.mounts, labels)], 7.5)
     for m, lab, row in zip(data.mounts, labels, rows):
-        ax.annotate(lab, (m.x, ground), xytext=(0, -4 - 10 * row * (2 if not same else 1)), textcoords="offset points",
-                    fontsize=7.5, ha="center", va="top")
+        ax.annotate(
+            lab,
+            (m.x, ground),
+            xytext=(0, -4 - 10 * row * (2 if not same else 1)),
+            textcoords="offset points",
+            fontsize=7.5,
+            ha="center",
+            va="top",
+        )
     if data.mounts and same:
         m = data.mounts[0]
         damping = f", loss factor η = {m.loss_factor:g}" if len({v.loss_factor for v in data.mounts}) == 1 else ""
-        ax.text(0.0, 0.0, f"{len(data.mounts)} mount positions × {m.count}: {_kn_per_mm(m.value)} each (dynamic){damping}",
-                transform=ax.transAxes, fontsize=7.5, color=_GREY, va="bottom")
+        ax.text(
+            0.0,
+            0.0,
+            f"{len(data.mounts)} mount positions × {m.count}: {_kn_per_mm(m.value)} each (dynamic){damping}",
+            transform=ax.transAxes,
+            fontsize=7.5,
+            color=_GREY,
+            va="bottom",
+        )
 
     # Lumped masses: area ∝ mass; loads: arrows and couples.
     top_items: list[tuple[float, str, str]] = []
@@ -640,19 +709,41 @@ def _draw_frame(ax: Axes, data: ModesData) -> None:
     for load in data.loads:
         colour = _BAND if load.kind == "unbalance" else "#8e44ad"
         if load.kind == "moment":
-            ax.add_patch(FancyArrowPatch((load.x - 0.025 * length, 0.55), (load.x + 0.025 * length, 0.55),
-                                         connectionstyle="arc3,rad=-0.9", arrowstyle="-|>", mutation_scale=9,
-                                         color=colour, linewidth=1.2, zorder=4))
+            ax.add_patch(
+                FancyArrowPatch(
+                    (load.x - 0.025 * length, 0.55),
+                    (load.x + 0.025 * length, 0.55),
+                    connectionstyle="arc3,rad=-0.9",
+                    arrowstyle="-|>",
+                    mutation_scale=9,
+                    color=colour,
+                    linewidth=1.2,
+                    zorder=4,
+                )
+            )
             top_items.append((load.x, f"couple: {load.name}", colour))
         else:
-            ax.annotate("", xy=(load.x, half + 0.02), xytext=(load.x, 0.85),
-                        arrowprops={"arrowstyle": "-|>", "color": colour, "linewidth": 1.5}, zorder=4)
+            ax.annotate(
+                "",
+                xy=(load.x, half + 0.02),
+                xytext=(load.x, 0.85),
+                arrowprops={"arrowstyle": "-|>", "color": colour, "linewidth": 1.5},
+                zorder=4,
+            )
             what = "F0·sin ωt, " + load.name if load.kind == "unbalance" else "force: " + load.name
             top_items.append((load.x, f"{what} (x = {load.x:g} m)", colour))
     rows = _rows(ax, [(x, t) for x, t, _ in top_items], 7.5)
     for (x, text, colour), row in zip(top_items, rows):
-        ax.annotate(text, (x, 0.9), xytext=(0, 2 + 10 * row), textcoords="offset points", fontsize=7.5,
-                    ha="center", va="bottom", color=colour)
+        ax.annotate(
+            text,
+            (x, 0.9),
+            xytext=(0, 2 + 10 * row),
+            textcoords="offset points",
+            fontsize=7.5,
+            ha="center",
+            va="bottom",
+            color=colour,
+        )
     ax.set_yticks([])
     ax.tick_params(axis="x", which="both", bottom=False, labelbottom=False)
     for side in ("left", "right", "top", "bottom"):
@@ -668,19 +759,33 @@ def draw_response(data: ResponseData, figure: Figure | SubFigure | None = None, 
     fig = _target(figure, (11.0, 5.8))
     ax = fig.subplots()
     lo, hi = data.band_rpm
-    ax.axvspan(lo, hi, color=_BAND, alpha=_BAND_ALPHA, linewidth=0,
-               label=f"operating band {data.rated_rpm:.0f} rpm ± {data.separation:.0%}")
+    ax.axvspan(
+        lo,
+        hi,
+        color=_BAND,
+        alpha=_BAND_ALPHA,
+        linewidth=0,
+        label=f"operating band {data.rated_rpm:.0f} rpm ± {data.separation:.0%}",
+    )
     ax.axvline(data.rated_rpm, color=_BAND, linewidth=1.4, label=f"rated speed {data.rated_rpm:.0f} rpm")
     ax.plot(data.rpm, data.largest_um, color="k", linewidth=2.0, label="largest along the frame", zorder=4)
     if locations:
         for i in range(data.per_location_um.shape[1]):
-            ax.plot(data.rpm, data.per_location_um[:, i], color="0.55", linewidth=0.6, alpha=0.7,
-                    label="each mount and frame end" if i == 0 else None)
+            ax.plot(
+                data.rpm,
+                data.per_location_um[:, i],
+                color="0.55",
+                linewidth=0.6,
+                alpha=0.7,
+                label="each mount and frame end" if i == 0 else None,
+            )
     top = float(data.rpm[-1])
     beyond = []
     for j, (f, n, name) in enumerate(zip(data.natural_hz, data.natural_rpm, data.mode_names)):
         if data.rpm[0] <= n <= top:
-            ax.axvline(n, color=_mode_colour(j), linestyle="--", linewidth=1.0, label=f"{name}: {f:.2f} Hz, 1× at {n:.0f} rpm")
+            ax.axvline(
+                n, color=_mode_colour(j), linestyle="--", linewidth=1.0, label=f"{name}: {f:.2f} Hz, 1× at {n:.0f} rpm"
+            )
         else:
             beyond.append(f"{name} {f:.2f} Hz (1× at {n:.0f} rpm)")
     ax.set_yscale("log")
@@ -692,8 +797,17 @@ def draw_response(data: ResponseData, figure: Figure | SubFigure | None = None, 
     for p in data.peaks:
         ax.plot([p.rpm], [p.amplitude_um], marker="o", color="k", markersize=5, linestyle="none", zorder=5)
     if data.rpm[0] <= data.rated_rpm <= top:
-        ax.plot([data.rated_rpm], [data.at_rated_um], marker="D", color=_BAND, markersize=6, markeredgecolor="k",
-                linestyle="none", zorder=6, label=f"at rated speed: {_um(data.at_rated_um)} r.m.s.")
+        ax.plot(
+            [data.rated_rpm],
+            [data.at_rated_um],
+            marker="D",
+            color=_BAND,
+            markersize=6,
+            markeredgecolor="k",
+            linestyle="none",
+            zorder=6,
+            label=f"at rated speed: {_um(data.at_rated_um)} r.m.s.",
+        )
     ax.set_xlabel("shaft speed [rpm]")
     ax.set_ylabel("displacement [µm r.m.s.]\n(overall over all harmonic loads)")
     title = "Run-up response: largest frame displacement vs shaft speed"
@@ -733,10 +847,17 @@ def _peak_labels(ax: Axes, data: ResponseData) -> None:
     order = sorted(range(len(texts)), key=lambda i: placed[i])
     height = {i: 0.97 - 0.17 * (k % rows) for k, i in enumerate(order)}
     for i, (p, text, xf) in enumerate(zip(data.peaks, texts, placed)):
-        ax.annotate(text, xy=(p.rpm, p.amplitude_um), xytext=(xf, height[i]), textcoords="axes fraction",
-                    fontsize=7.5, ha="center", va="top",
-                    bbox={"boxstyle": "round,pad=0.25", "facecolor": "white", "edgecolor": "0.6", "linewidth": 0.6},
-                    arrowprops={"arrowstyle": "-", "color": "0.4", "linewidth": 0.6, "shrinkB": 3})
+        ax.annotate(
+            text,
+            xy=(p.rpm, p.amplitude_um),
+            xytext=(xf, height[i]),
+            textcoords="axes fraction",
+            fontsize=7.5,
+            ha="center",
+            va="top",
+            bbox={"boxstyle": "round,pad=0.25", "facecolor": "white", "edgecolor": "0.6", "linewidth": 0.6},
+            arrowprops={"arrowstyle": "-", "color": "0.4", "linewidth": 0.6, "shrinkB": 3},
+        )
 
 
 def draw_no_response(message: str, figure: Figure | SubFigure | None = None) -> Figure:
@@ -746,8 +867,15 @@ def draw_no_response(message: str, figure: Figure | SubFigure | None = None) -> 
     ax.set_axis_off()
     import textwrap
 
-    ax.text(0.5, 0.5, textwrap.fill("No run-up response: " + message, 70), ha="center", va="center", fontsize=9,
-            transform=ax.transAxes)
+    ax.text(
+        0.5,
+        0.5,
+        textwrap.fill("No run-up response: " + message, 70),
+        ha="center",
+        va="center",
+        fontsize=9,
+        transform=ax.transAxes,
+    )
     return _root(fig)
 
 
@@ -760,7 +888,14 @@ def draw_interference(data: InterferenceData, figure: Figure | SubFigure | None 
     ax = fig.subplots()
     rpm = data.rpm
     lo, hi = data.band_rpm
-    ax.axvspan(lo, hi, color=_BAND, alpha=_BAND_ALPHA, linewidth=0, label=f"operating band {data.rated_rpm:.0f} rpm ± {data.separation:.0%}")
+    ax.axvspan(
+        lo,
+        hi,
+        color=_BAND,
+        alpha=_BAND_ALPHA,
+        linewidth=0,
+        label=f"operating band {data.rated_rpm:.0f} rpm ± {data.separation:.0%}",
+    )
     ax.axvline(data.rated_rpm, color=_BAND, linewidth=1.4, label=f"rated speed {data.rated_rpm:.0f} rpm")
     labels: list[tuple[float, str, str]] = []
     for j, (f, name) in enumerate(zip(data.natural_hz, data.names)):
@@ -774,27 +909,56 @@ def draw_interference(data: InterferenceData, figure: Figure | SubFigure | None 
             ax.plot(rpm, line.at(rpm), color=_FIXED, linewidth=1.2, linestyle=(0, (6, 2, 1, 2, 1, 2)))
             labels.append((f, f"{line.name}: {f:g} Hz (fixed)", _FIXED))
         else:
-            ax.plot(rpm, line.at(rpm), color="k", linewidth=1.0, linestyle=style,
-                    label=f"{line.order:g}×: {line.name}")
+            ax.plot(rpm, line.at(rpm), color="k", linewidth=1.0, linestyle=style, label=f"{line.order:g}×: {line.name}")
     crossing = [c for c in data.crossings if not c.in_band]
-    ax.plot([c.rpm for c in crossing], [c.natural_hz for c in crossing], "o", color="k", markersize=5, linestyle="none",
-            label="crossing outside the operating band")
+    ax.plot(
+        [c.rpm for c in crossing],
+        [c.natural_hz for c in crossing],
+        "o",
+        color="k",
+        markersize=5,
+        linestyle="none",
+        label="crossing outside the operating band",
+    )
     danger = [c for c in data.crossings if c.in_band]
-    ax.plot([c.rpm for c in danger], [c.natural_hz for c in danger], "o", color=_BAND, markersize=11, markeredgecolor="k",
-            linestyle="none", label="crossing IN the operating band (resonance)" if danger else "crossing in the operating band: none")
+    ax.plot(
+        [c.rpm for c in danger],
+        [c.natural_hz for c in danger],
+        "o",
+        color=_BAND,
+        markersize=11,
+        markeredgecolor="k",
+        linestyle="none",
+        label="crossing IN the operating band (resonance)" if danger else "crossing in the operating band: none",
+    )
     for k, c in enumerate(danger):
-        ax.annotate(f"{c.mode} {c.natural_hz:.2f} Hz meets {c.order:g}× at {c.rpm:.0f} rpm\n"
-                    f"({c.rpm / data.rated_rpm - 1.0:+.1%} of rated; ±{data.separation:.0%} required)",
-                    (c.rpm, c.natural_hz), xytext=(-12, 22 + 26 * k), textcoords="offset points", fontsize=8, color=_BAND,
-                    fontweight="bold", ha="right", va="bottom",
-                    bbox={"boxstyle": "round,pad=0.25", "facecolor": "white", "edgecolor": _BAND, "linewidth": 0.8},
-                    arrowprops={"arrowstyle": "-", "color": _BAND, "linewidth": 0.8})
-    ceiling = max([*data.natural_hz, *(line.frequency_hz or 0.0 for line in data.lines if line.order is None),
-                   *(float(line.at(np.array([data.rated_rpm]))[0]) for line in data.lines if line.order is not None)])
+        ax.annotate(
+            f"{c.mode} {c.natural_hz:.2f} Hz meets {c.order:g}× at {c.rpm:.0f} rpm\n"
+            f"({c.rpm / data.rated_rpm - 1.0:+.1%} of rated; ±{data.separation:.0%} required)",
+            (c.rpm, c.natural_hz),
+            xytext=(-12, 22 + 26 * k),
+            textcoords="offset points",
+            fontsize=8,
+            color=_BAND,
+            fontweight="bold",
+            ha="right",
+            va="bottom",
+            bbox={"boxstyle": "round,pad=0.25", "facecolor": "white", "edgecolor": _BAND, "linewidth": 0.8},
+            arrowprops={"arrowstyle": "-", "color": _BAND, "linewidth": 0.8},
+        )
+    ceiling = max(
+        [
+            *data.natural_hz,
+            *(line.frequency_hz or 0.0 for line in data.lines if line.order is None),
+            *(float(line.at(np.array([data.rated_rpm]))[0]) for line in data.lines if line.order is not None),
+        ]
+    )
     ytop = 1.15 * ceiling
     if data.next_full_fe_hz < ytop:
         ax.plot(rpm, [data.next_full_fe_hz] * 2, color=_GREY, linewidth=1.0, linestyle=":")
-        labels.append((data.next_full_fe_hz, f"full FE mode outside the reduced model, {data.next_full_fe_hz:.1f} Hz", _GREY))
+        labels.append(
+            (data.next_full_fe_hz, f"full FE mode outside the reduced model, {data.next_full_fe_hz:.1f} Hz", _GREY)
+        )
     ax.set_xlim(float(rpm[0]), float(rpm[-1]))
     ax.set_ylim(0.0, ytop)
     ax.set_xlabel("shaft speed [rpm]")
@@ -822,15 +986,31 @@ def draw_stiffness(data: StiffnessData, figure: Figure | SubFigure | None = None
         ax.axhspan(b.low_hz, b.high_hz, color=colour, alpha=0.13, linewidth=0)
         ax.axhline(b.frequency_hz, color=colour, linewidth=0.8, alpha=0.8)
         band_labels.append((b.frequency_hz, f"{b.name} {b.frequency_hz:.3g} Hz ± {data.separation:.0%}", colour))
-    ax.axhline(data.isolation_hz, color="k", linestyle=(0, (4, 3)), linewidth=1.0,
-               label=f"isolation: rigid-body modes below f_rotor / {data.isolation_ratio:g} = {data.isolation_hz:.2f} Hz")
+    ax.axhline(
+        data.isolation_hz,
+        color="k",
+        linestyle=(0, (4, 3)),
+        linewidth=1.0,
+        label=f"isolation: rigid-body modes below f_rotor / {data.isolation_ratio:g} = {data.isolation_hz:.2f} Hz",
+    )
     for j in range(data.frequencies_hz.shape[1]):
-        ax.plot(data.scale, data.frequencies_hz[:, j], color=_mode_colour(j), linewidth=1.8,
-                label=f"coupled {j + 1} ({data.names[j]} at s = 1)")
+        ax.plot(
+            data.scale,
+            data.frequencies_hz[:, j],
+            color=_mode_colour(j),
+            linewidth=1.8,
+            label=f"coupled {j + 1} ({data.names[j]} at s = 1)",
+        )
     one = int(np.argmin(np.abs(data.scale - 1.0)))
     ax.axvline(1.0, color="k", linewidth=1.0, label="s = 1: this design")
-    ax.plot(np.full(data.frequencies_hz.shape[1], data.scale[one]), data.frequencies_hz[one], "o", color="k",
-            markersize=5, linestyle="none")
+    ax.plot(
+        np.full(data.frequencies_hz.shape[1], data.scale[one]),
+        data.frequencies_hz[one],
+        "o",
+        color="k",
+        markersize=5,
+        linestyle="none",
+    )
     ax.set_xscale("log")
     ax.set_yscale("log")
     fmin = float(data.frequencies_hz.min())
@@ -864,11 +1044,21 @@ def draw_stiffness(data: StiffnessData, figure: Figure | SubFigure | None = None
         sec.xaxis.set_minor_formatter(NullFormatter())
         sec.tick_params(labelsize=8)
     ax.legend(fontsize=7.5, loc="best", framealpha=0.92)
-    _label_right(ax, [y for y, _, _ in band_labels], [t for _, t, _ in band_labels], [c for _, _, c in band_labels], fontsize=7.5)
+    _label_right(
+        ax, [y for y, _, _ in band_labels], [t for _, t, _ in band_labels], [c for _, _, c in band_labels], fontsize=7.5
+    )
     current = [float(f) for f in data.frequencies_hz[one]]
-    _label_right(ax, current, [f"{f:.2f} Hz" for f in current],
-                 [_mode_colour(j) for j in range(len(current))], fontsize=7.5, at=_x_fraction(ax, 1.0), offset=-0.02,
-                 lift=1.0, boxed=True)
+    _label_right(
+        ax,
+        current,
+        [f"{f:.2f} Hz" for f in current],
+        [_mode_colour(j) for j in range(len(current))],
+        fontsize=7.5,
+        at=_x_fraction(ax, 1.0),
+        offset=-0.02,
+        lift=1.0,
+        boxed=True,
+    )
     if figure is None:
         fig.suptitle(data.machine, fontsize=10)
     return _root(fig)
@@ -933,9 +1123,7 @@ def draw_all(data: Pictures) -> Figure:
     return fig
 
 
-def figure(
-    machine: Machine, kind: Kind = "all", *, result: Result | None = None, sweep: Sweep | None = None
-) -> Figure:
+def figure(machine: Machine, kind: Kind = "all", *, result: Result | None = None, sweep: Sweep | None = None) -> Figure:
     """The figure of one kind of picture of ``machine`` ("all": the four in one 2 × 2 figure).
 
     Raises
@@ -973,7 +1161,9 @@ def to_bytes(fig: Figure, fmt: str) -> bytes:
     return buffer.getvalue()
 
 
-def render(machine: Machine, kind: Kind, fmt: str, *, result: Result | None = None, sweep: Sweep | None = None) -> bytes:
+def render(
+    machine: Machine, kind: Kind, fmt: str, *, result: Result | None = None, sweep: Sweep | None = None
+) -> bytes:
     """One picture (or all) of ``machine`` as file bytes; "all" as PDF is one page per picture.
 
     Raises
@@ -990,9 +1180,12 @@ def _pdf_pages(data: Pictures) -> bytes:
     """The four pictures as a four-page PDF (each at a readable size)."""
     from matplotlib.backends.backend_pdf import PdfPages
 
-    figures = [draw_modes(data.modes), draw_interference(data.interference),
-               draw_response(data.response) if data.response is not None else draw_no_response(data.response_note),
-               draw_stiffness(data.stiffness)]
+    figures = [
+        draw_modes(data.modes),
+        draw_interference(data.interference),
+        draw_response(data.response) if data.response is not None else draw_no_response(data.response_note),
+        draw_stiffness(data.stiffness),
+    ]
     buffer = io.BytesIO()
     with PdfPages(buffer, metadata={"CreationDate": None, "Creator": "dgvib"}) as pdf:
         for fig in figures:
@@ -1016,11 +1209,13 @@ def to_svg(fig: Figure, prefix: str) -> str:
     (clip paths, glyphs) apart.
     """
     text = to_bytes(fig, "svg").decode("utf-8")
-    text = text[text.index("<svg"):]
+    text = text[text.index("<svg") :]
     text = re.sub(r"<metadata>.*?</metadata>", "", text, flags=re.S)
     text = re.sub(r'\bid="([^"]+)"', rf'id="{prefix}-\1"', text)
     text = re.sub(r'(xlink:href|href)="#([^"]+)"', rf'\1="#{prefix}-\2"', text)
     text = re.sub(r"url\(#([^)]+)\)", rf"url(#{prefix}-\1)", text)
     # Scope matplotlib's global "*{stroke-…}" rule to this picture.
-    text = text.replace("<svg ", f'<svg class="{prefix}" ', 1).replace('<style type="text/css">*{', f'<style type="text/css">svg.{prefix} *{{', 1)
+    text = text.replace("<svg ", f'<svg class="{prefix}" ', 1).replace(
+        '<style type="text/css">*{', f'<style type="text/css">svg.{prefix} *{{', 1
+    )
     return text

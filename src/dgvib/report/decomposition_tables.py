@@ -77,7 +77,8 @@ def document(d: Decomposition) -> dict[str, Any]:
         "rms": {"measured": _rms(d.y), "rigid": _rms(r.rigid), "bending": _rms(r.bending), "residual": r.rms_residual},
         "displacement_0pk": None
         if factor is None
-        else {k: _real(d, v) * factor for k, v in amps.items()} | {"units": {"A_phi": "m", "A_y": "m", "A_alpha": "rad"}},
+        else {k: _real(d, v) * factor for k, v in amps.items()}
+        | {"units": {"A_phi": "m", "A_y": "m", "A_alpha": "rad"}},
         "points": [],
         "correlation": _correlation(d),
         "correlation_note": d.correlation_note,
@@ -89,7 +90,13 @@ def document(d: Decomposition) -> dict[str, Any]:
             "x_about_ref": float(p.x[i] - d.x_ref),
             "g": float(d.g[i]),
         }
-        values = {"measured": d.y[i], "fitted": r.fitted[i], "rigid": r.rigid[i], "bending": r.bending[i], "residual": r.residuals[i]}
+        values = {
+            "measured": d.y[i],
+            "fitted": r.fitted[i],
+            "rigid": r.rigid[i],
+            "bending": r.bending[i],
+            "residual": r.residuals[i],
+        }
         rec.update({k: _real(d, v) for k, v in values.items()})
         if d.mode == "phase":
             rec["phase_deg"] = {k: _phase(v) for k, v in values.items()}
@@ -114,8 +121,12 @@ def _correlation(d: Decomposition) -> dict[str, Any] | None:
         "model_phase_deg": {k: _phase(v) for k, v in zip(PARAMETERS, c.model_amplitudes)},
         "rms_error": _rms(c.error),
         "points": [
-            {"point": d.points.label[i], "measured": float(abs(d.points.value[i])), "model": float(abs(c.model[i])),
-             "error": float(c.error[i])}
+            {
+                "point": d.points.label[i],
+                "measured": float(abs(d.points.value[i])),
+                "model": float(abs(c.model[i])),
+                "error": float(c.error[i]),
+            }
             for i in range(d.points.x.size)
         ],
     }
@@ -132,7 +143,9 @@ def render_csv(d: Decomposition) -> str:
     """One row per measured point, after ``# name = value`` lines with the fit (the survey format's header style)."""
     doc = document(d)
     out = io.StringIO()
-    out.write(f"# file = {d.file}\n# quantity = {doc['quantity']}\n# unit = {doc['unit']}\n# convention = {doc['convention']}\n")
+    out.write(
+        f"# file = {d.file}\n# quantity = {doc['quantity']}\n# unit = {doc['unit']}\n# convention = {doc['convention']}\n"
+    )
     out.write(f"# note = {d.note}\n# x_ref = {d.x_ref:.6g} m ({d.x_ref_is})\n")
     for k in PARAMETERS:
         se = doc["standard_error"][k]
@@ -143,8 +156,10 @@ def render_csv(d: Decomposition) -> str:
     w = csv.writer(out, lineterminator="\n")
     corr = doc["correlation"]
     if corr is not None:
-        out.write(f"# model_mac = {corr['mac']:.6f}\n# model_scale = {corr['scale']:.6g}\n"
-                  f"# model_frequency = {corr['frequency_hz']:g} Hz ({corr['frequency_from']})\n")
+        out.write(
+            f"# model_mac = {corr['mac']:.6f}\n# model_scale = {corr['scale']:.6g}\n"
+            f"# model_frequency = {corr['frequency_hz']:g} Hz ({corr['frequency_from']})\n"
+        )
     columns = CSV_COLUMNS + (("measured_phase_deg", "fitted_phase_deg") if d.mode == "phase" else ())
     columns += ("model", "model_error") if corr is not None else ()
     w.writerow(columns)
@@ -174,30 +189,46 @@ def render_text(d: Decomposition, file: IO[str]) -> None:
         se = doc["standard_error"][k]
         phase = f"  phase {doc['phase_deg'][k]:+.1f} deg" if d.mode == "phase" else ""
         label = f"{k} ({PART_NAMES[k]})"
-        w(f"  {label:<16} {doc[k]:>12.4g}  {'n/a' if se is None else f'{se:.2g}':>10}  {doc['units'][k]} {s.convention}{phase}\n")
+        w(
+            f"  {label:<16} {doc[k]:>12.4g}  {'n/a' if se is None else f'{se:.2g}':>10}  {doc['units'][k]} {s.convention}{phase}\n"
+        )
     r2 = doc["r2"]
-    w(f"\n  R² = {'n/a' if r2 is None else f'{r2:.4f}'}, residual {doc['residual']:.3g} {unit} r.m.s. over the points, "
-      f"condition {doc['condition']:.3g}, {d.result.dof} degrees of freedom\n")
+    w(
+        f"\n  R² = {'n/a' if r2 is None else f'{r2:.4f}'}, residual {doc['residual']:.3g} {unit} r.m.s. over the points, "
+        f"condition {doc['condition']:.3g}, {d.result.dof} degrees of freedom\n"
+    )
     rms = doc["rms"]
-    w(f"  r.m.s. over the points: measured {rms['measured']:.3g}, rigid part {rms['rigid']:.3g}, "
-      f"bending part {rms['bending']:.3g} {unit}\n")
+    w(
+        f"  r.m.s. over the points: measured {rms['measured']:.3g}, rigid part {rms['rigid']:.3g}, "
+        f"bending part {rms['bending']:.3g} {unit}\n"
+    )
     disp = doc["displacement_0pk"]
     if disp is not None:
-        w(f"  as 0-peak displacement: A_phi {disp['A_phi']:.3g} m, A_y {disp['A_y']:.3g} m, A_alpha {disp['A_alpha']:.3g} rad\n")
+        w(
+            f"  as 0-peak displacement: A_phi {disp['A_phi']:.3g} m, A_y {disp['A_y']:.3g} m, A_alpha {disp['A_alpha']:.3g} rad\n"
+        )
     corr = doc["correlation"]
     if corr is not None:
         model_a = ", ".join(f"{k} {corr['model_A'][k]:.3g}" for k in PARAMETERS)
-        w(f"\n  model of {d.machine} at {corr['frequency_hz']:g} Hz ({corr['frequency_from']}), {corr['compared']} compared:\n")
-        w(f"    MAC {corr['mac']:.3f}; measured ≈ {corr['scale']:.3g} × model; model {model_a} ({unit}, {unit}/m; {s.convention})\n")
+        w(
+            f"\n  model of {d.machine} at {corr['frequency_hz']:g} Hz ({corr['frequency_from']}), {corr['compared']} compared:\n"
+        )
+        w(
+            f"    MAC {corr['mac']:.3f}; measured ≈ {corr['scale']:.3g} × model; model {model_a} ({unit}, {unit}/m; {s.convention})\n"
+        )
         w(f"    r.m.s. error |measured| − |model| {corr['rms_error']:.3g} {unit}\n")
     elif d.correlation_note:
         w(f"\n  {d.correlation_note}\n")
     extra = f" {'model':>9} {'error':>9}" if corr is not None else ""
-    w(f"\n  {'point':>5} {'x m':>8} {'g':>7} {'measured':>9} {'fitted':>9} {'rigid':>9} {'bending':>9} {'residual':>9}{extra}\n")
+    w(
+        f"\n  {'point':>5} {'x m':>8} {'g':>7} {'measured':>9} {'fitted':>9} {'rigid':>9} {'bending':>9} {'residual':>9}{extra}\n"
+    )
     for i, rec in enumerate(doc["points"]):
         more = f" {corr['points'][i]['model']:>9.4g} {corr['points'][i]['error']:>9.3g}" if corr is not None else ""
-        w(f"  {rec['point']:>5} {rec['x']:>8.4g} {rec['g']:>7.3f} {rec['measured']:>9.4g} {rec['fitted']:>9.4g} "
-          f"{rec['rigid']:>9.4g} {rec['bending']:>9.4g} {rec['residual']:>9.3g}{more}\n")
+        w(
+            f"  {rec['point']:>5} {rec['x']:>8.4g} {rec['g']:>7.3f} {rec['measured']:>9.4g} {rec['fitted']:>9.4g} "
+            f"{rec['rigid']:>9.4g} {rec['bending']:>9.4g} {rec['residual']:>9.3g}{more}\n"
+        )
     if d.mode == "phase":
         w("  (values with phases: magnitudes shown; the JSON has the phases)\n")
 

@@ -60,13 +60,17 @@ def commands(outcomes: Sequence[Outcome]) -> list[str]:
             if c.status == "fail":
                 message = f"{c.name}: {margin_text(c)}"
                 if c.waiver:
-                    message += (f" (waiver expired on {c.waiver.get('expires')}, "
-                                f"approved by {c.waiver.get('approved_by')}: {c.waiver.get('reason')})")
+                    message += (
+                        f" (waiver expired on {c.waiver.get('expires')}, "
+                        f"approved by {c.waiver.get('approved_by')}: {c.waiver.get('reason')})"
+                    )
                 out.append(command("error", message, file=path, line=c.line, title=c.code))
             elif c.status == "waived":
                 w = c.waiver or {}
-                message = (f"{c.name}: {margin_text(c)}; waived: {w.get('reason', '')} "
-                           f"({w.get('approved_by', '')}, {w.get('expires', '')})")
+                message = (
+                    f"{c.name}: {margin_text(c)}; waived: {w.get('reason', '')} "
+                    f"({w.get('approved_by', '')}, {w.get('expires', '')})"
+                )
                 out.append(command("notice", message, file=path, line=c.line, title=c.code))
     out.append(command("notice", _summary(outcomes), title="dgvib"))
     return out

@@ -123,8 +123,16 @@ def margin_text(c: Check) -> tuple[str, str]:
 
 
 def _checks(r: Result) -> str:
-    head = [("code", False), ("check", False), ("frequency", True), ("excitation", False), ("margin", True),
-            ("required", True), ("status", False), ("note", False)]
+    head = [
+        ("code", False),
+        ("check", False),
+        ("frequency", True),
+        ("excitation", False),
+        ("margin", True),
+        ("required", True),
+        ("status", False),
+        ("note", False),
+    ]
     rows: list[tuple[str, Sequence[Cell]]] = []
     for c in r.checks:
         margin, required = margin_text(c)
@@ -134,12 +142,19 @@ def _checks(r: Result) -> str:
         if c.waiver:
             w = c.waiver
             state = "waiver EXPIRED" if c.status == "fail" else "waived"
-            note = (f"{state} until {_e(w.get('expires', ''))} by {_e(w.get('approved_by', ''))}: "
-                    f"{_e(w.get('reason', ''))}")
+            note = (
+                f"{state} until {_e(w.get('expires', ''))} by {_e(w.get('approved_by', ''))}: {_e(w.get('reason', ''))}"
+            )
         where = f" (line {c.line})" if c.line else ""
         cells: list[Cell] = [
-            ("code", _e(c.code)), _e(c.name) + f'<span class="muted">{_e(where)}</span>', freq, exc,
-            _e(margin), _e(required), ("status", _e(c.status.upper())), note,
+            ("code", _e(c.code)),
+            _e(c.name) + f'<span class="muted">{_e(where)}</span>',
+            freq,
+            exc,
+            _e(margin),
+            _e(required),
+            ("status", _e(c.status.upper())),
+            note,
         ]
         rows.append((c.status if c.status != "pass" else "", cells))
     table = _table(head, rows)
@@ -154,12 +169,15 @@ def _frequencies(r: Result) -> str:
     fe = r.excitation_hz
     partial = _table(
         [("", False), ("frequency", False), ("Hz", True), ("rpm", True), ("f / f_rotor", True)],
-        [("", [symbol, _e(label), f"{hz:.3f}", f"{hz * 60:.0f}", f"{hz / fe:.2f}"]) for symbol, label, hz in (
-            ("p<sub>c</sub>", "free–free bending, eq. (18)", f.free_bending),
-            ("p", "mounted bending (partial system), eq. (20)", f.mounted_bending),
-            ("p<sub>T1</sub>", "rigid body on the mounts (partial system), eq. (22)", f.rigid[0]),
-            ("p<sub>T2</sub>", "rigid body on the mounts (partial system), eq. (22)", f.rigid[1]),
-        )],
+        [
+            ("", [symbol, _e(label), f"{hz:.3f}", f"{hz * 60:.0f}", f"{hz / fe:.2f}"])
+            for symbol, label, hz in (
+                ("p<sub>c</sub>", "free–free bending, eq. (18)", f.free_bending),
+                ("p", "mounted bending (partial system), eq. (20)", f.mounted_bending),
+                ("p<sub>T1</sub>", "rigid body on the mounts (partial system), eq. (22)", f.rigid[0]),
+                ("p<sub>T2</sub>", "rigid body on the mounts (partial system), eq. (22)", f.rigid[1]),
+            )
+        ],
     )
     rows: list[tuple[str, Sequence[Cell]]] = []
     for j, mode in enumerate(r.modes):
@@ -167,17 +185,44 @@ def _frequencies(r: Result) -> str:
         err = r.reduction_error[j] if j < len(r.reduction_error) else None
         paper = r.paper_reduction_error[j] if j < len(r.paper_reduction_error) else None
         shares = ", ".join(f"{_e(k)} {v:.0%}" for k, v in mode.shares.items())
-        rows.append(("", [
-            f"coupled {j + 1}: {_e(mode.name)}", f"{mode.frequency_hz:.3f}", f"{mode.frequency_hz * 60:.0f}",
-            _num(full, ".3f"), _num(err, "+.1e"), _num(paper, "+.1e"), shares,
-        ]))
-    rows.append(("", [
-        f"full FE mode {len(r.modes) + 1}: first outside the reduced model", "–", f"{f.next_full_fe * 60:.0f}",
-        f"{f.next_full_fe:.3f}", "–", "–", "left out of the reduced model; raise [model] bending_modes to include it",
-    ]))
+        rows.append(
+            (
+                "",
+                [
+                    f"coupled {j + 1}: {_e(mode.name)}",
+                    f"{mode.frequency_hz:.3f}",
+                    f"{mode.frequency_hz * 60:.0f}",
+                    _num(full, ".3f"),
+                    _num(err, "+.1e"),
+                    _num(paper, "+.1e"),
+                    shares,
+                ],
+            )
+        )
+    rows.append(
+        (
+            "",
+            [
+                f"full FE mode {len(r.modes) + 1}: first outside the reduced model",
+                "–",
+                f"{f.next_full_fe * 60:.0f}",
+                f"{f.next_full_fe:.3f}",
+                "–",
+                "–",
+                "left out of the reduced model; raise [model] bending_modes to include it",
+            ],
+        )
+    )
     coupled = _table(
-        [("mode", False), ("reduced model Hz", True), ("rpm", True), ("full FE Hz", True), ("reduction error", True),
-         ("paper 3-DOF error", True), ("share of kinetic energy", False)],
+        [
+            ("mode", False),
+            ("reduced model Hz", True),
+            ("rpm", True),
+            ("full FE Hz", True),
+            ("reduction error", True),
+            ("paper 3-DOF error", True),
+            ("share of kinetic energy", False),
+        ],
         rows,
     )
     worst = max((abs(e) for e in r.reduction_error), default=0.0)
@@ -185,7 +230,7 @@ def _frequencies(r: Result) -> str:
         f"<h3>Partial systems (the paper's design rule)</h3>{partial}"
         f"<h3>Coupled modes of the reduced model ({r.bending_modes} bending mode{'s' if r.bending_modes > 1 else ''}"
         " + bounce + pitch) against the full FE beam on the mounts</h3>"
-        f"{coupled}<p class=\"muted\">Reduction error = reduced / full FE − 1 (a Ritz reduction is never lower); "
+        f'{coupled}<p class="muted">Reduction error = reduced / full FE − 1 (a Ritz reduction is never lower); '
         f"largest {worst:.1e}. Paper 3-DOF error: the paper's model with one bending mode.</p>"
     )
 
@@ -196,15 +241,35 @@ def _harmonics(r: Result) -> str:
         f"<p>Rotor unbalance: F0 = {resp.force:.4g} N 0-peak ({_e(r.unbalance_basis)}). "
         f"A_φ = {resp.A_phi * 1e6:.3g} µm, A_y = {resp.A_y * 1e6:.3g} µm, A_α = {resp.A_alpha * 1e6:.3g} µrad (0-peak).</p>"
     ]
-    rows: list[tuple[str, Sequence[Cell]]] = [("", [
-        _e(h.name), _e(h.kind), f"{h.frequency_hz:.4g}", _load(h.load, "N·m" if h.kind == "moment" else "N"),
-        f"{h.max_deflection * 1e6:.3g}", f"{h.max_deflection_x:.2f}", f"{h.hull_force:.4g}",
-    ]) for h in r.harmonics]
-    out.append(_table(
-        [("load", False), ("kind", False), ("Hz", True), ("amplitude 0-peak", True), ("largest deflection µm 0-peak", True),
-         ("at x m", True), ("hull force N 0-peak", True)],
-        rows,
-    ))
+    rows: list[tuple[str, Sequence[Cell]]] = [
+        (
+            "",
+            [
+                _e(h.name),
+                _e(h.kind),
+                f"{h.frequency_hz:.4g}",
+                _load(h.load, "N·m" if h.kind == "moment" else "N"),
+                f"{h.max_deflection * 1e6:.3g}",
+                f"{h.max_deflection_x:.2f}",
+                f"{h.hull_force:.4g}",
+            ],
+        )
+        for h in r.harmonics
+    ]
+    out.append(
+        _table(
+            [
+                ("load", False),
+                ("kind", False),
+                ("Hz", True),
+                ("amplitude 0-peak", True),
+                ("largest deflection µm 0-peak", True),
+                ("at x m", True),
+                ("hull force N 0-peak", True),
+            ],
+            rows,
+        )
+    )
     head = [("mount", False), ("x m", True), ("count", True), ("stiffness kN/mm", True)]
     head += [(f"{h.name}: N 0-peak", True) for h in r.harmonics]
     mrows = []
@@ -217,8 +282,11 @@ def _harmonics(r: Result) -> str:
     return "".join(out)
 
 
-_ISO_UNITS = {"displacement_mm": ("displacement", "mm"), "velocity_mm_s": ("velocity", "mm/s"),
-              "acceleration_m_s2": ("acceleration", "m/s²")}
+_ISO_UNITS = {
+    "displacement_mm": ("displacement", "mm"),
+    "velocity_mm_s": ("velocity", "mm/s"),
+    "acceleration_m_s2": ("acceleration", "m/s²"),
+}
 
 
 def _iso(r: Result) -> str:
@@ -229,33 +297,72 @@ def _iso(r: Result) -> str:
         head = f"<p>{_e(evaluation.note)} for this speed and power; the largest frame vibration is shown (overall r.m.s.).</p>"
     else:
         flag = f" (uncertain row: {_e(evaluation.note)})" if evaluation.uncertain else ""
-        head = f"<p>Row {_e(evaluation.row)}{flag}. Largest along the frame, overall r.m.s. over all harmonic loads:</p>"
+        head = (
+            f"<p>Row {_e(evaluation.row)}{flag}. Largest along the frame, overall r.m.s. over all harmonic loads:</p>"
+        )
     rows = []
     for key, v in evaluation.values.items():
         name, unit = _ISO_UNITS.get(key, (key, ""))
         worst = "fail" if "fail" in (v.get("generator"), v.get("engine_status")) else ""
-        rows.append((worst, [
-            _e(name), f"{v['value']:.3g} {_e(unit)}", _num(v.get("value1"), "g"), _num(v.get("value2"), "g"),
-            _e(v.get("generator", "")), _num(v.get("engine"), "g"), _e(v.get("engine_status", "")),
-        ]))
+        rows.append(
+            (
+                worst,
+                [
+                    _e(name),
+                    f"{v['value']:.3g} {_e(unit)}",
+                    _num(v.get("value1"), "g"),
+                    _num(v.get("value2"), "g"),
+                    _e(v.get("generator", "")),
+                    _num(v.get("engine"), "g"),
+                    _e(v.get("engine_status", "")),
+                ],
+            )
+        )
     values = _table(
-        [("quantity", False), ("value r.m.s.", True), ("generator value 1", True), ("value 2", True),
-         ("generator", False), ("engine limit", True), ("engine", False)],
+        [
+            ("quantity", False),
+            ("value r.m.s.", True),
+            ("generator value 1", True),
+            ("value 2", True),
+            ("generator", False),
+            ("engine limit", True),
+            ("engine", False),
+        ],
         rows,
     )
     prow = []
     for p in evaluation.points:
         worst = "fail" if "fail" in (p.get("generator"), p.get("engine_status")) else ""
-        prow.append((worst, [
-            _e(p.get("name", "")), f"{p.get('x', 0.0):.3f}", f"{p.get('displacement_mm', 0.0):.3g}",
-            f"{p.get('velocity_mm_s', 0.0):.3g}", f"{p.get('acceleration_m_s2', 0.0):.3g}",
-            _e(p.get("generator", "")), _e(p.get("engine_status", "")),
-        ]))
-    points = _table(
-        [("point", False), ("x m", True), ("displacement mm", True), ("velocity mm/s", True), ("acceleration m/s²", True),
-         ("generator", False), ("engine", False)],
-        prow,
-    ) if prow else ""
+        prow.append(
+            (
+                worst,
+                [
+                    _e(p.get("name", "")),
+                    f"{p.get('x', 0.0):.3f}",
+                    f"{p.get('displacement_mm', 0.0):.3g}",
+                    f"{p.get('velocity_mm_s', 0.0):.3g}",
+                    f"{p.get('acceleration_m_s2', 0.0):.3g}",
+                    _e(p.get("generator", "")),
+                    _e(p.get("engine_status", "")),
+                ],
+            )
+        )
+    points = (
+        _table(
+            [
+                ("point", False),
+                ("x m", True),
+                ("displacement mm", True),
+                ("velocity mm/s", True),
+                ("acceleration m/s²", True),
+                ("generator", False),
+                ("engine", False),
+            ],
+            prow,
+        )
+        if prow
+        else ""
+    )
     return head + values + ("<h3>At the frame ends and mounts (overall r.m.s.)</h3>" + points if points else "")
 
 
@@ -263,7 +370,10 @@ def _static(r: Result) -> str:
     st = r.static
     if st is None:
         return ""
-    rows = [("", [_e(m.name), f"{load / 1e3:.3g}", f"{d * 1e3:.2f}"]) for m, load, d in zip(r.mounts, st.loads, st.deflections)]
+    rows = [
+        ("", [_e(m.name), f"{load / 1e3:.3g}", f"{d * 1e3:.2f}"])
+        for m, load, d in zip(r.mounts, st.loads, st.deflections)
+    ]
     return (
         "<h2>Static equilibrium under gravity</h2>"
         f"<p>Sag {st.sag * 1e3:.2f} mm at the centre of mass, tilt {st.tilt * 1e3:.3f} mrad, "
@@ -281,15 +391,34 @@ def _peaks(sweep: Sweep | None, note: str) -> str:
     rows = []
     for p in sweep.peaks:
         inside = sweep.in_band(p.rpm)
-        rows.append(("fail" if inside else "", [
-            f"{p.rpm:.1f}", f"{p.amplitude * 1e6:.3g}", _e(p.location), _e(p.harmonic), f"{p.frequency_hz:.3f}",
-            _e(p.mode), f"{p.natural_frequency_hz:.3f}", "IN the operating band" if inside else "outside",
-        ]))
+        rows.append(
+            (
+                "fail" if inside else "",
+                [
+                    f"{p.rpm:.1f}",
+                    f"{p.amplitude * 1e6:.3g}",
+                    _e(p.location),
+                    _e(p.harmonic),
+                    f"{p.frequency_hz:.3f}",
+                    _e(p.mode),
+                    f"{p.natural_frequency_hz:.3f}",
+                    "IN the operating band" if inside else "outside",
+                ],
+            )
+        )
     return (
         f"<h3>Resonance peaks, {sweep.rpm[0]:.0f}–{sweep.rpm[-1]:.0f} rpm (operating band {lo:.0f}–{hi:.0f} rpm)</h3>"
         + _table(
-            [("rpm", True), ("amplitude µm r.m.s.", True), ("where", False), ("dominant load", False), ("load Hz", True),
-             ("nearest mode", False), ("mode Hz", True), ("band", False)],
+            [
+                ("rpm", True),
+                ("amplitude µm r.m.s.", True),
+                ("where", False),
+                ("dominant load", False),
+                ("load Hz", True),
+                ("nearest mode", False),
+                ("mode Hz", True),
+                ("band", False),
+            ],
             rows,
         )
     )
@@ -350,15 +479,19 @@ def render(
     status = r.status
     badge = f'<span class="badge {status}">{status.upper()}</span>'
     risk_cls = "risk fail" if status == "fail" else "risk"
-    excitations = sorted({(c.excitation, c.excitation_hz) for c in r.checks if c.excitation_hz is not None},
-                         key=lambda e: (e[0] != ROTOR, e[1] or 0.0))
-    summary = _kv([
-        ("mass", f"{r.mass / 1e3:.4g} t"),
-        ("centre of mass", f"x = {r.centre_of_mass:.3f} m"),
-        ("rated speed", f"{fe * 60:.0f} rpm = {fe:.3f} Hz"),
-        ("excitations checked", ", ".join(f"{_e(n)} ({hz:.4g} Hz)" for n, hz in excitations)),
-        ("reduced model", f"{r.bending_modes} bending mode{'s' if r.bending_modes > 1 else ''} + bounce + pitch"),
-    ])
+    excitations = sorted(
+        {(c.excitation, c.excitation_hz) for c in r.checks if c.excitation_hz is not None},
+        key=lambda e: (e[0] != ROTOR, e[1] or 0.0),
+    )
+    summary = _kv(
+        [
+            ("mass", f"{r.mass / 1e3:.4g} t"),
+            ("centre of mass", f"x = {r.centre_of_mass:.3f} m"),
+            ("rated speed", f"{fe * 60:.0f} rpm = {fe:.3f} Hz"),
+            ("excitations checked", ", ".join(f"{_e(n)} ({hz:.4g} Hz)" for n, hz in excitations)),
+            ("reduced model", f"{r.bending_modes} bending mode{'s' if r.bending_modes > 1 else ''} + bounce + pitch"),
+        ]
+    )
     parts = [
         "<!DOCTYPE html>",
         '<html lang="en"><head><meta charset="utf-8">',
@@ -369,16 +502,25 @@ def render(
         f'<p class="muted">{_e(description)}</p>' if description else "",
         f"<p>Vibration design review {badge}</p></header>",
         f'<div class="{risk_cls}"><strong>Risk:</strong> {_e(r.risk.message)}</div>',
-        "<h2>Provenance</h2>", _provenance(r, judged_on),
-        "<h2>Machine</h2>", summary,
-        "<h2>Checks</h2>", _checks(r),
-        "<h2>Natural frequencies</h2>", _frequencies(r),
+        "<h2>Provenance</h2>",
+        _provenance(r, judged_on),
+        "<h2>Machine</h2>",
+        summary,
+        "<h2>Checks</h2>",
+        _checks(r),
+        "<h2>Natural frequencies</h2>",
+        _frequencies(r),
         _figure(svgs, "modes"),
-        f"<h2>Forced response at {fe * 60:.0f} rpm (0-peak)</h2>", _harmonics(r),
-        "<h2>ISO 8528-9 evaluation</h2>", _iso(r),
+        f"<h2>Forced response at {fe * 60:.0f} rpm (0-peak)</h2>",
+        _harmonics(r),
+        "<h2>ISO 8528-9 evaluation</h2>",
+        _iso(r),
         _static(r),
-        "<h2>Run-up response</h2>", _figure(svgs, "response"), _peaks(sweep, sweep_note),
-        "<h2>Interference diagram</h2>", _figure(svgs, "interference"),
+        "<h2>Run-up response</h2>",
+        _figure(svgs, "response"),
+        _peaks(sweep, sweep_note),
+        "<h2>Interference diagram</h2>",
+        _figure(svgs, "interference"),
         "<h2>Stiffness map</h2>",
         "<p>Every mount stiffness multiplied by s; the frame as it is. Choose s so that no curve enters a shaded "
         "band and the rigid-body modes stay below the isolation limit.</p>",
@@ -430,5 +572,11 @@ def build(
         "stiffness": plots.draw_stiffness(data.stiffness),
     }
     svgs = {key: plots.to_svg(fig, f"dgvib-{key}") for key, fig in figures.items() if fig is not None}
-    return render(result, svgs=svgs, sweep=sweep, sweep_note=note or data.response_note,
-                  description=machine.machine.description, judged_on=judged_on)
+    return render(
+        result,
+        svgs=svgs,
+        sweep=sweep,
+        sweep_note=note or data.response_note,
+        description=machine.machine.description,
+        judged_on=judged_on,
+    )

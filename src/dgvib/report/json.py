@@ -14,9 +14,25 @@ from dgvib.report.outcome import Outcome, summary
 
 #: Fields of a result record, also present (as null) for files that could not be evaluated.
 RESULT_KEYS = (
-    "file", "machine", "status", "error", "excitation_hz", "mass", "centre_of_mass",
-    "frequencies_hz", "modal", "modes", "reduction_error", "response", "static", "iso8528", "mounts", "checks", "risk",
-    "unbalance_basis", "provenance",
+    "file",
+    "machine",
+    "status",
+    "error",
+    "excitation_hz",
+    "mass",
+    "centre_of_mass",
+    "frequencies_hz",
+    "modal",
+    "modes",
+    "reduction_error",
+    "response",
+    "static",
+    "iso8528",
+    "mounts",
+    "checks",
+    "risk",
+    "unbalance_basis",
+    "provenance",
 )
 
 

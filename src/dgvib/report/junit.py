@@ -66,13 +66,19 @@ def _check_case(suite: ET.Element, file: str, check: Check) -> None:
     if check.status == "fail":
         body = f"{_where(file, check.key, check.line)}: {check.code} {check.name}: {detail}"
         if check.waiver:
-            body += (f"\nwaiver expired on {check.waiver.get('expires')} "
-                     f"(approved by {check.waiver.get('approved_by')}: {check.waiver.get('reason')})")
+            body += (
+                f"\nwaiver expired on {check.waiver.get('expires')} "
+                f"(approved by {check.waiver.get('approved_by')}: {check.waiver.get('reason')})"
+            )
         _sub(case, "failure", body, message=f"{check.name}: {detail}", type=check.code)
     elif check.status == "waived":
         w = check.waiver or {}
-        _sub(case, "skipped", f"{_where(file, check.key, check.line)}: {check.code} {check.name}: {detail}",
-             message=f"waived: {w.get('reason', '')} ({w.get('approved_by', '')}, {w.get('expires', '')})")
+        _sub(
+            case,
+            "skipped",
+            f"{_where(file, check.key, check.line)}: {check.code} {check.name}: {detail}",
+            message=f"waived: {w.get('reason', '')} ({w.get('approved_by', '')}, {w.get('expires', '')})",
+        )
 
 
 def _error_case(suite: ET.Element, file: str, error: InputError) -> None:

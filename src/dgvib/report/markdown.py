@@ -42,8 +42,15 @@ def _row(o: Outcome) -> list[str]:
     if waived:
         cell += ("; " if cell else "") + "waived: " + ", ".join(waived)
     f = r.frequencies
-    return [escape(o.file), escape(r.machine), r.status, f"{f.mounted_bending:.2f}", f"{f.rigid[0]:.2f}",
-            f"{f.rigid[1]:.2f}", cell]
+    return [
+        escape(o.file),
+        escape(r.machine),
+        r.status,
+        f"{f.mounted_bending:.2f}",
+        f"{f.rigid[0]:.2f}",
+        f"{f.rigid[1]:.2f}",
+        cell,
+    ]
 
 
 def _place(file: str, line: int | None) -> str:
@@ -81,10 +88,16 @@ def render(outcomes: Sequence[Outcome]) -> str:
                     text += escape(f" (waiver expired on {w.get('expires')}, approved by {w.get('approved_by')})")
                 failed.append(text)
             elif c.status == "waived":
-                waived.append(text + " — waived: " + escape(
-                    f"{w.get('reason', '')} ({w.get('approved_by', '')}, {w.get('expires', '')})"))
-    for title, items in (("Failed checks", failed), ("Files that could not be evaluated", errors),
-                         ("Waived checks", waived)):
+                waived.append(
+                    text
+                    + " — waived: "
+                    + escape(f"{w.get('reason', '')} ({w.get('approved_by', '')}, {w.get('expires', '')})")
+                )
+    for title, items in (
+        ("Failed checks", failed),
+        ("Files that could not be evaluated", errors),
+        ("Waived checks", waived),
+    ):
         if items:
             out += ["", f"### {title}", "", *items]
     return "\n".join(out) + "\n"

@@ -30,8 +30,16 @@ def to_dict(s: Sweep) -> dict[str, Any]:
         "rated_rpm": s.rated_rpm,
         "separation": s.separation,
         "units": {
-            "rpm": "r/min", "displacement_rms": "m", "largest_displacement_rms": "m", "largest_x": "m", "velocity_rms": "m/s", "mount_forces_rms": "N (one mount)",
-            "hull_force_rms": "N", "exciting_force_rms": "N", "transmissibility": "-", "amplitude": "m r.m.s.",
+            "rpm": "r/min",
+            "displacement_rms": "m",
+            "largest_displacement_rms": "m",
+            "largest_x": "m",
+            "velocity_rms": "m/s",
+            "mount_forces_rms": "N (one mount)",
+            "hull_force_rms": "N",
+            "exciting_force_rms": "N",
+            "transmissibility": "-",
+            "amplitude": "m r.m.s.",
         },
         "locations": [{"name": n, "x": x} for n, x in s.locations],
         "harmonics": [{"name": n, "kind": k, "order": o, "frequency_hz": f} for n, k, o, f in s.harmonics],
@@ -52,8 +60,13 @@ def to_dict(s: Sweep) -> dict[str, Any]:
         ],
         "peaks": [
             {
-                "rpm": p.rpm, "mode": p.mode, "amplitude": p.amplitude, "location": p.location,
-                "harmonic": p.harmonic, "frequency_hz": p.frequency_hz, "natural_frequency_hz": p.natural_frequency_hz,
+                "rpm": p.rpm,
+                "mode": p.mode,
+                "amplitude": p.amplitude,
+                "location": p.location,
+                "harmonic": p.harmonic,
+                "frequency_hz": p.frequency_hz,
+                "natural_frequency_hz": p.natural_frequency_hz,
             }
             for p in s.peaks
         ],
@@ -70,22 +83,34 @@ def render_csv(s: Sweep) -> str:
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     names = [n for n, _ in s.locations]
-    w.writerow([
-        "rpm", "largest_displacement_rms_m", "largest_x_m",
-        *(f"displacement_rms_m[{n}]" for n in names),
-        *(f"velocity_rms_m_s[{n}]" for n in names),
-        *(f"mount_force_rms_N[{m}]" for m in s.mounts),
-        "hull_force_rms_N", "exciting_force_rms_N", "transmissibility",
-    ])
+    w.writerow(
+        [
+            "rpm",
+            "largest_displacement_rms_m",
+            "largest_x_m",
+            *(f"displacement_rms_m[{n}]" for n in names),
+            *(f"velocity_rms_m_s[{n}]" for n in names),
+            *(f"mount_force_rms_N[{m}]" for m in s.mounts),
+            "hull_force_rms_N",
+            "exciting_force_rms_N",
+            "transmissibility",
+        ]
+    )
     for i in range(s.rpm.size):
         t = float(s.transmissibility[i])
-        w.writerow([
-            f"{s.rpm[i]:.6g}", f"{s.largest[i]:.6g}", f"{s.largest_x[i]:.6g}",
-            *(f"{v:.6g}" for v in s.displacement[i]),
-            *(f"{v:.6g}" for v in s.velocity[i]),
-            *(f"{v:.6g}" for v in s.mount_forces[i]),
-            f"{s.hull_force[i]:.6g}", f"{s.exciting_force[i]:.6g}", f"{t:.6g}" if math.isfinite(t) else "",
-        ])
+        w.writerow(
+            [
+                f"{s.rpm[i]:.6g}",
+                f"{s.largest[i]:.6g}",
+                f"{s.largest_x[i]:.6g}",
+                *(f"{v:.6g}" for v in s.displacement[i]),
+                *(f"{v:.6g}" for v in s.velocity[i]),
+                *(f"{v:.6g}" for v in s.mount_forces[i]),
+                f"{s.hull_force[i]:.6g}",
+                f"{s.exciting_force[i]:.6g}",
+                f"{t:.6g}" if math.isfinite(t) else "",
+            ]
+        )
     return buf.getvalue()
 
 
@@ -96,8 +121,16 @@ def render_text(s: Sweep, file: IO[str], *, color: bool, width: int | None = Non
     from rich.markup import escape
     from rich.table import Table
 
-    console = Console(file=file, force_terminal=color, no_color=not color, color_system="auto" if color else None,
-                      highlight=False, width=width or (None if color else 120), emoji=False, soft_wrap=True)
+    console = Console(
+        file=file,
+        force_terminal=color,
+        no_color=not color,
+        color_system="auto" if color else None,
+        highlight=False,
+        width=width or (None if color else 120),
+        emoji=False,
+        soft_wrap=True,
+    )
     band = s.operating_band
     console.print(f"[bold]{escape(s.machine)}[/]  ({escape(s.file or '<machine>')})")
     console.print(
@@ -106,9 +139,17 @@ def render_text(s: Sweep, file: IO[str], *, color: bool, width: int | None = Non
     )
     console.print(
         "  natural frequencies: "
-        + ", ".join(f"{escape(m)} {f:.2f} Hz ({60 * f:.0f} rpm at 1×)" for m, f in zip(s.mode_names, s.natural_frequencies))
+        + ", ".join(
+            f"{escape(m)} {f:.2f} Hz ({60 * f:.0f} rpm at 1×)" for m, f in zip(s.mode_names, s.natural_frequencies)
+        )
     )
-    table = Table(title="Overall r.m.s. over the loads", title_justify="left", box=box.SIMPLE_HEAD, pad_edge=False, show_edge=False)
+    table = Table(
+        title="Overall r.m.s. over the loads",
+        title_justify="left",
+        box=box.SIMPLE_HEAD,
+        pad_edge=False,
+        show_edge=False,
+    )
     for name in ("rpm", "largest µm", "at x m", "velocity mm/s", "hull force N", "transmissibility"):
         table.add_column(name, justify="right", no_wrap=True)
     for i in range(s.rpm.size):
@@ -129,9 +170,19 @@ def render_text(s: Sweep, file: IO[str], *, color: bool, width: int | None = Non
         return
     peaks = Table(title="Peaks", title_justify="left", box=box.SIMPLE_HEAD, pad_edge=False, show_edge=False)
     for name in ("rpm", "amplitude µm r.m.s.", "at", "load", "Hz", "mode", "mode Hz", ""):
-        peaks.add_column(name, justify="right" if name in ("rpm", "amplitude µm r.m.s.", "Hz", "mode Hz") else "left", no_wrap=True)
+        peaks.add_column(
+            name, justify="right" if name in ("rpm", "amplitude µm r.m.s.", "Hz", "mode Hz") else "left", no_wrap=True
+        )
     for p in s.peaks:
         warn = "[bold red]in operating band[/]" if s.in_band(p.rpm) else ""
-        peaks.add_row(f"{p.rpm:.0f}", f"{p.amplitude * 1e6:.3g}", escape(p.location), escape(p.harmonic),
-                      f"{p.frequency_hz:.2f}", escape(p.mode), f"{p.natural_frequency_hz:.2f}", warn)
+        peaks.add_row(
+            f"{p.rpm:.0f}",
+            f"{p.amplitude * 1e6:.3g}",
+            escape(p.location),
+            escape(p.harmonic),
+            f"{p.frequency_hz:.2f}",
+            escape(p.mode),
+            f"{p.natural_frequency_hz:.2f}",
+            warn,
+        )
     console.print(peaks)

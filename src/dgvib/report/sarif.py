@@ -35,12 +35,18 @@ VERSION = "2.1.0"
 INFORMATION_URI = "https://pypi.org/project/dgvib/"
 
 _KIND_TEXT = {
-    "separation": ("Frequency separation: the natural frequency must lie outside ±(required separation) "
-                   "of each excitation frequency."),
-    "isolation": ("Vibration isolation: the rotor frequency divided by the rigid-body frequency "
-                  "must be at least the isolation ratio."),
-    "static": ("Static equilibrium under gravity on the mounts' static stiffnesses: loads, deflections "
-               "and level difference within the mounts' ratings."),
+    "separation": (
+        "Frequency separation: the natural frequency must lie outside ±(required separation) "
+        "of each excitation frequency."
+    ),
+    "isolation": (
+        "Vibration isolation: the rotor frequency divided by the rigid-body frequency "
+        "must be at least the isolation ratio."
+    ),
+    "static": (
+        "Static equilibrium under gravity on the mounts' static stiffnesses: loads, deflections "
+        "and level difference within the mounts' ratings."
+    ),
 }
 
 
@@ -48,22 +54,26 @@ def rules() -> list[dict[str, Any]]:
     """The driver's rules: check rules, then error codes (the order ``ruleIndex`` refers to)."""
     out: list[dict[str, Any]] = []
     for rule in RULES:
-        out.append({
-            "id": rule.code,
-            "name": f"{rule.kind}-{rule.frequency}".replace("_", "-"),
-            "shortDescription": {"text": rule.summary},
-            "fullDescription": {"text": f"{rule.code}: {rule.summary}. {_KIND_TEXT[rule.kind]}"},
-            "defaultConfiguration": {"level": "error"},
-            "properties": {"kind": rule.kind, "frequency": rule.frequency},
-        })
+        out.append(
+            {
+                "id": rule.code,
+                "name": f"{rule.kind}-{rule.frequency}".replace("_", "-"),
+                "shortDescription": {"text": rule.summary},
+                "fullDescription": {"text": f"{rule.code}: {rule.summary}. {_KIND_TEXT[rule.kind]}"},
+                "defaultConfiguration": {"level": "error"},
+                "properties": {"kind": rule.kind, "frequency": rule.frequency},
+            }
+        )
     for code, description in ERROR_CODES.items():
-        out.append({
-            "id": code,
-            "shortDescription": {"text": description},
-            "fullDescription": {"text": f"{code}: the machine file cannot be evaluated: {description}."},
-            "defaultConfiguration": {"level": "error"},
-            "properties": {"kind": "input"},
-        })
+        out.append(
+            {
+                "id": code,
+                "shortDescription": {"text": description},
+                "fullDescription": {"text": f"{code}: the machine file cannot be evaluated: {description}."},
+                "defaultConfiguration": {"level": "error"},
+                "properties": {"kind": "input"},
+            }
+        )
     return out
 
 
@@ -103,8 +113,10 @@ def _check_result(file: str, check: Check, index: dict[str, int]) -> dict[str, A
     message = f"{check.name}: {margin_text(check)}"
     waiver = check.waiver or {}
     if check.status == "fail" and waiver:
-        message += (f" (waiver expired on {waiver.get('expires')}, approved by "
-                    f"{waiver.get('approved_by')}: {waiver.get('reason')})")
+        message += (
+            f" (waiver expired on {waiver.get('expires')}, approved by "
+            f"{waiver.get('approved_by')}: {waiver.get('reason')})"
+        )
     result: dict[str, Any] = {
         "ruleId": check.code,
         "ruleIndex": index[check.code],
@@ -124,12 +136,14 @@ def _check_result(file: str, check: Check, index: dict[str, int]) -> dict[str, A
         },
     }
     if check.status == "waived":
-        result["suppressions"] = [{
-            "kind": "external",
-            "status": "accepted",
-            "justification": waiver.get("reason", ""),
-            "properties": {"approved_by": waiver.get("approved_by", ""), "expires": waiver.get("expires", "")},
-        }]
+        result["suppressions"] = [
+            {
+                "kind": "external",
+                "status": "accepted",
+                "justification": waiver.get("reason", ""),
+                "properties": {"approved_by": waiver.get("approved_by", ""), "expires": waiver.get("expires", "")},
+            }
+        ]
     return result
 
 
@@ -138,13 +152,15 @@ def _error_result(file: str, error: InputError, index: dict[str, int]) -> dict[s
     result: dict[str, Any] = {"ruleId": error.code}
     if error.code in index:
         result["ruleIndex"] = index[error.code]
-    result.update({
-        "level": "error",
-        "message": {"text": what},
-        "locations": [_location(file, error.line)],
-        "partialFingerprints": {"dgvibFinding/v1": _fingerprint(file, error.code, error.key or "")},
-        "properties": {"key": error.key},
-    })
+    result.update(
+        {
+            "level": "error",
+            "message": {"text": what},
+            "locations": [_location(file, error.line)],
+            "partialFingerprints": {"dgvibFinding/v1": _fingerprint(file, error.code, error.key or "")},
+            "properties": {"key": error.key},
+        }
+    )
     return result
 
 
@@ -161,19 +177,21 @@ def document(outcomes: Sequence[Outcome]) -> dict[str, Any]:
     return {
         "$schema": SCHEMA,
         "version": VERSION,
-        "runs": [{
-            "tool": {
-                "driver": {
-                    "name": "dgvib",
-                    "version": __version__,
-                    "semanticVersion": __version__,
-                    "informationUri": INFORMATION_URI,
-                    "rules": rules(),
+        "runs": [
+            {
+                "tool": {
+                    "driver": {
+                        "name": "dgvib",
+                        "version": __version__,
+                        "semanticVersion": __version__,
+                        "informationUri": INFORMATION_URI,
+                        "rules": rules(),
+                    },
                 },
-            },
-            "columnKind": "unicodeCodePoints",
-            "results": results,
-        }],
+                "columnKind": "unicodeCodePoints",
+                "results": results,
+            }
+        ],
     }
 
 

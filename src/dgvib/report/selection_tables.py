@@ -49,7 +49,11 @@ def design_record(d: Design, rank: int) -> dict[str, Any]:
         "static_margin": d.static_margin if math.isfinite(d.static_margin) else None,
         "cost": d.cost,
         "frequencies_hz": r["frequencies_hz"],
-        "static": {"loads": static["loads"], "deflections": static["deflections"], "level_difference": static["level_difference"]}
+        "static": {
+            "loads": static["loads"],
+            "deflections": static["deflections"],
+            "level_difference": static["level_difference"],
+        }
         if static
         else None,
         "checks": r["checks"],
@@ -82,9 +86,24 @@ def render_json(rep: Report) -> str:
 
 
 CSV_COLUMNS = (
-    "rank", "status", "assignment", "positions", "hull_force_n", "margin", "static_margin", "cost",
-    "mounted_bending_hz", "rigid_1_hz", "rigid_2_hz", "coupled_1_hz", "coupled_2_hz", "coupled_3_hz",
-    "max_static_load_n", "max_static_deflection_m", "level_difference_m", "failed",
+    "rank",
+    "status",
+    "assignment",
+    "positions",
+    "hull_force_n",
+    "margin",
+    "static_margin",
+    "cost",
+    "mounted_bending_hz",
+    "rigid_1_hz",
+    "rigid_2_hz",
+    "coupled_1_hz",
+    "coupled_2_hz",
+    "coupled_3_hz",
+    "max_static_load_n",
+    "max_static_deflection_m",
+    "level_difference_m",
+    "failed",
 )
 
 
@@ -97,15 +116,26 @@ def render_csv(rep: Report) -> str:
         rec = design_record(d, i + 1)
         f = rec["frequencies_hz"]
         st = rec["static"] or {"loads": [math.nan], "deflections": [math.nan], "level_difference": math.nan}
-        w.writerow([
-            i + 1, rec["status"], ";".join(f"{k}={v}" for k, v in d.assignment.items()),
-            ";".join(f"{k}={'/'.join(f'{x:g}' for x in v)}" for k, v in d.positions.items()),
-            f"{d.hull_force:.6g}", f"{d.margin:.6g}", f"{d.static_margin:.6g}", "" if d.cost is None else f"{d.cost:g}",
-            f"{f['mounted_bending']:.6g}", f"{f['rigid'][0]:.6g}", f"{f['rigid'][1]:.6g}",
-            *(f"{v:.6g}" for v in f["coupled"]),
-            f"{max(st['loads']):.6g}", f"{max(st['deflections']):.6g}", f"{st['level_difference']:.6g}",
-            " ".join(rec["failed"]),
-        ])
+        w.writerow(
+            [
+                i + 1,
+                rec["status"],
+                ";".join(f"{k}={v}" for k, v in d.assignment.items()),
+                ";".join(f"{k}={'/'.join(f'{x:g}' for x in v)}" for k, v in d.positions.items()),
+                f"{d.hull_force:.6g}",
+                f"{d.margin:.6g}",
+                f"{d.static_margin:.6g}",
+                "" if d.cost is None else f"{d.cost:g}",
+                f"{f['mounted_bending']:.6g}",
+                f"{f['rigid'][0]:.6g}",
+                f"{f['rigid'][1]:.6g}",
+                *(f"{v:.6g}" for v in f["coupled"]),
+                f"{max(st['loads']):.6g}",
+                f"{max(st['deflections']):.6g}",
+                f"{st['level_difference']:.6g}",
+                " ".join(rec["failed"]),
+            ]
+        )
     return out.getvalue()
 
 
@@ -116,9 +146,18 @@ def render_text(rep: Report, file: IO[str], *, color: bool) -> None:
     from rich.markup import escape
     from rich.table import Table
 
-    console = Console(file=file, force_terminal=color, no_color=not color, color_system="auto" if color else None,
-                      highlight=False, width=None if color else 140, soft_wrap=True)
-    console.print(f"[bold]{escape(rep.machine)}[/]: mount selection from {', '.join(escape(c) for c in rep.catalogues)}")
+    console = Console(
+        file=file,
+        force_terminal=color,
+        no_color=not color,
+        color_system="auto" if color else None,
+        highlight=False,
+        width=None if color else 140,
+        soft_wrap=True,
+    )
+    console.print(
+        f"[bold]{escape(rep.machine)}[/]: mount selection from {', '.join(escape(c) for c in rep.catalogues)}"
+    )
     console.print("  groups: " + "; ".join(f"{escape(n)} ({t} types × {x} positions)" for n, t, x in rep.groups))
     rate = rep.evaluated / rep.search_seconds if rep.search_seconds > 0 else float("inf")
     done = "INTERRUPTED: " if rep.interrupted else ""
@@ -131,20 +170,44 @@ def render_text(rep: Report, file: IO[str], *, color: bool) -> None:
     else:
         title = f"No feasible design: the {len(rep.designs)} closest candidates and what fails"
     table = Table(title=title, title_justify="left", box=box.SIMPLE_HEAD, pad_edge=False, show_edge=False)
-    for col in ("#", "mount types", "p Hz", "p_T1 Hz", "p_T2 Hz", "margin", "max load kN", "max defl mm",
-                "level mm", "hull force N", "cost", "fails"):
-        table.add_column(col, justify="left" if col in ("mount types", "fails") else "right", no_wrap=col != "mount types")
+    for col in (
+        "#",
+        "mount types",
+        "p Hz",
+        "p_T1 Hz",
+        "p_T2 Hz",
+        "margin",
+        "max load kN",
+        "max defl mm",
+        "level mm",
+        "hull force N",
+        "cost",
+        "fails",
+    ):
+        table.add_column(
+            col, justify="left" if col in ("mount types", "fails") else "right", no_wrap=col != "mount types"
+        )
     for i, d in enumerate(rep.designs):
         f = d.result.frequencies
         st = d.result.static
-        where = "; ".join(f"{k}: {v}" + (f" @ {'/'.join(f'{x:g}' for x in d.positions[k])}" if k in d.positions else "")
-                          for k, v in d.assignment.items())
+        where = "; ".join(
+            f"{k}: {v}" + (f" @ {'/'.join(f'{x:g}' for x in d.positions[k])}" if k in d.positions else "")
+            for k, v in d.assignment.items()
+        )
         fails = " ".join(sorted({c.code for c in d.result.checks if c.status == "fail"}))
         table.add_row(
-            str(i + 1), escape(where), f"{f.mounted_bending:.2f}", f"{f.rigid[0]:.2f}", f"{f.rigid[1]:.2f}",
-            f"{d.margin:+.0%}", f"{max(st.loads) / 1e3:.1f}" if st else "", f"{max(st.deflections) * 1e3:.1f}" if st else "",
-            f"{st.level_difference * 1e3:.2f}" if st else "", f"{d.hull_force:.4g}",
-            "" if d.cost is None else f"{d.cost:g}", fails or "–",
+            str(i + 1),
+            escape(where),
+            f"{f.mounted_bending:.2f}",
+            f"{f.rigid[0]:.2f}",
+            f"{f.rigid[1]:.2f}",
+            f"{d.margin:+.0%}",
+            f"{max(st.loads) / 1e3:.1f}" if st else "",
+            f"{max(st.deflections) * 1e3:.1f}" if st else "",
+            f"{st.level_difference * 1e3:.2f}" if st else "",
+            f"{d.hull_force:.4g}",
+            "" if d.cost is None else f"{d.cost:g}",
+            fails or "–",
         )
     console.print(table)
     if rep.pareto:

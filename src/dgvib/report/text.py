@@ -46,11 +46,15 @@ def render(
             _result(console, outcome.result, outcome.file)
         elif outcome.error is not None:
             # The one-line message goes to stderr (cli); here a pointer only.
-            console.print(f"[{_STATUS_STYLE['error']}]ERROR[/] {_escape(outcome.file)}: could not be evaluated [{outcome.error.code}]")
+            console.print(
+                f"[{_STATUS_STYLE['error']}]ERROR[/] {_escape(outcome.file)}: could not be evaluated [{outcome.error.code}]"
+            )
     if len(outcomes) > 1:
         s = summary(outcomes)
         console.print()
-        console.print(f"{s['files']} files: {s['passed']} passed, {s['failed']} failed, {s['errors']} could not be evaluated")
+        console.print(
+            f"{s['files']} files: {s['passed']} passed, {s['failed']} failed, {s['errors']} could not be evaluated"
+        )
 
 
 def _concise(outcomes: Sequence[Outcome], file: IO[str]) -> None:
@@ -61,7 +65,9 @@ def _concise(outcomes: Sequence[Outcome], file: IO[str]) -> None:
             where = f"{o.file}:{c.line}" if c.line else o.file
             file.write(f"{where}: {c.code} {c.name}: {margin_text(c)}\n")
     s = summary(outcomes)
-    file.write(f"dgvib: {s['files']} files: {s['passed']} passed, {s['failed']} failed, {s['errors']} could not be evaluated\n")
+    file.write(
+        f"dgvib: {s['files']} files: {s['passed']} passed, {s['failed']} failed, {s['errors']} could not be evaluated\n"
+    )
 
 
 def _escape(text: str) -> str:
@@ -95,8 +101,14 @@ def _result(console: Any, r: Result, file: str) -> None:
 
     table = _table(
         f"Natural frequencies vs rotor 1× ({fe:.2f} Hz), separation ±{sep:.0%} required",
-        ("frequency", "left"), ("Hz", "right"), ("rpm", "right"), ("f/f_rotor", "right"),
-        ("margin", "right"), ("limit", "right"), ("code", "left"), ("status", "left"),
+        ("frequency", "left"),
+        ("Hz", "right"),
+        ("rpm", "right"),
+        ("f/f_rotor", "right"),
+        ("margin", "right"),
+        ("limit", "right"),
+        ("code", "left"),
+        ("status", "left"),
     )
 
     def row(label: str, hz: float, check: Check | None) -> None:
@@ -114,8 +126,11 @@ def _result(console: Any, r: Result, file: str) -> None:
     for j, mode in enumerate(r.modes):
         share = mode.shares[mode.name]
         code = f"S20{j + 1}" if j < 3 else "S204"
-        row(f"coupled {j + 1}  {mode.name} {share:.0%}", mode.frequency_hz,
-            rotor_checks.get((code, f"coupled mode {j + 1} ({mode.name})")))
+        row(
+            f"coupled {j + 1}  {mode.name} {share:.0%}",
+            mode.frequency_hz,
+            rotor_checks.get((code, f"coupled mode {j + 1} ({mode.name})")),
+        )
     for j, hz in enumerate(f.full_fe):
         row(f"full FE {j + 1}  reference", hz, None)
     row(f"full FE {len(f.full_fe) + 1}  not in the reduced model", f.next_full_fe, None)
@@ -127,20 +142,31 @@ def _result(console: Any, r: Result, file: str) -> None:
     if iso_checks:
         console.print(
             "  isolation f_rotor / p_T (at least "
-            f"{iso:g} required): "
-            + ", ".join(f"{c.code} {c.margin:.2f} {_status(c.status)}" for c in iso_checks)
+            f"{iso:g} required): " + ", ".join(f"{c.code} {c.margin:.2f} {_status(c.status)}" for c in iso_checks)
         )
 
     others = _other_excitations(r)
     if others:
         t2 = _table(
             "Further excitations: closest natural frequency",
-            ("excitation", "left"), ("Hz", "right"), ("closest", "left"), ("at Hz", "right"),
-            ("margin", "right"), ("code", "left"), ("status", "left"),
+            ("excitation", "left"),
+            ("Hz", "right"),
+            ("closest", "left"),
+            ("at Hz", "right"),
+            ("margin", "right"),
+            ("code", "left"),
+            ("status", "left"),
         )
         for c in others:
-            t2.add_row(_escape(c.excitation), f"{c.excitation_hz:.2f}", c.frequency_name, f"{c.frequency_hz:.2f}",
-                       _pct(c.margin), c.code, _status(c.status))
+            t2.add_row(
+                _escape(c.excitation),
+                f"{c.excitation_hz:.2f}",
+                c.frequency_name,
+                f"{c.frequency_hz:.2f}",
+                _pct(c.margin),
+                c.code,
+                _status(c.status),
+            )
         console.print(t2)
 
     resp = r.response
@@ -151,28 +177,48 @@ def _result(console: Any, r: Result, file: str) -> None:
         f"largest frame deflection {_um(resp.max_deflection)} at x = {resp.max_deflection_x:.2f} m"
     )
     t3 = _table(
-        None, ("mount", "left"), ("x m", "right"), ("count", "right"), ("stiffness kN/mm", "right"),
+        None,
+        ("mount", "left"),
+        ("x m", "right"),
+        ("count", "right"),
+        ("stiffness kN/mm", "right"),
         ("dynamic force per mount, N 0-peak", "right"),
     )
     for mount, force in zip(r.mounts, resp.mount_forces):
-        t3.add_row(_escape(mount.name), f"{mount.x:.3f}", str(mount.count), f"{mount.stiffness / 1e6:.3g}", f"{force:.4g}")
+        t3.add_row(
+            _escape(mount.name), f"{mount.x:.3f}", str(mount.count), f"{mount.stiffness / 1e6:.3g}", f"{force:.4g}"
+        )
     console.print(t3)
     if len(r.harmonics) > 1:
         t5 = _table(
             f"Every harmonic load at {fe * 60:.0f} rpm, amplitudes 0-peak (solved separately)",
-            ("load", "left"), ("kind", "left"), ("Hz", "right"), ("amplitude", "right"),
-            ("largest deflection µm", "right"), ("at x m", "right"), ("hull force N", "right"),
+            ("load", "left"),
+            ("kind", "left"),
+            ("Hz", "right"),
+            ("amplitude", "right"),
+            ("largest deflection µm", "right"),
+            ("at x m", "right"),
+            ("hull force N", "right"),
         )
         for h in r.harmonics:
             unit = "N·m" if h.kind == "moment" else "N"
-            t5.add_row(_escape(h.name), h.kind, f"{h.frequency_hz:.2f}", f"{h.load:.4g} {unit}",
-                       f"{h.max_deflection * 1e6:.3g}", f"{h.max_deflection_x:.2f}", f"{h.hull_force:.4g}")
+            t5.add_row(
+                _escape(h.name),
+                h.kind,
+                f"{h.frequency_hz:.2f}",
+                f"{h.load:.4g} {unit}",
+                f"{h.max_deflection * 1e6:.3g}",
+                f"{h.max_deflection_x:.2f}",
+                f"{h.hull_force:.4g}",
+            )
         console.print(t5)
 
     if r.iso8528 is not None:
         evaluation = r.iso8528
         if evaluation.row is None:
-            console.print(f"ISO 8528-9: {_escape(evaluation.note)} for this speed and power (largest frame vibration shown, r.m.s.)")
+            console.print(
+                f"ISO 8528-9: {_escape(evaluation.note)} for this speed and power (largest frame vibration shown, r.m.s.)"
+            )
         else:
             flag = " (uncertain row: " + _escape(evaluation.note) + ")" if evaluation.uncertain else ""
             console.print(f"ISO 8528-9 row {_escape(evaluation.row)}{flag}; largest frame vibration, overall r.m.s.:")
@@ -183,12 +229,25 @@ def _result(console: Any, r: Result, file: str) -> None:
             console.print(f"  {key.split('_')[0]} {v['value']:.3g} {units[key]}: {v['generator']}{lim}{eng}")
         if evaluation.points:
             t6 = _table(
-                None, ("point", "left"), ("x m", "right"), ("displacement mm", "right"), ("velocity mm/s", "right"),
-                ("acceleration m/s²", "right"), ("generator", "left"), ("engine", "left"),
+                None,
+                ("point", "left"),
+                ("x m", "right"),
+                ("displacement mm", "right"),
+                ("velocity mm/s", "right"),
+                ("acceleration m/s²", "right"),
+                ("generator", "left"),
+                ("engine", "left"),
             )
             for p in evaluation.points:
-                t6.add_row(_escape(str(p["name"])), f"{p['x']:.2f}", f"{p['displacement_mm']:.3g}", f"{p['velocity_mm_s']:.3g}",
-                           f"{p['acceleration_m_s2']:.3g}", str(p["generator"]), str(p["engine_status"]))
+                t6.add_row(
+                    _escape(str(p["name"])),
+                    f"{p['x']:.2f}",
+                    f"{p['displacement_mm']:.3g}",
+                    f"{p['velocity_mm_s']:.3g}",
+                    f"{p['acceleration_m_s2']:.3g}",
+                    str(p["generator"]),
+                    str(p["engine_status"]),
+                )
             console.print(t6)
     if r.static is not None:
         st = r.static
@@ -224,7 +283,8 @@ def _reduction(console: Any, r: Result, separation: float) -> None:
     worst = max(r.paper_reduction_error, key=abs)
     console.print(
         "  the paper's 3-DOF model (1 bending mode) vs the full FE beam on springs: "
-        + ", ".join(f"{e:+.1e}" for e in r.paper_reduction_error) + f" (largest {abs(worst):.1e})"
+        + ", ".join(f"{e:+.1e}" for e in r.paper_reduction_error)
+        + f" (largest {abs(worst):.1e})"
     )
     if r.bending_modes > 1:
         console.print(
@@ -278,8 +338,10 @@ def _other_excitations(r: Result) -> list[Check]:
         if c.kind != "separation" or c.excitation == ROTOR:
             continue
         key = c.excitation
-        if key not in best or abs(c.margin) < abs(best[key].margin) or (
-            math.isclose(abs(c.margin), abs(best[key].margin)) and c.status == "fail"
+        if (
+            key not in best
+            or abs(c.margin) < abs(best[key].margin)
+            or (math.isclose(abs(c.margin), abs(best[key].margin)) and c.status == "fail")
         ):
             best[key] = c
     return list(best.values())
