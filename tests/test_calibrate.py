@@ -22,11 +22,11 @@ import typer
 from typer.testing import CliRunner
 
 import dgvib
-from dgvib.analysis.check import bending_mode
 from dgvib.analysis.calibration import calibrate, scaled_document
+from dgvib.analysis.check import bending_mode
+from dgvib.analysis.decomposition import model_response
 from dgvib.cli.calibrate import EPILOG, calibrate_command
 from dgvib.io.loader import load, parse, read_bytes, validate
-from dgvib.analysis.decomposition import model_response
 
 CONFIGS = Path(__file__).resolve().parent.parent / "configs"
 GENSET = CONFIGS / "genset-9l-720.toml"

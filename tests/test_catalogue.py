@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import dgvib
+from dgvib.errors import InputError
 from dgvib.io.catalogue import (
     DEFAULT_DYNAMIC_RATIO,
     Catalogue,
@@ -18,7 +19,6 @@ from dgvib.io.catalogue import (
     loads_catalogue,
     merge,
 )
-from dgvib.errors import InputError
 
 CONFIGS = Path(__file__).resolve().parent.parent / "configs"
 SHIPPED = CONFIGS / "catalogues" / "illustrative-conical.toml"

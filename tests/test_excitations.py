@@ -24,8 +24,8 @@ from typer.testing import CliRunner
 
 import dgvib
 from conftest import BETA1, BETA2, CONFIGS, all_frequencies, load_dict, mirrored
-from dgvib.model import mounted
 from dgvib.cli import app
+from dgvib.model import mounted
 from dgvib.physics import reduced
 
 TWO_PI = 2 * np.pi

@@ -23,11 +23,11 @@ from numpy.testing import assert_allclose
 from typer.testing import CliRunner
 
 import dgvib
-from dgvib.model import mounted
-from dgvib.plot import figures as plots
-from dgvib.physics import reduced
 from dgvib.analysis.result import ROTOR
 from dgvib.analysis.runup import sweep
+from dgvib.model import mounted
+from dgvib.physics import reduced
+from dgvib.plot import figures as plots
 
 pytest.importorskip("matplotlib")
 

@@ -24,8 +24,8 @@ from typer.testing import CliRunner
 
 import dgvib
 from conftest import BETA2, CONFIGS, load_dict, uniform_mode, uniform_mode_slope
-from dgvib.model import mounted
 from dgvib.cli import app
+from dgvib.model import mounted
 from dgvib.physics import frame, modal, reduced
 
 TWO_PI = 2 * np.pi

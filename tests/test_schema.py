@@ -31,9 +31,9 @@ import pytest
 import tomli_w
 
 import dgvib
+from dgvib.errors import InputError
 from dgvib.io.schema import DRAFT, QUANTITY_PATTERN, machine_schema, schema_text
 from dgvib.io.template import template
-from dgvib.errors import InputError
 
 jsonschema = pytest.importorskip("jsonschema")
 

@@ -15,8 +15,8 @@ from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 import dgvib
-from dgvib.cli import app
 from dgvib.analysis.runup import sweep
+from dgvib.cli import app
 
 CONFIGS = Path(__file__).resolve().parent.parent / "configs"
 NINE = CONFIGS / "genset-9l-720.toml"

@@ -20,9 +20,9 @@ __all__ = ["InputError", "Machine", "Result", "__version__", "analyse", "load", 
 
 if TYPE_CHECKING:
     from dgvib.analysis.check import analyse
-    from dgvib.io import Machine, load, loads
-    from dgvib.errors import InputError
     from dgvib.analysis.result import Result
+    from dgvib.errors import InputError
+    from dgvib.io import Machine, load, loads
 
 _LAZY = {
     "analyse": "dgvib.analysis.check",

@@ -30,10 +30,10 @@ from typing import Any
 
 import numpy as np
 
-from dgvib.io.machine import Machine
-from dgvib.errors import InputError, ModelError
-from dgvib.io.survey import Points, Survey
 from dgvib.analysis.result import Result
+from dgvib.errors import InputError, ModelError
+from dgvib.io.machine import Machine
+from dgvib.io.survey import Points, Survey
 
 #: Bounds of both factors. [-]
 BOUNDS = (0.1, 10.0)

@@ -13,12 +13,6 @@ from typing import Literal
 import numpy as np
 
 from dgvib import __version__
-from dgvib.model import mounted
-from dgvib.io.locate import line_of
-from dgvib.io.machine import Machine
-from dgvib.errors import ModelError
-from dgvib.physics import criteria, frame, modal, static
-from dgvib.standards import iso8528
 from dgvib.analysis.result import (
     FORMAT_VERSION,
     ROTOR,
@@ -35,6 +29,12 @@ from dgvib.analysis.result import (
     Risk,
     Static,
 )
+from dgvib.errors import ModelError
+from dgvib.io.locate import line_of
+from dgvib.io.machine import Machine
+from dgvib.model import mounted
+from dgvib.physics import criteria, frame, modal, static
+from dgvib.standards import iso8528
 
 TWO_PI = 2.0 * np.pi
 

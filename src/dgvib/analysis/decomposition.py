@@ -14,8 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from dgvib.analysis.check import BendingMode, bending_mode
-from dgvib.io.machine import Machine
 from dgvib.errors import ModelError
+from dgvib.io.machine import Machine
 from dgvib.io.survey import Points, Survey
 from dgvib.physics import shape_fit as fit
 

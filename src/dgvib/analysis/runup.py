@@ -13,11 +13,11 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import NDArray
 
-from dgvib.model import mounted
+from dgvib.errors import ModelError
 from dgvib.io.locate import line_of
 from dgvib.io.machine import Machine
+from dgvib.model import mounted
 from dgvib.model.mounted import MountedSet, mounted_set
-from dgvib.errors import ModelError
 from dgvib.physics import frame
 
 FloatArray = NDArray[np.float64]

@@ -22,9 +22,9 @@ from typing import Any, Literal
 import numpy as np
 
 from dgvib.analysis.check import BendingMode, bending_mode, excitations
+from dgvib.errors import InputError
 from dgvib.io.catalogue import CatalogueMount
 from dgvib.io.machine import Machine
-from dgvib.errors import InputError
 from dgvib.physics import criteria, modal, response, static
 
 Objective = Literal["force", "margin", "cost"]

@@ -30,10 +30,10 @@ import typer  # noqa: E402
 from dgvib import __version__  # noqa: E402
 
 if TYPE_CHECKING:
-    from dgvib.io.discover import Target
-    from dgvib.report.outcome import Outcome
     from dgvib.analysis.selection import Objective, Scan, Space
+    from dgvib.io.discover import Target
     from dgvib.io.settings import Settings
+    from dgvib.report.outcome import Outcome
 
 EXIT_CODES_HELP = "Exit status: 0 every check passes, 1 a check fails, 2 a file could not be evaluated or bad usage."
 
@@ -121,11 +121,11 @@ def evaluate(target: Target, options: Options = Options()) -> Outcome:
     Never raises for bad input: the problem becomes the outcome's error.
     """
     from dgvib.analysis.check import analyse
-    from dgvib.io.loader import loads, read_bytes
-    from dgvib.io.discover import STDIN
     from dgvib.errors import InputError
-    from dgvib.report.outcome import Outcome
+    from dgvib.io.discover import STDIN
+    from dgvib.io.loader import loads, read_bytes
     from dgvib.io.settings import apply_criteria
+    from dgvib.report.outcome import Outcome
 
     name = options.stdin_filename if target.path == STDIN else target.path
     if target.error is not None:
@@ -372,9 +372,9 @@ def _report(outcomes: list[Outcome], fmt: Format, output: Path | None, force: bo
 
 
 def _show_settings(targets: Sequence[Target], options: Options) -> None:
+    from dgvib.errors import InputError
     from dgvib.io import settings
     from dgvib.io.loader import load
-    from dgvib.errors import InputError
 
     for i, t in enumerate(targets):
         if i:
@@ -487,12 +487,10 @@ def init(
 
 
 def _register_commands() -> None:
-    from dgvib.cli import (
-        calibrate as cli_calibrate,
-        decompose as cli_decompose,
-        pictures as cli_plot,
-        sweep as cli_sweep,
-    )
+    from dgvib.cli import calibrate as cli_calibrate
+    from dgvib.cli import decompose as cli_decompose
+    from dgvib.cli import pictures as cli_plot
+    from dgvib.cli import sweep as cli_sweep
 
     app.command("sweep", epilog=cli_sweep.EPILOG)(cli_sweep.sweep_command)
     app.command("plot", epilog=cli_plot.PLOT_EPILOG)(cli_plot.plot_command)
@@ -561,9 +559,9 @@ def select(
     import time
 
     from dgvib.analysis import selection
+    from dgvib.errors import InputError
     from dgvib.io.catalogue import load_catalogue, merge
     from dgvib.io.loader import parse, read_bytes, validate
-    from dgvib.errors import InputError
     from dgvib.report import selection_tables as report
 
     try:

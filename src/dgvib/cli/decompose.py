@@ -123,8 +123,8 @@ def decompose_command(
 
 def _length(text: str) -> float:
     """--length as metres: ``10.8``, ``10,8``, ``"10800 mm"``."""
-    from dgvib.io.units import KINDS, convert
     from dgvib.io.survey import decimal_comma
+    from dgvib.io.units import KINDS, convert
 
     value = decimal_comma(text)
     try:

@@ -19,8 +19,8 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 if TYPE_CHECKING:
-    from dgvib.io.machine import Machine
     from dgvib.analysis.result import Result
+    from dgvib.io.machine import Machine
 
 PLOT_FORMATS = ("png", "svg", "pdf")
 REPORT_SUFFIXES = (".html", ".htm")

@@ -113,9 +113,9 @@ def sweep_command(
 
 def _speed(text: str, option: str) -> float:
     """A speed option in rpm: ``720``, ``720,5``, ``"12 Hz"``."""
-    from dgvib.io.units import KINDS, convert
     from dgvib.errors import InputError
     from dgvib.io.survey import decimal_comma
+    from dgvib.io.units import KINDS, convert
 
     value = decimal_comma(text)
     try:

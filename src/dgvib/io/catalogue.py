@@ -31,10 +31,10 @@ from typing import Annotated, Any, Literal
 from pydantic import BeforeValidator, Field, PrivateAttr, StrictStr, model_validator
 from pydantic_core import PydanticCustomError
 
+from dgvib.errors import InputError
 from dgvib.io.loader import parse, read_bytes, validate_as
 from dgvib.io.locate import line_of
 from dgvib.io.machine import MAX_ITEMS, KeyedError, Name, Source, _q, _Table, toml_type
-from dgvib.errors import InputError
 
 __all__ = [
     "DEFAULT_DYNAMIC_RATIO",

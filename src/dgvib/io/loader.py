@@ -11,9 +11,9 @@ from typing import Any, TypeVar
 
 from pydantic import BaseModel, ValidationError
 
+from dgvib.errors import InputError
 from dgvib.io.locate import Path, key_lines, line_of
 from dgvib.io.machine import KeyedError, Machine, Source, toml_type
-from dgvib.errors import InputError
 
 ModelT = TypeVar("ModelT", bound=BaseModel)
 

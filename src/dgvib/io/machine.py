@@ -26,9 +26,9 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
+from dgvib.analysis.result import ROTOR
 from dgvib.io.units import KINDS, convert
 from dgvib.physics.criteria import DEFAULT_ISOLATION_RATIO, DEFAULT_LEVEL_DIFFERENCE, DEFAULT_SEPARATION, RULES_BY_CODE
-from dgvib.analysis.result import ROTOR
 
 #: Longest array accepted (stations, sections, mounts, masses): far above any
 #: real frame, low enough that a runaway generated file is refused quickly.

@@ -17,8 +17,8 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from dgvib.io.machine import Criteria, Machine
 from dgvib.errors import InputError
+from dgvib.io.machine import Criteria, Machine
 
 
 class _Table(BaseModel):

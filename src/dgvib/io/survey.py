@@ -63,11 +63,11 @@ from typing import TYPE_CHECKING, Annotated, Any, Literal
 from pydantic import BeforeValidator, Field, PrivateAttr, StrictStr, model_validator
 from pydantic_core import PydanticCustomError
 
+from dgvib.errors import InputError
 from dgvib.io.loader import decode, format_key, parse, read_bytes, validate_as
 from dgvib.io.locate import Path, key_lines, line_of
 from dgvib.io.machine import MAX_ITEMS, Count, KeyedError, _q, _Table
 from dgvib.io.units import KINDS, convert
-from dgvib.errors import InputError
 
 if TYPE_CHECKING:
     import numpy as np

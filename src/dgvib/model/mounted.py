@@ -21,11 +21,11 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from dgvib.analysis.result import ROTOR
+from dgvib.errors import InputError, ModelError
 from dgvib.io.locate import line_of
 from dgvib.io.machine import Machine
-from dgvib.errors import InputError, ModelError
 from dgvib.physics import frame, modal, reduced, response
-from dgvib.analysis.result import ROTOR
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]

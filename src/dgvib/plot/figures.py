@@ -22,11 +22,11 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from dgvib.model.mounted import MountedSet, mounted_set
-from dgvib.io.machine import Machine
-from dgvib.errors import ModelError
-from dgvib.physics import reduced
 from dgvib.analysis.result import ROTOR, Result
+from dgvib.errors import ModelError
+from dgvib.io.machine import Machine
+from dgvib.model.mounted import MountedSet, mounted_set
+from dgvib.physics import reduced
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

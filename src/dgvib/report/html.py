@@ -18,9 +18,9 @@ from typing import TYPE_CHECKING, Any
 from dgvib.analysis.result import ROTOR, Check, Result
 
 if TYPE_CHECKING:
+    from dgvib.analysis.runup import Sweep
     from dgvib.io.machine import Machine
     from dgvib.plot.figures import Pictures
-    from dgvib.analysis.runup import Sweep
 
 #: The pictures of the report, in page order: (key, caption).
 PICTURES: tuple[tuple[str, str], ...] = (
@@ -549,8 +549,8 @@ def build(
     ModelError
         For an ill-posed model (an undamped run-up only leaves the response out).
     """
-    from dgvib.plot import figures as plots
     from dgvib.errors import ModelError
+    from dgvib.plot import figures as plots
 
     if result is None:
         from dgvib.analysis.check import analyse

@@ -18,10 +18,10 @@ import re
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 
+from dgvib.analysis.result import Check
 from dgvib.errors import ERROR_CODES, InputError
 from dgvib.report.outcome import Outcome
 from dgvib.report.text import margin_text
-from dgvib.analysis.result import Check
 
 #: Characters that XML 1.0 does not allow, even escaped (C0 controls but tab,
 #: newline and carriage return; surrogates; U+FFFE, U+FFFF). ElementTree writes

@@ -6,8 +6,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Literal
 
-from dgvib.errors import InputError
 from dgvib.analysis.result import Result
+from dgvib.errors import InputError
 
 #: Exit status of a run: 0 every check passes, 1 a check fails, 2 a file could not be evaluated.
 EXIT_PASS, EXIT_FAIL, EXIT_ERROR = 0, 1, 2

@@ -9,9 +9,9 @@ import math
 from collections.abc import Sequence
 from typing import IO, Any
 
+from dgvib.analysis.result import ROTOR, Check, Result
 from dgvib.physics.criteria import DEFAULT_ISOLATION_RATIO, DEFAULT_SEPARATION
 from dgvib.report.outcome import Outcome, summary
-from dgvib.analysis.result import ROTOR, Check, Result
 
 _STATUS_STYLE = {"pass": "bold green", "fail": "bold red", "error": "bold magenta"}
 
