@@ -31,7 +31,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import tomli_w  # noqa: E402
 
 import dgvib  # noqa: E402
-from dgvib.analysis import selection  # noqa: E402
+from dgvib.analysis import selection, selection_kernel  # noqa: E402
 from dgvib.io.catalogue import load_catalogue, merge  # noqa: E402
 
 TARGET_RATE = 2_000_000
@@ -65,13 +65,13 @@ def main() -> None:
     n_loop = 2000
     t = time.perf_counter()
     for i in range(n_loop):
-        selection.evaluate_one(full, full.options(i * 7919))
+        selection_kernel.evaluate_one(full, full.options(i * 7919))
     loop_rate = n_loop / (time.perf_counter() - t)
 
     # Vectorised, one process (per core).
     n_vec = 2_000_000
     t = time.perf_counter()
-    found = selection.scan(full, 0, n_vec, "force", 10)
+    found = selection_kernel.scan(full, 0, n_vec, "force", 10)
     vec_rate = found.evaluated / (time.perf_counter() - t)
     verdict = "ok" if vec_rate >= TARGET_RATE else "BELOW TARGET"
     print(f"vectorised, 1 process: {vec_rate:,.0f} candidates/s (target >= {TARGET_RATE:,}) {verdict}")

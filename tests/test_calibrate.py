@@ -23,9 +23,10 @@ from typer.testing import CliRunner
 
 import dgvib
 from dgvib.analysis.calibration import calibrate, scaled_document
-from dgvib.analysis.check import bending_mode
-from dgvib.analysis.decomposition import model_response
-from dgvib.cli.calibrate import EPILOG, calibrate_command
+from dgvib.analysis.correlation import rotor_response
+from dgvib.model import mounted
+from dgvib.cli.measure import CALIBRATE_EPILOG as EPILOG
+from dgvib.cli.measure import calibrate_command
 from dgvib.io.loader import load, parse, read_bytes, validate
 
 CONFIGS = Path(__file__).resolve().parent.parent / "configs"
@@ -72,10 +73,9 @@ def write_survey(machine: dgvib.Machine, path: Path, *, points: int = 27, seed: 
     """The machine's forced response at the rotor speed at ``points`` equally spaced points, as a survey CSV (µm 0-pk)."""
     fr = machine.frame
     x = np.linspace(float(fr.stations[0]), float(fr.stations[0]) + float(fr.length), points)
-    bm = bending_mode(machine, [*(m.x for m in machine.mounts), machine.rotor.x])
+    ms = mounted.mounted_set(machine)
     frequency = machine.rotor.speed / 60.0
-    amp = model_response(machine, bm, frequency) / 1e-6  # µm
-    y = bm.at(x) * amp[0] + amp[1] + (x - bm.model.centre_of_mass) * amp[2]
+    y = ms.deflection(rotor_response(ms, frequency), x) / 1e-6  # µm
     rng = np.random.default_rng(seed)
     rms = float(np.linalg.norm(y)) / math.sqrt(points)
     y = y + NOISE * rms * (rng.standard_normal(points) + 1j * rng.standard_normal(points)) / math.sqrt(2)

@@ -27,8 +27,8 @@ from typer.testing import CliRunner
 
 import dgvib
 from conftest import uniform_mode
-from dgvib.analysis.check import bending_mode
-from dgvib.cli.decompose import decompose_command
+from dgvib.model.mounted import bending_mode
+from dgvib.cli.measure import decompose_command
 from dgvib.io.survey import loads_survey, parse_number
 from dgvib.physics import shape_fit as phys
 
@@ -671,24 +671,26 @@ def test_mac_and_scale_factor_closed_forms() -> None:
 
 
 def test_model_response_at_rotor_speed_is_the_check_response() -> None:
-    from dgvib.analysis.decomposition import model_response
+    from dgvib.analysis.correlation import rotor_response
+    from dgvib.model import mounted
 
     machine = dgvib.load(GENSET)
-    bm = bending_mode(machine, [*(m.x for m in machine.mounts), machine.rotor.x])
-    amp = model_response(machine, bm, machine.rotor.speed / 60.0)
+    ms = mounted.mounted_set(machine)
+    amp = rotor_response(ms, machine.rotor.speed / 60.0)
+    n = ms.modes.count
     r = dgvib.analyse(machine).response
-    np.testing.assert_allclose(np.abs(amp), [r.A_phi, r.A_y, r.A_alpha], rtol=1e-10)
+    np.testing.assert_allclose(np.abs(amp[[0, n, n + 1]]), [r.A_phi, r.A_y, r.A_alpha], rtol=1e-10)
 
 
 def model_survey(tmp_path: Path, factor: complex, with_phase: bool) -> tuple[Path, np.ndarray]:
     """Velocity r.m.s. [mm/s] at 12 Hz, = factor × the model's displacement converted by hand."""
-    from dgvib.analysis.decomposition import model_response
+    from dgvib.analysis.correlation import rotor_response
+    from dgvib.model import mounted
 
     machine = dgvib.load(GENSET)
-    bm = bending_mode(machine, [*(m.x for m in machine.mounts), machine.rotor.x])
-    amp = model_response(machine, bm, 12.0)
+    ms = mounted.mounted_set(machine)
     x = np.linspace(0.0, 10.8, 19)
-    d = bm.at(x) * amp[0] + amp[1] + (x - bm.model.centre_of_mass) * amp[2]  # m, 0-pk
+    d = ms.deflection(rotor_response(ms, 12.0), x)  # m, 0-pk
     v = factor * d * (2 * np.pi * 12.0) * 1e3 / math.sqrt(2.0)  # mm/s r.m.s. (the 90° lead is a common phase)
     phase = np.degrees(np.angle(v)) if with_phase else None
     return write(tmp_path, "model.csv", synthetic_csv(x, np.abs(v), phase=phase)), np.abs(v)

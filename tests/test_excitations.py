@@ -26,7 +26,7 @@ import dgvib
 from conftest import BETA1, BETA2, CONFIGS, all_frequencies, load_dict, mirrored
 from dgvib.cli import app
 from dgvib.model import mounted
-from dgvib.physics import reduced
+from dgvib.physics import reduced, response
 
 TWO_PI = 2 * np.pi
 SETTINGS = settings(max_examples=50, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -170,7 +170,7 @@ def test_static_limit_transmits_the_load(x, kind, n):
     deviations = []
     for omega in (0.5, 0.05, 1e-4):
         a = reduced.harmonic_amplitudes(ms.kr, ms.mr, [omega], q[None])[0]
-        hull, moment = complex(ms.hull_force(a)), hull_moment(ms, a)
+        hull, moment = complex(ms.hull_force_phasor(a)), hull_moment(ms, a)
         deviations.append(abs(hull - force_want) / size + abs(moment - moment_want) / (size * 10.8))
     # ω = 1e-4 rad/s, 2.5e5 times below p_T1: the dynamic part ω²/p_T1² ~ 1e-11.
     assert deviations[-1] <= 1e-9
@@ -234,7 +234,7 @@ frequencies = st.floats(0.1, 500.0)
 
 
 def rms_rtol(derivative: int, f: float) -> float:
-    """Round-off, plus the ω scaling: overall_rms groups and scales by frequencies rounded to
+    """Round-off, plus the ω scaling: overall_rms groups frequencies equal to 1e-9 relative and scales by
     1e-9 Hz, a relative change of ω of up to 5e-10/f per power of ω."""
     return 1e-13 + derivative * 5e-10 / f
 
@@ -242,7 +242,7 @@ def rms_rtol(derivative: int, f: float) -> float:
 @SETTINGS
 @given(a=complex_amplitudes, f=frequencies, derivative=st.sampled_from([0, 1, 2]))
 def test_rms_of_one_harmonic(a, f, derivative):
-    got = mounted.overall_rms(np.array([a]), np.array([f]), derivative)
+    got = response.overall_rms(np.array([a]), np.array([f]), derivative)
     assert_allclose(got, abs(a) * (TWO_PI * f) ** derivative / np.sqrt(2), rtol=rms_rtol(derivative, f))
 
 
@@ -257,20 +257,20 @@ def test_rms_of_one_harmonic(a, f, derivative):
 def test_rms_of_two_harmonics(a, b, f, ratio, derivative):
     g = f * ratio
     amps = np.array([a, b])
-    got = mounted.overall_rms(amps, np.array([f, g]), derivative)
+    got = response.overall_rms(amps, np.array([f, g]), derivative)
     # Distinct frequencies: uncorrelated, sqrt((A² + B²)/2) of the derivatives (×ω each).
     wa, wb = (TWO_PI * f) ** derivative, (TWO_PI * g) ** derivative
     rtol = rms_rtol(derivative, f)
     assert_allclose(got, np.sqrt(((wa * abs(a)) ** 2 + (wb * abs(b)) ** 2) / 2), rtol=rtol, atol=1e-300)
     # The same frequency: magnitudes add first (phase unknown, the worst case).
-    same = mounted.overall_rms(amps, np.array([f, f]), derivative)
+    same = response.overall_rms(amps, np.array([f, f]), derivative)
     assert_allclose(same, wa * (abs(a) + abs(b)) / np.sqrt(2), rtol=rtol, atol=1e-300)
     # Worst case bounds every actual phase: |A + B e^{iθ}| ≤ |A| + |B|.
     assert same * (1 + rtol) >= wa * abs(a + b) / np.sqrt(2)
     # Order of the harmonics does not matter; points broadcast along the other axes.
-    assert_allclose(mounted.overall_rms(amps[::-1], np.array([g, f]), derivative), got, rtol=1e-14)
+    assert_allclose(response.overall_rms(amps[::-1], np.array([g, f]), derivative), got, rtol=1e-14)
     grid = np.stack([amps, 2 * amps], axis=1)  # two points
-    assert_allclose(mounted.overall_rms(grid, np.array([f, g]), derivative), [got, 2 * got], rtol=1e-14, atol=1e-300)
+    assert_allclose(response.overall_rms(grid, np.array([f, g]), derivative), [got, 2 * got], rtol=1e-14, atol=1e-300)
 
 
 # --- 6. ISO 8528-9 over all harmonics ---------------------------------------------------------

@@ -90,7 +90,9 @@ def test_one_mode_is_the_papers_three_dof_model(mounts, big_c, big_m, m, j):
     kr = reduced.reduced_stiffness([big_c], psi, c)
     mr = reduced.reduced_mass([big_m], m, j)
     c0, cx, k, cg2, c2, c3 = modal.mount_sums(c, x, g)
-    kr3, mr3 = modal.reduced_matrices(big_m, m, j, big_c + cg2, c2, c3, c0, cx, k)
+    # The paper's eq. (24), written out here as an independent reference.
+    kr3 = np.array([[big_c + cg2, c2, c3], [c2, c0, cx], [c3, cx, k]])
+    mr3 = np.diag([big_m, m, j])
     # Sums Σ c_i a_i b_i in a different order: round-off ~n·eps of Σ|c_i||a_i||b_i|, which
     # Cauchy–Schwarz bounds by sqrt(D_a·D_b), D = Σ|c|a² (+ C on the bending diagonal).
     d = np.abs(c) @ (psi * psi)
@@ -353,7 +355,7 @@ def test_forced_response_converges_to_full_fe(genset, load):
         y_fe, hull_fe = full_fe_deflection(machine, ms, h, rpm)
         a = ms.amplitudes(h, [rpm])[0]
         errors[n] = float(np.max(np.abs(ms.deflection(a, ms.mount_x) - y_fe)) / np.max(np.abs(y_fe)))
-        hull[n] = abs(complex(ms.hull_force(a)) - hull_fe) / abs(hull_fe)
+        hull[n] = abs(complex(ms.hull_force_phasor(a)) - hull_fe) / abs(hull_fe)
     n1, n4 = ALLOWED[load]
     assert errors[1] <= n1
     assert errors[4] <= n4

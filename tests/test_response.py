@@ -13,7 +13,7 @@ from numpy.testing import assert_allclose
 import dgvib
 from conftest import lumped, make_machine, mount, uniform_machine, uniform_node
 from dgvib.errors import ModelError
-from dgvib.physics import response
+from dgvib.standards import iso21940
 
 TWO_PI = 2 * np.pi
 L = 10.0
@@ -214,5 +214,5 @@ def test_unbalance_from_balance_grade(grade, e_um, f0):
     assert_allclose(e * 1e6, e_um, atol=0.05)
     assert_allclose(r.response.force, f0, atol=0.5)
     # Practical form U [g·mm] = 9549·G·m/n (9549 ≈ 60000/2π, 4 digits: rtol 1e-4).
-    u = float(response.grade_unbalance(1000.0, grade * 1e-3, omega))
+    u = float(iso21940.permissible_unbalance(1000.0, grade * 1e-3, omega))
     assert_allclose(u * 1e6, 9549 * grade * 1000.0 / 720, rtol=1e-4)

@@ -5,7 +5,7 @@ edit → tomli_w): mounts get a ``group``, lose their ``stiffness``, and
 ``[[select.group]]`` restricts types and/or offers alternative positions.
 References are computed here: numpy's eigvalsh/solve for the batch kernels,
 Newton's law for the static equilibrium, brute force over small design spaces
-with :func:`selection.evaluate_one`, and `dgvib check` on the written files.
+with :func:`selection_kernel.evaluate_one`, and `dgvib check` on the written files.
 Nothing is compared with numbers copied from the tool's own output.
 """
 
@@ -27,7 +27,7 @@ from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 import dgvib
-from dgvib.analysis import selection
+from dgvib.analysis import selection, selection_kernel
 from dgvib.cli import app
 from dgvib.io.catalogue import load_catalogue, merge
 from dgvib.physics import modal, response
@@ -125,7 +125,7 @@ def feasible(metrics: dict[str, float]) -> bool:
 
 def brute_force(space: selection.Space) -> list[dict[str, float]]:
     """evaluate_one over every candidate of a (small) space, in index order."""
-    return [selection.evaluate_one(space, space.options(i)) for i in range(space.size)]
+    return [selection_kernel.evaluate_one(space, space.options(i)) for i in range(space.size)]
 
 
 def design_id(assignment: dict[str, str], positions: dict[str, list[float]]) -> tuple:
@@ -203,13 +203,13 @@ def test_vectorised_and_single_design_paths_agree(tmp_path: Path) -> None:
     rng = np.random.default_rng(20240611)
     idx = np.unique(np.concatenate([[0, space.size - 1], rng.integers(0, space.size, 3000)]))
     with np.errstate(all="ignore"):
-        vec = selection.evaluate(space, idx)
-    assert set(vec) == set(selection.METRICS)
+        vec = selection_kernel.evaluate(space, idx)
+    assert set(vec) == set(selection_kernel.METRICS)
     bad = []
     for j, i in enumerate(idx):
-        one = selection.evaluate_one(space, space.options(int(i)))
-        assert set(one) == set(selection.METRICS)
-        for name in selection.METRICS:
+        one = selection_kernel.evaluate_one(space, space.options(int(i)))
+        assert set(one) == set(selection_kernel.METRICS)
+        for name in selection_kernel.METRICS:
             a, b = float(vec[name][j]), one[name]
             if not _agree(name, a, b, one["max_deflection"]):
                 bad.append((int(i), name, a, b))
@@ -585,7 +585,7 @@ def test_pareto_front(points: list[tuple[int, int]], continuous: bool) -> None:
     force = np.array([p[1] for p in points], dtype=float)
     if continuous:
         margin, force = margin * 0.37 - 1.0 + rng.random(margin.size) * 1e-3, force * 11.0 + 1e-6
-    front = selection.pareto(margin, force)
+    front = selection_kernel.pareto(margin, force)
     on = set(int(i) for i in front)
     assert len(on) == len(front)
     n = margin.size
@@ -605,7 +605,7 @@ def test_pareto_keeps_exact_duplicates() -> None:
     """
     margin = np.array([0.5, 0.5, 0.2, 0.9])
     force = np.array([100.0, 100.0, 150.0, 300.0])
-    assert list(selection.pareto(margin, force)) == [0, 1, 3]
+    assert list(selection_kernel.pareto(margin, force)) == [0, 1, 3]
 
 
 # ---------------------------------------------------------------- 9. bad input
@@ -663,7 +663,7 @@ def test_interrupt_keeps_the_best_of_the_first_chunk(tmp_path: Path) -> None:
     groups = ["A"] * 3 + ["B"] * 4 + ["C"] * 2 + ["D"]
     select = [{"name": "D", "types": ["ILC-45-NR"], "x_options": [[10.3 + 0.02 * k] for k in range(6)]}]
     space = space_of(write_doc(tmp_path / "ship.toml", machine_doc(groups, select)))
-    assert space.size == 24**3 * 6 > 4 * selection.CHUNK
+    assert space.size == 24**3 * 6 > 4 * selection_kernel.CHUNK
     calls: list[int] = []
 
     def progress(n: int) -> None:
@@ -671,10 +671,10 @@ def test_interrupt_keeps_the_best_of_the_first_chunk(tmp_path: Path) -> None:
         raise KeyboardInterrupt
 
     top = 7
-    found = selection.scan(space, 0, space.size, "force", top, progress)
+    found = selection_kernel.scan(space, 0, space.size, "force", top, progress)
     # The first chunk: a block of the fastest groups' combinations, or a plain chunk.
-    block = selection.block_of(space)
-    first = block.size if block is not None else selection.CHUNK
+    block = selection_kernel.block_of(space)
+    first = block.size if block is not None else selection_kernel.CHUNK
     assert first < space.size
     assert found.interrupted
     assert calls == [first]
@@ -683,9 +683,9 @@ def test_interrupt_keeps_the_best_of_the_first_chunk(tmp_path: Path) -> None:
     # What the first chunk holds, by the single-design path on its feasible candidates.
     idx = np.arange(first)
     with np.errstate(all="ignore"):
-        m = selection.evaluate(space, idx)
+        m = selection_kernel.evaluate(space, idx)
     maybe = idx[(m["margin"] > -1e-9) & (m["static_margin"] > -1e-9)]
-    one = {int(i): selection.evaluate_one(space, space.options(int(i))) for i in maybe}
+    one = {int(i): selection_kernel.evaluate_one(space, space.options(int(i))) for i in maybe}
     ok = sorted((i for i, v in one.items() if feasible(v)), key=lambda i: (one[i]["hull_force"], i))
     assert len(ok) > top
     assert found.feasible == len(ok)
@@ -699,8 +699,8 @@ def test_parallel_search_equals_serial_scan(tmp_path: Path) -> None:
     groups = ["A"] * 3 + ["B"] * 4 + ["C"] * 2 + ["D"]
     select = [{"name": "D", "types": ["ILC-45-NR"], "x_options": [[10.3 + 0.05 * k] for k in range(10)]}]
     space = space_of(write_doc(tmp_path / "ship.toml", machine_doc(groups, select)))
-    assert space.size >= 8 * selection.CHUNK
-    serial = selection.scan(space, 0, space.size, "force", 10)
+    assert space.size >= 8 * selection_kernel.CHUNK
+    serial = selection_kernel.scan(space, 0, space.size, "force", 10)
     parallel = selection.search(space, "force", 10, jobs=2)
     assert not serial.interrupted and not parallel.interrupted
     assert (
@@ -745,13 +745,13 @@ def test_block_path_equals_the_general_vectorised_path(tmp_path: Path) -> None:
     groups = ["A"] * 3 + ["B"] * 4 + ["C"] * 2 + ["D"]
     select = [{"name": "A", "x_options": [[0.4, 1.5, 2.6], [0.5, 1.6, 2.7], [0.3, 1.4, 2.5]]}]
     space = space_of(write_doc(tmp_path / "ship.toml", machine_doc(groups, select)))
-    block = selection.block_of(space)
+    block = selection_kernel.block_of(space)
     assert block is not None and block.first >= 1
     for slow in (0, 1, space.size // block.size - 1):
-        fast = selection.evaluate_block(space, block, slow)
+        fast = selection_kernel.evaluate_block(space, block, slow)
         with np.errstate(all="ignore"):
-            plain = selection.evaluate(space, np.arange(slow * block.size, (slow + 1) * block.size))
-        for name in selection.METRICS:
+            plain = selection_kernel.evaluate(space, np.arange(slow * block.size, (slow + 1) * block.size))
+        for name in selection_kernel.METRICS:
             a, b = fast[name], plain[name]
             both = np.isfinite(a) & np.isfinite(b)
             assert np.array_equal(np.isfinite(a), np.isfinite(b)), name

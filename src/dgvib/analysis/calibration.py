@@ -25,13 +25,14 @@ from __future__ import annotations
 
 import copy
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
+from dgvib.analysis import correlation
 from dgvib.analysis.result import Result
-from dgvib.errors import InputError, ModelError
+from dgvib.errors import InputError
 from dgvib.io.machine import Machine
 from dgvib.io.survey import Points, Survey
 
@@ -189,36 +190,13 @@ def _validated(document: dict[str, Any], file: str) -> Machine:
 
 def _shape(machine: Machine, survey: Survey, pts: Points) -> ShapeMatch:
     """The model's forced response at the survey's points, compared with the measurement."""
-    from dgvib.analysis.check import bending_mode
-    from dgvib.analysis.decomposition import model_response
-    from dgvib.physics import shape_fit as fit
-
-    if survey.frequency is not None:
-        frequency, source = float(survey.frequency), "survey"
-    else:
-        frequency, source = machine.rotor.speed / 60.0, "rotor speed"
-    bm = bending_mode(machine, [*(m.x for m in machine.mounts), machine.rotor.x])
-    factor = survey.displacement_factor(frequency)
-    assert factor is not None  # the frequency is known here
-    with np.errstate(all="ignore"):
-        amp = model_response(machine, bm, frequency) / factor
-    model = bm.at(pts.x) * amp[0] + amp[1] + (pts.x - bm.model.centre_of_mass) * amp[2]
-    measured, predicted, compared = _compared(pts, model)
-    if not (np.all(np.isfinite(predicted)) and np.any(predicted != 0)):
-        raise ModelError("the model predicts no motion at the measured points", key="rotor")
-    scale = fit.scale_factor(measured, predicted)
-    misfit = float(np.linalg.norm(measured - scale * predicted) / np.linalg.norm(measured))
-    return ShapeMatch(frequency, source, compared, scale, fit.modal_assurance(measured, predicted), misfit, model)
-
-
-def _compared(pts: Points, model: np.ndarray) -> tuple[np.ndarray, np.ndarray, str]:
-    if pts.phase is not None:
-        return pts.value * np.exp(1j * np.deg2rad(pts.phase)), model, "complex"
-    return np.abs(pts.value), np.abs(model), "magnitudes"
+    shape = correlation.model_shape(machine, survey, pts.x)
+    fit = correlation.agreement(pts, shape.values)
+    return ShapeMatch(shape.frequency, shape.frequency_from, fit.how, fit.scale, fit.mac, fit.misfit, shape.values)
 
 
 def _shape_residuals(match: ShapeMatch, pts: Points) -> np.ndarray:
-    measured, predicted, _ = _compared(pts, match.model)
+    measured, predicted, _ = correlation.compared(pts, match.model)
     rms = float(np.linalg.norm(measured)) / math.sqrt(measured.size)
     r = (measured - match.scale * predicted) / rms
     return np.concatenate([r.real, r.imag]) if np.iscomplexobj(r) else np.asarray(r, dtype=float)
@@ -236,6 +214,115 @@ def survey_points(survey: Survey, machine: Machine) -> Points:
     if pts.x.size < MIN_SHAPE_POINTS:
         raise survey.error(("value",), f"{pts.x.size} measured points; a shape needs at least {MIN_SHAPE_POINTS}")
     return pts
+
+
+def _measured_frequencies(frequencies: list[float] | tuple[float, ...]) -> tuple[float, ...]:
+    """The measured frequencies, checked: at most three, positive, finite, ascending. [Hz]"""
+    measured = tuple(float(f) for f in frequencies)
+    if len(measured) > MAX_FREQUENCIES:
+        raise InputError(
+            f"{len(measured)} frequencies given; the model has {MAX_FREQUENCIES} to match them to", code="E003"
+        )
+    if any(not (math.isfinite(f) and f > 0) for f in measured):
+        raise InputError("frequencies must be positive and finite", code="E003")
+    if any(b <= a for a, b in zip(measured, measured[1:])):
+        raise InputError(
+            "frequencies must be given in ascending order (they are matched to the model's lowest, in order)",
+            code="E003",
+        )
+    return measured
+
+
+def _data_notes(measured: tuple[float, ...], pts: Points | None) -> list[str]:
+    """What the data leave out, for the report."""
+    notes: list[str] = []
+    if pts is None:
+        notes.append("no shape fitted: frequencies only")
+    if not measured:
+        notes.append("no frequencies given: the shape alone may not separate mount and frame stiffness")
+    if pts is not None and pts.phase is None:
+        notes.append("survey without phases: magnitudes compared")
+    return notes
+
+
+Evaluation = tuple[np.ndarray, Result | None, ShapeMatch | None]
+
+
+@dataclass
+class _Model:
+    """The residuals of the scaled machine as a function of the log factors, each evaluation cached."""
+
+    machine: Machine
+    document: dict[str, Any]
+    measured: tuple[float, ...]
+    survey: Survey | None
+    pts: Points | None
+    evaluations: int = 0
+    cache: dict[tuple[float, float], Evaluation] = field(default_factory=dict)
+
+    def scaled(self, mount_factor: float, frame_factor: float) -> tuple[dict[str, Any], Machine]:
+        """The calibrated document and its validated machine."""
+        file = self.machine.source.file if self.machine.source else "<machine>"
+        doc = scaled_document(self.document, self.machine, mount_factor, frame_factor)
+        return doc, _validated(doc, file)
+
+    def __call__(self, q: np.ndarray) -> Evaluation:
+        from dgvib.analysis.check import analyse
+
+        key = (float(q[0]), float(q[1]))
+        if key not in self.cache:
+            self.evaluations += 1
+            _, mach = self.scaled(math.exp(key[0]), math.exp(key[1]))
+            parts: list[np.ndarray] = []
+            result = match = None
+            if self.measured:
+                result = analyse(mach)
+                parts.append(np.array(result.frequencies.full_fe[: len(self.measured)]) / np.array(self.measured) - 1.0)
+            if self.pts is not None and self.survey is not None:
+                match = _shape(mach, self.survey, self.pts)
+                parts.append(_shape_residuals(match, self.pts))
+            self.cache[key] = (np.concatenate(parts), result, match)
+        return self.cache[key]
+
+
+def _covariance(r: np.ndarray, jac: np.ndarray, dof: int, notes: list[str]) -> np.ndarray:
+    """s²·(JᵀJ)⁻¹ of the log factors, NaN (with a note) where the data do not determine it."""
+    if dof <= 0:
+        notes.append("as many data as factors: the fit is exact and gives no uncertainty")
+        return np.full((2, 2), np.nan)
+    jtj = jac.T @ jac
+    if np.linalg.matrix_rank(jtj) == 2 and np.linalg.cond(jtj) < 1e14:
+        return float(r @ r) / dof * np.linalg.inv(jtj)
+    notes.append("the data do not determine both factors (JᵀJ singular): no uncertainty")
+    return np.full((2, 2), np.nan)
+
+
+def _at_bounds(q: np.ndarray, notes: list[str]) -> list[bool]:
+    """Which log factors ended on a bound (with a note for each)."""
+    lo, hi = math.log(BOUNDS[0]), math.log(BOUNDS[1])
+    at_bound = [bool(min(abs(v - lo), abs(v - hi)) < AT_BOUND * (hi - lo)) for v in q]
+    for name, flag in zip(("mount stiffness", "frame bending stiffness"), at_bound):
+        if flag:
+            notes.append(f"the {name} factor is at a bound {BOUNDS}: the data or the model do not fit within them")
+    return at_bound
+
+
+def _least_squares(model: _Model) -> Any:
+    """Bounded least squares in log factors from (1, 1)."""
+    from scipy.optimize import least_squares  # type: ignore[import-untyped]
+
+    lo, hi = math.log(BOUNDS[0]), math.log(BOUNDS[1])
+    return least_squares(
+        lambda q: model(q)[0],
+        np.zeros(2),
+        bounds=([lo, lo], [hi, hi]),
+        method="trf",
+        x_scale=1.0,
+        xtol=1e-12,
+        ftol=1e-12,
+        gtol=1e-12,
+        max_nfev=200,
+    )
 
 
 def calibrate(
@@ -269,102 +356,32 @@ def calibrate(
     ModelError
         When the model cannot be evaluated (e.g. undamped resonance at the survey's frequency).
     """
-    from scipy.optimize import least_squares  # type: ignore[import-untyped]
-
     from dgvib.analysis.check import analyse
 
-    file = machine.source.file if machine.source else "<machine>"
-    measured = tuple(float(f) for f in frequencies)
-    if len(measured) > MAX_FREQUENCIES:
-        raise InputError(
-            f"{len(measured)} frequencies given; the model has {MAX_FREQUENCIES} to match them to", code="E003"
-        )
-    if any(not (math.isfinite(f) and f > 0) for f in measured):
-        raise InputError("frequencies must be positive and finite", code="E003")
-    if any(b <= a for a, b in zip(measured, measured[1:])):
-        raise InputError(
-            "frequencies must be given in ascending order (they are matched to the model's lowest, in order)",
-            code="E003",
-        )
+    measured = _measured_frequencies(frequencies)
     pts = survey_points(survey, machine) if survey is not None and use_shape else None
-    n_shape = 0 if pts is None else pts.x.size * (2 if pts.phase is not None else 1)
-    m = len(measured) + n_shape
+    m = len(measured) + (0 if pts is None else pts.x.size * (2 if pts.phase is not None else 1))
     if m < 2:
         raise InputError("two factors need at least two data: give two or more --frequencies, or a survey", code="E003")
-    notes: list[str] = []
-    if pts is None:
-        notes.append("no shape fitted: frequencies only")
-    if not measured:
-        notes.append("no frequencies given: the shape alone may not separate mount and frame stiffness")
-    if pts is not None and pts.phase is None:
-        notes.append("survey without phases: magnitudes compared")
-
+    notes = _data_notes(measured, pts)
     scaled_document(document, machine, 1.0, 1.0)  # refuses mounts without stiffness before any work
-    evaluations = 0
-    cache: dict[tuple[float, float], tuple[np.ndarray, Result | None, ShapeMatch | None]] = {}
-
-    def model(q: np.ndarray) -> tuple[np.ndarray, Result | None, ShapeMatch | None]:
-        nonlocal evaluations
-        key = (float(q[0]), float(q[1]))
-        if key in cache:
-            return cache[key]
-        evaluations += 1
-        mach = _validated(scaled_document(document, machine, math.exp(key[0]), math.exp(key[1])), file)
-        parts: list[np.ndarray] = []
-        result = None
-        if measured:
-            result = analyse(mach)
-            f = np.array(result.frequencies.full_fe[: len(measured)])
-            parts.append(f / np.array(measured) - 1.0)
-        match = None
-        if pts is not None and survey is not None:
-            match = _shape(mach, survey, pts)
-            parts.append(_shape_residuals(match, pts))
-        out = (np.concatenate(parts), result, match)
-        cache[key] = out
-        return out
-
-    lo, hi = math.log(BOUNDS[0]), math.log(BOUNDS[1])
+    model = _Model(machine, document, measured, survey, pts)
     r0, _, shape0 = model(np.zeros(2))
-    fit = least_squares(
-        lambda q: model(q)[0],
-        np.zeros(2),
-        bounds=([lo, lo], [hi, hi]),
-        method="trf",
-        x_scale=1.0,
-        xtol=1e-12,
-        ftol=1e-12,
-        gtol=1e-12,
-        max_nfev=200,
-    )
-    q = np.asarray(fit.x, dtype=float)
-    r = np.asarray(fit.fun, dtype=float)
-    jac = np.asarray(fit.jac, dtype=float)
+    fit = _least_squares(model)
+    q, r = np.asarray(fit.x, dtype=float), np.asarray(fit.fun, dtype=float)
     dof = m - 2
-    cov = np.full((2, 2), np.nan)
-    if dof > 0:
-        s2 = float(r @ r) / dof
-        jtj = jac.T @ jac
-        if np.linalg.matrix_rank(jtj) == 2 and np.linalg.cond(jtj) < 1e14:
-            cov = s2 * np.linalg.inv(jtj)
-        else:
-            notes.append("the data do not determine both factors (JᵀJ singular): no uncertainty")
-    else:
-        notes.append("as many data as factors: the fit is exact and gives no uncertainty")
+    cov = _covariance(r, np.asarray(fit.jac, dtype=float), dof, notes)
     values = np.exp(q)
     sigma = values * np.sqrt(np.diag(cov))
     corr = float(cov[0, 1] / math.sqrt(cov[0, 0] * cov[1, 1])) if np.all(np.isfinite(cov)) else float("nan")
-    at_bound = [bool(min(abs(v - lo), abs(v - hi)) < AT_BOUND * (hi - lo)) for v in q]
-    for name, flag in zip(("mount stiffness", "frame bending stiffness"), at_bound):
-        if flag:
-            notes.append(f"the {name} factor is at a bound {BOUNDS}: the data or the model do not fit within them")
+    at_bound = _at_bounds(q, notes)
     if not fit.success:
         notes.append(f"the fit did not converge: {fit.message}")
-    document_after = scaled_document(document, machine, float(values[0]), float(values[1]))
-    after_machine = _validated(document_after, file)
+    document_after, after_machine = model.scaled(float(values[0]), float(values[1]))
     result_before = analyse(machine)
     result_after = analyse(after_machine)
     shape_after = _shape(after_machine, survey, pts) if pts is not None and survey is not None else None
+    evaluations = model.evaluations
     return Calibration(
         machine=machine.machine.name,
         file=machine.source.file if machine.source else None,

@@ -15,13 +15,11 @@ import numpy as np
 from dgvib import __version__
 from dgvib.analysis.result import (
     FORMAT_VERSION,
-    ROTOR,
     Check,
     CheckStatus,
     Frequencies,
     HarmonicResponse,
     IsoEvaluation,
-    Modal,
     Mode,
     MountResult,
     Response,
@@ -33,78 +31,36 @@ from dgvib.errors import ModelError
 from dgvib.io.locate import line_of
 from dgvib.io.machine import Machine
 from dgvib.model import mounted
-from dgvib.physics import criteria, frame, modal, static
+from dgvib.model.mounted import excitations  # noqa: F401  (until the picture data moves)
+from dgvib.physics import criteria, frame, response, static
 from dgvib.standards import iso8528
 
 TWO_PI = 2.0 * np.pi
 
 
-@dataclass(frozen=True)
-class Excitation:
-    """An excitation frequency to keep clear of. [Hz]"""
-
-    name: str
-    frequency: float
-
-
-def excitations(machine: Machine) -> list[Excitation]:
-    """The rotor excitation (1× shaft speed) first, then the file's further excitations.
-
-    An excitation at the frequency of an earlier one (a 1st-order couple at the
-    rotor's) is left out: its checks would repeat the earlier one's.
-    """
-    shaft = machine.rotor.speed / 60.0
-    out = [Excitation(ROTOR, shaft)]
-    for e in machine.excitations:
-        f = e.order * shaft if e.order is not None else float(e.frequency or 0.0)
-        if all(abs(f - o.frequency) > 1e-9 * f for o in out):
-            out.append(Excitation(e.name, f))
-    return out
-
-
 def analyse(machine: Machine, *, elements: int = frame.DEFAULT_ELEMENTS, today: dt.date | None = None) -> Result:
+    """The design check of one machine: frequencies, margins, forced response, static loads.
+
+    Parameters
+    ----------
+    machine : Machine
+        A validated machine description (:func:`dgvib.load`).
+    elements : int
+        Target number of finite elements along the frame.
+    today : datetime.date, optional
+        The date waivers are judged on (default: today).
+
+    Raises
+    ------
+    ModelError
+        For an ill-posed model (no pitch stiffness, non-positive-definite
+        reduced stiffness, undamped resonance at the rotor speed).
+    """
     # Overflow shows up as a clear ModelError below, not as numpy warnings.
     with np.errstate(all="ignore"):
         result = _analyse(machine, elements, today)
     _require_finite(result)
     return result
-
-
-@dataclass(frozen=True)
-class BendingMode:
-    """The frame's first free–free bending mode and the paper's mass-side constants.
-
-    g is the DOF-space shape (max|g| = 1 at the nodes, g > 0 at the first
-    station); M [kg], C [N/m], m [kg], J [kg·m²] about the centre of mass;
-    m1 [kg], m2 [kg·m] round-off small (eq. 12).
-    """
-
-    model: frame.FrameModel
-    g: np.ndarray
-    M: float
-    C: float
-    m: float
-    J: float
-    m1: float
-    m2: float
-
-    def at(self, x: np.ndarray | list[float]) -> np.ndarray:
-        """g at positions x (file coordinates). [-]"""
-        return self.model.rows(x) @ self.g
-
-
-def bending_mode(
-    machine: Machine, points: list[float] | np.ndarray, elements: int = frame.DEFAULT_ELEMENTS
-) -> BendingMode:
-    """FE of the machine's frame with nodes at ``points`` (mounts, force), and its first bending mode.
-
-    Depends on the frame only (not on the mounts' stiffness), so `dgvib select`
-    computes it once for a whole design space.
-    """
-    bm = mounted.bending_modes(machine, points, 1, elements)
-    return BendingMode(
-        bm.model, bm.g[:, 0], float(bm.M[0]), float(bm.C[0]), bm.m, bm.J, float(bm.m1[0]), float(bm.m2[0])
-    )
 
 
 def _require_finite(result: Result) -> None:
@@ -135,113 +91,14 @@ def _require_finite(result: Result) -> None:
 
 
 def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
-    """Run the paper's design check on one machine.
-
-    Parameters
-    ----------
-    machine : Machine
-        A validated machine description (:func:`dgvib.load`).
-    elements : int
-        Target number of finite elements along the frame.
-    today : datetime.date, optional
-        The date waivers are judged on (default: today).
-
-    Raises
-    ------
-    ModelError
-        For an ill-posed model (no pitch stiffness, non-positive-definite
-        reduced stiffness, undamped resonance at the rotor speed).
-    """
-    mounts = machine.mounts
-    rotor = machine.rotor
+    """Run the design check on one machine (see :func:`analyse`)."""
     ms = mounted.mounted_set(machine, elements)
-    bm = ms.modes
-    n_bend = bm.count
-    fm, x_c = bm.model, ms.centre_of_mass
-    x_mount = ms.mount_x
-    c_mount = ms.mount_stiffness.real * ms.counts
-
-    # The paper's partial systems and constants use the first bending mode (eq. 20–25).
-    g_mount = bm.at(x_mount)[:, 0]
-    g_xf = float(bm.at([rotor.x])[0, 0])
-    xm = x_mount - x_c
-    c0, cx, k, cg2, c2, c3 = (float(v) for v in modal.mount_sums(c_mount, xm, g_mount))
-    big_m, big_c = float(bm.M[0]), float(bm.C[0])
-    c1 = big_c + cg2
-    if not c0 * k - cx * cx > 1e-12 * c0 * k:
-        raise ModelError(
-            "the mounts give no pitch stiffness (C0·K − Cx² ≈ 0): place mounts at two or more positions", key="mounts"
-        )
-
-    p_c = float(modal.free_bending_frequency(big_c, big_m))
-    p_b = float(modal.mounted_bending_frequency(c1, big_m))
-    p_t = modal.rigid_body_frequencies(bm.m, bm.J, c0, cx, k)
-    kr3, mr3 = modal.reduced_matrices(big_m, bm.m, bm.J, c1, c2, c3, c0, cx, k)
-    coupled = ms.coupled
-    p_cpl, shares = coupled.p, coupled.shares
-    names = mounted.coordinate_names(n_bend)
-    try:
-        p_paper = p_cpl if n_bend == 1 else modal.coupled_modes(kr3, mr3)[0]
-        full = np.sqrt(frame.mounted_modes(fm, x_mount, c_mount, n_bend + 3))
-    except np.linalg.LinAlgError:
-        raise ModelError(
-            "the reduced stiffness matrix is not positive definite: the mounts do not hold the frame", key="mounts"
-        ) from None
-
-    # Forced response of every harmonic at the rated speed, hysteretic damping, eq. (26).
-    x_fine = mounted.frame_points(fm.nodes)
-    responses = []
-    for h in ms.harmonics:
-        amp = ms.amplitudes(h, [rotor.speed])[0]
-        if not np.all(np.isfinite(amp)):
-            raise ModelError(
-                f"undamped resonance at the rotor speed ({h.name}): the response is unbounded; give the mounts a loss_factor",
-                key="mounts",
-            )
-        y_fine = ms.deflection(amp, x_fine)
-        if not np.all(np.isfinite(y_fine)):
-            raise ModelError(
-                f"the response to {h.name} overflows floating point (a value far outside engineering magnitudes)",
-                key=h.where,
-                line=line_of(machine.source.lines, h.key) if machine.source else None,
-            )
-        worst = int(np.argmax(np.abs(y_fine)))
-        responses.append(
-            (
-                h,
-                amp,
-                y_fine,
-                HarmonicResponse(
-                    name=h.name,
-                    kind=h.kind,
-                    frequency_hz=float(h.frequency_at(rotor.speed)),
-                    load=float(h.load_at(rotor.speed, rotor.speed)),
-                    max_deflection=float(abs(y_fine[worst])),
-                    max_deflection_x=float(x_fine[worst]),
-                    mount_forces=tuple(float(v) for v in np.abs(ms.mount_forces(amp))),
-                    hull_force=float(abs(ms.hull_force(amp))),
-                ),
-            )
-        )
-    rotor_load, amp, _, rotor_response = responses[0]
-    static_result = _static(machine, bm.m, xm)
-
-    freq = Frequencies(
-        free_bending=p_c / TWO_PI,
-        mounted_bending=p_b / TWO_PI,
-        rigid=(float(p_t[0]) / TWO_PI, float(p_t[1]) / TWO_PI),
-        coupled=tuple(float(p) / TWO_PI for p in p_cpl),
-        full_fe=tuple(float(p) / TWO_PI for p in full[:-1]),
-        next_full_fe=float(full[-1]) / TWO_PI,
-    )
-    modes = tuple(
-        Mode(
-            frequency_hz=freq.coupled[j],
-            name=coupled.names[j],
-            shares={names[i]: float(shares[i, j]) for i in range(n_bend + 2)},
-        )
-        for j in range(n_bend + 2)
-    )
+    paper = mounted.paper_model(ms, machine.rotor.x)
+    full = _full_fe(ms)
+    freq = _frequencies(paper, ms.coupled.p, full)
+    modes = _modes(ms, freq)
+    solved = [_solve_harmonic(machine, ms, h) for h in ms.harmonics]
+    static_result = _static(machine, paper.constants.m, ms.mount_x - ms.centre_of_mass)
     checks = _checks(machine, freq, modes) + _static_checks(machine, static_result)
     checks = _waive(machine, checks, today or dt.date.today())
     source = machine.source
@@ -249,38 +106,120 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
         file=source.file if source else None,
         machine=machine.machine.name,
         status="fail" if any(c.status == "fail" for c in checks) else "pass",
-        excitation_hz=rotor.speed / 60.0,
-        mass=bm.m,
-        centre_of_mass=x_c,
+        excitation_hz=machine.rotor.speed / 60.0,
+        mass=paper.constants.m,
+        centre_of_mass=ms.centre_of_mass,
         frequencies=freq,
-        modal=Modal(big_m, bm.m, bm.J, big_c, c0, cx, k, c1, c2, c3, float(bm.m1[0]), float(bm.m2[0]), g_xf),
+        modal=paper.constants,
         modes=modes,
-        reduction_error=tuple(float(a / b - 1.0) for a, b in zip(p_cpl, full)),
-        response=Response(
-            force=rotor_response.load,
-            A_phi=float(abs(amp[0])),
-            A_y=float(abs(amp[n_bend])),
-            A_alpha=float(abs(amp[n_bend + 1])),
-            max_deflection=rotor_response.max_deflection,
-            max_deflection_x=rotor_response.max_deflection_x,
-            mount_forces=rotor_response.mount_forces,
-        ),
+        reduction_error=_relative_errors(ms.coupled.p, full),
+        response=_rotor_response(ms, solved[0]),
         static=static_result,
-        iso8528=_iso8528(machine, ms, [(h, a) for h, a, _, _ in responses], x_fine),
-        mounts=tuple(MountResult(m.name, m.x, m.count, float(m.stiffness or 0.0)) for m in mounts),
+        iso8528=_iso8528(machine, ms, solved),
+        mounts=tuple(MountResult(m.name, m.x, m.count, float(m.stiffness or 0.0)) for m in machine.mounts),
         checks=checks,
         risk=_risk(checks, machine.criteria.separation),
-        unbalance_basis=mounted.rotor_harmonic(machine)[1],
-        provenance={
-            "dgvib": __version__,
-            "format": FORMAT_VERSION,
-            "sha256": source.sha256 if source else None,
-        },
-        bending_modes=n_bend,
-        excitations={e.name: e.frequency for e in excitations(machine)},
+        unbalance_basis=mounted.rotor_unbalance(machine)[1],
+        provenance={"dgvib": __version__, "format": FORMAT_VERSION, "sha256": source.sha256 if source else None},
+        bending_modes=ms.modes.count,
+        excitations={e.name: e.frequency for e in mounted.excitations(machine)},
         criteria={k: float(v) for k, v in machine.criteria.model_dump().items()},
-        paper_reduction_error=tuple(float(a / b - 1.0) for a, b in zip(p_paper, full)),  # type: ignore[arg-type]
-        harmonics=tuple(r for _, _, _, r in responses),
+        paper_reduction_error=_relative_errors(paper.coupled, full),
+        harmonics=tuple(s.response for s in solved),
+    )
+
+
+def _full_fe(ms: mounted.MountedSet) -> np.ndarray:
+    """The N + 3 lowest natural frequencies of the full FE beam on the mount springs. [rad/s]"""
+    try:
+        lam = frame.mounted_modes(ms.modes.model, ms.mount_x, ms.mount_stiffness.real * ms.counts, ms.modes.count + 3)
+    except np.linalg.LinAlgError:
+        raise ModelError(
+            "the reduced stiffness matrix is not positive definite: the mounts do not hold the frame", key="mounts"
+        ) from None
+    return np.sqrt(lam)
+
+
+def _relative_errors(reduced: np.ndarray, full: np.ndarray) -> tuple[float, ...]:
+    """Reduced-model frequencies relative to the full FE ones, minus 1 (≥ 0: a Ritz model is stiffer)."""
+    return tuple(float(a / b - 1.0) for a, b in zip(reduced, full))
+
+
+def _frequencies(paper: mounted.PaperModel, coupled: np.ndarray, full: np.ndarray) -> Frequencies:
+    return Frequencies(
+        free_bending=paper.free_bending / TWO_PI,
+        mounted_bending=paper.mounted_bending / TWO_PI,
+        rigid=(paper.rigid[0] / TWO_PI, paper.rigid[1] / TWO_PI),
+        coupled=tuple(float(p) / TWO_PI for p in coupled),
+        full_fe=tuple(float(p) / TWO_PI for p in full[:-1]),
+        next_full_fe=float(full[-1]) / TWO_PI,
+    )
+
+
+def _modes(ms: mounted.MountedSet, freq: Frequencies) -> tuple[Mode, ...]:
+    """The coupled modes, each named by its dominant share of modal kinetic energy."""
+    coupled, names = ms.coupled, mounted.coordinate_names(ms.modes.count)
+    return tuple(
+        Mode(
+            frequency_hz=freq.coupled[j],
+            name=coupled.names[j],
+            shares={name: float(coupled.shares[i, j]) for i, name in enumerate(names)},
+        )
+        for j in range(len(names))
+    )
+
+
+@dataclass(frozen=True)
+class _Solved:
+    """One harmonic load solved at the rated speed: its generalised amplitudes and summary."""
+
+    harmonic: mounted.Harmonic
+    amplitudes: np.ndarray
+    response: HarmonicResponse
+
+
+def _solve_harmonic(machine: Machine, ms: mounted.MountedSet, h: mounted.Harmonic) -> _Solved:
+    """Forced response of one harmonic at the rated speed, hysteretic damping, eq. (26)."""
+    speed = machine.rotor.speed
+    amp = ms.amplitudes(h, [speed])[0]
+    if not np.all(np.isfinite(amp)):
+        raise ModelError(
+            f"undamped resonance at the rotor speed ({h.name}): the response is unbounded; give the mounts a loss_factor",
+            key="mounts",
+        )
+    x_fine = ms.frame_points
+    y_fine = ms.deflection(amp, x_fine)
+    if not np.all(np.isfinite(y_fine)):
+        raise ModelError(
+            f"the response to {h.name} overflows floating point (a value far outside engineering magnitudes)",
+            key=h.where,
+            line=line_of(machine.source.lines, h.key) if machine.source else None,
+        )
+    worst = int(np.argmax(np.abs(y_fine)))
+    summary = HarmonicResponse(
+        name=h.name,
+        kind=h.kind,
+        frequency_hz=float(h.frequency_at(speed)),
+        load=float(h.load_at(speed, speed)),
+        max_deflection=float(abs(y_fine[worst])),
+        max_deflection_x=float(x_fine[worst]),
+        mount_forces=tuple(float(v) for v in np.abs(ms.mount_forces(amp))),
+        hull_force=float(ms.net_hull_force(amp)),
+    )
+    return _Solved(h, amp, summary)
+
+
+def _rotor_response(ms: mounted.MountedSet, rotor: _Solved) -> Response:
+    """The rotor unbalance's response in the paper's terms: F0 and |A_φ|, |A_y|, |A_α|."""
+    amp, r, n = rotor.amplitudes, rotor.response, ms.modes.count
+    return Response(
+        force=r.load,
+        A_phi=float(abs(amp[0])),
+        A_y=float(abs(amp[n])),
+        A_alpha=float(abs(amp[n + 1])),
+        max_deflection=r.max_deflection,
+        max_deflection_x=r.max_deflection_x,
+        mount_forces=r.mount_forces,
     )
 
 
@@ -309,7 +248,7 @@ def _judged(rule: criteria.Rule, modes: tuple[Mode, ...]) -> list[criteria.Rule]
 
 
 def _checks(machine: Machine, freq: Frequencies, modes: tuple[Mode, ...]) -> tuple[Check, ...]:
-    exc = excitations(machine)
+    exc = mounted.excitations(machine)
     source = machine.source
     lines = source.tables if source else {}
     out: list[Check] = []
@@ -325,7 +264,7 @@ def _judge(
     general: criteria.Rule,
     freq: Frequencies,
     modes: tuple[Mode, ...],
-    exc: list[Excitation],
+    exc: list[mounted.Excitation],
     lines: dict[tuple[str | int, ...], int],
 ) -> list[Check]:
     crit = machine.criteria
@@ -382,12 +321,10 @@ def _judge(
 _ISO_QUANTITIES = ("displacement_mm", "velocity_mm_s", "acceleration_m_s2")
 
 
-def _iso8528(
-    machine: Machine, ms: mounted.MountedSet, solved: list[tuple[mounted.Harmonic, np.ndarray]], x_fine: np.ndarray
-) -> IsoEvaluation | None:
+def _iso8528(machine: Machine, ms: mounted.MountedSet, solved: list[_Solved]) -> IsoEvaluation | None:
     """Frame vibration at rated speed against ISO 8528-9, when the rated power is given.
 
-    Overall r.m.s. over every harmonic load (:func:`dgvib.model.mounted.overall_rms`),
+    Overall r.m.s. over every harmonic load (:func:`dgvib.physics.response.overall_rms`),
     the largest along the frame and at the frame ends and mounts.
     """
     power = machine.machine.power
@@ -395,57 +332,65 @@ def _iso8528(
         return None
     speed = machine.rotor.speed
     named = mounted.locations(machine)
-    x_all = np.concatenate([x_fine, [x for _, x in named]])
-    y = np.stack([ms.deflection(a, x_all) for _, a in solved])
-    f = np.array([float(h.frequency_at(speed)) for h, _ in solved])
-    # mm, mm/s and m/s² at every point.
-    measured = np.stack(
-        [mounted.overall_rms(y, f, 0) * 1e3, mounted.overall_rms(y, f, 1) * 1e3, mounted.overall_rms(y, f, 2)]
-    )
+    x_fine = ms.frame_points
+    measured = _overall_vibration(machine, ms, solved, np.concatenate([x_fine, [x for _, x in named]]))
+    row = iso8528.limit_row(speed, power)
+    limits = (row.displacement, row.velocity, row.acceleration) if row is not None else (None, None, None)
+    values = {
+        key: _iso_value(float(measured[q, : x_fine.size].max()), limits[q]) for q, key in enumerate(_ISO_QUANTITIES)
+    }
+    points = tuple(_iso_point(name, x, measured[:, x_fine.size + j], limits) for j, (name, x) in enumerate(named))
+    if row is None:
+        return IsoEvaluation(None, False, iso8528.NO_ROW, values, points)
+    return IsoEvaluation(f"{row.speed_band} r/min, {row.power_band} kW", row.uncertain, row.note, values, points)
+
+
+def _overall_vibration(machine: Machine, ms: mounted.MountedSet, solved: list[_Solved], x: np.ndarray) -> np.ndarray:
+    """Overall r.m.s. displacement [mm], velocity [mm/s] and acceleration [m/s²] at points x; shape (3, len(x))."""
+    speed = machine.rotor.speed
+    y = np.stack([ms.deflection(s.amplitudes, x) for s in solved])
+    f = np.array([float(s.harmonic.frequency_at(speed)) for s in solved])
+    measured = np.stack([response.overall_rms(y, f, d) * scale for d, scale in ((0, 1e3), (1, 1e3), (2, 1.0))])
     if not np.all(np.isfinite(measured)):
-        culprit = solved[int(np.argmax(np.abs(y).max(axis=1)))][0]
+        culprit = solved[int(np.argmax(np.abs(y).max(axis=1)))].harmonic
         raise ModelError(
             f"the vibration under {culprit.name} overflows floating point (a value far outside engineering magnitudes)",
             key=culprit.where,
             line=line_of(machine.source.lines, culprit.key) if machine.source else None,
         )
-    row = iso8528.limit_row(speed, power)
-    limits = (row.displacement, row.velocity, row.acceleration) if row is not None else (None, None, None)
+    return measured
 
-    def verdicts(q: int, v: float) -> tuple[str, str]:
-        lim = limits[q]
-        if lim is None:
-            return "no limit", "no limit"
-        engine = iso8528.evaluate(v, lim.engine, lim.engine) if lim.engine is not None else "no limit"
-        return iso8528.evaluate(v, lim.value1, lim.value2), engine
 
-    values = {}
+def _iso_verdicts(value: float, limit: iso8528.Limits | None) -> tuple[str, str]:
+    """The generator verdict (value 1 / value 2) and the engine verdict of one value."""
+    if limit is None:
+        return "no limit", "no limit"
+    engine = iso8528.evaluate(value, limit.engine, limit.engine) if limit.engine is not None else "no limit"
+    return iso8528.evaluate(value, limit.value1, limit.value2), engine
+
+
+def _iso_value(value: float, limit: iso8528.Limits | None) -> dict[str, object]:
+    generator, engine = _iso_verdicts(value, limit)
+    return {
+        "value": value,
+        "engine": limit.engine if limit is not None else None,
+        "value1": limit.value1 if limit is not None else None,
+        "value2": limit.value2 if limit is not None else None,
+        "generator": generator,
+        "engine_status": engine,
+    }
+
+
+def _iso_point(name: str, x: float, measured: np.ndarray, limits: tuple[iso8528.Limits | None, ...]) -> dict[str, object]:
+    """One frame end or mount: its three overall values and the worst verdicts among them."""
+    point: dict[str, object] = {"name": name, "x": float(x)}
+    found = []
     for q, key in enumerate(_ISO_QUANTITIES):
-        v = float(measured[q, : x_fine.size].max())
-        lim = limits[q]
-        generator, engine = verdicts(q, v)
-        values[key] = {
-            "value": v,
-            "engine": lim.engine if lim is not None else None,
-            "value1": lim.value1 if lim is not None else None,
-            "value2": lim.value2 if lim is not None else None,
-            "generator": generator,
-            "engine_status": engine,
-        }
-    points = []
-    for j, (name, x) in enumerate(named):
-        col = x_fine.size + j
-        point: dict[str, object] = {"name": name, "x": float(x)}
-        found = []
-        for q, key in enumerate(_ISO_QUANTITIES):
-            point[key] = float(measured[q, col])
-            found.append(verdicts(q, float(measured[q, col])))
-        point["generator"] = _worst([g for g, _ in found])
-        point["engine_status"] = _worst([e for _, e in found])
-        points.append(point)
-    if row is None:
-        return IsoEvaluation(None, False, iso8528.NO_ROW, values, tuple(points))
-    return IsoEvaluation(f"{row.speed_band} r/min, {row.power_band} kW", row.uncertain, row.note, values, tuple(points))
+        point[key] = float(measured[q])
+        found.append(_iso_verdicts(float(measured[q]), limits[q]))
+    point["generator"] = _worst([g for g, _ in found])
+    point["engine_status"] = _worst([e for _, e in found])
+    return point
 
 
 _SEVERITY = ("no limit", "acceptable", "assess", "fail")

@@ -13,10 +13,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dgvib.analysis.check import BendingMode, bending_mode
+from dgvib.analysis import correlation
 from dgvib.errors import ModelError
 from dgvib.io.machine import Machine
 from dgvib.io.survey import Points, Survey
+from dgvib.model import mounted
+from dgvib.model.mounted import bending_mode
 from dgvib.physics import shape_fit as fit
 
 #: Fewest measured points: three amplitudes, and at least one more to judge the fit.
@@ -147,6 +149,78 @@ def points_on_frame(survey: Survey, start: float, span: float) -> Points:
     return pts
 
 
+@dataclass(frozen=True)
+class _Frame:
+    """Where the bending shape comes from: frame span [m], reference of x [m], g at any x, in words."""
+
+    start: float
+    span: float
+    x_ref: float
+    x_ref_is: str
+    shape_at: Callable[[np.ndarray], np.ndarray]
+    shape: str
+
+
+def _machine_frame(survey: Survey, machine: Machine, machine_file: str | None) -> _Frame:
+    """The machine frame's first free–free mode, x about its centre of mass."""
+    fr = machine.frame
+    start, span = float(fr.stations[0]), float(fr.length)
+    own = survey.length
+    if own is not None and abs(own - span) > LENGTH_TOLERANCE * span:
+        raise survey.error(
+            ("length",), f"length = {own:g} m, but the frame of {machine_file or 'the machine'} is {span:g} m long"
+        )
+    # The FE nodes of `dgvib check` (mounts and loads), so g is the one check uses.
+    bm = bending_mode(machine, [*(m.x for m in machine.mounts), *(h.x for h in mounted.harmonics(machine))])
+    shape = f"first free-free bending mode of the frame of {machine.machine.name} (FE, as in `dgvib check`)"
+    return _Frame(start, span, float(bm.model.centre_of_mass), "centre of mass", bm.at, shape)
+
+
+def _uniform_frame(survey: Survey, length: float | None) -> _Frame:
+    """The uniform free–free beam on [0, L], x about the midpoint."""
+    own = survey.length
+    if length is not None and own is not None and abs(own - length) > LENGTH_TOLERANCE * length:
+        raise survey.error(("length",), f"length = {own:g} m in the file, but --length {length:g} m")
+    span_or_none = length if length is not None else own
+    if span_or_none is None:
+        raise survey.error(
+            ("x",) if survey.x is not None else ("count",),
+            "no frame length for the bending shape: give --length L or --machine FILE (or `length` in the file)",
+        )
+    span = float(span_or_none)
+
+    def shape_at(x: np.ndarray) -> np.ndarray:
+        return fit.uniform_free_free_mode(np.asarray(x, dtype=float), span)
+
+    shape = f"uniform free-free beam, L = {span:g} m (beta = {fit.BETA1}, sigma = {fit.SIGMA1})"
+    return _Frame(0.0, span, 0.5 * span, "midpoint", shape_at, shape)
+
+
+@dataclass(frozen=True)
+class _Signed:
+    """The values to fit, how they were signed, and what the report says about it."""
+
+    y: np.ndarray
+    mode: str
+    changes: tuple[int, ...]
+    note: str
+
+
+def _signed(pts: Points, g: np.ndarray, xr: np.ndarray) -> _Signed:
+    """Complex values with phases, signed values as given, or magnitudes signed by continuity."""
+    if pts.phase is not None:
+        y = pts.value * np.exp(1j * np.deg2rad(pts.phase))
+        return _Signed(y, "phase", (), "phases given: complex fit; amplitudes as magnitude and phase")
+    if np.any(pts.value < 0):
+        note = "signed values given: fitted as they are (in phase, no sign search)"
+        return _Signed(pts.value.astype(float), "signed", (), note)
+    signs = fit.sign_by_continuity(g, xr, pts.value)
+    changes = signs.changes
+    where = ", ".join(f"{pts.label[i - 1]}-{pts.label[i]}" for i in changes)
+    note = f"{IN_PHASE_NOTE} ({f'sign changes between points {where}' if changes else 'no sign change found'})"
+    return _Signed(signs.signs * pts.value, "magnitudes", changes, note)
+
+
 def decompose(
     survey: Survey, machine: Machine | None = None, length: float | None = None, *, machine_file: str | None = None
 ) -> Decomposition:
@@ -171,162 +245,63 @@ def decompose(
     """
     src = survey.source
     file = src.file if src else "<survey>"
-    own = survey.length
-    shape_at: Callable[[np.ndarray], np.ndarray]
-    bm = None
-    if machine is not None:
-        fr = machine.frame
-        start, span = float(fr.stations[0]), float(fr.length)
-        if own is not None and abs(own - span) > LENGTH_TOLERANCE * span:
-            raise survey.error(
-                ("length",), f"length = {own:g} m, but the frame of {machine_file or 'the machine'} is {span:g} m long"
-            )
-        # The same FE nodes as `dgvib check` (mounts and rotor), so g is normalised identically.
-        bm = bending_mode(machine, [*(m.x for m in machine.mounts), machine.rotor.x])
-        x_ref, x_ref_is = float(bm.model.centre_of_mass), "centre of mass"
-        shape_at = bm.at
-        shape = f"first free-free bending mode of the frame of {machine.machine.name} (FE, as in `dgvib check`)"
-    else:
-        if length is not None and own is not None and abs(own - length) > LENGTH_TOLERANCE * length:
-            raise survey.error(("length",), f"length = {own:g} m in the file, but --length {length:g} m")
-        span_or_none = length if length is not None else own
-        if span_or_none is None:
-            raise survey.error(
-                ("x",) if survey.x is not None else ("count",),
-                "no frame length for the bending shape: give --length L or --machine FILE (or `length` in the file)",
-            )
-        start, span = 0.0, float(span_or_none)
-        x_ref, x_ref_is = 0.5 * span, "midpoint"
-
-        def shape_at(x: np.ndarray) -> np.ndarray:
-            return fit.uniform_free_free_mode(np.asarray(x, dtype=float) - start, span)
-
-        shape = f"uniform free-free beam, L = {span:g} m (beta = {fit.BETA1}, sigma = {fit.SIGMA1})"
-    pts = points_on_frame(survey, start, span)
+    frame = _machine_frame(survey, machine, machine_file) if machine is not None else _uniform_frame(survey, length)
+    pts = points_on_frame(survey, frame.start, frame.span)
     if pts.x.size < MIN_POINTS:
         raise survey.error(
             ("value",),
             f"{pts.x.size} measured points; the split needs at least {MIN_POINTS} (3 amplitudes and one more to judge the fit)",
         )
-    g = shape_at(np.clip(pts.x, start, start + span))
-    xr = pts.x - x_ref
-    changes: tuple[int, ...] = ()
+    g = frame.shape_at(np.clip(pts.x, frame.start, frame.start + frame.span))
+    xr = pts.x - frame.x_ref
     try:
-        if pts.phase is not None:
-            y = pts.value * np.exp(1j * np.deg2rad(pts.phase))
-            mode, note = "phase", "phases given: complex fit; amplitudes as magnitude and phase"
-        elif np.any(pts.value < 0):
-            y = pts.value.astype(float)
-            mode, note = "signed", "signed values given: fitted as they are (in phase, no sign search)"
-        else:
-            signs = fit.sign_by_continuity(g, xr, pts.value)
-            y, changes, mode = signs.signs * pts.value, signs.changes, "magnitudes"
-            where = ", ".join(f"{pts.label[i - 1]}-{pts.label[i]}" for i in changes)
-            note = f"{IN_PHASE_NOTE} ({f'sign changes between points {where}' if changes else 'no sign change found'})"
-        result = fit.fit_shape(g, xr, y)
+        signed = _signed(pts, g, xr)
+        result = fit.fit_shape(g, xr, signed.y)
     except ValueError as exc:
         raise ModelError(
             f"cannot split the shape: {exc}", file=file, key="x" if survey.x is not None else "count"
         ) from None
-    correlation, why = (None, None)
-    if machine is not None and bm is not None:
-        correlation, why = _correlate(survey, machine, bm, pts, xr, g)
+    correlation_, why = _correlate(survey, machine, pts) if machine is not None else (None, None)
     return Decomposition(
         file=file,
         survey=survey,
         points=pts,
-        shape=shape,
+        shape=frame.shape,
         machine=machine.machine.name if machine is not None else None,
         machine_file=machine_file,
-        start=start,
-        length=span,
-        x_ref=x_ref,
-        x_ref_is=x_ref_is,
+        start=frame.start,
+        length=frame.span,
+        x_ref=frame.x_ref,
+        x_ref_is=frame.x_ref_is,
         g=g,
-        y=y,
-        mode=mode,
-        sign_changes=changes,
-        note=note,
+        y=signed.y,
+        mode=signed.mode,
+        sign_changes=signed.changes,
+        note=signed.note,
         result=result,
-        shape_at=shape_at,
-        correlation=correlation,
+        shape_at=frame.shape_at,
+        correlation=correlation_,
         correlation_note=why,
     )
 
 
-def model_response(machine: Machine, bm: BendingMode, frequency: float) -> np.ndarray:
-    """Complex 0-peak amplitudes (A_φ [m], A_y [m], A_α [rad]) of the 3-DOF model at ``frequency`` [Hz].
-
-    As ``dgvib check`` computes them at the rotor speed (eq. 26 with hysteretic
-    mounts): the unbalance U is the file's (or the ISO 21940-11 grade's at the
-    rotor speed) and F0 = U·ω² at the given frequency.
-
-    Raises
-    ------
-    ModelError
-        For an undamped resonance at ``frequency``.
-    """
-    from dgvib.physics import modal, response
-
-    mounts, rotor = machine.mounts, machine.rotor
-    x_c = bm.model.centre_of_mass
-    x_mount = np.array([m.x for m in mounts])
-    c_mount = np.array([float(m.stiffness or 0.0) * m.count for m in mounts])
-    eta = np.array([m.loss_factor for m in mounts])
-    g_mount = bm.at(x_mount)
-    g_xf = float(bm.at([rotor.x])[0])
-    if rotor.unbalance is not None:
-        unbalance = float(rotor.unbalance)
-    else:
-        omega_rotor = float(response.circular_frequency(rotor.speed))
-        unbalance = float(
-            response.grade_unbalance(float(rotor.mass or 0.0), float(rotor.balance_grade or 0.0) * 1e-3, omega_rotor)
-        )
-    omega = 2.0 * np.pi * frequency
-    f0 = float(response.unbalance_force(unbalance, omega))
-    s0, sx, sk, sg2, s2, s3 = modal.mount_sums(response.complex_stiffness(c_mount, eta), x_mount - x_c, g_mount)
-    kr, mr = modal.reduced_matrices(bm.M, bm.m, bm.J, bm.C + sg2, s2, s3, s0, sx, sk)
-    try:
-        return response.forced_amplitudes(kr, mr, omega, response.unbalance_load(f0, g_xf, rotor.x - x_c))
-    except np.linalg.LinAlgError:
-        raise ModelError(
-            f"undamped resonance at {frequency:g} Hz: give the mounts a loss_factor", key="mounts"
-        ) from None
-
-
-def _correlate(
-    survey: Survey, machine: Machine, bm: BendingMode, pts: Points, xr: np.ndarray, g: np.ndarray
-) -> tuple[Correlation | None, str | None]:
+def _correlate(survey: Survey, machine: Machine, pts: Points) -> tuple[Correlation | None, str | None]:
+    """The model's forced response against the measurement, or why there is none."""
     if any(m.stiffness is None for m in machine.mounts):
         return None, "no model correlation: some mounts have no stiffness (choose them with `dgvib select --write`)"
-    frequency, source = (
-        (float(survey.frequency), "survey")
-        if survey.frequency is not None
-        else (machine.rotor.speed / 60.0, "rotor speed")
-    )
-    factor = survey.displacement_factor(frequency)
-    if factor is None:  # not reached: the frequency is always known here
-        return None, "no model correlation: the survey's quantity needs a frequency"
     try:
-        with np.errstate(all="ignore"):
-            amp = model_response(machine, bm, frequency) / factor
+        shape = correlation.model_shape(machine, survey, pts.x)
+        fit_ = correlation.agreement(pts, shape.values)
     except ModelError as exc:
         return None, f"no model correlation: {exc.message}"
-    model = g * amp[0] + amp[1] + xr * amp[2]
-    if pts.phase is not None:
-        measured = pts.value * np.exp(1j * np.deg2rad(pts.phase))
-        compared, mod = "complex", model
-    else:
-        measured, compared, mod = np.abs(pts.value), "magnitudes", np.abs(model)
-    if not (np.all(np.isfinite(mod)) and np.any(mod != 0)):
-        return None, "no model correlation: the model predicts no motion at the measured points"
+    n = shape.amplitudes.size - 2  # bending modes: the paper's three are φ_1, y_c, α
     return Correlation(
-        frequency=frequency,
-        frequency_from=source,
-        compared=compared,
-        model_amplitudes=amp,
-        model=model,
-        scale=fit.scale_factor(measured, mod),
-        mac=fit.modal_assurance(measured, mod),
-        error=np.abs(measured) - np.abs(model),
+        frequency=shape.frequency,
+        frequency_from=shape.frequency_from,
+        compared=fit_.how,
+        model_amplitudes=shape.amplitudes[[0, n, n + 1]],
+        model=shape.values,
+        scale=fit_.scale,
+        mac=fit_.mac,
+        error=np.abs(correlation.compared(pts, shape.values)[0]) - np.abs(shape.values),
     ), None

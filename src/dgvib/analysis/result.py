@@ -9,11 +9,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 from typing import Any, Literal
 
+from dgvib.io.machine import ROTOR as ROTOR  # re-exported for the renderers
+from dgvib.model.mounted import Modal
+
 Status = Literal["pass", "fail"]
 CheckStatus = Literal["pass", "fail", "waived"]
 FORMAT_VERSION = 1
-#: Name of the rotor-unbalance excitation (1× shaft speed) in checks.
-ROTOR = "rotor 1×"
 
 
 @dataclass(frozen=True)
@@ -31,29 +32,6 @@ class Frequencies:
     coupled: tuple[float, ...]
     full_fe: tuple[float, ...]
     next_full_fe: float
-
-
-@dataclass(frozen=True)
-class Modal:
-    """The paper's constants (eq. 5, 8, 21, 25), centre-of-mass coordinates, SI units.
-
-    M [kg], m [kg], J [kg·m²], C [N/m], C0 [N/m], Cx [N], K [N·m], C1 [N/m],
-    C2 [N/m], C3 [N], m1 [kg], m2 [kg·m] (both round-off small), g_xf [-].
-    """
-
-    M: float
-    m: float
-    J: float
-    C: float
-    C0: float
-    Cx: float
-    K: float
-    C1: float
-    C2: float
-    C3: float
-    m1: float
-    m2: float
-    g_xf: float
 
 
 @dataclass(frozen=True)

@@ -2,7 +2,7 @@
 
 Orchestration over :mod:`dgvib.model.mounted` (no I/O, no rendering): every harmonic
 load is solved at every speed; values combine over harmonics as overall r.m.s.
-(:func:`dgvib.model.mounted.overall_rms`). Rendered by :mod:`dgvib.report.runup_tables`,
+(:func:`dgvib.physics.response.overall_rms`). Rendered by :mod:`dgvib.report.runup_tables`,
 drawn by :mod:`dgvib.plot.figures`.
 """
 
@@ -18,7 +18,7 @@ from dgvib.io.locate import line_of
 from dgvib.io.machine import Machine
 from dgvib.model import mounted
 from dgvib.model.mounted import MountedSet, mounted_set
-from dgvib.physics import frame
+from dgvib.physics import frame, response
 
 FloatArray = NDArray[np.float64]
 
@@ -152,25 +152,13 @@ def _solve(ms: MountedSet, rpm: FloatArray, x: FloatArray) -> _Solved:
         freqs.append(h.frequency_at(rpm))
         y.append(ms.deflection(a, x))
         fm.append(ms.mount_forces(a))
-        hull.append(ms.hull_force(a))
+        hull.append(ms.hull_force_phasor(a))
         exc.append(h.load_at(rpm, ms.rated_rpm) if h.kind != "moment" else np.zeros(rpm.shape))
     f = np.stack(freqs)  # (H, k)
     y_all, fm_all, hull_all, exc_all = np.stack(y), np.stack(fm), np.stack(hull), np.stack(exc)
-    # Harmonics of one order coincide at every speed and add in magnitude (phases
-    # unknown, as in mounted.overall_rms); a fixed frequency meets an order at one
-    # speed only, where treating the two as distinct changes nothing visible.
-    keys = [("order", h.order) if h.order is not None else ("fixed", h.frequency) for h in ms.harmonics]
-    distinct = list(dict.fromkeys(keys))
-    which = np.array([distinct.index(k) for k in keys])
-    f_group = np.stack([f[keys.index(k)] for k in distinct])  # (G, k)
-
+    # One rule with `dgvib check`: loads at one frequency at a speed add in magnitude there.
     def rms(values: NDArray[np.generic], derivative: int = 0) -> FloatArray:
-        a = np.abs(values)
-        summed = np.zeros((len(distinct), *a.shape[1:]))
-        np.add.at(summed, which, a)
-        scale = (2.0 * np.pi * f_group) ** derivative
-        summed *= scale.reshape(*scale.shape, *([1] * (a.ndim - 2)))
-        return np.asarray(np.sqrt(np.sum(summed * summed, axis=0) / 2.0), dtype=float)
+        return response.overall_rms(values, f, derivative)
 
     return _Solved(
         displacement=rms(y_all),

@@ -26,9 +26,11 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
-from dgvib.analysis.result import ROTOR
 from dgvib.io.units import KINDS, convert
 from dgvib.physics.criteria import DEFAULT_ISOLATION_RATIO, DEFAULT_LEVEL_DIFFERENCE, DEFAULT_SEPARATION, RULES_BY_CODE
+
+#: Name of the rotor-unbalance excitation (1× shaft speed) in checks and messages.
+ROTOR = "rotor 1×"
 
 #: Longest array accepted (stations, sections, mounts, masses): far above any
 #: real frame, low enough that a runaway generated file is refused quickly.

@@ -21,11 +21,11 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from dgvib.analysis.result import ROTOR
 from dgvib.errors import InputError, ModelError
 from dgvib.io.locate import line_of
-from dgvib.io.machine import Machine
+from dgvib.io.machine import ROTOR, Machine
 from dgvib.physics import frame, modal, reduced, response
+from dgvib.standards import iso21940
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
@@ -173,32 +173,36 @@ class Harmonic:
         return np.full(n.shape, self.amplitude)
 
 
-def rotor_harmonic(machine: Machine) -> tuple[Harmonic, str]:
-    """The rotor unbalance as a harmonic, and how its unbalance was obtained (for the report)."""
+def rotor_unbalance(machine: Machine) -> tuple[float, str]:
+    """The rotor's unbalance U [kg·m] and how it was obtained (for the report).
+
+    The file's ``unbalance``, or the ISO 21940-11 permissible unbalance of the
+    rotor ``mass`` at its grade (the default grade for the speed when none is given).
+    Every command takes the unbalance from here.
+    """
     rotor = machine.rotor
     if rotor.unbalance is not None:
-        unbalance = rotor.unbalance
-        basis = f"unbalance U = {rotor.unbalance:g} kg·m (given)"
-    else:
-        omega = float(response.circular_frequency(rotor.speed))
-        grade = (
-            float(rotor.balance_grade)
-            if rotor.balance_grade is not None
-            else response.default_balance_grade(rotor.speed)
-        )
-        unbalance = float(response.grade_unbalance(float(rotor.mass or 0.0), grade * 1e-3, omega))
-        given = (
-            ""
-            if rotor.balance_grade is not None
-            else " (assumed: no balance_grade given; ISO 21940-11 default for generators at this speed)"
-        )
-        basis = f"ISO 21940-11 G {grade:g}{given} on a {rotor.mass:g} kg rotor at {rotor.speed:g} rpm: U = {unbalance:.4g} kg·m"
-    return Harmonic(ROTOR, "unbalance", unbalance, rotor.x, 1.0, None, "unbalance"), basis
+        return float(rotor.unbalance), f"unbalance U = {rotor.unbalance:g} kg·m (given)"
+    omega = float(response.circular_frequency(rotor.speed))
+    assumed = rotor.balance_grade is None
+    grade = iso21940.default_balance_grade(rotor.speed) if assumed else float(rotor.balance_grade or 0.0)
+    unbalance = float(iso21940.permissible_unbalance(float(rotor.mass or 0.0), grade * 1e-3, omega))
+    given = (
+        " (assumed: no balance_grade given; ISO 21940-11 default for generators at this speed)" if assumed else ""
+    )
+    basis = f"ISO 21940-11 G {grade:g}{given} on a {rotor.mass:g} kg rotor at {rotor.speed:g} rpm: U = {unbalance:.4g} kg·m"
+    return unbalance, basis
+
+
+def rotor_harmonic(machine: Machine) -> Harmonic:
+    """The rotor unbalance as a harmonic load: F0 = U·ω² at the shaft speed, at ``[rotor] x``."""
+    unbalance, _ = rotor_unbalance(machine)
+    return Harmonic(ROTOR, "unbalance", unbalance, machine.rotor.x, 1.0, None, "unbalance")
 
 
 def harmonics(machine: Machine) -> tuple[Harmonic, ...]:
     """Every harmonic load: the rotor unbalance first, then the loaded ``[[excitations]]`` in file order."""
-    out = [rotor_harmonic(machine)[0]]
+    out = [rotor_harmonic(machine)]
     for i, e in enumerate(machine.excitations):
         if not e.loaded:
             continue
@@ -293,9 +297,34 @@ class MountedSet:
         """Dynamic force in ONE mount of each entry, C_i(1 + iη_i)·y(x_i); shape (..., mounts). [N]"""
         return self.mount_stiffness * self.deflection(amplitudes, self.mount_x)
 
-    def hull_force(self, amplitudes: ArrayLike) -> ComplexArray:
-        """Net vertical force into the hull, Σ count_i·C_i(1 + iη_i)·y(x_i). [N]"""
+    def hull_force_phasor(self, amplitudes: ArrayLike) -> ComplexArray:
+        """Complex net vertical force into the seating, Σ count_i·C_i(1 + iη_i)·y(x_i). [N]"""
         return np.asarray(self.mount_forces(amplitudes) @ self.counts)
+
+    def net_hull_force(self, amplitudes: ArrayLike) -> FloatArray:
+        """Net force into the seating, |Σ count_i·C_i(1 + iη_i)·y(x_i)| over every physical mount. [N]
+
+        What the hull feels as a whole: mounts moving in opposite phase cancel here.
+        """
+        return np.asarray(np.abs(self.hull_force_phasor(amplitudes)), dtype=float)
+
+    def mount_force_sum(self, amplitudes: ArrayLike) -> FloatArray:
+        """Sum of mount force amplitudes, Σ count_i·|C_i(1 + iη_i)·y(x_i)| over every physical mount. [N]
+
+        The conservative figure for structure-borne noise: each mount excites
+        its own seating, and no phase cancellation is counted.
+        """
+        return np.asarray(np.abs(self.mount_forces(amplitudes)) @ self.counts, dtype=float)
+
+    @cached_property
+    def frame_points(self) -> FloatArray:
+        """Where "largest along the frame" looks: FE nodes and points inside each element. [m]"""
+        return frame_points(self.modes.model.nodes)
+
+    @property
+    def rotor(self) -> Harmonic:
+        """The rotor unbalance (always the first harmonic)."""
+        return self.harmonics[0]
 
 
 def mounted_set(machine: Machine, elements: int = frame.DEFAULT_ELEMENTS, bending: int | None = None) -> MountedSet:
@@ -333,6 +362,86 @@ def mounted_set(machine: Machine, elements: int = frame.DEFAULT_ELEMENTS, bendin
     )
 
 
+@dataclass(frozen=True)
+class Modal:
+    """The paper's constants (eq. 5, 8, 21, 25), centre-of-mass coordinates, SI units.
+
+    M [kg], m [kg], J [kg·m²], C [N/m], C0 [N/m], Cx [N], K [N·m], C1 [N/m],
+    C2 [N/m], C3 [N], m1 [kg], m2 [kg·m] (both round-off small), g_xf [-].
+    """
+
+    M: float
+    m: float
+    J: float
+    C: float
+    C0: float
+    Cx: float
+    K: float
+    C1: float
+    C2: float
+    C3: float
+    m1: float
+    m2: float
+    g_xf: float
+
+
+
+@dataclass(frozen=True)
+class PaperModel:
+    """The paper's partial systems and 3-DOF model, from the first bending mode (eq. 18–25).
+
+    constants: M, m, J, C, C0, Cx, K, C1, C2, C3, m1, m2, g_xf (SI, centre of
+    mass coordinates); free_bending p_c, mounted_bending p, rigid (p_T1, p_T2)
+    and coupled (the 3-DOF model's three): [rad/s].
+    """
+
+    constants: Modal
+    free_bending: float
+    mounted_bending: float
+    rigid: tuple[float, float]
+    coupled: FloatArray
+
+
+def paper_model(ms: MountedSet, x_f: float) -> PaperModel:
+    """The paper's model of a mounted set with the unbalance at ``x_f`` (file coordinates) [m].
+
+    Raises
+    ------
+    ModelError
+        When the mounts give no pitch stiffness (C0·K − Cx² ≈ 0), or the 3-DOF
+        stiffness is not positive definite.
+    """
+    bm = ms.modes
+    g_mount = bm.at(ms.mount_x)[:, 0]
+    c0, cx, k, cg2, c2, c3 = (
+        float(v) for v in modal.mount_sums(ms.mount_stiffness.real * ms.counts, ms.mount_x - ms.centre_of_mass, g_mount)
+    )
+    if not c0 * k - cx * cx > 1e-12 * c0 * k:
+        raise ModelError(
+            "the mounts give no pitch stiffness (C0·K − Cx² ≈ 0): place mounts at two or more positions", key="mounts"
+        )
+    big_m, big_c = float(bm.M[0]), float(bm.C[0])
+    c1 = big_c + cg2
+    g_xf = float(bm.at([x_f])[0, 0])
+    constants = Modal(big_m, bm.m, bm.J, big_c, c0, cx, k, c1, c2, c3, float(bm.m1[0]), float(bm.m2[0]), g_xf)
+    p_t = modal.rigid_body_frequencies(bm.m, bm.J, c0, cx, k)
+    # The 3-DOF model is the (φ_1, y_c, α) block of the N-mode one (modes are mass-orthogonal).
+    first = [0, bm.count, bm.count + 1]
+    try:
+        coupled, _ = reduced.natural_frequencies(ms.kr_undamped[np.ix_(first, first)], ms.mr[np.ix_(first, first)])
+    except np.linalg.LinAlgError:
+        raise ModelError(
+            "the reduced stiffness matrix is not positive definite: the mounts do not hold the frame", key="mounts"
+        ) from None
+    return PaperModel(
+        constants=constants,
+        free_bending=float(modal.free_bending_frequency(big_c, big_m)),
+        mounted_bending=float(modal.mounted_bending_frequency(c1, big_m)),
+        rigid=(float(p_t[0]), float(p_t[1])),
+        coupled=np.asarray(coupled, dtype=float),
+    )
+
+
 def frame_points(nodes: FloatArray, per_element: int = 4) -> FloatArray:
     """The FE nodes and ``per_element − 1`` points inside each element: where "largest along the frame" looks. [m]"""
     s = np.linspace(0.0, 1.0, per_element + 1)[:-1]
@@ -350,28 +459,61 @@ def locations(machine: Machine) -> tuple[tuple[str, float], ...]:
     )
 
 
-def overall_rms(amplitudes: ArrayLike, frequencies_hz: ArrayLike, derivative: int = 0) -> FloatArray:
-    """Overall r.m.s. over harmonics of 0-peak amplitudes, or of their velocity or acceleration.
+@dataclass(frozen=True)
+class Excitation:
+    """An excitation frequency to keep clear of. [Hz]"""
 
-    Harmonics at one frequency are added in magnitude first: their phases are
-    not known, so this is the worst case. Distinct frequencies then combine as
-    sqrt(Σ A²/2) (:func:`dgvib.standards.iso8528.overall_rms`, which this
-    extends to coinciding and zero frequencies: a sweep starts at standstill).
+    name: str
+    frequency: float
 
-    Parameters
-    ----------
-    amplitudes : array_like, shape (harmonics, ...)
-        Complex or real 0-peak displacement amplitudes. [m]
-    frequencies_hz : array_like, shape (harmonics,)
-        Frequency of each harmonic (positive). [Hz]
-    derivative : int
-        0 displacement [m], 1 velocity [m/s], 2 acceleration [m/s²].
+
+def excitations(machine: Machine) -> list[Excitation]:
+    """The rotor excitation (1× shaft speed) first, then the file's further excitations.
+
+    An excitation at the frequency of an earlier one (a 1st-order couple at the
+    rotor's) is left out: its checks would repeat the earlier one's.
     """
-    a = np.abs(np.asarray(amplitudes))
-    f = np.asarray(frequencies_hz, dtype=float)
-    _, first, which = np.unique(np.round(f, 9), return_index=True, return_inverse=True)
-    summed = np.zeros((first.size, *a.shape[1:]))
-    np.add.at(summed, which, a)
-    scale = (2.0 * np.pi * f[first]) ** derivative
-    summed *= scale.reshape(-1, *([1] * (a.ndim - 1)))
-    return np.asarray(np.sqrt(np.sum(summed * summed, axis=0) / 2.0), dtype=float)
+    shaft = machine.rotor.speed / 60.0
+    out = [Excitation(ROTOR, shaft)]
+    for e in machine.excitations:
+        f = e.order * shaft if e.order is not None else float(e.frequency or 0.0)
+        if all(abs(f - o.frequency) > 1e-9 * f for o in out):
+            out.append(Excitation(e.name, f))
+    return out
+
+
+@dataclass(frozen=True)
+class BendingMode:
+    """The frame's first free–free bending mode and the paper's mass-side constants.
+
+    g is the DOF-space shape (max|g| = 1 at the nodes, g > 0 at the first
+    station); M [kg], C [N/m], m [kg], J [kg·m²] about the centre of mass;
+    m1 [kg], m2 [kg·m] round-off small (eq. 12).
+    """
+
+    model: frame.FrameModel
+    g: np.ndarray
+    M: float
+    C: float
+    m: float
+    J: float
+    m1: float
+    m2: float
+
+    def at(self, x: np.ndarray | list[float]) -> np.ndarray:
+        """g at positions x (file coordinates). [-]"""
+        return self.model.rows(x) @ self.g
+
+
+def bending_mode(
+    machine: Machine, points: list[float] | np.ndarray, elements: int = frame.DEFAULT_ELEMENTS
+) -> BendingMode:
+    """FE of the machine's frame with nodes at ``points`` (mounts, force), and its first bending mode.
+
+    Depends on the frame only (not on the mounts' stiffness), so `dgvib select`
+    computes it once for a whole design space.
+    """
+    bm = bending_modes(machine, points, 1, elements)
+    return BendingMode(
+        bm.model, bm.g[:, 0], float(bm.M[0]), float(bm.C[0]), bm.m, bm.J, float(bm.m1[0]), float(bm.m2[0])
+    )

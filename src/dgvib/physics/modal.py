@@ -127,58 +127,6 @@ def rigid_body_frequencies(
     return np.sqrt(lower), np.sqrt(upper)
 
 
-def reduced_matrices(
-    modal_mass: ArrayLike,
-    mass: ArrayLike,
-    inertia: ArrayLike,
-    c1: ArrayLike,
-    c2: ArrayLike,
-    c3: ArrayLike,
-    c0: ArrayLike,
-    cx: ArrayLike,
-    k: ArrayLike,
-) -> tuple[NDArray[np.generic], FloatArray]:
-    """Stiffness and mass matrices of the 3-DOF model (φ, y_c, α), eq. (24).
-
-    Returns
-    -------
-    (K_r, M_r) : ndarray, shape (..., 3, 3)
-        K_r = [[C1, C2, C3], [C2, C0, Cx], [C3, Cx, K]] (complex when the
-        stiffnesses are); M_r = diag(M, m, J) since m1 = m2 = m3 = 0.
-    """
-    rows = [[c1, c2, c3], [c2, c0, cx], [c3, cx, k]]
-    kr = np.stack([np.stack(np.broadcast_arrays(*r), axis=-1) for r in rows], axis=-2)
-    d = np.stack(np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (modal_mass, mass, inertia))), axis=-1)
-    mr = d[..., :, None] * np.eye(3)
-    return kr, mr
-
-
-def coupled_modes(kr: ArrayLike, mr: ArrayLike) -> tuple[FloatArray, FloatArray]:
-    """Natural frequencies and modes of the coupled 3-DOF model, K_r·a = p²·M_r·a.
-
-    Parameters
-    ----------
-    kr : array_like, shape (..., 3, 3)
-        Real (undamped) reduced stiffness.
-    mr : array_like, shape (..., 3, 3)
-        Diagonal reduced mass.
-
-    Returns
-    -------
-    p : ndarray, shape (..., 3)
-        Ascending frequencies. [rad/s]
-    modes : ndarray, shape (..., 3, 3)
-        Columns are mass-normalised mode vectors (A_φ, A_y, A_α).
-    """
-    kr = np.asarray(kr, dtype=float)
-    d = 1.0 / np.sqrt(np.diagonal(np.asarray(mr, dtype=float), axis1=-2, axis2=-1))
-    scaled = d[..., :, None] * kr * d[..., None, :]
-    lam, v = np.linalg.eigh(scaled)
-    if np.any(lam <= 0):
-        raise np.linalg.LinAlgError("reduced stiffness is not positive definite")
-    return np.sqrt(lam), d[..., :, None] * v
-
-
 def kinetic_energy_shares(modes: ArrayLike, mr: ArrayLike) -> FloatArray:
     """Share of each coordinate (φ, y_c, α) in each mode's kinetic energy.
 

@@ -1,6 +1,7 @@
-"""Forced response to the rotor unbalance (physics.md §4, paper eq. 23–26).
+"""Forced response: unbalance force, hysteretic stiffness, overall r.m.s. of harmonics (paper eq. 23–26).
 
-Amplitudes are complex and 0-peak: y(x, t) = Re(y(x)·e^{iωt}).
+Amplitudes are complex and 0-peak: y(x, t) = Re(y(x)·e^{iωt}). The reduced
+model's harmonic solve is :func:`dgvib.physics.reduced.harmonic_amplitudes`.
 """
 
 from __future__ import annotations
@@ -36,116 +37,9 @@ def unbalance_force(unbalance: ArrayLike, omega: ArrayLike) -> FloatArray:
     return np.asarray(unbalance, dtype=float) * w * w
 
 
-def grade_unbalance(rotor_mass: ArrayLike, balance_grade: ArrayLike, omega: ArrayLike) -> FloatArray:
-    """Permissible residual unbalance of ISO 21940-11: U = m_r·G/ω.
-
-    Parameters
-    ----------
-    rotor_mass : array_like
-        Rotor mass m_r. [kg]
-    balance_grade : array_like
-        Balance quality grade G as a speed. [m/s] (G 6.3 = 6.3e-3 m/s)
-    omega : array_like
-        Maximum service speed. [rad/s]
-
-    Returns
-    -------
-    ndarray
-        U. [kg·m]
-
-    References
-    ----------
-    .. [1] ISO 21940-11:2016, e_per = G/Ω, U_per = m·e_per (standards.md).
-    """
-    return np.asarray(rotor_mass, dtype=float) * np.asarray(balance_grade, dtype=float) / np.asarray(omega, dtype=float)
-
-
-def default_balance_grade(speed_rpm: float) -> float:
-    """ISO 21940-11 balance grade of an electric machine rotor when none is given. [mm/s]
-
-    G 6.3 for maximum rated speeds up to 950 r/min, G 2.5 above (generators with
-    shaft height >= 80 mm; standards.md).
-    """
-    return 6.3 if speed_rpm <= 950.0 else 2.5
-
-
 def complex_stiffness(stiffness: ArrayLike, loss_factor: ArrayLike) -> ComplexArray:
     """Hysteretic mount stiffness C(1 + iη). [N/m]"""
     return np.asarray(stiffness, dtype=float) * (1.0 + 1j * np.asarray(loss_factor, dtype=float))
-
-
-def forced_amplitudes(kr: ArrayLike, mr: ArrayLike, omega: float, load: ArrayLike) -> ComplexArray:
-    """Solve (K_r − ω²·M_r)·A = Q for the amplitudes (A_φ, A_y, A_α), eq. (26).
-
-    Parameters
-    ----------
-    kr : array_like, shape (..., 3, 3)
-        Reduced stiffness, complex with mount damping.
-    mr : array_like, shape (..., 3, 3)
-        Reduced mass diag(M, m, J).
-    omega : float
-        Excitation frequency. [rad/s]
-    load : array_like, shape (..., 3)
-        Generalised force Q, e.g. :func:`unbalance_load`.
-
-    Returns
-    -------
-    ndarray, shape (..., 3)
-        Complex 0-peak amplitudes: A_φ [m], A_y [m], A_α [rad].
-
-    Raises
-    ------
-    numpy.linalg.LinAlgError
-        At an undamped resonance (singular dynamic stiffness).
-    """
-    dyn = np.asarray(kr) - omega * omega * np.asarray(mr)
-    q = np.asarray(load, dtype=complex)
-    a = np.linalg.solve(dyn, q[..., None])[..., 0]
-    # A singular dynamic stiffness in floating point gives huge, not infinite,
-    # amplitudes; refuse them rather than print noise.
-    scale = np.linalg.norm(dyn, axis=(-2, -1)) * np.linalg.norm(a, axis=-1)
-    if np.any(~np.isfinite(a)) or np.any(scale > 1e13 * np.linalg.norm(q, axis=-1)):
-        raise np.linalg.LinAlgError("undamped resonance: dynamic stiffness is singular")
-    return a
-
-
-def unbalance_load(force: ArrayLike, g_xf: ArrayLike, x_f: ArrayLike) -> FloatArray:
-    """Generalised forces of a vertical force F0 at x_f: F0·(g(x_f), 1, x_f).
-
-    Parameters
-    ----------
-    force : array_like
-        F0. [N]
-    g_xf : array_like
-        Bending shape at the force. [-]
-    x_f : array_like
-        Force position from the centre of mass. [m]
-    """
-    f = np.asarray(force, dtype=float)
-    return np.stack(
-        np.broadcast_arrays(f * np.asarray(g_xf, dtype=float), f, f * np.asarray(x_f, dtype=float)), axis=-1
-    )
-
-
-def deflection(amplitudes: ArrayLike, g: ArrayLike, x: ArrayLike) -> ComplexArray:
-    """Complex deflection y(x) = g(x)·A_φ + A_y + x·A_α, eq. (2).
-
-    Parameters
-    ----------
-    amplitudes : array_like, shape (..., 3)
-        (A_φ, A_y, A_α).
-    g : array_like, shape (..., n)
-        Bending shape at the points. [-]
-    x : array_like, shape (..., n)
-        Points from the centre of mass. [m]
-
-    Returns
-    -------
-    ndarray, shape (..., n)
-        Complex 0-peak deflection. [m]
-    """
-    a = np.asarray(amplitudes)
-    return a[..., 0:1] * np.asarray(g) + a[..., 1:2] + a[..., 2:3] * np.asarray(x)
 
 
 def solve_symmetric_3x3(
@@ -181,3 +75,48 @@ def solve_symmetric_3x3(
     x2 = (c12 * r[..., 0] + c22 * r[..., 1] + c23 * r[..., 2]) / det
     x3 = (c13 * r[..., 0] + c23 * r[..., 1] + c33 * r[..., 2]) / det
     return np.stack([x1, x2, x3], axis=-1)
+
+
+#: Relative difference below which two harmonics count as one frequency.
+SAME_FREQUENCY = 1e-9
+
+
+def overall_rms(amplitudes: ArrayLike, frequencies_hz: ArrayLike, derivative: int = 0) -> FloatArray:
+    """Overall r.m.s. of harmonics given as 0-peak amplitudes, or of their velocity or acceleration.
+
+    The one rule for combining harmonics (docs/model.md §4): harmonics whose
+    frequencies agree (to 1e-9 relative) at a point are added in magnitude
+    first, since their phases are not known (the worst case); the sums at
+    distinct frequencies are uncorrelated over a common period and combine as
+    sqrt(Σ (ω^d·A)² / 2). With ``frequencies_hz`` of shape (H, k) the grouping
+    is made at each of the k points separately (a fixed-frequency load meets an
+    engine order at one shaft speed only).
+
+    Parameters
+    ----------
+    amplitudes : array_like, shape (H, ...) or (H, k, ...)
+        Complex or real 0-peak amplitudes, axis 0 over harmonics.
+    frequencies_hz : array_like, shape (H,) or (H, k)
+        Frequency of each harmonic (at each of k points). [Hz] ≥ 0
+    derivative : int
+        0 the amplitudes themselves, 1 velocity (× ω), 2 acceleration (× ω²).
+
+    Returns
+    -------
+    ndarray, shape (...) or (k, ...)
+        In the unit of the amplitudes (times s⁻ᵈ).
+    """
+    a = np.abs(np.asarray(amplitudes))
+    f = np.asarray(frequencies_hz, dtype=float)
+    flat = f.ndim == 1
+    if flat:
+        f, a = f[:, None], a[:, None]
+    # first[h, k]: the lowest-numbered harmonic at the frequency of harmonic h.
+    scale = np.maximum(np.abs(f[:, None, :]), np.abs(f[None, :, :]))
+    same = np.abs(f[:, None, :] - f[None, :, :]) <= SAME_FREQUENCY * scale
+    first = np.argmax(same, axis=0)
+    group = first[None, :, :] == np.arange(f.shape[0])[:, None, None]  # (j, h, k)
+    summed = np.einsum("jhk,hk...->jk...", group.astype(float), a)
+    summed *= ((2.0 * np.pi * f) ** derivative).reshape(*f.shape, *([1] * (a.ndim - 2)))
+    out = np.sqrt(np.sum(summed * summed, axis=0) / 2.0)
+    return np.asarray(out[0] if flat else out, dtype=float)
