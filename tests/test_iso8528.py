@@ -1,9 +1,11 @@
 """ISO 8528-9 limit table, row selection at band boundaries, r.m.s. and unit conversions.
 
-Expected limits come from the table text of standards.md, "ISO 8528-9" (ISO 8528-9 as
+Expected limits come from the repository's own ``docs/standards.md`` §1.1 (ISO 8528-9 as
 reproduced in Lloyd's Register, *Ship Vibration and Noise Guidance Notes*, ch. 7,
-Table 7.5.1), copied verbatim into ``TABLE_TEXT`` below and parsed here, not from the
-module's output. Where standards.md is available, the copy is checked against it.
+Table 7.5.1): its markdown table is parsed here, and the code's table is checked
+against it cell by cell, never against the module's own output. The remaining tests
+(band boundaries, missing rows, r.m.s., conversions, verdicts) are independent of the
+page and pin figures from it by hand.
 """
 
 from __future__ import annotations
@@ -28,19 +30,40 @@ from dgvib.standards.iso8528 import (
     velocity_from_displacement,
 )
 
-STANDARDS = Path("/work/shared/standards.md")
+#: The page that documents the table, in this repository (not an outside copy).
+STANDARDS = Path(__file__).resolve().parent.parent / "docs" / "standards.md"
 
-# Verbatim from standards.md, "ISO 8528-9" (Lloyd's Register, Table 7.5.1 reproduction).
-TABLE_TEXT = """\
-| 2000–3600 | > 40 | – / 0.64 / 0.8 (by agreement) | – / 40 / 50 (by agreement) | – / 25 / 31 (by agreement) |
-| 2000–3600 | ≤ 40 | – / 0.8 / 0.95 | – / 50 / 60 | – / 31 / 38 |
-| 1300 ≤ n < 2000 | > 200 | 0.72 / 0.32 / 0.45 | 45 / 20 / 28 | 28 / 13 / 18 |
-| 1300 ≤ n < 2000 | 100–200 | 0.72 / 0.4 / 0.48 | 45 / 25 / 30 | 28 / 16 / 19 |
-| 1300 ≤ n < 2000 | 40–100 | – / 0.4 / 0.48 | – / 25 / 30 | – / 16 / 19 |
-| 720 < n < 1300 | > 1000 | (see note) / 0.29 / 0.35 | (see note) / 18 / 22 | (see note) / 11 / 14 |
-| 720 < n < 1300 | 200–1000 | 0.72 / 0.32 / 0.39 | 45 / 20 / 24 | 28 / 13 / 15 |
-| ≤ 720 | > 1000 | 0.72 / 0.24 / 0.32 | 45 / 15 / 20 | 28 / 9.5 / 13 |
-"""
+#: Column headings of the table in docs/standards.md §1.1, in order.
+HEADER = (
+    "speed n (r/min)",
+    "rated power P (kW)",
+    "displacement E / G1 / G2 (mm)",
+    "velocity E / G1 / G2 (mm/s)",
+    "acceleration E / G1 / G2 (m/s²)",
+)
+
+
+def _cells(line: str) -> list[str]:
+    return [c.strip() for c in line.strip().strip("|").split("|")]
+
+
+def table_lines(markdown: str) -> list[str]:
+    """The body rows of the ISO 8528-9 limit table of docs/standards.md.
+
+    The table is the one whose header row is :data:`HEADER`; its body is every
+    table line after the separator, up to the first line that is not a table row.
+    """
+    lines = markdown.splitlines()
+    starts = [i for i, ln in enumerate(lines) if ln.startswith("|") and tuple(_cells(ln)) == HEADER]
+    assert len(starts) == 1, f"{STANDARDS}: expected one table with header {HEADER}, found {len(starts)}"
+    i = starts[0] + 1
+    assert set(lines[i].replace("|", "").strip()) <= {"-", ":", " "}, f"{STANDARDS}: no separator after the header"
+    body = []
+    for ln in lines[i + 1 :]:
+        if not ln.startswith("|"):
+            break
+        body.append(ln)
+    return body
 
 
 def _cell(text: str) -> tuple[float | None, ...]:
@@ -48,11 +71,11 @@ def _cell(text: str) -> tuple[float | None, ...]:
     return tuple(None if p in ("–", "(see note)") else float(p) for p in parts)
 
 
-def parse_table(text: str) -> dict[tuple[str, str], dict[str, object]]:
+def parse_table(lines: list[str]) -> dict[tuple[str, str], dict[str, object]]:
     rows: dict[tuple[str, str], dict[str, object]] = {}
-    for line in text.strip().splitlines():
-        cells = [c.strip() for c in line.strip().strip("|").split("|")]
-        speed, power, disp, vel, acc = cells
+    for line in lines:
+        speed, power, disp, vel, acc = _cells(line)
+        assert (speed, power) not in rows, f"duplicate row {speed}, {power}"
         rows[(speed, power)] = {
             "displacement": _cell(disp),
             "velocity": _cell(vel),
@@ -63,16 +86,19 @@ def parse_table(text: str) -> dict[tuple[str, str], dict[str, object]]:
     return rows
 
 
-EXPECTED = parse_table(TABLE_TEXT)
+STANDARDS_TEXT = STANDARDS.read_text(encoding="utf-8")
+EXPECTED = parse_table(table_lines(STANDARDS_TEXT))
 
 
-def test_table_text_matches_standards_md() -> None:
-    if not STANDARDS.exists():
-        pytest.skip("standards.md not available")
-    text = STANDARDS.read_text(encoding="utf-8")
-    section = text[text.index("## ISO 8528-9") : text.index("## ISO 21940-11")]
-    lines = [ln for ln in section.splitlines() if ln.startswith("| ") and not ln.startswith("| speed")]
-    assert "\n".join(lines) + "\n" == TABLE_TEXT
+def test_docs_table_is_complete_and_names_its_source() -> None:
+    # Eight rows in the reproduction, each with three figures (E / G1 / G2) per quantity.
+    assert len(EXPECTED) == 8
+    for key, row in EXPECTED.items():
+        for quantity in ("displacement", "velocity", "acceleration"):
+            cells = row[quantity]
+            assert isinstance(cells, tuple) and len(cells) == 3, (key, quantity)
+    section = STANDARDS_TEXT[STANDARDS_TEXT.index("## 1. ISO 8528-9") : STANDARDS_TEXT.index("## 2. ")]
+    assert "Lloyd's Register" in section and "Table 7.5.1" in section
 
 
 def test_table_has_exactly_the_reproduced_rows() -> None:
@@ -80,7 +106,7 @@ def test_table_has_exactly_the_reproduced_rows() -> None:
 
 
 @pytest.mark.parametrize("key", list(EXPECTED), ids=lambda k: f"{k[0]} {k[1]}")
-def test_every_cell_matches_the_table_text(key: tuple[str, str]) -> None:
+def test_every_cell_matches_docs_standards_md(key: tuple[str, str]) -> None:
     row = {(r.speed_band, r.power_band): r for r in ISO8528_TABLE}[key]
     expected = EXPECTED[key]
     for quantity in ("displacement", "velocity", "acceleration"):
@@ -96,7 +122,7 @@ def test_uncertain_row_is_flagged_with_blank_engine_cells() -> None:
     assert (row.speed_band, row.power_band) == ("720 < n < 1300", "> 1000")
     assert row.uncertain and row.note
     assert row.displacement.engine is None and row.velocity.engine is None and row.acceleration.engine is None
-    # Generator values are given (standards.md: 0.29 / 0.35 mm, 18 / 22 mm/s, 11 / 14 m/s²).
+    # Generator values are given (docs/standards.md §1.1: 0.29 / 0.35 mm, 18 / 22 mm/s, 11 / 14 m/s²).
     assert (row.velocity.value1, row.velocity.value2) == (18.0, 22.0)
     assert sum(r.uncertain for r in ISO8528_TABLE) == 1
 
@@ -109,7 +135,7 @@ def _band(speed: float, power: float) -> tuple[str, str] | None:
 @pytest.mark.parametrize(
     ("speed", "power", "band"),
     [
-        # speed boundaries (standards.md: 720 r/min is "≤ 720", 750 is "720 < n < 1300")
+        # speed boundaries (docs/standards.md §1.3: 720 r/min is "≤ 720", 750 is "720 < n < 1300")
         (720, 1500, ("≤ 720", "> 1000")),
         (719.9999, 1500, ("≤ 720", "> 1000")),
         (100, 1500, ("≤ 720", "> 1000")),
@@ -202,13 +228,13 @@ def test_unit_conversions_against_closed_forms() -> None:
     ],
 )
 def test_evaluate_at_and_around_the_limits(value: float, verdict: str) -> None:
-    # value 1 / value 2 = 18 / 22 mm/s: "720 < n < 1300, > 1000 kW" generator velocity (standards.md)
+    # value 1 / value 2 = 18 / 22 mm/s: "720 < n < 1300, > 1000 kW" generator velocity (docs/standards.md §1.1)
     assert evaluate(value, 18.0, 22.0) == verdict
 
 
 def test_evaluate_no_limit_and_engine_single_limit() -> None:
     assert evaluate(5.0, None, None) == "no limit"
-    # engine column has one limit (45 mm/s, standards.md): pass it as both values
+    # engine column has one limit (45 mm/s, docs/standards.md §1.1): pass it as both values
     assert evaluate(45.0, 45.0, 45.0) == "acceptable"
     assert evaluate(45.001, 45.0, 45.0) == "fail"
 
@@ -222,7 +248,7 @@ def test_evaluate_rejects_bad_input(value: float, v1: float | None, v2: float | 
 
 
 def test_evaluate_with_table_row() -> None:
-    row = limit_row(720, 1500)  # "≤ 720, > 1000": generator velocity 15 / 20 mm/s (standards.md)
+    row = limit_row(720, 1500)  # "≤ 720, > 1000": generator velocity 15 / 20 mm/s (docs/standards.md §1.1)
     assert row is not None
     assert evaluate(14.0, row.velocity.value1, row.velocity.value2) == "acceptable"
     assert evaluate(16.0, row.velocity.value1, row.velocity.value2) == "assess"
