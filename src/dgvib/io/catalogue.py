@@ -168,6 +168,10 @@ class Catalogue(_Table):
     mount: list[CatalogueMount] = Field(min_length=1, max_length=MAX_ITEMS, description="Mount types, one table each")
     _source: Source | None = PrivateAttr(default=None)
 
+    def attach_source(self, source: Source) -> None:
+        """Record the file this was read from: for messages (key → line) and provenance (SHA-256)."""
+        self._source = source
+
     @model_validator(mode="after")
     def _unique_names(self) -> Catalogue:
         seen: dict[str, int] = {}
@@ -208,7 +212,7 @@ def loads_catalogue(data: bytes | str, file: str = "<string>") -> Catalogue:
     raw = data.encode() if isinstance(data, str) else data
     document, text = parse(raw, file)
     catalogue = validate_as(Catalogue, document, text, file)
-    catalogue._source = Source(file, hashlib.sha256(raw).hexdigest(), text)
+    catalogue.attach_source(Source(file, hashlib.sha256(raw).hexdigest(), text))
     return catalogue
 
 

@@ -369,6 +369,10 @@ class Machine(_Table):
     select: Select = Field(default_factory=Select, description="Design space for `dgvib select`")
     _source: Source | None = PrivateAttr(default=None)
 
+    def attach_source(self, source: Source) -> None:
+        """Record the file this was read from: for messages (key → line) and provenance (SHA-256)."""
+        self._source = source
+
     @property
     def source(self) -> Source | None:
         """The file this description was loaded from, if any."""

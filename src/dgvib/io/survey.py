@@ -297,6 +297,10 @@ class Survey(_Table):
     phase: list[Value] | None = Field(default=None, max_length=MAX_ITEMS, description="Phase of each point [deg]")
     _source: SurveySource | None = PrivateAttr(default=None)
 
+    def attach_source(self, source: SurveySource) -> None:
+        """Record the file this was read from: for messages (key → line) and provenance (SHA-256)."""
+        self._source = source
+
     @property
     def source(self) -> SurveySource | None:
         return self._source
@@ -310,7 +314,14 @@ class Survey(_Table):
 
     @model_validator(mode="after")
     def _consistent(self) -> Survey:
-        n = len(self.value)
+        self._check_unit_and_values()
+        self._check_positions()
+        self._check_points()
+        self._check_unique_x()
+        self._check_phases()
+        return self
+
+    def _check_unit_and_values(self) -> None:
         q = QUANTITIES[self.quantity]
         if self.unit is not None and self.unit not in q.units:
             raise KeyedError(
@@ -318,6 +329,14 @@ class Survey(_Table):
             )
         if all(v is None for v in self.value):
             raise KeyedError(("value",), "no measured values (every value is empty)")
+        n = len(self.value)
+        for name in ("point", "x", "phase"):
+            column = getattr(self, name)
+            if column is not None and len(column) != n:
+                raise KeyedError((name,), f"has {len(column)} entries; value has {n}")
+
+    def _check_positions(self) -> None:
+        """Exactly one of x (a position per point) and count (equally spaced points)."""
         if self.x is not None and self.count is not None:
             raise KeyedError(
                 ("count",), "give either x (a position per point) or count (equally spaced points), not both"
@@ -327,39 +346,41 @@ class Survey(_Table):
                 ("x",),
                 "missing: give x (the position of each point, m) or count (equally spaced points over the frame)",
             )
-        for name in ("point", "x", "phase"):
-            column = getattr(self, name)
-            if column is not None and len(column) != n:
-                raise KeyedError((name,), f"has {len(column)} entries; value has {n}")
         if self.count is not None:
             if self.count < 2:
                 raise KeyedError(("count",), "must be at least 2 for equally spaced points")
-            if self.point is None and n != self.count:
+            if self.point is None and len(self.value) != self.count:
                 raise KeyedError(
                     ("value",),
-                    f"has {n} entries but count = {self.count}: give a point number for each value to leave points out",
+                    f"has {len(self.value)} entries but count = {self.count}: give a point number for each value to leave points out",
                 )
-        if self.point is not None:
-            seen: dict[int, int] = {}
-            for i, p in enumerate(self.point):
-                if p in seen:
-                    raise KeyedError(("point", i), f"point {p} appears twice")
-                seen[p] = i
-                if self.count is not None and p > self.count:
-                    raise KeyedError(("point", i), f"point {p} is beyond count = {self.count}")
-        if self.x is not None:
-            where: dict[float, int] = {}
-            for i, x in enumerate(self.x):
-                if x in where:
-                    raise KeyedError(("x", i), f"x = {x:g} m appears twice (entries {where[x] + 1} and {i + 1})")
-                where[x] = i
-        if self.phase is not None:
-            for i, (v, ph) in enumerate(zip(self.value, self.phase)):
-                if v is not None and ph is None:
-                    raise KeyedError(("phase", i), "missing: give a phase for every measured point, or none at all")
-                if v is not None and v < 0:
-                    raise KeyedError(("value", i), f"must be a magnitude (>= 0) when phases are given, got {v:g}")
-        return self
+
+    def _check_points(self) -> None:
+        """Point numbers are unique and, with count, within it."""
+        seen: dict[int, int] = {}
+        for i, p in enumerate(self.point or ()):
+            if p in seen:
+                raise KeyedError(("point", i), f"point {p} appears twice")
+            seen[p] = i
+            if self.count is not None and p > self.count:
+                raise KeyedError(("point", i), f"point {p} is beyond count = {self.count}")
+
+    def _check_unique_x(self) -> None:
+        where: dict[float, int] = {}
+        for i, x in enumerate(self.x or ()):
+            if x in where:
+                raise KeyedError(("x", i), f"x = {x:g} m appears twice (entries {where[x] + 1} and {i + 1})")
+            where[x] = i
+
+    def _check_phases(self) -> None:
+        """With phases, every measured point has one and values are magnitudes."""
+        if self.phase is None:
+            return
+        for i, (v, ph) in enumerate(zip(self.value, self.phase)):
+            if v is not None and ph is None:
+                raise KeyedError(("phase", i), "missing: give a phase for every measured point, or none at all")
+            if v is not None and v < 0:
+                raise KeyedError(("value", i), f"must be a magnitude (>= 0) when phases are given, got {v:g}")
 
     def points(self, length: float | None, start: float = 0.0) -> Points:
         """The measured points, sorted by x.
@@ -471,7 +492,7 @@ def loads_survey(data: bytes | str, file: str = "<string>", kind: Literal["csv",
     if kind == "toml":
         document, text = parse(raw, file)
         survey = validate_as(Survey, document, text, file)
-        survey._source = SurveySource(file, sha, "toml", key_lines(text))
+        survey.attach_source(SurveySource(file, sha, "toml", key_lines(text)))
         return survey
     document, lines = _read_csv(text, file)
     source = SurveySource(file, sha, "csv", lines)
@@ -483,7 +504,7 @@ def loads_survey(data: bytes | str, file: str = "<string>", kind: Literal["csv",
             exc.key = source.key(path)
             exc.line = source.line(path)
         raise
-    survey._source = source
+    survey.attach_source(source)
     return survey
 
 
