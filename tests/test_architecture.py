@@ -55,6 +55,18 @@ def test_help_does_not_import_numpy_or_pydantic() -> None:
     assert err.strip().splitlines()[-1] == "[]"
 
 
+def test_help_of_every_command_does_not_import_numpy() -> None:
+    commands = ("check", "validate", "select", "decompose", "calibrate", "sweep", "plot", "report")
+    code = (
+        "import sys\nfrom dgvib.cli import app\n"
+        f"for c in {commands!r}:\n"
+        "    try:\n        app([c, '--help'])\n    except SystemExit:\n        pass\n"
+        "print([m for m in ('numpy', 'scipy', 'pint') if m in sys.modules], file=sys.stderr)"
+    )
+    err = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stderr
+    assert err.strip().splitlines()[-1] == "[]"
+
+
 def readme_table_codes(heading: str) -> set[str]:
     start = README.index(heading)
     block = README[start : README.index("\n\n", README.index("|---", start))]

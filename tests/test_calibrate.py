@@ -24,10 +24,10 @@ from typer.testing import CliRunner
 import dgvib
 from dgvib.analysis.calibration import calibrate, scaled_document
 from dgvib.analysis.correlation import rotor_response
-from dgvib.model import mounted
 from dgvib.cli.measure import CALIBRATE_EPILOG as EPILOG
 from dgvib.cli.measure import calibrate_command
 from dgvib.io.loader import load, parse, read_bytes, validate
+from dgvib.model import mounted
 
 CONFIGS = Path(__file__).resolve().parent.parent / "configs"
 GENSET = CONFIGS / "genset-9l-720.toml"

@@ -290,7 +290,7 @@ def _quantity_strings(node, path=()):
 _PINT_PROBE = """
 import sys
 import dgvib
-from dgvib.cli import check_file
+from dgvib.workflow import check_file
 from dgvib.report import json as json_report
 result = dgvib.analyse(dgvib.load(sys.argv[1]))
 result.to_dict()

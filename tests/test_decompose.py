@@ -27,9 +27,9 @@ from typer.testing import CliRunner
 
 import dgvib
 from conftest import uniform_mode
-from dgvib.model.mounted import bending_mode
 from dgvib.cli.measure import decompose_command
 from dgvib.io.survey import loads_survey, parse_number
+from dgvib.model.mounted import bending_mode
 from dgvib.physics import shape_fit as phys
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -9,17 +9,22 @@ import signal
 import subprocess
 import sys
 import time
+import tomllib
 from pathlib import Path
 
 import pytest
+import tomli_w
 from typer.testing import CliRunner
 
+import dgvib
 from dgvib.cli import app
 
 ROOT = Path(__file__).resolve().parent.parent
 CONFIGS = ROOT / "configs"
 PASSING = CONFIGS / "genset-9l-720.toml"
 FAILING = CONFIGS / "genset-bending-resonance.toml"
+SELECTABLE = CONFIGS / "genset-9l-720-select.toml"
+CATALOGUE = CONFIGS / "catalogues" / "illustrative-conical.toml"
 
 runner = CliRunner()
 
@@ -190,6 +195,64 @@ def test_config_option_and_show_settings(tmp_path: Path) -> None:
     assert code == 0
     assert f"settings file: {settings}" in out and "criteria.isolation_ratio = 4   (" in out
     assert "criteria.separation = 0.2   (built-in default)" in out
+
+
+def test_python_api_load_applies_project_settings_as_check_does(tmp_path: Path) -> None:
+    (tmp_path / "dgvib.toml").write_text("[criteria]\nseparation = 0.3\nisolation_ratio = 3.0\n")
+    f = tmp_path / "m.toml"
+    f.write_text(without_criteria(PASSING))
+    _, out, _ = run("check", str(f), "--format", "json")
+    record = records(out)[0]
+    found = dgvib.analyse(dgvib.load(f)).to_dict()
+    assert {c["required"] for c in record["checks"] if c["kind"] == "separation"} == {0.3}
+    assert found["frequencies_hz"] == record["frequencies_hz"]
+    assert found["checks"] == record["checks"]
+    assert [c["margin"] for c in found["checks"]] == [c["margin"] for c in record["checks"]]
+    assert found["status"] == record["status"]
+    alone = dgvib.analyse(dgvib.load(f, isolated=True)).to_dict()
+    _, out, _ = run("check", str(f), "--format", "json", "--isolated")
+    assert alone["checks"] == records(out)[0]["checks"]
+    assert {c["required"] for c in alone["checks"] if c["kind"] == "isolation"} == {2.5}
+    other = tmp_path / "other.toml"
+    other.write_text("[criteria]\nisolation_ratio = 4.0\n")
+    chosen = dgvib.analyse(dgvib.load(f, config=other)).to_dict()
+    assert {c["required"] for c in chosen["checks"] if c["kind"] == "isolation"} == {4.0}
+
+
+def select_json(machine: Path, *extra: str) -> dict:
+    code, out, err = run(
+        "select", str(machine), "-c", str(CATALOGUE), "--format", "json", "--top", "3", "-j", "1", *extra
+    )
+    assert code in (0, 1), err
+    return json.loads(out)
+
+
+def test_select_applies_project_criteria_as_check_does(tmp_path: Path) -> None:
+    document = tomllib.loads(SELECTABLE.read_text(encoding="utf-8"))
+    del document["criteria"]
+    # Two folders: settings discovery is cached per folder for the life of the process.
+    for folder in ("alone", "project"):
+        (tmp_path / folder).mkdir()
+        (tmp_path / folder / "m.toml").write_text(tomli_w.dumps(document))
+    (tmp_path / "project" / "dgvib.toml").write_text("[criteria]\nseparation = 0.38\n")
+    alone = select_json(tmp_path / "alone" / "m.toml")
+    written = tmp_path / "project" / "best.toml"
+    project = select_json(tmp_path / "project" / "m.toml", "--write", str(written))
+    # A wider keep-clear band leaves fewer feasible designs, and every check of every design uses it.
+    assert 0 < project["feasible"] < alone["feasible"]
+    assert project["designs"][0]["margin"] < alone["designs"][0]["margin"]
+    for design in project["designs"]:
+        assert {c["required"] for c in design["checks"] if c["kind"] == "separation"} == {0.38}
+    # The best design, written and checked under the same settings, has the same checks and margins.
+    best = project["designs"][0]
+    _, out, _ = run("check", str(written), "--format", "json")
+    record = records(out)[0]
+    assert record["checks"] == best["checks"] and record["frequencies_hz"] == best["frequencies_hz"]
+    assert "criteria" not in tomllib.loads(written.read_text())  # the project's criteria stay in dgvib.toml
+    _, out, _ = run("check", str(written), "--format", "json", "--isolated")
+    isolated = records(out)[0]["checks"]
+    assert [c["margin"] for c in isolated] == [c["margin"] for c in best["checks"]]
+    assert {c["required"] for c in isolated if c["kind"] == "separation"} == {0.2}
 
 
 def test_broken_settings_file_is_exit_2(tmp_path: Path) -> None:

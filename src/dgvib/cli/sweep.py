@@ -67,7 +67,7 @@ def sweep_command(
 
     name = os.fspath(machine)
     try:
-        from dgvib.io.settings import load_machine
+        from dgvib.workflow import load_machine
 
         model = load_machine(machine)
         low = _speed(start, "--from")

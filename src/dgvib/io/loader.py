@@ -66,8 +66,17 @@ def loads(data: bytes | str, file: str = "<string>") -> Machine:
     """Validate a machine description given as TOML bytes or text."""
     raw = data.encode() if isinstance(data, str) else data
     document, text = parse(raw, file)
+    return validate_source(document, file=file, raw=raw, text=text)
+
+
+def validate_source(document: dict[str, Any], *, file: str, raw: bytes, text: str) -> Machine:
+    """Validate a document parsed from ``raw`` (see :func:`parse`) and record where it came from.
+
+    For callers that need the TOML document as well as the machine: the
+    machine's :attr:`Machine.source` names ``file``, the SHA-256 of ``raw`` and ``text``.
+    """
     machine = validate(document, text, file)
-    machine._source = Source(file, hashlib.sha256(raw).hexdigest(), text)
+    machine.attach_source(Source(file, hashlib.sha256(raw).hexdigest(), text))
     return machine
 
 

@@ -140,14 +140,3 @@ def describe(machine_file: str, settings: Settings, machine: Machine | None) -> 
     lines.append(f"ignore = {list(settings.ignore)}")
     lines.append(f"exclude = {list(settings.exclude)}")
     return lines
-
-
-def load_machine(path: str | os.PathLike[str]) -> Machine:
-    """A machine file with its project's criteria filled in, as ``dgvib check`` sees it.
-
-    For the one-file commands (sweep, plot, report). Raises InputError.
-    """
-    from dgvib.io.loader import load
-
-    name = os.fspath(path)
-    return apply_criteria(load(name), discover(name))

@@ -1,0 +1,112 @@
+"""What every ``dgvib`` command shares: the typer app, the usage error, output helpers, ``main()``.
+
+Command modules import this module (and non-CLI dgvib modules), never each
+other. Heavy modules (numpy, pydantic, rich) are imported inside functions so
+that ``--help`` is instant.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+from typing import Annotated, NoReturn, Optional
+
+# dgvib's matrices are a few hundred rows: one BLAS thread is fastest, and
+# threads that spin-wait for busy cores made --jobs runs 30× slower. Set before
+# numpy is imported; a user's explicit setting wins.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+# dgvib uses no pydantic plugins; looking for them costs importlib.metadata (~25 ms a start).
+os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
+
+import typer  # noqa: E402
+
+from dgvib import __version__  # noqa: E402
+
+EXIT_CODES_HELP = "Exit status: 0 every check passes, 1 a check fails, 2 a file could not be evaluated or bad usage."
+
+app = typer.Typer(
+    name="dgvib",
+    help=(
+        "Vibration design check for resiliently mounted generating sets.\n\n"
+        "The frame is an elastic beam on the mounts (first bending mode, bounce, pitch): "
+        "dgvib computes its natural frequencies and forced response to the rotor unbalance "
+        "and checks them against the excitations.\n\n"
+        f"{EXIT_CODES_HELP}"
+    ),
+    no_args_is_help=True,
+    add_completion=False,
+    rich_markup_mode=None,
+    pretty_exceptions_enable=False,
+    context_settings={"help_option_names": ["-h", "--help"]},
+)
+
+
+class UsageError(Exception):
+    """Bad usage of the command line: one line on stderr, exit 2."""
+
+
+def _version(value: bool) -> None:
+    if value:
+        typer.echo(f"dgvib {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: Annotated[
+        Optional[bool],
+        typer.Option("--version", callback=_version, is_eager=True, help="Print the version and exit."),
+    ] = None,
+) -> None:
+    """Vibration design check for resiliently mounted generating sets."""
+
+
+def fail(message: object) -> NoReturn:
+    """``dgvib: MESSAGE`` on stderr and exit 2 (bad input or usage)."""
+    typer.echo(f"dgvib: {message}", err=True)
+    raise typer.Exit(2) from None
+
+
+def in_ci() -> bool:
+    """True on a CI runner (``CI`` set to anything but false)."""
+    return os.environ.get("CI", "").lower() not in ("", "0", "false", "no")
+
+
+def use_color() -> bool:
+    """Colour on stdout: a terminal, and neither ``NO_COLOR`` nor ``TERM=dumb``."""
+    return sys.stdout.isatty() and "NO_COLOR" not in os.environ and os.environ.get("TERM") != "dumb"
+
+
+def read_stdin(paths: list[str]) -> bytes | None:
+    """All of stdin when ``-`` is among the paths, else None (stdin untouched)."""
+    return sys.stdin.buffer.read() if "-" in paths else None
+
+
+def emit(text: str, output: Path | None, force: bool) -> None:
+    """Write ``text`` to stdout, or atomically to ``output`` (an existing file only with ``force``)."""
+    if output is None:
+        sys.stdout.write(text)
+        return
+    from dgvib.errors import InputError
+    from dgvib.io.atomic import write_atomic
+
+    try:
+        write_atomic(output, text, force=force)
+    except InputError as exc:
+        fail(exc)
+
+
+def main() -> None:
+    """Console-script entry point."""
+    try:
+        app()
+    except KeyboardInterrupt:
+        sys.stderr.write("dgvib: interrupted\n")
+        sys.exit(130)
+    except Exception as exc:  # never a traceback for the user; DGVIB_DEBUG=1 shows it
+        if os.environ.get("DGVIB_DEBUG"):
+            raise
+        sys.stderr.write(f"dgvib: internal error ({type(exc).__name__}: {exc}); please report it\n")
+        sys.exit(2)

@@ -1,0 +1,228 @@
+"""From a machine file to the model and the check outcome, as every dgvib command sees it.
+
+The one place that reads machine files for the commands and the Python API:
+it finds the project settings that apply (``dgvib.toml`` or ``[tool.dgvib]``,
+see :mod:`dgvib.io.settings`), fills their criteria in where the file is
+silent, and evaluates files one by one or on a process pool. Heavy modules
+are imported inside the functions so that ``dgvib --help`` stays instant.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+import hashlib
+import os
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from dgvib.analysis.result import Result
+    from dgvib.errors import InputError
+    from dgvib.io.discover import Target
+    from dgvib.io.machine import Machine
+    from dgvib.io.settings import Settings
+    from dgvib.report.outcome import Outcome
+
+
+@dataclass(frozen=True)
+class Options:
+    """Per-run choices that every file's evaluation needs (picklable for --jobs)."""
+
+    config: str | None = None
+    isolated: bool = False
+    select: tuple[str, ...] | None = None
+    ignore: tuple[str, ...] | None = None
+    stdin: bytes | None = None
+    stdin_filename: str = "<stdin>"
+    today: dt.date | None = None
+    analyse: bool = True
+
+
+@dataclass(frozen=True)
+class Loaded:
+    """A machine file read as ``dgvib check`` reads it.
+
+    ``machine`` has the project's criteria filled in and its source attached;
+    ``document`` is the TOML document as the file has it (for commands that
+    write a changed copy); ``settings`` are the project settings applied.
+    """
+
+    machine: Machine
+    document: dict[str, Any]
+    settings: Settings
+
+    def checked_document(self) -> dict[str, Any]:
+        """The document with the project's criteria written in where the file is silent.
+
+        Validating it again gives ``machine``'s criteria: for analyses that
+        rebuild the machine from a modified document.
+        """
+        if not self.settings.criteria:
+            return self.document
+        own = self.document.get("criteria", {})
+        return {**self.document, "criteria": {**self.settings.criteria, **own}}
+
+
+def settings_for(path: str, options: Options = Options()) -> Settings:
+    """The project settings that apply to ``path`` under ``options``."""
+    from dgvib.io import settings
+
+    if options.isolated:
+        return settings.DEFAULTS
+    if options.config is not None:
+        return settings.read_settings(options.config)
+    return settings.discover(path)
+
+
+def read(raw: bytes, file: str, options: Options = Options()) -> Loaded:
+    """Parse and validate a machine file's bytes and apply the settings that apply to ``file``.
+
+    Raises InputError: first for the file itself, then for a broken settings file.
+    """
+    from dgvib.io.loader import parse, validate_source
+    from dgvib.io.settings import apply_criteria
+
+    document, text = parse(raw, file)
+    own = validate_source(document, file=file, raw=raw, text=text)
+    project = settings_for(file, options)
+    return Loaded(apply_criteria(own, project), document, project)
+
+
+def read_machine(path: str | os.PathLike[str], options: Options = Options()) -> Loaded:
+    """:func:`read` of a named file (InputError if it cannot be read)."""
+    from dgvib.io.loader import read_bytes
+
+    name = os.fspath(path)
+    return read(read_bytes(name), name, options)
+
+
+def load_machine(path: str | os.PathLike[str], options: Options = Options()) -> Machine:
+    """A machine file with its project's criteria filled in, as ``dgvib check`` sees it (InputError if bad)."""
+    return read_machine(path, options).machine
+
+
+def find_targets(paths: Sequence[str], exclude: Sequence[str], options: Options) -> list[Target]:
+    """The files to evaluate for ``paths``; the exclude globs of the settings that apply here are added."""
+    from dgvib.io.discover import targets
+
+    patterns = list(exclude)
+    if not options.isolated:
+        start = settings_for(os.path.join(os.getcwd(), "x.toml"), options)
+        patterns.extend(start.exclude)
+    return targets(list(paths), patterns)
+
+
+def display_name(target: Target, options: Options) -> str:
+    """The file name of ``target`` in messages and reports (stdin: ``--stdin-filename``)."""
+    from dgvib.io.discover import STDIN
+
+    return options.stdin_filename if target.path == STDIN else target.path
+
+
+def describe_settings(target: Target, options: Options) -> list[str]:
+    """Lines of ``--show-settings`` for one target (InputError for a broken settings file)."""
+    from dgvib.errors import InputError
+    from dgvib.io import settings
+    from dgvib.io.discover import STDIN
+    from dgvib.io.loader import load
+
+    name = display_name(target, options)
+    try:
+        # The file's own criteria, before the project's are filled in, tell each value's origin.
+        machine = None if target.error or target.path == STDIN else load(target.path)
+    except InputError:
+        machine = None
+    return settings.describe(name, settings_for(name, options), machine)
+
+
+def evaluate(target: Target, options: Options = Options()) -> Outcome:
+    """Load, validate and (unless ``options.analyse`` is false) analyse one file.
+
+    Never raises for bad input: the problem becomes the outcome's error.
+    """
+    from dgvib.errors import InputError
+    from dgvib.report.outcome import Outcome
+
+    name = display_name(target, options)
+    if target.error is not None:
+        return Outcome(name, error=target.error)
+    sha = None
+    try:
+        raw = _raw(target, options)
+        sha = hashlib.sha256(raw).hexdigest()
+        return _evaluate_bytes(raw, name, sha, options)
+    except InputError as exc:
+        exc.file = exc.file or name
+        return Outcome(name, error=exc, sha256=sha)
+    except Exception as exc:  # a bug must still not show the user a traceback
+        if os.environ.get("DGVIB_DEBUG"):
+            raise
+        return Outcome(name, error=_internal_error(exc, name), sha256=sha)
+
+
+def _raw(target: Target, options: Options) -> bytes:
+    from dgvib.io.discover import STDIN
+    from dgvib.io.loader import read_bytes
+
+    return (options.stdin or b"") if target.path == STDIN else read_bytes(target.path)
+
+
+def _evaluate_bytes(raw: bytes, name: str, sha: str, options: Options) -> Outcome:
+    from dgvib.analysis.check import analyse
+    from dgvib.io.loader import loads
+    from dgvib.report.outcome import Outcome
+
+    if not options.analyse:
+        loads(raw, file=name)
+        return Outcome(name, sha256=sha, valid=True)
+    loaded = read(raw, name, options)
+    result = _selected(analyse(loaded.machine, today=options.today), options, loaded.settings)
+    return Outcome(name, result=result, sha256=sha)
+
+
+def _selected(result: Result, options: Options, project: Settings) -> Result:
+    """The result with the run's (else the project's) check selection applied."""
+    select = options.select if options.select is not None else project.select
+    ignore = options.ignore if options.ignore is not None else project.ignore
+    return result.selected(select, ignore) if select or ignore else result
+
+
+def _internal_error(exc: Exception, name: str) -> InputError:
+    from dgvib.errors import InputError
+
+    message = f"internal error ({type(exc).__name__}: {exc}); please report it with this file"
+    return InputError(message, file=name, code="E900")
+
+
+def check_file(path: str, options: Options = Options()) -> Outcome:
+    """Evaluate one named file (the Python-API form of ``dgvib check FILE``)."""
+    from dgvib.io.discover import Target
+
+    return evaluate(Target(path), options)
+
+
+def _evaluate_star(args: tuple[Target, Options]) -> Outcome:
+    return evaluate(*args)
+
+
+def evaluate_all(targets: Sequence[Target], options: Options, jobs: int) -> Iterator[Outcome]:
+    """Outcomes in the order of ``targets``, computed on ``jobs`` processes."""
+    # Small runs are not worth a pool; large ones fork after the heavy imports
+    # so every worker starts warm.
+    if jobs <= 1 or len(targets) < 4 * jobs:
+        for t in targets:
+            yield evaluate(t, options)
+        return
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    import dgvib.analysis.check  # noqa: F401  (warm the parent before forking)
+    import dgvib.io.loader  # noqa: F401
+    import dgvib.io.settings  # noqa: F401
+
+    method = "fork" if "fork" in multiprocessing.get_all_start_methods() else None
+    context = multiprocessing.get_context(method)
+    chunk = max(1, min(32, len(targets) // (8 * jobs)))
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
+        yield from pool.map(_evaluate_star, [(t, options) for t in targets], chunksize=chunk)
