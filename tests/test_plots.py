@@ -1,15 +1,17 @@
 """The pictures and the HTML report: the plotted data equal the computed data, and the commands work.
 
-The data functions of :mod:`dgvib.plot.figures` are compared with the analysis they
-draw (BendingModes, the reduced eigenproblem, Sweep, Result, an independent
-analyse of a scaled machine); the drawn Figures are checked to carry exactly
-those arrays; the HTML page is checked to be self-contained and escaped; the
-`plot` and `report` commands run on a throwaway typer app (the main app
-registers them separately).
+The data functions of :mod:`dgvib.analysis.pictures` are compared with the
+analysis they draw (BendingModes, the reduced eigenproblem, Sweep, Result, an
+independent analyse of a scaled machine, a decomposition); the Figures drawn by
+:mod:`dgvib.plot` are checked to carry exactly those arrays, and the drawing
+code to start no analysis; the HTML page is checked to be self-contained and
+escaped; the `plot` and `report` commands run on a throwaway typer app (the
+main app registers them separately).
 """
 
 from __future__ import annotations
 
+import ast
 import re
 import sys
 from collections import Counter
@@ -23,19 +25,23 @@ from numpy.testing import assert_allclose
 from typer.testing import CliRunner
 
 import dgvib
+from dgvib.analysis import pictures
 from dgvib.analysis.result import ROTOR
 from dgvib.analysis.runup import sweep
 from dgvib.model import mounted
 from dgvib.physics import reduced
 from dgvib.plot import figures as plots
+from dgvib.plot.layout import spread
 
 pytest.importorskip("matplotlib")
 
 ROOT = Path(__file__).resolve().parents[1]
+SRC = ROOT / "src" / "dgvib"
 GENSET = ROOT / "configs" / "genset-9l-720.toml"
 RESONANT = ROOT / "configs" / "genset-bending-resonance.toml"
 UNIFORM = ROOT / "configs" / "uniform-beam.toml"
 BAD = ROOT / "tests" / "data" / "bad" / "unknown-key-typo.toml"
+PAPER = ROOT / "configs" / "measurements" / "paper-720rpm.csv"
 
 #: Round-off of the same numbers computed along two code paths (eigen solves of
 #: matrices with condition ~1e6 after mass scaling): far below any plotted digit.
@@ -73,7 +79,7 @@ def _by_label(ax, label: str):
 
 def test_modes_g_is_the_bending_mode(genset: dgvib.Machine) -> None:
     ms = mounted.mounted_set(genset)
-    d = plots.modes_data(genset, mounted=ms)
+    d = pictures.modes_data(genset, mounted=ms)
     assert_allclose(d.g, ms.modes.at(d.x), rtol=0, atol=1e-14)
     assert_allclose(d.bending_hz, np.sqrt(ms.modes.C / ms.modes.M) / (2 * np.pi), rtol=RTOL)
     # The frame from end to end, mounts and FE nodes included exactly.
@@ -87,7 +93,7 @@ def test_modes_g_is_the_bending_mode(genset: dgvib.Machine) -> None:
 def test_coupled_shapes_are_the_eigenvectors(genset: dgvib.Machine) -> None:
     ms = mounted.mounted_set(genset)
     result = dgvib.analyse(genset)
-    d = plots.modes_data(genset, result, mounted=ms)
+    d = pictures.modes_data(genset, result, mounted=ms)
     p, vectors = reduced.natural_frequencies(ms.kr_undamped, ms.mr)
     assert_allclose(d.frequencies_hz, result.frequencies.coupled, rtol=RTOL)
     assert_allclose(d.frequencies_hz, p / (2 * np.pi), rtol=RTOL)
@@ -108,7 +114,7 @@ def test_coupled_shapes_are_the_eigenvectors(genset: dgvib.Machine) -> None:
 def test_more_bending_modes_are_drawn(resonant: dgvib.Machine) -> None:
     machine = resonant.model_copy(update={"model": resonant.model.model_copy(update={"bending_modes": 2})})
     result = dgvib.analyse(machine)
-    d = plots.modes_data(machine, result, points=101)
+    d = pictures.modes_data(machine, result, points=101)
     assert d.g.shape == (d.x.size, 2) and d.shapes.shape == (d.x.size, 4)
     assert d.names == ("pitch", "bounce", "bending", "bending 2")
     fig = plots.draw_modes(d)
@@ -129,20 +135,20 @@ def test_more_bending_modes_are_drawn(resonant: dgvib.Machine) -> None:
 
 
 def test_response_data_is_the_sweep(resonant_sweep) -> None:
-    d = plots.response_data(resonant_sweep)
+    d = pictures.response_data(resonant_sweep)
     assert_allclose(d.rpm, resonant_sweep.rpm)
-    assert_allclose(d.largest_um, resonant_sweep.largest * 1e6, rtol=1e-15)
-    assert_allclose(d.per_location_um, resonant_sweep.displacement * 1e6, rtol=1e-15)
+    assert_allclose(d.largest, resonant_sweep.largest, rtol=1e-15)
+    assert_allclose(d.per_location, resonant_sweep.displacement, rtol=1e-15)
     assert_allclose(d.natural_rpm, 60.0 * np.array(resonant_sweep.natural_frequencies))
     assert d.band_rpm == pytest.approx((720 * 0.8, 720 * 1.2))
     assert [p.rpm for p in d.peaks] == [p.rpm for p in resonant_sweep.peaks]
-    assert_allclose([p.amplitude_um for p in d.peaks], [p.amplitude * 1e6 for p in resonant_sweep.peaks])
+    assert_allclose([p.amplitude for p in d.peaks], [p.amplitude for p in resonant_sweep.peaks])
 
     fig = plots.draw_response(d)
     ax = fig.axes[0]
     largest = _by_label(ax, "largest along the frame")
     assert_allclose(largest.get_xdata(), resonant_sweep.rpm)
-    assert_allclose(largest.get_ydata(), d.largest_um)
+    assert_allclose(largest.get_ydata(), d.largest * 1e6)  # drawn in µm
     assert ax.get_yscale() == "log"
     # The bending resonance of this design (≈ 782 rpm) is drawn inside the operating band.
     bending = [ln for ln in ax.lines if "bending" in str(ln.get_label())]
@@ -155,7 +161,7 @@ def test_response_data_is_the_sweep(resonant_sweep) -> None:
 
 
 def test_crossings_are_natural_frequency_times_60_over_order(resonant: dgvib.Machine, resonant_result) -> None:
-    d = plots.interference_data(resonant, resonant_result)
+    d = pictures.interference_data(resonant, resonant_result)
     orders = {line.order for line in d.lines if line.order is not None}
     assert orders == {1.0, 2.0, 4.5}
     expected = sorted(
@@ -189,13 +195,13 @@ def test_crossings_are_natural_frequency_times_60_over_order(resonant: dgvib.Mac
 
 
 def test_excitation_lines_merge_one_order_and_keep_fixed_frequencies(genset: dgvib.Machine) -> None:
-    lines = plots.excitation_lines(genset)
+    lines = pictures.excitation_lines(genset)
     by_order = {line.order: line.name for line in lines if line.order is not None}
     assert by_order[1.0] == f"{ROTOR}, 1st-order free couple"  # one line for both
     fixed = [line for line in lines if line.order is None]
     assert [(line.frequency_hz, line.name) for line in fixed] == [(120.0, "twice line frequency (60 Hz grid)")]
     assert_allclose(fixed[0].at(np.array([0.0, 900.0])), [120.0, 120.0])
-    d = plots.interference_data(genset)
+    d = pictures.interference_data(genset)
     assert not any(c.in_band for c in d.crossings)  # the passing design
 
 
@@ -209,12 +215,12 @@ def _scaled_mounts(machine: dgvib.Machine, s: float) -> dgvib.Machine:
 
 def test_stiffness_map_is_the_analysis_of_scaled_mounts(genset: dgvib.Machine) -> None:
     result = dgvib.analyse(genset)
-    d = plots.stiffness_data(genset, result)
+    d = pictures.stiffness_data(genset, result)
     assert d.scale[0] == pytest.approx(0.1) and d.scale[-1] == pytest.approx(10.0) and d.scale.size >= 100
     one = int(np.flatnonzero(d.scale == 1.0)[0])
     assert_allclose(d.frequencies_hz[one], result.frequencies.coupled, rtol=RTOL)
     for s in (0.25, 3.0):
-        other = plots.stiffness_data(genset, result, scales=[s])
+        other = pictures.stiffness_data(genset, result, scales=[s])
         independent = dgvib.analyse(_scaled_mounts(genset, s))
         assert_allclose(other.frequencies_hz[0], independent.frequencies.coupled, rtol=RTOL)
     # Bands: every excitation f_e·(1 ± separation); isolation limit f_rotor / ratio.
@@ -246,7 +252,7 @@ def test_rigid_frequencies_scale_as_root_s_when_bending_is_stiff(genset: dgvib.M
         update={"frame": frame.model_copy(update={"bending_stiffness": [v * 1e4 for v in frame.bending_stiffness]})}
     )
     s = np.array([0.1, 0.5, 1.0, 4.0, 10.0])
-    d = plots.stiffness_data(stiff, scales=s)
+    d = pictures.stiffness_data(stiff, scales=s)
     # physics.md §7: all C_i × s ⇒ p_T × √s. The rigid modes' coupling to a bending
     # mode 800× higher shifts them by ~(p_T/p)² ≈ 1e-6 at most: rtol 1e-6.
     assert_allclose(d.frequencies_hz[:, :2] / d.frequencies_hz[2, :2], np.sqrt(s)[:, None] * np.ones((1, 2)), rtol=1e-6)
@@ -256,7 +262,8 @@ def test_rigid_frequencies_scale_as_root_s_when_bending_is_stiff(genset: dgvib.M
 
 
 def test_all_in_one_figure(resonant: dgvib.Machine, resonant_result, resonant_sweep) -> None:
-    data = plots.pictures(resonant, resonant_result, sweep=resonant_sweep)
+    data = pictures.pictures(resonant, resonant_result, sweep=resonant_sweep)
+    assert data.sweep is resonant_sweep
     fig = plots.draw_all(data)
     assert len(fig.subfigs) == 4 and all(sub.axes for sub in fig.subfigs)
     assert len(fig.axes) >= 6  # modes has three, the others one each (plus a secondary axis)
@@ -266,14 +273,15 @@ def test_all_in_one_figure(resonant: dgvib.Machine, resonant_result, resonant_sw
 
 def test_undamped_machine_draws_all_but_the_response() -> None:
     machine = dgvib.load(UNIFORM)
-    data = plots.pictures(machine)
-    assert data.response is None and "loss_factor" in data.response_note
+    data = pictures.pictures(machine)
+    assert data.response is None and data.sweep is None and "loss_factor" in data.response_note
     with pytest.raises(dgvib.InputError):  # ModelError
-        plots.figure(machine, "response")
+        pictures.picture(machine, "response")
+    assert set(plots.svgs(data)) == {"modes", "interference", "stiffness"}
 
 
 def test_svg_for_inline_html_has_unique_resolvable_ids(resonant: dgvib.Machine, resonant_result) -> None:
-    d = plots.interference_data(resonant, resonant_result)
+    d = pictures.interference_data(resonant, resonant_result)
     a = plots.to_svg(plots.draw_interference(d), "p1")
     b = plots.to_svg(plots.draw_interference(d), "p2")
     for svg in (a, b):
@@ -284,11 +292,98 @@ def test_svg_for_inline_html_has_unique_resolvable_ids(resonant: dgvib.Machine, 
     assert refs and refs <= set(ids)
 
 
+def test_one_kind_of_picture_is_drawn_from_its_data(resonant: dgvib.Machine, resonant_result, resonant_sweep) -> None:
+    kinds = {
+        "modes": pictures.ModesData,
+        "response": pictures.ResponseData,
+        "interference": pictures.InterferenceData,
+        "stiffness": pictures.StiffnessData,
+    }
+    for kind, cls in kinds.items():
+        assert type(pictures.picture(resonant, kind, result=resonant_result, sweep=resonant_sweep)) is cls
+    d = pictures.picture(resonant, "interference", result=resonant_result)
+    same = pictures.interference_data(resonant, resonant_result)
+    assert d.crossings == same.crossings and d.lines == same.lines and np.array_equal(d.rpm, same.rpm)
+    assert plots.render(d, "svg") == plots.to_bytes(plots.draw_interference(d), "svg")
+    with pytest.raises(ValueError, match="unknown kind"):
+        pictures.picture(resonant, "campbell", result=resonant_result)  # type: ignore[arg-type]
+    with pytest.raises(TypeError):
+        plots.draw(resonant_result)  # type: ignore[arg-type]
+
+
+def test_decomposition_picture_is_the_fit() -> None:
+    from dgvib.analysis.decomposition import decompose
+    from dgvib.io.survey import load_survey
+    from dgvib.plot.decomposition import draw_decomposition, render_decomposition
+
+    d = decompose(load_survey(PAPER), None, 4.0)
+    data = pictures.decomposition_data(d)
+    a_phi, a_y, a_alpha = d.result.amplitudes
+    assert data.x[0] == 0.0 and data.x[-1] == 4.0 and data.x.size == pictures.DECOMPOSITION_POINTS
+    np.testing.assert_array_equal(data.bending, np.real(d.shape_at(data.x) * a_phi))
+    np.testing.assert_array_equal(data.rigid, np.real(a_y + (data.x - d.x_ref) * a_alpha))
+    assert_allclose(data.total, data.rigid + data.bending, rtol=1e-12, atol=1e-12)
+    # Where a measured point lies on the drawn grid, the drawn total is the fitted value there.
+    on_grid = np.isin(d.points.x, data.x)
+    assert on_grid.sum() >= 3
+    at = np.searchsorted(data.x, d.points.x[on_grid])
+    assert_allclose(data.total[at], np.real(d.result.fitted[on_grid]), rtol=1e-12)
+    np.testing.assert_array_equal(data.measured_x, d.points.x)
+    np.testing.assert_array_equal(data.measured, np.real(d.y))
+    assert data.values == "signed (in phase)" and data.x_ref == 2.0 and data.x_ref_is == "midpoint"
+
+    ax = draw_decomposition(data).axes[0]
+    assert_allclose(_by_label(ax, "fitted total").get_ydata(), data.total, rtol=0)
+    assert_allclose(_by_label(ax, "bending part g·A_φ").get_ydata(), data.bending, rtol=0)
+    measured = _by_label(ax, "measured")
+    assert_allclose(measured.get_xdata(), data.measured_x, rtol=0)
+    assert_allclose(measured.get_ydata(), data.measured, rtol=0)
+    assert f"R² = {d.result.r2:.3f}" in ax.get_title() and d.unit in ax.get_ylabel()
+    png = render_decomposition(data, "png")
+    assert png.startswith(b"\x89PNG") and png == render_decomposition(data, "png")
+
+
+#: What the drawing and page code may import at run time: the result records and each other, no analysis.
+RENDERER_IMPORTS = ("dgvib.analysis.result", "dgvib.plot.")
+
+
+def _runtime_imports(path: Path) -> list[tuple[str, list[str]]]:
+    """(module, names) of every import of ``path`` outside ``if TYPE_CHECKING:`` blocks."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    typing_only = {
+        id(n)
+        for node in ast.walk(tree)
+        if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test)
+        for n in ast.walk(node)
+    }
+    out: list[tuple[str, list[str]]] = []
+    for node in ast.walk(tree):
+        if id(node) in typing_only:
+            continue
+        if isinstance(node, ast.ImportFrom) and node.module:
+            out.append((node.module, [a.name for a in node.names]))
+        elif isinstance(node, ast.Import):
+            out += [(a.name, []) for a in node.names]
+    return out
+
+
+def test_renderers_start_no_analysis() -> None:
+    """plot/ and the HTML page import nothing that computes (the data they draw are type hints only)."""
+    files = [*sorted((SRC / "plot").glob("*.py")), SRC / "report" / "html.py"]
+    assert len(files) >= 5
+    for path in files:
+        for module, _ in _runtime_imports(path):
+            assert not module.startswith("dgvib") or module.startswith(RENDERER_IMPORTS), (path.name, module)
+    # The data side needs no matplotlib and no drawing code at all.
+    data_side = [m for m, _ in _runtime_imports(SRC / "analysis" / "pictures.py")]
+    assert not [m for m in data_side if m.startswith(("matplotlib", "dgvib.plot", "dgvib.report"))]
+
+
 def test_spread_keeps_labels_apart_and_in_range() -> None:
-    out = plots.spread([0.50, 0.505, 0.51, 0.9, 0.99], 0.05, 0.0, 1.0)
+    out = spread([0.50, 0.505, 0.51, 0.9, 0.99], 0.05, 0.0, 1.0)
     assert min(np.diff(sorted(out))) >= 0.05 - 1e-12
     assert 0.0 <= min(out) and max(out) <= 1.0
-    assert plots.spread([0.1, 0.6], 0.05) == [0.1, 0.6]
+    assert spread([0.1, 0.6], 0.05) == [0.1, 0.6]
 
 
 # ---------------------------------------------------------------- HTML report
@@ -308,7 +403,15 @@ def page(resonant_result, resonant_sweep) -> str:
     machine = dgvib.loads(text, file="evil.toml")
     from dgvib.report import html
 
-    return html.build(machine, sweep=sweep(machine, points=9))
+    result = dgvib.analyse(machine)
+    data = pictures.pictures(machine, result, sweep=sweep(machine, points=9))
+    return html.render(
+        result,
+        svgs=plots.svgs(data),
+        sweep=data.sweep,
+        sweep_note=data.response_note,
+        description=machine.machine.description,
+    )
 
 
 def test_html_is_self_contained(page: str) -> None:
@@ -451,18 +554,16 @@ def test_help_teaches_with_examples() -> None:
 
 
 def test_imports_stay_lazy() -> None:
-    """dgvib.plot.figures needs no matplotlib until it draws; the command module needs no numpy for --help."""
+    """The picture modules need no matplotlib until they draw; the command module needs no numpy for --help."""
     import subprocess
 
     def loaded(code: str) -> str:
         return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
 
-    assert (
-        loaded(
-            "import sys, dgvib.plot.figures, dgvib.report.html, dgvib.cli.pictures; print('matplotlib' in sys.modules)"
-        )
-        == "False"
+    modules = (
+        "dgvib.analysis.pictures, dgvib.plot.figures, dgvib.plot.decomposition, dgvib.report.html, dgvib.cli.pictures"
     )
+    assert loaded(f"import sys, {modules}; print('matplotlib' in sys.modules)") == "False"
     assert (
         loaded("import sys, dgvib.cli.pictures; print('numpy' in sys.modules or 'pydantic' in sys.modules)") == "False"
     )
@@ -470,5 +571,5 @@ def test_imports_stay_lazy() -> None:
 
 def test_same_input_same_file(resonant: dgvib.Machine, resonant_result) -> None:
     """No dates in the files: drawing the same data again writes the same bytes."""
-    d = plots.interference_data(resonant, resonant_result)
+    d = pictures.interference_data(resonant, resonant_result)
     assert plots.to_bytes(plots.draw_interference(d), "svg") == plots.to_bytes(plots.draw_interference(d), "svg")

@@ -99,10 +99,12 @@ def plot_command(
         fmt = _plot_format(out)
         refuse_to_clobber(out, force=force, option="--out")
         _require_matplotlib("plot")
+        from dgvib.analysis import pictures
         from dgvib.plot import figures as plots
 
         model = _load(machine)
-        return plots.render(model, kind.value, fmt, result=_analyse(model, dt.date.today()))  # type: ignore[arg-type]
+        data = pictures.picture(model, kind.value, result=_analyse(model, dt.date.today()))  # type: ignore[arg-type]
+        return plots.render(data, fmt)
 
     _run(machine, out, force, work)
 
@@ -129,11 +131,23 @@ def report_command(
             raise UsageError(f"--out {os.fspath(out)}: the report is HTML; give a file name ending in .html")
         refuse_to_clobber(out, force=force, option="--out")
         _require_matplotlib("report")
+        from dgvib.analysis import pictures
+        from dgvib.plot import figures as plots
         from dgvib.report import html
 
         model = _load(machine)
         today = dt.date.today()
-        return html.build(model, _analyse(model, today), judged_on=today).encode("utf-8")
+        result = _analyse(model, today)
+        data = pictures.pictures(model, result)
+        page = html.render(
+            result,
+            svgs=plots.svgs(data),
+            sweep=data.sweep,
+            sweep_note=data.response_note,
+            description=model.machine.description,
+            judged_on=today,
+        )
+        return page.encode("utf-8")
 
     _run(machine, out, force, work)
 
@@ -189,7 +203,7 @@ def _require_matplotlib(command: str) -> None:
 
 def _load(path: Path) -> Machine:
     """The machine as ``dgvib check`` sees it: the project's criteria filled in (InputError if bad)."""
-    from dgvib.io.settings import load_machine
+    from dgvib.workflow import load_machine
 
     return load_machine(path)
 

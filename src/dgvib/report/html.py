@@ -1,11 +1,14 @@
 """The design-review report of ``dgvib report``: one self-contained HTML page.
 
-Inline CSS, the pictures as inline SVG (:mod:`dgvib.plot.figures`), no scripts, no
-links, no network: the file can be mailed, archived and opened offline. Every
-string that comes from the machine file (names, descriptions, waiver reasons)
-is escaped with :func:`html.escape`. Amplitudes at the rated speed are 0-peak
-(as in ``dgvib check``); the run-up response and ISO 8528-9 values are overall
-r.m.s.
+Inline CSS, the pictures as inline SVG (:func:`dgvib.plot.figures.svgs`), no
+scripts, no links, no network: the file can be mailed, archived and opened
+offline. Every string that comes from the machine file (names, descriptions,
+waiver reasons) is escaped with :func:`html.escape`. Amplitudes at the rated
+speed are 0-peak (as in ``dgvib check``); the run-up response and ISO 8528-9
+values are overall r.m.s.
+
+:func:`render` only renders: it is given the analysis, the sweep and the
+pictures, and computes nothing of its own.
 """
 
 from __future__ import annotations
@@ -15,12 +18,10 @@ from collections.abc import Iterable, Mapping, Sequence
 from html import escape
 from typing import TYPE_CHECKING, Any
 
-from dgvib.analysis.result import ROTOR, Check, Result
+from dgvib.analysis.result import ROTOR, Check, Frequencies, Result
 
 if TYPE_CHECKING:
     from dgvib.analysis.runup import Sweep
-    from dgvib.io.machine import Machine
-    from dgvib.plot.figures import Pictures
 
 #: The pictures of the report, in page order: (key, caption).
 PICTURES: tuple[tuple[str, str], ...] = (
@@ -165,9 +166,20 @@ def _checks(r: Result) -> str:
 
 
 def _frequencies(r: Result) -> str:
-    f = r.frequencies
-    fe = r.excitation_hz
-    partial = _table(
+    """The partial systems' and the coupled modes' tables, with the reduction error."""
+    worst = max((abs(e) for e in r.reduction_error), default=0.0)
+    return (
+        f"<h3>Partial systems (the paper's design rule)</h3>{_partial_systems(r.frequencies, r.excitation_hz)}"
+        f"<h3>Coupled modes of the reduced model ({r.bending_modes} bending mode{'s' if r.bending_modes > 1 else ''}"
+        " + bounce + pitch) against the full FE beam on the mounts</h3>"
+        f'{_coupled_modes(r)}<p class="muted">Reduction error = reduced / full FE − 1 (a Ritz reduction is never lower); '
+        f"largest {worst:.1e}. Paper 3-DOF error: the paper's model with one bending mode.</p>"
+    )
+
+
+def _partial_systems(f: Frequencies, fe: float) -> str:
+    """p_c, p, p_T1 and p_T2 in Hz, rpm and as a multiple of the rotor frequency ``fe`` [Hz]."""
+    return _table(
         [("", False), ("frequency", False), ("Hz", True), ("rpm", True), ("f / f_rotor", True)],
         [
             ("", [symbol, _e(label), f"{hz:.3f}", f"{hz * 60:.0f}", f"{hz / fe:.2f}"])
@@ -179,6 +191,11 @@ def _frequencies(r: Result) -> str:
             )
         ],
     )
+
+
+def _coupled_modes(r: Result) -> str:
+    """Each coupled mode against the full FE beam, and the first full-FE mode the reduced model leaves out."""
+    f = r.frequencies
     rows: list[tuple[str, Sequence[Cell]]] = []
     for j, mode in enumerate(r.modes):
         full = f.full_fe[j] if j < len(f.full_fe) else None
@@ -213,7 +230,7 @@ def _frequencies(r: Result) -> str:
             ],
         )
     )
-    coupled = _table(
+    return _table(
         [
             ("mode", False),
             ("reduced model Hz", True),
@@ -224,14 +241,6 @@ def _frequencies(r: Result) -> str:
             ("share of kinetic energy", False),
         ],
         rows,
-    )
-    worst = max((abs(e) for e in r.reduction_error), default=0.0)
-    return (
-        f"<h3>Partial systems (the paper's design rule)</h3>{partial}"
-        f"<h3>Coupled modes of the reduced model ({r.bending_modes} bending mode{'s' if r.bending_modes > 1 else ''}"
-        " + bounce + pitch) against the full FE beam on the mounts</h3>"
-        f'{coupled}<p class="muted">Reduction error = reduced / full FE − 1 (a Ritz reduction is never lower); '
-        f"largest {worst:.1e}. Paper 3-DOF error: the paper's model with one bending mode.</p>"
     )
 
 
@@ -290,6 +299,7 @@ _ISO_UNITS = {
 
 
 def _iso(r: Result) -> str:
+    """The ISO 8528-9 row, the largest values against its limits, and the values at the frame ends and mounts."""
     evaluation = r.iso8528
     if evaluation is None:
         return "<p>Not evaluated: give <code>[machine] power</code> (kW) to select the ISO 8528-9 row.</p>"
@@ -300,13 +310,27 @@ def _iso(r: Result) -> str:
         head = (
             f"<p>Row {_e(evaluation.row)}{flag}. Largest along the frame, overall r.m.s. over all harmonic loads:</p>"
         )
-    rows = []
-    for key, v in evaluation.values.items():
+    points = _iso_points(evaluation.points)
+    return (
+        head
+        + _iso_values(evaluation.values)
+        + ("<h3>At the frame ends and mounts (overall r.m.s.)</h3>" + points if points else "")
+    )
+
+
+def _worst(v: Mapping[str, Any]) -> str:
+    """Row class "fail" when the generator or the engine fails its limit."""
+    return "fail" if "fail" in (v.get("generator"), v.get("engine_status")) else ""
+
+
+def _iso_values(values: Mapping[str, Mapping[str, Any]]) -> str:
+    """The largest displacement, velocity and acceleration [r.m.s.] against the row's limits."""
+    rows: list[tuple[str, Sequence[Cell]]] = []
+    for key, v in values.items():
         name, unit = _ISO_UNITS.get(key, (key, ""))
-        worst = "fail" if "fail" in (v.get("generator"), v.get("engine_status")) else ""
         rows.append(
             (
-                worst,
+                _worst(v),
                 [
                     _e(name),
                     f"{v['value']:.3g} {_e(unit)}",
@@ -318,7 +342,7 @@ def _iso(r: Result) -> str:
                 ],
             )
         )
-    values = _table(
+    return _table(
         [
             ("quantity", False),
             ("value r.m.s.", True),
@@ -330,40 +354,39 @@ def _iso(r: Result) -> str:
         ],
         rows,
     )
-    prow = []
-    for p in evaluation.points:
-        worst = "fail" if "fail" in (p.get("generator"), p.get("engine_status")) else ""
-        prow.append(
-            (
-                worst,
-                [
-                    _e(p.get("name", "")),
-                    f"{p.get('x', 0.0):.3f}",
-                    f"{p.get('displacement_mm', 0.0):.3g}",
-                    f"{p.get('velocity_mm_s', 0.0):.3g}",
-                    f"{p.get('acceleration_m_s2', 0.0):.3g}",
-                    _e(p.get("generator", "")),
-                    _e(p.get("engine_status", "")),
-                ],
-            )
-        )
-    points = (
-        _table(
+
+
+def _iso_points(points: Sequence[Mapping[str, Any]]) -> str:
+    """The values [r.m.s.] at each frame end and mount with their verdicts; "" when there are none."""
+    rows: list[tuple[str, Sequence[Cell]]] = [
+        (
+            _worst(p),
             [
-                ("point", False),
-                ("x m", True),
-                ("displacement mm", True),
-                ("velocity mm/s", True),
-                ("acceleration m/s²", True),
-                ("generator", False),
-                ("engine", False),
+                _e(p.get("name", "")),
+                f"{p.get('x', 0.0):.3f}",
+                f"{p.get('displacement_mm', 0.0):.3g}",
+                f"{p.get('velocity_mm_s', 0.0):.3g}",
+                f"{p.get('acceleration_m_s2', 0.0):.3g}",
+                _e(p.get("generator", "")),
+                _e(p.get("engine_status", "")),
             ],
-            prow,
         )
-        if prow
-        else ""
+        for p in points
+    ]
+    if not rows:
+        return ""
+    return _table(
+        [
+            ("point", False),
+            ("x m", True),
+            ("displacement mm", True),
+            ("velocity mm/s", True),
+            ("acceleration m/s²", True),
+            ("generator", False),
+            ("engine", False),
+        ],
+        rows,
     )
-    return head + values + ("<h3>At the frame ends and mounts (overall r.m.s.)</h3>" + points if points else "")
 
 
 def _static(r: Result) -> str:
@@ -458,16 +481,17 @@ def render(
     description: str | None = None,
     judged_on: dt.date | None = None,
 ) -> str:
-    """The HTML page of one analysed machine.
+    """The HTML page of one analysed machine, from the analysis, the run-up and the drawn pictures.
 
     Parameters
     ----------
     result : Result
         The analysis (:func:`dgvib.analyse`).
     svgs : mapping, optional
-        Inline ``<svg>`` elements by picture key (:data:`PICTURES`), from :func:`dgvib.plot.figures.to_svg`.
+        Inline ``<svg>`` elements by picture key (:data:`PICTURES`), from :func:`dgvib.plot.figures.svgs`.
     sweep : Sweep, optional
-        The run-up, for the peaks table; ``sweep_note`` says why there is none.
+        The run-up (:func:`dgvib.analysis.pictures.pictures` gives it as ``sweep``), for the peaks
+        table; ``sweep_note`` says why there is none.
     description : str, optional
         ``[machine] description``.
     judged_on : datetime.date, optional
@@ -532,51 +556,3 @@ def render(
         "</body></html>",
     ]
     return "\n".join(p for p in parts if p) + "\n"
-
-
-def build(
-    machine: Machine,
-    result: Result | None = None,
-    *,
-    pictures: Pictures | None = None,
-    sweep: Sweep | None = None,
-    judged_on: dt.date | None = None,
-) -> str:
-    """Analyse (if not given), sweep, draw every picture and render the page. Needs matplotlib.
-
-    Raises
-    ------
-    ModelError
-        For an ill-posed model (an undamped run-up only leaves the response out).
-    """
-    from dgvib.errors import ModelError
-    from dgvib.plot import figures as plots
-
-    if result is None:
-        from dgvib.analysis.check import analyse
-
-        result = analyse(machine, today=judged_on)
-    note = ""
-    if sweep is None:
-        from dgvib.analysis.runup import sweep as run_sweep
-
-        try:
-            sweep = run_sweep(machine, points=plots.SWEEP_POINTS)
-        except ModelError as exc:
-            note = exc.message
-    data = pictures if pictures is not None else plots.pictures(machine, result, sweep=sweep)
-    figures: dict[str, Any] = {
-        "modes": plots.draw_modes(data.modes),
-        "response": plots.draw_response(data.response) if data.response is not None else None,
-        "interference": plots.draw_interference(data.interference),
-        "stiffness": plots.draw_stiffness(data.stiffness),
-    }
-    svgs = {key: plots.to_svg(fig, f"dgvib-{key}") for key, fig in figures.items() if fig is not None}
-    return render(
-        result,
-        svgs=svgs,
-        sweep=sweep,
-        sweep_note=note or data.response_note,
-        description=machine.machine.description,
-        judged_on=judged_on,
-    )

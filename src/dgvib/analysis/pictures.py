@@ -1,0 +1,593 @@
+"""The data behind the design-review pictures: mode shapes, run-up response, Campbell diagram, stiffness map.
+
+Each picture has a function that computes what is drawn as a small frozen
+dataclass of numpy arrays (``*_data``; tested against the analysis);
+:mod:`dgvib.plot.figures` turns that data into matplotlib figures and starts
+no analysis of its own. This module needs no matplotlib; each data class
+names its picture in ``picture``, which :func:`dgvib.plot.figures.draw` reads.
+
+Units are SI except speeds, which are in rpm as in :class:`~dgvib.analysis.runup.Sweep`
+and the machine file; names say the unit where it is not the base one (``_hz``,
+``rpm``). Positions are file coordinates [m]. Amplitudes of the response are
+overall r.m.s. over every harmonic load (:mod:`dgvib.analysis.runup`).
+
+>>> from dgvib.analysis import pictures
+>>> from dgvib.plot import figures
+>>> data = pictures.stiffness_data(machine)  # doctest: +SKIP
+>>> fig = figures.draw(pictures.picture(machine, "interference"))  # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, ClassVar, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dgvib.analysis.result import ROTOR, Result
+from dgvib.errors import ModelError
+from dgvib.io.machine import Machine
+from dgvib.model.mounted import MountedSet, mounted_set
+from dgvib.physics import reduced
+
+if TYPE_CHECKING:
+    from dgvib.analysis.decomposition import Decomposition
+    from dgvib.analysis.runup import Sweep
+
+FloatArray = NDArray[np.float64]
+Kind = Literal["modes", "response", "interference", "stiffness", "all"]
+KINDS: tuple[str, ...] = ("modes", "response", "interference", "stiffness", "all")
+
+#: Points along the frame for the mode shapes (FE nodes are added). [-]
+MODE_POINTS = 401
+#: Shaft speeds of the drawn response curve (peaks are searched finer by the sweep). [-]
+SWEEP_POINTS = 361
+#: Top of the Campbell diagram's speed axis, as a multiple of the rated speed. [-]
+CAMPBELL_TOP = 1.25
+#: Mount-stiffness factors of the stiffness map: 0.1 … 10, log-spaced, and exactly 1. [-]
+STIFFNESS_SCALES = np.unique(np.append(np.logspace(-1.0, 1.0, 101), 1.0))
+#: Points along the frame for the fitted curves of a decomposition. [-]
+DECOMPOSITION_POINTS = 241
+
+_TWO_PI = 2.0 * np.pi
+
+
+# ----------------------------------------------------------------------------- data classes
+
+
+@dataclass(frozen=True)
+class Mark:
+    """Something drawn on the frame: a mount, a lumped mass or a load, at x [m].
+
+    value: stiffness of ONE mount [N/m] (mounts), mass [kg] (masses), or 0;
+    count: mounts at that x; kind: "mount", "mass", "force", "unbalance" or
+    "moment"; loss_factor: η of a mount [-].
+    """
+
+    name: str
+    x: float
+    value: float
+    count: int = 1
+    kind: str = "mount"
+    loss_factor: float = 0.0
+
+
+@dataclass(frozen=True)
+class ModesData:
+    """The frame, its free–free bending modes g_k(x) and the coupled mode shapes y(x).
+
+    x [m] along the frame (file coordinates, FE nodes included); g: (len(x), N)
+    free–free bending modes, max|g| = 1 over the FE nodes; bending_hz: their
+    free frequencies √(C_k/M_k)/2π [Hz]; nodes: zero crossings of g_1 [m];
+    shapes: (len(x), N + 2) coupled shapes y_j(x) = Σ g_k(x)·a_kj + a_yj +
+    (x − x_c)·a_αj, each scaled to max|y| = 1 with its largest value positive;
+    amplitudes: (N + 2, N + 2), column j the coordinates (a_1 … a_N, a_y [m],
+    a_α [rad/m]) of shape j after that scaling; frequencies_hz and names of the
+    coupled modes (names from :attr:`Result.modes`), share: each mode's share
+    of kinetic energy in its named coordinate [-].
+    """
+
+    picture: ClassVar[str] = "modes"
+
+    machine: str
+    stations: FloatArray
+    centre_of_mass: float
+    mounts: tuple[Mark, ...]
+    masses: tuple[Mark, ...]
+    loads: tuple[Mark, ...]
+    x: FloatArray
+    g: FloatArray
+    bending_hz: FloatArray
+    nodes: FloatArray
+    g_at_rotor: float
+    rotor_x: float
+    shapes: FloatArray
+    amplitudes: FloatArray
+    frequencies_hz: FloatArray
+    names: tuple[str, ...]
+    share: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class PeakMark:
+    """A resonance peak of the response: speed [rpm], amplitude [m r.m.s.], mode and load."""
+
+    rpm: float
+    amplitude: float
+    mode: str
+    harmonic: str
+    location: str
+
+
+@dataclass(frozen=True)
+class ResponseData:
+    """Largest frame amplitude over shaft speed, from a :class:`~dgvib.analysis.runup.Sweep`.
+
+    rpm: shaft speeds [rpm]; largest: largest overall r.m.s. displacement along
+    the frame [m]; per_location: (len(rpm), locations) [m r.m.s.];
+    natural_rpm: speed at which 1× meets each coupled natural frequency, 60·f
+    [rpm]; band_rpm: rated·(1 ± separation) [rpm]; at_rated: the largest
+    amplitude at the rated speed, interpolated on the sweep's grid [m r.m.s.].
+    """
+
+    picture: ClassVar[str] = "response"
+
+    machine: str
+    rpm: FloatArray
+    largest: FloatArray
+    per_location: FloatArray
+    locations: tuple[str, ...]
+    natural_hz: tuple[float, ...]
+    natural_rpm: tuple[float, ...]
+    mode_names: tuple[str, ...]
+    rated_rpm: float
+    separation: float
+    band_rpm: tuple[float, float]
+    peaks: tuple[PeakMark, ...]
+    harmonics: tuple[str, ...]
+    at_rated: float
+
+
+@dataclass(frozen=True)
+class ExcitationLine:
+    """One line of the Campbell diagram: an order f = order·n/60, or a fixed frequency [Hz].
+
+    name: every excitation drawn by the line (the rotor and a 1st-order couple share one).
+    """
+
+    name: str
+    order: float | None
+    frequency_hz: float | None
+
+    def at(self, rpm: FloatArray) -> FloatArray:
+        """Frequency of the line at shaft speeds ``rpm`` [rpm]. [Hz]"""
+        if self.order is None:
+            return np.full(np.shape(rpm), float(self.frequency_hz or 0.0))
+        return self.order * np.asarray(rpm, dtype=float) / 60.0
+
+
+@dataclass(frozen=True)
+class Crossing:
+    """Where an order line meets a natural frequency [Hz]: rpm = 60·f/order [rpm].
+
+    in_band: within rated·(1 ± separation), i.e. a resonance in the operating band.
+    """
+
+    excitation: str
+    order: float
+    mode: str
+    natural_hz: float
+    rpm: float
+    in_band: bool
+
+
+@dataclass(frozen=True)
+class InterferenceData:
+    """The Campbell (interference) diagram: natural frequencies vs excitation lines over speed.
+
+    rpm: the speed axis [0, 1.25 × rated] [rpm]; natural_hz: coupled natural
+    frequencies [Hz] with mode names; next_full_fe_hz: the first full-FE mode
+    outside the reduced model [Hz].
+    """
+
+    picture: ClassVar[str] = "interference"
+
+    machine: str
+    rpm: FloatArray
+    rated_rpm: float
+    separation: float
+    band_rpm: tuple[float, float]
+    natural_hz: tuple[float, ...]
+    names: tuple[str, ...]
+    next_full_fe_hz: float
+    lines: tuple[ExcitationLine, ...]
+    crossings: tuple[Crossing, ...]
+
+
+@dataclass(frozen=True)
+class Band:
+    """An excitation frequency f_e and its keep-clear band f_e·(1 ± separation). [Hz]"""
+
+    name: str
+    frequency_hz: float
+    low_hz: float
+    high_hz: float
+
+
+@dataclass(frozen=True)
+class StiffnessData:
+    """Coupled natural frequencies vs a factor s on every mount stiffness.
+
+    scale: s [-] (includes 1 exactly); frequencies_hz: (len(scale), N + 2),
+    ascending in each row [Hz]; names at s = 1; bands: the excitations'
+    keep-clear bands; isolation_hz: rotor frequency / isolation ratio, the most a
+    rigid-body frequency may be [Hz]; mount_stiffness: the one stiffness [N/m]
+    of every mount when they are all alike (for a kN/mm axis), else None.
+    """
+
+    picture: ClassVar[str] = "stiffness"
+
+    machine: str
+    scale: FloatArray
+    frequencies_hz: FloatArray
+    names: tuple[str, ...]
+    bands: tuple[Band, ...]
+    isolation_hz: float
+    isolation_ratio: float
+    separation: float
+    mount_stiffness: float | None
+
+
+@dataclass(frozen=True)
+class Pictures:
+    """The data of every picture of one machine, and the sweep behind the response.
+
+    ``response`` and ``sweep`` are None, with the reason in ``response_note``,
+    when the response cannot be computed (mounts without damping).
+    """
+
+    picture: ClassVar[str] = "all"
+
+    modes: ModesData
+    response: ResponseData | None
+    response_note: str
+    interference: InterferenceData
+    stiffness: StiffnessData
+    sweep: Sweep | None = None
+
+
+@dataclass(frozen=True)
+class DecompositionData:
+    """A measured deflection shape and its fitted parts along the frame (``dgvib decompose --plot``).
+
+    x [m] along the frame; total, rigid (bounce + pitch) and bending g·A_φ: the
+    fitted curves, and measured at measured_x [m]: the survey's values, all in
+    the survey's unit and convention (``unit``), shown as ``values``:
+    "magnitude" (fit with phases), "signed (in phase)" or "signed". x_ref [m]:
+    the reference of x in the fit (``x_ref_is``); r2: R² of the fit [-], NaN
+    when undefined.
+    """
+
+    picture: ClassVar[str] = "decomposition"
+
+    file: str
+    x: FloatArray
+    total: FloatArray
+    rigid: FloatArray
+    bending: FloatArray
+    measured_x: FloatArray
+    measured: FloatArray
+    x_ref: float
+    x_ref_is: str
+    values: str
+    quantity: str
+    convention: str
+    unit: str
+    r2: float
+
+
+PictureData = ModesData | ResponseData | InterferenceData | StiffnessData | Pictures
+
+
+# ----------------------------------------------------------------------------- shared steps
+
+
+def _analysed(machine: Machine, result: Result | None) -> Result:
+    if result is not None:
+        return result
+    from dgvib.analysis.check import analyse
+
+    return analyse(machine)
+
+
+def _mounted(machine: Machine, mounted: MountedSet | None) -> MountedSet:
+    return mounted if mounted is not None else mounted_set(machine)
+
+
+def run_sweep(machine: Machine, points: int = SWEEP_POINTS) -> Sweep:
+    """The run-up of the response picture: 0 … 1.25 × rated speed at ``points`` speeds.
+
+    Raises
+    ------
+    ModelError
+        When the mounts have no damping (unbounded resonances).
+    """
+    from dgvib.analysis.runup import sweep
+
+    return sweep(machine, points=points)
+
+
+def sweep_or_note(machine: Machine, points: int = SWEEP_POINTS) -> tuple[Sweep | None, str]:
+    """The run-up, or None and the reason why it is impossible (:func:`run_sweep`)."""
+    try:
+        return run_sweep(machine, points), ""
+    except ModelError as exc:
+        return None, exc.message
+
+
+def _zero_crossings(x: FloatArray, y: FloatArray) -> FloatArray:
+    """Positions where y changes sign, by linear interpolation. [m]"""
+    s = np.sign(y)
+    i = np.nonzero(s[:-1] * s[1:] < 0)[0]
+    return np.asarray(x[i] - y[i] * (x[i + 1] - x[i]) / (y[i + 1] - y[i]), dtype=float)
+
+
+# ----------------------------------------------------------------------------- one picture each
+
+
+def modes_data(
+    machine: Machine, result: Result | None = None, *, mounted: MountedSet | None = None, points: int = MODE_POINTS
+) -> ModesData:
+    """The frame, its bending modes g_k(x) and the N + 2 coupled mode shapes along it.
+
+    Raises
+    ------
+    ModelError
+        When the reduced stiffness is not positive definite.
+    """
+    r = _analysed(machine, result)
+    ms = _mounted(machine, mounted)
+    fr = machine.frame
+    stations = np.asarray(fr.stations, dtype=float)
+    x = np.unique(np.concatenate([np.linspace(stations[0], stations[-1], points), ms.modes.model.nodes]))
+    g = ms.modes.at(x)
+    freqs, vectors = ms.coupled.p / _TWO_PI, ms.coupled.vectors
+    shapes = ms.rows(x) @ vectors
+    # Scale each shape by its largest value, so that max|y| = 1 and that value is positive.
+    scale = np.empty(freqs.size)
+    for j in range(freqs.size):
+        k = int(np.argmax(np.abs(shapes[:, j])))
+        scale[j] = 1.0 / shapes[k, j]
+    rotor = machine.rotor
+    return ModesData(
+        machine=machine.machine.name,
+        stations=stations,
+        centre_of_mass=ms.centre_of_mass,
+        mounts=tuple(
+            Mark(m.name, m.x, float(m.stiffness or 0.0), m.count, "mount", m.loss_factor) for m in machine.mounts
+        ),
+        masses=tuple(Mark(m.name, m.x, m.mass, 1, "mass") for m in fr.masses),
+        loads=tuple(Mark(h.name, h.x, 0.0, 1, h.kind) for h in ms.harmonics),
+        x=x,
+        g=g,
+        bending_hz=np.sqrt(ms.modes.C / ms.modes.M) / _TWO_PI,
+        nodes=_zero_crossings(x, g[:, 0]),
+        g_at_rotor=float(ms.modes.at([rotor.x])[0, 0]),
+        rotor_x=rotor.x,
+        shapes=shapes * scale[None, :],
+        amplitudes=vectors * scale[None, :],
+        frequencies_hz=freqs,
+        names=tuple(m.name for m in r.modes),
+        share=tuple(m.shares[m.name] for m in r.modes),
+    )
+
+
+def response_data(sweep: Sweep) -> ResponseData:
+    """The run-up picture's arrays from a sweep (:func:`dgvib.analysis.runup.sweep`), in m r.m.s."""
+    return ResponseData(
+        machine=sweep.machine,
+        rpm=np.asarray(sweep.rpm, dtype=float),
+        largest=sweep.largest,
+        per_location=np.asarray(sweep.displacement, dtype=float),
+        locations=tuple(n for n, _ in sweep.locations),
+        natural_hz=sweep.natural_frequencies,
+        natural_rpm=tuple(60.0 * f for f in sweep.natural_frequencies),
+        mode_names=sweep.mode_names,
+        rated_rpm=sweep.rated_rpm,
+        separation=sweep.separation,
+        band_rpm=sweep.operating_band,
+        peaks=tuple(PeakMark(p.rpm, p.amplitude, p.mode, p.harmonic, p.location) for p in sweep.peaks),
+        harmonics=tuple(h[0] for h in sweep.harmonics),
+        at_rated=float(np.interp(sweep.rated_rpm, sweep.rpm, sweep.largest)),
+    )
+
+
+def excitation_lines(machine: Machine) -> tuple[ExcitationLine, ...]:
+    """The rotor 1× and every ``[[excitations]]`` entry as Campbell lines; one line per order or frequency."""
+    found: dict[tuple[str, float], list[str]] = {("order", 1.0): [ROTOR]}
+    for e in machine.excitations:
+        key = ("order", float(e.order)) if e.order is not None else ("fixed", float(e.frequency or 0.0))
+        found.setdefault(key, []).append(e.name)
+    return tuple(
+        ExcitationLine(", ".join(names), value if kind == "order" else None, value if kind == "fixed" else None)
+        for (kind, value), names in found.items()
+    )
+
+
+def interference_data(machine: Machine, result: Result | None = None, *, top: float = CAMPBELL_TOP) -> InterferenceData:
+    """The Campbell diagram: coupled natural frequencies, excitation lines and their crossings.
+
+    ``top``: end of the speed axis as a multiple of the rated speed [-].
+    """
+    r = _analysed(machine, result)
+    rated = machine.rotor.speed
+    sep = machine.criteria.separation
+    top_rpm = top * rated
+    lines = excitation_lines(machine)
+    crossings = []
+    for line in lines:
+        if line.order is None:
+            continue
+        for f, mode in zip(r.frequencies.coupled, r.modes):
+            n = 60.0 * f / line.order
+            if 0.0 < n <= top_rpm:
+                crossings.append(Crossing(line.name, line.order, mode.name, f, n, abs(n / rated - 1.0) < sep))
+    return InterferenceData(
+        machine=r.machine,
+        rpm=np.array([0.0, top_rpm]),
+        rated_rpm=rated,
+        separation=sep,
+        band_rpm=(rated * (1.0 - sep), rated * (1.0 + sep)),
+        natural_hz=r.frequencies.coupled,
+        names=tuple(m.name for m in r.modes),
+        next_full_fe_hz=r.frequencies.next_full_fe,
+        lines=lines,
+        crossings=tuple(sorted(crossings, key=lambda c: c.rpm)),
+    )
+
+
+def _scaled_frequencies(ms: MountedSet, s: FloatArray) -> FloatArray:
+    """Coupled natural frequencies with every mount stiffness times s[i], one row per factor. [Hz]"""
+    psi = ms.rows(ms.mount_x)
+    c_mount = ms.mount_stiffness.real * ms.counts
+    out = np.empty((s.size, ms.mr.shape[0]))
+    for i, factor in enumerate(s):
+        kr = np.asarray(reduced.reduced_stiffness(ms.modes.C, psi, factor * c_mount), dtype=float)
+        try:
+            p, _ = reduced.natural_frequencies(kr, ms.mr)
+        except np.linalg.LinAlgError:
+            raise ModelError(
+                "the reduced stiffness matrix is not positive definite: the mounts do not hold the frame", key="mounts"
+            ) from None
+        out[i] = p / _TWO_PI
+    return out
+
+
+def stiffness_data(
+    machine: Machine,
+    result: Result | None = None,
+    *,
+    mounted: MountedSet | None = None,
+    scales: Sequence[float] | FloatArray | None = None,
+) -> StiffnessData:
+    """Coupled natural frequencies with every mount stiffness scaled by s (the frame unchanged).
+
+    K_r(s) = diag(C_k) + Σ s·C_i·ψ_iψ_iᵀ (:func:`dgvib.physics.reduced.reduced_stiffness`);
+    the bending modes g_k do not depend on the mounts, so one FE solve serves every s.
+
+    Raises
+    ------
+    ValueError
+        When a factor in ``scales`` is not positive and finite.
+    ModelError
+        When the mounts do not hold the frame at some factor.
+    """
+    from dgvib.analysis.check import excitations
+
+    r = _analysed(machine, result)
+    ms = _mounted(machine, mounted)
+    s = np.asarray(STIFFNESS_SCALES if scales is None else scales, dtype=float)
+    if s.ndim != 1 or s.size == 0 or not np.all(np.isfinite(s) & (s > 0)):
+        raise ValueError("scales must be positive and finite")
+    out = _scaled_frequencies(ms, s)
+    sep = machine.criteria.separation
+    bands = tuple(
+        Band(e.name, e.frequency, e.frequency * (1.0 - sep), e.frequency * (1.0 + sep)) for e in excitations(machine)
+    )
+    stiff = {float(m.stiffness or 0.0) for m in machine.mounts}
+    return StiffnessData(
+        machine=r.machine,
+        scale=s,
+        frequencies_hz=out,
+        names=tuple(m.name for m in r.modes),
+        bands=bands,
+        isolation_hz=machine.rotor.speed / 60.0 / machine.criteria.isolation_ratio,
+        isolation_ratio=machine.criteria.isolation_ratio,
+        separation=sep,
+        mount_stiffness=stiff.pop() if len(stiff) == 1 else None,
+    )
+
+
+def decomposition_data(d: Decomposition, points: int = DECOMPOSITION_POINTS) -> DecompositionData:
+    """The fitted shape y(x) = g(x)·A_φ + A_y + (x − x_ref)·A_α and its parts at ``points`` positions.
+
+    With phases the magnitudes are shown, otherwise the signed real values.
+    """
+    a_phi, a_y, a_alpha = d.result.amplitudes
+    x = np.linspace(d.start, d.start + d.length, points)
+    g = d.shape_at(x)
+    total = g * a_phi + a_y + (x - d.x_ref) * a_alpha
+    rigid = a_y + (x - d.x_ref) * a_alpha
+    bending = g * a_phi
+    show = np.abs if d.mode == "phase" else np.real
+    values = "magnitude" if d.mode == "phase" else "signed (in phase)" if d.mode == "magnitudes" else "signed"
+    return DecompositionData(
+        file=d.file,
+        x=x,
+        total=show(total),
+        rigid=show(rigid),
+        bending=show(bending),
+        measured_x=d.points.x,
+        measured=show(d.y),
+        x_ref=d.x_ref,
+        x_ref_is=d.x_ref_is,
+        values=values,
+        quantity=d.survey.quantity,
+        convention=d.survey.convention,
+        unit=d.unit,
+        r2=float(d.result.r2),
+    )
+
+
+# ----------------------------------------------------------------------------- every picture
+
+
+def pictures(
+    machine: Machine, result: Result | None = None, *, sweep: Sweep | None = None, sweep_points: int = SWEEP_POINTS
+) -> Pictures:
+    """Every picture's data. Computes the analysis and the sweep when not given.
+
+    A sweep that is impossible (no mount damping: unbounded resonances) gives
+    ``response = None`` and the reason in ``response_note``.
+    """
+    r = _analysed(machine, result)
+    ms = mounted_set(machine)
+    note = ""
+    if sweep is None:
+        sweep, note = sweep_or_note(machine, sweep_points)
+    return Pictures(
+        modes=modes_data(machine, r, mounted=ms),
+        response=response_data(sweep) if sweep is not None else None,
+        response_note=note,
+        interference=interference_data(machine, r),
+        stiffness=stiffness_data(machine, r, mounted=ms),
+        sweep=sweep,
+    )
+
+
+def picture(
+    machine: Machine, kind: Kind = "all", *, result: Result | None = None, sweep: Sweep | None = None
+) -> PictureData:
+    """The data of one kind of picture of ``machine``; "all": :class:`Pictures`.
+
+    Raises
+    ------
+    ModelError
+        For an ill-posed model, and for "response" when the mounts have no damping.
+    ValueError
+        For an unknown ``kind``.
+    """
+    if kind not in KINDS:
+        raise ValueError(f"unknown kind {kind!r}; use one of {', '.join(KINDS)}")
+    r = _analysed(machine, result)
+    if kind == "modes":
+        return modes_data(machine, r)
+    if kind == "interference":
+        return interference_data(machine, r)
+    if kind == "stiffness":
+        return stiffness_data(machine, r)
+    if kind == "response":
+        return response_data(sweep if sweep is not None else run_sweep(machine))
+    return pictures(machine, r, sweep=sweep)
