@@ -461,7 +461,7 @@ def test_html_iso_and_harmonics(genset: dgvib.Machine) -> None:
 
 
 def make_app() -> typer.Typer:
-    from dgvib.cli.pictures import PLOT_EPILOG, REPORT_EPILOG, plot_command, report_command
+    from dgvib.cli.runup import PLOT_EPILOG, REPORT_EPILOG, plot_command, report_command
 
     app = typer.Typer(add_completion=False, rich_markup_mode=None, pretty_exceptions_enable=False)
     app.command("plot", epilog=PLOT_EPILOG)(plot_command)
@@ -561,11 +561,11 @@ def test_imports_stay_lazy() -> None:
         return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
 
     modules = (
-        "dgvib.analysis.pictures, dgvib.plot.figures, dgvib.plot.decomposition, dgvib.report.html, dgvib.cli.pictures"
+        "dgvib.analysis.pictures, dgvib.plot.figures, dgvib.plot.decomposition, dgvib.report.html, dgvib.cli.runup"
     )
     assert loaded(f"import sys, {modules}; print('matplotlib' in sys.modules)") == "False"
     assert (
-        loaded("import sys, dgvib.cli.pictures; print('numpy' in sys.modules or 'pydantic' in sys.modules)") == "False"
+        loaded("import sys, dgvib.cli.runup; print('numpy' in sys.modules or 'pydantic' in sys.modules)") == "False"
     )
 
 

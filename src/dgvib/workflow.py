@@ -102,6 +102,20 @@ def load_machine(path: str | os.PathLike[str], options: Options = Options()) -> 
     return read_machine(path, options).machine
 
 
+def analyse_machine(
+    path: str | os.PathLike[str], options: Options = Options(), today: dt.date | None = None
+) -> tuple[Machine, Result]:
+    """A machine file read and analysed as ``dgvib check`` reports it: criteria and select/ignore applied.
+
+    Raises InputError (ModelError for an ill-posed model).
+    """
+    from dgvib.analysis.check import analyse
+
+    loaded = read_machine(path, options)
+    result = analyse(loaded.machine, today=today if today is not None else options.today)
+    return loaded.machine, _selected(result, options, loaded.settings)
+
+
 def find_targets(paths: Sequence[str], exclude: Sequence[str], options: Options) -> list[Target]:
     """The files to evaluate for ``paths``; the exclude globs of the settings that apply here are added."""
     from dgvib.io.discover import targets
