@@ -1,6 +1,6 @@
 """CI-gate throughput (printed, not a timed test).
 
-Target (issue 3): 1,000 generated machine files checked in one `dgvib check`
+Target: 1,000 generated machine files checked in one `dgvib check`
 call at >= 200 files/s on a 2-core machine; also printed, the ratio to running
 `dgvib check` once per file (the per-process start-up a naive pipeline pays),
 measured here on a sample of the same files.

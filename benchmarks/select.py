@@ -1,6 +1,6 @@
 """`dgvib select` throughput (printed ratios, not a timed test).
 
-Targets (issue 4): >= 2,000,000 candidate designs per second per core for
+Targets: >= 2,000,000 candidate designs per second per core for
 frequencies + margins + static loads + hull force; >= 40x a straightforward
 loop over candidates calling the single-design functions, measured in the same
 run; peak memory < 500 MB for a 10^8-candidate space (peak RSS printed).

@@ -1,6 +1,6 @@
 """Start-up and analysis time of `dgvib check` (printed ratios, not a timed test).
 
-Target (issue 2): cold `dgvib check configs/<example>.toml` wall time <= 1.5 x
+Target: cold `dgvib check configs/<example>.toml` wall time <= 1.5 x
 `python -c "import numpy, scipy.linalg"`, both measured here in the same run,
 interleaved, median of repeats; the analysis itself well under 20 ms for a
 30-section frame.

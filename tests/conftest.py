@@ -34,7 +34,7 @@ if os.environ.get("CI", "").lower() not in ("", "0", "false", "no"):
     _hypothesis_settings.load_profile("ci")
 
 #: Uniform free–free beam, first and second roots of cosh βL·cos βL = 1 and the
-#: first mode's σ (physics.md §6, §7; Blevins, *Formulas for natural frequency*, tab. 8-1).
+#: first mode's σ (docs/model.md §6.3, §7; Blevins, *Formulas for natural frequency*, tab. 8-1).
 BETA1 = 4.730040745
 BETA2 = 7.853204624
 SIGMA1 = 0.982502215

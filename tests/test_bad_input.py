@@ -1,4 +1,4 @@
-"""Bad input: a clear error, exit 2, nothing lost (issue 3).
+"""Bad input: a clear error, exit 2, nothing lost (README, "Exit status").
 
 Every file in ``tests/data/bad/`` holds one defect and states what ``dgvib check`` must
 say about it (see ``tests/data/bad/README.md``): exit status 2, no traceback, and an
@@ -98,7 +98,7 @@ def names_line(output: str, file: str, line: int | None) -> bool:
 
 
 def test_corpus_is_complete() -> None:
-    """Every case the issue lists has a file, and every file has an expectation."""
+    """Every bad-input case has a file, and every file has an expectation."""
     assert len(CORPUS) >= 40
     for name in HEADERLESS:
         assert (BAD / name).is_file(), name
@@ -219,7 +219,7 @@ def test_subprocess(name: str) -> None:
 
 @pytest.mark.parametrize("name", ["syntax-error.toml", "mount-outside-frame.toml"])
 def test_subprocess_error_line_on_stderr(name: str) -> None:
-    """Issue 2: "Errors on stderr as one clear line (file, key, line where known)" — also in text mode."""
+    """Errors on stderr as one clear line (file, key, line where known) — also in text mode."""
     path = BAD / name
     want = expectation(path)
     proc = dgvib("check", str(path))
@@ -353,7 +353,7 @@ _NO_MACHINE_FILES = re.compile(r"\bno\b[^\n]*\b(machine|toml)\b[^\n]*\bfiles?\b"
 
 
 def test_directory_without_toml_files(tmp_path: Path) -> None:
-    """Issue 3 (directories are searched for ``*.toml``): none found is exit 2 with a message saying so."""
+    """Directories are searched for ``*.toml``: none found is exit 2 with a message saying so."""
     folder = tmp_path / "machines"
     (folder / "sub").mkdir(parents=True)
     (folder / "README.md").write_text("# not a machine\n")

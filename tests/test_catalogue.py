@@ -112,7 +112,7 @@ def _rigid_set(machine: dgvib.Machine) -> tuple[float, float, float]:
 
 
 def _uniform_assignment(machine: dgvib.Machine, t: CatalogueMount) -> dict[str, bool]:
-    """Every mount of ``machine`` of type ``t``: which requirements hold (issue 4)."""
+    """Every mount of ``machine`` of type ``t``: which requirements hold (README, "Choosing mounts")."""
     mass, com, inertia = _rigid_set(machine)
     x = np.array([m.x for m in machine.mounts]) - com
     n = np.array([m.count for m in machine.mounts], dtype=float)
@@ -208,7 +208,7 @@ def test_dynamic_ratio_defaults_to_1_3_and_static_follows() -> None:
 
 def test_static_docstring_cites_its_source() -> None:
     doc = CatalogueMount.static.__doc__ or ""
-    assert "standards.md" in doc and "1.2–1.4" in doc and "isolator makers' guidance" in doc
+    assert "docs/standards.md" in doc and "1.2–1.4" in doc and "isolator makers' guidance" in doc
 
 
 def test_both_static_forms_is_an_error_keyed_on_dynamic_ratio() -> None:

@@ -575,7 +575,7 @@ def test_balance_grade_without_mass_is_an_error():
 
 @pytest.mark.parametrize(("speed", "grade"), [(720, 6.3), (950, 6.3), (951, 2.5), (1800, 2.5)])
 def test_rotor_mass_alone_takes_the_iso_21940_default_grade(speed, grade):
-    """ISO 21940-11 (standards.md): generators G 6.3 up to 950 r/min, G 2.5 above; the report says so."""
+    """ISO 21940-11 (docs/standards.md §2.1): generators G 6.3 up to 950 r/min, G 2.5 above; the report says so."""
     import math
     import re
 

@@ -1,6 +1,6 @@
 """The FE frame (physics/frame.py): closed forms, mesh convergence, conditioning.
 
-References: physics.md §6–§7. The uniform free–free beam has
+References: docs/model.md §6–§7. The uniform free–free beam has
 p_n = (β_n L)²·√(EJ/(m L⁴)) with β_1 L = 4.730040745, β_2 L = 7.853204624.
 """
 
@@ -37,7 +37,7 @@ def test_uniform_first_mode_closed_form():
     fm = frame.frame_model([0.0, L], [MU], [EJ])
     lam, _ = frame.free_modes(fm, 1)
     # Hermite elements converge as h⁴; at the default 48 elements the error is ~6e-8,
-    # and βL is given to 10 digits, so 1e-6 is the accuracy physics.md §7 promises.
+    # and βL is given to 10 digits, so 1e-6 is the accuracy docs/model.md §7 promises.
     assert_allclose(np.sqrt(lam[0]), closed_form(BETA1), rtol=1e-6)
 
 
@@ -124,7 +124,7 @@ def test_mesh_convergence_default_vs_4x(which, genset):
     machine = uniform_machine() if which == "uniform" else genset
     coarse = all_frequencies(dgvib.analyse(machine))
     fine = all_frequencies(dgvib.analyse(machine, elements=4 * frame.DEFAULT_ELEMENTS))
-    # physics.md §6: the default mesh must agree with a 4× refined one within 1e-6
+    # docs/model.md §6.2: the default mesh must agree with a 4× refined one within 1e-6
     # for every reported frequency (h⁴ convergence puts the real difference near 1e-7).
     assert_allclose(coarse, fine, rtol=1e-6)
 
@@ -214,7 +214,7 @@ def test_point_near_station_keeps_the_sections(case):
     assert_allclose([r.modal.m, r.centre_of_mass, r.modal.J], [m_total, x_c, j], rtol=1e-12)
     # A mount or mass a few mm from a section boundary must not move or smear the
     # boundary: the default mesh still agrees with a 4× finer one within 1e-6
-    # (physics.md §6), and the mirrored frame gives the same frequencies (both
+    # (docs/model.md §6.2), and the mirrored frame gives the same frequencies (both
     # discretisations converged to ~1e-7).
     coarse = all_frequencies(r)
     assert_allclose(all_frequencies(dgvib.analyse(load_dict(doc), elements=192)), coarse, rtol=1e-6)

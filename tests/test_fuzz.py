@@ -1,4 +1,4 @@
-"""Property-based fuzzing of the CLI (issue 3): mutated machine files never crash dgvib.
+"""Property-based fuzzing of the CLI (README, "Exit status"): mutated machine files never crash dgvib.
 
 Valid examples from ``configs/`` are mutated structurally (delete a key, replace a value
 by one of another type, duplicate or drop array elements, misspell a key, add an unknown

@@ -1,5 +1,5 @@
 """Invariants of the model on random frames (hypothesis): scaling laws, mirror symmetry,
-orthogonality, Ritz and Rayleigh bounds (physics.md §2, §6, §7).
+orthogonality, Ritz and Rayleigh bounds (docs/model.md §2, §3.5–§3.6, §6, §7).
 
 Random machines: 1–4 sections with random m(x) and EJ(x), 0–3 lumped masses with pitch
 inertia, 2–5 mount stations. Positions lie on a grid of L/40 so that no two breakpoints
@@ -51,7 +51,7 @@ def analyse(doc: dict[str, Any]) -> dgvib.Result:
 
 # Scaling K -> s·K or M -> s·M is exact in exact arithmetic; in floating point every
 # matrix entry is rounded once (eps ~ 1e-16) and the deflated inverse eigen-solve
-# amplifies that by its conditioning (~1e-8 at worst, physics.md §6). 1e-8 covers it.
+# amplifies that by its conditioning (~1e-8 at worst, docs/model.md §6.2). 1e-8 covers it.
 SCALE_RTOL = 1e-8
 
 
@@ -162,7 +162,7 @@ def assumed_mode(nodes: np.ndarray, x0: float, length: float) -> np.ndarray:
 def rayleigh_quotient(fm: frame.FrameModel, x0: float, length: float) -> float:
     """Rayleigh quotient gᵀKg/gᵀMg of the assumed uniform mode, rigid motion projected out."""
     g = assumed_mode(fm.nodes, x0, length)
-    # Project out rigid motion for the real m(x) (physics.md §2): R about the centre of
+    # Project out rigid motion for the real m(x) (docs/model.md §2): R about the centre of
     # mass is M-orthogonal (m3 = 0), so g <- g − Σ r (rᵀMg)/(rᵀMr) gives m1 = m2 = 0.
     r, m, k = fm.rigid, fm.mass, fm.stiffness
     g = g - r @ ((r.T @ m @ g) / np.einsum("ij,ik,kj->j", r, m, r))

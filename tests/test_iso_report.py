@@ -33,7 +33,7 @@ def test_values_follow_from_the_largest_deflection() -> None:
     assert v["displacement_mm"]["value"] == pytest.approx(d_rms * 1e3, rel=1e-12)
     assert v["velocity_mm_s"]["value"] == pytest.approx(omega * d_rms * 1e3, rel=1e-12)
     assert v["acceleration_m_s2"]["value"] == pytest.approx(omega**2 * d_rms, rel=1e-12)
-    # standards.md, "≤ 720 / > 1000" row: velocity E 45, G1 15, G2 20 mm/s.
+    # docs/standards.md §1.1, "≤ 720 / > 1000" row: velocity E 45, G1 15, G2 20 mm/s.
     assert (v["velocity_mm_s"]["engine"], v["velocity_mm_s"]["value1"], v["velocity_mm_s"]["value2"]) == (45, 15, 20)
     assert v["velocity_mm_s"]["generator"] == "acceptable"
 

@@ -1,6 +1,6 @@
 """The paper's modal constants and frequencies (physics/modal.py, via analyse).
 
-References: physics.md §2–§3, §7 (eq. 18, 20, 22, 24–25).
+References: docs/model.md §2–§3, §7 (eq. 18, 20, 22, 24–25).
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ def test_symmetric_mounts_closed_form_rigid_frequencies():
     m_total, j = MU * L, MU * L**3 / 12
     # Symmetric mounts: Cx = ΣC_i x_i = 0 up to round-off of x_c (~1e-15 L).
     assert abs(r.modal.Cx) <= 1e-12 * c0 * L
-    # Uncoupled bounce and pitch, closed forms (physics.md §7); rigid-body algebra only,
+    # Uncoupled bounce and pitch, closed forms (docs/model.md §7); rigid-body algebra only,
     # so round-off: 1e-12.
     assert_allclose(r.frequencies.rigid, [np.sqrt(c0 / m_total) / TWO_PI, np.sqrt(k / j) / TWO_PI], rtol=1e-12)
     # g is symmetric, so C3 = ΣC_i g_i x_i = 0 and pitch stays uncoupled in the 3-DOF model

@@ -253,7 +253,7 @@ def test_rigid_frequencies_scale_as_root_s_when_bending_is_stiff(genset: dgvib.M
     )
     s = np.array([0.1, 0.5, 1.0, 4.0, 10.0])
     d = pictures.stiffness_data(stiff, scales=s)
-    # physics.md §7: all C_i × s ⇒ p_T × √s. The rigid modes' coupling to a bending
+    # docs/model.md §7: all C_i × s ⇒ p_T × √s. The rigid modes' coupling to a bending
     # mode 800× higher shifts them by ~(p_T/p)² ≈ 1e-6 at most: rtol 1e-6.
     assert_allclose(d.frequencies_hz[:, :2] / d.frequencies_hz[2, :2], np.sqrt(s)[:, None] * np.ones((1, 2)), rtol=1e-6)
 

@@ -300,7 +300,7 @@ def full_fe_deflection(
     """Deflection at the mounts and net hull force of the full FE beam on complex springs.
 
     (K + K_s − ω²M)·u = F·N(x_f)ᵀ (or M0·N'(x)ᵀ for a couple), on its own finer mesh, in
-    the basis [R, Z] of frame.mounted_modes (physics.md §6), where RᵀK = 0 exactly.
+    the basis [R, Z] of frame.mounted_modes (docs/model.md §6.2), where RᵀK = 0 exactly.
     """
     fr = machine.frame
     fm = frame.frame_model(

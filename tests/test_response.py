@@ -1,6 +1,6 @@
 """Forced response to the rotor unbalance (physics/response.py, eq. 23–26 via analyse).
 
-The reference solve is written here from physics.md §4 alone: the damped dynamic
+The reference solve is written here from docs/model.md §4.1–§4.2 alone: the damped dynamic
 stiffness is built by hand from the reported modal constants and solved by Cramer's rule.
 """
 
@@ -129,7 +129,7 @@ def test_forced_response_genset_matches_independent_solve(genset):
 
 def test_force_at_node_drives_bending_only_through_coupling():
     xi = uniform_node()
-    # Closed-form node of the uniform first mode (physics.md §7: ≈ 0.2242 L).
+    # Closed-form node of the uniform first mode (docs/model.md §7: ≈ 0.2242 L).
     assert_allclose(xi, 0.2242, atol=1e-4)
     at_node = dgvib.analyse(uniform_machine(rotor_x=xi * L))
     at_end = dgvib.analyse(uniform_machine(rotor_x=0.0))
@@ -209,7 +209,7 @@ def test_unbalance_from_balance_grade(grade, e_um, f0):
     r = dgvib.analyse(uniform_machine(unbalance=None, rotor_mass=1000.0, balance_grade=grade))
     omega = TWO_PI * 720 / 60
     e = r.response.force / (1000.0 * omega**2)  # e = U/m_r, F0 = U·ω²
-    # standards.md gives e and F0 per tonne at 720 rpm to 3 significant figures:
+    # docs/standards.md §2.2 gives e and F0 per tonne at 720 rpm to 3 significant figures:
     # half a unit in the last digit is 0.05 µm and 0.5 N.
     assert_allclose(e * 1e6, e_um, atol=0.05)
     assert_allclose(r.response.force, f0, atol=0.5)

@@ -22,7 +22,7 @@ from dgvib.physics import frame, response
 
 FloatArray = NDArray[np.float64]
 
-#: Default range as a multiple of the rated speed (issue: 0 to 1.25× rated).
+#: Default top of the range as a multiple of the rated speed (docs/model.md §4.6).
 DEFAULT_TOP = 1.25
 DEFAULT_POINTS = 91
 #: Speeds searched for peaks, whatever the output's resolution, plus a dense

@@ -48,7 +48,7 @@ __all__ = [
 
 #: Dynamic / static stiffness ratio assumed when a type gives neither
 #: ``static_stiffness`` nor ``dynamic_ratio``: the middle of the 1.2–1.4 that
-#: isolator makers give for rubber (standards.md, "Frequency separation and
+#: isolator makers give for rubber (docs/standards.md §3.1, "Frequency separation and
 #: isolation practice").
 DEFAULT_DYNAMIC_RATIO = 1.3
 
@@ -141,7 +141,7 @@ class CatalogueMount(_Table):
         dynamic_ratio``, the ratio defaulting to :data:`DEFAULT_DYNAMIC_RATIO` (1.3).
         Rubber is stiffer under vibration than under a steady load: the rubber
         dynamic / static stiffness ratio is 1.2–1.4 (isolator makers' guidance, as
-        listed in standards.md, "Frequency separation and isolation practice"); 1.3
+        listed in docs/standards.md §3.1, "Frequency separation and isolation practice"); 1.3
         is the middle of that range, not a property of any particular compound.
         """
         if self.static_stiffness is not None:

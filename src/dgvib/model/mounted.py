@@ -2,7 +2,7 @@
 
 Orchestration over :mod:`dgvib.physics` (no I/O): turns a validated
 :class:`~dgvib.io.machine.Machine` into the reduced model with
-``[model] bending_modes`` modes (physics.md §6, :mod:`dgvib.physics.reduced`)
+``[model] bending_modes`` modes (docs/model.md §3.5, §6; :mod:`dgvib.physics.reduced`)
 and solves each harmonic load (rotor unbalance, ``[[excitations]]`` forces and
 couples) at any shaft speed. ``dgvib check`` evaluates it at the rated speed,
 ``dgvib sweep`` and the pictures over a speed range.
@@ -92,7 +92,7 @@ def bending_modes(
         ) from None
     g = np.column_stack([frame.normalise_shape(shapes[:, k]) for k in range(count)])
     mass, r = fm.mass, fm.rigid
-    # Modal constants as FE quadratic forms (physics.md §6). C = p_c²·M uses
+    # Modal constants as FE quadratic forms (docs/model.md §6.1). C = p_c²·M uses
     # the accurately solved eigenvalue instead of re-forming gᵀKg, which loses
     # digits to the huge element stiffnesses.
     big_m = np.einsum("ik,ij,jk->k", g, mass, g)

@@ -5,11 +5,11 @@ reused for a different meaning. The README lists them (a test keeps it so).
 
 References
 ----------
-.. [1] Separation ±20 %: API 618 practice, common class practice (standards.md).
+.. [1] Separation ±20 %: API 618 practice, common class practice (docs/standards.md §3.1).
 .. [2] Isolation f/f_n >= 2.5 transmits <= ~20 % (Wärtsilä 34DF product guide:
-   conical genset mounts transmit 10–20 % at f/f_n ≈ 2.5–3.3; standards.md).
+   conical genset mounts transmit 10–20 % at f/f_n ≈ 2.5–3.3; docs/standards.md §3.1, §3.4).
 .. [3] Level difference between genset mounts <= 2.0 mm, one shim per mount
-   (Wärtsilä 34DF product guide; standards.md).
+   (Wärtsilä 34DF product guide; docs/standards.md §3.1).
 """
 
 from __future__ import annotations

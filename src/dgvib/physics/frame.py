@@ -2,7 +2,7 @@
 
 The frame (engine + generator + common base frame) is an Euler–Bernoulli beam
 of piecewise-constant mass per length and bending stiffness, with lumped masses
-and pitch inertias at nodes (physics.md §1, §6). Hermite cubic elements with a
+and pitch inertias at nodes (docs/model.md §1, §6.1). Hermite cubic elements with a
 consistent mass matrix; two degrees of freedom per node, ordered
 ``(w_0, θ_0, w_1, θ_1, ...)``: deflection [m] and slope [rad].
 
@@ -15,7 +15,7 @@ frequencies come from the *largest* eigenvalues of the inverse problem.
 
 References
 ----------
-.. [1] The dgvib physics notes, ``physics.md`` §6 (paper eq. 1, 5, 8, 12).
+.. [1] The dgvib model notes, docs/model.md §6.1–§6.2 (paper eq. 1, 5, 8, 12).
 """
 
 from __future__ import annotations
@@ -361,7 +361,7 @@ def frame_model(
     points: ArrayLike = (),
     elements: int = DEFAULT_ELEMENTS,
 ) -> FrameModel:
-    """Build the deflated FE model of a frame (physics.md §6).
+    """Build the deflated FE model of a frame (docs/model.md §6.2).
 
     Parameters
     ----------

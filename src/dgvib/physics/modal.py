@@ -1,4 +1,4 @@
-"""The paper's modal constants and natural frequencies (physics.md §2–§3).
+"""The paper's modal constants and natural frequencies (docs/model.md §2–§3).
 
 All positions are measured from the centre of mass. Functions broadcast over
 leading axes, so a batch of candidate mount sets (shape ``(..., n)``) is

@@ -19,7 +19,7 @@ def circular_frequency(speed_rpm: ArrayLike) -> FloatArray:
 
 
 def unbalance_force(unbalance: ArrayLike, omega: ArrayLike) -> FloatArray:
-    """Amplitude of the rotating unbalance force, F0 = U·ω² (physics.md §4).
+    """Amplitude of the rotating unbalance force, F0 = U·ω² (docs/model.md §4.1).
 
     Parameters
     ----------

@@ -16,7 +16,7 @@ References
 ----------
 .. [1] "On the Vibrations of Multi-Cylinder Marine Diesel Generators", eq. (1)-(2)
    and the experimental results, Figs. 4-5.
-.. [2] The dgvib physics notes, ``physics.md`` §1 and §6 (uniform free–free mode).
+.. [2] The dgvib model notes, docs/model.md §1 and §6.3 (uniform free–free mode).
 .. [3] D. A. Belsley, E. Kuh, R. E. Welsch, *Regression Diagnostics*, Wiley, 1980,
    ch. 3 (condition number of the column-scaled design matrix).
 """
@@ -31,7 +31,7 @@ from numpy.typing import ArrayLike, NDArray
 FloatArray = NDArray[np.float64]
 
 #: First root of cosh βL·cos βL = 1 and the mode's σ for the uniform free–free
-#: beam (physics.md §6; Blevins, *Formulas for Natural Frequency*, table 8-1).
+#: beam (docs/model.md §6.3; Blevins, *Formulas for Natural Frequency*, table 8-1).
 BETA1 = 4.730040745
 SIGMA1 = 0.982502215
 
@@ -65,7 +65,7 @@ def uniform_free_free_mode(x: ArrayLike, length: float) -> FloatArray:
 
     References
     ----------
-    .. [1] physics.md §6; paper eq. (1).
+    .. [1] docs/model.md §6.3; paper eq. (1).
     """
     if not length > 0:
         raise ValueError(f"beam length must be positive, got {length!r}")

@@ -6,7 +6,7 @@ downward. Functions broadcast over leading axes (batches of candidate designs).
 
 References
 ----------
-.. [1] dgvib issue "dgvib select": [[ΣCs_i, ΣCs_i x_i], [ΣCs_i x_i, ΣCs_i x_i²]]·(y, α)
+.. [1] docs/model.md §10: [[ΣCs_i, ΣCs_i x_i], [ΣCs_i x_i, ΣCs_i x_i²]]·(y, α)
    = (m·g, 0); deflection y + x_i·α, load Cs_i·(y + x_i·α).
 """
 

@@ -37,8 +37,8 @@ needed) [1]_. A value exactly at a limit meets that limit.
 References
 ----------
 .. [1] ISO 8528-9, as reproduced in Lloyd's Register, *Ship Vibration and Noise
-   Guidance Notes*, ch. 7, Table 7.5.1 (standards.md, "ISO 8528-9").
-.. [2] standards.md, "ISO 8528-9", notes on the blank engine cells and on 720 r/min.
+   Guidance Notes*, ch. 7, Table 7.5.1 (docs/standards.md §1.1).
+.. [2] docs/standards.md §1.2–§1.3, notes on the blank engine cells and on 720 r/min.
 """
 
 from __future__ import annotations
