@@ -281,38 +281,37 @@ def _judge(
                 ok = bool(criteria.separation_passes(margin, crit.separation))
                 out.append(
                     Check(
-                        rule.code,
-                        "separation",
-                        f"{label} vs {e.name}",
-                        label,
-                        f,
-                        e.name,
-                        e.frequency,
-                        margin,
-                        crit.separation,
-                        "pass" if ok else "fail",
-                        key,
-                        line,
+                        code=rule.code,
+                        kind="separation",
+                        name=f"{label} vs {e.name}",
+                        frequency_name=label,
+                        frequency_hz=f,
+                        excitation=e.name,
+                        excitation_hz=e.frequency,
+                        margin=margin,
+                        required=crit.separation,
+                        status="pass" if ok else "fail",
+                        key=key,
+                        line=line,
                     )
                 )
         else:
             rotor = exc[0]
             ratio = float(criteria.isolation_ratio(rotor.frequency, f))
-            ok = ratio >= crit.isolation_ratio
             out.append(
                 Check(
-                    rule.code,
-                    "isolation",
-                    f"isolation of {label} from {rotor.name}",
-                    label,
-                    f,
-                    rotor.name,
-                    rotor.frequency,
-                    ratio,
-                    crit.isolation_ratio,
-                    "pass" if ok else "fail",
-                    key,
-                    line,
+                    code=rule.code,
+                    kind="isolation",
+                    name=f"isolation of {label} from {rotor.name}",
+                    frequency_name=label,
+                    frequency_hz=f,
+                    excitation=rotor.name,
+                    excitation_hz=rotor.frequency,
+                    margin=ratio,
+                    required=crit.isolation_ratio,
+                    status="pass" if ratio >= crit.isolation_ratio else "fail",
+                    key=key,
+                    line=line,
                 )
             )
     return out
@@ -341,8 +340,9 @@ def _iso8528(machine: Machine, ms: mounted.MountedSet, solved: list[_Solved]) ->
     }
     points = tuple(_iso_point(name, x, measured[:, x_fine.size + j], limits) for j, (name, x) in enumerate(named))
     if row is None:
-        return IsoEvaluation(None, False, iso8528.NO_ROW, values, points)
-    return IsoEvaluation(f"{row.speed_band} r/min, {row.power_band} kW", row.uncertain, row.note, values, points)
+        return IsoEvaluation(row=None, uncertain=False, note=iso8528.NO_ROW, values=values, points=points)
+    band = f"{row.speed_band} r/min, {row.power_band} kW"
+    return IsoEvaluation(row=band, uncertain=row.uncertain, note=row.note, values=values, points=points)
 
 
 def _overall_vibration(machine: Machine, ms: mounted.MountedSet, solved: list[_Solved], x: np.ndarray) -> np.ndarray:
@@ -381,7 +381,9 @@ def _iso_value(value: float, limit: iso8528.Limits | None) -> dict[str, object]:
     }
 
 
-def _iso_point(name: str, x: float, measured: np.ndarray, limits: tuple[iso8528.Limits | None, ...]) -> dict[str, object]:
+def _iso_point(
+    name: str, x: float, measured: np.ndarray, limits: tuple[iso8528.Limits | None, ...]
+) -> dict[str, object]:
     """One frame end or mount: its three overall values and the worst verdicts among them."""
     point: dict[str, object] = {"name": name, "x": float(x)}
     found = []
@@ -418,6 +420,24 @@ def _static(machine: Machine, mass: float, x: np.ndarray) -> Static | None:
     )
 
 
+def _static_check(code: str, name: str, what: str, value: float, limit: float, key: str, line: int | None) -> Check:
+    """A static check under gravity: ``value`` (a load [N] or deflection [m]) at most ``limit``."""
+    return Check(
+        code=code,
+        kind="static",
+        name=name,
+        frequency_name=what,
+        frequency_hz=None,
+        excitation="gravity",
+        excitation_hz=None,
+        margin=value,
+        required=limit,
+        status="pass" if value <= limit else "fail",
+        key=key,
+        line=line,
+    )
+
+
 def _static_checks(machine: Machine, st: Static | None) -> tuple[Check, ...]:
     """M101 load vs rated and M102 deflection vs maximum per mount entry; M103 level difference."""
     if st is None:
@@ -428,53 +448,16 @@ def _static_checks(machine: Machine, st: Static | None) -> tuple[Check, ...]:
         key, line = f"mounts[{i}]", line_of(lines, ("mounts", i))
         if m.rated_load is not None:
             out.append(
-                Check(
-                    "M101",
-                    "static",
-                    f"static load of {m.name} vs its rating",
-                    m.name,
-                    None,
-                    "gravity",
-                    None,
-                    load,
-                    m.rated_load,
-                    "pass" if load <= m.rated_load else "fail",
-                    key,
-                    line,
-                )
+                _static_check("M101", f"static load of {m.name} vs its rating", m.name, load, m.rated_load, key, line)
             )
         if m.max_deflection is not None:
-            out.append(
-                Check(
-                    "M102",
-                    "static",
-                    f"static deflection of {m.name} vs its maximum",
-                    m.name,
-                    None,
-                    "gravity",
-                    None,
-                    defl,
-                    m.max_deflection,
-                    "pass" if defl <= m.max_deflection else "fail",
-                    key,
-                    line,
-                )
-            )
+            name = f"static deflection of {m.name} vs its maximum"
+            out.append(_static_check("M102", name, m.name, defl, m.max_deflection, key, line))
     limit = machine.criteria.max_level_difference
+    where = line_of(lines, ("mounts",))
     out.append(
-        Check(
-            "M103",
-            "static",
-            "level difference between mounts",
-            "level difference",
-            None,
-            "gravity",
-            None,
-            st.level_difference,
-            limit,
-            "pass" if st.level_difference <= limit else "fail",
-            "mounts",
-            line_of(lines, ("mounts",)),
+        _static_check(
+            "M103", "level difference between mounts", "level difference", st.level_difference, limit, "mounts", where
         )
     )
     return tuple(out)

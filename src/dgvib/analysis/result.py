@@ -17,7 +17,7 @@ CheckStatus = Literal["pass", "fail", "waived"]
 FORMAT_VERSION = 1
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Frequencies:
     """Natural frequencies. [Hz]
 
@@ -46,7 +46,7 @@ class Mode:
     shares: dict[str, float]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Response:
     """Forced response at rotor speed, eq. (26), amplitudes 0-peak.
 
@@ -63,7 +63,7 @@ class Response:
     mount_forces: tuple[float, ...]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class HarmonicResponse:
     """One harmonic load at the rated speed, amplitudes 0-peak.
 
@@ -92,7 +92,7 @@ class MountResult:
     stiffness: float
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Check:
     """One check of one natural frequency against one excitation.
 
@@ -120,7 +120,7 @@ class Check:
     waiver: dict[str, str] | None = None
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Static:
     """Static equilibrium on the static stiffnesses under gravity.
 
@@ -136,7 +136,7 @@ class Static:
     level_difference: float
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class IsoEvaluation:
     """The forced response at rated speed against ISO 8528-9, overall r.m.s. over all harmonics.
 
@@ -164,7 +164,7 @@ class Risk:
     message: str
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Result:
     """Everything ``dgvib check`` reports for one machine."""
 

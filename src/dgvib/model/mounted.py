@@ -187,10 +187,10 @@ def rotor_unbalance(machine: Machine) -> tuple[float, str]:
     assumed = rotor.balance_grade is None
     grade = iso21940.default_balance_grade(rotor.speed) if assumed else float(rotor.balance_grade or 0.0)
     unbalance = float(iso21940.permissible_unbalance(float(rotor.mass or 0.0), grade * 1e-3, omega))
-    given = (
-        " (assumed: no balance_grade given; ISO 21940-11 default for generators at this speed)" if assumed else ""
+    given = " (assumed: no balance_grade given; ISO 21940-11 default for generators at this speed)" if assumed else ""
+    basis = (
+        f"ISO 21940-11 G {grade:g}{given} on a {rotor.mass:g} kg rotor at {rotor.speed:g} rpm: U = {unbalance:.4g} kg·m"
     )
-    basis = f"ISO 21940-11 G {grade:g}{given} on a {rotor.mass:g} kg rotor at {rotor.speed:g} rpm: U = {unbalance:.4g} kg·m"
     return unbalance, basis
 
 
@@ -362,7 +362,7 @@ def mounted_set(machine: Machine, elements: int = frame.DEFAULT_ELEMENTS, bendin
     )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Modal:
     """The paper's constants (eq. 5, 8, 21, 25), centre-of-mass coordinates, SI units.
 
@@ -383,7 +383,6 @@ class Modal:
     m1: float
     m2: float
     g_xf: float
-
 
 
 @dataclass(frozen=True)
@@ -423,7 +422,10 @@ def paper_model(ms: MountedSet, x_f: float) -> PaperModel:
     big_m, big_c = float(bm.M[0]), float(bm.C[0])
     c1 = big_c + cg2
     g_xf = float(bm.at([x_f])[0, 0])
-    constants = Modal(big_m, bm.m, bm.J, big_c, c0, cx, k, c1, c2, c3, float(bm.m1[0]), float(bm.m2[0]), g_xf)
+    constants = Modal(
+        M=big_m, m=bm.m, J=bm.J, C=big_c, C0=c0, Cx=cx, K=k, C1=c1, C2=c2, C3=c3,
+        m1=float(bm.m1[0]), m2=float(bm.m2[0]), g_xf=g_xf,
+    )  # fmt: skip
     p_t = modal.rigid_body_frequencies(bm.m, bm.J, c0, cx, k)
     # The 3-DOF model is the (φ_1, y_c, α) block of the N-mode one (modes are mass-orthogonal).
     first = [0, bm.count, bm.count + 1]
