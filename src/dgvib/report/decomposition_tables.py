@@ -1,4 +1,4 @@
-"""Renderers of `dgvib decompose`: text, JSON, CSV, and the plot (matplotlib, imported only for it).
+"""Renderers of `dgvib decompose`: text, JSON, CSV (the ``--plot`` picture: :mod:`dgvib.plot.decomposition`).
 
 Every amplitude is in the survey's unit and convention (A_alpha per metre);
 ``displacement_0pk`` restates A_phi, A_y (m) and A_alpha (rad) as 0-peak SI
@@ -11,13 +11,15 @@ import csv
 import io
 import json
 import math
-from typing import IO, Any
+from typing import IO, TYPE_CHECKING, Any
 
 import numpy as np
 
 from dgvib import __version__
-from dgvib.analysis.decomposition import Decomposition
 from dgvib.physics.shape_fit import PARAMETERS
+
+if TYPE_CHECKING:
+    from dgvib.analysis.decomposition import Decomposition
 
 PART_NAMES = {"A_phi": "bending", "A_y": "bounce", "A_alpha": "pitch"}
 PLOT_FORMATS = ("png", "svg", "pdf")
@@ -143,6 +145,13 @@ def render_csv(d: Decomposition) -> str:
     """One row per measured point, after ``# name = value`` lines with the fit (the survey format's header style)."""
     doc = document(d)
     out = io.StringIO()
+    _csv_header(out, d, doc)
+    _csv_points(out, d, doc)
+    return out.getvalue()
+
+
+def _csv_header(out: IO[str], d: Decomposition, doc: dict[str, Any]) -> None:
+    """The ``# name = value`` lines: the survey's settings, the three parts, the fit quality and the model."""
     out.write(
         f"# file = {d.file}\n# quantity = {doc['quantity']}\n# unit = {doc['unit']}\n# convention = {doc['convention']}\n"
     )
@@ -153,13 +162,18 @@ def render_csv(d: Decomposition) -> str:
     r2 = doc["r2"]
     out.write(f"# r2 = {'' if r2 is None else f'{r2:.6f}'}\n# residual = {doc['residual']:.6g} {d.unit} (rms)\n")
     out.write(f"# condition = {doc['condition']:.4g}\n")
-    w = csv.writer(out, lineterminator="\n")
     corr = doc["correlation"]
     if corr is not None:
         out.write(
             f"# model_mac = {corr['mac']:.6f}\n# model_scale = {corr['scale']:.6g}\n"
             f"# model_frequency = {corr['frequency_hz']:g} Hz ({corr['frequency_from']})\n"
         )
+
+
+def _csv_points(out: IO[str], d: Decomposition, doc: dict[str, Any]) -> None:
+    """The column names, then one row per measured point (with phases and the model when there are any)."""
+    w = csv.writer(out, lineterminator="\n")
+    corr = doc["correlation"]
     columns = CSV_COLUMNS + (("measured_phase_deg", "fitted_phase_deg") if d.mode == "phase" else ())
     columns += ("model", "model_error") if corr is not None else ()
     w.writerow(columns)
@@ -170,12 +184,20 @@ def render_csv(d: Decomposition) -> str:
         if corr is not None:
             row += [f"{corr['points'][i]['model']:.6g}", f"{corr['points'][i]['error']:.6g}"]
         w.writerow(row)
-    return out.getvalue()
 
 
 def render_text(d: Decomposition, file: IO[str]) -> None:
     """The human report: what was assumed, the three amplitudes, the fit quality, and the points."""
     doc = document(d)
+    _assumptions(file, d)
+    _parts(file, d, doc)
+    _fit_quality(file, d, doc)
+    _model_comparison(file, d, doc)
+    _points(file, d, doc)
+
+
+def _assumptions(file: IO[str], d: Decomposition) -> None:
+    """The survey (points, quantity, unit, frequency, what is missing), the shape g and where x is measured from."""
     s, p, unit = d.survey, d.points, d.unit
     w = file.write
     freq = f" at {s.frequency:g} Hz" if s.frequency is not None else ""
@@ -184,14 +206,25 @@ def render_text(d: Decomposition, file: IO[str]) -> None:
     w(f"  shape g: {d.shape}\n")
     w(f"  x about the {d.x_ref_is} at x = {d.x_ref:.4g} m (frame {d.start:g} to {d.start + d.length:g} m)\n")
     w(f"  {d.note}\n\n")
+
+
+def _parts(file: IO[str], d: Decomposition, doc: dict[str, Any]) -> None:
+    """The three amplitudes (bending, bounce, pitch) with their standard errors."""
+    w = file.write
     w(f"  {'part':<16} {'amplitude':>12}  {'std. error':>10}  unit\n")
     for k in PARAMETERS:
         se = doc["standard_error"][k]
         phase = f"  phase {doc['phase_deg'][k]:+.1f} deg" if d.mode == "phase" else ""
         label = f"{k} ({PART_NAMES[k]})"
         w(
-            f"  {label:<16} {doc[k]:>12.4g}  {'n/a' if se is None else f'{se:.2g}':>10}  {doc['units'][k]} {s.convention}{phase}\n"
+            f"  {label:<16} {doc[k]:>12.4g}  {'n/a' if se is None else f'{se:.2g}':>10}  {doc['units'][k]} {d.survey.convention}{phase}\n"
         )
+
+
+def _fit_quality(file: IO[str], d: Decomposition, doc: dict[str, Any]) -> None:
+    """R², residual and condition; the r.m.s. of each part; the parts as 0-peak displacement when known."""
+    unit = d.unit
+    w = file.write
     r2 = doc["r2"]
     w(
         f"\n  R² = {'n/a' if r2 is None else f'{r2:.4f}'}, residual {doc['residual']:.3g} {unit} r.m.s. over the points, "
@@ -207,6 +240,12 @@ def render_text(d: Decomposition, file: IO[str]) -> None:
         w(
             f"  as 0-peak displacement: A_phi {disp['A_phi']:.3g} m, A_y {disp['A_y']:.3g} m, A_alpha {disp['A_alpha']:.3g} rad\n"
         )
+
+
+def _model_comparison(file: IO[str], d: Decomposition, doc: dict[str, Any]) -> None:
+    """How the measured shape compares with the machine model's, or why it was not compared."""
+    unit = d.unit
+    w = file.write
     corr = doc["correlation"]
     if corr is not None:
         model_a = ", ".join(f"{k} {corr['model_A'][k]:.3g}" for k in PARAMETERS)
@@ -214,11 +253,17 @@ def render_text(d: Decomposition, file: IO[str]) -> None:
             f"\n  model of {d.machine} at {corr['frequency_hz']:g} Hz ({corr['frequency_from']}), {corr['compared']} compared:\n"
         )
         w(
-            f"    MAC {corr['mac']:.3f}; measured ≈ {corr['scale']:.3g} × model; model {model_a} ({unit}, {unit}/m; {s.convention})\n"
+            f"    MAC {corr['mac']:.3f}; measured ≈ {corr['scale']:.3g} × model; model {model_a} ({unit}, {unit}/m; {d.survey.convention})\n"
         )
         w(f"    r.m.s. error |measured| − |model| {corr['rms_error']:.3g} {unit}\n")
     elif d.correlation_note:
         w(f"\n  {d.correlation_note}\n")
+
+
+def _points(file: IO[str], d: Decomposition, doc: dict[str, Any]) -> None:
+    """One line per measured point: position, g, measured, fitted and each part (and the model's value)."""
+    w = file.write
+    corr = doc["correlation"]
     extra = f" {'model':>9} {'error':>9}" if corr is not None else ""
     w(
         f"\n  {'point':>5} {'x m':>8} {'g':>7} {'measured':>9} {'fitted':>9} {'rigid':>9} {'bending':>9} {'residual':>9}{extra}\n"
@@ -231,43 +276,3 @@ def render_text(d: Decomposition, file: IO[str]) -> None:
         )
     if d.mode == "phase":
         w("  (values with phases: magnitudes shown; the JSON has the phases)\n")
-
-
-def render_plot(d: Decomposition, fmt: str) -> bytes:
-    """Measured points, fitted total, rigid and bending parts along the frame (as the paper's Figs. 4-5).
-
-    Imports matplotlib (Agg canvas, no pyplot state); ImportError if it is not installed.
-    """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg  # type: ignore[import-not-found]
-    from matplotlib.figure import Figure  # type: ignore[import-not-found]
-
-    from dgvib.plot.figures import without_dates
-
-    r = d.result
-    a_phi, a_y, a_alpha = r.amplitudes
-    x = np.linspace(d.start, d.start + d.length, 241)
-    g = d.shape_at(x)
-    total = g * a_phi + a_y + (x - d.x_ref) * a_alpha
-    rigid = a_y + (x - d.x_ref) * a_alpha
-    bending = g * a_phi
-    show = np.abs if d.mode == "phase" else np.real
-    fig = Figure(figsize=(8.0, 4.5))
-    FigureCanvasAgg(fig)
-    ax = fig.add_subplot()
-    ax.plot(x, show(total), color="C0", label="fitted total")
-    ax.plot(x, show(rigid), color="C1", linestyle="--", label="rigid part (bounce + pitch)")
-    ax.plot(x, show(bending), color="C2", linestyle="-.", label="bending part g·A_φ")
-    ax.plot(d.points.x, show(d.y), "o", color="k", markersize=4, label="measured")
-    ax.axhline(0.0, color="0.7", linewidth=0.8)
-    ax.axvline(d.x_ref, color="0.7", linewidth=0.8, linestyle=":")
-    ax.set_xlabel("x along the frame [m]")
-    what = "magnitude" if d.mode == "phase" else "signed (in phase)" if d.mode == "magnitudes" else "signed"
-    ax.set_ylabel(f"{d.survey.quantity}, {d.survey.convention} [{d.unit}] ({what})")
-    r2 = f"R² = {r.r2:.3f}" if math.isfinite(r.r2) else "R² n/a"
-    ax.set_title(f"{d.file}: {r2}; dotted line: {d.x_ref_is}", fontsize=9)
-    ax.legend(fontsize=8)
-    ax.grid(True, alpha=0.3)
-    fig.tight_layout()
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format=fmt, metadata=without_dates(fmt))
-    return buffer.getvalue()

@@ -13,6 +13,8 @@ from __future__ import annotations
 import re
 from collections.abc import Sequence
 
+from dgvib.analysis.result import Check
+from dgvib.errors import InputError
 from dgvib.report.outcome import EXIT_ERROR, EXIT_FAIL, Outcome, exit_status, summary
 from dgvib.report.text import margin_text
 
@@ -59,40 +61,8 @@ def _place(file: str, line: int | None) -> str:
 
 def render(outcomes: Sequence[Outcome]) -> str:
     """The Markdown summary, ending in a newline."""
-    s = summary(outcomes)
-    out = [
-        f"## dgvib: {s['files']} files: {s['passed']} passed, {s['failed']} failed, "
-        f"{s['errors']} could not be evaluated",
-        "",
-        f"Verdict: {_VERDICT[exit_status(outcomes)]} (exit status {exit_status(outcomes)}).",
-        "",
-        "| " + " | ".join(COLUMNS) + " |",
-        "|" + "|".join(["---"] * 3 + ["---:"] * 3 + ["---"]) + "|",
-    ]
-    out += ["| " + " | ".join(_row(o)) + " |" for o in outcomes]
-
-    failed, waived, errors = [], [], []
-    for o in outcomes:
-        if o.error is not None:
-            e = o.error
-            key = f" `{e.key}`" if e.key and "`" not in e.key else f" {escape(e.key)}" if e.key else ""
-            errors.append(f"- {_place(o.file, e.line)}{key}: {escape(e.message)} ({e.code})")
-            continue
-        if o.result is None:
-            continue
-        for c in o.result.checks:
-            text = f"- {_place(o.file, c.line)} **{c.code}** {escape(c.name)}: {escape(margin_text(c))}"
-            w = c.waiver or {}
-            if c.status == "fail":
-                if w:
-                    text += escape(f" (waiver expired on {w.get('expires')}, approved by {w.get('approved_by')})")
-                failed.append(text)
-            elif c.status == "waived":
-                waived.append(
-                    text
-                    + " — waived: "
-                    + escape(f"{w.get('reason', '')} ({w.get('approved_by', '')}, {w.get('expires', '')})")
-                )
+    out = _heading(outcomes) + _table(outcomes)
+    failed, errors, waived = _findings(outcomes)
     for title, items in (
         ("Failed checks", failed),
         ("Files that could not be evaluated", errors),
@@ -101,3 +71,71 @@ def render(outcomes: Sequence[Outcome]) -> str:
         if items:
             out += ["", f"### {title}", "", *items]
     return "\n".join(out) + "\n"
+
+
+def _heading(outcomes: Sequence[Outcome]) -> list[str]:
+    """The heading with the counts, and the verdict with the exit status."""
+    s = summary(outcomes)
+    return [
+        f"## dgvib: {s['files']} files: {s['passed']} passed, {s['failed']} failed, "
+        f"{s['errors']} could not be evaluated",
+        "",
+        f"Verdict: {_VERDICT[exit_status(outcomes)]} (exit status {exit_status(outcomes)}).",
+        "",
+    ]
+
+
+def _table(outcomes: Sequence[Outcome]) -> list[str]:
+    """The table, a row per file; the frequency columns right-aligned."""
+    return [
+        "| " + " | ".join(COLUMNS) + " |",
+        "|" + "|".join(["---"] * 3 + ["---:"] * 3 + ["---"]) + "|",
+        *("| " + " | ".join(_row(o)) + " |" for o in outcomes),
+    ]
+
+
+def _findings(outcomes: Sequence[Outcome]) -> tuple[list[str], list[str], list[str]]:
+    """The list items of the failed checks, the files that could not be evaluated, and the waived checks."""
+    failed: list[str] = []
+    errors: list[str] = []
+    waived: list[str] = []
+    for o in outcomes:
+        if o.error is not None:
+            errors.append(_error_item(o.file, o.error))
+        elif o.result is not None:
+            for c in o.result.checks:
+                if c.status == "fail":
+                    failed.append(_failed_item(o.file, c))
+                elif c.status == "waived":
+                    waived.append(_waived_item(o.file, c))
+    return failed, errors, waived
+
+
+def _error_item(file: str, e: InputError) -> str:
+    """``- file:line `key`: message (E00x)``; a key holding a backtick is escaped instead of code-formatted."""
+    key = f" `{e.key}`" if e.key and "`" not in e.key else f" {escape(e.key)}" if e.key else ""
+    return f"- {_place(file, e.line)}{key}: {escape(e.message)} ({e.code})"
+
+
+def _check_item(file: str, c: Check) -> str:
+    """``- file:line **CODE** name: margin``, the start of a failed or waived item."""
+    return f"- {_place(file, c.line)} **{c.code}** {escape(c.name)}: {escape(margin_text(c))}"
+
+
+def _failed_item(file: str, c: Check) -> str:
+    """A failed check with its margin, and the expired waiver if there was one."""
+    text = _check_item(file, c)
+    w = c.waiver or {}
+    if w:
+        text += escape(f" (waiver expired on {w.get('expires')}, approved by {w.get('approved_by')})")
+    return text
+
+
+def _waived_item(file: str, c: Check) -> str:
+    """A waived check with its margin and the waiver's reason and sign-off."""
+    w = c.waiver or {}
+    return (
+        _check_item(file, c)
+        + " — waived: "
+        + escape(f"{w.get('reason', '')} ({w.get('approved_by', '')}, {w.get('expires', '')})")
+    )

@@ -10,10 +10,13 @@ import csv
 import io
 import json
 import math
-from typing import IO, Any
+from collections.abc import Sequence
+from typing import IO, TYPE_CHECKING, Any
 
 from dgvib import __version__
-from dgvib.analysis.runup import Sweep
+
+if TYPE_CHECKING:
+    from dgvib.analysis.runup import Sweep
 
 
 def _number(v: float) -> float | None:
@@ -75,6 +78,7 @@ def to_dict(s: Sweep) -> dict[str, Any]:
 
 
 def render_json(s: Sweep) -> str:
+    """The JSON record as text, ending in a newline."""
     return json.dumps(to_dict(s), indent=2, ensure_ascii=False) + "\n"
 
 
@@ -116,12 +120,17 @@ def render_csv(s: Sweep) -> str:
 
 def render_text(s: Sweep, file: IO[str], *, color: bool, width: int | None = None) -> None:
     """The table over speed, the natural frequencies and the peaks found."""
-    from rich import box
-    from rich.console import Console
-    from rich.markup import escape
-    from rich.table import Table
+    console = _console(file, color=color, width=width)
+    _heading(console, s)
+    _speed_table(console, s)
+    _peaks(console, s)
 
-    console = Console(
+
+def _console(file: IO[str], *, color: bool, width: int | None) -> Any:
+    """A rich console: styled on a terminal, plain and 120 wide (unless ``width``) elsewhere."""
+    from rich.console import Console
+
+    return Console(
         file=file,
         force_terminal=color,
         no_color=not color,
@@ -131,6 +140,23 @@ def render_text(s: Sweep, file: IO[str], *, color: bool, width: int | None = Non
         emoji=False,
         soft_wrap=True,
     )
+
+
+def _table(title: str, columns: Sequence[tuple[str, str]]) -> Any:
+    """A rich table with a rule under the heading and no outer border; ``columns`` are (name, justify)."""
+    from rich import box
+    from rich.table import Table
+
+    table = Table(title=title, title_justify="left", box=box.SIMPLE_HEAD, pad_edge=False, show_edge=False)
+    for name, justify in columns:
+        table.add_column(name, justify=justify, no_wrap=True)  # type: ignore[arg-type]
+    return table
+
+
+def _heading(console: Any, s: Sweep) -> None:
+    """Machine and file; the speed range, operating band and loads; the natural frequencies."""
+    from rich.markup import escape
+
     band = s.operating_band
     console.print(f"[bold]{escape(s.machine)}[/]  ({escape(s.file or '<machine>')})")
     console.print(
@@ -143,15 +169,12 @@ def render_text(s: Sweep, file: IO[str], *, color: bool, width: int | None = Non
             f"{escape(m)} {f:.2f} Hz ({60 * f:.0f} rpm at 1×)" for m, f in zip(s.mode_names, s.natural_frequencies)
         )
     )
-    table = Table(
-        title="Overall r.m.s. over the loads",
-        title_justify="left",
-        box=box.SIMPLE_HEAD,
-        pad_edge=False,
-        show_edge=False,
-    )
-    for name in ("rpm", "largest µm", "at x m", "velocity mm/s", "hull force N", "transmissibility"):
-        table.add_column(name, justify="right", no_wrap=True)
+
+
+def _speed_table(console: Any, s: Sweep) -> None:
+    """One row per speed, overall r.m.s. over the loads; speeds in the operating band starred."""
+    columns = ("rpm", "largest µm", "at x m", "velocity mm/s", "hull force N", "transmissibility")
+    table = _table("Overall r.m.s. over the loads", [(name, "right") for name in columns])
     for i in range(s.rpm.size):
         t = float(s.transmissibility[i])
         in_band = s.in_band(float(s.rpm[i]))
@@ -165,17 +188,21 @@ def render_text(s: Sweep, file: IO[str], *, color: bool, width: int | None = Non
         )
     console.print(table)
     console.print("  * inside the operating band rated × (1 ± separation)")
+
+
+def _peaks(console: Any, s: Sweep) -> None:
+    """Each resonance peak crossed, flagged when it lies in the operating band."""
+    from rich.markup import escape
+
     if not s.peaks:
         console.print("Peaks: none in this range (no resonance crossed)")
         return
-    peaks = Table(title="Peaks", title_justify="left", box=box.SIMPLE_HEAD, pad_edge=False, show_edge=False)
-    for name in ("rpm", "amplitude µm r.m.s.", "at", "load", "Hz", "mode", "mode Hz", ""):
-        peaks.add_column(
-            name, justify="right" if name in ("rpm", "amplitude µm r.m.s.", "Hz", "mode Hz") else "left", no_wrap=True
-        )
+    columns = ("rpm", "amplitude µm r.m.s.", "at", "load", "Hz", "mode", "mode Hz", "")
+    numeric = ("rpm", "amplitude µm r.m.s.", "Hz", "mode Hz")
+    table = _table("Peaks", [(name, "right" if name in numeric else "left") for name in columns])
     for p in s.peaks:
         warn = "[bold red]in operating band[/]" if s.in_band(p.rpm) else ""
-        peaks.add_row(
+        table.add_row(
             f"{p.rpm:.0f}",
             f"{p.amplitude * 1e6:.3g}",
             escape(p.location),
@@ -185,4 +212,4 @@ def render_text(s: Sweep, file: IO[str], *, color: bool, width: int | None = Non
             f"{p.natural_frequency_hz:.2f}",
             warn,
         )
-    console.print(peaks)
+    console.print(table)

@@ -12,10 +12,12 @@ import json
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import IO, Any
+from typing import IO, TYPE_CHECKING, Any
 
 from dgvib import __version__
-from dgvib.analysis.selection import Design
+
+if TYPE_CHECKING:
+    from dgvib.analysis.selection import Design
 
 
 @dataclass(frozen=True)
@@ -82,6 +84,7 @@ def document(rep: Report) -> dict[str, Any]:
 
 
 def render_json(rep: Report) -> str:
+    """The JSON document as text, ending in a newline."""
     return json.dumps(document(rep), indent=2, ensure_ascii=False, allow_nan=False) + "\n"
 
 
@@ -141,10 +144,7 @@ def render_csv(rep: Report) -> str:
 
 def render_text(rep: Report, file: IO[str], *, color: bool) -> None:
     """The human report: counts, the best designs, the Pareto front, or the closest misses."""
-    from rich import box
     from rich.console import Console
-    from rich.markup import escape
-    from rich.table import Table
 
     console = Console(
         file=file,
@@ -155,6 +155,35 @@ def render_text(rep: Report, file: IO[str], *, color: bool) -> None:
         width=None if color else 140,
         soft_wrap=True,
     )
+    _heading(console, rep)
+    _designs(console, rep)
+    _pareto_front(console, rep)
+    console.print(
+        "  margin: smallest frequency margin over all checks, as a fraction of the required one (0 = at the limit)"
+    )
+
+
+#: Columns of the design table; the text columns are left-aligned, the numbers right-aligned.
+_DESIGN_COLUMNS = (
+    "#",
+    "mount types",
+    "p Hz",
+    "p_T1 Hz",
+    "p_T2 Hz",
+    "margin",
+    "max load kN",
+    "max defl mm",
+    "level mm",
+    "hull force N",
+    "cost",
+    "fails",
+)
+
+
+def _heading(console: Any, rep: Report) -> None:
+    """Machine and catalogues, the mount groups, and how much of the design space was searched."""
+    from rich.markup import escape
+
     console.print(
         f"[bold]{escape(rep.machine)}[/]: mount selection from {', '.join(escape(c) for c in rep.catalogues)}"
     )
@@ -165,61 +194,67 @@ def render_text(rep: Report, file: IO[str], *, color: bool) -> None:
         f"  {done}{rep.evaluated:,} of {rep.space:,} candidate designs evaluated in {rep.search_seconds:.2f} s "
         f"({rate:,.0f}/s); {rep.feasible:,} feasible; objective: {rep.objective}"
     )
+
+
+def _designs(console: Any, rep: Report) -> None:
+    """The best designs, or the closest candidates and what fails when none is feasible."""
+    from rich import box
+    from rich.table import Table
+
     if rep.feasible:
         title = f"Best {len(rep.designs)} designs (numbers of `dgvib check` on each; forces 0-peak)"
     else:
         title = f"No feasible design: the {len(rep.designs)} closest candidates and what fails"
     table = Table(title=title, title_justify="left", box=box.SIMPLE_HEAD, pad_edge=False, show_edge=False)
-    for col in (
-        "#",
-        "mount types",
-        "p Hz",
-        "p_T1 Hz",
-        "p_T2 Hz",
-        "margin",
-        "max load kN",
-        "max defl mm",
-        "level mm",
-        "hull force N",
-        "cost",
-        "fails",
-    ):
+    for col in _DESIGN_COLUMNS:
+        # The mount types may wrap; every other column is kept on one line.
         table.add_column(
             col, justify="left" if col in ("mount types", "fails") else "right", no_wrap=col != "mount types"
         )
     for i, d in enumerate(rep.designs):
-        f = d.result.frequencies
-        st = d.result.static
-        where = "; ".join(
-            f"{k}: {v}" + (f" @ {'/'.join(f'{x:g}' for x in d.positions[k])}" if k in d.positions else "")
-            for k, v in d.assignment.items()
-        )
-        fails = " ".join(sorted({c.code for c in d.result.checks if c.status == "fail"}))
-        table.add_row(
-            str(i + 1),
-            escape(where),
-            f"{f.mounted_bending:.2f}",
-            f"{f.rigid[0]:.2f}",
-            f"{f.rigid[1]:.2f}",
-            f"{d.margin:+.0%}",
-            f"{max(st.loads) / 1e3:.1f}" if st else "",
-            f"{max(st.deflections) * 1e3:.1f}" if st else "",
-            f"{st.level_difference * 1e3:.2f}" if st else "",
-            f"{d.hull_force:.4g}",
-            "" if d.cost is None else f"{d.cost:g}",
-            fails or "–",
-        )
+        table.add_row(*_design_row(i + 1, d))
     console.print(table)
-    if rep.pareto:
-        console.print("Pareto front, frequency margin vs hull force (no design beats these on both):")
-        for d in rep.pareto:
-            where = ", ".join(
-                f"{k}: {v}" + (f" @ {'/'.join(f'{x:g}' for x in d.positions[k])}" if k in d.positions else "")
-                for k, v in d.assignment.items()
-            )
-            console.print(f"  margin {d.margin:+.1%}  hull force {d.hull_force:.4g} N  {escape(where)}")
-    console.print(
-        "  margin: smallest frequency margin over all checks, as a fraction of the required one (0 = at the limit)"
+
+
+def _design_row(rank: int, d: Design) -> list[str]:
+    """The cells of one design in the design table."""
+    from rich.markup import escape
+
+    f = d.result.frequencies
+    st = d.result.static
+    fails = " ".join(sorted({c.code for c in d.result.checks if c.status == "fail"}))
+    return [
+        str(rank),
+        escape(_placement(d, "; ")),
+        f"{f.mounted_bending:.2f}",
+        f"{f.rigid[0]:.2f}",
+        f"{f.rigid[1]:.2f}",
+        f"{d.margin:+.0%}",
+        f"{max(st.loads) / 1e3:.1f}" if st else "",
+        f"{max(st.deflections) * 1e3:.1f}" if st else "",
+        f"{st.level_difference * 1e3:.2f}" if st else "",
+        f"{d.hull_force:.4g}",
+        "" if d.cost is None else f"{d.cost:g}",
+        fails or "–",
+    ]
+
+
+def _pareto_front(console: Any, rep: Report) -> None:
+    """The designs no other design beats on both frequency margin and hull force."""
+    from rich.markup import escape
+
+    if not rep.pareto:
+        return
+    console.print("Pareto front, frequency margin vs hull force (no design beats these on both):")
+    for d in rep.pareto:
+        console.print(f"  margin {d.margin:+.1%}  hull force {d.hull_force:.4g} N  {escape(_placement(d, ', '))}")
+
+
+def _placement(d: Design, separator: str) -> str:
+    """Each group's mount type, with its positions where the design chose them: ``group: type @ x1/x2``."""
+    return separator.join(
+        f"{k}: {v}" + (f" @ {'/'.join(f'{x:g}' for x in d.positions[k])}" if k in d.positions else "")
+        for k, v in d.assignment.items()
     )
 
 

@@ -6,14 +6,15 @@ Every amplitude is labelled 0-peak; every number carries its unit.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from typing import IO, Any
 
-from dgvib.analysis.result import ROTOR, Check, Result
+from dgvib.analysis.result import ROTOR, Check, IsoEvaluation, MountResult, Result, Static
 from dgvib.physics.criteria import DEFAULT_ISOLATION_RATIO, DEFAULT_SEPARATION
 from dgvib.report.outcome import Outcome, summary
 
 _STATUS_STYLE = {"pass": "bold green", "fail": "bold red", "error": "bold magenta"}
+_ISO_UNITS = {"displacement_mm": "mm", "velocity_mm_s": "mm/s", "acceleration_m_s2": "m/s²"}
 
 
 def render(
@@ -85,20 +86,36 @@ def _status(status: str, upper: bool = False) -> str:
 
 
 def _result(console: Any, r: Result, file: str) -> None:
-    f = r.frequencies
-    fe = r.excitation_hz
-    rotor_checks = {(c.code, c.frequency_name): c for c in r.checks if c.excitation == ROTOR}
-    by_code = {code: c for (code, _), c in reversed(list(rotor_checks.items()))}
-    sep = r.criteria.get("separation", DEFAULT_SEPARATION)
-    iso = r.criteria.get("isolation_ratio", DEFAULT_ISOLATION_RATIO)
+    """The full report of one analysed file, section by section."""
+    _heading(console, r, file)
+    _natural_frequencies(console, r)
+    _reduction(console, r, r.criteria.get("separation", DEFAULT_SEPARATION))
+    _isolation(console, r)
+    _further_excitations(console, r)
+    _forced_response(console, r)
+    _harmonic_loads(console, r)
+    if r.iso8528 is not None:
+        _iso8528(console, r.iso8528)
+    if r.static is not None:
+        _static_equilibrium(console, r.static, r.mounts)
+    _waivers(console, r)
+    _verdict(console, r)
 
-    head = f"[bold]{_escape(r.machine)}[/]  ({_escape(file)})  {_status(r.status, upper=True)}"
-    console.print(head)
+
+def _heading(console: Any, r: Result, file: str) -> None:
+    """Machine, file and status; mass, centre of mass and rotor speed."""
+    fe = r.excitation_hz
+    console.print(f"[bold]{_escape(r.machine)}[/]  ({_escape(file)})  {_status(r.status, upper=True)}")
     console.print(
         f"  mass {r.mass / 1000:.3g} t, centre of mass at x = {r.centre_of_mass:.3f} m; "
         f"rotor {fe * 60:.0f} rpm = {fe:.2f} Hz"
     )
 
+
+def _natural_frequencies(console: Any, r: Result) -> None:
+    """Every natural frequency against the rotor 1×, with the check that judges it."""
+    fe = r.excitation_hz
+    sep = r.criteria.get("separation", DEFAULT_SEPARATION)
     table = _table(
         f"Natural frequencies vs rotor 1× ({fe:.2f} Hz), separation ±{sep:.0%} required",
         ("frequency", "left"),
@@ -110,65 +127,81 @@ def _result(console: Any, r: Result, file: str) -> None:
         ("code", "left"),
         ("status", "left"),
     )
-
-    def row(label: str, hz: float, check: Check | None) -> None:
+    for label, hz, check in _frequency_rows(r):
         cells = [label, f"{hz:.2f}", f"{hz * 60:.0f}", f"{hz / fe:.2f}"]
         if check is None:
             cells += ["", "", "", ""]
         else:
             cells += [_pct(check.margin), f"±{check.required:.0%}", check.code, _status(check.status)]
         table.add_row(*cells)
-
-    row("p_c   free bending, eq. 18", f.free_bending, None)
-    row("p     mounted bending, eq. 20", f.mounted_bending, by_code.get("S101"))
-    row("p_T1  rigid body, eq. 22", f.rigid[0], by_code.get("S102"))
-    row("p_T2  rigid body, eq. 22", f.rigid[1], by_code.get("S103"))
-    for j, mode in enumerate(r.modes):
-        share = mode.shares[mode.name]
-        code = f"S20{j + 1}" if j < 3 else "S204"
-        row(
-            f"coupled {j + 1}  {mode.name} {share:.0%}",
-            mode.frequency_hz,
-            rotor_checks.get((code, f"coupled mode {j + 1} ({mode.name})")),
-        )
-    for j, hz in enumerate(f.full_fe):
-        row(f"full FE {j + 1}  reference", hz, None)
-    row(f"full FE {len(f.full_fe) + 1}  not in the reduced model", f.next_full_fe, None)
     console.print(table)
     console.print("  coupled modes named by their largest share of kinetic energy")
-    _reduction(console, r, sep)
 
+
+def _frequency_rows(r: Result) -> Iterator[tuple[str, float, Check | None]]:
+    """(label, Hz, rotor check or None) for each row of the natural-frequency table, in order."""
+    f = r.frequencies
+    rotor_checks = {(c.code, c.frequency_name): c for c in r.checks if c.excitation == ROTOR}
+    # Reversed so that the first check of each code wins.
+    by_code = {code: c for (code, _), c in reversed(list(rotor_checks.items()))}
+    yield "p_c   free bending, eq. 18", f.free_bending, None
+    yield "p     mounted bending, eq. 20", f.mounted_bending, by_code.get("S101")
+    yield "p_T1  rigid body, eq. 22", f.rigid[0], by_code.get("S102")
+    yield "p_T2  rigid body, eq. 22", f.rigid[1], by_code.get("S103")
+    for j, mode in enumerate(r.modes):
+        share = mode.shares[mode.name]
+        # Coupled modes beyond the third share one code.
+        code = f"S20{j + 1}" if j < 3 else "S204"
+        check = rotor_checks.get((code, f"coupled mode {j + 1} ({mode.name})"))
+        yield f"coupled {j + 1}  {mode.name} {share:.0%}", mode.frequency_hz, check
+    for j, hz in enumerate(f.full_fe):
+        yield f"full FE {j + 1}  reference", hz, None
+    yield f"full FE {len(f.full_fe) + 1}  not in the reduced model", f.next_full_fe, None
+
+
+def _isolation(console: Any, r: Result) -> None:
+    """The isolation ratios f_rotor / p_T on one line, when there are isolation checks."""
     iso_checks = [c for c in r.checks if c.kind == "isolation"]
-    if iso_checks:
-        console.print(
-            "  isolation f_rotor / p_T (at least "
-            f"{iso:g} required): " + ", ".join(f"{c.code} {c.margin:.2f} {_status(c.status)}" for c in iso_checks)
-        )
+    if not iso_checks:
+        return
+    iso = r.criteria.get("isolation_ratio", DEFAULT_ISOLATION_RATIO)
+    console.print(
+        "  isolation f_rotor / p_T (at least "
+        f"{iso:g} required): " + ", ".join(f"{c.code} {c.margin:.2f} {_status(c.status)}" for c in iso_checks)
+    )
 
+
+def _further_excitations(console: Any, r: Result) -> None:
+    """For each excitation other than the rotor, the closest natural frequency and its check."""
     others = _other_excitations(r)
-    if others:
-        t2 = _table(
-            "Further excitations: closest natural frequency",
-            ("excitation", "left"),
-            ("Hz", "right"),
-            ("closest", "left"),
-            ("at Hz", "right"),
-            ("margin", "right"),
-            ("code", "left"),
-            ("status", "left"),
+    if not others:
+        return
+    table = _table(
+        "Further excitations: closest natural frequency",
+        ("excitation", "left"),
+        ("Hz", "right"),
+        ("closest", "left"),
+        ("at Hz", "right"),
+        ("margin", "right"),
+        ("code", "left"),
+        ("status", "left"),
+    )
+    for c in others:
+        table.add_row(
+            _escape(c.excitation),
+            f"{c.excitation_hz:.2f}",
+            c.frequency_name,
+            f"{c.frequency_hz:.2f}",
+            _pct(c.margin),
+            c.code,
+            _status(c.status),
         )
-        for c in others:
-            t2.add_row(
-                _escape(c.excitation),
-                f"{c.excitation_hz:.2f}",
-                c.frequency_name,
-                f"{c.frequency_hz:.2f}",
-                _pct(c.margin),
-                c.code,
-                _status(c.status),
-            )
-        console.print(t2)
+    console.print(table)
 
+
+def _forced_response(console: Any, r: Result) -> None:
+    """The response to the rotor unbalance: amplitudes and the dynamic force per mount."""
+    fe = r.excitation_hz
     resp = r.response
     console.print(f"Forced response at {fe * 60:.0f} rpm, amplitudes 0-peak")
     console.print(f"  unbalance force F0 = {resp.force:.4g} N  ({_escape(r.unbalance_basis)})")
@@ -176,7 +209,7 @@ def _result(console: Any, r: Result, file: str) -> None:
         f"  A_φ = {_um(resp.A_phi)}, A_y = {_um(resp.A_y)}, A_α = {resp.A_alpha * 1e6:.3g} µrad; "
         f"largest frame deflection {_um(resp.max_deflection)} at x = {resp.max_deflection_x:.2f} m"
     )
-    t3 = _table(
+    table = _table(
         None,
         ("mount", "left"),
         ("x m", "right"),
@@ -185,80 +218,96 @@ def _result(console: Any, r: Result, file: str) -> None:
         ("dynamic force per mount, N 0-peak", "right"),
     )
     for mount, force in zip(r.mounts, resp.mount_forces):
-        t3.add_row(
+        table.add_row(
             _escape(mount.name), f"{mount.x:.3f}", str(mount.count), f"{mount.stiffness / 1e6:.3g}", f"{force:.4g}"
         )
-    console.print(t3)
-    if len(r.harmonics) > 1:
-        t5 = _table(
-            f"Every harmonic load at {fe * 60:.0f} rpm, amplitudes 0-peak (solved separately)",
-            ("load", "left"),
-            ("kind", "left"),
-            ("Hz", "right"),
-            ("amplitude", "right"),
-            ("largest deflection µm", "right"),
-            ("at x m", "right"),
-            ("hull force N", "right"),
-        )
-        for h in r.harmonics:
-            unit = "N·m" if h.kind == "moment" else "N"
-            t5.add_row(
-                _escape(h.name),
-                h.kind,
-                f"{h.frequency_hz:.2f}",
-                f"{h.load:.4g} {unit}",
-                f"{h.max_deflection * 1e6:.3g}",
-                f"{h.max_deflection_x:.2f}",
-                f"{h.hull_force:.4g}",
-            )
-        console.print(t5)
+    console.print(table)
 
-    if r.iso8528 is not None:
-        evaluation = r.iso8528
-        if evaluation.row is None:
-            console.print(
-                f"ISO 8528-9: {_escape(evaluation.note)} for this speed and power (largest frame vibration shown, r.m.s.)"
-            )
-        else:
-            flag = " (uncertain row: " + _escape(evaluation.note) + ")" if evaluation.uncertain else ""
-            console.print(f"ISO 8528-9 row {_escape(evaluation.row)}{flag}; largest frame vibration, overall r.m.s.:")
-        units = {"displacement_mm": "mm", "velocity_mm_s": "mm/s", "acceleration_m_s2": "m/s²"}
-        for key, v in evaluation.values.items():
-            lim = "" if v["value1"] is None else f" (generator value 1 {v['value1']:g}, value 2 {v['value2']:g})"
-            eng = "" if v["engine"] is None else f"; engine limit {v['engine']:g}: {v['engine_status']}"
-            console.print(f"  {key.split('_')[0]} {v['value']:.3g} {units[key]}: {v['generator']}{lim}{eng}")
-        if evaluation.points:
-            t6 = _table(
-                None,
-                ("point", "left"),
-                ("x m", "right"),
-                ("displacement mm", "right"),
-                ("velocity mm/s", "right"),
-                ("acceleration m/s²", "right"),
-                ("generator", "left"),
-                ("engine", "left"),
-            )
-            for p in evaluation.points:
-                t6.add_row(
-                    _escape(str(p["name"])),
-                    f"{p['x']:.2f}",
-                    f"{p['displacement_mm']:.3g}",
-                    f"{p['velocity_mm_s']:.3g}",
-                    f"{p['acceleration_m_s2']:.3g}",
-                    str(p["generator"]),
-                    str(p["engine_status"]),
-                )
-            console.print(t6)
-    if r.static is not None:
-        st = r.static
-        console.print(
-            f"Static equilibrium under gravity: sag {st.sag * 1e3:.2f} mm at the centre of mass, tilt {st.tilt * 1e3:.3f} mrad; "
-            f"level difference {st.level_difference * 1e3:.2f} mm"
+
+def _harmonic_loads(console: Any, r: Result) -> None:
+    """Every harmonic load solved on its own, when there is more than the rotor unbalance."""
+    if len(r.harmonics) <= 1:
+        return
+    table = _table(
+        f"Every harmonic load at {r.excitation_hz * 60:.0f} rpm, amplitudes 0-peak (solved separately)",
+        ("load", "left"),
+        ("kind", "left"),
+        ("Hz", "right"),
+        ("amplitude", "right"),
+        ("largest deflection µm", "right"),
+        ("at x m", "right"),
+        ("hull force N", "right"),
+    )
+    for h in r.harmonics:
+        unit = "N·m" if h.kind == "moment" else "N"
+        table.add_row(
+            _escape(h.name),
+            h.kind,
+            f"{h.frequency_hz:.2f}",
+            f"{h.load:.4g} {unit}",
+            f"{h.max_deflection * 1e6:.3g}",
+            f"{h.max_deflection_x:.2f}",
+            f"{h.hull_force:.4g}",
         )
-        t4 = _table(None, ("mount", "left"), ("static load kN", "right"), ("deflection mm", "right"))
-        for mount, load, defl in zip(r.mounts, st.loads, st.deflections):
-            t4.add_row(_escape(mount.name), f"{load / 1e3:.3g}", f"{defl * 1e3:.2f}")
-        console.print(t4)
+    console.print(table)
+
+
+def _iso8528(console: Any, evaluation: IsoEvaluation) -> None:
+    """The ISO 8528-9 row, the largest frame vibration against it, and the value at each point."""
+    if evaluation.row is None:
+        console.print(
+            f"ISO 8528-9: {_escape(evaluation.note)} for this speed and power (largest frame vibration shown, r.m.s.)"
+        )
+    else:
+        flag = " (uncertain row: " + _escape(evaluation.note) + ")" if evaluation.uncertain else ""
+        console.print(f"ISO 8528-9 row {_escape(evaluation.row)}{flag}; largest frame vibration, overall r.m.s.:")
+    for key, v in evaluation.values.items():
+        lim = "" if v["value1"] is None else f" (generator value 1 {v['value1']:g}, value 2 {v['value2']:g})"
+        eng = "" if v["engine"] is None else f"; engine limit {v['engine']:g}: {v['engine_status']}"
+        console.print(f"  {key.split('_')[0]} {v['value']:.3g} {_ISO_UNITS[key]}: {v['generator']}{lim}{eng}")
+    if evaluation.points:
+        _iso8528_points(console, evaluation.points)
+
+
+def _iso8528_points(console: Any, points: Sequence[dict[str, Any]]) -> None:
+    """The ISO 8528-9 values at each evaluated point along the frame."""
+    table = _table(
+        None,
+        ("point", "left"),
+        ("x m", "right"),
+        ("displacement mm", "right"),
+        ("velocity mm/s", "right"),
+        ("acceleration m/s²", "right"),
+        ("generator", "left"),
+        ("engine", "left"),
+    )
+    for p in points:
+        table.add_row(
+            _escape(str(p["name"])),
+            f"{p['x']:.2f}",
+            f"{p['displacement_mm']:.3g}",
+            f"{p['velocity_mm_s']:.3g}",
+            f"{p['acceleration_m_s2']:.3g}",
+            str(p["generator"]),
+            str(p["engine_status"]),
+        )
+    console.print(table)
+
+
+def _static_equilibrium(console: Any, st: Static, mounts: Sequence[MountResult]) -> None:
+    """Sag, tilt and level difference under gravity, and the static load and deflection of each mount."""
+    console.print(
+        f"Static equilibrium under gravity: sag {st.sag * 1e3:.2f} mm at the centre of mass, tilt {st.tilt * 1e3:.3f} mrad; "
+        f"level difference {st.level_difference * 1e3:.2f} mm"
+    )
+    table = _table(None, ("mount", "left"), ("static load kN", "right"), ("deflection mm", "right"))
+    for mount, load, defl in zip(mounts, st.loads, st.deflections):
+        table.add_row(_escape(mount.name), f"{load / 1e3:.3g}", f"{defl * 1e3:.2f}")
+    console.print(table)
+
+
+def _waivers(console: Any, r: Result) -> None:
+    """Each waived check, and each failed check whose waiver has expired, with its sign-off."""
     for c in r.checks:
         if c.status == "waived" or (c.waiver and c.status == "fail"):
             w = c.waiver or {}
@@ -267,6 +316,10 @@ def _result(console: Any, r: Result, file: str) -> None:
                 f"  {c.code} {_escape(c.name)}: {state} until {w.get('expires')} by {_escape(w.get('approved_by', ''))}: "
                 f"{_escape(w.get('reason', ''))}"
             )
+
+
+def _verdict(console: Any, r: Result) -> None:
+    """PASS, or FAIL with every failed check; then what governs the risk."""
     failed = r.failed
     if failed:
         console.print(f"[{_STATUS_STYLE['fail']}]FAIL[/]: {len(failed)} of {len(r.checks)} checks fail")
