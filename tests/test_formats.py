@@ -24,11 +24,11 @@ import junitparser
 import pytest
 
 import dgvib
+from dgvib.analysis.outcome import Outcome
 from dgvib.errors import ERROR_CODES, InputError
 from dgvib.physics.criteria import RULES
 from dgvib.report import github, jsonlines, junit, markdown, sarif
 from dgvib.report.json import record
-from dgvib.report.outcome import Outcome
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = ROOT / "configs"

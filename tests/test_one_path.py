@@ -52,7 +52,9 @@ def displacement_survey(machine: dgvib.Machine, points: int = 15) -> tuple[str, 
     amp = ms.amplitudes(ms.rotor, [machine.rotor.speed])[0]
     y = ms.deflection(amp, x) / 1e-6
     rows = "\n".join(f"{float(xi)!r};{float(abs(v))!r};{math.degrees(np.angle(v))!r}" for xi, v in zip(x, y))
-    head = f"# quantity = displacement\n# unit = µm\n# convention = 0-pk\n# frequency = {machine.rotor.speed / 60:g} Hz\n"
+    head = (
+        f"# quantity = displacement\n# unit = µm\n# convention = 0-pk\n# frequency = {machine.rotor.speed / 60:g} Hz\n"
+    )
     return head + "x;value;phase\n" + rows + "\n", amp
 
 

@@ -564,9 +564,7 @@ def test_imports_stay_lazy() -> None:
         "dgvib.analysis.pictures, dgvib.plot.figures, dgvib.plot.decomposition, dgvib.report.html, dgvib.cli.runup"
     )
     assert loaded(f"import sys, {modules}; print('matplotlib' in sys.modules)") == "False"
-    assert (
-        loaded("import sys, dgvib.cli.runup; print('numpy' in sys.modules or 'pydantic' in sys.modules)") == "False"
-    )
+    assert loaded("import sys, dgvib.cli.runup; print('numpy' in sys.modules or 'pydantic' in sys.modules)") == "False"
 
 
 def test_same_input_same_file(resonant: dgvib.Machine, resonant_result) -> None:

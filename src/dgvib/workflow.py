@@ -17,12 +17,12 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
+    from dgvib.analysis.outcome import Outcome
     from dgvib.analysis.result import Result
     from dgvib.errors import InputError
     from dgvib.io.discover import Target
     from dgvib.io.machine import Machine
     from dgvib.io.settings import Settings
-    from dgvib.report.outcome import Outcome
 
 
 @dataclass(frozen=True)
@@ -155,8 +155,8 @@ def evaluate(target: Target, options: Options = Options()) -> Outcome:
 
     Never raises for bad input: the problem becomes the outcome's error.
     """
+    from dgvib.analysis.outcome import Outcome
     from dgvib.errors import InputError
-    from dgvib.report.outcome import Outcome
 
     name = display_name(target, options)
     if target.error is not None:
@@ -184,8 +184,8 @@ def _raw(target: Target, options: Options) -> bytes:
 
 def _evaluate_bytes(raw: bytes, name: str, sha: str, options: Options) -> Outcome:
     from dgvib.analysis.check import analyse
+    from dgvib.analysis.outcome import Outcome
     from dgvib.io.loader import loads
-    from dgvib.report.outcome import Outcome
 
     if not options.analyse:
         loads(raw, file=name)

@@ -153,6 +153,9 @@ class Calibration:
     result_before: Result
     result_after: Result
     document: dict[str, Any]
+    #: Bounds of both factors, and how measured frequencies were matched (for the report).
+    bounds: tuple[float, float] = BOUNDS
+    frequencies_note: str = FREQUENCIES_NOTE
 
 
 def scaled_document(

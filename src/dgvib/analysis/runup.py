@@ -156,6 +156,7 @@ def _solve(ms: MountedSet, rpm: FloatArray, x: FloatArray) -> _Solved:
         exc.append(h.load_at(rpm, ms.rated_rpm) if h.kind != "moment" else np.zeros(rpm.shape))
     f = np.stack(freqs)  # (H, k)
     y_all, fm_all, hull_all, exc_all = np.stack(y), np.stack(fm), np.stack(hull), np.stack(exc)
+
     # One rule with `dgvib check`: loads at one frequency at a speed add in magnitude there.
     def rms(values: NDArray[np.generic], derivative: int = 0) -> FloatArray:
         return response.overall_rms(values, f, derivative)

@@ -20,8 +20,8 @@ from dgvib.cli.common import EXIT_CODES_HELP, app, emit, fail, in_ci, read_stdin
 from dgvib.workflow import Options, describe_settings, evaluate, evaluate_all, find_targets
 
 if TYPE_CHECKING:
+    from dgvib.analysis.outcome import Outcome
     from dgvib.io.discover import Target
-    from dgvib.report.outcome import Outcome
 
 
 class Format(str, Enum):
@@ -137,7 +137,7 @@ def check(
     (0-peak), and each check with its code, margin and status. One broken file
     never stops the others.
     """
-    from dgvib.report.outcome import exit_status
+    from dgvib.analysis.outcome import exit_status
 
     options = Options(
         config=os.fspath(config) if config else None,

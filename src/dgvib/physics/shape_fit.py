@@ -35,9 +35,6 @@ FloatArray = NDArray[np.float64]
 BETA1 = 4.730040745
 SIGMA1 = 0.982502215
 
-#: Order of the fitted amplitudes and of the design matrix's columns.
-PARAMETERS = ("A_phi", "A_y", "A_alpha")
-
 
 def uniform_free_free_mode(x: ArrayLike, length: float) -> FloatArray:
     """First bending mode of a uniform free–free beam, normalised as in ``dgvib check``.

@@ -37,9 +37,8 @@ def _heading(out: IO[str], cal: Calibration) -> None:
 
 def _factors(out: IO[str], cal: Calibration) -> None:
     """Each stiffness factor with its standard error, and how strongly the two estimates are correlated."""
-    from dgvib.analysis.calibration import BOUNDS
 
-    out.write(f"factors (bounds {BOUNDS[0]:g} ... {BOUNDS[1]:g}; ± one standard error):\n")
+    out.write(f"factors (bounds {cal.bounds[0]:g} ... {cal.bounds[1]:g}; ± one standard error):\n")
     for f in (cal.mount_factor, cal.frame_factor):
         flag = "  (at a bound)" if f.at_bound else ""
         out.write(f"  {f.name:<24} {f.value:.5g} ± {_sigma(f.sigma)}{flag}\n")
@@ -56,10 +55,9 @@ def _residual(out: IO[str], cal: Calibration) -> None:
 
 def _frequencies(out: IO[str], cal: Calibration) -> None:
     """The measured frequencies against the model's before and after, then every full FE frequency."""
-    from dgvib.analysis.calibration import FREQUENCIES_NOTE
 
     if cal.measured:
-        out.write(f"frequencies [Hz], {FREQUENCIES_NOTE}:\n")
+        out.write(f"frequencies [Hz], {cal.frequencies_note}:\n")
         out.write(f"  {'measured':>10} {'before':>10} {'after':>10}\n")
         for m, b, a in zip(cal.measured, cal.before, cal.after):
             out.write(f"  {m:>10.4g} {b:>10.4g} {a:>10.4g}\n")

@@ -16,13 +16,15 @@ from typing import IO, TYPE_CHECKING, Any
 import numpy as np
 
 from dgvib import __version__
-from dgvib.physics.shape_fit import PARAMETERS
 
 if TYPE_CHECKING:
     from dgvib.analysis.decomposition import Decomposition
 
 PART_NAMES = {"A_phi": "bending", "A_y": "bounce", "A_alpha": "pitch"}
 PLOT_FORMATS = ("png", "svg", "pdf")
+
+#: Names of the fitted amplitudes (bending, bounce, pitch) in the JSON and CSV output.
+PARAMETERS = ("A_phi", "A_y", "A_alpha")
 
 
 def _finite(v: float) -> float | None:

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from dgvib.report.outcome import Outcome, summary
+from dgvib.analysis.outcome import Outcome, summary
 from dgvib.report.text import margin_text
 
 

@@ -10,7 +10,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from dgvib import __version__
-from dgvib.report.outcome import Outcome, summary
+from dgvib.analysis.outcome import Outcome, summary
 
 #: Fields of a result record, also present (as null) for files that could not be evaluated.
 RESULT_KEYS = (

@@ -11,8 +11,8 @@ from __future__ import annotations
 import json
 from collections.abc import Iterable
 
+from dgvib.analysis.outcome import Outcome
 from dgvib.report.json import record
-from dgvib.report.outcome import Outcome
 
 
 def line(outcome: Outcome) -> str:

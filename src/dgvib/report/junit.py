@@ -18,9 +18,9 @@ import re
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 
+from dgvib.analysis.outcome import Outcome
 from dgvib.analysis.result import Check
 from dgvib.errors import ERROR_CODES, InputError
-from dgvib.report.outcome import Outcome
 from dgvib.report.text import margin_text
 
 #: Characters that XML 1.0 does not allow, even escaped (C0 controls but tab,

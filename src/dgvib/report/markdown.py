@@ -13,9 +13,9 @@ from __future__ import annotations
 import re
 from collections.abc import Sequence
 
+from dgvib.analysis.outcome import EXIT_ERROR, EXIT_FAIL, Outcome, exit_status, summary
 from dgvib.analysis.result import Check
 from dgvib.errors import InputError
-from dgvib.report.outcome import EXIT_ERROR, EXIT_FAIL, Outcome, exit_status, summary
 from dgvib.report.text import margin_text
 
 COLUMNS = ("file", "machine", "status", "mounted bending Hz", "p_T1 Hz", "p_T2 Hz", "failed checks")

@@ -22,10 +22,10 @@ from typing import Any
 from urllib.parse import quote
 
 from dgvib import __version__
+from dgvib.analysis.outcome import Outcome
 from dgvib.analysis.result import Check
 from dgvib.errors import ERROR_CODES, InputError
 from dgvib.physics.criteria import RULES
-from dgvib.report.outcome import Outcome
 from dgvib.report.text import margin_text
 
 SCHEMA = "https://json.schemastore.org/sarif-2.1.0.json"

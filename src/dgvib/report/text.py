@@ -9,9 +9,9 @@ import math
 from collections.abc import Iterator, Sequence
 from typing import IO, Any
 
+from dgvib.analysis.outcome import Outcome, summary
 from dgvib.analysis.result import ROTOR, Check, IsoEvaluation, MountResult, Result, Static
 from dgvib.physics.criteria import DEFAULT_ISOLATION_RATIO, DEFAULT_SEPARATION
-from dgvib.report.outcome import Outcome, summary
 
 _STATUS_STYLE = {"pass": "bold green", "fail": "bold red", "error": "bold magenta"}
 _ISO_UNITS = {"displacement_mm": "mm", "velocity_mm_s": "mm/s", "acceleration_m_s2": "m/s²"}
