@@ -55,7 +55,7 @@ def couple(name: str, amount: float | str, x: float, order: float = 1.0, **extra
 
 def harmonic_numbers(h: Any) -> np.ndarray:
     """The response numbers of one result.harmonics entry, flat."""
-    return np.array([h.max_deflection, *h.mount_forces, h.hull_force])
+    return np.array([h.max_deflection, *h.mount_forces, h.net_hull_force, h.mount_force_sum])
 
 
 # --- 1. a force is a force: the rotor unbalance and an equal excitation ----------------------
@@ -447,7 +447,8 @@ def test_mirror_symmetry_with_excitations(n, kind, station, order, amount):
         scale = max(ha.mount_forces)
         assert_allclose(hb.mount_forces, ha.mount_forces[::-1], rtol=1e-7, atol=1e-7 * scale)
         # A couple's net hull force is a small difference of the mount forces.
-        assert_allclose(hb.hull_force, ha.hull_force, rtol=1e-7, atol=1e-7 * scale)
+        assert_allclose(hb.net_hull_force, ha.net_hull_force, rtol=1e-7, atol=1e-7 * scale)
+        assert_allclose(hb.mount_force_sum, ha.mount_force_sum, rtol=1e-7, atol=1e-7 * scale)
     # The complex response mirrors: y'(L − x) = y(x) for a force; a positive couple seen
     # in the mirror turns the other way, so y'(L − x) = −y(x).
     ma, mb = mounted.mounted_set(load_dict(doc)), mounted.mounted_set(load_dict(flipped))

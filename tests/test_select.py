@@ -120,7 +120,7 @@ def hull_of_check(result: dict[str, Any]) -> float:
 
 
 def feasible(metrics: dict[str, float]) -> bool:
-    return metrics["margin"] >= 0 and metrics["static_margin"] >= 0 and math.isfinite(metrics["hull_force"])
+    return metrics["margin"] >= 0 and metrics["static_margin"] >= 0 and math.isfinite(metrics["mount_force_sum"])
 
 
 def brute_force(space: selection.Space) -> list[dict[str, float]]:
@@ -349,22 +349,22 @@ def test_static_equilibrium_of_written_and_random_designs(small: dict[str, Any],
         _assert_equilibrium(path)
 
 
-# ---------------------------------------------------------------- 4. hull force
+# ---------------------------------------------------------------- 4. mount forces
 
 
-def test_hull_force_is_the_check_results_sum_and_the_minimum(small: dict[str, Any]) -> None:
+def test_mount_force_sum_is_the_check_results_sum_and_the_minimum(small: dict[str, Any]) -> None:
     assert small["code"] == 0, small["stderr"]
     best = small["report"]["designs"][0]
-    assert best["hull_force"] == hull_of_check(small["check"])
+    assert best["mount_force_sum"] == hull_of_check(small["check"])
     # Brute force over the whole space with the single-design path.
     space, brute = small["space"], small["brute"]
     ok = [i for i, m in enumerate(brute) if feasible(m)]
     assert ok and len(ok) < space.size
     assert small["report"]["feasible"] == len(ok)
-    i_min = min(ok, key=lambda i: brute[i]["hull_force"])
+    i_min = min(ok, key=lambda i: brute[i]["mount_force_sum"])
     assert design_id(best["assignment"], best["positions"]) == index_id(space, i_min)
-    assert best["hull_force"] == pytest.approx(brute[i_min]["hull_force"], rel=1e-7)
-    assert all(best["hull_force"] <= brute[i]["hull_force"] * (1 + 1e-7) for i in ok)
+    assert best["mount_force_sum"] == pytest.approx(brute[i_min]["mount_force_sum"], rel=1e-7)
+    assert all(best["mount_force_sum"] <= brute[i]["mount_force_sum"] * (1 + 1e-7) for i in ok)
 
 
 def test_select_feasibility_is_check_feasibility(small: dict[str, Any]) -> None:
@@ -376,7 +376,9 @@ def test_select_feasibility_is_check_feasibility(small: dict[str, Any]) -> None:
         assert d.feasible == feasible(brute[i]), (i, d.assignment, d.positions)
         # check meshes the frame at this design's mounts, select at every candidate position:
         # the bending modes differ by the FE discretisation (~1e-9), not more.
-        assert d.hull_force == pytest.approx(brute[i]["hull_force"], rel=1e-7)
+        assert d.mount_force_sum == pytest.approx(brute[i]["mount_force_sum"], rel=1e-7)
+        assert d.net_hull_force == pytest.approx(brute[i]["net_hull_force"], rel=1e-7)
+        assert d.net_hull_force <= d.mount_force_sum * (1 + 1e-12)
 
 
 # ---------------------------------------------------------------- 5. CLI, --write, round trip
@@ -394,7 +396,7 @@ def test_select_json_write_and_check_reproduces(small: dict[str, Any]) -> None:
     assert 0 < rep["feasible"] <= rep["evaluated"]
     designs = rep["designs"]
     assert 0 < len(designs) <= 8
-    forces = [d["hull_force"] for d in designs]
+    forces = [d["mount_force_sum"] for d in designs]
     assert forces == sorted(forces)
     for d in designs:
         assert set(d["assignment"]) == {"A", "B", "C"}
@@ -411,8 +413,10 @@ def test_select_json_write_and_check_reproduces(small: dict[str, Any]) -> None:
     assert chk["frequencies_hz"] == best["frequencies_hz"]
     assert chk["static"]["loads"] == best["static"]["loads"]
     assert chk["static"]["deflections"] == best["static"]["deflections"]
-    assert hull_of_check(chk) == best["hull_force"]
-    assert chk["checks"] == best["checks"]
+    assert hull_of_check(chk) == best["mount_force_sum"]
+    assert chk["response"]["mount_force_sum"] == best["mount_force_sum"]
+    assert chk["response"]["net_hull_force"] == best["net_hull_force"]
+    assert chk["checks"] == best["checks"]  # margins included
 
 
 def test_every_reported_design_is_what_check_gives(small: dict[str, Any], tmp_path: Path) -> None:
@@ -438,7 +442,7 @@ def test_every_reported_design_is_what_check_gives(small: dict[str, Any], tmp_pa
         assert chk["frequencies_hz"] == d["frequencies_hz"], k
         assert chk["static"]["loads"] == d["static"]["loads"], k
         assert chk["static"]["deflections"] == d["static"]["deflections"], k
-        assert hull_of_check(chk) == d["hull_force"], k
+        assert hull_of_check(chk) == d["mount_force_sum"], k
         assert [c["status"] for c in chk["checks"]] == [c["status"] for c in d["checks"]], k
 
 
@@ -544,7 +548,7 @@ def test_objective_margin_and_cost(small: dict[str, Any]) -> None:
     designs = rep["designs"]
     for d in designs:
         assert d["cost"] == pytest.approx(price(d["assignment"]), rel=1e-12)
-    keys = [(d["cost"], d["hull_force"]) for d in designs]
+    keys = [(d["cost"], d["mount_force_sum"]) for d in designs]
     assert keys == sorted(keys)  # cost ascending, ties by hull force
     cheapest = min(price(selection.assignment(space, space.options(i))) for i in ok)
     assert designs[0]["cost"] == pytest.approx(cheapest, rel=1e-12)
@@ -557,14 +561,14 @@ def test_csv_one_row_per_design(small: dict[str, Any]) -> None:
     assert r.exit_code == 0, r.stderr
     rows = list(csv.reader(io.StringIO(r.stdout)))
     header, body = rows[0], rows[1:]
-    assert {"rank", "status", "assignment", "hull_force_n", "margin"} <= set(header)
+    assert {"rank", "status", "assignment", "mount_force_sum_n", "margin"} <= set(header)
     assert len(body) == len(rep["designs"]) == 5
     col = {name: j for j, name in enumerate(header)}
     for k, (row, d) in enumerate(zip(body, rep["designs"], strict=True)):
         assert len(row) == len(header)
         assert int(row[col["rank"]]) == k + 1
         assert row[col["status"]] == "pass"
-        assert float(row[col["hull_force_n"]]) == pytest.approx(d["hull_force"], rel=1e-5)
+        assert float(row[col["mount_force_sum_n"]]) == pytest.approx(d["mount_force_sum"], rel=1e-5)
         assert dict(p.split("=") for p in row[col["assignment"]].split(";")) == d["assignment"]
 
 
@@ -686,7 +690,7 @@ def test_interrupt_keeps_the_best_of_the_first_chunk(tmp_path: Path) -> None:
         m = selection_kernel.evaluate(space, idx)
     maybe = idx[(m["margin"] > -1e-9) & (m["static_margin"] > -1e-9)]
     one = {int(i): selection_kernel.evaluate_one(space, space.options(int(i))) for i in maybe}
-    ok = sorted((i for i, v in one.items() if feasible(v)), key=lambda i: (one[i]["hull_force"], i))
+    ok = sorted((i for i, v in one.items() if feasible(v)), key=lambda i: (one[i]["mount_force_sum"], i))
     assert len(ok) > top
     assert found.feasible == len(ok)
     assert list(found.best) == ok[:top]

@@ -125,7 +125,8 @@ def test_json_and_csv_carry_the_same_numbers() -> None:
     rows = list(csv.DictReader(io.StringIO(cs.stdout)))
     assert len(rows) == 7
     for row, point in zip(rows, doc["points"]):
-        assert float(row["hull_force_rms_N"]) == pytest.approx(point["hull_force_rms"], rel=1e-5)
+        assert float(row["net_hull_force_rms_N"]) == pytest.approx(point["net_hull_force_rms"], rel=1e-5)
+        assert float(row["mount_force_sum_rms_N"]) == pytest.approx(point["mount_force_sum_rms"], rel=1e-5)
         assert float(row["displacement_rms_m[M10]"]) == pytest.approx(point["displacement_rms"]["M10"], rel=1e-5)
 
 

@@ -81,7 +81,7 @@ def _require_finite(result: Result) -> None:
         r.A_alpha,
         r.max_deflection,
         *r.mount_forces,
-        *(c.margin for c in result.checks),
+        *(c.normalised_margin for c in result.checks),
     ]
     if not np.all(np.isfinite(numbers)):
         raise ModelError(
@@ -204,7 +204,8 @@ def _solve_harmonic(machine: Machine, ms: mounted.MountedSet, h: mounted.Harmoni
         max_deflection=float(abs(y_fine[worst])),
         max_deflection_x=float(x_fine[worst]),
         mount_forces=tuple(float(v) for v in np.abs(ms.mount_forces(amp))),
-        hull_force=float(ms.net_hull_force(amp)),
+        net_hull_force=float(ms.net_hull_force(amp)),
+        mount_force_sum=float(ms.mount_force_sum(amp)),
     )
     return _Solved(h, amp, summary)
 
@@ -220,6 +221,8 @@ def _rotor_response(ms: mounted.MountedSet, rotor: _Solved) -> Response:
         max_deflection=r.max_deflection,
         max_deflection_x=r.max_deflection_x,
         mount_forces=r.mount_forces,
+        net_hull_force=r.net_hull_force,
+        mount_force_sum=r.mount_force_sum,
     )
 
 
@@ -430,7 +433,7 @@ def _static_check(code: str, name: str, what: str, value: float, limit: float, k
         frequency_hz=None,
         excitation="gravity",
         excitation_hz=None,
-        margin=value,
+        value=value,
         required=limit,
         status="pass" if value <= limit else "fail",
         key=key,
@@ -483,20 +486,15 @@ def _waive(machine: Machine, checks: tuple[Check, ...], today: dt.date) -> tuple
 def _risk(checks: tuple[Check, ...], separation: float) -> Risk:
     """The partial system nearest its limit (paper §5: judge bending and rigid separately)."""
 
-    def utilisation(c: Check) -> float:
-        # Fraction of the allowed band used: 1 at the limit, above 1 failing.
-        if c.kind == "separation":
-            return separation / max(abs(c.margin), 1e-300)
-        return c.required / max(c.margin, 1e-300)
-
     partial = [c for c in checks if c.code in ("S101", "S102", "S103", "I101", "I102")]
-    worst = max(partial, key=utilisation)
+    worst = min(partial, key=lambda c: c.normalised_margin)
     system: Literal["bending", "rigid"] = "bending" if worst.code == "S101" else "rigid"
     what = "bending of the frame" if system == "bending" else "rigid-body motion on the mounts"
     if worst.kind == "separation":
-        side = "above" if worst.margin >= 0 else "below"
+        margin = float(worst.margin or 0.0)
+        side = "above" if margin >= 0 else "below"
         detail = (
-            f"{worst.frequency_name} = {worst.frequency_hz:.2f} Hz is {abs(worst.margin):.0%} {side} "
+            f"{worst.frequency_name} = {worst.frequency_hz:.2f} Hz is {abs(margin):.0%} {side} "
             f"{worst.excitation} ({worst.excitation_hz:.4g} Hz; ±{separation:.0%} required)"
         )
     else:

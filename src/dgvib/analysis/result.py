@@ -11,6 +11,7 @@ from typing import Any, Literal
 
 from dgvib.io.machine import ROTOR as ROTOR  # re-exported for the renderers
 from dgvib.model.mounted import Modal
+from dgvib.physics import criteria
 
 Status = Literal["pass", "fail"]
 CheckStatus = Literal["pass", "fail", "waived"]
@@ -51,7 +52,10 @@ class Response:
     """Forced response at rotor speed, eq. (26), amplitudes 0-peak.
 
     force [N], A_phi [m], A_y [m], A_alpha [rad], max_deflection [m] at
-    max_deflection_x [m], mount_forces [N] in ONE mount of each ``[[mounts]]`` entry.
+    max_deflection_x [m], mount_forces [N] in ONE mount of each ``[[mounts]]`` entry;
+    net_hull_force [N], |Σ F_i| over every physical mount, the net force into the
+    seating; mount_force_sum [N], Σ |F_i|, the sum of mount force amplitudes
+    (no phase cancellation: the conservative figure for structure-borne noise).
     """
 
     force: float
@@ -61,6 +65,8 @@ class Response:
     max_deflection: float
     max_deflection_x: float
     mount_forces: tuple[float, ...]
+    net_hull_force: float
+    mount_force_sum: float
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -69,7 +75,9 @@ class HarmonicResponse:
 
     kind: unbalance, force or moment; load: its force [N] or couple [N·m];
     max_deflection [m] at max_deflection_x [m]; mount_forces [N] in ONE mount
-    of each ``[[mounts]]`` entry; hull_force [N], the net force into the hull.
+    of each ``[[mounts]]`` entry; net_hull_force [N], |Σ F_i| over every physical mount, the net force into the
+    seating; mount_force_sum [N], Σ |F_i|, the sum of mount force amplitudes
+    (no phase cancellation: the conservative figure for structure-borne noise).
     """
 
     name: str
@@ -79,7 +87,8 @@ class HarmonicResponse:
     max_deflection: float
     max_deflection_x: float
     mount_forces: tuple[float, ...]
-    hull_force: float
+    net_hull_force: float
+    mount_force_sum: float
 
 
 @dataclass(frozen=True)
@@ -96,10 +105,11 @@ class MountResult:
 class Check:
     """One check of one natural frequency against one excitation.
 
-    margin is the signed distance (f − f_e)/f_e for separation checks, the
-    ratio f_e/f for isolation checks, and for static checks the load [N],
-    deflection [m] or level difference [m] (frequency fields are None there);
-    required is the criterion it is held to.
+    margin is the signed distance (f − f_e)/f_e for separation checks and the
+    ratio f_e/f for isolation checks (None for static checks); value is, for
+    static checks only, the load [N], deflection [m] or level difference [m]
+    judged (frequency fields are None there); required is the criterion or
+    limit it is held to.
     key and line locate what the check is about in the machine file (the frame
     for bending, the mounts for rigid-body motion); waiver is the sign-off that
     accepts a failure (status "waived"), or an expired one (status "fail").
@@ -112,12 +122,19 @@ class Check:
     frequency_hz: float | None
     excitation: str
     excitation_hz: float | None
-    margin: float
+    margin: float | None = None
+    value: float | None = None
     required: float
     status: CheckStatus
     key: str = ""
     line: int | None = None
     waiver: dict[str, str] | None = None
+
+    @property
+    def normalised_margin(self) -> float:
+        """How far inside its limit the check lies, as a fraction of the limit (≥ 0 passes)."""
+        judged = self.value if self.kind == "static" else self.margin
+        return float(criteria.normalised_margin(self.kind, float(judged or 0.0), self.required))
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -60,9 +60,10 @@ class Sweep:
     displacement [m] and velocity [m/s] r.m.s.; largest_displacement [m] and
     largest_x [m]: the largest r.m.s. displacement anywhere along the frame (FE
     nodes, points inside the elements, ends and mounts) and where; mount_forces [N] r.m.s. in ONE
-    mount of each ``[[mounts]]`` entry; hull_force [N] r.m.s., the net force
-    into the hull; exciting_force [N] r.m.s. of the force loads (couples have
-    none); transmissibility = hull_force / exciting_force (NaN without force).
+    mount of each ``[[mounts]]`` entry; net_hull_force [N] r.m.s., |Σ F_i|, the net
+    force into the seating; mount_force_sum [N] r.m.s., Σ |F_i|, the sum of mount
+    force amplitudes; exciting_force [N] r.m.s. of the force loads (couples have
+    none); transmissibility = net_hull_force / exciting_force (NaN without force).
     """
 
     file: str | None
@@ -80,7 +81,8 @@ class Sweep:
     largest_displacement: FloatArray
     largest_x: FloatArray
     mount_forces: FloatArray
-    hull_force: FloatArray
+    net_hull_force: FloatArray
+    mount_force_sum: FloatArray
     exciting_force: FloatArray
     transmissibility: FloatArray
     peaks: tuple[Peak, ...]
@@ -106,7 +108,8 @@ class _Solved:
     displacement: FloatArray
     velocity: FloatArray
     mount_forces: FloatArray
-    hull_force: FloatArray
+    net_hull_force: FloatArray
+    mount_force_sum: FloatArray
     exciting_force: FloatArray
     per_harmonic: FloatArray  # largest 0-peak displacement of each harmonic alone, (H, k)
 
@@ -141,7 +144,7 @@ def _solve_in_blocks(
 
 def _solve(ms: MountedSet, rpm: FloatArray, x: FloatArray) -> _Solved:
     """Every harmonic at every speed, combined as overall r.m.s."""
-    freqs, y, fm, hull, exc = [], [], [], [], []
+    freqs, y, fm, hull, total, exc = [], [], [], [], [], []
     for h in ms.harmonics:
         a = ms.amplitudes(h, rpm)
         if not np.all(np.isfinite(a)):
@@ -153,6 +156,7 @@ def _solve(ms: MountedSet, rpm: FloatArray, x: FloatArray) -> _Solved:
         y.append(ms.deflection(a, x))
         fm.append(ms.mount_forces(a))
         hull.append(ms.hull_force_phasor(a))
+        total.append(ms.mount_force_sum(a))
         exc.append(h.load_at(rpm, ms.rated_rpm) if h.kind != "moment" else np.zeros(rpm.shape))
     f = np.stack(freqs)  # (H, k)
     y_all, fm_all, hull_all, exc_all = np.stack(y), np.stack(fm), np.stack(hull), np.stack(exc)
@@ -165,7 +169,8 @@ def _solve(ms: MountedSet, rpm: FloatArray, x: FloatArray) -> _Solved:
         displacement=rms(y_all),
         velocity=rms(y_all, 1),
         mount_forces=rms(fm_all),
-        hull_force=rms(hull_all),
+        net_hull_force=rms(hull_all),
+        mount_force_sum=rms(np.stack(total)),
         exciting_force=rms(exc_all),
         per_harmonic=np.abs(y_all).max(axis=2),
     )
@@ -223,7 +228,7 @@ def _sweep(machine: Machine, start: float, top: float, points: int, elements: in
     point_names = [n for n, _ in locations] + [f"x = {v:.2f} m" for v in x[named:]]
     rpm = np.linspace(start, top, points)
     solved, largest, largest_x = _solve_in_blocks(ms, rpm, x, named)
-    if not all(np.all(np.isfinite(v)) for v in (largest, solved.velocity, solved.mount_forces, solved.hull_force)):
+    if not all(np.all(np.isfinite(v)) for v in (largest, solved.velocity, solved.mount_forces, solved.net_hull_force)):
         culprit = ms.harmonics[int(np.argmax(np.nan_to_num(solved.per_harmonic, nan=np.inf).max(axis=1)))]
         raise ModelError(
             f"the response to {culprit.name} overflows floating point (a value far outside engineering magnitudes)",
@@ -233,7 +238,7 @@ def _sweep(machine: Machine, start: float, top: float, points: int, elements: in
     natural = ms.coupled.p / (2.0 * np.pi)
     mode_names = tuple(f"coupled {j + 1} ({name})" for j, name in enumerate(ms.coupled.names))
     with np.errstate(invalid="ignore", divide="ignore"):
-        transmissibility = np.where(solved.exciting_force > 0, solved.hull_force / solved.exciting_force, np.nan)
+        transmissibility = np.where(solved.exciting_force > 0, solved.net_hull_force / solved.exciting_force, np.nan)
     source = machine.source
     return Sweep(
         file=source.file if source else None,
@@ -251,7 +256,8 @@ def _sweep(machine: Machine, start: float, top: float, points: int, elements: in
         largest_displacement=largest,
         largest_x=largest_x,
         mount_forces=solved.mount_forces,
-        hull_force=solved.hull_force,
+        net_hull_force=solved.net_hull_force,
+        mount_force_sum=solved.mount_force_sum,
         exciting_force=solved.exciting_force,
         transmissibility=transmissibility,
         peaks=_peaks(ms, start, top, x, point_names, natural, mode_names),

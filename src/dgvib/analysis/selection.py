@@ -206,8 +206,8 @@ def search(
 class Design:
     """One candidate, re-analysed as `dgvib check` would analyse the filled-in file.
 
-    hull_force: Σ count·|force| over every physical mount [N, 0-peak], from
-    the check result; margin: the smallest normalised margin of the frequency
+    mount_force_sum: Σ count·|F| and net_hull_force: |Σ count·F| over every
+    physical mount under the rotor unbalance [N, 0-peak], from the check result; margin: the smallest normalised margin of the frequency
     checks (≥ 0 passes); static_margin likewise for the static checks.
     """
 
@@ -217,7 +217,8 @@ class Design:
     positions: dict[str, list[float]]
     document: dict[str, Any]
     result: Any  # dgvib.analysis.result.Result
-    hull_force: float
+    mount_force_sum: float
+    net_hull_force: float
     margin: float
     static_margin: float
     cost: float | None
@@ -239,14 +240,8 @@ def analyse_design(space: Space, document: dict[str, Any], index: int) -> Design
     doc = filled_document(document, space, options)
     name = space.machine.source.file if space.machine.source else "<select>"
     result = analyse(loads(tomli_w.dumps(doc), file=name))
-    counts = [m.count for m in result.mounts]
-    hull = float(sum(n * f for n, f in zip(counts, result.response.mount_forces)))
-    freq_margins = [
-        abs(c.margin) / c.required - 1.0 if c.kind == "separation" else c.margin / c.required - 1.0
-        for c in result.checks
-        if c.kind != "static"
-    ]
-    static_margins = [1.0 - c.margin / c.required for c in result.checks if c.kind == "static"]
+    freq_margins = [c.normalised_margin for c in result.checks if c.kind != "static"]
+    static_margins = [c.normalised_margin for c in result.checks if c.kind == "static"]
     costs = [group.choice(int(o))[0].cost for group, o in zip(space.groups, options)]
     cost = None
     if all(c is not None for c in costs):
@@ -260,7 +255,8 @@ def analyse_design(space: Space, document: dict[str, Any], index: int) -> Design
         positions=positions(space, options),
         document=doc,
         result=result,
-        hull_force=hull,
+        mount_force_sum=result.response.mount_force_sum,
+        net_hull_force=result.response.net_hull_force,
         margin=min(freq_margins),
         static_margin=min(static_margins) if static_margins else math.inf,
         cost=cost,
@@ -270,7 +266,7 @@ def analyse_design(space: Space, document: dict[str, Any], index: int) -> Design
 def design_key(design: Design, objective: Objective) -> tuple[float, int]:
     """Ranking of re-analysed designs (smaller is better), ties by candidate index."""
     if objective == "force":
-        return design.hull_force, design.index
+        return design.mount_force_sum, design.index
     if objective == "margin":
         return -design.margin, design.index
-    return (design.cost if design.cost is not None else math.inf) + 1e-12 * design.hull_force, design.index
+    return (design.cost if design.cost is not None else math.inf) + 1e-12 * design.mount_force_sum, design.index

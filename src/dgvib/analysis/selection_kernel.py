@@ -138,7 +138,8 @@ METRICS = (
     "coupled_3",
     "margin",
     "static_margin",
-    "hull_force",
+    "mount_force_sum",
+    "net_hull_force",
     "max_load",
     "max_deflection",
     "level_difference",
@@ -155,8 +156,8 @@ def evaluate(space: Space, indices: np.ndarray) -> dict[str, np.ndarray]:
     Frequencies in Hz; ``margin``: the smallest normalised frequency margin
     (|f − f_e|/f_e / separation − 1, and isolation ratio / required − 1; ≥ 0
     passes); ``static_margin`` likewise for load, deflection and level
-    difference; ``hull_force``: Σ count·|force| over every physical mount [N,
-    0-peak]; ``max_load`` [N], ``max_deflection`` [m], ``level_difference``
+    difference; ``mount_force_sum``: Σ count·|F| over every physical mount
+    and ``net_hull_force``: |Σ count·F| [N, 0-peak]; ``max_load`` [N], ``max_deflection`` [m], ``level_difference``
     [m] of the static equilibrium; ``cost`` (NaN when a type has none).
     """
     idx = np.asarray(indices, dtype=np.int64)
@@ -225,7 +226,10 @@ def _evaluate(space: Space, digits: list[Any], sums: dict[str, np.ndarray], n: i
     coupled = modal.coupled_frequencies((c1, c2, c3, c0, cx, k), (mode.M, mode.m, mode.J))
     out = _frequency_margins(space, p, pt1, pt2, coupled)
     out.update(_static_metrics(space, digits, sums, n))
-    out.update(hull_force=_mount_force_sum(space, digits, _forced_response(space, sums), n), cost=sums["cost"])
+    amp = _forced_response(space, sums)
+    # Σ count·C(1 + iη)·y over the mounts is (A_φ, A_y, A_α)·(zC2, zC0, zCx): the net force from the sums.
+    net = np.abs(amp[:, 0] * sums["zC2"] + amp[:, 1] * sums["zC0"] + amp[:, 2] * sums["zCx"])
+    out.update(mount_force_sum=_mount_force_sum(space, digits, amp, n), net_hull_force=net, cost=sums["cost"])
     return out
 
 
@@ -323,10 +327,12 @@ def _frequency_margins(
         np.abs(scratch, out=scratch)
         scratch *= inv
         np.minimum(margin, scratch.min(axis=0), out=margin)
-    margin = margin / crit.separation - 1.0
+    margin = criteria.normalised_margin("separation", margin, crit.separation)
     fr = space.excitation_hz[0]
     for f in freqs[1:3]:
-        margin = np.minimum(margin, fr / f / crit.isolation_ratio - 1.0)
+        margin = np.minimum(
+            margin, criteria.normalised_margin("isolation", criteria.isolation_ratio(fr, f), crit.isolation_ratio)
+        )
     out = dict(zip(METRICS[:6], freqs))
     out["margin"] = np.nan_to_num(margin, nan=-np.inf)
     return out
@@ -335,7 +341,7 @@ def _frequency_margins(
 def _judge(
     space: Space,
     freqs: np.ndarray,
-    hull: np.ndarray,
+    forces: tuple[np.ndarray, np.ndarray],
     load: np.ndarray,
     defl: np.ndarray,
     level: np.ndarray,
@@ -344,18 +350,24 @@ def _judge(
     """Margins of frequencies (n, 6) [Hz] and static results (n, entries) against the criteria."""
     crit = space.machine.criteria
     fe = space.excitation_hz
-    sep = np.abs(criteria.separation_margin(freqs[:, :, None], fe[None, None, :])) / crit.separation - 1.0
-    iso = criteria.isolation_ratio(fe[0], freqs[:, 1:3]) / crit.isolation_ratio - 1.0
+    sep = criteria.normalised_margin(
+        "separation", criteria.separation_margin(freqs[:, :, None], fe[None, None, :]), crit.separation
+    )
+    iso = criteria.normalised_margin("isolation", criteria.isolation_ratio(fe[0], freqs[:, 1:3]), crit.isolation_ratio)
     margin = np.minimum(sep.min(axis=(1, 2)), iso.min(axis=1))
     static_margin = np.minimum(
-        np.minimum((1.0 - load / e["rated"]).min(axis=1), (1.0 - defl / e["maxd"]).min(axis=1)),
-        1.0 - level / crit.max_level_difference,
+        np.minimum(
+            criteria.normalised_margin("static", load, e["rated"]).min(axis=1),
+            criteria.normalised_margin("static", defl, e["maxd"]).min(axis=1),
+        ),
+        criteria.normalised_margin("static", level, crit.max_level_difference),
     )
     out = {name: freqs[:, j] for j, name in enumerate(METRICS[:6])}
     out.update(
         margin=np.nan_to_num(margin, nan=-np.inf),
         static_margin=np.nan_to_num(static_margin, nan=-np.inf),
-        hull_force=hull,
+        mount_force_sum=forces[0],
+        net_hull_force=forces[1],
         max_load=load.max(axis=1),
         max_deflection=defl.max(axis=1),
         level_difference=level,
@@ -390,10 +402,10 @@ def evaluate_one(space: Space, options: Sequence[int]) -> dict[str, float]:
     kd = reduced.reduced_stiffness([mode.C], psi, response.complex_stiffness(c * counts, eta))
     q = reduced.force_load(space.force, reduced.coordinates([[space.g_xf]], [space.x_f])[0])
     amp = reduced.harmonic_amplitudes(kd, mr, [space.omega], q[None])[0]
-    y = psi @ amp
-    hull = float(np.sum(counts * np.abs(response.complex_stiffness(c, eta) * y)))
-    if not math.isfinite(hull):
-        hull = math.inf
+    per_mount = counts * response.complex_stiffness(c, eta) * (psi @ amp)
+    total, net = float(np.sum(np.abs(per_mount))), float(abs(np.sum(per_mount)))
+    if not math.isfinite(total):
+        total = net = math.inf
     ys, alpha = static.equilibrium(mode.m, cs * counts, x)
     defl = static.deflections(ys, alpha, x)
     load = static.loads(cs, defl)
@@ -401,17 +413,19 @@ def evaluate_one(space: Space, options: Sequence[int]) -> dict[str, float]:
         2.0 * np.pi
     )
     e = {"rated": rated[None, :], "maxd": maxd[None, :], "cost": np.array([cost])}
-    out = _judge(space, freqs, np.array([hull]), load[None, :], defl[None, :], np.array([np.ptp(defl)]), e)
+    out = _judge(
+        space, freqs, (np.array([total]), np.array([net])), load[None, :], defl[None, :], np.array([np.ptp(defl)]), e
+    )
     return {k: float(v[0]) for k, v in out.items()}
 
 
 def objective_key(metrics: dict[str, np.ndarray], objective: Objective) -> np.ndarray:
-    """Sort key, smaller is better: hull force, minus the margin, or cost (then force)."""
+    """Sort key, smaller is better: the sum of mount forces, minus the margin, or cost (then force)."""
     if objective == "force":
-        return metrics["hull_force"]
+        return metrics["mount_force_sum"]
     if objective == "margin":
         return -metrics["margin"]
-    return np.where(np.isnan(metrics["cost"]), np.inf, metrics["cost"]) + 1e-12 * metrics["hull_force"]
+    return np.where(np.isnan(metrics["cost"]), np.inf, metrics["cost"]) + 1e-12 * metrics["mount_force_sum"]
 
 
 def violation(metrics: dict[str, np.ndarray]) -> np.ndarray:
@@ -436,7 +450,7 @@ class Scan:
 
     def add(self, indices: np.ndarray, metrics: dict[str, np.ndarray], objective: Objective, top: int) -> None:
         """Fold one evaluated chunk into the running results (bounded memory)."""
-        ok = (metrics["margin"] >= 0) & (metrics["static_margin"] >= 0) & np.isfinite(metrics["hull_force"])
+        ok = (metrics["margin"] >= 0) & (metrics["static_margin"] >= 0) & np.isfinite(metrics["mount_force_sum"])
         self.evaluated += indices.size
         self.feasible += int(ok.sum())
         if ok.any():
@@ -445,7 +459,7 @@ class Scan:
                 np.concatenate([self.best_key, objective_key(metrics, objective)[ok]]),
                 top,
             )
-            self._front(indices[ok], metrics["margin"][ok], metrics["hull_force"][ok])
+            self._front(indices[ok], metrics["margin"][ok], metrics["mount_force_sum"][ok])
         if self.feasible == 0:
             self.closest, self.closest_key = _keep(
                 np.concatenate([self.closest, indices]), np.concatenate([self.closest_key, violation(metrics)]), top
@@ -481,7 +495,7 @@ def _keep(indices: np.ndarray, key: np.ndarray, top: int) -> tuple[np.ndarray, n
 
 
 def pareto(margin: np.ndarray, force: np.ndarray) -> np.ndarray:
-    """Indices of the designs no other beats on both margin (higher) and hull force (lower).
+    """Indices of the designs no other beats on both margin (higher) and sum of mount forces (lower).
 
     Exact duplicates do not dominate each other: all of them are kept.
     """

@@ -66,7 +66,7 @@ class Found:
     scan: Scan
     seconds: float
     designs: tuple[Design, ...]  # best first; the closest candidates when none is feasible
-    front: tuple[Design, ...]  # the Pareto front, by hull force
+    front: tuple[Design, ...]  # the Pareto front, by sum of mount forces
 
 
 @app.command(epilog=SELECT_EPILOG)
@@ -79,7 +79,8 @@ def select(
     ],
     top: Annotated[int, typer.Option(min=1, max=1000, metavar="N", help="How many designs to report.")] = 10,
     objective: Annotated[
-        ObjectiveChoice, typer.Option(help="Minimise hull force, maximise margin, or minimise cost.")
+        ObjectiveChoice,
+        typer.Option(help="Minimise the sum of mount forces Σ|F|, maximise the margin, or minimise cost."),
     ] = ObjectiveChoice.force,
     format: Annotated[SelectFormat, typer.Option("--format", "-f", help="Output format.")] = SelectFormat.text,
     write: Annotated[
@@ -96,7 +97,7 @@ def select(
     The candidates are all combinations, over the mount groups, of the allowed
     catalogue types and position options. Each gets the 3-DOF frequencies and
     margins of `dgvib check`, the static loads and deflections on the static
-    stiffnesses, and the force into the hull at rotor speed; the feasible ones
+    stiffnesses, and the mount forces at rotor speed (Σ|F| and the net |ΣF|); the feasible ones
     (every check passes) are ranked by the objective.
     """
     problem = _prepare(machine_file, catalogue, write, force, max_candidates)
@@ -157,7 +158,7 @@ def _search(problem: Problem, objective: Objective, top: int, jobs: int) -> Foun
         analysed.sort(key=lambda d: selection.design_key(d, objective))
     else:  # closest first: the smallest shortfall of any margin
         analysed.sort(key=lambda d: (-min(d.margin, d.static_margin), d.index))
-    front.sort(key=lambda d: d.hull_force)
+    front.sort(key=lambda d: d.mount_force_sum)
     return Found(scan, seconds, tuple(analysed), tuple(front))
 
 

@@ -72,6 +72,22 @@ def separation_passes(margin: ArrayLike, required: float) -> NDArray[np.bool_]:
     return np.abs(np.asarray(margin, dtype=float)) >= required
 
 
+def normalised_margin(kind: Kind, value: ArrayLike, required: ArrayLike) -> NDArray[np.float64]:
+    """How far a check lies inside its limit, as a fraction of the limit: ≥ 0 passes. [-]
+
+    separation: |f − f_e|/f_e ÷ required − 1; isolation: (f_e/f) ÷ required − 1;
+    static: 1 − value ÷ limit (a load or a deflection at most its limit). The one
+    measure every command ranks and reports margins by.
+    """
+    v = np.asarray(value, dtype=float)
+    r = np.asarray(required, dtype=float)
+    if kind == "separation":
+        return np.asarray(np.abs(v) / r - 1.0)
+    if kind == "isolation":
+        return np.asarray(v / r - 1.0)
+    return np.asarray(1.0 - v / r)
+
+
 def isolation_ratio(excitation: ArrayLike, frequency: ArrayLike) -> NDArray[np.float64]:
     """Frequency ratio f_e/f_n of the rotor excitation to a rigid-body frequency. [-]"""
     return np.asarray(excitation, dtype=float) / np.asarray(frequency, dtype=float)

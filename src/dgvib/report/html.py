@@ -119,8 +119,8 @@ def margin_text(c: Check) -> tuple[str, str]:
     if c.kind == "isolation":
         return f"{c.margin:.2f}", f"≥ {c.required:g}"
     if c.code == "M101":
-        return f"{c.margin / 1e3:.3g} kN", f"≤ {c.required / 1e3:.3g} kN"
-    return f"{c.margin * 1e3:.3g} mm", f"≤ {c.required * 1e3:.3g} mm"
+        return f"{(c.value or 0.0) / 1e3:.3g} kN", f"≤ {c.required / 1e3:.3g} kN"
+    return f"{(c.value or 0.0) * 1e3:.3g} mm", f"≤ {c.required * 1e3:.3g} mm"
 
 
 def _checks(r: Result) -> str:
@@ -260,7 +260,8 @@ def _harmonics(r: Result) -> str:
                 _load(h.load, "N·m" if h.kind == "moment" else "N"),
                 f"{h.max_deflection * 1e6:.3g}",
                 f"{h.max_deflection_x:.2f}",
-                f"{h.hull_force:.4g}",
+                f"{h.net_hull_force:.4g}",
+                f"{h.mount_force_sum:.4g}",
             ],
         )
         for h in r.harmonics
@@ -274,7 +275,8 @@ def _harmonics(r: Result) -> str:
                 ("amplitude 0-peak", True),
                 ("largest deflection µm 0-peak", True),
                 ("at x m", True),
-                ("hull force N 0-peak", True),
+                ("net force into the seating |ΣF| N 0-peak", True),
+                ("sum of mount forces Σ|F| N 0-peak", True),
             ],
             rows,
         )

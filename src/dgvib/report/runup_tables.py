@@ -39,7 +39,8 @@ def to_dict(s: Sweep) -> dict[str, Any]:
             "largest_x": "m",
             "velocity_rms": "m/s",
             "mount_forces_rms": "N (one mount)",
-            "hull_force_rms": "N",
+            "net_hull_force_rms": "N (|ΣF| over every mount)",
+            "mount_force_sum_rms": "N (Σ|F| over every mount)",
             "exciting_force_rms": "N",
             "transmissibility": "-",
             "amplitude": "m r.m.s.",
@@ -55,7 +56,8 @@ def to_dict(s: Sweep) -> dict[str, Any]:
                 "displacement_rms": dict(zip(names, map(float, s.displacement[i]))),
                 "velocity_rms": dict(zip(names, map(float, s.velocity[i]))),
                 "mount_forces_rms": dict(zip(s.mounts, map(float, s.mount_forces[i]))),
-                "hull_force_rms": float(s.hull_force[i]),
+                "net_hull_force_rms": float(s.net_hull_force[i]),
+                "mount_force_sum_rms": float(s.mount_force_sum[i]),
                 "exciting_force_rms": float(s.exciting_force[i]),
                 "transmissibility": _number(float(s.transmissibility[i])),
             }
@@ -83,7 +85,7 @@ def render_json(s: Sweep) -> str:
 
 
 def render_csv(s: Sweep) -> str:
-    """One row per speed: rpm, displacement and velocity r.m.s. per location, force per mount, hull force, transmissibility."""
+    """One row per speed: rpm, displacement and velocity r.m.s. per location, force per mount, hull forces, transmissibility."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     names = [n for n, _ in s.locations]
@@ -95,7 +97,8 @@ def render_csv(s: Sweep) -> str:
             *(f"displacement_rms_m[{n}]" for n in names),
             *(f"velocity_rms_m_s[{n}]" for n in names),
             *(f"mount_force_rms_N[{m}]" for m in s.mounts),
-            "hull_force_rms_N",
+            "net_hull_force_rms_N",
+            "mount_force_sum_rms_N",
             "exciting_force_rms_N",
             "transmissibility",
         ]
@@ -110,7 +113,8 @@ def render_csv(s: Sweep) -> str:
                 *(f"{v:.6g}" for v in s.displacement[i]),
                 *(f"{v:.6g}" for v in s.velocity[i]),
                 *(f"{v:.6g}" for v in s.mount_forces[i]),
-                f"{s.hull_force[i]:.6g}",
+                f"{s.net_hull_force[i]:.6g}",
+                f"{s.mount_force_sum[i]:.6g}",
                 f"{s.exciting_force[i]:.6g}",
                 f"{t:.6g}" if math.isfinite(t) else "",
             ]
@@ -173,7 +177,7 @@ def _heading(console: Any, s: Sweep) -> None:
 
 def _speed_table(console: Any, s: Sweep) -> None:
     """One row per speed, overall r.m.s. over the loads; speeds in the operating band starred."""
-    columns = ("rpm", "largest µm", "at x m", "velocity mm/s", "hull force N", "transmissibility")
+    columns = ("rpm", "largest µm", "at x m", "velocity mm/s", "net hull |ΣF| N", "Σ|F| N", "transmissibility")
     table = _table("Overall r.m.s. over the loads", [(name, "right") for name in columns])
     for i in range(s.rpm.size):
         t = float(s.transmissibility[i])
@@ -183,7 +187,8 @@ def _speed_table(console: Any, s: Sweep) -> None:
             f"{s.largest[i] * 1e6:.3g}",
             f"{s.largest_x[i]:.2f}",
             f"{s.velocity[i].max() * 1e3:.3g}",
-            f"{s.hull_force[i]:.4g}",
+            f"{s.net_hull_force[i]:.4g}",
+            f"{s.mount_force_sum[i]:.4g}",
             f"{t:.3g}" if math.isfinite(t) else "–",
         )
     console.print(table)

@@ -131,6 +131,7 @@ def _check_result(file: str, check: Check, index: dict[str, int]) -> dict[str, A
             "excitation": check.excitation,
             "excitation_hz": _number(check.excitation_hz),
             "margin": _number(check.margin),
+            "value": _number(check.value),
             "required": _number(check.required),
             "key": check.key,
         },

@@ -46,7 +46,8 @@ def design_record(d: Design, rank: int) -> dict[str, Any]:
         "assignment": d.assignment,
         "positions": d.positions,
         "status": "pass" if d.feasible else "fail",
-        "hull_force": d.hull_force,
+        "mount_force_sum": d.mount_force_sum,
+        "net_hull_force": d.net_hull_force,
         "margin": d.margin,
         "static_margin": d.static_margin if math.isfinite(d.static_margin) else None,
         "cost": d.cost,
@@ -77,7 +78,13 @@ def document(rep: Report) -> dict[str, Any]:
         "groups": [{"name": n, "types": t, "position_options": x} for n, t, x in rep.groups],
         "designs": [design_record(d, i + 1) for i, d in enumerate(rep.designs)],
         "pareto": [
-            {"assignment": d.assignment, "positions": d.positions, "margin": d.margin, "hull_force": d.hull_force}
+            {
+                "assignment": d.assignment,
+                "positions": d.positions,
+                "margin": d.margin,
+                "mount_force_sum": d.mount_force_sum,
+                "net_hull_force": d.net_hull_force,
+            }
             for d in rep.pareto
         ],
     }
@@ -93,7 +100,8 @@ CSV_COLUMNS = (
     "status",
     "assignment",
     "positions",
-    "hull_force_n",
+    "mount_force_sum_n",
+    "net_hull_force_n",
     "margin",
     "static_margin",
     "cost",
@@ -125,7 +133,8 @@ def render_csv(rep: Report) -> str:
                 rec["status"],
                 ";".join(f"{k}={v}" for k, v in d.assignment.items()),
                 ";".join(f"{k}={'/'.join(f'{x:g}' for x in v)}" for k, v in d.positions.items()),
-                f"{d.hull_force:.6g}",
+                f"{d.mount_force_sum:.6g}",
+                f"{d.net_hull_force:.6g}",
                 f"{d.margin:.6g}",
                 f"{d.static_margin:.6g}",
                 "" if d.cost is None else f"{d.cost:g}",
@@ -174,7 +183,8 @@ _DESIGN_COLUMNS = (
     "max load kN",
     "max defl mm",
     "level mm",
-    "hull force N",
+    "Σ|F| N",
+    "net |ΣF| N",
     "cost",
     "fails",
 )
@@ -233,21 +243,25 @@ def _design_row(rank: int, d: Design) -> list[str]:
         f"{max(st.loads) / 1e3:.1f}" if st else "",
         f"{max(st.deflections) * 1e3:.1f}" if st else "",
         f"{st.level_difference * 1e3:.2f}" if st else "",
-        f"{d.hull_force:.4g}",
+        f"{d.mount_force_sum:.4g}",
+        f"{d.net_hull_force:.4g}",
         "" if d.cost is None else f"{d.cost:g}",
         fails or "–",
     ]
 
 
 def _pareto_front(console: Any, rep: Report) -> None:
-    """The designs no other design beats on both frequency margin and hull force."""
+    """The designs no other design beats on both frequency margin and sum of mount forces."""
     from rich.markup import escape
 
     if not rep.pareto:
         return
-    console.print("Pareto front, frequency margin vs hull force (no design beats these on both):")
+    console.print("Pareto front, frequency margin vs sum of mount forces Σ|F| (no design beats these on both):")
     for d in rep.pareto:
-        console.print(f"  margin {d.margin:+.1%}  hull force {d.hull_force:.4g} N  {escape(_placement(d, ', '))}")
+        console.print(
+            f"  margin {d.margin:+.1%}  Σ|F| {d.mount_force_sum:.4g} N  net |ΣF| {d.net_hull_force:.4g} N  "
+            f"{escape(_placement(d, ', '))}"
+        )
 
 
 def _placement(d: Design, separator: str) -> str:

@@ -209,6 +209,10 @@ def _forced_response(console: Any, r: Result) -> None:
         f"  A_φ = {_um(resp.A_phi)}, A_y = {_um(resp.A_y)}, A_α = {resp.A_alpha * 1e6:.3g} µrad; "
         f"largest frame deflection {_um(resp.max_deflection)} at x = {resp.max_deflection_x:.2f} m"
     )
+    console.print(
+        f"  net force into the seating |ΣF| = {resp.net_hull_force:.4g} N; "
+        f"sum of mount force amplitudes Σ|F| = {resp.mount_force_sum:.4g} N (every mount, count included)"
+    )
     table = _table(
         None,
         ("mount", "left"),
@@ -236,7 +240,8 @@ def _harmonic_loads(console: Any, r: Result) -> None:
         ("amplitude", "right"),
         ("largest deflection µm", "right"),
         ("at x m", "right"),
-        ("hull force N", "right"),
+        ("net hull |ΣF| N", "right"),
+        ("Σ|F| N", "right"),
     )
     for h in r.harmonics:
         unit = "N·m" if h.kind == "moment" else "N"
@@ -247,7 +252,8 @@ def _harmonic_loads(console: Any, r: Result) -> None:
             f"{h.load:.4g} {unit}",
             f"{h.max_deflection * 1e6:.3g}",
             f"{h.max_deflection_x:.2f}",
-            f"{h.hull_force:.4g}",
+            f"{h.net_hull_force:.4g}",
+            f"{h.mount_force_sum:.4g}",
         )
     console.print(table)
 
@@ -379,8 +385,8 @@ def margin_text(c: Check) -> str:
         return f"{c.frequency_hz:.2f} Hz is only {_pct(c.margin)} from {c.excitation_hz:.2f} Hz; it must lie outside ±{c.required:.0%}"
     if c.kind == "static":
         if c.code == "M101":
-            return f"static load {c.margin / 1e3:.3g} kN (rated {c.required / 1e3:.3g} kN)"
-        return f"{c.margin * 1e3:.3g} mm (at most {c.required * 1e3:.3g} mm)"
+            return f"static load {(c.value or 0.0) / 1e3:.3g} kN (rated {c.required / 1e3:.3g} kN)"
+        return f"{(c.value or 0.0) * 1e3:.3g} mm (at most {c.required * 1e3:.3g} mm)"
     return f"ratio {c.margin:.2f} (at least {c.required:g} required)"
 
 
