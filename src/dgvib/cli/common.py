@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import sys
+from enum import Enum
 from pathlib import Path
 from typing import Annotated, NoReturn, Optional
 
@@ -41,6 +42,14 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
     context_settings={"help_option_names": ["-h", "--help"]},
 )
+
+
+class TableFormat(str, Enum):
+    """Output formats of the commands that print tables: sweep, select, decompose."""
+
+    text = "text"
+    json = "json"
+    csv = "csv"
 
 
 class UsageError(Exception):

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Annotated, NoReturn, Optional
 
 import typer
 
-from dgvib.cli.common import UsageError, app, fail
+from dgvib.cli.common import TableFormat, UsageError, app, fail
 from dgvib.workflow import load_machine, read_machine
 
 if TYPE_CHECKING:
@@ -41,14 +41,6 @@ CALIBRATE_EPILOG = (
     "  dgvib calibrate ship.toml --survey survey.csv --frequencies 4.1,4.2 --write calibrated.toml\n\n"
     "  dgvib calibrate ship.toml --survey survey.csv --format json"
 )
-
-
-class DecomposeFormat(str, Enum):
-    """Output formats of ``dgvib decompose``."""
-
-    text = "text"
-    json = "json"
-    csv = "csv"
 
 
 class CalibrateFormat(str, Enum):
@@ -85,7 +77,7 @@ def decompose_command(
             "--length", "-L", metavar="L", help="Frame length [m] of a uniform free-free beam (no --machine)."
         ),
     ] = None,
-    format: Annotated[DecomposeFormat, typer.Option("--format", "-f", help="Output format.")] = DecomposeFormat.text,
+    format: Annotated[TableFormat, typer.Option("--format", "-f", help="Output format.")] = TableFormat.text,
     plot: Annotated[
         Optional[Path],
         typer.Option(
@@ -147,12 +139,12 @@ def _write_plot(result: Decomposition, plot: Path, fmt: str, force: bool) -> Non
     typer.echo(f"wrote {plot}", err=True)
 
 
-def _render_decomposition(result: Decomposition, format: DecomposeFormat) -> None:
+def _render_decomposition(result: Decomposition, format: TableFormat) -> None:
     from dgvib.report import decomposition_tables as report
 
-    if format is DecomposeFormat.json:
+    if format is TableFormat.json:
         sys.stdout.write(report.render_json(result))
-    elif format is DecomposeFormat.csv:
+    elif format is TableFormat.csv:
         sys.stdout.write(report.render_csv(result))
     else:
         report.render_text(result, sys.stdout)

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Annotated, Optional
 
 import typer
 
-from dgvib.cli.common import UsageError, app
+from dgvib.cli.common import TableFormat, UsageError, app
 
 if TYPE_CHECKING:
     from dgvib.analysis.result import Result
@@ -62,14 +62,6 @@ REPORT_EPILOG = (
 )
 
 
-class SweepFormat(str, Enum):
-    """Output formats of ``dgvib sweep``."""
-
-    text = "text"
-    json = "json"
-    csv = "csv"
-
-
 class PlotKind(str, Enum):
     """Pictures of ``dgvib plot``."""
 
@@ -96,7 +88,7 @@ def sweep_command(
     points: Annotated[
         int, typer.Option("--points", "-n", min=2, max=100_000, help="Speeds in the table, evenly spaced.")
     ] = 91,
-    format: Annotated[SweepFormat, typer.Option("--format", "-f", help="Output format.")] = SweepFormat.text,
+    format: Annotated[TableFormat, typer.Option("--format", "-f", help="Output format.")] = TableFormat.text,
     output: Annotated[
         Optional[Path],
         typer.Option("--output", "-o", metavar="FILE", help="Write the output to FILE instead of stdout."),
@@ -138,9 +130,9 @@ def sweep_command(
 
     from dgvib.report import runup_tables as report
 
-    if format is SweepFormat.json:
+    if format is TableFormat.json:
         text = report.render_json(result)
-    elif format is SweepFormat.csv:
+    elif format is TableFormat.csv:
         text = report.render_csv(result)
     else:
         import io

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Annotated, Any, Optional
 
 import typer
 
-from dgvib.cli.common import app, emit, fail, in_ci, use_color
+from dgvib.cli.common import TableFormat, app, emit, fail, in_ci, use_color
 from dgvib.workflow import read_machine
 
 if TYPE_CHECKING:
@@ -24,14 +24,6 @@ if TYPE_CHECKING:
     from dgvib.analysis.selection import Design, Objective, Scan, Space
     from dgvib.report.selection_tables import Report
     from dgvib.workflow import Loaded
-
-
-class SelectFormat(str, Enum):
-    """Output formats of ``dgvib select``."""
-
-    text = "text"
-    json = "json"
-    csv = "csv"
 
 
 class ObjectiveChoice(str, Enum):
@@ -82,7 +74,7 @@ def select(
         ObjectiveChoice,
         typer.Option(help="Minimise the sum of mount forces Σ|F|, maximise the margin, or minimise cost."),
     ] = ObjectiveChoice.force,
-    format: Annotated[SelectFormat, typer.Option("--format", "-f", help="Output format.")] = SelectFormat.text,
+    format: Annotated[TableFormat, typer.Option("--format", "-f", help="Output format.")] = TableFormat.text,
     write: Annotated[
         Optional[Path], typer.Option(metavar="FILE", help="Write the machine file with the best design filled in.")
     ] = None,
@@ -187,12 +179,12 @@ def _summary(problem: Problem, catalogue: list[Path], objective: Objective, foun
     )
 
 
-def _render(rep: Report, format: SelectFormat) -> None:
+def _render(rep: Report, format: TableFormat) -> None:
     from dgvib.report import selection_tables as report
 
-    if format is SelectFormat.json:
+    if format is TableFormat.json:
         sys.stdout.write(report.render_json(rep))
-    elif format is SelectFormat.csv:
+    elif format is TableFormat.csv:
         sys.stdout.write(report.render_csv(rep))
     else:
         report.render_text(rep, sys.stdout, color=use_color())

@@ -132,18 +132,9 @@ def render_text(s: Sweep, file: IO[str], *, color: bool, width: int | None = Non
 
 def _console(file: IO[str], *, color: bool, width: int | None) -> Any:
     """A rich console: styled on a terminal, plain and 120 wide (unless ``width``) elsewhere."""
-    from rich.console import Console
+    from dgvib.report.console import console
 
-    return Console(
-        file=file,
-        force_terminal=color,
-        no_color=not color,
-        color_system="auto" if color else None,
-        highlight=False,
-        width=width or (None if color else 120),
-        emoji=False,
-        soft_wrap=True,
-    )
+    return console(file, color=color, width=width)
 
 
 def _table(title: str, columns: Sequence[tuple[str, str]]) -> Any:

@@ -153,17 +153,10 @@ def render_csv(rep: Report) -> str:
 
 def render_text(rep: Report, file: IO[str], *, color: bool) -> None:
     """The human report: counts, the best designs, the Pareto front, or the closest misses."""
-    from rich.console import Console
+    from dgvib.report.console import console as make_console
 
-    console = Console(
-        file=file,
-        force_terminal=color,
-        no_color=not color,
-        color_system="auto" if color else None,
-        highlight=False,
-        width=None if color else 140,
-        soft_wrap=True,
-    )
+    # Wider than the other reports when piped: the design table has many columns.
+    console = make_console(file, color=color, plain_width=140)
     _heading(console, rep)
     _designs(console, rep)
     _pareto_front(console, rep)

@@ -28,18 +28,9 @@ def render(
     if concise:
         _concise(outcomes, file)
         return
-    from rich.console import Console
+    from dgvib.report.console import console as make_console
 
-    console = Console(
-        file=file,
-        force_terminal=color,
-        no_color=not color,
-        color_system="auto" if color else None,
-        highlight=False,
-        width=width or (None if color else 120),
-        emoji=False,
-        soft_wrap=True,
-    )
+    console = make_console(file, color=color, width=width)
     for i, outcome in enumerate(outcomes):
         if i:
             console.print()

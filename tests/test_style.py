@@ -1,0 +1,30 @@
+"""The tree is formatted and linted as pyproject.toml says (ruff: format, imports, complexity, arguments)."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def ruff(*args: str) -> subprocess.CompletedProcess[str]:
+    exe = shutil.which("ruff", path=str(Path(sys.executable).parent)) or shutil.which("ruff")
+    if exe is None:
+        pytest.fail("ruff is not installed: it is part of the test extra (pip install '.[test]')")
+    return subprocess.run([exe, *args], cwd=ROOT, capture_output=True, text=True, check=False)
+
+
+def test_the_tree_is_formatted() -> None:
+    out = ruff("format", "--check", "src", "tests", "benchmarks")
+    assert out.returncode == 0, out.stdout + out.stderr
+
+
+def test_ruff_finds_nothing() -> None:
+    """Includes C90 (complexity at most 15) and PLR0913 (at most 8 arguments) with their documented exceptions."""
+    out = ruff("check", "src", "tests", "benchmarks")
+    assert out.returncode == 0, out.stdout + out.stderr
