@@ -44,6 +44,47 @@ __all__ = ["OBJECTIVES", "Design", "Objective", "Space", "analyse_design", "desi
 MAX_CANDIDATES = 10**9
 
 
+def _entries_by_group(machine: Machine) -> dict[str, list[int]]:
+    """``[[mounts]]`` indices of each group, in file order; an entry without a group is a group of its own."""
+    order: dict[str, list[int]] = {}
+    for i, m in enumerate(machine.mounts):
+        order.setdefault(m.group if m.group is not None else f"{m.name} (mounts[{i}])", []).append(i)
+    return order
+
+
+def _group_types(
+    machine: Machine, catalogue: dict[str, CatalogueMount], j: int | None, names: Sequence[str]
+) -> tuple[CatalogueMount, ...]:
+    """The catalogue types ``names`` allowed for ``[[select.group]]`` entry j (InputError for an unknown one)."""
+    unknown = [(k, t) for k, t in enumerate(names) if t not in catalogue]
+    if unknown:
+        k, t = unknown[0]
+        lines = machine.source.lines if machine.source else {}
+        key: tuple[str | int, ...] = ("select", "group", int(j or 0), "types", k)
+        raise InputError(
+            f"type {t!r} is in no catalogue given",
+            file=machine.source.file if machine.source else None,
+            key=f"select.group[{j}].types[{k}]",
+            line=lines.get(key) or lines.get(key[:-1]),
+            code="E003",
+        )
+    return tuple(catalogue[t] for t in names)
+
+
+def _groups(machine: Machine, catalogue: dict[str, CatalogueMount]) -> list[Group]:
+    """Each mount group with its allowed types and position options (default: every type, the entries' own x)."""
+    chosen = {g.name: (j, g) for j, g in enumerate(machine.select.group)}
+    groups = []
+    for name, entries in _entries_by_group(machine).items():
+        j, choice = chosen.get(name, (None, None))
+        allowed = choice.types if choice is not None and choice.types is not None else None
+        types = _group_types(machine, catalogue, j, allowed if allowed is not None else sorted(catalogue))
+        own = (tuple(machine.mounts[i].x for i in entries),)
+        x_options = tuple(tuple(o) for o in choice.x_options) if choice is not None and choice.x_options else own
+        groups.append(Group(name, tuple(entries), types, x_options))
+    return groups
+
+
 def design_space(machine: Machine, catalogue: dict[str, CatalogueMount], elements: int | None = None) -> Space:
     """Groups, choices and precomputed frame data of a machine and a merged catalogue.
 
@@ -54,32 +95,7 @@ def design_space(machine: Machine, catalogue: dict[str, CatalogueMount], element
     """
     if not catalogue:
         raise InputError("no mount types: give at least one --catalogue with [[mount]] entries", code="E003")
-    lines = machine.source.lines if machine.source else {}
-    file = machine.source.file if machine.source else None
-    order: dict[str, list[int]] = {}
-    for i, m in enumerate(machine.mounts):
-        order.setdefault(m.group if m.group is not None else f"{m.name} (mounts[{i}])", []).append(i)
-    chosen = {g.name: (j, g) for j, g in enumerate(machine.select.group)}
-    groups = []
-    for name, entries in order.items():
-        j, choice = chosen.get(name, (None, None))
-        names = choice.types if choice is not None and choice.types is not None else sorted(catalogue)
-        types = []
-        for k, t in enumerate(names):
-            if t not in catalogue:
-                key: tuple[str | int, ...] = ("select", "group", int(j or 0), "types", k)
-                raise InputError(
-                    f"type {t!r} is in no catalogue given",
-                    file=file,
-                    key=f"select.group[{j}].types[{k}]",
-                    line=lines.get(key) or lines.get(key[:-1]),
-                    code="E003",
-                )
-            types.append(catalogue[t])
-        own = tuple(machine.mounts[i].x for i in entries)
-        x_options = tuple(tuple(o) for o in choice.x_options) if choice is not None and choice.x_options else (own,)
-        groups.append(Group(name, tuple(entries), tuple(types), x_options))
-
+    groups = _groups(machine, catalogue)
     points = sorted({x for g in groups for opt in g.x_options for x in opt} | {machine.rotor.x})
     mode = bending_mode(machine, points, elements) if elements else bending_mode(machine, points)
     x_c = mode.model.centre_of_mass
@@ -155,7 +171,6 @@ def search(
     if jobs <= 1 or size < 8 * CHUNK:
         return scan(space, 0, size, objective, top, progress)
     import multiprocessing as mp
-    import queue as queue_mod
 
     context = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else None)
     done = context.Value("q", 0)
@@ -167,7 +182,22 @@ def search(
     ]
     for w in workers:
         w.start()
+    parts, interrupted = _collect(workers, results, done, progress)
+    for w in workers:
+        w.join(timeout=1)
     total = Scan()
+    for part in parts:
+        total.merge(part, objective, top)
+    total.interrupted |= interrupted or len(parts) < len(workers)
+    return total
+
+
+def _collect(
+    workers: list[Any], results: Any, done: Any, progress: Callable[[int], None] | None
+) -> tuple[list[Scan], bool]:
+    """Every worker's scan as it arrives, reporting progress; on Ctrl-C the workers send what they have."""
+    import queue as queue_mod
+
     parts: list[Scan] = []
     reported = 0
     interrupted = False
@@ -177,29 +207,28 @@ def search(
         except queue_mod.Empty:
             pass
         except KeyboardInterrupt:
-            interrupted = True  # the workers got SIGINT too and send what they have
-            for w in workers:
-                if w.is_alive() and w.pid is not None:
-                    import os
-                    import signal
-
-                    try:
-                        os.kill(w.pid, signal.SIGINT)
-                    except OSError:
-                        pass
-        if progress is not None:
+            interrupted = True
+            _interrupt(workers)
+        if progress is not None and done.value > reported:
             now = done.value
-            if now > reported:
-                progress(now - reported)
-                reported = now
+            progress(now - reported)
+            reported = now
         if not any(w.is_alive() for w in workers) and results.empty() and len(parts) < len(workers):
             break  # a worker died without reporting
+    return parts, interrupted
+
+
+def _interrupt(workers: list[Any]) -> None:
+    """Pass Ctrl-C on to the workers still running (each then reports its best so far)."""
+    import os
+    import signal
+
     for w in workers:
-        w.join(timeout=1)
-    for part in parts:
-        total.merge(part, objective, top)
-    total.interrupted |= interrupted or len(parts) < len(workers)
-    return total
+        if w.is_alive() and w.pid is not None:
+            try:
+                os.kill(w.pid, signal.SIGINT)
+            except OSError:
+                pass
 
 
 @dataclass(frozen=True)

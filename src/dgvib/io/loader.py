@@ -145,36 +145,46 @@ def _input_error(exc: ValidationError, text: str, file: str, model: type[BaseMod
     # The unknown key is the cause (and has the "did you mean").
     error = next((e for e in errors if e["type"] == "extra_forbidden"), errors[0])
     path: Path = tuple(p for p in error["loc"] if isinstance(p, (str, int)))
-    kind = error["type"]
     ctx = error.get("ctx") or {}
-    value = error.get("input")
-    if kind == "value_error" and isinstance(ctx.get("error"), KeyedError):
+    if error["type"] == "value_error" and isinstance(ctx.get("error"), KeyedError):
         keyed: KeyedError = ctx["error"]
-        path = (*path, *keyed.key)
-        message = keyed.message
-    elif kind == "extra_forbidden":
+        path, message = (*path, *keyed.key), keyed.message
+    elif error["type"] == "extra_forbidden":
         message = _unknown_key(model, path)
-    elif kind == "missing":
-        message = "required key is missing"
-    elif kind in ("model_type", "model_attributes_type", "dict_type"):
-        message = f"expected a table, got {_describe(value)}"
-    elif kind == "list_type":
-        message = f"expected an array, got {_describe(value)}"
-    elif kind in ("string_type", "int_type", "float_type", "bool_type"):
-        message = f"{error['msg'].replace('Input should be', 'expected')}, got {_describe(value)}"
-    elif kind == "dgvib":
-        message = error["msg"]
     else:
-        message = error["msg"].replace("Input should be", "must be")
-        if kind in ("too_short", "too_long") and isinstance(value, (list, str)):
-            message += f" (it has {len(value)})"
-        elif not isinstance(value, (dict, list)):
-            message += f", got {value!r}"
+        message = _message(error)
     more = exc.error_count() - 1
     if more:
         message += f" (and {more} more problem{'s' if more > 1 else ''})"
-    lines = key_lines(text)
-    return InputError(message, file=file, key=format_key(path) or None, line=line_of(lines, path))
+    return InputError(message, file=file, key=format_key(path) or None, line=line_of(key_lines(text), path))
+
+
+_TYPE_ERRORS = ("string_type", "int_type", "float_type", "bool_type")
+_EXPECTED = {
+    "model_type": "a table",
+    "model_attributes_type": "a table",
+    "dict_type": "a table",
+    "list_type": "an array",
+}
+
+
+def _message(error: Any) -> str:
+    """pydantic's message for one error in the words of a machine file (expected what, got what)."""
+    kind, value = error["type"], error.get("input")
+    if kind == "missing":
+        return "required key is missing"
+    if kind in _EXPECTED:
+        return f"expected {_EXPECTED[kind]}, got {_describe(value)}"
+    if kind in _TYPE_ERRORS:
+        return f"{error['msg'].replace('Input should be', 'expected')}, got {_describe(value)}"
+    if kind == "dgvib":
+        return str(error["msg"])
+    message = str(error["msg"]).replace("Input should be", "must be")
+    if kind in ("too_short", "too_long") and isinstance(value, (list, str)):
+        return message + f" (it has {len(value)})"
+    if not isinstance(value, (dict, list)):
+        return message + f", got {value!r}"
+    return message
 
 
 def _unknown_key(root: type[BaseModel], path: Path) -> str:

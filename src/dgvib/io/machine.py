@@ -380,8 +380,29 @@ class Machine(_Table):
 
     @model_validator(mode="after")
     def _on_frame(self) -> Machine:
+        self._check_positions()
+        self._check_waiver_excitations()
+        self._check_select_groups()
+        xs = [m.x for m in self.mounts]
+        if max(xs) - min(xs) <= self._slack:
+            raise KeyedError(
+                ("mounts",),
+                f"all mounts stand at x = {xs[0]:g} m, so nothing restrains pitch; place mounts at two or more positions",
+            )
+        return self
+
+    @property
+    def _slack(self) -> float:
+        """How far outside the frame a position may lie and still count as on it (round-off). [m]"""
+        return 1e-9 * (self.frame.stations[-1] - self.frame.stations[0])
+
+    def _require_on_frame(self, key: tuple[str | int, ...], x: float) -> None:
         lo, hi = self.frame.stations[0], self.frame.stations[-1]
-        slack = 1e-9 * (hi - lo)
+        if not lo - self._slack <= x <= hi + self._slack:
+            raise KeyedError(key, f"x = {x:g} m is outside the frame, which spans {lo:g} m to {hi:g} m")
+
+    def _check_positions(self) -> None:
+        """Lumped masses, mounts, the rotor and loads stand on the frame."""
         placed: list[tuple[tuple[str | int, ...], float]] = [
             *((("frame", "masses", i, "x"), m.x) for i, m in enumerate(self.frame.masses)),
             *((("mounts", i, "x"), m.x) for i, m in enumerate(self.mounts)),
@@ -389,8 +410,9 @@ class Machine(_Table):
             *((("excitations", i, "x"), e.x) for i, e in enumerate(self.excitations) if e.x is not None),
         ]
         for key, x in placed:
-            if not lo - slack <= x <= hi + slack:
-                raise KeyedError(key, f"x = {x:g} m is outside the frame, which spans {lo:g} m to {hi:g} m")
+            self._require_on_frame(key, x)
+
+    def _check_waiver_excitations(self) -> None:
         names = {e.name for e in self.excitations} | {ROTOR}
         for i, w in enumerate(self.waivers):
             if w.excitation is not None and w.excitation not in names:
@@ -398,35 +420,29 @@ class Machine(_Table):
                     ("waivers", i, "excitation"),
                     f"no excitation named {w.excitation!r}; names are {', '.join(sorted(names))}",
                 )
+
+    def _check_select_groups(self) -> None:
+        """Each [[select.group]] names a mount group once, with one on-frame x per entry in every option."""
         groups: dict[str, list[int]] = {}
         for i, m in enumerate(self.mounts):
             groups.setdefault(m.group or f"#{i}", []).append(i)
         seen: set[str] = set()
         for j, choice in enumerate(self.select.group):
-            name = choice.name
             where: tuple[str | int, ...] = ("select", "group", j)
-            if name in seen:
-                raise KeyedError((*where, "name"), f"group {name!r} appears twice in [[select.group]]")
-            seen.add(name)
-            if name not in groups:
+            if choice.name in seen:
+                raise KeyedError((*where, "name"), f"group {choice.name!r} appears twice in [[select.group]]")
+            seen.add(choice.name)
+            if choice.name not in groups:
                 known = ", ".join(sorted(g for g in groups if not g.startswith("#"))) or "none"
-                raise KeyedError((*where, "name"), f"no [[mounts]] entry has group = {name!r}; groups are {known}")
+                raise KeyedError(
+                    (*where, "name"), f"no [[mounts]] entry has group = {choice.name!r}; groups are {known}"
+                )
             for k, option in enumerate(choice.x_options or []):
-                if len(option) != len(groups[name]):
+                size = len(groups[choice.name])
+                if len(option) != size:
                     raise KeyedError(
                         (*where, "x_options", k),
-                        f"has {len(option)} positions; group {name!r} has {len(groups[name])} [[mounts]] entries",
+                        f"has {len(option)} positions; group {choice.name!r} has {size} [[mounts]] entries",
                     )
                 for x in option:
-                    if not lo - slack <= x <= hi + slack:
-                        raise KeyedError(
-                            (*where, "x_options", k),
-                            f"x = {x:g} m is outside the frame, which spans {lo:g} m to {hi:g} m",
-                        )
-        xs = [m.x for m in self.mounts]
-        if max(xs) - min(xs) <= slack:
-            raise KeyedError(
-                ("mounts",),
-                f"all mounts stand at x = {xs[0]:g} m, so nothing restrains pitch; place mounts at two or more positions",
-            )
-        return self
+                    self._require_on_frame((*where, "x_options", k), x)

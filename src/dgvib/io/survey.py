@@ -400,36 +400,38 @@ class Survey(_Table):
         """
         import numpy as np
 
-        n = len(self.value)
-        labels = list(self.point) if self.point is not None else list(range(1, n + 1))
-        if self.x is not None:
-            xs = [float(v) for v in self.x]
-        else:
-            span = self.length if self.length is not None else length
-            if span is None:
-                raise self.error(
-                    ("count",),
-                    "equally spaced points need the frame length: give `length` in the file, --length L or --machine FILE",
-                )
-            count = int(self.count or 0)
-            xs = [start + (k - 1) * span / (count - 1) for k in labels]
+        labels = list(self.point) if self.point is not None else list(range(1, len(self.value) + 1))
+        xs = [float(v) for v in self.x] if self.x is not None else self._spaced(labels, length, start)
         measured = [i for i, v in enumerate(self.value) if v is not None]
-        missing = [labels[i] for i, v in enumerate(self.value) if v is None]
-        if self.x is None and self.point is not None:
-            given = set(self.point)
-            missing += [k for k in range(1, int(self.count or 0) + 1) if k not in given]
         order = sorted(measured, key=lambda i: xs[i])
-        phase = None
-        if self.phase is not None:
-            phase = np.array([float(self.phase[i] or 0.0) for i in order])
+        phase = None if self.phase is None else np.array([float(self.phase[i] or 0.0) for i in order])
         return Points(
             label=tuple(labels[i] for i in order),
             x=np.array([xs[i] for i in order]),
             value=np.array([float(self.value[i] or 0.0) for i in order]),
             phase=phase,
             entry=tuple(order),
-            missing=tuple(sorted(missing)),
+            missing=tuple(sorted(self._missing(labels))),
         )
+
+    def _spaced(self, labels: list[int], length: float | None, start: float) -> list[float]:
+        """Positions of equally spaced points ``labels`` (1 and count at the frame's ends). [m]"""
+        span = self.length if self.length is not None else length
+        if span is None:
+            raise self.error(
+                ("count",),
+                "equally spaced points need the frame length: give `length` in the file, --length L or --machine FILE",
+            )
+        count = int(self.count or 0)
+        return [start + (k - 1) * span / (count - 1) for k in labels]
+
+    def _missing(self, labels: list[int]) -> list[int]:
+        """Points not measured: empty values, and numbers of count that no row names."""
+        missing = [labels[i] for i, v in enumerate(self.value) if v is None]
+        if self.x is None and self.point is not None:
+            given = set(self.point)
+            missing += [k for k in range(1, int(self.count or 0) + 1) if k not in given]
+        return missing
 
     def zero_peak_factor(self) -> float:
         """Factor from the file's convention to 0-peak amplitudes (sinusoid). [-]"""
