@@ -234,15 +234,14 @@ frequencies = st.floats(0.1, 500.0)
 
 
 def rms_rtol(derivative: int, f: float) -> float:
-    """Round-off, plus the ω scaling: overall_rms groups frequencies equal to 1e-9 relative and scales by
-    1e-9 Hz, a relative change of ω of up to 5e-10/f per power of ω."""
-    return 1e-13 + derivative * 5e-10 / f
+    """Round-off of the squares, sums and the ω scaling."""
+    return 1e-13 * (1 + derivative)
 
 
 @SETTINGS
 @given(a=complex_amplitudes, f=frequencies, derivative=st.sampled_from([0, 1, 2]))
 def test_rms_of_one_harmonic(a, f, derivative):
-    got = response.overall_rms(np.array([a]), np.array([f]), derivative)
+    got = response.overall_rms(np.array([a]), np.array([f]), derivative=derivative)
     assert_allclose(got, abs(a) * (TWO_PI * f) ** derivative / np.sqrt(2), rtol=rms_rtol(derivative, f))
 
 
@@ -257,20 +256,33 @@ def test_rms_of_one_harmonic(a, f, derivative):
 def test_rms_of_two_harmonics(a, b, f, ratio, derivative):
     g = f * ratio
     amps = np.array([a, b])
-    got = response.overall_rms(amps, np.array([f, g]), derivative)
-    # Distinct frequencies: uncorrelated, sqrt((A² + B²)/2) of the derivatives (×ω each).
+    got = response.overall_rms(amps, np.array([f, g]), derivative=derivative)
+    # Independent sources: sqrt((A² + B²)/2) of the derivatives (×ω each).
     wa, wb = (TWO_PI * f) ** derivative, (TWO_PI * g) ** derivative
     rtol = rms_rtol(derivative, f)
     assert_allclose(got, np.sqrt(((wa * abs(a)) ** 2 + (wb * abs(b)) ** 2) / 2), rtol=rtol, atol=1e-300)
-    # The same frequency: magnitudes add first (phase unknown, the worst case).
-    same = response.overall_rms(amps, np.array([f, f]), derivative)
+    # One coherent group (one order): magnitudes add first (phase unknown, the worst case).
+    same = response.overall_rms(amps, np.array([f, f]), [0, 0], derivative)
     assert_allclose(same, wa * (abs(a) + abs(b)) / np.sqrt(2), rtol=rtol, atol=1e-300)
     # Worst case bounds every actual phase: |A + B e^{iθ}| ≤ |A| + |B|.
     assert same * (1 + rtol) >= wa * abs(a + b) / np.sqrt(2)
+    # Two sources at one frequency whose phase drifts: the r.m.s. is the phase average of |A + B e^{iθ}|.
+    theta = np.linspace(0.0, TWO_PI, 4097)[:-1]
+    averaged = np.sqrt(np.mean(np.abs(a + b * np.exp(1j * theta)) ** 2) / 2) * wa
+    independent = response.overall_rms(amps, np.array([f, f]), [0, 1], derivative)
+    assert_allclose(independent, averaged, rtol=1e-9, atol=1e-300)
     # Order of the harmonics does not matter; points broadcast along the other axes.
-    assert_allclose(response.overall_rms(amps[::-1], np.array([g, f]), derivative), got, rtol=1e-14)
+    assert_allclose(response.overall_rms(amps[::-1], np.array([g, f]), derivative=derivative), got, rtol=1e-14)
     grid = np.stack([amps, 2 * amps], axis=1)  # two points
-    assert_allclose(response.overall_rms(grid, np.array([f, g]), derivative), [got, 2 * got], rtol=1e-14, atol=1e-300)
+    both = response.overall_rms(grid, np.array([f, g]), derivative=derivative)
+    assert_allclose(both, [got, 2 * got], rtol=1e-14, atol=1e-300)
+
+
+def test_rms_refuses_a_group_that_mixes_frequencies() -> None:
+    with pytest.raises(ValueError):
+        response.overall_rms(np.array([1.0, 2.0]), np.array([12.0, 24.0]), [0, 0])
+    with pytest.raises(ValueError):
+        response.overall_rms(np.array([1.0, 2.0]), np.array([12.0]))
 
 
 # --- 6. ISO 8528-9 over all harmonics ---------------------------------------------------------

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from dgvib.physics.response import overall_rms
 from dgvib.standards import iso8528
 from dgvib.standards.iso8528 import (
     ISO8528_TABLE,
@@ -25,7 +26,6 @@ from dgvib.standards.iso8528 import (
     displacement_from_velocity,
     evaluate,
     limit_row,
-    overall_rms,
     velocity_from_acceleration,
     velocity_from_displacement,
 )
@@ -190,9 +190,7 @@ def test_overall_rms_against_hand_computation() -> None:
     np.testing.assert_allclose(out, [3.0 / math.sqrt(2.0), 3.0 / math.sqrt(2.0)], rtol=1e-15)
 
 
-@pytest.mark.parametrize(
-    ("amps", "freqs"), [([1.0, 2.0], [12.0, 12.0]), ([1.0, 2.0], [12.0]), ([1.0], [0.0]), ([1.0], [math.nan])]
-)
+@pytest.mark.parametrize(("amps", "freqs"), [([1.0, 2.0], [12.0]), ([1.0], [-1.0]), ([1.0], [math.nan])])
 def test_overall_rms_rejects_bad_input(amps: list[float], freqs: list[float]) -> None:
     with pytest.raises(ValueError):
         overall_rms(amps, freqs)

@@ -109,15 +109,25 @@ def test_sweep_at_rated_speed_is_check_at_every_location_with_coincident_loads()
     want = [p["displacement_mm"] / 1e3 for p in check.iso8528.points if p["name"] in names]
     assert len(want) == len(names)
     assert_allclose(got, want, rtol=1e-12)
-    # The rule itself: at 720 rpm the two 24 Hz loads add in magnitude (worst case),
-    # so the r.m.s. there is not that of two independent harmonics.
+    # The rule itself: the rotor and the 1st-order couple (one order) add in magnitude; the
+    # fixed 24 Hz force is a source of its own, independent of the 2nd-order couple it meets.
     ms = mounted.mounted_set(machine)
     x = np.array([x for _, x in run.locations])
     y = {h.name: np.abs(ms.deflection(ms.amplitudes(h, [rated])[0], x)) for h in ms.harmonics}
     assert set(y) == {"rotor 1×", "1st-order free couple", "2nd-order free couple", "fixed 24 Hz force"}
-    at_12_hz = y["rotor 1×"] + y["1st-order free couple"]
-    at_24_hz = y["2nd-order free couple"] + y["fixed 24 Hz force"]
-    assert_allclose(got, np.sqrt((at_12_hz**2 + at_24_hz**2) / 2.0), rtol=1e-12)
+    order_1 = y["rotor 1×"] + y["1st-order free couple"]
+    by_hand = np.sqrt((order_1**2 + y["2nd-order free couple"] ** 2 + y["fixed 24 Hz force"] ** 2) / 2.0)
+    assert_allclose(got, by_hand, rtol=1e-12)
+
+
+def test_a_fixed_frequency_meeting_an_order_makes_no_peak() -> None:
+    """The response is continuous through the speed where the fixed 24 Hz force meets order 2."""
+    machine = dgvib.loads(tomli_w.dumps(coincident_document()))
+    rated = machine.rotor.speed
+    run = runup.sweep(machine, rated - 1.0, rated + 1.0, points=201)
+    assert not [p for p in run.peaks if abs(p.rpm - rated) < 5.0]
+    step = np.abs(np.diff(run.largest)) / run.largest[:-1]
+    assert step.max() < 1e-3
 
 
 def test_net_hull_force_and_mount_force_sum_are_two_quantities() -> None:
@@ -130,3 +140,13 @@ def test_net_hull_force_and_mount_force_sum_are_two_quantities() -> None:
     assert float(ms.mount_force_sum(amp)) == pytest.approx(np.sum(counts * np.abs(forces)), rel=1e-14)
     # The triangle inequality, strict here: the mounts do not all move in phase.
     assert float(ms.net_hull_force(amp)) < float(ms.mount_force_sum(amp))
+
+
+@pytest.mark.parametrize("separation", [0.2, 0.3, 0.45])
+def test_default_sweep_covers_the_operating_band(separation: float) -> None:
+    doc = genset_document()
+    doc["criteria"]["separation"] = separation
+    machine = dgvib.loads(tomli_w.dumps(doc))
+    run = runup.sweep(machine, points=11)
+    assert run.rpm[-1] >= run.operating_band[1]
+    assert run.rpm[-1] >= 1.25 * machine.rotor.speed

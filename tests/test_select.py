@@ -763,3 +763,20 @@ def test_block_path_equals_the_general_vectorised_path(tmp_path: Path) -> None:
             np.testing.assert_allclose(
                 a[both], b[both], rtol=1e-12, atol=1e-12 if "margin" in name else 0, err_msg=name
             )
+
+
+def test_designs_that_check_fails_are_not_reported_as_found(tmp_path: Path) -> None:
+    """The search uses one bending mode; with more, a design it finds may fail S204 in `dgvib check`.
+
+    The shipped template with [model] bending_modes = 2 and separation 0.3: the second
+    bending mode (88.8 Hz) lies within 30 % of 120 Hz for every design, so none is found.
+    """
+    doc = tomllib.loads((ROOT / "configs" / "genset-9l-720-select.toml").read_text(encoding="utf-8"))
+    doc["model"] = {"bending_modes": 2}
+    doc.setdefault("criteria", {})["separation"] = 0.3
+    code, rep, _ = select_json(write_doc(tmp_path / "bm2.toml", doc), "--write", tmp_path / "best.toml")
+    assert rep["feasible"] > 0  # by the search's one-mode model
+    assert rep["confirmed"] == 0
+    assert all(d["status"] == "fail" and "S204" in d["failed"] for d in rep["designs"])
+    assert code == 1
+    assert not (tmp_path / "best.toml").exists()

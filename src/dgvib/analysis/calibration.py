@@ -376,7 +376,8 @@ def calibrate(
     cov = _covariance(r, np.asarray(fit.jac, dtype=float), dof, notes)
     values = np.exp(q)
     sigma = values * np.sqrt(np.diag(cov))
-    corr = float(cov[0, 1] / math.sqrt(cov[0, 0] * cov[1, 1])) if np.all(np.isfinite(cov)) else float("nan")
+    spread = math.sqrt(cov[0, 0] * cov[1, 1]) if np.all(np.isfinite(cov)) else 0.0
+    corr = float(cov[0, 1] / spread) if spread > 0 else float("nan")  # an exact fit has no spread
     at_bound = _at_bounds(q, notes)
     if not fit.success:
         notes.append(f"the fit did not converge: {fit.message}")

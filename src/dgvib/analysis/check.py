@@ -353,7 +353,8 @@ def _overall_vibration(machine: Machine, ms: mounted.MountedSet, solved: list[_S
     speed = machine.rotor.speed
     y = np.stack([ms.deflection(s.amplitudes, x) for s in solved])
     f = np.array([float(s.harmonic.frequency_at(speed)) for s in solved])
-    measured = np.stack([response.overall_rms(y, f, d) * scale for d, scale in ((0, 1e3), (1, 1e3), (2, 1.0))])
+    groups = mounted.coherent_groups([s.harmonic for s in solved])
+    measured = np.stack([response.overall_rms(y, f, groups, d) * scale for d, scale in ((0, 1e3), (1, 1e3), (2, 1.0))])
     if not np.all(np.isfinite(measured)):
         culprit = solved[int(np.argmax(np.abs(y).max(axis=1)))].harmonic
         raise ModelError(

@@ -161,9 +161,10 @@ def _solve(ms: MountedSet, rpm: FloatArray, x: FloatArray) -> _Solved:
     f = np.stack(freqs)  # (H, k)
     y_all, fm_all, hull_all, exc_all = np.stack(y), np.stack(fm), np.stack(hull), np.stack(exc)
 
-    # One rule with `dgvib check`: loads at one frequency at a speed add in magnitude there.
+    groups = mounted.coherent_groups(ms.harmonics)  # the rule of `dgvib check`
+
     def rms(values: NDArray[np.generic], derivative: int = 0) -> FloatArray:
-        return response.overall_rms(values, f, derivative)
+        return response.overall_rms(values, f, groups, derivative)
 
     return _Solved(
         displacement=rms(y_all),
@@ -184,7 +185,7 @@ def sweep(
     *,
     elements: int = frame.DEFAULT_ELEMENTS,
 ) -> Sweep:
-    """Damped response of ``machine`` from ``start`` to ``stop`` rpm (default 1.25 × rated).
+    """Damped response of ``machine`` from ``start`` to ``stop`` rpm (default 1.25 × rated, or 5 % of rated past the operating band).
 
     Raises
     ------
@@ -194,7 +195,8 @@ def sweep(
         For an undamped resonance inside the range.
     """
     rated = machine.rotor.speed
-    top = DEFAULT_TOP * rated if stop is None else float(stop)
+    # The default range reaches past the whole operating band, however wide the separation.
+    top = max(DEFAULT_TOP, 1.05 + machine.criteria.separation) * rated if stop is None else float(stop)
     if not (np.isfinite(start) and np.isfinite(top)) or start < 0 or top <= start:
         raise ValueError(f"the speed range must satisfy 0 <= from < to, got {start:g} to {top:g} rpm")
     if top > MAX_RPM:

@@ -83,7 +83,12 @@ def sweep_command(
     ] = "0",
     stop: Annotated[
         Optional[str],
-        typer.Option("--to", metavar="RPM", help="Highest shaft speed [default: 1.25 × rated].", show_default=False),
+        typer.Option(
+            "--to",
+            metavar="RPM",
+            help="Highest shaft speed [default: 1.25 × rated, or past the operating band when it reaches further].",
+            show_default=False,
+        ),
     ] = None,
     points: Annotated[
         int, typer.Option("--points", "-n", min=2, max=100_000, help="Speeds in the table, evenly spaced.")

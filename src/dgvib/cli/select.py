@@ -35,7 +35,8 @@ class ObjectiveChoice(str, Enum):
 
 
 SELECT_EPILOG = (
-    "Exit status: 0 a feasible design was found, 1 none is feasible, 2 bad input, 130 interrupted "
+    "Exit status: 0 a feasible design was found (one that `dgvib check` passes), 1 none is feasible, "
+    "2 bad input, 130 interrupted "
     "(the best designs found so far are printed).\n\n"
     "Examples:\n\n"
     "  dgvib select ship.toml --catalogue configs/catalogues/illustrative-conical.toml\n\n"
@@ -99,7 +100,8 @@ def select(
     _write_best(problem, found, write, force)
     if found.scan.interrupted:
         raise typer.Exit(130)
-    raise typer.Exit(0 if found.scan.feasible else 1)
+    confirmed = any(d.feasible for d in found.designs)
+    raise typer.Exit(0 if found.scan.feasible and confirmed else 1)
 
 
 def _prepare(machine_file: Path, catalogue: list[Path], write: Path | None, force: bool, limit: int) -> Problem:
@@ -146,8 +148,8 @@ def _search(problem: Problem, objective: Objective, top: int, jobs: int) -> Foun
         front = [selection.analyse_design(problem.space, document, int(i)) for i in scan.front[:50]]
     except InputError as exc:
         fail(f"{exc} [{exc.code}]")
-    if scan.feasible:
-        analysed.sort(key=lambda d: selection.design_key(d, objective))
+    if scan.feasible:  # designs that `dgvib check` passes first
+        analysed.sort(key=lambda d: (not d.feasible, *selection.design_key(d, objective)))
     else:  # closest first: the smallest shortfall of any margin
         analysed.sort(key=lambda d: (-min(d.margin, d.static_margin), d.index))
     front.sort(key=lambda d: d.mount_force_sum)
@@ -194,7 +196,7 @@ def _write_best(problem: Problem, found: Found, write: Path | None, force: bool)
     """``--write``: the machine file as written, with the best design's mounts filled in."""
     if write is None:
         return
-    if not (found.scan.feasible and found.designs):
+    if not (found.scan.feasible and found.designs and found.designs[0].feasible):
         typer.echo(f"dgvib: no feasible design; {write} not written", err=True)
         return
     import tomli_w

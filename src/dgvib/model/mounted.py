@@ -173,6 +173,19 @@ class Harmonic:
         return np.full(n.shape, self.amplitude)
 
 
+def coherent_groups(harmonics: Sequence[Harmonic]) -> NDArray[np.int64]:
+    """Group number of each harmonic: loads of one engine order, or of one fixed frequency, share a group.
+
+    Loads of a group come from one source turning with the shaft (or one fixed
+    source) and keep a fixed, unknown phase to each other: their amplitudes add
+    (:func:`dgvib.physics.response.overall_rms`). A fixed-frequency load and an
+    engine order are separate groups even where their frequencies meet.
+    """
+    keys = [("order", h.order) if h.order is not None else ("fixed", h.frequency) for h in harmonics]
+    distinct = list(dict.fromkeys(keys))
+    return np.array([distinct.index(k) for k in keys], dtype=np.int64)
+
+
 def rotor_unbalance(machine: Machine) -> tuple[float, str]:
     """The rotor's unbalance U [kg·m] and how it was obtained (for the report).
 

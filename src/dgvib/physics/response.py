@@ -77,27 +77,27 @@ def solve_symmetric_3x3(
     return np.stack([x1, x2, x3], axis=-1)
 
 
-#: Relative difference below which two harmonics count as one frequency.
-SAME_FREQUENCY = 1e-9
-
-
-def overall_rms(amplitudes: ArrayLike, frequencies_hz: ArrayLike, derivative: int = 0) -> FloatArray:
+def overall_rms(
+    amplitudes: ArrayLike, frequencies_hz: ArrayLike, groups: ArrayLike | None = None, derivative: int = 0
+) -> FloatArray:
     """Overall r.m.s. of harmonics given as 0-peak amplitudes, or of their velocity or acceleration.
 
-    The one rule for combining harmonics (docs/model.md §4): harmonics whose
-    frequencies agree (to 1e-9 relative) at a point are added in magnitude
-    first, since their phases are not known (the worst case); the sums at
-    distinct frequencies are uncorrelated over a common period and combine as
-    sqrt(Σ (ω^d·A)² / 2). With ``frequencies_hz`` of shape (H, k) the grouping
-    is made at each of the k points separately (a fixed-frequency load meets an
-    engine order at one shaft speed only).
+    The one rule for combining harmonics (docs/model.md §4.5): harmonics of one
+    coherent group (the same engine order, or the same fixed frequency: one
+    source, phase fixed but unknown) are added in magnitude first, the worst
+    case; the group sums are independent and combine as sqrt(Σ (ω^d·A)² / 2),
+    which is also the phase-average of two same-frequency sources whose
+    relative phase drifts (a fixed-frequency load meeting an engine order).
 
     Parameters
     ----------
     amplitudes : array_like, shape (H, ...) or (H, k, ...)
         Complex or real 0-peak amplitudes, axis 0 over harmonics.
     frequencies_hz : array_like, shape (H,) or (H, k)
-        Frequency of each harmonic (at each of k points). [Hz] ≥ 0
+        Frequency of each harmonic (at each of k points). [Hz]
+    groups : array_like of int, shape (H,), optional
+        Coherent group of each harmonic; harmonics of one group must share their
+        frequency. Default: every harmonic its own group.
     derivative : int
         0 the amplitudes themselves, 1 velocity (× ω), 2 acceleration (× ω²).
 
@@ -105,18 +105,24 @@ def overall_rms(amplitudes: ArrayLike, frequencies_hz: ArrayLike, derivative: in
     -------
     ndarray, shape (...) or (k, ...)
         In the unit of the amplitudes (times s⁻ᵈ).
+
+    Raises
+    ------
+    ValueError
+        If the shapes disagree, a frequency is negative or not finite, or one group mixes frequencies.
     """
     a = np.abs(np.asarray(amplitudes))
     f = np.asarray(frequencies_hz, dtype=float)
-    flat = f.ndim == 1
-    if flat:
-        f, a = f[:, None], a[:, None]
-    # first[h, k]: the lowest-numbered harmonic at the frequency of harmonic h.
-    scale = np.maximum(np.abs(f[:, None, :]), np.abs(f[None, :, :]))
-    same = np.abs(f[:, None, :] - f[None, :, :]) <= SAME_FREQUENCY * scale
-    first = np.argmax(same, axis=0)
-    group = first[None, :, :] == np.arange(f.shape[0])[:, None, None]  # (j, h, k)
-    summed = np.einsum("jhk,hk...->jk...", group.astype(float), a)
-    summed *= ((2.0 * np.pi * f) ** derivative).reshape(*f.shape, *([1] * (a.ndim - 2)))
-    out = np.sqrt(np.sum(summed * summed, axis=0) / 2.0)
-    return np.asarray(out[0] if flat else out, dtype=float)
+    g = np.arange(f.shape[0]) if groups is None else np.asarray(groups)
+    if f.ndim not in (1, 2) or a.ndim < f.ndim or a.shape[: f.ndim] != f.shape or g.shape != f.shape[:1]:
+        raise ValueError(f"amplitudes {a.shape}, frequencies {f.shape} and groups {g.shape} do not match")
+    if not np.all(np.isfinite(f)) or np.any(f < 0.0):
+        raise ValueError("frequencies must be finite and not negative")
+    _, first, which = np.unique(g, return_index=True, return_inverse=True)
+    if not np.allclose(f, f[first][which], rtol=1e-12, atol=0.0):
+        raise ValueError("harmonics of one coherent group must share their frequency")
+    summed = np.zeros((first.size, *a.shape[1:]))
+    np.add.at(summed, which.ravel(), a)
+    omega = (2.0 * np.pi * f[first]) ** derivative
+    summed *= omega.reshape(omega.shape + (1,) * (a.ndim - f.ndim))
+    return np.asarray(np.sqrt(np.sum(summed * summed, axis=0) / 2.0), dtype=float)

@@ -36,6 +36,11 @@ class Report:
     interrupted: bool
     search_seconds: float
 
+    @property
+    def confirmed(self) -> int:
+        """Reported designs that pass every check of `dgvib check` (the search's model has one bending mode)."""
+        return sum(d.feasible for d in self.designs)
+
 
 def design_record(d: Design, rank: int) -> dict[str, Any]:
     """One design in the JSON report: the numbers of `dgvib check` on the filled-in file."""
@@ -74,6 +79,7 @@ def document(rep: Report) -> dict[str, Any]:
         "space": rep.space,
         "evaluated": rep.evaluated,
         "feasible": rep.feasible,
+        "confirmed": rep.confirmed,
         "interrupted": rep.interrupted,
         "groups": [{"name": n, "types": t, "position_options": x} for n, t, x in rep.groups],
         "designs": [design_record(d, i + 1) for i, d in enumerate(rep.designs)],
@@ -197,6 +203,12 @@ def _heading(console: Any, rep: Report) -> None:
         f"  {done}{rep.evaluated:,} of {rep.space:,} candidate designs evaluated in {rep.search_seconds:.2f} s "
         f"({rate:,.0f}/s); {rep.feasible:,} feasible; objective: {rep.objective}"
     )
+    if rep.feasible and rep.confirmed < len(rep.designs):
+        console.print(
+            f"  note: {len(rep.designs) - rep.confirmed} of the {len(rep.designs)} designs below fail `dgvib check` "
+            "(the search uses one bending mode, the re-analysis the file's [model] bending_modes)",
+            markup=False,
+        )
 
 
 def _designs(console: Any, rep: Report) -> None:

@@ -253,42 +253,6 @@ def limit_row(speed_rpm: float, power_kw: float) -> Row | None:
     return None
 
 
-def overall_rms(amplitudes_0pk: ArrayLike, frequencies_hz: ArrayLike) -> NDArray[np.float64]:
-    """Overall r.m.s. of harmonics at distinct frequencies.
-
-    Each harmonic's r.m.s. is its 0-peak amplitude / √2; harmonics at distinct
-    frequencies are uncorrelated over a common period, so the overall r.m.s. is the
-    square root of the sum of their squares: sqrt(Σ A_i² / 2).
-
-    Parameters
-    ----------
-    amplitudes_0pk : array_like, shape (n_harmonics, ...)
-        0-peak amplitudes, axis 0 over harmonics (any unit; the result has the same).
-    frequencies_hz : array_like, shape (n_harmonics,)
-        Frequency of each harmonic. [Hz]
-
-    Returns
-    -------
-    ndarray, shape (...)
-        Overall r.m.s. value, in the unit of the amplitudes.
-
-    Raises
-    ------
-    ValueError
-        If the shapes disagree, a frequency is not positive and finite, or two harmonics
-        share a frequency (their sum then depends on phase: combine them first).
-    """
-    a = np.abs(np.asarray(amplitudes_0pk, dtype=float))
-    f = np.asarray(frequencies_hz, dtype=float)
-    if f.ndim != 1 or a.ndim < 1 or a.shape[0] != f.shape[0]:
-        raise ValueError(f"amplitudes shape {a.shape} does not match frequencies shape {f.shape} on axis 0")
-    if not np.all(np.isfinite(f)) or np.any(f <= 0.0):
-        raise ValueError("frequencies must be positive and finite")
-    if np.unique(f).size != f.size:
-        raise ValueError("harmonics must have distinct frequencies to combine as r.m.s.")
-    return np.asarray(np.sqrt(np.sum(a**2, axis=0) / 2.0), dtype=float)
-
-
 def _omega(frequency_hz: ArrayLike) -> NDArray[np.float64]:
     return 2.0 * np.pi * np.asarray(frequency_hz, dtype=float)
 
