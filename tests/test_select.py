@@ -377,7 +377,6 @@ def test_select_feasibility_is_check_feasibility(small: dict[str, Any]) -> None:
         # check meshes the frame at this design's mounts, select at every candidate position:
         # the bending modes differ by the FE discretisation (~1e-9), not more.
         assert d.mount_force_sum == pytest.approx(brute[i]["mount_force_sum"], rel=1e-7)
-        assert d.net_hull_force == pytest.approx(brute[i]["net_hull_force"], rel=1e-7)
         assert d.net_hull_force <= d.mount_force_sum * (1 + 1e-12)
 
 

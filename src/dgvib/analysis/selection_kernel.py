@@ -139,7 +139,6 @@ METRICS = (
     "margin",
     "static_margin",
     "mount_force_sum",
-    "net_hull_force",
     "max_load",
     "max_deflection",
     "level_difference",
@@ -157,7 +156,7 @@ def evaluate(space: Space, indices: np.ndarray) -> dict[str, np.ndarray]:
     (|f − f_e|/f_e / separation − 1, and isolation ratio / required − 1; ≥ 0
     passes); ``static_margin`` likewise for load, deflection and level
     difference; ``mount_force_sum``: Σ count·|F| over every physical mount
-    and ``net_hull_force``: |Σ count·F| [N, 0-peak]; ``max_load`` [N], ``max_deflection`` [m], ``level_difference``
+    [N, 0-peak]; ``max_load`` [N], ``max_deflection`` [m], ``level_difference``
     [m] of the static equilibrium; ``cost`` (NaN when a type has none).
     """
     idx = np.asarray(indices, dtype=np.int64)
@@ -224,12 +223,12 @@ def _evaluate(space: Space, digits: list[Any], sums: dict[str, np.ndarray], n: i
     p = modal.mounted_bending_frequency(c1, mode.M)
     pt1, pt2 = modal.rigid_body_frequencies(mode.m, mode.J, c0, cx, k)
     coupled = modal.coupled_frequencies((c1, c2, c3, c0, cx, k), (mode.M, mode.m, mode.J))
-    out = _frequency_margins(space, p, pt1, pt2, coupled)
-    out.update(_static_metrics(space, digits, sums, n))
+    # Solved while the sums are fresh in cache (it reads them all again).
     amp = _forced_response(space, sums)
-    # Σ count·C(1 + iη)·y over the mounts is (A_φ, A_y, A_α)·(zC2, zC0, zCx): the net force from the sums.
-    net = np.abs(amp[:, 0] * sums["zC2"] + amp[:, 1] * sums["zC0"] + amp[:, 2] * sums["zCx"])
-    out.update(mount_force_sum=_mount_force_sum(space, digits, amp, n), net_hull_force=net, cost=sums["cost"])
+    out = _frequency_margins(space, p, pt1, pt2, coupled)
+    # The search ranks by Σ|F| alone; the reported designs get both hull forces from `dgvib check`.
+    out.update(mount_force_sum=_mount_force_sum(space, digits, amp, n), cost=sums["cost"])
+    out.update(_static_metrics(space, digits, sums, n))
     return out
 
 
@@ -341,7 +340,7 @@ def _frequency_margins(
 def _judge(
     space: Space,
     freqs: np.ndarray,
-    forces: tuple[np.ndarray, np.ndarray],
+    mount_force_sum: np.ndarray,
     load: np.ndarray,
     defl: np.ndarray,
     level: np.ndarray,
@@ -366,8 +365,7 @@ def _judge(
     out.update(
         margin=np.nan_to_num(margin, nan=-np.inf),
         static_margin=np.nan_to_num(static_margin, nan=-np.inf),
-        mount_force_sum=forces[0],
-        net_hull_force=forces[1],
+        mount_force_sum=mount_force_sum,
         max_load=load.max(axis=1),
         max_deflection=defl.max(axis=1),
         level_difference=level,
@@ -403,9 +401,9 @@ def evaluate_one(space: Space, options: Sequence[int]) -> dict[str, float]:
     q = reduced.force_load(space.force, reduced.coordinates([[space.g_xf]], [space.x_f])[0])
     amp = reduced.harmonic_amplitudes(kd, mr, [space.omega], q[None])[0]
     per_mount = counts * response.complex_stiffness(c, eta) * (psi @ amp)
-    total, net = float(np.sum(np.abs(per_mount))), float(abs(np.sum(per_mount)))
+    total = float(np.sum(np.abs(per_mount)))
     if not math.isfinite(total):
-        total = net = math.inf
+        total = math.inf
     ys, alpha = static.equilibrium(mode.m, cs * counts, x)
     defl = static.deflections(ys, alpha, x)
     load = static.loads(cs, defl)
@@ -413,9 +411,7 @@ def evaluate_one(space: Space, options: Sequence[int]) -> dict[str, float]:
         2.0 * np.pi
     )
     e = {"rated": rated[None, :], "maxd": maxd[None, :], "cost": np.array([cost])}
-    out = _judge(
-        space, freqs, (np.array([total]), np.array([net])), load[None, :], defl[None, :], np.array([np.ptp(defl)]), e
-    )
+    out = _judge(space, freqs, np.array([total]), load[None, :], defl[None, :], np.array([np.ptp(defl)]), e)
     return {k: float(v[0]) for k, v in out.items()}
 
 
