@@ -306,9 +306,14 @@ class MountedSet:
         """Complex deflection at positions x (file coordinates); shape (..., len(x)). [m]"""
         return np.asarray(np.asarray(amplitudes) @ self.rows(x).T, dtype=complex)
 
+    @cached_property
+    def mount_rows(self) -> FloatArray:
+        """ψ at every mount position (:meth:`rows`), built once: every force needs it."""
+        return self.rows(self.mount_x)
+
     def mount_forces(self, amplitudes: ArrayLike) -> ComplexArray:
         """Dynamic force in ONE mount of each entry, C_i(1 + iη_i)·y(x_i); shape (..., mounts). [N]"""
-        return self.mount_stiffness * self.deflection(amplitudes, self.mount_x)
+        return self.mount_stiffness * np.asarray(np.asarray(amplitudes) @ self.mount_rows.T, dtype=complex)
 
     def hull_force_phasor(self, amplitudes: ArrayLike) -> ComplexArray:
         """Complex net vertical force into the seating, Σ count_i·C_i(1 + iη_i)·y(x_i). [N]"""
@@ -414,6 +419,18 @@ class PaperModel:
     coupled: FloatArray
 
 
+def _three_dof_frequencies(ms: MountedSet) -> FloatArray:
+    """The paper's 3-DOF model: the (φ_1, y_c, α) block of the N-mode one (the modes are mass-orthogonal). [rad/s]"""
+    first = [0, ms.modes.count, ms.modes.count + 1]
+    try:
+        p, _ = reduced.natural_frequencies(ms.kr_undamped[np.ix_(first, first)], ms.mr[np.ix_(first, first)])
+    except np.linalg.LinAlgError:
+        raise ModelError(
+            "the reduced stiffness matrix is not positive definite: the mounts do not hold the frame", key="mounts"
+        ) from None
+    return p
+
+
 def paper_model(ms: MountedSet, x_f: float) -> PaperModel:
     """The paper's model of a mounted set with the unbalance at ``x_f`` (file coordinates) [m].
 
@@ -424,7 +441,7 @@ def paper_model(ms: MountedSet, x_f: float) -> PaperModel:
         stiffness is not positive definite.
     """
     bm = ms.modes
-    g_mount = bm.at(ms.mount_x)[:, 0]
+    g_mount = ms.mount_rows[:, 0]
     c0, cx, k, cg2, c2, c3 = (
         float(v) for v in modal.mount_sums(ms.mount_stiffness.real * ms.counts, ms.mount_x - ms.centre_of_mass, g_mount)
     )
@@ -440,14 +457,7 @@ def paper_model(ms: MountedSet, x_f: float) -> PaperModel:
         m1=float(bm.m1[0]), m2=float(bm.m2[0]), g_xf=g_xf,
     )  # fmt: skip
     p_t = modal.rigid_body_frequencies(bm.m, bm.J, c0, cx, k)
-    # The 3-DOF model is the (φ_1, y_c, α) block of the N-mode one (modes are mass-orthogonal).
-    first = [0, bm.count, bm.count + 1]
-    try:
-        coupled, _ = reduced.natural_frequencies(ms.kr_undamped[np.ix_(first, first)], ms.mr[np.ix_(first, first)])
-    except np.linalg.LinAlgError:
-        raise ModelError(
-            "the reduced stiffness matrix is not positive definite: the mounts do not hold the frame", key="mounts"
-        ) from None
+    coupled = ms.coupled.p if bm.count == 1 else _three_dof_frequencies(ms)
     return PaperModel(
         constants=constants,
         free_bending=float(modal.free_bending_frequency(big_c, big_m)),
