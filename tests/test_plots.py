@@ -314,7 +314,7 @@ def test_one_kind_of_picture_is_drawn_from_its_data(resonant: dgvib.Machine, res
 def test_decomposition_picture_is_the_fit() -> None:
     from dgvib.analysis.decomposition import decompose
     from dgvib.io.survey import load_survey
-    from dgvib.plot.decomposition import draw_decomposition, render_decomposition
+    from dgvib.plot.measured_shape import draw_decomposition, render_decomposition
 
     d = decompose(load_survey(PAPER), None, 4.0)
     data = pictures.decomposition_data(d)
@@ -561,7 +561,7 @@ def test_imports_stay_lazy() -> None:
         return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
 
     modules = (
-        "dgvib.analysis.pictures, dgvib.plot.figures, dgvib.plot.decomposition, dgvib.report.html, dgvib.cli.runup"
+        "dgvib.analysis.pictures, dgvib.plot.figures, dgvib.plot.measured_shape, dgvib.report.html, dgvib.cli.runup"
     )
     assert loaded(f"import sys, {modules}; print('matplotlib' in sys.modules)") == "False"
     assert loaded("import sys, dgvib.cli.runup; print('numpy' in sys.modules or 'pydantic' in sys.modules)") == "False"

@@ -130,7 +130,7 @@ def _write_plot(result: Decomposition, plot: Path, fmt: str, force: bool) -> Non
     from dgvib.analysis.pictures import decomposition_data
     from dgvib.errors import InputError
     from dgvib.io.atomic import write_atomic
-    from dgvib.plot.decomposition import render_decomposition
+    from dgvib.plot.measured_shape import render_decomposition
 
     try:
         write_atomic(plot, render_decomposition(decomposition_data(result), fmt), force=force)

@@ -1,4 +1,4 @@
-"""Renderers of `dgvib decompose`: text, JSON, CSV (the ``--plot`` picture: :mod:`dgvib.plot.decomposition`).
+"""Renderers of `dgvib decompose`: text, JSON, CSV (the ``--plot`` picture: :mod:`dgvib.plot.measured_shape`).
 
 Every amplitude is in the survey's unit and convention (A_alpha per metre);
 ``displacement_0pk`` restates A_phi, A_y (m) and A_alpha (rad) as 0-peak SI
