@@ -299,8 +299,9 @@ def full_fe_deflection(
 ) -> tuple[np.ndarray, complex]:
     """Deflection at the mounts and net hull force of the full FE beam on complex springs.
 
-    (K + K_s − ω²M)·u = F·N(x_f)ᵀ (or M0·N'(x)ᵀ for a couple), on its own finer mesh, in
-    the basis [R, Z] of frame.mounted_modes (docs/model.md §6.2), where RᵀK = 0 exactly.
+    (K(1 + iη_frame) + K_s − ω²M)·u = F·N(x_f)ᵀ (or M0·N'(x)ᵀ for a couple), on its own
+    finer mesh, in the basis [R, Z] of frame.mounted_modes (docs/model.md §6.2), where
+    RᵀK = 0 exactly.
     """
     fr = machine.frame
     fm = frame.frame_model(
@@ -317,7 +318,7 @@ def full_fe_deflection(
     at_mounts = fm.rows(ms.mount_x) @ t
     c = ms.mount_stiffness * ms.counts  # C_i(1 + iη_i) × count
     dyn = at_mounts.T @ (c[:, None] * at_mounts)
-    dyn[2:, 2:] += fm.stiffness_z
+    dyn[2:, 2:] += fm.stiffness_z * (1.0 + 1j * fr.loss_factor)
     omega = TWO_PI * float(harmonic.frequency_at(rpm))
     mass = np.zeros(dyn.shape)
     mass[:2, :2] = fm.rigid.T @ fm.mass @ fm.rigid
@@ -406,3 +407,28 @@ def test_report_says_when_the_paper_model_is_not_enough() -> None:
     assert abs(r.frequencies.next_full_fe - 90.0) < 0.2 * 90.0
     clear = CliRunner().invoke(app, ["check", str(CONFIGS / "uniform-beam.toml")])
     assert "1 bending mode enough" in clear.stdout
+
+
+@pytest.mark.parametrize("eta", [0.01, 0.05])
+def test_frame_damping_matches_a_full_fe_solve_with_complex_ej(eta: float) -> None:
+    """E·J(1 + iη) of the frame: the damped bending peak against the FE beam with the same complex E·J."""
+    from dgvib.analysis.runup import sweep
+
+    doc = config("genset-bending-resonance.toml")
+    doc["frame"]["loss_factor"] = eta
+    doc["model"] = {"bending_modes": 4}
+    damped = load_dict(doc)
+    ms = mounted.mounted_set(damped)
+    peaks = [p for p in sweep(damped, 300, 1000, points=51).peaks if "bending" in p.mode]
+    assert peaks, "the bending resonance lies in the range"
+    rpm = peaks[0].rpm
+    rotor = ms.harmonics[0]
+    y = ms.deflection(ms.amplitudes(rotor, [rpm])[0], ms.mount_x)
+    y_fe, hull_fe = full_fe_deflection(damped, ms, rotor, rpm)
+    # Four modes: the reduction error at the mounts is of order 1e-3 (see ALLOWED above).
+    assert np.max(np.abs(y - y_fe)) <= 2e-3 * np.max(np.abs(y_fe))
+    # More frame damping, a lower peak; with none, only the mounts damp it.
+    doc["frame"]["loss_factor"] = 0.0
+    undamped = mounted.mounted_set(load_dict(doc))
+    y0 = undamped.deflection(undamped.amplitudes(undamped.harmonics[0], [rpm])[0], undamped.mount_x)
+    assert np.max(np.abs(y)) < np.max(np.abs(y0))

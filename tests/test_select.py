@@ -779,3 +779,22 @@ def test_designs_that_check_fails_are_not_reported_as_found(tmp_path: Path) -> N
     assert all(d["status"] == "fail" and "S204" in d["failed"] for d in rep["designs"])
     assert code == 1
     assert not (tmp_path / "best.toml").exists()
+
+
+def test_frame_damping_enters_the_search_as_it_enters_check(tmp_path: Path) -> None:
+    """[frame] loss_factor: the vectorised kernel, the single-design path and check agree on Σ|F|."""
+    doc = machine_doc(["A"] * 5 + ["B"] * 5)
+    doc["frame"]["loss_factor"] = 0.04
+    path = write_doc(tmp_path / "damped.toml", doc)
+    space = space_of(path)
+    idx = np.arange(0, space.size, max(1, space.size // 200))
+    vec = selection_kernel.evaluate(space, idx)
+    undamped = machine_doc(["A"] * 5 + ["B"] * 5)
+    plain = selection_kernel.evaluate(space_of(write_doc(tmp_path / "plain.toml", undamped)), idx)
+    assert not np.allclose(vec["mount_force_sum"], plain["mount_force_sum"], rtol=1e-6)
+    document = tomllib.loads(path.read_text(encoding="utf-8"))
+    for j in (0, len(idx) // 2, len(idx) - 1):
+        one = selection_kernel.evaluate_one(space, space.options(int(idx[j])))
+        assert one["mount_force_sum"] == pytest.approx(float(vec["mount_force_sum"][j]), rel=1e-9)
+        d = selection.analyse_design(space, document, int(idx[j]))
+        assert d.mount_force_sum == pytest.approx(one["mount_force_sum"], rel=1e-7)

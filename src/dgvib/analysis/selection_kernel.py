@@ -239,7 +239,7 @@ def _forced_response(space: Space, sums: dict[str, np.ndarray]) -> np.ndarray:
     f0 = space.force
     # Imaginary parts of the sums come from the mounts' loss factors, C(1 + iη).
     return response.solve_symmetric_3x3(
-        sums["zCg2"] + (mode.C - w2 * mode.M),
+        sums["zCg2"] + (mode.C * (1.0 + 1j * space.machine.frame.loss_factor) - w2 * mode.M),
         sums["zC0"] - w2 * mode.m,
         sums["zK"] - w2 * mode.J,
         sums["zC2"],
@@ -397,7 +397,8 @@ def evaluate_one(space: Space, options: Sequence[int]) -> dict[str, float]:
         coupled, _ = reduced.natural_frequencies(reduced.reduced_stiffness([mode.C], psi, c * counts), mr)
     except np.linalg.LinAlgError:
         coupled = np.full(3, np.nan)
-    kd = reduced.reduced_stiffness([mode.C], psi, response.complex_stiffness(c * counts, eta))
+    frame_c = mode.C * (1.0 + 1j * machine.frame.loss_factor)
+    kd = reduced.reduced_stiffness([frame_c], psi, response.complex_stiffness(c * counts, eta))
     q = reduced.force_load(space.force, reduced.coordinates([[space.g_xf]], [space.x_f])[0])
     amp = reduced.harmonic_amplitudes(kd, mr, [space.omega], q[None])[0]
     per_mount = counts * response.complex_stiffness(c, eta) * (psi @ amp)

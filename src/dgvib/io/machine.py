@@ -168,6 +168,7 @@ class Frame(_Table):
         min_length=1, max_length=MAX_ITEMS, description="E·J, one per section [N·m²]"
     )
     masses: list[LumpedMass] = Field(default_factory=list, max_length=MAX_ITEMS, description="Lumped masses")
+    loss_factor: _q("dimensionless", "Structural loss factor η of the frame, E·J(1 + iη)", ge=0, le=10) = 0.0  # type: ignore[valid-type]
 
     @model_validator(mode="after")
     def _sections(self) -> Frame:

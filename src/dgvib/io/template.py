@@ -52,6 +52,10 @@ _COMMENTS: dict[str, dict[str, str]] = {
         "stations": "m. Section boundaries along the frame: >= 2 values, strictly increasing, any origin.",
         "mass_per_length": "kg/m. Mass per length of each section, one per section (len(stations) - 1), > 0.",
         "bending_stiffness": "N*m^2. Bending stiffness E*J of each section (2.0e9 here), one per section, > 0.",
+        "loss_factor": (
+            "Structural loss factor eta >= 0 of the frame, E*J*(1 + i*eta) (optional; default 0, the\n"
+            "paper's undamped frame). A welded steel frame carrying engine and generator: about 0.01-0.05."
+        ),
     },
     "frame.masses": {
         "": (
@@ -184,6 +188,7 @@ def _data(name: str) -> dict[str, Any]:
             "stations": [0.0, 2.0, 4.0, 6.0, 8.0],
             "mass_per_length": [5000.0, 5000.0, 5000.0, 5000.0],
             "bending_stiffness": [2.0e9, 2.0e9, 2.0e9, 2.0e9],
+            "loss_factor": 0.02,
             "masses": [{"name": "generator rotor", "x": 6.5, "mass": 6000.0, "inertia": 1500.0}],
         },
         "mounts": [

@@ -372,7 +372,11 @@ def mounted_set(machine: Machine, elements: int = frame.DEFAULT_ELEMENTS, bendin
         mount_x=x_mount,
         counts=counts,
         mount_stiffness=per_mount,
-        kr=np.asarray(reduced.reduced_stiffness(modes.C, psi, per_mount * counts), dtype=complex),
+        # Frame damping E·J(1 + iη): every free–free mode's stiffness C_k becomes C_k(1 + iη).
+        kr=np.asarray(
+            reduced.reduced_stiffness(modes.C * (1.0 + 1j * machine.frame.loss_factor), psi, per_mount * counts),
+            dtype=complex,
+        ),
         kr_undamped=np.asarray(reduced.reduced_stiffness(modes.C, psi, per_mount.real * counts), dtype=float),
         mr=reduced.reduced_mass(modes.M, modes.m, modes.J),
         harmonics=loads,

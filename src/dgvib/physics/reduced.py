@@ -67,7 +67,7 @@ def reduced_stiffness(
     Parameters
     ----------
     modal_stiffness : array_like, shape (N,)
-        C_k = ∫EJ g_k''² dx of each bending mode. [N/m]
+        C_k = ∫EJ g_k''² dx of each bending mode; complex C_k(1 + iη) for frame damping. [N/m]
     mount_rows : array_like, shape (n, N + 2)
         ψ at each mount position (:func:`coordinates`).
     mount_stiffness : array_like, shape (n,)
@@ -81,9 +81,10 @@ def reduced_stiffness(
     """
     psi = np.asarray(mount_rows, dtype=float)
     c = np.asarray(mount_stiffness)
-    k = psi.T @ (c[:, None] * psi)
-    n = np.atleast_1d(np.asarray(modal_stiffness, dtype=float)).size
-    k[np.arange(n), np.arange(n)] += np.asarray(modal_stiffness, dtype=float)
+    modal = np.atleast_1d(np.asarray(modal_stiffness))
+    k = (psi.T @ (c[:, None] * psi)).astype(np.result_type(c, modal, float))
+    n = modal.size
+    k[np.arange(n), np.arange(n)] += modal
     return k
 
 
