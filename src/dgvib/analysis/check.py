@@ -31,7 +31,6 @@ from dgvib.errors import ModelError
 from dgvib.io.locate import line_of
 from dgvib.io.machine import Machine
 from dgvib.model import mounted
-from dgvib.model.mounted import excitations  # noqa: F401  (until the picture data moves)
 from dgvib.physics import criteria, frame, response, static
 from dgvib.standards import iso8528
 
@@ -135,7 +134,8 @@ def _full_fe(ms: mounted.MountedSet) -> np.ndarray:
         lam = frame.mounted_modes(ms.modes.model, ms.mount_x, ms.mount_stiffness.real * ms.counts, ms.modes.count + 3)
     except np.linalg.LinAlgError:
         raise ModelError(
-            "the reduced stiffness matrix is not positive definite: the mounts do not hold the frame", key="mounts"
+            "the full FE model of the frame on its mounts has a mode without stiffness: the mounts do not hold the frame",
+            key="mounts",
         ) from None
     return np.sqrt(lam)
 

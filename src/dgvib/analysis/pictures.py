@@ -29,7 +29,7 @@ from numpy.typing import NDArray
 from dgvib.analysis.result import ROTOR, Result
 from dgvib.errors import ModelError
 from dgvib.io.machine import Machine
-from dgvib.model.mounted import MountedSet, mounted_set
+from dgvib.model.mounted import NOT_HELD, MountedSet, mounted_set
 from dgvib.physics import reduced
 
 if TYPE_CHECKING:
@@ -44,8 +44,6 @@ KINDS: tuple[str, ...] = ("modes", "response", "interference", "stiffness", "all
 MODE_POINTS = 401
 #: Shaft speeds of the drawn response curve (peaks are searched finer by the sweep). [-]
 SWEEP_POINTS = 361
-#: Top of the Campbell diagram's speed axis, as a multiple of the rated speed. [-]
-CAMPBELL_TOP = 1.25
 #: Mount-stiffness factors of the stiffness map: 0.1 … 10, log-spaced, and exactly 1. [-]
 STIFFNESS_SCALES = np.unique(np.append(np.logspace(-1.0, 1.0, 101), 1.0))
 #: Points along the frame for the fitted curves of a decomposition. [-]
@@ -187,7 +185,7 @@ class Crossing:
 class InterferenceData:
     """The Campbell (interference) diagram: natural frequencies vs excitation lines over speed.
 
-    rpm: the speed axis [0, 1.25 × rated] [rpm]; natural_hz: coupled natural
+    rpm: the speed axis [0, top × rated] [rpm]; natural_hz: coupled natural
     frequencies [Hz] with mode names; next_full_fe_hz: the first full-FE mode
     outside the reduced model [Hz].
     """
@@ -307,7 +305,7 @@ def _mounted(machine: Machine, mounted: MountedSet | None) -> MountedSet:
 
 
 def run_sweep(machine: Machine, points: int = SWEEP_POINTS) -> Sweep:
-    """The run-up of the response picture: 0 … 1.25 × rated speed at ``points`` speeds.
+    """The run-up of the response picture: the default range of `dgvib sweep` at ``points`` speeds.
 
     Raises
     ------
@@ -416,11 +414,15 @@ def excitation_lines(machine: Machine) -> tuple[ExcitationLine, ...]:
     )
 
 
-def interference_data(machine: Machine, result: Result | None = None, *, top: float = CAMPBELL_TOP) -> InterferenceData:
+def interference_data(machine: Machine, result: Result | None = None, *, top: float | None = None) -> InterferenceData:
     """The Campbell diagram: coupled natural frequencies, excitation lines and their crossings.
 
-    ``top``: end of the speed axis as a multiple of the rated speed [-].
+    ``top``: end of the speed axis as a multiple of the rated speed [-]; default that of
+    :func:`dgvib.analysis.runup.default_top` (1.25, or past the operating band).
     """
+    from dgvib.analysis.runup import default_top
+
+    top = default_top(machine) if top is None else top
     r = _analysed(machine, result)
     rated = machine.rotor.speed
     sep = machine.criteria.separation
@@ -450,7 +452,7 @@ def interference_data(machine: Machine, result: Result | None = None, *, top: fl
 
 def _scaled_frequencies(ms: MountedSet, s: FloatArray) -> FloatArray:
     """Coupled natural frequencies with every mount stiffness times s[i], one row per factor. [Hz]"""
-    psi = ms.rows(ms.mount_x)
+    psi = ms.mount_rows
     c_mount = ms.mount_stiffness.real * ms.counts
     out = np.empty((s.size, ms.mr.shape[0]))
     for i, factor in enumerate(s):
@@ -458,9 +460,7 @@ def _scaled_frequencies(ms: MountedSet, s: FloatArray) -> FloatArray:
         try:
             p, _ = reduced.natural_frequencies(kr, ms.mr)
         except np.linalg.LinAlgError:
-            raise ModelError(
-                "the reduced stiffness matrix is not positive definite: the mounts do not hold the frame", key="mounts"
-            ) from None
+            raise ModelError(NOT_HELD, key="mounts") from None
         out[i] = p / _TWO_PI
     return out
 
@@ -484,7 +484,7 @@ def stiffness_data(
     ModelError
         When the mounts do not hold the frame at some factor.
     """
-    from dgvib.analysis.check import excitations
+    from dgvib.model.mounted import excitations
 
     r = _analysed(machine, result)
     ms = _mounted(machine, mounted)

@@ -93,9 +93,9 @@ class Sweep:
         return self.rated_rpm * (1.0 - self.separation), self.rated_rpm * (1.0 + self.separation)
 
     def in_band(self, rpm: float) -> bool:
-        """True when ``rpm`` lies in the operating band."""
+        """True when ``rpm`` lies inside the operating band (at its edge a frequency check still passes)."""
         lo, hi = self.operating_band
-        return lo <= rpm <= hi
+        return lo < rpm < hi
 
     @property
     def largest(self) -> FloatArray:
@@ -177,6 +177,11 @@ def _solve(ms: MountedSet, rpm: FloatArray, x: FloatArray) -> _Solved:
     )
 
 
+def default_top(machine: Machine) -> float:
+    """End of the default speed range as a multiple of the rated speed: 1.25, or past the operating band. [-]"""
+    return max(DEFAULT_TOP, 1.05 + machine.criteria.separation)
+
+
 def sweep(
     machine: Machine,
     start: float = 0.0,
@@ -195,8 +200,7 @@ def sweep(
         For an undamped resonance inside the range.
     """
     rated = machine.rotor.speed
-    # The default range reaches past the whole operating band, however wide the separation.
-    top = max(DEFAULT_TOP, 1.05 + machine.criteria.separation) * rated if stop is None else float(stop)
+    top = default_top(machine) * rated if stop is None else float(stop)
     if not (np.isfinite(start) and np.isfinite(top)) or start < 0 or top <= start:
         raise ValueError(f"the speed range must satisfy 0 <= from < to, got {start:g} to {top:g} rpm")
     if top > MAX_RPM:

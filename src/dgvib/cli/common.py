@@ -52,6 +52,29 @@ class TableFormat(str, Enum):
     csv = "csv"
 
 
+NEEDS_MATPLOTLIB = "needs matplotlib, which is not installed: install the plot extra (pip install 'dgvib[plot]')"
+
+
+def picture_format(path: Path, option: str) -> str:
+    """The picture format a file name's suffix asks for (png, svg, pdf); UsageError for any other."""
+    from dgvib.plot.output import FORMATS
+
+    fmt = path.suffix.lower().lstrip(".")
+    if fmt not in FORMATS:
+        raise UsageError(
+            f"{option} {os.fspath(path)}: unknown format {path.suffix or '(no suffix)'!r}; use .png, .svg or .pdf"
+        )
+    return fmt
+
+
+def require_matplotlib(what: str) -> None:
+    """UsageError naming ``what`` when matplotlib is missing (checked before any work)."""
+    try:
+        import matplotlib  # type: ignore[import-not-found]  # noqa: F401
+    except ImportError:
+        raise UsageError(f"{what} {NEEDS_MATPLOTLIB}") from None
+
+
 class UsageError(Exception):
     """Bad usage of the command line: one line on stderr, exit 2."""
 

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Annotated, NoReturn, Optional
 
 import typer
 
-from dgvib.cli.common import TableFormat, UsageError, app, fail
+from dgvib.cli.common import TableFormat, UsageError, app, fail, picture_format, require_matplotlib
 from dgvib.workflow import load_machine, read_machine
 
 if TYPE_CHECKING:
@@ -168,17 +168,10 @@ def _length(text: str) -> float:
 def _plot_format(path: Path, force: bool) -> str:
     """The plot's format from its suffix; refuse an existing file and a missing matplotlib before any work."""
     from dgvib.io.atomic import refuse_to_clobber
-    from dgvib.report.decomposition_tables import PLOT_FORMATS
 
-    name = os.fspath(path)
-    fmt = path.suffix.lower().lstrip(".")
-    if fmt not in PLOT_FORMATS:
-        raise UsageError(f"--plot {name}: unknown format {path.suffix or '(no suffix)'!r}; use .png, .svg or .pdf")
-    refuse_to_clobber(name, force=force, option="--plot")
-    try:
-        import matplotlib  # type: ignore[import-not-found]  # noqa: F401  (only for --plot)
-    except ImportError:
-        raise UsageError("--plot needs matplotlib, which is not installed (pip install matplotlib)") from None
+    fmt = picture_format(path, "--plot")
+    refuse_to_clobber(os.fspath(path), force=force, option="--plot")
+    require_matplotlib("--plot")
     return fmt
 
 

@@ -16,16 +16,14 @@ from typing import TYPE_CHECKING, Annotated, Optional
 
 import typer
 
-from dgvib.cli.common import TableFormat, UsageError, app
+from dgvib.cli.common import TableFormat, UsageError, app, picture_format, require_matplotlib
 
 if TYPE_CHECKING:
     from dgvib.analysis.result import Result
     from dgvib.io.machine import Machine
 
 
-PLOT_FORMATS = ("png", "svg", "pdf")
 REPORT_SUFFIXES = (".html", ".htm")
-_NEEDS_MATPLOTLIB = "needs matplotlib, which is not installed: install the plot extra (pip install 'dgvib[plot]')"
 
 SWEEP_EPILOG = (
     "Exit status: 0 no peak in the operating band, 1 a resonance peak lies inside rated × (1 ± separation), "
@@ -196,7 +194,7 @@ def plot_command(
 
     The numbers are those of `dgvib check` (the project's criteria apply):
     coupled natural frequencies of the reduced model (N bending modes, bounce,
-    pitch), the damped response over 0 ... 1.25 × rated speed (overall r.m.s. of
+    pitch), the damped response over the default range of `dgvib sweep` (overall r.m.s. of
     every harmonic load; needs mount loss factors), and the natural frequencies
     with every mount stiffness scaled by 0.1 ... 10.
     """
@@ -204,9 +202,9 @@ def plot_command(
     def work() -> bytes:
         from dgvib.io.atomic import refuse_to_clobber
 
-        fmt = _plot_format(out)
+        fmt = picture_format(out, "--out")
         refuse_to_clobber(out, force=force, option="--out")
-        _require_matplotlib("plot")
+        require_matplotlib("plot")
         from dgvib.analysis import pictures
         from dgvib.plot import figures as plots
 
@@ -239,7 +237,7 @@ def report_command(
         if out.suffix.lower() not in REPORT_SUFFIXES:
             raise UsageError(f"--out {os.fspath(out)}: the report is HTML; give a file name ending in .html")
         refuse_to_clobber(out, force=force, option="--out")
-        _require_matplotlib("report")
+        require_matplotlib("report")
         from dgvib.analysis import pictures
         from dgvib.plot import figures as plots
         from dgvib.report import html
@@ -290,23 +288,6 @@ def _run(machine: Path, out: Path, force: bool, work: Callable[[], bytes]) -> No
         raise typer.Exit(2) from None
     typer.echo(f"wrote {out}", err=True)
     raise typer.Exit(0)
-
-
-def _plot_format(path: Path) -> str:
-    """The picture's format from the --out suffix."""
-    fmt = path.suffix.lower().lstrip(".")
-    if fmt not in PLOT_FORMATS:
-        raise UsageError(
-            f"--out {os.fspath(path)}: unknown format {path.suffix or '(no suffix)'!r}; use .png, .svg or .pdf"
-        )
-    return fmt
-
-
-def _require_matplotlib(command: str) -> None:
-    try:
-        import matplotlib  # noqa: F401
-    except ImportError:
-        raise UsageError(f"{command} {_NEEDS_MATPLOTLIB}") from None
 
 
 def _analysed(path: Path, today: dt.date) -> tuple[Machine, Result]:

@@ -108,6 +108,10 @@ def bending_modes(
     )
 
 
+#: Why a reduced stiffness with a non-positive eigenvalue is refused (E004).
+NOT_HELD = "the reduced stiffness matrix is not positive definite: the mounts do not hold the frame"
+
+
 def coordinate_names(bending: int) -> tuple[str, ...]:
     """Names of the reduced model's coordinates: bending, bending 2 …, bounce, pitch."""
     return ("bending", *(f"bending {k}" for k in range(2, bending + 1)), "bounce", "pitch")
@@ -246,6 +250,8 @@ class MountedSet:
 
     modes: BendingModes
     mount_x: FloatArray
+    #: ψ at every mount position (:meth:`rows`), built once: K_r and every force need it.
+    mount_rows: FloatArray
     counts: FloatArray
     mount_stiffness: ComplexArray
     kr: ComplexArray
@@ -266,9 +272,7 @@ class MountedSet:
         try:
             p, vectors = reduced.natural_frequencies(self.kr_undamped, self.mr)
         except np.linalg.LinAlgError:
-            raise ModelError(
-                "the reduced stiffness matrix is not positive definite: the mounts do not hold the frame", key="mounts"
-            ) from None
+            raise ModelError(NOT_HELD, key="mounts") from None
         shares = modal.kinetic_energy_shares(vectors, self.mr)
         coordinates = coordinate_names(self.modes.count)
         names = tuple(coordinates[int(np.argmax(shares[:, j]))] for j in range(p.size))
@@ -305,11 +309,6 @@ class MountedSet:
     def deflection(self, amplitudes: ArrayLike, x: ArrayLike) -> ComplexArray:
         """Complex deflection at positions x (file coordinates); shape (..., len(x)). [m]"""
         return np.asarray(np.asarray(amplitudes) @ self.rows(x).T, dtype=complex)
-
-    @cached_property
-    def mount_rows(self) -> FloatArray:
-        """ψ at every mount position (:meth:`rows`), built once: every force needs it."""
-        return self.rows(self.mount_x)
 
     def mount_forces(self, amplitudes: ArrayLike) -> ComplexArray:
         """Dynamic force in ONE mount of each entry, C_i(1 + iη_i)·y(x_i); shape (..., mounts). [N]"""
@@ -370,6 +369,7 @@ def mounted_set(machine: Machine, elements: int = frame.DEFAULT_ELEMENTS, bendin
     return MountedSet(
         modes=modes,
         mount_x=x_mount,
+        mount_rows=psi,
         counts=counts,
         mount_stiffness=per_mount,
         # Frame damping E·J(1 + iη): every free–free mode's stiffness C_k becomes C_k(1 + iη).
@@ -429,9 +429,7 @@ def _three_dof_frequencies(ms: MountedSet) -> FloatArray:
     try:
         p, _ = reduced.natural_frequencies(ms.kr_undamped[np.ix_(first, first)], ms.mr[np.ix_(first, first)])
     except np.linalg.LinAlgError:
-        raise ModelError(
-            "the reduced stiffness matrix is not positive definite: the mounts do not hold the frame", key="mounts"
-        ) from None
+        raise ModelError(NOT_HELD, key="mounts") from None
     return p
 
 

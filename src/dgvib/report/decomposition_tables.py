@@ -21,7 +21,6 @@ if TYPE_CHECKING:
     from dgvib.analysis.decomposition import Decomposition
 
 PART_NAMES = {"A_phi": "bending", "A_y": "bounce", "A_alpha": "pitch"}
-PLOT_FORMATS = ("png", "svg", "pdf")
 
 #: Names of the fitted amplitudes (bending, bounce, pitch) in the JSON and CSV output.
 PARAMETERS = ("A_phi", "A_y", "A_alpha")
