@@ -233,3 +233,11 @@ def test_velocity_of_one_harmonic_is_omega_times_displacement() -> None:
     w = 2 * math.pi * both.rpm[:, None] / 60
     assert np.all(both.velocity >= w * both.displacement * (1 - 1e-12))
     assert np.all(both.velocity <= 2 * w * both.displacement * (1 + 1e-12))
+
+
+@pytest.mark.parametrize("value", ["abc", "5 kg", "-3"])
+def test_a_bad_speed_option_is_a_usage_error_not_the_files(value: str) -> None:
+    result = CliRunner().invoke(app, ["sweep", str(CONFIGS / "genset-9l-720.toml"), "--from", value])
+    assert result.exit_code == 2
+    assert result.stderr.startswith("dgvib: --from")
+    assert "genset-9l-720.toml" not in result.stderr

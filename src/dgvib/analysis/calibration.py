@@ -267,7 +267,8 @@ class _Model:
         """The calibrated document and its validated machine."""
         file = self.machine.source.file if self.machine.source else "<machine>"
         doc = scaled_document(self.document, self.machine, mount_factor, frame_factor)
-        return doc, _validated(doc, file)
+        # The machine's criteria, project settings included: scaling stiffnesses changes no criterion.
+        return doc, _validated(doc, file).model_copy(update={"criteria": self.machine.criteria})
 
     def __call__(self, q: np.ndarray) -> Evaluation:
         from dgvib.analysis.check import analyse

@@ -40,9 +40,6 @@ from dgvib.physics import response
 
 __all__ = ["OBJECTIVES", "Design", "Objective", "Space", "analyse_design", "design_space", "search"]
 
-#: Largest design space searched unless the caller raises it.
-MAX_CANDIDATES = 10**9
-
 
 def _entries_by_group(machine: Machine) -> dict[str, list[int]]:
     """``[[mounts]]`` indices of each group, in file order; an entry without a group is a group of its own."""

@@ -127,7 +127,7 @@ def emit(text: str, output: Path | None, force: bool) -> None:
     try:
         write_atomic(output, text, force=force)
     except InputError as exc:
-        fail(exc)
+        fail(f"{exc} [{exc.code}]")
 
 
 def main() -> None:

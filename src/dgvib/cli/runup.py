@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import datetime as dt
 import os
-import sys
 from collections.abc import Callable
 from enum import Enum
 from pathlib import Path
@@ -16,7 +15,16 @@ from typing import TYPE_CHECKING, Annotated, Optional
 
 import typer
 
-from dgvib.cli.common import TableFormat, UsageError, app, picture_format, require_matplotlib
+from dgvib.cli.common import (
+    TableFormat,
+    UsageError,
+    app,
+    emit,
+    fail,
+    picture_format,
+    require_matplotlib,
+    use_color,
+)
 
 if TYPE_CHECKING:
     from dgvib.analysis.result import Result
@@ -113,19 +121,21 @@ def sweep_command(
     from dgvib.errors import InputError
 
     name = os.fspath(machine)
+    try:  # the options first: a bad --from is the command line's fault, not the file's
+        low = _speed(start, "--from")
+        high = _speed(stop, "--to") if stop is not None else None
+    except UsageError as exc:
+        fail(str(exc))
     try:
         from dgvib.workflow import load_machine
 
         model = load_machine(machine)
-        low = _speed(start, "--from")
-        high = _speed(stop, "--to") if stop is not None else None
         from dgvib.analysis.runup import sweep
 
         try:
             result = sweep(model, low, high, points)
         except ValueError as exc:
-            typer.echo(f"dgvib: {exc}", err=True)
-            raise typer.Exit(2) from None
+            fail(f"{name}: {exc}")
     except InputError as exc:
         exc.file = exc.file or name
         typer.echo(f"dgvib: {exc} [{exc.code}]", err=True)
@@ -141,26 +151,15 @@ def sweep_command(
         import io
 
         buf = io.StringIO()
-        to_terminal = output is None and sys.stdout.isatty() and not os.environ.get("NO_COLOR")
-        report.render_text(result, buf, color=to_terminal)
+        report.render_text(result, buf, color=output is None and use_color())
         text = buf.getvalue()
-    if output is None:
-        sys.stdout.write(text)
-    else:
-        from dgvib.io.atomic import write_atomic
-
-        try:
-            write_atomic(output, text, force=force)
-        except InputError as exc:
-            typer.echo(f"dgvib: {exc} [{exc.code}]", err=True)
-            raise typer.Exit(2) from None
+    emit(text, output, force)
     resonant = any(result.in_band(p.rpm) for p in result.peaks)
     raise typer.Exit(1 if resonant and not exit_zero else 0)
 
 
 def _speed(text: str, option: str) -> float:
     """A speed option in rpm: ``720``, ``720,5``, ``"12 Hz"``."""
-    from dgvib.errors import InputError
     from dgvib.io.survey import decimal_comma
     from dgvib.io.units import KINDS, convert
 
@@ -168,9 +167,9 @@ def _speed(text: str, option: str) -> float:
     try:
         rpm = float(value) if isinstance(value, float) else convert(value, KINDS["speed"])
     except ValueError as exc:
-        raise InputError(f"{option}: {exc}", code="E003") from None
+        raise UsageError(f"{option}: {exc}") from None
     if not (0 <= rpm < float("inf")):
-        raise InputError(f"{option} must be a speed >= 0 rpm, got {text!r}", code="E003")
+        raise UsageError(f"{option} must be a speed >= 0 rpm, got {text!r}")
     return rpm
 
 

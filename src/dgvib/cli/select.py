@@ -18,6 +18,9 @@ import typer
 from dgvib.cli.common import TableFormat, app, emit, fail, in_ci, use_color
 from dgvib.workflow import read_machine
 
+#: Largest design space searched unless --max-candidates raises it.
+MAX_CANDIDATES = 10**9
+
 if TYPE_CHECKING:
     import numpy as np
 
@@ -83,7 +86,9 @@ def select(
     jobs: Annotated[
         Optional[int], typer.Option("--jobs", "-j", min=1, metavar="N", help="Processes [default: number of cores].")
     ] = None,
-    max_candidates: Annotated[int, typer.Option(metavar="N", help="Refuse design spaces larger than this.")] = 10**9,
+    max_candidates: Annotated[
+        int, typer.Option(metavar="N", help="Refuse design spaces larger than this.")
+    ] = MAX_CANDIDATES,
 ) -> None:
     """Choose mount types (and positions) from catalogues: every candidate design is checked.
 
