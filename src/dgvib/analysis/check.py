@@ -1,7 +1,9 @@
-"""Orchestration: a validated :class:`Machine` in, a :class:`Result` out.
+"""The design check: a validated :class:`Machine` in, a :class:`Result` out.
 
-Converts the file's units to SI once, calls the physics core, and packages the
-numbers. No I/O and no rendering here.
+Builds the mounted set (:mod:`dgvib.model.mounted`), judges its frequencies
+against every excitation, solves every harmonic load at the rated speed, the
+static equilibrium and the ISO 8528-9 evaluation, and packages the numbers.
+No I/O and no rendering here.
 """
 
 from __future__ import annotations

@@ -81,8 +81,8 @@ class ModesData:
     free frequencies √(C_k/M_k)/2π [Hz]; nodes: zero crossings of g_1 [m];
     shapes: (len(x), N + 2) coupled shapes y_j(x) = Σ g_k(x)·a_kj + a_yj +
     (x − x_c)·a_αj, each scaled to max|y| = 1 with its largest value positive;
-    amplitudes: (N + 2, N + 2), column j the coordinates (a_1 … a_N, a_y [m],
-    a_α [rad/m]) of shape j after that scaling; frequencies_hz and names of the
+    amplitudes: (N + 2, N + 2), column j the coordinates (a_1 … a_N, a_y [-],
+    a_α [1/m]) of shape j after that scaling; frequencies_hz and names of the
     coupled modes (names from :attr:`Result.modes`), share: each mode's share
     of kinetic energy in its named coordinate [-].
     """

@@ -5,9 +5,7 @@ position options). The frame's bending mode and its constants do not depend on
 the mounts, so they are computed once (with FE nodes at every candidate
 position); each candidate then costs a few sums, the 3-DOF frequencies, the
 forced response and the static equilibrium, evaluated over chunks of
-candidates as numpy arrays (:func:`evaluate`). :func:`evaluate_one` is the same
-computation for one design with the single-design functions (eigh, solve); a
-test holds the two to 1e-12. The best designs are finally re-analysed by
+candidates by :mod:`dgvib.analysis.selection_kernel`. The best designs are finally re-analysed by
 :func:`dgvib.analyse` on the filled-in machine file, so `dgvib check` on the
 written file reproduces the reported numbers exactly.
 """

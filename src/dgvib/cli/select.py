@@ -93,10 +93,11 @@ def select(
     """Choose mount types (and positions) from catalogues: every candidate design is checked.
 
     The candidates are all combinations, over the mount groups, of the allowed
-    catalogue types and position options. Each gets the 3-DOF frequencies and
-    margins of `dgvib check`, the static loads and deflections on the static
-    stiffnesses, and the mount forces at rotor speed (Σ|F| and the net |ΣF|); the feasible ones
-    (every check passes) are ranked by the objective.
+    catalogue types and position options. Each gets the paper's 3-DOF
+    frequencies and margins, the static loads and deflections on the static
+    stiffnesses, and the sum of mount forces Σ|F| at rotor speed; the feasible
+    ones are ranked by the objective, and the best are re-analysed exactly as
+    `dgvib check` analyses the written file (with the file's bending modes).
     """
     problem = _prepare(machine_file, catalogue, write, force, max_candidates)
     obj: Objective = objective.value  # type: ignore[assignment]

@@ -1,8 +1,9 @@
 """The machine description, format 1, as a validated model.
 
 One source of truth: this model validates TOML files and notebooks' input
-alike. Quantities are stored as floats in the unit the file documents (m, kg,
-N/m, rpm, mm/s, Hz); :mod:`dgvib.analysis.check` converts to SI at the physics edge.
+alike. Quantities are stored as floats in the unit the format documents: SI
+(m, kg, N/m, N·m², Hz), except shaft speeds in rpm and balance grades in mm/s,
+which :mod:`dgvib.model.mounted` converts where it builds the model.
 Unknown keys are errors, so a typo is never silently ignored.
 """
 
