@@ -74,3 +74,9 @@ def _rebuild(
     cls: type[InputError], message: str, file: str | None, key: str | None, line: int | None, code: str
 ) -> InputError:
     return cls(message, file=file, key=key, line=line, code=code)
+
+
+def internal_error(exc: BaseException, file: str | None = None) -> InputError:
+    """A bug in dgvib as the E900 error users see: one line, with the file it happened on."""
+    where = "with this file" if file is not None else "with the command line"
+    return InputError(f"internal error ({type(exc).__name__}: {exc}); please report it {where}", file=file, code="E900")

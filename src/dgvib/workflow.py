@@ -19,7 +19,6 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:
     from dgvib.analysis.outcome import Outcome
     from dgvib.analysis.result import Result
-    from dgvib.errors import InputError
     from dgvib.io.discover import Target
     from dgvib.io.machine import Machine
     from dgvib.io.settings import Settings
@@ -156,7 +155,7 @@ def evaluate(target: Target, options: Options = Options()) -> Outcome:
     Never raises for bad input: the problem becomes the outcome's error.
     """
     from dgvib.analysis.outcome import Outcome
-    from dgvib.errors import InputError
+    from dgvib.errors import InputError, internal_error
 
     name = display_name(target, options)
     if target.error is not None:
@@ -172,7 +171,7 @@ def evaluate(target: Target, options: Options = Options()) -> Outcome:
     except Exception as exc:  # a bug must still not show the user a traceback
         if os.environ.get("DGVIB_DEBUG"):
             raise
-        return Outcome(name, error=_internal_error(exc, name), sha256=sha)
+        return Outcome(name, error=internal_error(exc, name), sha256=sha)
 
 
 def _raw(target: Target, options: Options) -> bytes:
@@ -200,13 +199,6 @@ def _selected(result: Result, options: Options, project: Settings) -> Result:
     select = options.select if options.select is not None else project.select
     ignore = options.ignore if options.ignore is not None else project.ignore
     return result.selected(select, ignore) if select or ignore else result
-
-
-def _internal_error(exc: Exception, name: str) -> InputError:
-    from dgvib.errors import InputError
-
-    message = f"internal error ({type(exc).__name__}: {exc}); please report it with this file"
-    return InputError(message, file=name, code="E900")
 
 
 def check_file(path: str, options: Options = Options()) -> Outcome:

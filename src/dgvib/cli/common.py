@@ -140,5 +140,8 @@ def main() -> None:
     except Exception as exc:  # never a traceback for the user; DGVIB_DEBUG=1 shows it
         if os.environ.get("DGVIB_DEBUG"):
             raise
-        sys.stderr.write(f"dgvib: internal error ({type(exc).__name__}: {exc}); please report it\n")
+        from dgvib.errors import internal_error
+
+        bug = internal_error(exc)
+        sys.stderr.write(f"dgvib: {bug} [{bug.code}]\n")
         sys.exit(2)

@@ -280,10 +280,10 @@ def _run(machine: Path, out: Path, force: bool, work: Callable[[], bytes]) -> No
     except Exception as exc:  # a bug must still not show the user a traceback
         if os.environ.get("DGVIB_DEBUG"):
             raise
-        typer.echo(
-            f"dgvib: {name}: internal error ({type(exc).__name__}: {exc}); please report it with this file [E900]",
-            err=True,
-        )
+        from dgvib.errors import internal_error
+
+        bug = internal_error(exc, name)
+        typer.echo(f"dgvib: {bug} [{bug.code}]", err=True)
         raise typer.Exit(2) from None
     typer.echo(f"wrote {out}", err=True)
     raise typer.Exit(0)
