@@ -798,3 +798,17 @@ def test_frame_damping_enters_the_search_as_it_enters_check(tmp_path: Path) -> N
         assert one["mount_force_sum"] == pytest.approx(float(vec["mount_force_sum"][j]), rel=1e-9)
         d = selection.analyse_design(space, document, int(idx[j]))
         assert d.mount_force_sum == pytest.approx(one["mount_force_sum"], rel=1e-7)
+
+
+def test_an_ill_posed_candidate_is_left_out_not_fatal(tmp_path: Path) -> None:
+    """A position option that stands every mount at one x: that candidate is named and skipped."""
+    doc = tomllib.loads((ROOT / "configs" / "genset-9l-720-select.toml").read_text(encoding="utf-8"))
+    for m in doc["mounts"]:
+        m["group"] = "all"
+    n = len(doc["mounts"])
+    spread = [round(0.4 + 1.1 * i, 6) for i in range(n)]
+    doc["select"] = {"group": [{"name": "all", "types": ["ILY-10-NR", "ILY-16-NR"], "x_options": [[5.0] * n, spread]}]}
+    code, rep, stderr = select_json(write_doc(tmp_path / "ill.toml", doc))
+    assert code in (0, 1) and rep, stderr
+    assert "left out" in stderr and "nothing restrains pitch" in stderr
+    assert all(d["positions"]["all"] == spread for d in rep["designs"])

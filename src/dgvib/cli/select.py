@@ -142,24 +142,36 @@ def _search(problem: Problem, objective: Objective, top: int, jobs: int) -> Foun
     import time
 
     from dgvib.analysis import selection
-    from dgvib.errors import InputError
 
     started = time.perf_counter()
     scan = _run_search(problem.space, objective, top, jobs)
     seconds = time.perf_counter() - started
-    # The candidates are rebuilt from the document: it carries the project's criteria.
-    document = problem.loaded.checked_document()
-    try:
-        analysed = [selection.analyse_design(problem.space, document, int(i)) for i in _indices(scan)]
-        front = [selection.analyse_design(problem.space, document, int(i)) for i in scan.front[:50]]
-    except InputError as exc:
-        fail(f"{exc} [{exc.code}]")
+    analysed = _analysed(problem, _indices(scan))
+    front = _analysed(problem, scan.front[:50])
     if scan.feasible:  # designs that `dgvib check` passes first
         analysed.sort(key=lambda d: (not d.feasible, *selection.design_key(d, objective)))
     else:  # closest first: the smallest shortfall of any margin
         analysed.sort(key=lambda d: (-min(d.margin, d.static_margin), d.index))
     front.sort(key=lambda d: d.mount_force_sum)
     return Found(scan, seconds, tuple(analysed), tuple(front))
+
+
+def _analysed(problem: Problem, indices: Any) -> list[Design]:
+    """Each candidate re-analysed as `dgvib check` would; an ill-posed one is named on stderr and left out."""
+    from dgvib.analysis import selection
+    from dgvib.errors import InputError
+
+    # The candidates are rebuilt from the document: it carries the project's criteria.
+    document = problem.loaded.checked_document()
+    out = []
+    for i in indices:
+        try:
+            out.append(selection.analyse_design(problem.space, document, int(i)))
+        except InputError as exc:  # ModelError too: e.g. every mount at one x for this choice of positions
+            options = problem.space.options(int(i))
+            types, where = selection.assignment(problem.space, options), selection.positions(problem.space, options)
+            typer.echo(f"dgvib: candidate {types} at {where} left out: {exc.message} [{exc.code}]", err=True)
+    return out
 
 
 def _indices(scan: Scan) -> np.ndarray:
