@@ -51,17 +51,6 @@ class Loaded:
     document: dict[str, Any]
     settings: Settings
 
-    def checked_document(self) -> dict[str, Any]:
-        """The document with the project's criteria written in where the file is silent.
-
-        Validating it again gives ``machine``'s criteria: for analyses that
-        rebuild the machine from a modified document.
-        """
-        if not self.settings.criteria:
-            return self.document
-        own = self.document.get("criteria", {})
-        return {**self.document, "criteria": {**self.settings.criteria, **own}}
-
 
 def settings_for(path: str, options: Options = Options()) -> Settings:
     """The project settings that apply to ``path`` under ``options``."""
@@ -101,17 +90,16 @@ def load_machine(path: str | os.PathLike[str], options: Options = Options()) -> 
     return read_machine(path, options).machine
 
 
-def analyse_machine(
-    path: str | os.PathLike[str], options: Options = Options(), today: dt.date | None = None
-) -> tuple[Machine, Result]:
+def analyse_machine(path: str | os.PathLike[str], options: Options = Options()) -> tuple[Machine, Result]:
     """A machine file read and analysed as ``dgvib check`` reports it: criteria and select/ignore applied.
 
-    Raises InputError (ModelError for an ill-posed model).
+    Waivers are judged on ``options.today`` (default: today). Raises InputError
+    (ModelError for an ill-posed model).
     """
     from dgvib.analysis.check import analyse
 
     loaded = read_machine(path, options)
-    result = analyse(loaded.machine, today=today if today is not None else options.today)
+    result = analyse(loaded.machine, today=options.today)
     return loaded.machine, _selected(result, options, loaded.settings)
 
 

@@ -263,7 +263,9 @@ def analyse_design(space: Space, document: dict[str, Any], index: int) -> Design
     options = space.options(index)
     doc = filled_document(document, space, options)
     name = space.machine.source.file if space.machine.source else "<select>"
-    result = analyse(loads(tomli_w.dumps(doc), file=name))
+    # The machine's criteria (project settings included): the filled-in mounts change no criterion.
+    filled = loads(tomli_w.dumps(doc), file=name).model_copy(update={"criteria": space.machine.criteria})
+    result = analyse(filled)
     freq_margins = [c.normalised_margin for c in result.checks if c.kind != "static"]
     static_margins = [c.normalised_margin for c in result.checks if c.kind == "static"]
     costs = [group.choice(int(o))[0].cost for group, o in zip(space.groups, options)]

@@ -291,6 +291,6 @@ def _run(machine: Path, out: Path, force: bool, work: Callable[[], bytes]) -> No
 
 def _analysed(path: Path, today: dt.date) -> tuple[Machine, Result]:
     """The machine and its analysis as ``dgvib check`` reports them (project criteria, select/ignore)."""
-    from dgvib.workflow import analyse_machine
+    from dgvib.workflow import Options, analyse_machine
 
-    return analyse_machine(path, today=today)
+    return analyse_machine(path, Options(today=today))

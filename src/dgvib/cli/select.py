@@ -161,8 +161,7 @@ def _analysed(problem: Problem, indices: Any) -> list[Design]:
     from dgvib.analysis import selection
     from dgvib.errors import InputError
 
-    # The candidates are rebuilt from the document: it carries the project's criteria.
-    document = problem.loaded.checked_document()
+    document = problem.loaded.document
     out = []
     for i in indices:
         try:
