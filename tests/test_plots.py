@@ -571,3 +571,19 @@ def test_same_input_same_file(resonant: dgvib.Machine, resonant_result) -> None:
     """No dates in the files: drawing the same data again writes the same bytes."""
     d = pictures.interference_data(resonant, resonant_result)
     assert plots.to_bytes(plots.draw_interference(d), "svg") == plots.to_bytes(plots.draw_interference(d), "svg")
+
+
+def test_peak_markers_lie_on_the_drawn_curve() -> None:
+    """Every peak marker of the response picture sits on the plotted curve (read back from the figure)."""
+    machine = dgvib.load(RESONANT, isolated=True)
+    fig = plots.draw(pictures.picture(machine, "response"))
+    ax = fig.axes[0]
+    lines = [ln for ln in ax.get_lines() if ln.get_label() == "largest along the frame"]
+    assert len(lines) == 1
+    curve_x, curve_y = (np.asarray(v, dtype=float) for v in lines[0].get_data())
+    markers = [ln for ln in ax.get_lines() if ln.get_marker() == "o"]
+    assert markers
+    for m in markers:
+        (x,), (y,) = m.get_data()
+        assert float(x) in curve_x  # the peak's speed is one of the curve's points
+        assert float(np.interp(x, curve_x, curve_y)) == pytest.approx(float(y), rel=1e-12)

@@ -314,7 +314,8 @@ def run_sweep(machine: Machine, points: int = SWEEP_POINTS) -> Sweep:
     """
     from dgvib.analysis.runup import sweep
 
-    return sweep(machine, points=points)
+    # The peaks' speeds join the curve's, so each marker lies on the drawn curve.
+    return sweep(machine, points=points, with_peaks=True)
 
 
 def sweep_or_note(machine: Machine, points: int = SWEEP_POINTS) -> tuple[Sweep | None, str]:

@@ -189,8 +189,12 @@ def sweep(
     points: int = DEFAULT_POINTS,
     *,
     elements: int = frame.DEFAULT_ELEMENTS,
+    with_peaks: bool = False,
 ) -> Sweep:
     """Damped response of ``machine`` from ``start`` to ``stop`` rpm (default 1.25 × rated, or 5 % of rated past the operating band).
+
+    ``with_peaks`` adds the speed of every peak found to the evenly spaced
+    ``points``, so that a curve drawn through them passes through each peak.
 
     Raises
     ------
@@ -216,7 +220,7 @@ def sweep(
     # Overflow at absurd magnitudes shows up as a ModelError, not as numpy warnings.
     with np.errstate(all="ignore"):
         try:
-            return _sweep(machine, start, top, points, elements)
+            return _sweep(machine, start, top, points, elements, with_peaks)
         except np.linalg.LinAlgError:
             raise ModelError(
                 "the response cannot be solved in this speed range (values far outside engineering magnitudes)",
@@ -224,7 +228,7 @@ def sweep(
             ) from None
 
 
-def _sweep(machine: Machine, start: float, top: float, points: int, elements: int) -> Sweep:
+def _sweep(machine: Machine, start: float, top: float, points: int, elements: int, with_peaks: bool) -> Sweep:
     rated = machine.rotor.speed
     ms = mounted_set(machine, elements)
     locations = mounted.locations(machine)
@@ -232,7 +236,13 @@ def _sweep(machine: Machine, start: float, top: float, points: int, elements: in
     # The named locations first, then the frame's fine points for "largest along the frame".
     x = np.concatenate([[loc for _, loc in locations], mounted.frame_points(ms.modes.model.nodes)])
     point_names = [n for n, _ in locations] + [f"x = {v:.2f} m" for v in x[named:]]
+    natural = ms.coupled.p / (2.0 * np.pi)
+    mode_names = tuple(f"coupled {j + 1} ({name})" for j, name in enumerate(ms.coupled.names))
+    # The peaks do not depend on the table's speeds: they are searched on their own grid.
+    peaks = _peaks(ms, start, top, x, point_names, natural, mode_names)
     rpm = np.linspace(start, top, points)
+    if with_peaks:
+        rpm = np.union1d(rpm, [p.rpm for p in peaks])
     solved, largest, largest_x = _solve_in_blocks(ms, rpm, x, named)
     if not all(np.all(np.isfinite(v)) for v in (largest, solved.velocity, solved.mount_forces, solved.net_hull_force)):
         culprit = ms.harmonics[int(np.argmax(np.nan_to_num(solved.per_harmonic, nan=np.inf).max(axis=1)))]
@@ -241,8 +251,6 @@ def _sweep(machine: Machine, start: float, top: float, points: int, elements: in
             key=culprit.where,
             line=line_of(machine.source.lines, culprit.key) if machine.source else None,
         )
-    natural = ms.coupled.p / (2.0 * np.pi)
-    mode_names = tuple(f"coupled {j + 1} ({name})" for j, name in enumerate(ms.coupled.names))
     with np.errstate(invalid="ignore", divide="ignore"):
         transmissibility = np.where(solved.exciting_force > 0, solved.net_hull_force / solved.exciting_force, np.nan)
     source = machine.source
@@ -266,7 +274,7 @@ def _sweep(machine: Machine, start: float, top: float, points: int, elements: in
         mount_force_sum=solved.mount_force_sum,
         exciting_force=solved.exciting_force,
         transmissibility=transmissibility,
-        peaks=_peaks(ms, start, top, x, point_names, natural, mode_names),
+        peaks=peaks,
     )
 
 
