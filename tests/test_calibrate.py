@@ -154,8 +154,10 @@ def test_magnitudes_only_survey(tmp_path: Path) -> None:
     survey = write_survey(true, tmp_path / "mag.csv", phases=False)
     freqs = measured_frequencies(true)
     res = run(GENSET, "--survey", survey, "--frequencies", f"{freqs[0]:g},{freqs[2]:g}", "--format", "json")
-    assert res.exit_code == 0, res.output
     data = json.loads(res.stdout)
+    # The stiffer calibrated mounts no longer isolate the rotor: the calibration says so and exits 1.
+    assert res.exit_code == 1, res.output
+    assert data["failures"] and all(f.startswith(("I101", "I102")) for f in data["failures"])
     assert data["shape_after"]["compared"] == "magnitudes"
     assert data["dof"] == 2 + 27 - 2
     for key, value in (("mount_stiffness_factor", TRUE_C), ("bending_stiffness_factor", TRUE_EJ)):
@@ -248,3 +250,27 @@ def test_mount_without_stiffness_exits_2(tmp_path: Path) -> None:
     res = run(path, "--frequencies", "2.5,3.3,34")
     assert res.exit_code == 2, res.output
     assert "no stiffness" in res.stderr and "dgvib select" in res.stderr
+
+
+def test_a_factor_on_its_bound_fails_and_writes_nothing(tmp_path: Path) -> None:
+    """Measured frequencies 20× the model's: the mount factor would be 400, the bound is 10."""
+    target = tmp_path / "calibrated.toml"
+    full = dgvib.analyse(load(GENSET)).frequencies.full_fe
+    measured = ",".join(f"{20 * f:.6g}" for f in full[:2])
+    res = run(GENSET, "--frequencies", measured, "--write", target)
+    assert res.exit_code == 1, res.output
+    assert "ended on a bound" in res.stderr and "not written" in res.stderr
+    assert not target.exists()
+    forced = run(GENSET, "--frequencies", measured, "--write", target, "--force", "--format", "json")
+    assert forced.exit_code == 1 and target.exists()
+    assert json.loads(forced.stdout)["failures"]
+
+
+def test_a_calibration_that_breaks_a_check_fails(tmp_path: Path) -> None:
+    """A bending frequency of 13 Hz brings p within 20 % of the 12 Hz rotor: S101 passed before, fails after."""
+    full = dgvib.analyse(load(GENSET)).frequencies.full_fe
+    target = tmp_path / "calibrated.toml"
+    res = run(GENSET, "--frequencies", f"{full[0]:.6g},{full[1]:.6g},13", "--write", target)
+    assert res.exit_code == 1, res.output
+    assert "S101" in res.stderr and "passed before calibration and fails after" in res.stderr
+    assert not target.exists()

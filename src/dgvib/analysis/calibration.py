@@ -157,6 +157,27 @@ class Calibration:
     bounds: tuple[float, float] = BOUNDS
     frequencies_note: str = FREQUENCIES_NOTE
 
+    @property
+    def failures(self) -> tuple[str, ...]:
+        """Why the calibration is not to be trusted: a factor on its bound, or checks it breaks.
+
+        Empty when the fit stayed inside the bounds and every check that passed
+        on the original machine still passes on the calibrated one.
+        """
+        lo, hi = self.bounds
+        out = [
+            f"the {f.name} factor {f.value:.5g} ended on a bound ({lo:g} ... {hi:g}): the data or the model do not fit"
+            for f in (self.mount_factor, self.frame_factor)
+            if f.at_bound
+        ]
+        passed = {(c.code, c.name) for c in self.result_before.checks if c.status != "fail"}
+        out += [
+            f"{c.code} {c.name} passed before calibration and fails after it"
+            for c in self.result_after.checks
+            if c.status == "fail" and (c.code, c.name) in passed
+        ]
+        return tuple(out)
+
 
 def scaled_document(
     document: dict[str, Any], machine: Machine, mount_factor: float, frame_factor: float
@@ -459,4 +480,5 @@ def to_dict(cal: Calibration) -> dict[str, Any]:
         "converged": cal.converged,
         "evaluations": cal.evaluations,
         "notes": list(cal.notes),
+        "failures": list(cal.failures),
     }

@@ -35,7 +35,9 @@ DECOMPOSE_EPILOG = (
 )
 
 CALIBRATE_EPILOG = (
-    "Exit status: 0 calibrated, 2 bad input, a model that cannot be evaluated, or bad usage.\n\n"
+    "Exit status: 0 calibrated, 1 the calibration failed (a factor ended on its bound, or a check that passed "
+    "before fails after it; --write then writes nothing unless --force), 2 bad input, a model that cannot be "
+    "evaluated, or bad usage.\n\n"
     "Examples:\n\n"
     "  dgvib calibrate ship.toml --frequencies 4.1,4.2,31.5\n\n"
     "  dgvib calibrate ship.toml --survey survey.csv --frequencies 4.1,4.2 --write calibrated.toml\n\n"
@@ -223,21 +225,27 @@ def calibrate_command(
         if write is not None:
             refuse_to_clobber(write, force=force, option="--write")
         result = _calibrate(machine, survey, measured)
-        if write is not None:
+        # A factor on its bound, or checks the calibration breaks: the file is not written unless forced.
+        written = write is not None and (force or not result.failures)
+        if written:
             _write_calibrated(result, write, force)
     except UsageError as exc:
         fail(exc)
     except InputError as exc:
         _input_error(exc, survey_name)
-    if write is not None:
+    if written:
         typer.echo(f"wrote {write}", err=True)
+    elif write is not None:
+        typer.echo(f"dgvib: the calibration failed; {write} not written (--force writes it anyway)", err=True)
+    for failure in result.failures:
+        typer.echo(f"dgvib: calibration failed: {failure}", err=True)
     if format is CalibrateFormat.json:
-        sys.stdout.write(_calibration_json(result, write))
+        sys.stdout.write(_calibration_json(result, write if written else None))
     else:
         from dgvib.report.calibration_tables import render_text
 
         render_text(result, sys.stdout)
-    raise typer.Exit(0)
+    raise typer.Exit(1 if result.failures else 0)
 
 
 def _calibrate(machine: Path, survey: Path | None, measured: list[float]) -> Calibration:

@@ -21,6 +21,8 @@ def render_text(cal: Calibration, out: IO[str]) -> None:
     _shape(out, cal)
     for note in cal.notes:
         out.write(f"note: {note}\n")
+    for failure in cal.failures:
+        out.write(f"FAILED: {failure}\n")
 
 
 def _sigma(v: float) -> str:
