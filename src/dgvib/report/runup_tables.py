@@ -14,6 +14,7 @@ from collections.abc import Sequence
 from typing import IO, TYPE_CHECKING, Any
 
 from dgvib import __version__
+from dgvib.report.console import add_row
 
 if TYPE_CHECKING:
     from dgvib.analysis.runup import Sweep
@@ -138,14 +139,10 @@ def _console(file: IO[str], *, color: bool, width: int | None) -> Any:
 
 
 def _table(title: str, columns: Sequence[tuple[str, str]]) -> Any:
-    """A rich table with a rule under the heading and no outer border; ``columns`` are (name, justify)."""
-    from rich import box
-    from rich.table import Table
+    """A report table whose location, load and mode columns may wrap; numbers are never cut."""
+    from dgvib.report.console import table
 
-    table = Table(title=title, title_justify="left", box=box.SIMPLE_HEAD, pad_edge=False, show_edge=False)
-    for name, justify in columns:
-        table.add_column(name, justify=justify, no_wrap=True)  # type: ignore[arg-type]
-    return table
+    return table(title, columns, text=("at", "load", "mode", ""))
 
 
 def _heading(console: Any, s: Sweep) -> None:
@@ -173,7 +170,8 @@ def _speed_table(console: Any, s: Sweep) -> None:
     for i in range(s.rpm.size):
         t = float(s.transmissibility[i])
         in_band = s.in_band(float(s.rpm[i]))
-        table.add_row(
+        add_row(
+            table,
             f"{s.rpm[i]:.0f}" + (" *" if in_band else ""),
             f"{s.largest[i] * 1e6:.3g}",
             f"{s.largest_x[i]:.2f}",
@@ -198,7 +196,8 @@ def _peaks(console: Any, s: Sweep) -> None:
     table = _table("Peaks", [(name, "right" if name in numeric else "left") for name in columns])
     for p in s.peaks:
         warn = "[bold red]in operating band[/]" if s.in_band(p.rpm) else ""
-        table.add_row(
+        add_row(
+            table,
             f"{p.rpm:.0f}",
             f"{p.amplitude * 1e6:.3g}",
             escape(p.location),

@@ -213,21 +213,18 @@ def _heading(console: Any, rep: Report) -> None:
 
 def _designs(console: Any, rep: Report) -> None:
     """The best designs, or the closest candidates and what fails when none is feasible."""
-    from rich import box
-    from rich.table import Table
+    from dgvib.report.console import add_row
+    from dgvib.report.console import table as make_table
 
     if rep.feasible:
         title = f"Best {len(rep.designs)} designs (numbers of `dgvib check` on each; forces 0-peak)"
     else:
         title = f"No feasible design: the {len(rep.designs)} closest candidates and what fails"
-    table = Table(title=title, title_justify="left", box=box.SIMPLE_HEAD, pad_edge=False, show_edge=False)
-    for col in _DESIGN_COLUMNS:
-        # The mount types may wrap; every other column is kept on one line.
-        table.add_column(
-            col, justify="left" if col in ("mount types", "fails") else "right", no_wrap=col != "mount types"
-        )
+    # The mount types may wrap; every other column is kept whole.
+    columns = [(col, "left" if col in ("mount types", "fails") else "right") for col in _DESIGN_COLUMNS]
+    table = make_table(title, columns, text=("mount types",))
     for i, d in enumerate(rep.designs):
-        table.add_row(*_design_row(i + 1, d))
+        add_row(table, *_design_row(i + 1, d))
     console.print(table)
 
 

@@ -12,6 +12,7 @@ from typing import IO, Any
 from dgvib.analysis.outcome import Outcome, summary
 from dgvib.analysis.result import ROTOR, Check, IsoEvaluation, MountResult, Result, Static
 from dgvib.physics.criteria import DEFAULT_ISOLATION_RATIO, DEFAULT_SEPARATION
+from dgvib.report.console import add_row
 
 _STATUS_STYLE = {"pass": "bold green", "fail": "bold red", "error": "bold magenta"}
 _ISO_UNITS = {"displacement_mm": "mm", "velocity_mm_s": "mm/s", "acceleration_m_s2": "m/s²"}
@@ -124,7 +125,7 @@ def _natural_frequencies(console: Any, r: Result) -> None:
             cells += ["", "", "", ""]
         else:
             cells += [_pct(check.margin), f"±{check.required:.0%}", check.code, _status(check.status)]
-        table.add_row(*cells)
+        add_row(table, *cells)
     console.print(table)
     console.print("  coupled modes named by their largest share of kinetic energy")
 
@@ -178,7 +179,8 @@ def _further_excitations(console: Any, r: Result) -> None:
         ("status", "left"),
     )
     for c in others:
-        table.add_row(
+        add_row(
+            table,
             _escape(c.excitation),
             f"{c.excitation_hz:.2f}",
             c.frequency_name,
@@ -213,8 +215,13 @@ def _forced_response(console: Any, r: Result) -> None:
         ("dynamic force per mount, N 0-peak", "right"),
     )
     for mount, force in zip(r.mounts, resp.mount_forces):
-        table.add_row(
-            _escape(mount.name), f"{mount.x:.3f}", str(mount.count), f"{mount.stiffness / 1e6:.3g}", f"{force:.4g}"
+        add_row(
+            table,
+            _escape(mount.name),
+            f"{mount.x:.3f}",
+            str(mount.count),
+            f"{mount.stiffness / 1e6:.3g}",
+            f"{force:.4g}",
         )
     console.print(table)
 
@@ -236,7 +243,8 @@ def _harmonic_loads(console: Any, r: Result) -> None:
     )
     for h in r.harmonics:
         unit = "N·m" if h.kind == "moment" else "N"
-        table.add_row(
+        add_row(
+            table,
             _escape(h.name),
             h.kind,
             f"{h.frequency_hz:.2f}",
@@ -279,7 +287,8 @@ def _iso8528_points(console: Any, points: Sequence[dict[str, Any]]) -> None:
         ("engine", "left"),
     )
     for p in points:
-        table.add_row(
+        add_row(
+            table,
             _escape(str(p["name"])),
             f"{p['x']:.2f}",
             f"{p['displacement_mm']:.3g}",
@@ -299,7 +308,7 @@ def _static_equilibrium(console: Any, st: Static, mounts: Sequence[MountResult])
     )
     table = _table(None, ("mount", "left"), ("static load kN", "right"), ("deflection mm", "right"))
     for mount, load, defl in zip(mounts, st.loads, st.deflections):
-        table.add_row(_escape(mount.name), f"{load / 1e3:.3g}", f"{defl * 1e3:.2f}")
+        add_row(table, _escape(mount.name), f"{load / 1e3:.3g}", f"{defl * 1e3:.2f}")
     console.print(table)
 
 
@@ -356,14 +365,14 @@ def _reduction(console: Any, r: Result, separation: float) -> None:
         )
 
 
-def _table(title: str | None, *columns: tuple[str, str]) -> Any:
-    from rich import box
-    from rich.table import Table
+#: Columns of words that may wrap; every other column is a number, a code or a status.
+_TEXT_COLUMNS = ("frequency", "excitation", "closest", "mount", "load", "point")
 
-    table = Table(title=title, title_justify="left", box=box.SIMPLE_HEAD, pad_edge=False, show_edge=False)
-    for name, justify in columns:
-        table.add_column(name, justify=justify, no_wrap=True)  # type: ignore[arg-type]
-    return table
+
+def _table(title: str | None, *columns: tuple[str, str]) -> Any:
+    from dgvib.report.console import table
+
+    return table(title, columns, text=_TEXT_COLUMNS)
 
 
 def _um(metres: float) -> str:
