@@ -334,3 +334,12 @@ def test_output_is_never_half_written_when_interrupted(tmp_path: Path) -> None:
     assert all(name.startswith(".dgvib-") for name in leftovers)  # only a killed temp file may remain
     for name in leftovers:
         os.unlink(report.parent / name)
+
+
+def test_show_settings_reads_the_file_on_stdin_too() -> None:
+    """The file's own [criteria] are named as its own whether it is named or piped."""
+    text = PASSING.read_text(encoding="utf-8").replace("isolation_ratio = 2.5", "isolation_ratio = 3.0")
+    assert "isolation_ratio = 3.0" in text
+    code, out, _ = run("check", "-", "--stdin-filename", "ship.toml", "--show-settings", input=text.encode())
+    assert code == 0
+    assert "criteria.isolation_ratio = 3   (machine file)" in out

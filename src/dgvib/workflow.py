@@ -126,12 +126,17 @@ def describe_settings(target: Target, options: Options) -> list[str]:
     from dgvib.errors import InputError
     from dgvib.io import settings
     from dgvib.io.discover import STDIN
-    from dgvib.io.loader import load
+    from dgvib.io.loader import load, loads
 
     name = display_name(target, options)
     try:
         # The file's own criteria, before the project's are filled in, tell each value's origin.
-        machine = None if target.error or target.path == STDIN else load(target.path)
+        if target.error:
+            machine = None
+        elif target.path == STDIN:
+            machine = loads(options.stdin or b"", file=name)
+        else:
+            machine = load(target.path)
     except InputError:
         machine = None
     return settings.describe(name, settings_for(name, options), machine)
