@@ -343,3 +343,13 @@ def test_show_settings_reads_the_file_on_stdin_too() -> None:
     code, out, _ = run("check", "-", "--stdin-filename", "ship.toml", "--show-settings", input=text.encode())
     assert code == 0
     assert "criteria.isolation_ratio = 3   (machine file)" in out
+
+
+def test_json_lines_on_stdout_names_a_broken_file_on_stderr(tmp_path: Path) -> None:
+    broken = tmp_path / "broken.toml"
+    broken.write_text("this is = = not toml\n", encoding="utf-8")
+    code, out, err = run("check", str(broken), "--format", "json-lines")
+    assert code == 2
+    assert json.loads(out.splitlines()[0])["status"] == "error"
+    assert "broken.toml" in err and "[E002]" in err
+    assert len(err.strip().splitlines()) == 1  # once, as with --output

@@ -190,6 +190,8 @@ def _stream_json_lines(stream: Iterable[Outcome]) -> list[Outcome]:
         outcomes.append(o)
         sys.stdout.write(jsonlines.line(o))
         sys.stdout.flush()
+        if o.error is not None:  # one line on stderr for the log, as every other format gives
+            typer.echo(f"dgvib: {o.error} [{o.error.code}]", err=True)
     return outcomes
 
 
