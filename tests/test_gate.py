@@ -353,3 +353,28 @@ def test_json_lines_on_stdout_names_a_broken_file_on_stderr(tmp_path: Path) -> N
     assert json.loads(out.splitlines()[0])["status"] == "error"
     assert "broken.toml" in err and "[E002]" in err
     assert len(err.strip().splitlines()) == 1  # once, as with --output
+
+
+@pytest.mark.parametrize("selector", ["S9", "X", "S1O1", ""])
+def test_a_selector_that_matches_no_check_is_a_usage_error(selector: str) -> None:
+    """A typo in --select must not turn the gate green with 'all 0 checks pass'."""
+    for option in ("--select", "--ignore"):
+        code, out, err = run("check", str(FAILING), option, selector)
+        assert code == 2, (option, selector, out)
+        assert "selects nothing" in err or "matches no check code" in err
+
+
+@pytest.mark.parametrize("key", ["select", "ignore"])
+def test_a_settings_selector_that_matches_no_check_is_refused(tmp_path: Path, key: str) -> None:
+    machine = tmp_path / "ship.toml"
+    shutil.copy(FAILING, machine)
+    (tmp_path / "dgvib.toml").write_text(f'{key} = ["S9"]\n', encoding="utf-8")
+    code, out, err = run("check", str(machine), "--format", "json")
+    assert code == 2
+    assert "E005" in err and "S9" in err
+
+
+def test_a_known_prefix_still_selects() -> None:
+    code, out, _ = run("check", str(FAILING), "--select", "s1", "--format", "json")
+    assert code == 1
+    assert {c["code"] for c in records(out)[0]["checks"]} <= {"S101", "S102", "S103"}

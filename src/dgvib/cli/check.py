@@ -165,9 +165,17 @@ def _codes(values: list[str] | None) -> tuple[str, ...] | None:
     """``--select S1,I --select M`` -> ``("S1", "I", "M")``; None when not given."""
     if values is None:
         return None
+    from dgvib.io.settings import unknown_selector
+
     out: list[str] = []
     for v in values:
-        out.extend(p.strip().upper() for p in v.split(",") if p.strip())
+        parts = v.split(",")
+        if not any(p.strip() for p in parts):
+            fail(f"an empty check code selects nothing: {v!r}")
+        out.extend(p.strip().upper() for p in parts if p.strip())
+    problem = unknown_selector(out)
+    if problem is not None:
+        fail(problem)
     return tuple(out)
 
 

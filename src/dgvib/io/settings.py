@@ -9,8 +9,10 @@ every file; ``--isolated`` ignores them all. A machine file's own
 
 from __future__ import annotations
 
+import difflib
 import os
 import tomllib
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import Any
@@ -19,6 +21,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from dgvib.errors import InputError
 from dgvib.io.machine import Criteria, Machine
+from dgvib.physics.criteria import RULES_BY_CODE
 
 
 class _Table(BaseModel):
@@ -39,6 +42,24 @@ class SettingsFile(_Table):
     select: list[str] = Field(default_factory=list, description="Check code prefixes to run (all when empty)")
     ignore: list[str] = Field(default_factory=list, description="Check code prefixes to skip")
     exclude: list[str] = Field(default_factory=list, description="Globs skipped in directory searches")
+
+
+def unknown_selector(selectors: Sequence[str]) -> str | None:
+    """Why one of ``selectors`` (check codes or prefixes, as --select/--ignore take them) selects nothing, or None.
+
+    A selector that matches no check would turn a gate off without a word: an
+    empty one, or a typo such as ``S9``, is refused, with the closest code.
+    """
+    codes = sorted(RULES_BY_CODE)
+    prefixes = sorted({c[:k] for c in codes for k in range(1, len(c) + 1)})
+    for selector in selectors:
+        wanted = selector.strip().upper()
+        if wanted and any(code.startswith(wanted) for code in codes):
+            continue
+        hint = difflib.get_close_matches(wanted, prefixes, n=1, cutoff=0.5)
+        did_you_mean = f" (did you mean {hint[0]!r}?)" if hint else ""
+        return f"{selector!r} matches no check code{did_you_mean}; codes are {', '.join(codes)}"
+    return None
 
 
 @dataclass(frozen=True)
@@ -75,6 +96,10 @@ def read_settings(path: str) -> Settings:
         err = exc.errors(include_url=False)[0]
         key = prefix + ".".join(str(p) for p in err["loc"])
         raise InputError(f"{err['msg']}", file=path, key=key, code="E005") from None
+    for key in ("select", "ignore"):
+        problem = unknown_selector(getattr(parsed, key))
+        if problem is not None:
+            raise InputError(problem, file=path, key=prefix + key, code="E005")
     return Settings(
         source=path,
         criteria={k: v for k, v in parsed.criteria.model_dump().items() if v is not None},
