@@ -34,7 +34,7 @@ SETTINGS = settings(max_examples=50, deadline=None, suppress_health_check=[Healt
 L = 10.0
 #: The ISO 8528-9 quantities and the power of ω each is of the displacement.
 QUANTITIES = {"displacement_mm": (0, 1e3), "velocity_mm_s": (1, 1e3), "acceleration_m_s2": (2, 1.0)}
-STATUSES = {"acceptable", "assess", "fail", "no limit"}
+STATUSES = {"acceptable", "assess", "fail", "not given"}
 
 
 def config(name: str, excitations: list[dict[str, Any]] | None = None, bending_modes: int = 1) -> dict[str, Any]:
@@ -289,14 +289,14 @@ def test_rms_refuses_a_group_that_mixes_frequencies() -> None:
 
 
 def worst(statuses: list[str]) -> str:
-    order = ["no limit", "acceptable", "assess", "fail"]
+    order = ["not given", "acceptable", "assess", "fail"]
     return max(statuses, key=order.index)
 
 
 def verdict(value: float, value1: float | None, value2: float | None) -> str:
     """ISO 8528-9 reading of one value: inclusive limits value 1 and value 2."""
     if value1 is None and value2 is None:
-        return "no limit"
+        return "not given"
     if value1 is None:
         value1 = value2
     assert value1 is not None and value2 is not None

@@ -231,7 +231,7 @@ def test_evaluate_at_and_around_the_limits(value: float, verdict: str) -> None:
 
 
 def test_evaluate_no_limit_and_engine_single_limit() -> None:
-    assert evaluate(5.0, None, None) == "no limit"
+    assert evaluate(5.0, None, None) == "not given"
     # engine column has one limit (45 mm/s, docs/standards.md §1.1): pass it as both values
     assert evaluate(45.0, 45.0, 45.0) == "acceptable"
     assert evaluate(45.001, 45.0, 45.0) == "fail"

@@ -45,7 +45,7 @@ def test_no_power_no_evaluation() -> None:
 def test_no_row_is_said_not_guessed() -> None:
     iso = with_power("500").iso8528  # ≤ 720 r/min below 1000 kW: not in the reproduction
     assert iso is not None and iso.row is None and iso.note == "no ISO 8528-9 row"
-    assert all(v["generator"] == "no limit" for v in iso.values.values())
+    assert all(v["generator"] == "not given" for v in iso.values.values())
 
 
 def test_uncertain_row_is_flagged() -> None:

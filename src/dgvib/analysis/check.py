@@ -370,8 +370,8 @@ def _overall_vibration(machine: Machine, ms: mounted.MountedSet, solved: list[_S
 def _iso_verdicts(value: float, limit: iso8528.Limits | None) -> tuple[str, str]:
     """The generator verdict (value 1 / value 2) and the engine verdict of one value."""
     if limit is None:
-        return "no limit", "no limit"
-    engine = iso8528.evaluate(value, limit.engine, limit.engine) if limit.engine is not None else "no limit"
+        return "not given", "not given"
+    engine = iso8528.evaluate(value, limit.engine, limit.engine) if limit.engine is not None else "not given"
     return iso8528.evaluate(value, limit.value1, limit.value2), engine
 
 
@@ -401,7 +401,7 @@ def _iso_point(
     return point
 
 
-_SEVERITY = ("no limit", "acceptable", "assess", "fail")
+_SEVERITY = ("not given", "acceptable", "assess", "fail")
 
 
 def _worst(statuses: list[str]) -> str:

@@ -50,7 +50,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-Verdict = Literal["acceptable", "assess", "fail", "no limit"]
+Verdict = Literal["acceptable", "assess", "fail", "not given"]
 
 #: What a report says where the table has no row for a speed and power.
 NO_ROW = "no ISO 8528-9 row"
@@ -292,7 +292,7 @@ def evaluate(value: float, value1: float | None, value2: float | None) -> Verdic
 
     Limits are inclusive maxima: ``value <= value1`` is "acceptable",
     ``value1 < value <= value2`` is "assess", ``value > value2`` is "fail". Both limits
-    ``None`` (a "–" cell) give "no limit". For the engine column, which has a single
+    ``None`` (a "–" cell) give "not given". For the engine column, which has a single
     limit, pass it as both ``value1`` and ``value2``.
 
     Parameters
@@ -312,7 +312,7 @@ def evaluate(value: float, value1: float | None, value2: float | None) -> Verdic
     if not math.isfinite(v) or v < 0.0:
         raise ValueError(f"value must be a non-negative finite number, got {v!r}")
     if value1 is None and value2 is None:
-        return "no limit"
+        return "not given"
     if value1 is None or value2 is None:
         raise ValueError("value 1 and value 2 must both be given or both be None")
     if value1 > value2:
