@@ -15,6 +15,7 @@ import tomllib
 from pathlib import Path
 
 import pytest
+import tomli_w
 from pydantic import ValidationError
 
 import dgvib
@@ -730,3 +731,28 @@ def test_table_lines_agree_with_key_lines(name):
     full = key_lines(text)
     assert tables and all(full.get(k) == v for k, v in tables.items())
     assert ("mounts",) in tables and ("mounts", 0) in tables and ("frame",) in tables
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "after", "key"),
+    [
+        ('name = "right"', 'name = "left"', "", "mounts[1].name"),
+        ('name = "line"', 'name = "second order"', "", "excitations[1].name"),
+        ('name = "line"', 'name = "rotor 1×"', "", "excitations[1].name"),
+    ],
+)
+def test_names_are_unique(old: str, new: str, after: str, key: str) -> None:
+    """Two mounts or two excitations of one name would collapse in reports and waivers."""
+    text = edit(BEAM, old, new, after)
+    err = load_error(text)
+    assert err.code == "E003" and err.key == key
+    # The line of the second entry of that name (the first is named in the message).
+    assert err.line == [i + 1 for i, line in enumerate(text.splitlines()) if new in line][-1]
+    assert "already the name of" in err.message or "rotor unbalance" in err.message
+
+
+def test_lumped_mass_names_are_unique() -> None:
+    doc = tomllib.loads(BEAM)
+    doc["frame"]["masses"] = [{"name": "rotor", "x": 1.0, "mass": 100.0}, {"name": "rotor", "x": 2.0, "mass": 50.0}]
+    err = load_error(tomli_w.dumps(doc))
+    assert err.key == "frame.masses[1].name" and "frame.masses[0]" in err.message

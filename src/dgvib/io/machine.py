@@ -383,6 +383,7 @@ class Machine(_Table):
     @model_validator(mode="after")
     def _on_frame(self) -> Machine:
         self._check_positions()
+        self._check_unique_names()
         self._check_waiver_excitations()
         self._check_select_groups()
         xs = [m.x for m in self.mounts]
@@ -413,6 +414,25 @@ class Machine(_Table):
         ]
         for key, x in placed:
             self._require_on_frame(key, x)
+
+    def _check_unique_names(self) -> None:
+        """Mounts, lumped masses and excitations are named once each: reports and waivers refer to them by name."""
+        tables: list[tuple[str, list[str], set[str]]] = [
+            ("mounts", [m.name for m in self.mounts], set()),
+            ("frame.masses", [m.name for m in self.frame.masses], set()),
+            ("excitations", [e.name for e in self.excitations], {ROTOR}),
+        ]
+        for table, names, reserved in tables:
+            first: dict[str, int] = {}
+            for i, name in enumerate(names):
+                key: tuple[str | int, ...] = (*table.split("."), i, "name")
+                if name in reserved:
+                    raise KeyedError(key, f"{name!r} is the name dgvib gives the rotor unbalance; choose another")
+                if name in first:
+                    raise KeyedError(
+                        key, f"{name!r} is already the name of {table}[{first[name]}]; names must be unique"
+                    )
+                first[name] = i
 
     def _check_waiver_excitations(self) -> None:
         names = {e.name for e in self.excitations} | {ROTOR}
