@@ -31,7 +31,7 @@ from dgvib.standards.iso8528 import (
 )
 
 #: The page that documents the table, in this repository (not an outside copy).
-STANDARDS = Path(__file__).resolve().parent.parent / "docs" / "standards.md"
+STANDARDS = Path(__file__).resolve().parent.parent / "docs/standards.md"
 
 #: Column headings of the table in docs/standards.md §1.1, in order.
 HEADER = (
