@@ -18,6 +18,35 @@ CheckStatus = Literal["pass", "fail", "waived"]
 FORMAT_VERSION = 1
 
 
+#: Keys of a result record, in order (an error record has them too, as null).
+RECORD_KEYS = (
+    "file",
+    "machine",
+    "status",
+    "error",
+    "excitation_hz",
+    "excitations",
+    "criteria",
+    "mass",
+    "centre_of_mass",
+    "frequencies_hz",
+    "modal",
+    "bending_modes",
+    "modes",
+    "reduction_error",
+    "paper_reduction_error",
+    "response",
+    "harmonics",
+    "static",
+    "iso8528",
+    "mounts",
+    "checks",
+    "risk",
+    "unbalance_basis",
+    "provenance",
+)
+
+
 @dataclass(frozen=True, kw_only=True)
 class Frequencies:
     """Natural frequencies. [Hz]
@@ -231,33 +260,7 @@ class Result:
         d = _plain(self)
         d["frequencies_hz"] = d.pop("frequencies")
         d["error"] = None
-        order = [
-            "file",
-            "machine",
-            "status",
-            "error",
-            "excitation_hz",
-            "excitations",
-            "criteria",
-            "mass",
-            "centre_of_mass",
-            "frequencies_hz",
-            "modal",
-            "bending_modes",
-            "modes",
-            "reduction_error",
-            "paper_reduction_error",
-            "response",
-            "harmonics",
-            "static",
-            "iso8528",
-            "mounts",
-            "checks",
-            "risk",
-            "unbalance_basis",
-            "provenance",
-        ]
-        return {k: d[k] for k in order}
+        return {k: d[k] for k in RECORD_KEYS}
 
 
 _SCALARS = (int, float, str, bool, type(None))

@@ -11,29 +11,7 @@ from typing import Any
 
 from dgvib import __version__
 from dgvib.analysis.outcome import Outcome, summary
-
-#: Fields of a result record, also present (as null) for files that could not be evaluated.
-RESULT_KEYS = (
-    "file",
-    "machine",
-    "status",
-    "error",
-    "excitation_hz",
-    "mass",
-    "centre_of_mass",
-    "frequencies_hz",
-    "modal",
-    "modes",
-    "reduction_error",
-    "response",
-    "static",
-    "iso8528",
-    "mounts",
-    "checks",
-    "risk",
-    "unbalance_basis",
-    "provenance",
-)
+from dgvib.analysis.result import RECORD_KEYS
 
 
 def record(outcome: Outcome) -> dict[str, Any]:
@@ -43,7 +21,7 @@ def record(outcome: Outcome) -> dict[str, Any]:
         found["file"] = outcome.file  # as the user named it (stdin: --stdin-filename)
         return found
     assert outcome.error is not None
-    rec: dict[str, Any] = dict.fromkeys(RESULT_KEYS)
+    rec: dict[str, Any] = dict.fromkeys(RECORD_KEYS)
     rec.update(file=outcome.file, status="error", error=outcome.error.to_dict())
     rec["provenance"] = {"dgvib": __version__, "format": None, "sha256": outcome.sha256}
     return rec
