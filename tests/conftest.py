@@ -200,3 +200,47 @@ def _not_in_ci(monkeypatch: pytest.MonkeyPatch) -> None:
     """
     for var in ("CI", "GITHUB_ACTIONS", "GITLAB_CI", "NO_COLOR", "FORCE_COLOR"):
         monkeypatch.delenv(var, raising=False)
+
+
+def full_fe_harmonic(
+    machine: dgvib.Machine,
+    points: Sequence[float],
+    omega: float,
+    kind: str,
+    x: float,
+    amplitude: float,
+    elements: int = 192,
+) -> tuple[Any, np.ndarray]:
+    """Independent reference: the full FE beam on complex springs under one harmonic load.
+
+    (K(1 + iη_frame) + K_s − ω²M)·u = F·N(x)ᵀ (or M0·N'(x)ᵀ for kind "moment"), dense,
+    on a finer mesh than dgvib's, in the basis [R, Z] of the rigid modes and a QR
+    complement (RᵀK = 0 exactly there), independent of dgvib's flexibility solves.
+    Returns the FE model and the complex DOF vector u. [m, rad]
+    """
+    from dgvib.physics import frame as fe
+
+    fr = machine.frame
+    fm = fe.frame_model(
+        fr.stations,
+        fr.mass_per_length,
+        fr.bending_stiffness,
+        mass_x=[m.x for m in fr.masses],
+        mass=[m.mass for m in fr.masses],
+        inertia=[m.inertia for m in fr.masses],
+        points=[*points, x],
+        elements=elements,
+    )
+    k, m = fm.dense()
+    r = fm.rigid
+    z = np.linalg.qr(m @ r, mode="complete")[0][:, 2:]
+    t = np.hstack([r, z])
+    kt = np.zeros((t.shape[1], t.shape[1]), dtype=complex)
+    kt[2:, 2:] = (z.T @ k @ z) * (1.0 + 1j * fr.loss_factor)
+    mt = t.T @ m @ t
+    xm = np.array([mo.x for mo in machine.mounts])
+    c = np.array([float(mo.stiffness or 0.0) * mo.count * (1 + 1j * mo.loss_factor) for mo in machine.mounts])
+    at_mounts = fm.rows(xm).toarray() @ t
+    kt += at_mounts.T @ (c[:, None] * at_mounts)
+    row = fm.rows([x], derivative=kind == "moment").toarray()[0] @ t
+    return fm, t @ np.linalg.solve(kt - omega**2 * mt, amplitude * row)

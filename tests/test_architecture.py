@@ -28,7 +28,17 @@ def test_physics_imports_only_numpy(module: str) -> None:
             imported.update(a.name.split(".")[0] for a in node.names)
         elif isinstance(node, ast.ImportFrom) and node.module:
             imported.add(node.module if node.module.startswith("dgvib") else node.module.split(".")[0])
-    allowed = {"__future__", "numpy", "dataclasses", "typing", "math", "bisect", "dgvib.physics"}
+    allowed = {
+        "__future__",
+        "numpy",
+        "scipy",
+        "dataclasses",
+        "typing",
+        "math",
+        "functools",
+        "collections",
+        "dgvib.physics",
+    }
     assert imported <= allowed | {m for m in imported if m.startswith("dgvib.physics")}, imported
     for name in ("open", "print", "input"):
         calls = [n for n in ast.walk(tree) if isinstance(n, ast.Call) and getattr(n.func, "id", None) == name]

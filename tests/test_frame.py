@@ -92,28 +92,22 @@ def test_rigid_modes_carry_no_strain_energy():
         inertia=[800.0],
         points=[0.5, 6.5],
     )
+    k, m = fm.dense()
     # K R = 0 exactly in exact arithmetic; relative to |K|·|R| round-off only.
-    scale = np.linalg.norm(fm.stiffness) * np.linalg.norm(fm.rigid, axis=0)
-    assert np.all(np.linalg.norm(fm.stiffness @ fm.rigid, axis=0) <= 1e-13 * scale)
-    # Rᵀ M Z = 0: the complement is mass-orthogonal to the rigid modes.
-    rmz = fm.rigid.T @ fm.mass @ fm.complement
-    assert np.max(np.abs(rmz)) <= 1e-12 * np.linalg.norm(fm.mass)
+    scale = np.linalg.norm(k) * np.linalg.norm(fm.rigid, axis=0)
+    assert np.all(np.linalg.norm(k @ fm.rigid, axis=0) <= 1e-13 * scale)
+    # The free modes are M-orthogonal to the rigid modes (eq. 12) to round-off.
+    _, shapes = frame.free_modes(fm, 3)
+    rmz = fm.rigid.T @ m @ shapes
+    assert np.max(np.abs(rmz)) <= 1e-12 * np.linalg.norm(m)
     # Total mass and centre of mass from the consistent mass matrix equal the integrals.
     lengths = np.diff(stations)
     mus = np.array([3000.0, 6000.0, 4000.0])
     total = float(np.sum(mus * lengths) + 5000.0)
     centre = float((np.sum(mus * lengths * (np.array(stations[:-1]) + lengths / 2)) + 5000.0 * 2.0) / total)
     one = fm.rigid[:, 0]
-    assert_allclose(one @ fm.mass @ one, total, rtol=1e-13)
-    assert_allclose(fm.centre_of_mass, centre, rtol=1e-13)
-
-
-def test_mesh_has_nodes_at_all_points():
-    nodes = frame.mesh_nodes([0.0, 3.3, 10.0], [1.234, 9.9, 3.3 + 1e-13], elements=48)
-    for x in (0.0, 1.234, 3.3, 9.9, 10.0):
-        assert np.min(np.abs(nodes - x)) <= 1e-12
-    # A point within round-off of a station must not create a sliver element.
-    assert np.min(np.diff(nodes)) > 1e-3
+    assert_allclose(one @ m @ one, total, rtol=1e-13)
+    assert_allclose([fm.properties.mass, fm.centre_of_mass], [total, centre], rtol=1e-13)
 
 
 # --- mesh convergence: default mesh vs a 4× finer mesh -------------------------------

@@ -2,8 +2,8 @@
 orthogonality, Ritz and Rayleigh bounds (docs/model.md §2, §3.5–§3.6, §6, §7).
 
 Random machines: 1–4 sections with random m(x) and EJ(x), 0–3 lumped masses with pitch
-inertia, 2–5 mount stations. Positions lie on a grid of L/40 so that no two breakpoints
-are closer than an element (a sliver element is a different, ill-conditioned problem).
+inertia, 2–5 mount stations, on a grid of L/40 (tests/test_redescription.py adds
+stations anywhere).
 """
 
 from __future__ import annotations
@@ -164,7 +164,8 @@ def rayleigh_quotient(fm: frame.FrameModel, x0: float, length: float) -> float:
     g = assumed_mode(fm.nodes, x0, length)
     # Project out rigid motion for the real m(x) (docs/model.md §2): R about the centre of
     # mass is M-orthogonal (m3 = 0), so g <- g − Σ r (rᵀMg)/(rᵀMr) gives m1 = m2 = 0.
-    r, m, k = fm.rigid, fm.mass, fm.stiffness
+    r = fm.rigid
+    k, m = fm.dense()
     g = g - r @ ((r.T @ m @ g) / np.einsum("ij,ik,kj->j", r, m, r))
     assert np.all(np.abs(r.T @ m @ g) <= 1e-10 * np.sqrt(np.diag(r.T @ m @ r) * (g @ m @ g)))
     return float((g @ k @ g) / (g @ m @ g))

@@ -23,10 +23,10 @@ from scipy.optimize import brentq
 from typer.testing import CliRunner
 
 import dgvib
-from conftest import BETA2, CONFIGS, load_dict, uniform_mode, uniform_mode_slope
+from conftest import BETA2, CONFIGS, full_fe_harmonic, load_dict, uniform_mode, uniform_mode_slope
 from dgvib.cli import app
 from dgvib.model import mounted
-from dgvib.physics import frame, modal, reduced
+from dgvib.physics import modal, reduced
 
 TWO_PI = 2 * np.pi
 SETTINGS = settings(max_examples=50, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -297,35 +297,12 @@ def test_uniform_free_free_modes_closed_form(uniform_config):
 def full_fe_deflection(
     machine: dgvib.Machine, ms: mounted.MountedSet, harmonic: mounted.Harmonic, rpm: float, elements: int = 192
 ) -> tuple[np.ndarray, complex]:
-    """Deflection at the mounts and net hull force of the full FE beam on complex springs.
-
-    (K(1 + iη_frame) + K_s − ω²M)·u = F·N(x_f)ᵀ (or M0·N'(x)ᵀ for a couple), on its own
-    finer mesh, in the basis [R, Z] of frame.mounted_modes (docs/model.md §6.2), where
-    RᵀK = 0 exactly.
-    """
-    fr = machine.frame
-    fm = frame.frame_model(
-        fr.stations,
-        fr.mass_per_length,
-        fr.bending_stiffness,
-        mass_x=[m.x for m in fr.masses],
-        mass=[m.mass for m in fr.masses],
-        inertia=[m.inertia for m in fr.masses],
-        points=[*ms.mount_x, harmonic.x],
-        elements=elements,
-    )
-    t = np.hstack([fm.rigid, fm.complement])
-    at_mounts = fm.rows(ms.mount_x) @ t
-    c = ms.mount_stiffness * ms.counts  # C_i(1 + iη_i) × count
-    dyn = at_mounts.T @ (c[:, None] * at_mounts)
-    dyn[2:, 2:] += fm.stiffness_z * (1.0 + 1j * fr.loss_factor)
+    """Deflection at the mounts and net hull force of the full FE beam on complex springs (conftest)."""
     omega = TWO_PI * float(harmonic.frequency_at(rpm))
-    mass = np.zeros(dyn.shape)
-    mass[:2, :2] = fm.rigid.T @ fm.mass @ fm.rigid
-    mass[2:, 2:] = fm.mass_z
     amplitude = float(harmonic.load_at(rpm, ms.rated_rpm))
-    row = fm.rows([harmonic.x], derivative=harmonic.kind == "moment")[0] @ t
-    y = at_mounts @ np.linalg.solve(dyn - omega**2 * mass, amplitude * row)
+    fm, u = full_fe_harmonic(machine, list(ms.mount_x), omega, harmonic.kind, harmonic.x, amplitude, elements)
+    y = fm.interpolate(u, ms.mount_x)
+    c = ms.mount_stiffness * ms.counts  # C_i(1 + iη_i) × count
     return y, complex(np.sum(c * y))
 
 

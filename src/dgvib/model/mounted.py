@@ -57,7 +57,7 @@ class BendingModes:
 
     def at(self, x: ArrayLike, derivative: bool = False) -> FloatArray:
         """g_k (or g_k') at positions x, file coordinates; shape (len(x), N). [-] or [1/m]"""
-        return self.model.rows(np.atleast_1d(np.asarray(x, dtype=float)), derivative) @ self.g
+        return self.model.interpolate(self.g, np.atleast_1d(np.asarray(x, dtype=float)), derivative)
 
 
 def bending_modes(
@@ -70,7 +70,7 @@ def bending_modes(
     Raises
     ------
     ModelError
-        When the frame's stiffness is numerically singular.
+        When the frame's modes are beyond floating point.
     """
     fr = machine.frame
     fm = frame.frame_model(
@@ -87,24 +87,26 @@ def bending_modes(
         lam, shapes = frame.free_modes(fm, count)
     except np.linalg.LinAlgError:
         raise ModelError(
-            "the frame's finite-element stiffness is numerically singular (extreme ratios of section stiffness?)",
-            key="frame.bending_stiffness",
+            "the frame's bending modes cannot be solved in floating point (a mass or stiffness far outside"
+            " engineering magnitudes)",
+            key="frame",
         ) from None
     g = np.column_stack([frame.normalise_shape(shapes[:, k]) for k in range(count)])
-    mass, r = fm.mass, fm.rigid
+    mass_g = fm.mass @ g
     # Modal constants as FE quadratic forms (docs/model.md §6.1). C = p_c²·M uses
     # the accurately solved eigenvalue instead of re-forming gᵀKg, which loses
-    # digits to the huge element stiffnesses.
-    big_m = np.einsum("ik,ij,jk->k", g, mass, g)
+    # digits to the huge element stiffnesses. m and J are the exact integrals.
+    big_m = np.einsum("ik,ik->k", g, mass_g)
+    m1m2 = fm.rigid.T @ mass_g
     return BendingModes(
         model=fm,
         g=g,
         M=big_m,
         C=lam * big_m,
-        m=float(r[:, 0] @ mass @ r[:, 0]),
-        J=float(r[:, 1] @ mass @ r[:, 1]),
-        m1=r[:, 0] @ mass @ g,
-        m2=r[:, 1] @ mass @ g,
+        m=fm.properties.mass,
+        J=fm.properties.inertia,
+        m1=m1m2[0],
+        m2=m1m2[1],
     )
 
 
@@ -529,7 +531,7 @@ class BendingMode:
 
     def at(self, x: np.ndarray | list[float]) -> np.ndarray:
         """g at positions x (file coordinates). [-]"""
-        return self.model.rows(x) @ self.g
+        return self.model.interpolate(self.g, x)
 
 
 def bending_mode(

@@ -2,36 +2,58 @@
 
 The frame (engine + generator + common base frame) is an Euler–Bernoulli beam
 of piecewise-constant mass per length and bending stiffness, with lumped masses
-and pitch inertias at nodes (docs/model.md §1, §6.1). Hermite cubic elements with a
+and pitch inertias (docs/model.md §1, §6.1). Hermite cubic elements with a
 consistent mass matrix; two degrees of freedom per node, ordered
 ``(w_0, θ_0, w_1, θ_1, ...)``: deflection [m] and slope [rad].
 
-The free–free stiffness matrix is singular (bounce and pitch). Every eigen
-solve here works in the basis ``T = [R, Z]`` of the rigid modes ``R`` and an
-M-orthogonal complement ``Z``: ``Rᵀ K R`` and ``Rᵀ K Z`` vanish exactly and
-are set to zero rather than computed, so the soft mount springs are never
-swamped by round-off from the ~1e15 N/m element stiffnesses, and the lowest
-frequencies come from the *largest* eigenvalues of the inverse problem.
+The description is taken exactly: every station is a node, so every element
+lies inside one section and takes its m and E·J unchanged; lumped masses,
+mounts and loads act through the shape functions at their exact positions.
+Mass, centre of mass and pitch inertia are closed-form integrals of the
+description (:func:`mass_properties`), independent of the mesh.
+
+No solve factorises the assembled stiffness: with stations a few millimetres
+apart, or ten thousand of them, its condition number (~(L/h)³·n) swamps the
+soft mounts and even the bending frequencies (Cholesky of K is off by 3e-2 at
+10,000 elements). Every solve is a flexibility solve instead
+(:func:`static_deflection`): the bending moment of the nodal loads, integrated
+twice element by element, which is the Hermite model's exact nodal solution,
+costs O(n) and carries only the round-off of the loads. Eigenpairs come from
+ARPACK in shift-invert mode about zero with that solve as the operator: the
+free–free modes on the mass-orthogonal complement of the rigid modes, the
+mounted ones through the mount forces (a small bordered system).
 
 References
 ----------
 .. [1] The dgvib model notes, docs/model.md §6.1–§6.2 (paper eq. 1, 5, 8, 12).
+.. [2] R. B. Lehoucq, D. C. Sorensen, C. Yang, *ARPACK Users' Guide*, SIAM 1998,
+   §4.1 (shift-invert mode of the generalised symmetric problem).
 """
 
 from __future__ import annotations
 
-import bisect
+from collections.abc import Callable
 from dataclasses import dataclass
+from functools import cached_property
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+if TYPE_CHECKING:
+    from scipy import sparse
+
 FloatArray = NDArray[np.float64]
 
-#: Default number of elements along the frame. Hermite elements converge as
-#: h⁴; with 48 elements the reported frequencies agree with a 4× finer mesh to
-#: better than 1e-6 (tests/test_frame.py), and finer meshes only add round-off.
-DEFAULT_ELEMENTS = 48
+#: Default number of elements along the frame (stations add more). Hermite
+#: elements converge as h⁴: at 96 elements the first four bending frequencies of
+#: a uniform beam are within 4e-7 of the closed form (tests/test_frame.py).
+DEFAULT_ELEMENTS = 96
+
+#: Points (mounts, masses, loads) within this fraction of the frame length of a
+#: station or of each other are not made nodes of their own: they are the same
+#: place up to round-off, and still act at their exact positions.
+COINCIDENT = 1e-9
 
 
 def element_stiffness(bending_stiffness: ArrayLike, length: ArrayLike) -> FloatArray:
@@ -96,29 +118,21 @@ def element_mass(mass_per_length: ArrayLike, length: ArrayLike) -> FloatArray:
     return m * (mu * h / 420.0)[:, None, None]
 
 
-#: Breakpoints closer than this fraction of the target element length are one
-#: node: a sliver element (EJ/h³ with tiny h) would make K numerically singular.
-#: A mount or mass that falls inside an element is applied through the Hermite
-#: shape functions at its exact position instead.
-SLIVER = 0.1
-
-
 def mesh_nodes(stations: ArrayLike, points: ArrayLike = (), elements: int = DEFAULT_ELEMENTS) -> FloatArray:
-    """Node positions: every station and point, with intervals subdivided.
+    """Node positions: every station and point, with long intervals subdivided.
 
-    Each interval between consecutive breakpoints gets ``round(elements · len/L)``
-    equal elements (at least one), so the mesh is close to uniform with about
-    ``elements`` elements in all, none longer than 1.5 L/elements. Breakpoints closer than ``SLIVER · L/elements``
-    to the previous one are dropped (the frame's ends are always kept).
+    Each interval between consecutive breakpoints gets ``ceil(elements · len/L)``
+    equal elements, so no element is longer than L/elements. Every station is
+    kept; a point within ``COINCIDENT · L`` of a kept breakpoint is not added.
 
     Parameters
     ----------
     stations : array_like
         Section boundaries, strictly increasing. [m]
     points : array_like
-        Further positions that should be nodes (mounts, lumped masses, force). [m]
+        Further positions that should be nodes (mounts, lumped masses, loads). [m]
     elements : int
-        Target number of elements along the frame.
+        Most elements per frame length.
 
     Returns
     -------
@@ -127,65 +141,64 @@ def mesh_nodes(stations: ArrayLike, points: ArrayLike = (), elements: int = DEFA
     """
     st = np.asarray(stations, dtype=float)
     length = st[-1] - st[0]
-    tol = SLIVER * length / elements
-    # Stations first (they bound the material), then the points that are not
-    # within a sliver of a kept breakpoint.
-    breaks = _spaced(st, np.array([st[0], st[-1]]), tol)
-    breaks = _spaced(np.asarray(points, dtype=float).ravel(), breaks, tol)
-    pieces = [np.array(breaks[:1])]
-    for a, b in zip(breaks[:-1], breaks[1:]):
-        n = max(1, int(np.rint(elements * (b - a) / length)))
-        pieces.append(np.linspace(a, b, n + 1)[1:])
-    return np.concatenate(pieces)
+    tol = COINCIDENT * length
+    pts = np.unique(np.asarray(points, dtype=float).ravel())
+    pts = pts[(pts > st[0] + tol) & (pts < st[-1] - tol)]
+    i = np.searchsorted(st, pts)
+    pts = pts[np.minimum(pts - st[i - 1], st[i] - pts) > tol]
+    pts = pts[np.concatenate([[True], np.diff(pts) > tol])] if pts.size else pts
+    breaks = np.union1d(st, pts)
+    pieces = np.maximum(1, np.ceil(elements * np.diff(breaks) / length - 1e-9).astype(int))
+    first = np.repeat(np.cumsum(pieces) - pieces, pieces)
+    step = np.repeat(np.diff(breaks) / pieces, pieces)
+    nodes = np.repeat(breaks[:-1], pieces) + (np.arange(pieces.sum()) - first) * step
+    return np.append(nodes, breaks[-1])
 
 
-def _spaced(candidates: ArrayLike, kept: ArrayLike, tol: float) -> list[float]:
-    """``kept`` plus each candidate at least ``tol`` from everything kept so far, sorted."""
-    out = sorted(float(v) for v in np.ravel(kept))
-    for x in np.unique(np.asarray(candidates, dtype=float)).tolist():
-        i = bisect.bisect_left(out, x)
-        near = (i > 0 and x - out[i - 1] < tol) or (i < len(out) and out[i] - x < tol)
-        if not near:
-            out.insert(i, x)
-    return out
+@dataclass(frozen=True)
+class MassProperties:
+    """Mass [kg], centre of mass [m, file coordinates] and pitch inertia about it [kg·m²]."""
+
+    mass: float
+    centre: float
+    inertia: float
 
 
-def element_properties(
-    nodes: FloatArray, stations: ArrayLike, mass_per_length: ArrayLike, bending_stiffness: ArrayLike
-) -> tuple[FloatArray, FloatArray]:
-    """Mass per length and E·J of each element from the piecewise-constant sections.
+def mass_properties(
+    stations: ArrayLike,
+    mass_per_length: ArrayLike,
+    mass_x: ArrayLike = (),
+    mass: ArrayLike = (),
+    inertia: ArrayLike = (),
+) -> MassProperties:
+    """Exact integrals of the piecewise-constant m(x) plus the lumped masses (paper eq. 5).
 
-    An element inside one section takes its values. One that spans a dropped
-    sliver section takes the length-weighted mean of m (mass is kept exactly)
-    and of 1/EJ (flexibilities in series add under a common bending moment).
-
-    Returns
-    -------
-    (mass_per_length, bending_stiffness) : ndarray, shape (elements,)
-        [kg/m], [N·m²]
+    m = Σ m_s h_s + Σ m_i; x_c = (Σ m_s h_s x̄_s + Σ m_i x_i)/m;
+    J = Σ m_s ∫(x − x_c)² dx + Σ (m_i (x_i − x_c)² + J_i). Each section's
+    second moment is written as h(a² + ab + b²)/3 with a, b its ends from x_c,
+    which has no cancellation.
     """
     st = np.asarray(stations, dtype=float)
     mu = np.asarray(mass_per_length, dtype=float)
-    flex = 1.0 / np.asarray(bending_stiffness, dtype=float)
-    # Cumulative integrals of m and 1/EJ at the stations, then at the nodes.
-    cum_m = np.concatenate([[0.0], np.cumsum(mu * np.diff(st))])
-    cum_f = np.concatenate([[0.0], np.cumsum(flex * np.diff(st))])
-    at_m = np.interp(nodes, st, cum_m)
-    at_f = np.interp(nodes, st, cum_f)
-    h = np.diff(nodes)
-    return np.diff(at_m) / h, h / np.diff(at_f)
+    mx, mm, mj = (np.asarray(v, dtype=float).ravel() for v in (mass_x, mass, inertia))
+    h = np.diff(st)
+    sections = mu * h
+    total = float(sections.sum() + mm.sum())
+    centre = float((sections @ (0.5 * (st[:-1] + st[1:])) + mm @ mx) / total)
+    a, b = st[:-1] - centre, st[1:] - centre
+    second = mu * h * (a * a + a * b + b * b) / 3.0
+    return MassProperties(total, centre, float(second.sum() + mm @ (mx - centre) ** 2 + mj.sum()))
 
 
-def shape_functions(nodes: FloatArray, x: ArrayLike, derivative: bool = False) -> FloatArray:
-    """Rows that evaluate a DOF-space shape (or its slope) at positions ``x``.
+def section_of_elements(nodes: FloatArray, stations: ArrayLike) -> NDArray[np.int64]:
+    """Index of the section each element lies in (every station is a node)."""
+    st = np.asarray(stations, dtype=float)
+    mid = 0.5 * (nodes[:-1] + nodes[1:])
+    return np.clip(np.searchsorted(st, mid) - 1, 0, st.size - 2).astype(np.int64)
 
-    Hermite cubic interpolation on the element that contains each x; at a
-    node the row is a unit vector on that node's DOF.
 
-    Returns
-    -------
-    ndarray, shape (len(x), 2·nodes)
-    """
+def _shape_values(nodes: FloatArray, x: ArrayLike, derivative: bool) -> tuple[NDArray[np.int64], FloatArray]:
+    """Element of each x and its four Hermite shape-function values (or slopes) there."""
     xx = np.atleast_1d(np.asarray(x, dtype=float))
     e = np.clip(np.searchsorted(nodes, xx, side="right") - 1, 0, nodes.size - 2)
     h = nodes[e + 1] - nodes[e]
@@ -196,57 +209,99 @@ def shape_functions(nodes: FloatArray, x: ArrayLike, derivative: bool = False) -
         n = np.stack(
             [1 - 3 * s**2 + 2 * s**3, h * (s - 2 * s**2 + s**3), 3 * s**2 - 2 * s**3, h * (-(s**2) + s**3)], axis=1
         )
-    rows = np.zeros((xx.size, 2 * nodes.size))
-    cols = 2 * e[:, None] + np.arange(4)[None, :]
-    np.put_along_axis(rows, cols, n, axis=1)
-    return rows
+    return e, n
 
 
-def assemble(
-    nodes: FloatArray,
-    stations: ArrayLike,
-    mass_per_length: ArrayLike,
-    bending_stiffness: ArrayLike,
-    mass_x: ArrayLike = (),
-    mass: ArrayLike = (),
-    inertia: ArrayLike = (),
-) -> tuple[FloatArray, FloatArray]:
-    """Global stiffness and mass matrices of the free–free frame.
+def interpolate(nodes: FloatArray, shapes: ArrayLike, x: ArrayLike, derivative: bool = False) -> FloatArray:
+    """DOF-space shapes (or their slopes) at positions ``x`` by Hermite interpolation.
 
     Parameters
     ----------
-    nodes : ndarray
-        Node positions from :func:`mesh_nodes`. [m]
-    stations : array_like
-        Section boundaries. [m]
-    mass_per_length, bending_stiffness : array_like
-        Per section. [kg/m], [N·m²]
-    mass_x, mass, inertia : array_like
-        Lumped masses: positions [m], masses [kg] and pitch inertias about
-        their own centres [kg·m²], applied through the shape functions.
+    shapes : array_like, shape (2·nodes,) or (2·nodes, k)
 
     Returns
     -------
-    (K, M) : ndarray, shape (2·nodes, 2·nodes)
+    ndarray, shape (len(x),) or (len(x), k)
     """
-    h = np.diff(nodes)
-    mu, ej = element_properties(nodes, stations, mass_per_length, bending_stiffness)
-    ke = element_stiffness(ej, h)
-    me = element_mass(mu, h)
+    v = np.asarray(shapes)
+    e, n = _shape_values(nodes, x, derivative)
+    dofs = 2 * e[:, None] + np.arange(4)[None, :]
+    if v.ndim == 1:
+        return np.asarray(np.einsum("pj,pj->p", n, v[dofs]))
+    return np.asarray(np.einsum("pj,pjk->pk", n, v[dofs]))
+
+
+def shape_rows(nodes: FloatArray, x: ArrayLike, derivative: bool = False) -> sparse.csr_array:
+    """Sparse rows that evaluate a DOF-space shape (or its slope) at ``x``; shape (len(x), 2·nodes)."""
+    from scipy import sparse
+
+    e, n = _shape_values(nodes, x, derivative)
+    cols = 2 * e[:, None] + np.arange(4)[None, :]
+    rows = np.repeat(np.arange(e.size), 4)
+    return sparse.csr_array((n.ravel(), (rows, cols.ravel())), shape=(e.size, 2 * nodes.size))
+
+
+def interpolate_shape(nodes: FloatArray, shape: FloatArray, x: ArrayLike) -> FloatArray:
+    """Hermite interpolation of a DOF-space shape at positions ``x`` (file coordinates)."""
+    return interpolate(nodes, shape, x)
+
+
+def static_deflection(nodes: FloatArray, bending_stiffness: FloatArray, load: ArrayLike) -> FloatArray:
+    """Deflection under nodal loads of the beam simply supported at its two ends.
+
+    The Hermite model's exact nodal solution (its elements are exact for end
+    loads), found without forming K: the bending moment M = E·J·w'' of the
+    loads and the end reactions, linear in each element, integrated twice.
+    A point force F at x_i adds F·(x − x_i) to M beyond x_i; a couple T on a
+    slope DOF subtracts T (virtual work T·δw').
+
+    Parameters
+    ----------
+    nodes : ndarray, shape (n,)
+        Node positions. [m]
+    bending_stiffness : ndarray, shape (n − 1,)
+        E·J of each element. [N·m²]
+    load : array_like, shape (2n,) or (2n, k)
+        Force on each deflection DOF [N], couple on each slope DOF [N·m].
+
+    Returns
+    -------
+    ndarray, same shape as ``load``
+        (w, θ) with w = 0 at both ends. [m, rad]
+    """
+    g = np.asarray(load, dtype=float)
+    flat = g.ndim == 1
+    g = g.reshape(g.shape[0], -1)
+    force, couple = g[0::2], g[1::2]
+    h = np.diff(nodes)[:, None]
+    shear = np.cumsum(force, axis=0)[:-1]
+    # Moment at the right end of each element, then at its left end (no reactions yet).
+    m_right = np.cumsum(shear * h, axis=0) - np.cumsum(couple, axis=0)[:-1]
+    m_left = m_right - shear * h
+    # The reaction at the first end makes the moment beyond the last end vanish.
+    reaction = -(m_right[-1] - couple[-1]) / (nodes[-1] - nodes[0])
+    x_left, x_right = (nodes[:-1] - nodes[0])[:, None], (nodes[1:] - nodes[0])[:, None]
+    k_left = (m_left + reaction * x_left) / bending_stiffness[:, None]
+    k_right = (m_right + reaction * x_right) / bending_stiffness[:, None]
+    theta = np.vstack([np.zeros((1, g.shape[1])), np.cumsum(h * (k_left + k_right) / 2.0, axis=0)])
+    w = np.vstack([np.zeros((1, g.shape[1])), np.cumsum(theta[:-1] * h + h * h * (2 * k_left + k_right) / 6.0, axis=0)])
+    # The slope at the first end that brings the last end back to w = 0.
+    tilt = -w[-1] / (nodes[-1] - nodes[0])
+    out = np.empty_like(g)
+    out[0::2] = w + tilt * (nodes - nodes[0])[:, None]
+    out[1::2] = theta + tilt
+    return out[:, 0] if flat else out
+
+
+def _assembled(nodes: FloatArray, element: FloatArray) -> sparse.csr_array:
+    """Sparse global matrix from element matrices of shape (n − 1, 4, 4)."""
+    from scipy import sparse
+
+    dofs = 2 * np.arange(nodes.size - 1)[:, None] + np.arange(4)[None, :]
+    rows = np.broadcast_to(dofs[:, :, None], element.shape).ravel()
+    cols = np.broadcast_to(dofs[:, None, :], element.shape).ravel()
     ndof = 2 * nodes.size
-    dofs = 2 * np.arange(h.size)[:, None] + np.arange(4)[None, :]
-    rows = np.broadcast_to(dofs[:, :, None], ke.shape)
-    cols = np.broadcast_to(dofs[:, None, :], ke.shape)
-    k = np.zeros((ndof, ndof))
-    m = np.zeros((ndof, ndof))
-    np.add.at(k, (rows, cols), ke)
-    np.add.at(m, (rows, cols), me)
-    if np.size(mass_x):
-        nw = shape_functions(nodes, mass_x)
-        nt = shape_functions(nodes, mass_x, derivative=True)
-        m += nw.T @ (np.asarray(mass, dtype=float)[:, None] * nw)
-        m += nt.T @ (np.asarray(inertia, dtype=float)[:, None] * nt)
-    return k, m
+    return sparse.csr_array(sparse.coo_array((element.ravel(), (rows, cols)), shape=(ndof, ndof)))
 
 
 def rigid_modes(nodes: FloatArray, x_ref: float = 0.0) -> FloatArray:
@@ -263,92 +318,61 @@ def rigid_modes(nodes: FloatArray, x_ref: float = 0.0) -> FloatArray:
     return r
 
 
-def complement_basis(m: FloatArray, r: FloatArray) -> FloatArray:
-    """Orthonormal basis ``Z`` of the M-orthogonal complement of the rigid modes.
-
-    ``Rᵀ M Z = 0`` to round-off, so any shape ``Z a`` satisfies the paper's
-    orthogonality conditions (12): m1 = m2 = 0.
-    """
-    q, _ = np.linalg.qr(m @ r, mode="complete")
-    return q[:, r.shape[1] :]
-
-
-def _inverse_eigh(k: FloatArray, m: FloatArray, count: int) -> tuple[FloatArray, FloatArray]:
-    """Lowest ``count`` eigenpairs of ``k a = λ m a`` for positive definite ``k``.
-
-    Solved as the largest eigenvalues 1/λ of ``A = L⁻¹ m L⁻ᵀ`` with ``k = L Lᵀ``,
-    so the low eigenvalues carry relative, not absolute, round-off.
-    Eigenvectors are m-normalised.
-    """
-    chol = np.linalg.cholesky(k)
-    # One solve for L⁻¹ (numpy has no triangular solver), then products only.
-    inv = np.linalg.solve(chol, np.eye(chol.shape[0]))
-    a = inv @ m @ inv.T
-    mu, v = _dominant_eigh(0.5 * (a + a.T), count)
-    vec = inv.T @ v
-    vec /= np.sqrt(np.einsum("ij,ik,kj->j", vec, m, vec))
-    return 1.0 / mu, vec
-
-
-def _dominant_eigh(a: FloatArray, count: int, tol: float = 1e-13) -> tuple[FloatArray, FloatArray]:
-    """The ``count`` largest eigenpairs of a symmetric positive semi-definite ``a``.
-
-    Subspace iteration with Rayleigh–Ritz on a block of ``count + 4`` vectors:
-    the wanted eigenvalues of the inverse problem are far larger than the rest,
-    so a handful of products replaces a full ``eigh`` (2 ms at n = 160). Falls
-    back to the full decomposition if it does not converge.
-    """
-    n = a.shape[0]
-    block = min(n, count + 4)
-    if block >= n // 2:
-        mu, v = np.linalg.eigh(a)
-        return mu[::-1][:count], v[:, ::-1][:, :count]
-    x = np.random.default_rng(0).standard_normal((n, block))
-    for _ in range(200):
-        q, _ = np.linalg.qr(a @ x)
-        aq = a @ q
-        theta, w = np.linalg.eigh(q.T @ aq)
-        theta, w = theta[::-1], w[:, ::-1]
-        x = q @ w
-        residual = np.linalg.norm(aq @ w[:, :count] - x[:, :count] * theta[:count], axis=0)
-        if np.all(residual <= tol * theta[0]):
-            return theta[:count], x[:, :count]
-    mu, v = np.linalg.eigh(a)
-    return mu[::-1][:count], v[:, ::-1][:, :count]
-
-
 @dataclass(frozen=True)
 class FrameModel:
-    """Finite-element matrices of the free–free frame, in deflated form.
+    """Finite-element model of the free–free frame.
 
     Attributes
     ----------
     nodes : ndarray
         Node positions, file coordinates. [m]
-    stiffness, mass : ndarray
-        Global K [N/m, N, N·m] and M [kg, kg·m, kg·m²].
+    bending_stiffness : ndarray
+        E·J of each element, from its section. [N·m²]
+    stiffness, mass : scipy.sparse.csr_array
+        Global K [N/m, N, N·m] and M [kg, kg·m, kg·m²]; K is for products
+        only (see the module notes).
+    properties : MassProperties
+        Exact mass, centre of mass and pitch inertia.
     rigid : ndarray
         Rigid modes R about the centre of mass (bounce, pitch).
-    complement : ndarray
-        Orthonormal basis Z with Rᵀ M Z = 0.
-    stiffness_z, mass_z : ndarray
-        Zᵀ K Z and Zᵀ M Z, the elastic block of the deflated problem.
-    centre_of_mass : float
-        Centre of mass, file coordinates. [m]
     """
 
     nodes: FloatArray
-    stiffness: FloatArray
-    mass: FloatArray
+    bending_stiffness: FloatArray
+    stiffness: sparse.csr_array
+    mass: sparse.csr_array
+    properties: MassProperties
     rigid: FloatArray
-    complement: FloatArray
-    stiffness_z: FloatArray
-    mass_z: FloatArray
-    centre_of_mass: float
 
-    def rows(self, x: ArrayLike, derivative: bool = False) -> FloatArray:
-        """Rows evaluating a DOF-space shape (or its slope) at ``x`` (file coordinates)."""
-        return shape_functions(self.nodes, x, derivative)
+    @property
+    def centre_of_mass(self) -> float:
+        """Centre of mass, file coordinates. [m]"""
+        return self.properties.centre
+
+    @cached_property
+    def rigid_mass(self) -> FloatArray:
+        """Rᵀ M R, 2 × 2 (diagonal up to round-off: R is about the centre of mass)."""
+        return np.asarray(self.rigid.T @ (self.mass @ self.rigid))
+
+    def rows(self, x: ArrayLike, derivative: bool = False) -> sparse.csr_array:
+        """Sparse rows evaluating a DOF-space shape (or its slope) at ``x`` (file coordinates)."""
+        return shape_rows(self.nodes, x, derivative)
+
+    def interpolate(self, shapes: ArrayLike, x: ArrayLike, derivative: bool = False) -> FloatArray:
+        """DOF-space shapes (or slopes) at ``x`` (file coordinates)."""
+        return interpolate(self.nodes, shapes, x, derivative)
+
+    def deflection(self, load: ArrayLike) -> FloatArray:
+        """Static deflection under nodal loads, simply supported at the frame's ends (:func:`static_deflection`)."""
+        return static_deflection(self.nodes, self.bending_stiffness, load)
+
+    def without_rigid(self, shapes: FloatArray) -> FloatArray:
+        """Shapes minus their rigid part: M-orthogonal to R (paper eq. 12: m1 = m2 = 0)."""
+        return shapes - self.rigid @ np.linalg.solve(self.rigid_mass, self.rigid.T @ (self.mass @ shapes))
+
+    def dense(self) -> tuple[FloatArray, FloatArray]:
+        """K and M as dense arrays, for small models and independent checks."""
+        return self.stiffness.toarray(), self.mass.toarray()
 
 
 def frame_model(
@@ -361,7 +385,7 @@ def frame_model(
     points: ArrayLike = (),
     elements: int = DEFAULT_ELEMENTS,
 ) -> FrameModel:
-    """Build the deflated FE model of a frame (docs/model.md §6.2).
+    """Build the FE model of a frame (docs/model.md §6.2).
 
     Parameters
     ----------
@@ -370,27 +394,72 @@ def frame_model(
     mass_per_length, bending_stiffness : array_like
         One per section. [kg/m], [N·m²]
     mass_x, mass, inertia : array_like
-        Lumped masses: positions [m], masses [kg], pitch inertias [kg·m²].
+        Lumped masses: positions [m], masses [kg], pitch inertias about their own centres [kg·m²].
     points : array_like
-        Positions that must be nodes: mounts, force. [m]
+        Positions that should be nodes: mounts, loads. [m]
     elements : int
-        Target number of elements.
+        Most elements per frame length.
     """
-    mx = np.asarray(mass_x, dtype=float)
+    mx = np.asarray(mass_x, dtype=float).ravel()
     nodes = mesh_nodes(stations, np.concatenate([mx, np.asarray(points, dtype=float).ravel()]), elements)
-    k, m = assemble(nodes, stations, mass_per_length, bending_stiffness, mx, mass, inertia)
-    r0 = rigid_modes(nodes)
-    total = r0[:, 0] @ m @ r0[:, 0]
-    x_c = float((r0[:, 0] @ m @ r0[:, 1]) / total)
-    r = rigid_modes(nodes, x_c)
-    z = complement_basis(m, r)
-    kz = z.T @ k @ z
-    mz = z.T @ m @ z
-    return FrameModel(nodes, k, m, r, z, 0.5 * (kz + kz.T), 0.5 * (mz + mz.T), x_c)
+    section = section_of_elements(nodes, stations)
+    mu = np.asarray(mass_per_length, dtype=float)[section]
+    ej = np.asarray(bending_stiffness, dtype=float)[section]
+    h = np.diff(nodes)
+    k = _assembled(nodes, element_stiffness(ej, h))
+    m = _assembled(nodes, element_mass(mu, h))
+    if mx.size:
+        nw, nt = shape_rows(nodes, mx), shape_rows(nodes, mx, derivative=True)
+        m = (
+            m
+            + nw.T @ (np.asarray(mass, dtype=float)[:, None] * nw)
+            + nt.T @ (np.asarray(inertia, dtype=float)[:, None] * nt)
+        )
+    props = mass_properties(stations, mass_per_length, mx, mass, inertia)
+    return FrameModel(nodes, ej, k.tocsr(), m.tocsr(), props, rigid_modes(nodes, props.centre))
+
+
+def _lowest_modes(
+    model: FrameModel, solve: Callable[[FloatArray], FloatArray], count: int
+) -> tuple[FloatArray, FloatArray]:
+    """The ``count`` lowest eigenpairs of K·u = λ·M·u, given the solve u = K⁻¹·f (ARPACK, shift-invert about 0).
+
+    Eigenvectors are M-normalised, eigenvalues ascending.
+
+    Raises
+    ------
+    numpy.linalg.LinAlgError
+        When the description is beyond floating point or ARPACK fails.
+    """
+    from scipy.sparse.linalg import ArpackError, LinearOperator, eigsh
+
+    n = 2 * model.nodes.size
+    # ARPACK sees M per unit total mass, so any mass scale keeps its norms finite.
+    scale = model.properties.mass
+    if not (np.isfinite(scale) and scale > 0 and np.all(np.isfinite(model.mass.data / scale))):
+        raise np.linalg.LinAlgError("the frame's mass is beyond floating point")
+    mass = LinearOperator((n, n), matvec=lambda v: model.mass @ v / scale, dtype=float)  # type: ignore[call-arg]
+    op = LinearOperator((n, n), matvec=solve, dtype=float)  # type: ignore[call-arg]
+    # A fixed start vector: the same frame gives the same digits every run.
+    start = np.random.default_rng(0).standard_normal(n)
+    try:
+        lam, vec = eigsh(op, k=count, M=mass, sigma=0.0, OPinv=op, which="LM", v0=start, tol=0.0)
+    except ArpackError as err:
+        raise np.linalg.LinAlgError(str(err)) from None
+    if not (np.all(np.isfinite(lam)) and np.all(np.isfinite(vec))):
+        raise np.linalg.LinAlgError("the eigen-solution is beyond floating point")
+    order = np.argsort(lam)
+    vec = vec[:, order]
+    vec /= np.sqrt(np.einsum("ij,ij->j", vec, model.mass @ vec))
+    return lam[order] / scale, vec
 
 
 def free_modes(model: FrameModel, count: int = 1) -> tuple[FloatArray, FloatArray]:
     """Lowest elastic modes of the free–free frame.
+
+    The operator is the flexibility on the M-orthogonal complement of the rigid
+    modes: the inertia load is made self-equilibrated, then the rigid part of
+    the deflection is removed. The rigid modes are its null space.
 
     Returns
     -------
@@ -399,8 +468,15 @@ def free_modes(model: FrameModel, count: int = 1) -> tuple[FloatArray, FloatArra
     shapes : ndarray, shape (2·nodes, count)
         Mode shapes in DOF space, M-normalised, free of rigid motion.
     """
-    lam, a = _inverse_eigh(model.stiffness_z, model.mass_z, count)
-    return lam, model.complement @ a
+    r, mr = model.rigid, model.rigid_mass
+    mass_r = model.mass @ r
+
+    def solve(load: FloatArray) -> FloatArray:
+        balanced = load - mass_r @ np.linalg.solve(mr, r.T @ load)
+        return model.without_rigid(model.deflection(balanced))
+
+    lam, shapes = _lowest_modes(model, solve, count)
+    return lam, model.without_rigid(shapes)
 
 
 def normalise_shape(shape: FloatArray) -> FloatArray:
@@ -409,6 +485,44 @@ def normalise_shape(shape: FloatArray) -> FloatArray:
     scale = np.max(np.abs(w))
     sign = 1.0 if w[0] >= 0 else -1.0
     return shape * (sign / scale)
+
+
+def mounted_solve(
+    model: FrameModel, mount_x: ArrayLike, mount_stiffness: ArrayLike
+) -> Callable[[FloatArray], FloatArray]:
+    """The solve u = (K + Nᵀ·C·N)⁻¹·f of the frame on vertical springs, through the spring deflections.
+
+    With ν = N·u the spring deflections, K·u = f − Nᵀ·C·ν must be
+    self-equilibrated, so u = G·(f − Nᵀ·C·ν) + R·a with G the simply supported
+    flexibility (:meth:`FrameModel.deflection`), and ν, a solve the bordered system
+    (I + N·G·Nᵀ·C)·ν − N·R·a = N·G·f and (N·R)ᵀ·C·ν = Rᵀ·f, of one row per spring:
+    frame and spring flexibilities add, nothing is subtracted.
+
+    Raises
+    ------
+    numpy.linalg.LinAlgError
+        When the springs leave a rigid motion unrestrained.
+    """
+    rows = model.rows(mount_x)
+    c = np.asarray(mount_stiffness, dtype=float)
+    scale = float(np.max(c))
+    flex = model.deflection(rows.T.toarray())  # G·Nᵀ, one column per spring
+    nr = np.asarray(rows @ model.rigid)
+    n = c.size
+    border = np.zeros((n + 2, n + 2))
+    border[:n, :n] = np.eye(n) + np.asarray(rows @ flex) * c[None, :]
+    border[:n, n:] = -nr
+    border[n:, :n] = nr.T * (c / scale)[None, :]
+    if not np.linalg.cond(border) < 1e12:
+        raise np.linalg.LinAlgError("the springs leave a rigid motion unrestrained")
+    inverse = np.linalg.inv(border)
+
+    def solve(load: FloatArray) -> FloatArray:
+        u = model.deflection(load)
+        nu_a = inverse @ np.concatenate([rows @ u, (model.rigid.T @ load) / scale])
+        return np.asarray(u - flex @ (c * nu_a[:n]) + model.rigid @ nu_a[n:])
+
+    return solve
 
 
 def mounted_modes(model: FrameModel, mount_x: ArrayLike, mount_stiffness: ArrayLike, count: int = 3) -> FloatArray:
@@ -434,19 +548,5 @@ def mounted_modes(model: FrameModel, mount_x: ArrayLike, mount_stiffness: ArrayL
     numpy.linalg.LinAlgError
         When the springs leave a rigid motion unrestrained.
     """
-    r, z = model.rigid, model.complement
-    t = np.hstack([r, z])
-    rows = model.rows(mount_x) @ t
-    ks = rows.T @ (np.asarray(mount_stiffness, dtype=float)[:, None] * rows)
-    nr = r.shape[1]
-    ks[nr:, nr:] += model.stiffness_z
-    mt = np.zeros_like(ks)
-    mt[:nr, :nr] = r.T @ model.mass @ r
-    mt[nr:, nr:] = model.mass_z
-    lam, _ = _inverse_eigh(0.5 * (ks + ks.T), mt, count)
+    lam, _ = _lowest_modes(model, mounted_solve(model, mount_x, mount_stiffness), count)
     return lam
-
-
-def interpolate_shape(nodes: FloatArray, shape: FloatArray, x: ArrayLike) -> FloatArray:
-    """Hermite interpolation of a DOF-space shape at positions ``x`` (file coordinates)."""
-    return shape_functions(nodes, x) @ shape
