@@ -240,7 +240,7 @@ def full_fe_harmonic(
     mt = t.T @ m @ t
     xm = np.array([mo.x for mo in machine.mounts])
     c = np.array([float(mo.stiffness or 0.0) * mo.count * (1 + 1j * mo.loss_factor) for mo in machine.mounts])
-    at_mounts = fm.rows(xm).toarray() @ t
+    at_mounts = fm.rows(xm) @ t
     kt += at_mounts.T @ (c[:, None] * at_mounts)
-    row = fm.rows([x], derivative=kind == "moment").toarray()[0] @ t
+    row = fm.rows([x], derivative=kind == "moment")[0] @ t
     return fm, t @ np.linalg.solve(kt - omega**2 * mt, amplitude * row)

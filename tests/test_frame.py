@@ -224,3 +224,53 @@ def test_interpolate_shape_is_exact_for_cubics():
     shape[0::2], shape[1::2] = w(nodes), dw(nodes)
     # Hermite cubics reproduce any cubic exactly: round-off only.
     assert_allclose(frame.interpolate_shape(nodes, shape, x), w(x), rtol=1e-13, atol=1e-13)
+
+
+def dense_mounted_reference(fm: frame.FrameModel, x: np.ndarray, c: np.ndarray, count: int) -> np.ndarray:
+    """Lowest p² of the FE frame on springs, dense: basis [R, Z] with RᵀK = 0 set exactly, and the
+    inverse problem (Cholesky of the stiffness, largest eigenvalues of L⁻¹ M L⁻ᵀ), as dgvib solved it
+    before its flexibility solves: good to ~1e-9 where the springs are within 1e4 of the frame's stiffness."""
+    k, m = fm.dense()
+    z = np.linalg.qr(m @ fm.rigid, mode="complete")[0][:, 2:]
+    t = np.hstack([fm.rigid, z])
+    at = fm.rows(x) @ t
+    kt = at.T @ (c[:, None] * at)
+    kt[2:, 2:] += z.T @ k @ z
+    mt = t.T @ m @ t
+    inv = np.linalg.inv(np.linalg.cholesky(0.5 * (kt + kt.T)))
+    mu = np.linalg.eigvalsh(inv @ (0.5 * (mt + mt.T)) @ inv.T)
+    return np.sort(1.0 / mu[::-1][:count])
+
+
+@pytest.mark.parametrize("scale", [1e-2, 1.0, 1e2, 1e4])
+def test_full_fe_frequencies_on_mounts_against_a_dense_solve(scale):
+    machine = uniform_machine()
+    from dgvib.model import mounted
+
+    ms = mounted.mounted_set(machine, elements=48)
+    fm = ms.modes.model
+    c = ms.mount_stiffness.real * ms.counts * scale
+    assert_allclose(frame.mounted_modes(fm, ms.mount_x, c, 5), dense_mounted_reference(fm, ms.mount_x, c, 5), rtol=1e-8)
+
+
+@pytest.mark.parametrize("scale", [1e-8, 1e-6])
+def test_full_fe_frequencies_on_very_soft_mounts_reach_the_limits(genset, scale):
+    """Rigid-body frequencies 1e4 below the bending ones, where a factorised K loses the mounts.
+
+    As the springs soften, bounce and pitch tend to the rigid-body partial frequencies of eq. (22)
+    (coupling to bending shifts p² by ~C0·g²/C ~ scale·1e-3 relative) and the bending
+    frequencies to the free–free ones (shift ~ scale relative).
+    """
+    from dgvib.model import mounted
+
+    ms = mounted.mounted_set(genset, bending=2)
+    fm, bm = ms.modes.model, ms.modes
+    c = ms.mount_stiffness.real * ms.counts * scale
+    lam = frame.mounted_modes(fm, ms.mount_x, c, 4)
+    xs = ms.mount_x - fm.centre_of_mass
+    c0, cx, kk = np.sum(c), np.sum(c * xs), np.sum(c * xs * xs)
+    from dgvib.physics import modal
+
+    p_t = np.array(modal.rigid_body_frequencies(bm.m, bm.J, c0, cx, kk))
+    assert_allclose(np.sqrt(lam[:2]), p_t, rtol=10 * scale)
+    assert_allclose(lam[2:], bm.C / bm.M, rtol=10 * scale)

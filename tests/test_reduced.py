@@ -249,7 +249,7 @@ def test_bending_modes_are_mass_orthogonal(genset):
     fm = bm.model
     length = genset.frame.length
     assert bm.count == 4
-    gram = bm.g.T @ fm.mass @ bm.g
+    gram = bm.g.T @ fm.dense()[1] @ bm.g
     assert_allclose(np.diag(gram), bm.M, rtol=1e-14)
     # Mass orthogonality to each other and to bounce and pitch (eq. 12) to round-off, on
     # the scales sqrt(M_j M_k), sqrt(m M_k) and sqrt(J M_k) of the products.
@@ -259,7 +259,7 @@ def test_bending_modes_are_mass_orthogonal(genset):
     assert np.all(np.abs(bm.m2) <= 1e-11 * np.sqrt(bm.J * bm.M))
     assert np.all(np.abs(bm.m1) <= 1e-11 * bm.m) and np.all(np.abs(bm.m2) <= 1e-11 * bm.J / length)
     # Stiffness orthogonality, from the FE stiffness (its ~EJ/h³ entries cancel: 1e-8).
-    kg = bm.g.T @ fm.stiffness @ bm.g
+    kg = bm.g.T @ fm.dense()[0] @ bm.g
     assert_allclose(kg, np.diag(bm.C), rtol=0, atol=1e-8 * np.max(bm.C))
     # Normalised to max|g| = 1 over the nodes, positive at the first station, ascending.
     w = bm.g[0::2]

@@ -92,7 +92,7 @@ def bending_modes(
             key="frame",
         ) from None
     g = np.column_stack([frame.normalise_shape(shapes[:, k]) for k in range(count)])
-    mass_g = fm.mass @ g
+    mass_g = fm.mass_times(g)
     # Modal constants as FE quadratic forms (docs/model.md §6.1). C = p_c²·M uses
     # the accurately solved eigenvalue instead of re-forming gᵀKg, which loses
     # digits to the huge element stiffnesses. m and J are the exact integrals.

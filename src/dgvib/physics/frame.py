@@ -19,15 +19,17 @@ soft mounts and even the bending frequencies (Cholesky of K is off by 3e-2 at
 (:func:`static_deflection`): the bending moment of the nodal loads, integrated
 twice element by element, which is the Hermite model's exact nodal solution,
 costs O(n) and carries only the round-off of the loads. Eigenpairs come from
-ARPACK in shift-invert mode about zero with that solve as the operator: the
-free–free modes on the mass-orthogonal complement of the rigid modes, the
-mounted ones through the mount forces (a small bordered system).
+subspace iteration with that solve as the operator (the inverse iteration of
+shift-invert about zero, Rayleigh–Ritz in the M-inner product): the free–free
+modes on the mass-orthogonal complement of the rigid modes, the mounted ones
+through the spring deflections (a small bordered system). K and M are kept in
+symmetric band storage: the beam couples only neighbouring nodes.
 
 References
 ----------
 .. [1] The dgvib model notes, docs/model.md §6.1–§6.2 (paper eq. 1, 5, 8, 12).
-.. [2] R. B. Lehoucq, D. C. Sorensen, C. Yang, *ARPACK Users' Guide*, SIAM 1998,
-   §4.1 (shift-invert mode of the generalised symmetric problem).
+.. [2] K.-J. Bathe, *Finite Element Procedures*, 2nd ed., 2014, §11.6 (subspace
+   iteration with Rayleigh–Ritz for the lowest eigenpairs of K·u = λ·M·u).
 """
 
 from __future__ import annotations
@@ -35,13 +37,9 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
-from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-
-if TYPE_CHECKING:
-    from scipy import sparse
 
 FloatArray = NDArray[np.float64]
 
@@ -231,14 +229,15 @@ def interpolate(nodes: FloatArray, shapes: ArrayLike, x: ArrayLike, derivative: 
     return np.asarray(np.einsum("pj,pjk->pk", n, v[dofs]))
 
 
-def shape_rows(nodes: FloatArray, x: ArrayLike, derivative: bool = False) -> sparse.csr_array:
-    """Sparse rows that evaluate a DOF-space shape (or its slope) at ``x``; shape (len(x), 2·nodes)."""
-    from scipy import sparse
+def shape_rows(nodes: FloatArray, x: ArrayLike, derivative: bool = False) -> FloatArray:
+    """Rows that evaluate a DOF-space shape (or its slope) at ``x``; shape (len(x), 2·nodes).
 
+    Dense: for a few points (mounts, loads); :func:`interpolate` evaluates many.
+    """
     e, n = _shape_values(nodes, x, derivative)
-    cols = 2 * e[:, None] + np.arange(4)[None, :]
-    rows = np.repeat(np.arange(e.size), 4)
-    return sparse.csr_array((n.ravel(), (rows, cols.ravel())), shape=(e.size, 2 * nodes.size))
+    rows = np.zeros((e.size, 2 * nodes.size))
+    np.put_along_axis(rows, 2 * e[:, None] + np.arange(4)[None, :], n, axis=1)
+    return rows
 
 
 def interpolate_shape(nodes: FloatArray, shape: FloatArray, x: ArrayLike) -> FloatArray:
@@ -293,15 +292,48 @@ def static_deflection(nodes: FloatArray, bending_stiffness: FloatArray, load: Ar
     return out[:, 0] if flat else out
 
 
-def _assembled(nodes: FloatArray, element: FloatArray) -> sparse.csr_array:
-    """Sparse global matrix from element matrices of shape (n − 1, 4, 4)."""
-    from scipy import sparse
+#: Half-bandwidth of K and M: a node's two DOFs couple only to the next node's.
+BAND = 3
 
-    dofs = 2 * np.arange(nodes.size - 1)[:, None] + np.arange(4)[None, :]
-    rows = np.broadcast_to(dofs[:, :, None], element.shape).ravel()
-    cols = np.broadcast_to(dofs[:, None, :], element.shape).ravel()
-    ndof = 2 * nodes.size
-    return sparse.csr_array(sparse.coo_array((element.ravel(), (rows, cols)), shape=(ndof, ndof)))
+
+def _banded(nodes: FloatArray, element: FloatArray) -> FloatArray:
+    """Upper band storage, ``band[BAND + i − j, j] = A[i, j]`` for i ≤ j, of element matrices (n − 1, 4, 4)."""
+    band = np.zeros((BAND + 1, 2 * nodes.size))
+    first = 2 * np.arange(nodes.size - 1)
+    for a in range(4):
+        for b in range(a, 4):
+            np.add.at(band[BAND - (b - a)], first + b, element[:, a, b])
+    return band
+
+
+def _add_point(band: FloatArray, nodes: FloatArray, x: ArrayLike, weight: ArrayLike, derivative: bool) -> None:
+    """Add Σ weight·n(x)ᵀn(x) (n the shape-function row at x, or its slope) to a band matrix."""
+    e, n = _shape_values(nodes, x, derivative)
+    w = np.asarray(weight, dtype=float)
+    for a in range(4):
+        for b in range(a, 4):
+            np.add.at(band[BAND - (b - a)], 2 * e + b, w * n[:, a] * n[:, b])
+
+
+def band_product(band: FloatArray, v: ArrayLike) -> FloatArray:
+    """A·v for a symmetric A in upper band storage; v of shape (n,) or (n, k)."""
+    x = np.asarray(v)
+    d = band if x.ndim == 1 else band[:, :, None]
+    y = d[BAND] * x
+    for k in range(1, BAND + 1):
+        upper = d[BAND - k, k:]
+        y[:-k] += upper * x[k:]
+        y[k:] += upper * x[:-k]
+    return np.asarray(y)
+
+
+def band_dense(band: FloatArray) -> FloatArray:
+    """The full symmetric matrix of upper band storage."""
+    a = np.diag(band[BAND])
+    for k in range(1, BAND + 1):
+        off = np.diag(band[BAND - k, k:], k)
+        a += off + off.T
+    return np.asarray(a)
 
 
 def rigid_modes(nodes: FloatArray, x_ref: float = 0.0) -> FloatArray:
@@ -328,9 +360,9 @@ class FrameModel:
         Node positions, file coordinates. [m]
     bending_stiffness : ndarray
         E·J of each element, from its section. [N·m²]
-    stiffness, mass : scipy.sparse.csr_array
-        Global K [N/m, N, N·m] and M [kg, kg·m, kg·m²]; K is for products
-        only (see the module notes).
+    stiffness, mass : ndarray, shape (BAND + 1, 2·nodes)
+        Global K [N/m, N, N·m] and M [kg, kg·m, kg·m²] in upper band storage
+        (:func:`band_product`); K is for checks only (see the module notes).
     properties : MassProperties
         Exact mass, centre of mass and pitch inertia.
     rigid : ndarray
@@ -339,8 +371,8 @@ class FrameModel:
 
     nodes: FloatArray
     bending_stiffness: FloatArray
-    stiffness: sparse.csr_array
-    mass: sparse.csr_array
+    stiffness: FloatArray
+    mass: FloatArray
     properties: MassProperties
     rigid: FloatArray
 
@@ -352,10 +384,14 @@ class FrameModel:
     @cached_property
     def rigid_mass(self) -> FloatArray:
         """Rᵀ M R, 2 × 2 (diagonal up to round-off: R is about the centre of mass)."""
-        return np.asarray(self.rigid.T @ (self.mass @ self.rigid))
+        return np.asarray(self.rigid.T @ self.mass_times(self.rigid))
 
-    def rows(self, x: ArrayLike, derivative: bool = False) -> sparse.csr_array:
-        """Sparse rows evaluating a DOF-space shape (or its slope) at ``x`` (file coordinates)."""
+    def mass_times(self, v: ArrayLike) -> FloatArray:
+        """M·v, v of shape (dofs,) or (dofs, k)."""
+        return band_product(self.mass, v)
+
+    def rows(self, x: ArrayLike, derivative: bool = False) -> FloatArray:
+        """Rows evaluating a DOF-space shape (or its slope) at ``x`` (file coordinates)."""
         return shape_rows(self.nodes, x, derivative)
 
     def interpolate(self, shapes: ArrayLike, x: ArrayLike, derivative: bool = False) -> FloatArray:
@@ -368,11 +404,11 @@ class FrameModel:
 
     def without_rigid(self, shapes: FloatArray) -> FloatArray:
         """Shapes minus their rigid part: M-orthogonal to R (paper eq. 12: m1 = m2 = 0)."""
-        return shapes - self.rigid @ np.linalg.solve(self.rigid_mass, self.rigid.T @ (self.mass @ shapes))
+        return shapes - self.rigid @ np.linalg.solve(self.rigid_mass, self.rigid.T @ self.mass_times(shapes))
 
     def dense(self) -> tuple[FloatArray, FloatArray]:
         """K and M as dense arrays, for small models and independent checks."""
-        return self.stiffness.toarray(), self.mass.toarray()
+        return band_dense(self.stiffness), band_dense(self.mass)
 
 
 def frame_model(
@@ -406,52 +442,91 @@ def frame_model(
     mu = np.asarray(mass_per_length, dtype=float)[section]
     ej = np.asarray(bending_stiffness, dtype=float)[section]
     h = np.diff(nodes)
-    k = _assembled(nodes, element_stiffness(ej, h))
-    m = _assembled(nodes, element_mass(mu, h))
+    k = _banded(nodes, element_stiffness(ej, h))
+    m = _banded(nodes, element_mass(mu, h))
     if mx.size:
-        nw, nt = shape_rows(nodes, mx), shape_rows(nodes, mx, derivative=True)
-        m = (
-            m
-            + nw.T @ (np.asarray(mass, dtype=float)[:, None] * nw)
-            + nt.T @ (np.asarray(inertia, dtype=float)[:, None] * nt)
-        )
+        _add_point(m, nodes, mx, np.asarray(mass, dtype=float).ravel(), derivative=False)
+        _add_point(m, nodes, mx, np.asarray(inertia, dtype=float).ravel(), derivative=True)
     props = mass_properties(stations, mass_per_length, mx, mass, inertia)
-    return FrameModel(nodes, ej, k.tocsr(), m.tocsr(), props, rigid_modes(nodes, props.centre))
+    return FrameModel(nodes, ej, k, m, props, rigid_modes(nodes, props.centre))
+
+
+def _m_orthonormal(y: FloatArray, mass_times: Callable[[FloatArray], FloatArray]) -> tuple[FloatArray, FloatArray]:
+    """An M-orthonormal basis Q of span(Y) and M·Q, by Gram–Schmidt twice (CGS2).
+
+    Stable where the Gram matrix YᵀMY is not: after a step of inverse iteration
+    every column is dominated by the lowest modes (by 1e7 on very soft mounts),
+    and forming YᵀMY squares that. A column that is dependent to round-off is dropped.
+    """
+    size = np.sqrt(np.einsum("ij,ij->j", y, mass_times(y)))
+    q = np.empty_like(y)
+    mq = np.empty_like(y)
+    k = 0
+    for j in range(y.shape[1]):
+        v = y[:, j].copy()
+        for _ in range(2):
+            v -= q[:, :k] @ (mq[:, :k].T @ v)
+        mv = mass_times(v)
+        norm = float(np.sqrt(max(v @ mv, 0.0)))
+        if norm > 1e-13 * size[j]:
+            q[:, k], mq[:, k] = v / norm, mv / norm
+            k += 1
+    return q[:, :k], mq[:, :k]
 
 
 def _lowest_modes(
-    model: FrameModel, solve: Callable[[FloatArray], FloatArray], count: int
+    model: FrameModel, solve: Callable[[FloatArray], FloatArray], count: int, tol: float = 1e-10
 ) -> tuple[FloatArray, FloatArray]:
-    """The ``count`` lowest eigenpairs of K·u = λ·M·u, given the solve u = K⁻¹·f (ARPACK, shift-invert about 0).
+    """The ``count`` lowest eigenpairs of K·u = λ·M·u, given the solve u = K⁻¹·f.
 
-    Eigenvectors are M-normalised, eigenvalues ascending.
+    Subspace iteration with Rayleigh–Ritz for A = K⁻¹M, self-adjoint in the
+    M-inner product, on a block of 2·count + 4 vectors: M-orthonormalise the
+    block Q, form Z = A·Q and H = QᵀM·Z, take the Ritz pairs (μ = 1/λ, x = Q·c),
+    and continue with A·x = Z·c. No product with K is formed. It stops when every
+    wanted pair has ‖A·x − μ·x‖_M <= ``tol``·μ (or the round-off floor
+    16·eps·μ_1, where μ_1/μ is huge: a bending mode on very soft mounts); each
+    eigenvalue is the Rayleigh quotient of its vector, exact to ~(that bound)².
+    Eigenvectors M-normalised, eigenvalues ascending.
 
     Raises
     ------
     numpy.linalg.LinAlgError
-        When the description is beyond floating point or ARPACK fails.
+        When the description is beyond floating point or the iteration stalls.
     """
-    from scipy.sparse.linalg import ArpackError, LinearOperator, eigsh
-
     n = 2 * model.nodes.size
-    # ARPACK sees M per unit total mass, so any mass scale keeps its norms finite.
+    block = min(n, 2 * count + 4)
     scale = model.properties.mass
-    if not (np.isfinite(scale) and scale > 0 and np.all(np.isfinite(model.mass.data / scale))):
+    if not (np.isfinite(scale) and scale > 0 and np.all(np.isfinite(model.mass / scale))):
         raise np.linalg.LinAlgError("the frame's mass is beyond floating point")
-    mass = LinearOperator((n, n), matvec=lambda v: model.mass @ v / scale, dtype=float)  # type: ignore[call-arg]
-    op = LinearOperator((n, n), matvec=solve, dtype=float)  # type: ignore[call-arg]
-    # A fixed start vector: the same frame gives the same digits every run.
-    start = np.random.default_rng(0).standard_normal(n)
-    try:
-        lam, vec = eigsh(op, k=count, M=mass, sigma=0.0, OPinv=op, which="LM", v0=start, tol=0.0)
-    except ArpackError as err:
-        raise np.linalg.LinAlgError(str(err)) from None
-    if not (np.all(np.isfinite(lam)) and np.all(np.isfinite(vec))):
-        raise np.linalg.LinAlgError("the eigen-solution is beyond floating point")
-    order = np.argsort(lam)
-    vec = vec[:, order]
-    vec /= np.sqrt(np.einsum("ij,ij->j", vec, model.mass @ vec))
-    return lam[order] / scale, vec
+
+    def mass_times(v: FloatArray) -> FloatArray:
+        return model.mass_times(v) / scale  # M per unit total mass keeps every norm finite
+
+    # A fixed start block: the same frame gives the same digits every run.
+    rng = np.random.default_rng(0)
+    y = rng.standard_normal((n, block))
+    with np.errstate(over="raise", invalid="raise", divide="raise"):
+        try:
+            for _ in range(500):
+                q, mq = _m_orthonormal(y, mass_times)
+                if q.shape[1] < block:  # directions lost to round-off: refill them
+                    q, mq = _m_orthonormal(np.hstack([q, rng.standard_normal((n, block - q.shape[1]))]), mass_times)
+                z = solve(mq)
+                h = mq.T @ z
+                mu, c = np.linalg.eigh(0.5 * (h + h.T))
+                mu, c = mu[::-1], c[:, ::-1]
+                x, y = q @ c, z @ c
+                # Rayleigh quotients: eigh(H) gives the small μ only to eps·μ_1 absolute,
+                # the quotient of each Ritz vector to eps·μ relative (its error is quadratic).
+                mu = np.einsum("ij,ij->j", x[:, :count], mass_times(y[:, :count]))
+                r = y[:, :count] - x[:, :count] * mu
+                residual = np.sqrt(np.einsum("ij,ij->j", r, mass_times(r))) / mu
+                # Round-off in x (eps) comes back from A amplified by μ_1/μ: that is the floor.
+                if np.all(residual <= np.maximum(tol, 16 * np.finfo(float).eps * mu[0] / mu)):
+                    return 1.0 / (mu * scale), x[:, :count] / np.sqrt(scale)
+        except FloatingPointError:
+            raise np.linalg.LinAlgError("the eigen-solution is beyond floating point") from None
+    raise np.linalg.LinAlgError("the eigen-solution did not converge")
 
 
 def free_modes(model: FrameModel, count: int = 1) -> tuple[FloatArray, FloatArray]:
@@ -469,7 +544,7 @@ def free_modes(model: FrameModel, count: int = 1) -> tuple[FloatArray, FloatArra
         Mode shapes in DOF space, M-normalised, free of rigid motion.
     """
     r, mr = model.rigid, model.rigid_mass
-    mass_r = model.mass @ r
+    mass_r = model.mass_times(r)
 
     def solve(load: FloatArray) -> FloatArray:
         balanced = load - mass_r @ np.linalg.solve(mr, r.T @ load)
@@ -506,7 +581,7 @@ def mounted_solve(
     rows = model.rows(mount_x)
     c = np.asarray(mount_stiffness, dtype=float)
     scale = float(np.max(c))
-    flex = model.deflection(rows.T.toarray())  # G·Nᵀ, one column per spring
+    flex = model.deflection(rows.T)  # G·Nᵀ, one column per spring
     nr = np.asarray(rows @ model.rigid)
     n = c.size
     border = np.zeros((n + 2, n + 2))
@@ -519,8 +594,8 @@ def mounted_solve(
 
     def solve(load: FloatArray) -> FloatArray:
         u = model.deflection(load)
-        nu_a = inverse @ np.concatenate([rows @ u, (model.rigid.T @ load) / scale])
-        return np.asarray(u - flex @ (c * nu_a[:n]) + model.rigid @ nu_a[n:])
+        nu_a = inverse @ np.vstack([rows @ u, (model.rigid.T @ load) / scale])
+        return np.asarray(u - flex @ (c[:, None] * nu_a[:n]) + model.rigid @ nu_a[n:])
 
     return solve
 
