@@ -70,8 +70,13 @@ def machine_dict(
     unbalance: float | None = 0.2,
     rotor_mass: float | None = None,
     balance_grade: float | None = None,
+    bending_modes: int | str = 1,
 ) -> dict[str, Any]:
-    """A machine description (format 1) as a plain dict, ready for ``tomli_w``."""
+    """A machine description (format 1) as a plain dict, ready for ``tomli_w``.
+
+    ``bending_modes`` defaults to 1, the paper's model, so that a test sees the
+    same coordinates whatever the frequencies (``"auto"`` is tested on its own).
+    """
     rotor: dict[str, Any] = {"speed": float(speed), "x": float(stations[-1] if rotor_x is None else rotor_x)}
     if balance_grade is not None:
         rotor.update(mass=float(rotor_mass), balance_grade=float(balance_grade))  # type: ignore[arg-type]
@@ -87,7 +92,13 @@ def machine_dict(
         },
         "mounts": [dict(m) for m in mounts],
         "rotor": rotor,
+        "model": {"bending_modes": bending_modes},
     }
+
+
+def with_modes(machine: dgvib.Machine, n: int | str) -> dgvib.Machine:
+    """The same machine with ``[model] bending_modes = n``."""
+    return machine.model_copy(update={"model": machine.model.model_copy(update={"bending_modes": n})})
 
 
 def load_dict(doc: dict[str, Any]) -> dgvib.Machine:

@@ -66,7 +66,8 @@ def truth(path: Path) -> dgvib.Machine:
 
 
 def measured_frequencies(machine: dgvib.Machine) -> list[float]:
-    return [float(f"{f:.4g}") for f in dgvib.analyse(machine).frequencies.full_fe]
+    # The three lowest: what a survey measures, and what calibrate matches.
+    return [float(f"{f:.4g}") for f in dgvib.analyse(machine).frequencies.full_fe[:3]]
 
 
 def write_survey(machine: dgvib.Machine, path: Path, *, points: int = 27, seed: int = 6, phases: bool = True) -> Path:
@@ -141,7 +142,7 @@ def test_recovers_known_factors_from_frequencies_and_shape(genset_run: dict[str,
 def test_recovers_factors_from_frequencies_only() -> None:
     machine = load(BEAM)
     true = truth(BEAM)
-    cal = calibrate(machine, document(BEAM), frequencies=[f for f in dgvib.analyse(true).frequencies.full_fe])
+    cal = calibrate(machine, document(BEAM), frequencies=list(dgvib.analyse(true).frequencies.full_fe[:3]))
     # Exact frequencies: the factors come back to the solver's tolerance.
     assert cal.mount_factor.value == pytest.approx(TRUE_C, rel=1e-6)
     assert cal.frame_factor.value == pytest.approx(TRUE_EJ, rel=1e-6)
@@ -155,9 +156,11 @@ def test_magnitudes_only_survey(tmp_path: Path) -> None:
     freqs = measured_frequencies(true)
     res = run(GENSET, "--survey", survey, "--frequencies", f"{freqs[0]:g},{freqs[2]:g}", "--format", "json")
     data = json.loads(res.stdout)
-    # The stiffer calibrated mounts no longer isolate the rotor: the calibration says so and exits 1.
+    # The stiffer calibrated mounts no longer isolate the rotor, and the softer frame brings
+    # bending 3 near 120 Hz: the calibration says so and exits 1.
     assert res.exit_code == 1, res.output
-    assert data["failures"] and all(f.startswith(("I101", "I102")) for f in data["failures"])
+    assert data["failures"] and all(f.startswith(("I101", "I102", "S204")) for f in data["failures"])
+    assert any(f.startswith("I10") for f in data["failures"])
     assert data["shape_after"]["compared"] == "magnitudes"
     assert data["dof"] == 2 + 27 - 2
     for key, value in (("mount_stiffness_factor", TRUE_C), ("bending_stiffness_factor", TRUE_EJ)):
@@ -186,7 +189,7 @@ def test_write_round_trip(genset_run: dict[str, Any]) -> None:
     # The written file analyses to the fitted frequencies.
     result = dgvib.analyse(load(written))
     assert list(result.frequencies.full_fe) == pytest.approx(data["frequencies"]["full_fe_after"], rel=1e-12)
-    assert list(result.frequencies.full_fe) == pytest.approx(data["frequencies"]["after"], rel=1e-12)
+    assert list(result.frequencies.full_fe[:3]) == pytest.approx(data["frequencies"]["after"], rel=1e-12)
 
 
 def test_refuses_to_overwrite(genset_run: dict[str, Any]) -> None:

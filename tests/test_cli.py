@@ -32,7 +32,7 @@ UNIFORM = CONFIGS / "uniform-beam.toml"
 EXAMPLES = [PASSING, FAILING, UNIFORM]
 ANSI = re.compile(r"\x1b\[")
 
-SEPARATION_CODES = ("S101", "S102", "S103", "S201", "S202", "S203")
+SEPARATION_CODES = ("S101", "S102", "S103", "S201", "S202", "S203", "S205")
 ISOLATION_CODES = ("I101", "I102")
 
 
@@ -222,7 +222,9 @@ def test_json_document_shape():
         assert isinstance(r["machine"], str) and r["machine"]
         f = r["frequencies_hz"]
         assert set(f) >= {"free_bending", "mounted_bending", "rigid", "coupled", "full_fe"}
-        assert len(f["rigid"]) == 2 and len(f["coupled"]) == 3 and len(f["full_fe"]) == 3
+        n = r["bending_modes"]
+        assert len(f["rigid"]) == 2 and len(f["coupled"]) == len(f["full_fe"]) == n + 2
+        assert n >= 1 and (r["mode_cutoff_hz"] is None or r["mode_cutoff_hz"] > max(r["excitations"].values()))
         assert all(
             isinstance(v, float) and v > 0
             for v in [f["free_bending"], f["mounted_bending"], *f["rigid"], *f["coupled"], *f["full_fe"]]
@@ -314,9 +316,18 @@ def _frequency_of(code: str, f: dict) -> float:
         return f["rigid"][0]
     if code in ("S103", "I102"):
         return f["rigid"][1]
+    if code == "S205":
+        return f["next_full_fe"]
     if code.startswith("S20"):
         return f["coupled"][int(code[-1]) - 1]
     raise AssertionError(f"unknown check code {code}")
+
+
+def _judged_frequency(c: dict, f: dict) -> float:
+    """The frequency a check judges: S204 names its coupled mode ("coupled mode 4 (bending 2)")."""
+    if c["code"] == "S204":
+        return f["coupled"][int(c["frequency_name"].split()[2]) - 1]
+    return _frequency_of(c["code"], f)
 
 
 @pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.name)
@@ -339,9 +350,9 @@ def test_json_numbers_are_consistent(path):
     checks = r["checks"]
     seen = {}
     for c in checks:
-        assert c["frequency_hz"] == pytest.approx(_frequency_of(c["code"], f), rel=1e-12), c
+        assert c["frequency_hz"] == pytest.approx(_judged_frequency(c, f), rel=1e-12), c
         fe, fn = c["excitation_hz"], c["frequency_hz"]
-        if c["code"] in SEPARATION_CODES:
+        if c["code"] in (*SEPARATION_CODES, "S204"):
             assert c["margin"] == pytest.approx((fn - fe) / fe, rel=1e-9, abs=1e-12), c
             assert c["required"] == pytest.approx(exp["separation"])
             assert c["status"] == ("pass" if abs(c["margin"]) >= c["required"] else "fail"), c
@@ -357,7 +368,8 @@ def test_json_numbers_are_consistent(path):
         assert sorted(seen[code_]) == pytest.approx(sorted(exp["excitations"]), rel=1e-12), code_
     for code_ in ISOLATION_CODES:
         assert len(seen[code_]) == 1
-    assert len(checks) == len(SEPARATION_CODES) * len(exp["excitations"]) + len(ISOLATION_CODES)
+    higher = r["bending_modes"] - 1  # coupled modes 4 … N + 2, each under S204
+    assert len(checks) == (len(SEPARATION_CODES) + higher) * len(exp["excitations"]) + len(ISOLATION_CODES)
 
     failed = [c for c in checks if c["status"] == "fail"]
     assert r["status"] == ("fail" if failed else "pass")

@@ -398,10 +398,11 @@ BAD = {
         "excitations[0].speed_law",
         "'constant' or 'quadratic'",
     ),
-    "bending-modes-0": ({"model": {"bending_modes": 0}}, "model.bending_modes", "greater than or equal to 1"),
-    "bending-modes-9": ({"model": {"bending_modes": 9}}, "model.bending_modes", "less than or equal to 8"),
-    "bending-modes-2.5": ({"model": {"bending_modes": 2.5}}, "model.bending_modes", "integer"),
-    "bending-modes-string": ({"model": {"bending_modes": "2"}}, "model.bending_modes", "integer"),
+    "bending-modes-0": ({"model": {"bending_modes": 0}}, "model.bending_modes", 'expected "auto" or a whole number'),
+    "bending-modes-25": ({"model": {"bending_modes": 25}}, "model.bending_modes", "from 1 to 24, got an integer 25"),
+    "bending-modes-2.5": ({"model": {"bending_modes": 2.5}}, "model.bending_modes", "got a float 2.5"),
+    "bending-modes-string": ({"model": {"bending_modes": "2"}}, "model.bending_modes", "got a string '2'"),
+    "bending-modes-typo": ({"model": {"bending_modes": "Auto"}}, "model.bending_modes", "got a string 'Auto'"),
 }
 
 

@@ -198,7 +198,8 @@ def test_junit_failures_for_failed_checks(cases: dict[str, Outcome], outcomes: l
     assert "+9%" in s101.get("message") and "±20%" in s101.get("message")
     assert f"{cases['fail'].file}:{cases['fail'].result.failed[0].line}" in s101.text
     passing = root.find(f"testsuite[@name='{cases['pass'].file}']")
-    assert passing.findall("testcase/failure") == [] and len(passing.findall("testcase")) == 26
+    assert passing.findall("testcase/failure") == []
+    assert len(passing.findall("testcase")) == len(cases["pass"].result.checks) >= 30  # one per check
 
 
 def test_junit_waived_and_expired(cases: dict[str, Outcome], outcomes: list[Outcome]) -> None:
@@ -443,12 +444,26 @@ def table_rows(text: str) -> list[list[str]]:
     return [[cell.strip() for cell in re.split(r"(?<!\\)\|", row)[1:-1]] for row in rows]
 
 
+def modes_cell(r: dgvib.Result) -> str:
+    """The bending-modes cell: the count, and the cut-off when "auto" chose it."""
+    return f"{r.bending_modes}" + (f" (auto, < {r.mode_cutoff_hz:.0f} Hz)" if r.mode_cutoff_hz is not None else "")
+
+
 def test_markdown_table_has_a_row_per_file(cases: dict[str, Outcome], outcomes: list[Outcome]) -> None:
     text = markdown.render(outcomes)
     header, rule, *rows = table_rows(text)
-    assert header == ["file", "machine", "status", "mounted bending Hz", "p_T1 Hz", "p_T2 Hz", "failed checks"]
+    assert header == [
+        "file",
+        "machine",
+        "status",
+        "mounted bending Hz",
+        "p_T1 Hz",
+        "p_T2 Hz",
+        "bending modes",
+        "failed checks",
+    ]
     assert all(re.fullmatch(r"-+:?", c) for c in rule)
-    assert len(rows) == len(outcomes) and all(len(r) == 7 for r in rows)
+    assert len(rows) == len(outcomes) and all(len(r) == 8 for r in rows)
     assert [r[0] for r in rows] == [markdown.escape(o.file) for o in outcomes]
     row = dict(zip([o.file for o in outcomes], rows))
     f = cases["fail"].result.frequencies
@@ -457,10 +472,11 @@ def test_markdown_table_has_a_row_per_file(cases: dict[str, Outcome], outcomes: 
         f"{f.mounted_bending:.2f}",
         f"{f.rigid[0]:.2f}",
         f"{f.rigid[1]:.2f}",
+        modes_cell(cases["fail"].result),
         "S101, S203",
     ]
-    assert row[cases["pass"].file][2] == "pass" and row[cases["pass"].file][6] == ""
-    assert row[cases["waived"].file][6] == "S203; waived: S101"
+    assert row[cases["pass"].file][2] == "pass" and row[cases["pass"].file][7] == ""
+    assert row[cases["waived"].file][7] == "S203; waived: S101"
     assert row[cases["syntax"].file][2] == "error E002"
 
 
@@ -481,7 +497,7 @@ def test_markdown_escapes_pipes_in_cells() -> None:
     o = outcome_of(text, "pipes|in|name.toml")
     assert o.result is not None and "|" in o.result.machine
     (_header, _rule, row) = table_rows(markdown.render([o]))
-    assert len(row) == 7
+    assert len(row) == len(markdown.COLUMNS)
     assert row[0] == "pipes\\|in\\|name.toml" and row[1].startswith("A \\| B \\*bold\\*")
 
 

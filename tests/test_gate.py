@@ -234,15 +234,17 @@ def test_select_applies_project_criteria_as_check_does(tmp_path: Path) -> None:
     for folder in ("alone", "project"):
         (tmp_path / folder).mkdir()
         (tmp_path / folder / "m.toml").write_text(tomli_w.dumps(document))
-    (tmp_path / "project" / "dgvib.toml").write_text("[criteria]\nseparation = 0.38\n")
+    # A stricter isolation ratio (a wider separation would put the second bending mode,
+    # 26 % below 120 Hz, inside the band for every design).
+    (tmp_path / "project" / "dgvib.toml").write_text("[criteria]\nisolation_ratio = 2.8\n")
     alone = select_json(tmp_path / "alone" / "m.toml")
     written = tmp_path / "project" / "best.toml"
     project = select_json(tmp_path / "project" / "m.toml", "--write", str(written))
-    # A wider keep-clear band leaves fewer feasible designs, and every check of every design uses it.
+    # A stricter criterion leaves fewer feasible designs, and every check of every design uses it.
     assert 0 < project["feasible"] < alone["feasible"]
     assert project["designs"][0]["margin"] < alone["designs"][0]["margin"]
     for design in project["designs"]:
-        assert {c["required"] for c in design["checks"] if c["kind"] == "separation"} == {0.38}
+        assert {c["required"] for c in design["checks"] if c["kind"] == "isolation"} == {2.8}
     # The best design, written and checked under the same settings, has the same checks and margins.
     best = project["designs"][0]
     _, out, _ = run("check", str(written), "--format", "json")
@@ -252,7 +254,7 @@ def test_select_applies_project_criteria_as_check_does(tmp_path: Path) -> None:
     _, out, _ = run("check", str(written), "--format", "json", "--isolated")
     isolated = records(out)[0]["checks"]
     assert [c["margin"] for c in isolated] == [c["margin"] for c in best["checks"]]
-    assert {c["required"] for c in isolated if c["kind"] == "separation"} == {0.2}
+    assert {c["required"] for c in isolated if c["kind"] == "isolation"} == {2.5}
 
 
 def test_broken_settings_file_is_exit_2(tmp_path: Path) -> None:

@@ -13,7 +13,7 @@ import scipy.linalg
 from numpy.testing import assert_allclose
 
 import dgvib
-from conftest import lumped, make_machine, mount, uniform_machine, uniform_mode
+from conftest import lumped, make_machine, mount, uniform_machine, uniform_mode, with_modes
 from dgvib.physics import modal
 
 TWO_PI = 2 * np.pi
@@ -118,7 +118,7 @@ def test_energy_shares_sum_to_one(machine, genset):
     }[machine]()
     r = dgvib.analyse(m)
     for mode in r.modes:
-        shares = np.array([mode.shares[k] for k in ("bending", "bounce", "pitch")])
+        shares = np.array(list(mode.shares.values()))
         assert np.all(shares >= 0)
         # Shares are energy/total: round-off only.
         assert_allclose(shares.sum(), 1.0, rtol=1e-13)
@@ -128,7 +128,8 @@ def test_energy_shares_sum_to_one(machine, genset):
 
 @pytest.mark.parametrize("machine", ["uniform", "genset"])
 def test_coupled_modes_and_shares_from_modal_constants(machine, genset):
-    r = dgvib.analyse(uniform_machine() if machine == "uniform" else genset)
+    # The paper's 3-DOF model (eq. 24): one bending mode.
+    r = dgvib.analyse(uniform_machine() if machine == "uniform" else with_modes(genset, 1))
     md = r.modal
     kr = np.array([[md.C1, md.C2, md.C3], [md.C2, md.C0, md.Cx], [md.C3, md.Cx, md.K]])
     mr = np.diag([md.M, md.m, md.J])

@@ -23,7 +23,7 @@ from scipy.optimize import brentq
 from typer.testing import CliRunner
 
 import dgvib
-from conftest import BETA2, CONFIGS, full_fe_harmonic, load_dict, uniform_mode, uniform_mode_slope
+from conftest import BETA2, CONFIGS, full_fe_harmonic, load_dict, uniform_mode, uniform_mode_slope, with_modes
 from dgvib.cli import app
 from dgvib.model import mounted
 from dgvib.physics import modal, reduced
@@ -32,11 +32,6 @@ TWO_PI = 2 * np.pi
 SETTINGS = settings(max_examples=50, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 #: Uniform beam of configs/uniform-beam.toml: L [m], m [kg/m], EJ [N·m²].
 L, MU, EJ = 10.0, 5000.0, 5e9
-
-
-def with_modes(machine: dgvib.Machine, n: int) -> dgvib.Machine:
-    """The same machine with ``[model] bending_modes = n``."""
-    return machine.model_copy(update={"model": machine.model.model_copy(update={"bending_modes": n})})
 
 
 def config(name: str) -> dict[str, Any]:
@@ -132,17 +127,19 @@ def test_reduced_frequencies_bound_full_fe_and_converge(ladder):
         # (g_1 … g_N, 1, x), so every coupled frequency bounds the full one of its rank.
         assert np.all(np.array(f.coupled) >= np.array(f.full_fe) * (1 - tol))
         assert_allclose(r.reduction_error, np.array(f.coupled) / np.array(f.full_fe) - 1, rtol=1e-9, atol=1e-13)
-        # The full FE reference does not depend on N (the same mesh): only more of it.
-        assert_allclose(f.full_fe, ladder[4].frequencies.full_fe[: n + 2], rtol=1e-11)
+        # The full FE reference does not depend on N: only more of it (the mesh gets more
+        # elements for more modes; both converged: 3e-8 for bending 2 at 120 elements).
+        assert_allclose(f.full_fe, ladder[4].frequencies.full_fe[: n + 2], rtol=1e-7)
         assert f.next_full_fe > f.full_fe[-1]
     for n in COUNTS[:-1]:
         # Nested Ritz spaces: each error can only fall as modes are added, so the largest does too.
         lo, hi = np.array(ladder[n].reduction_error), np.array(ladder[n + 1].reduction_error)
         assert np.all(hi[: n + 2] <= lo + tol)
         assert np.max(np.abs(hi)) <= np.max(np.abs(lo)) + tol
-    # The paper's 3-DOF errors are reported unchanged whatever N (same mesh, same first mode).
+    # The paper's 3-DOF errors are reported unchanged whatever N (the same first mode; the
+    # mesh has more elements for more modes, which moves these ~1e-5 errors by ~2e-11).
     for r in ladder.values():
-        assert_allclose(r.paper_reduction_error, ladder[1].reduction_error, rtol=0, atol=1e-12)
+        assert_allclose(r.paper_reduction_error, ladder[1].reduction_error, rtol=0, atol=1e-10)
 
 
 def test_modes_are_named_bending_k(ladder):
@@ -217,10 +214,11 @@ def test_s204_once_per_higher_mode_and_excitation(n):
     for c in s204:
         assert_allclose(c.margin, (c.frequency_hz - c.excitation_hz) / c.excitation_hz, rtol=1e-14)
         assert c.status == ("pass" if abs(c.margin) >= 0.2 else "fail")
-    # The probe sits 0.2 % below bending 2: only S204 against it fails, and only when N > 1.
+    # The probe sits 0.2 % below bending 2: S204 against it fails when N > 1, and with
+    # N = 1 it is the first full-FE mode left out, which S205 holds clear.
     failing = {(c.code, c.excitation) for c in r.failed}
-    assert failing == (set() if n == 1 else {("S204", PROBE)})
-    assert r.status == ("pass" if n == 1 else "fail")
+    assert failing == ({("S205", PROBE)} if n == 1 else {("S204", PROBE)})
+    assert r.status == "fail"
 
 
 def test_s204_can_be_waived():
@@ -266,10 +264,12 @@ def test_bending_modes_are_mass_orthogonal(genset):
     assert_allclose(np.max(np.abs(w), axis=0), 1.0, rtol=1e-15)
     assert np.all(w[0] > 0)
     assert np.all(np.diff(bm.C / bm.M) > 0)
-    # The first mode does not depend on how many are asked for.
+    # The first mode does not depend on how many are asked for (the mesh does: more
+    # elements for more modes; both converged, so the h⁴ difference is ~1e-9).
     one = mounted.bending_modes(genset, points, 1)
-    assert_allclose(one.g[:, 0], bm.g[:, 0], atol=1e-9)
-    assert_allclose(one.C[0] / one.M[0], bm.C[0] / bm.M[0], rtol=1e-11)
+    x = one.model.nodes
+    assert_allclose(one.at(x)[:, 0], bm.at(x)[:, 0], atol=1e-8)
+    assert_allclose(one.C[0] / one.M[0], bm.C[0] / bm.M[0], rtol=1e-8)
 
 
 def test_uniform_free_free_modes_closed_form(uniform_config):
@@ -374,16 +374,24 @@ def test_first_mode_left_out_is_the_next_free_free_mode(n: int, beta: float) -> 
 
 
 def test_report_says_when_the_paper_model_is_not_enough() -> None:
-    # An excitation near the second bending mode (98.16 Hz), outside the N = 1 model: the report says so.
+    # An excitation near the second bending mode (98.16 Hz). With bending_modes = 1 the
+    # mode is left out, and S205 fails and says what to do; by default ("auto") it is kept
+    # (f_cut = 1.5 × 1.2 × 90 Hz = 162 Hz) and judged by S204.
     doc = config("uniform-beam.toml")
     doc["excitations"] = [{"name": "probe", "frequency": 90.0}]
-    f = load_dict(doc)
+    doc["model"] = {"bending_modes": 1}
     out = CliRunner().invoke(app, ["check", "-", "--stdin-filename", "probe.toml"], input=tomli_w.dumps(doc))
-    assert "set [model] bending_modes = 2 to check it" in out.stdout, out.output
-    r = dgvib.analyse(f)
-    assert abs(r.frequencies.next_full_fe - 90.0) < 0.2 * 90.0
+    assert out.exit_code == 1, out.output
+    assert 'set [model] bending_modes = "auto" or 2 to check it' in out.stdout, out.output
+    r = dgvib.analyse(load_dict(doc))
+    assert {(c.code, c.excitation) for c in r.failed} == {("S205", "probe")}
+    assert "S205" in r.risk.message and r.risk.partial_system == "bending"
+    del doc["model"]
+    auto = dgvib.analyse(load_dict(doc))
+    assert auto.bending_modes == 2 and auto.mode_cutoff_hz == pytest.approx(162.0)
+    assert {(c.code, c.excitation) for c in auto.failed} == {("S204", "probe")}
     clear = CliRunner().invoke(app, ["check", str(CONFIGS / "uniform-beam.toml")])
-    assert "1 bending mode enough" in clear.stdout
+    assert "is clear of every excitation by ±20% (S205)" in clear.stdout
 
 
 @pytest.mark.parametrize("eta", [0.01, 0.05])

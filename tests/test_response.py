@@ -11,7 +11,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 import dgvib
-from conftest import lumped, make_machine, mount, uniform_machine, uniform_node
+from conftest import lumped, make_machine, mount, uniform_machine, uniform_node, with_modes
 from dgvib.errors import ModelError
 from dgvib.standards import iso21940
 
@@ -115,7 +115,8 @@ def test_forced_response_matches_independent_solve(case):
 
 
 def test_forced_response_genset_matches_independent_solve(genset):
-    r = dgvib.analyse(genset)
+    # The paper's 3-DOF model, eq. (26): one bending mode.
+    r = dgvib.analyse(with_modes(genset, 1))
     omega = TWO_PI * 720 / 60
     # G 6.3 on a 12 t rotor: F0 = m_r·G·ω = 12000·0.0063·75.40 = 5.70 kN (file's comment).
     assert_allclose(r.response.force, 12000 * 6.3e-3 * omega, rtol=1e-14)

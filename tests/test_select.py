@@ -68,6 +68,9 @@ def machine_doc(
     # A key that must survive the round trip untouched (unicode, unit strings).
     doc["machine"]["description"] = "Prüfstand ±20 % × 2 (round-trip test)"
     doc["criteria"]["max_level_difference"] = "2 mm"
+    # The paper's model, the search's own: so that the search and `check` judge the same
+    # checks (with more modes, test_designs_that_check_fails_are_not_reported_as_found).
+    doc["model"] = {"bending_modes": 1}
     for m, g in zip(doc["mounts"], groups, strict=True):
         if g is not None:
             m["group"] = g

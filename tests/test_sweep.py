@@ -15,6 +15,7 @@ from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 import dgvib
+from conftest import with_modes
 from dgvib.analysis.runup import sweep
 from dgvib.cli import app
 
@@ -216,8 +217,9 @@ def test_any_speed_options_exit_cleanly(low: str, high: str) -> None:
 
 
 def test_a_wide_range_still_finds_the_narrow_peaks() -> None:
-    # 0-100 000 rpm: the even grid alone steps 50 rpm, wider than a resonance.
-    machine = dgvib.load(RESONANT)
+    # 0-100 000 rpm: the even grid alone steps 50 rpm, wider than a resonance. One
+    # bending mode, so that both ranges solve the same model ("auto" keeps more for more range).
+    machine = with_modes(dgvib.load(RESONANT), 1)
     near, wide = sweep(machine), sweep(machine, 0.0, 1e5, 3)
     assert [p.rpm for p in near.peaks] == pytest.approx([p.rpm for p in wide.peaks][: len(near.peaks)], rel=1e-7)
     assert CliRunner().invoke(app, ["sweep", str(RESONANT), "--to", "2e6"]).exit_code == 2

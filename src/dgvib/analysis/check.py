@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import datetime as dt
 from dataclasses import dataclass, replace
-from typing import Literal
 
 import numpy as np
 
@@ -26,8 +25,8 @@ from dgvib.analysis.result import (
     MountResult,
     Response,
     Result,
-    Risk,
     Static,
+    risk_of,
 )
 from dgvib.errors import ModelError
 from dgvib.io.locate import line_of
@@ -119,10 +118,11 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
         iso8528=_iso8528(machine, ms, solved),
         mounts=tuple(MountResult(m.name, m.x, m.count, float(m.stiffness or 0.0)) for m in machine.mounts),
         checks=checks,
-        risk=_risk(checks, machine.criteria.separation),
+        risk=risk_of(checks, machine.criteria.separation),
         unbalance_basis=mounted.rotor_unbalance(machine)[1],
         provenance={"dgvib": __version__, "format": FORMAT_VERSION, "sha256": source.sha256 if source else None},
         bending_modes=ms.modes.count,
+        mode_cutoff_hz=ms.cutoff_hz,
         excitations={e.name: e.frequency for e in mounted.excitations(machine)},
         criteria={k: float(v) for k, v in machine.criteria.model_dump().items()},
         paper_reduction_error=_relative_errors(paper.coupled, full),
@@ -229,6 +229,7 @@ def _rotor_response(ms: mounted.MountedSet, rotor: _Solved) -> Response:
 
 
 _LABELS = {
+    "left_out": "first full-FE mode left out",
     "mounted_bending": "mounted bending p",
     "rigid_1": "rigid-body p_T1",
     "rigid_2": "rigid-body p_T2",
@@ -239,6 +240,8 @@ def _frequency_of(rule: criteria.Rule, freq: Frequencies, modes: tuple[Mode, ...
     name = rule.frequency
     if name == "mounted_bending":
         return freq.mounted_bending, _LABELS[name]
+    if name == "left_out":
+        return freq.next_full_fe, _LABELS[name]
     if name.startswith("rigid_"):
         return freq.rigid[int(name[-1]) - 1], _LABELS[name]
     j = int(name.split("_")[-1]) - 1
@@ -276,10 +279,13 @@ def _judge(
     out: list[Check] = []
     for rule in _judged(general, modes):
         f, label = _frequency_of(rule, freq, modes)
-        # Where to look in the file: the frame for bending, the mounts for rigid-body motion.
+        # Where to look in the file: the frame for bending, the mounts for rigid-body motion,
+        # [model] bending_modes for a mode the reduced model leaves out.
         bending = rule.frequency == "mounted_bending" or (rule.frequency.startswith("coupled_") and "bending" in label)
         key = "frame" if bending else "mounts"
         line = line_of(lines, ("frame",) if bending else ("mounts", 0))
+        if rule.frequency == "left_out":
+            key, line = "model.bending_modes", line_of(lines, ("model",)) or line_of(lines, ("frame",))
         if rule.kind == "separation":
             for e in exc:
                 margin = float(criteria.separation_margin(f, e.frequency))
@@ -484,26 +490,3 @@ def _waive(machine: Machine, checks: tuple[Check, ...], today: dt.date) -> tuple
             info["expired"] = "true"
         out.append(replace(c, status=status, waiver=info))
     return tuple(out)
-
-
-def _risk(checks: tuple[Check, ...], separation: float) -> Risk:
-    """The partial system nearest its limit (paper §5: judge bending and rigid separately)."""
-
-    partial = [c for c in checks if c.code in ("S101", "S102", "S103", "I101", "I102")]
-    worst = min(partial, key=lambda c: c.normalised_margin)
-    system: Literal["bending", "rigid"] = "bending" if worst.code == "S101" else "rigid"
-    what = "bending of the frame" if system == "bending" else "rigid-body motion on the mounts"
-    if worst.kind == "separation":
-        margin = float(worst.margin or 0.0)
-        side = "above" if margin >= 0 else "below"
-        detail = (
-            f"{worst.frequency_name} = {worst.frequency_hz:.2f} Hz is {abs(margin):.0%} {side} "
-            f"{worst.excitation} ({worst.excitation_hz:.4g} Hz; ±{separation:.0%} required)"
-        )
-    else:
-        detail = (
-            f"isolation ratio f_rotor / {worst.frequency_name.split()[-1]} = {worst.margin:.2f} "
-            f"(at least {worst.required:g} required)"
-        )
-    verdict = "fails" if worst.status == "fail" else "governs"
-    return Risk(system, f"{what} {verdict}: {detail}")

@@ -32,6 +32,7 @@ RECORD_KEYS = (
     "frequencies_hz",
     "modal",
     "bending_modes",
+    "mode_cutoff_hz",
     "modes",
     "reduction_error",
     "paper_reduction_error",
@@ -233,12 +234,20 @@ class Result:
     unbalance_basis: str
     provenance: dict[str, Any]
     bending_modes: int = 1
+    #: The cut-off below which ``bending_modes = "auto"`` kept every mode, or None for an explicit count. [Hz]
+    mode_cutoff_hz: float | None = None
     #: Every excitation checked for separation: name -> frequency [Hz].
     excitations: dict[str, float] = field(default_factory=dict)
     #: The criteria applied: separation, isolation_ratio, max_level_difference [m].
     criteria: dict[str, float] = field(default_factory=dict)
     paper_reduction_error: tuple[float, float, float] = (0.0, 0.0, 0.0)
     harmonics: tuple[HarmonicResponse, ...] = ()
+
+    @property
+    def modes_kept(self) -> str:
+        """How many bending modes the reduced model has, and why (for every report)."""
+        sep = self.criteria.get("separation", criteria.DEFAULT_SEPARATION)
+        return modes_kept(self.bending_modes, self.mode_cutoff_hz, sep)
 
     @property
     def failed(self) -> tuple[Check, ...]:
@@ -253,7 +262,7 @@ class Result:
             if (not select or c.code.startswith(select)) and not (ignore and c.code.startswith(ignore))
         )
         status: Status = "fail" if any(c.status == "fail" for c in checks) else "pass"
-        return replace(self, checks=checks, status=status)
+        return replace(self, checks=checks, status=status, risk=risk_of(checks, self.criteria.get("separation", 0.2)))
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON result record (stable key order, lists for tuples)."""
@@ -261,6 +270,54 @@ class Result:
         d["frequencies_hz"] = d.pop("frequencies")
         d["error"] = None
         return {k: d[k] for k in RECORD_KEYS}
+
+
+def modes_kept(count: int, cutoff_hz: float | None, separation: float) -> str:
+    """How many bending modes a reduced model has, and why: the explicit count or the cut-off."""
+    n = f"{count} bending mode{'s' if count > 1 else ''}"
+    if cutoff_hz is None:
+        return f"{n} (as [model] bending_modes = {count})"
+    top = cutoff_hz / (criteria.CUTOFF_FACTOR * (1.0 + separation))
+    return (
+        f'{n} ([model] bending_modes = "auto": every free–free mode whose mounted frequency lies below '
+        f"{criteria.CUTOFF_FACTOR:g} × (1 + {separation:.0%}) × {top:.2f} Hz (the highest excitation) = "
+        f"{cutoff_hz:.1f} Hz)"
+    )
+
+
+def risk_of(checks: tuple[Check, ...], separation: float) -> Risk:
+    """The risk line: the worst failing check, or else the partial system nearest its limit (paper §5).
+
+    The paper judges bending and rigid-body motion separately (S101–S103,
+    I101–I102); when any check fails, the line names the failure instead, so
+    that it never points at a margin while another check fails.
+    """
+    failing = [c for c in checks if c.status == "fail"]
+    partial = [c for c in checks if c.code in ("S101", "S102", "S103", "I101", "I102")]
+    pool = failing or partial or list(checks)
+    if not pool:
+        return Risk("rigid", "no checks selected")
+    worst = min(pool, key=lambda c: c.normalised_margin)
+    bending = worst.code in ("S101", "S205") or "bending" in worst.frequency_name
+    system: Literal["bending", "rigid"] = "bending" if bending else "rigid"
+    what = {"bending": "bending of the frame", "rigid": "rigid-body motion on the mounts"}[system]
+    if worst.kind == "static":
+        what = "the mounts' static load and deflection"
+    verdict = "fails" if worst.status == "fail" else "governs"
+    return Risk(system, f"{what} {verdict} ({worst.code}): {_risk_detail(worst, separation)}")
+
+
+def _risk_detail(c: Check, separation: float) -> str:
+    if c.kind == "separation":
+        margin = float(c.margin or 0.0)
+        side = "above" if margin >= 0 else "below"
+        return (
+            f"{c.frequency_name} = {c.frequency_hz:.2f} Hz is {abs(margin):.0%} {side} "
+            f"{c.excitation} ({c.excitation_hz:.4g} Hz; ±{separation:.0%} required)"
+        )
+    if c.kind == "isolation":
+        return f"isolation ratio f_rotor / {c.frequency_name.split()[-1]} = {c.margin:.2f} (at least {c.required:g} required)"
+    return c.name
 
 
 _SCALARS = (int, float, str, bool, type(None))

@@ -13,6 +13,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import NDArray
 
+from dgvib.analysis.result import modes_kept
 from dgvib.errors import ModelError
 from dgvib.io.locate import line_of
 from dgvib.io.machine import Machine
@@ -86,6 +87,9 @@ class Sweep:
     exciting_force: FloatArray
     transmissibility: FloatArray
     peaks: tuple[Peak, ...]
+    #: Bending modes of the reduced model, and the cut-off that chose them (None: explicit). [Hz]
+    bending_modes: int = 1
+    mode_cutoff_hz: float | None = None
 
     @property
     def operating_band(self) -> tuple[float, float]:
@@ -96,6 +100,11 @@ class Sweep:
         """True when ``rpm`` lies inside the operating band (at its edge a frequency check still passes)."""
         lo, hi = self.operating_band
         return lo < rpm < hi
+
+    @property
+    def modes_kept(self) -> str:
+        """How many bending modes the reduced model has, and why."""
+        return modes_kept(self.bending_modes, self.mode_cutoff_hz, self.separation)
 
     @property
     def largest(self) -> FloatArray:
@@ -230,7 +239,8 @@ def sweep(
 
 def _sweep(machine: Machine, start: float, top: float, points: int, elements: int, with_peaks: bool) -> Sweep:
     rated = machine.rotor.speed
-    ms = mounted_set(machine, elements)
+    # "auto" keeps the modes up to the cut-off of the highest excitation at the top of the range.
+    ms = mounted_set(machine, elements, top_rpm=top)
     locations = mounted.locations(machine)
     named = len(locations)
     # The named locations first, then the frame's fine points for "largest along the frame".
@@ -275,6 +285,8 @@ def _sweep(machine: Machine, start: float, top: float, points: int, elements: in
         exciting_force=solved.exciting_force,
         transmissibility=transmissibility,
         peaks=peaks,
+        bending_modes=ms.modes.count,
+        mode_cutoff_hz=ms.cutoff_hz,
     )
 
 

@@ -23,6 +23,7 @@ from pydantic import (
     Field,
     PrivateAttr,
     StrictStr,
+    WithJsonSchema,
     model_validator,
 )
 from pydantic_core import PydanticCustomError
@@ -289,13 +290,43 @@ class Excitation(_Table):
         return self.force is not None or self.moment is not None
 
 
+#: Most bending modes the reduced model takes, chosen or "auto".
+MAX_BENDING_MODES = 24
+
+
+def _mode_count(value: Any) -> int | str:
+    if value == "auto":
+        return "auto"
+    if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= MAX_BENDING_MODES:
+        got = f"{toml_type(value)} {value!r}"
+        raise PydanticCustomError(
+            "dgvib",
+            "{message}",
+            {"message": f'expected "auto" or a whole number of modes from 1 to {MAX_BENDING_MODES}, got {got}'},
+        )
+    return int(value)
+
+
 class Model(_Table):
     """``[model]``: how the frame is reduced."""
 
-    bending_modes: Count = Field(
-        default=1,
-        le=8,
-        description="Free-free bending modes in the reduced model (1 = the paper's 3-DOF model; N gives N + 2 coordinates)",
+    bending_modes: Annotated[
+        int | Literal["auto"],
+        BeforeValidator(_mode_count),
+        WithJsonSchema(
+            {
+                "oneOf": [
+                    {"type": "integer", "minimum": 1, "maximum": MAX_BENDING_MODES},
+                    {"type": "string", "enum": ["auto"]},
+                ]
+            }
+        ),
+    ] = Field(
+        default="auto",
+        description=(
+            'Free-free bending modes in the reduced model: "auto" keeps every mode whose mounted frequency lies below '
+            "1.5 × (1 + separation) × the highest excitation; N keeps N (1 = the paper's 3-DOF model, N + 2 coordinates)"
+        ),
     )
 
 

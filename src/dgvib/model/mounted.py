@@ -14,7 +14,7 @@ SI units; amplitudes complex 0-peak, y(x, t) = Re(y(x)·e^{iωt}).
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cached_property
 from typing import Literal
 
@@ -23,8 +23,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from dgvib.errors import InputError, ModelError
 from dgvib.io.locate import line_of
-from dgvib.io.machine import ROTOR, Machine
-from dgvib.physics import frame, modal, reduced, response
+from dgvib.io.machine import MAX_BENDING_MODES, ROTOR, Machine
+from dgvib.physics import criteria, frame, modal, reduced, response
 from dgvib.standards import iso21940
 
 FloatArray = NDArray[np.float64]
@@ -59,6 +59,20 @@ class BendingModes:
         """g_k (or g_k') at positions x, file coordinates; shape (len(x), N). [-] or [1/m]"""
         return self.model.interpolate(self.g, np.atleast_1d(np.asarray(x, dtype=float)), derivative)
 
+    def first(self, count: int) -> BendingModes:
+        """The first ``count`` of these modes."""
+        return replace(
+            self, g=self.g[:, :count], M=self.M[:count], C=self.C[:count], m1=self.m1[:count], m2=self.m2[:count]
+        )
+
+    def mounted_frequencies(self, mount_x: ArrayLike, stiffness: ArrayLike) -> FloatArray:
+        """Each mode's partial frequency on the mounts, eq. (20) per mode: √((C_k + Σ C_i g_k(x_i)²)/M_k). [rad/s]
+
+        ``stiffness``: total (count × one mount) real stiffness at each position [N/m].
+        """
+        g = self.at(mount_x)
+        return np.asarray(np.sqrt((self.C + np.asarray(stiffness, dtype=float) @ (g * g)) / self.M))
+
 
 def bending_modes(
     machine: Machine, points: Sequence[float] | FloatArray, count: int = 1, elements: int = frame.DEFAULT_ELEMENTS
@@ -73,6 +87,8 @@ def bending_modes(
         When the frame's modes are beyond floating point.
     """
     fr = machine.frame
+    # Elements enough for the modes asked for: the h⁴ error grows as (mode number)⁴.
+    elements = max(elements, 24 * (count + 2))
     fm = frame.frame_model(
         fr.stations,
         fr.mass_per_length,
@@ -261,6 +277,8 @@ class MountedSet:
     mr: FloatArray
     harmonics: tuple[Harmonic, ...]
     rated_rpm: float
+    #: The cut-off that chose the bending modes (``bending_modes = "auto"``), or None for an explicit count. [Hz]
+    cutoff_hz: float | None = None
 
     @cached_property
     def coupled(self) -> CoupledModes:
@@ -346,8 +364,48 @@ class MountedSet:
         return self.harmonics[0]
 
 
-def mounted_set(machine: Machine, elements: int = frame.DEFAULT_ELEMENTS, bending: int | None = None) -> MountedSet:
+def highest_excitation(machine: Machine, rpm: float) -> float:
+    """The highest excitation frequency at shaft speed ``rpm``: every order and every fixed frequency. [Hz]"""
+    shaft = rpm / 60.0
+    orders = [e.order * shaft if e.order is not None else float(e.frequency or 0.0) for e in machine.excitations]
+    return max([shaft, *orders])
+
+
+def chosen_modes(
+    machine: Machine, points: Sequence[float], stiffness: FloatArray, top_rpm: float, elements: int
+) -> tuple[BendingModes, float | None]:
+    """The bending modes of the reduced model, and the cut-off that chose them (None for an explicit count).
+
+    ``[model] bending_modes = "auto"`` keeps every free–free mode whose mounted
+    partial frequency (eq. 20 per mode, on the mounts' total ``stiffness`` [N/m])
+    lies below f_cut = 1.5·(1 + separation)·the highest excitation at ``top_rpm``
+    (docs/model.md §3.7); at least one, at most ``MAX_BENDING_MODES``.
+    """
+    wanted = machine.model.bending_modes
+    if wanted != "auto":
+        return bending_modes(machine, points, int(wanted), elements), None
+    cutoff = float(criteria.mode_cutoff(highest_excitation(machine, top_rpm), machine.criteria.separation))
+    x_mount = np.array([m.x for m in machine.mounts])
+    trial = 4
+    while True:
+        modes = bending_modes(machine, points, trial, elements)
+        below = np.flatnonzero(modes.mounted_frequencies(x_mount, stiffness) / (2.0 * np.pi) < cutoff)
+        if below.size < trial or trial >= MAX_BENDING_MODES:
+            break
+        trial = min(2 * trial, MAX_BENDING_MODES)
+    return modes.first(max(1, int(below[-1]) + 1 if below.size else 1)), cutoff
+
+
+def mounted_set(
+    machine: Machine,
+    elements: int = frame.DEFAULT_ELEMENTS,
+    bending: int | None = None,
+    top_rpm: float | None = None,
+) -> MountedSet:
     """The reduced model of ``machine`` with ``bending`` modes (default: ``[model] bending_modes``).
+
+    ``top_rpm``: the highest shaft speed the caller evaluates (default: rated),
+    which sets the cut-off of ``bending_modes = "auto"``.
 
     Raises
     ------
@@ -366,7 +424,12 @@ def mounted_set(machine: Machine, elements: int = frame.DEFAULT_ELEMENTS, bendin
     x_mount = np.array([m.x for m in mounts])
     counts = np.array([m.count for m in mounts], dtype=float)
     per_mount = response.complex_stiffness([float(m.stiffness or 0.0) for m in mounts], [m.loss_factor for m in mounts])
-    modes = bending_modes(machine, [*x_mount, *(h.x for h in loads)], bending or machine.model.bending_modes, elements)
+    points = [*x_mount, *(h.x for h in loads)]
+    if bending is not None:
+        modes, cutoff = bending_modes(machine, points, bending, elements), None
+    else:
+        top = machine.rotor.speed if top_rpm is None else top_rpm
+        modes, cutoff = chosen_modes(machine, points, per_mount.real * counts, top, elements)
     psi = reduced.coordinates(modes.at(x_mount), x_mount - modes.model.centre_of_mass)
     return MountedSet(
         modes=modes,
@@ -383,6 +446,7 @@ def mounted_set(machine: Machine, elements: int = frame.DEFAULT_ELEMENTS, bendin
         mr=reduced.reduced_mass(modes.M, modes.m, modes.J),
         harmonics=loads,
         rated_rpm=machine.rotor.speed,
+        cutoff_hz=cutoff,
     )
 
 

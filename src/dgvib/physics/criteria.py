@@ -24,6 +24,9 @@ DEFAULT_SEPARATION = 0.20
 DEFAULT_ISOLATION_RATIO = 2.5
 #: Level difference between mounts that one shim per mount can take up. [m]
 DEFAULT_LEVEL_DIFFERENCE = 0.002
+#: The reduced model keeps every bending mode whose mounted frequency lies below
+#: this multiple of (1 + separation) × the highest excitation (docs/model.md §3.7).
+CUTOFF_FACTOR = 1.5
 
 Kind = Literal["separation", "isolation", "static"]
 
@@ -49,7 +52,13 @@ RULES: tuple[Rule, ...] = (
         "S204",
         "separation",
         "coupled_higher",
-        "coupled frequencies 4 and above ([model] bending_modes > 1) clear of each excitation",
+        "coupled frequencies 4 and above (more than 1 bending mode) clear of each excitation",
+    ),
+    Rule(
+        "S205",
+        "separation",
+        "left_out",
+        "first full-FE mode left out of the reduced model clear of each excitation (else raise [model] bending_modes)",
     ),
     Rule("I101", "isolation", "rigid_1", "rotor frequency / p_T1 at least the isolation ratio"),
     Rule("I102", "isolation", "rigid_2", "rotor frequency / p_T2 at least the isolation ratio"),
@@ -59,6 +68,16 @@ RULES: tuple[Rule, ...] = (
 )
 
 RULES_BY_CODE = {rule.code: rule for rule in RULES}
+
+
+def mode_cutoff(highest_excitation: ArrayLike, separation: ArrayLike) -> NDArray[np.float64]:
+    """f_cut = 1.5·(1 + separation)·f_e,max: modes below it belong in the reduced model. [Hz]
+
+    A mode just above the upper edge of the highest excitation band still
+    shapes the response inside it; 1.5 × that edge keeps the modes whose
+    quasi-static share of the response is more than a few per cent.
+    """
+    return np.asarray(CUTOFF_FACTOR * (1.0 + np.asarray(separation, dtype=float)) * np.asarray(highest_excitation))
 
 
 def separation_margin(frequency: ArrayLike, excitation: ArrayLike) -> NDArray[np.float64]:

@@ -226,7 +226,7 @@ def _coupled_modes(r: Result) -> str:
                 f"{f.next_full_fe:.3f}",
                 "–",
                 "–",
-                "left out of the reduced model; raise [model] bending_modes to include it",
+                "left out of the reduced model (S205 holds it clear of every excitation)",
             ],
         )
     )
@@ -515,7 +515,7 @@ def render(
             ("centre of mass", f"x = {r.centre_of_mass:.3f} m"),
             ("rated speed", f"{fe * 60:.0f} rpm = {fe:.3f} Hz"),
             ("excitations checked", ", ".join(f"{_e(n)} ({hz:.4g} Hz)" for n, hz in excitations)),
-            ("reduced model", f"{r.bending_modes} bending mode{'s' if r.bending_modes > 1 else ''} + bounce + pitch"),
+            ("reduced model", f"{_e(r.modes_kept)} + bounce + pitch"),
         ]
     )
     parts = [

@@ -18,7 +18,7 @@ from dgvib.analysis.result import Check
 from dgvib.errors import InputError
 from dgvib.report.text import margin_text
 
-COLUMNS = ("file", "machine", "status", "mounted bending Hz", "p_T1 Hz", "p_T2 Hz", "failed checks")
+COLUMNS = ("file", "machine", "status", "mounted bending Hz", "p_T1 Hz", "p_T2 Hz", "bending modes", "failed checks")
 _VERDICT = {0: "all checks pass", EXIT_FAIL: "checks fail", EXIT_ERROR: "files could not be evaluated"}
 _SPECIAL = re.compile(r"([\\`*_\[\]<>|~&#!])")
 
@@ -34,9 +34,9 @@ def _unique(codes: Sequence[str]) -> list[str]:
 
 def _row(o: Outcome) -> list[str]:
     if o.error is not None:
-        return [escape(o.file), "", f"error {o.error.code}", "", "", "", ""]
+        return [escape(o.file), "", f"error {o.error.code}", "", "", "", "", ""]
     if o.result is None:  # validated only (``dgvib validate``)
-        return [escape(o.file), "", "valid", "", "", "", ""]
+        return [escape(o.file), "", "valid", "", "", "", "", ""]
     r = o.result
     failed = _unique([c.code for c in r.checks if c.status == "fail"])
     waived = _unique([c.code for c in r.checks if c.status == "waived"])
@@ -51,6 +51,8 @@ def _row(o: Outcome) -> list[str]:
         f"{f.mounted_bending:.2f}",
         f"{f.rigid[0]:.2f}",
         f"{f.rigid[1]:.2f}",
+        # "auto": the cut-off that chose them (docs/model.md §3.7).
+        f"{r.bending_modes}" + (f" (auto, < {r.mode_cutoff_hz:.0f} Hz)" if r.mode_cutoff_hz is not None else ""),
         cell,
     ]
 
@@ -89,7 +91,7 @@ def _table(outcomes: Sequence[Outcome]) -> list[str]:
     """The table, a row per file; the frequency columns right-aligned."""
     return [
         "| " + " | ".join(COLUMNS) + " |",
-        "|" + "|".join(["---"] * 3 + ["---:"] * 3 + ["---"]) + "|",
+        "|" + "|".join(["---"] * 3 + ["---:"] * 3 + ["---"] * 2) + "|",
         *("| " + " | ".join(_row(o)) + " |" for o in outcomes),
     ]
 

@@ -49,6 +49,8 @@ def to_dict(s: Sweep) -> dict[str, Any]:
         "locations": [{"name": n, "x": x} for n, x in s.locations],
         "harmonics": [{"name": n, "kind": k, "order": o, "frequency_hz": f} for n, k, o, f in s.harmonics],
         "natural_frequencies_hz": [{"mode": m, "frequency_hz": f} for m, f in zip(s.mode_names, s.natural_frequencies)],
+        "bending_modes": s.bending_modes,
+        "mode_cutoff_hz": s.mode_cutoff_hz,
         "points": [
             {
                 "rpm": float(s.rpm[i]),
@@ -161,6 +163,7 @@ def _heading(console: Any, s: Sweep) -> None:
             f"{escape(m)} {f:.2f} Hz ({60 * f:.0f} rpm at 1×)" for m, f in zip(s.mode_names, s.natural_frequencies)
         )
     )
+    console.print(f"  reduced model: {escape(s.modes_kept)}")
 
 
 def _speed_table(console: Any, s: Sweep) -> None:

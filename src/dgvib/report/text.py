@@ -148,7 +148,7 @@ def _frequency_rows(r: Result) -> Iterator[tuple[str, float, Check | None]]:
         yield f"coupled {j + 1}  {mode.name} {share:.0%}", mode.frequency_hz, check
     for j, hz in enumerate(f.full_fe):
         yield f"full FE {j + 1}  reference", hz, None
-    yield f"full FE {len(f.full_fe) + 1}  not in the reduced model", f.next_full_fe, None
+    yield f"full FE {len(f.full_fe) + 1}  not in the reduced model", f.next_full_fe, by_code.get("S205")
 
 
 def _isolation(console: Any, r: Result) -> None:
@@ -345,23 +345,24 @@ def _reduction(console: Any, r: Result, separation: float) -> None:
         + ", ".join(f"{e:+.1e}" for e in r.paper_reduction_error)
         + f" (largest {abs(worst):.1e})"
     )
+    console.print(f"  reduced model: {_escape(r.modes_kept)}")
     if r.bending_modes > 1:
         console.print(
             f"  with {r.bending_modes} bending modes ({r.bending_modes + 2} coordinates): largest "
             f"{max(abs(e) for e in r.reduction_error):.1e}"
         )
-    near = [(name, hz) for name, hz in r.excitations.items() if abs(f.next_full_fe - hz) < separation * hz]
-    if near:
-        name, hz = near[0]
+    left_out = [c for c in r.checks if c.code == "S205" and c.status != "pass"]
+    if left_out:
+        c = left_out[0]
         console.print(
-            f"  [{_STATUS_STYLE['fail']}]note[/]: the full FE beam has a mode at {f.next_full_fe:.2f} Hz that the reduced "
-            f"model leaves out, within ±{separation:.0%} of {_escape(name)} ({hz:.2f} Hz): "
-            f"set {_escape('[model]')} bending_modes = {r.bending_modes + 1} to check it"
+            f"  [{_STATUS_STYLE['fail']}]S205[/]: the full FE beam has a mode at {f.next_full_fe:.2f} Hz that the reduced "
+            f"model leaves out, within ±{separation:.0%} of {_escape(c.excitation)} ({c.excitation_hz:.2f} Hz): "
+            f'set {_escape("[model]")} bending_modes = "auto" or {r.bending_modes + 1} to check it'
         )
     else:
         console.print(
-            f"  the first mode left out ({f.next_full_fe:.2f} Hz, full FE) is clear of every excitation by ±{separation:.0%}: "
-            f"{r.bending_modes} bending mode{'s' if r.bending_modes > 1 else ''} enough"
+            f"  the first mode left out ({f.next_full_fe:.2f} Hz, full FE) is clear of every excitation by ±{separation:.0%}"
+            " (S205)"
         )
 
 
