@@ -147,11 +147,12 @@ _FOOTER = """\
 # x = 3.5                  # m, crankshaft centre
 # speed_law = "quadratic"  # constant (default) or quadratic
 
-# [model] How the frame is reduced: bending_modes = 1 (default) is the paper's
-# 3-DOF model; N > 1 adds the next free-free bending modes (N + 2 coordinates) and
-# checks the extra coupled modes (S204).
+# [model] How the frame is reduced: bending_modes = "auto" (default) keeps every
+# free-free bending mode whose mounted frequency lies below 1.5 x (1 + separation)
+# x the highest excitation; N keeps N (1 is the paper's 3-DOF model). The checks
+# S204 judge modes 4 and above, S205 the first full-FE mode left out.
 # [model]
-# bending_modes = 2
+# bending_modes = 1
 
 # [[waivers]] An engineering sign-off that accepts a failing check until a date:
 # code (a check code, e.g. "S101"), reason (required, why the failure is
