@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from dgvib.errors import ERROR_CODES
-from dgvib.physics.criteria import RULES
+from dgvib.physics.criteria import RULES, WARNINGS
 
 ROOT = Path(__file__).resolve().parent.parent
 PHYSICS = ROOT / "src" / "dgvib" / "physics"
@@ -87,11 +87,15 @@ def test_every_check_code_is_documented() -> None:
     assert readme_table_codes("### Check codes") == {r.code for r in RULES}
 
 
+def test_every_warning_code_is_documented() -> None:
+    assert readme_table_codes("### Warning codes") == {r.code for r in WARNINGS}
+
+
 def test_every_error_code_is_documented() -> None:
     assert readme_table_codes("Input errors have codes") == set(ERROR_CODES)
 
 
 def test_codes_are_unique_and_stable_in_form() -> None:
-    codes = [r.code for r in RULES] + list(ERROR_CODES)
+    codes = [r.code for r in RULES] + [r.code for r in WARNINGS] + list(ERROR_CODES)
     assert len(codes) == len(set(codes))
-    assert all(re.fullmatch(r"[SIME]\d{3}", c) for c in codes)
+    assert all(re.fullmatch(r"[SIMEW]\d{3}", c) for c in codes)

@@ -26,7 +26,7 @@ import pytest
 import dgvib
 from dgvib.analysis.outcome import Outcome
 from dgvib.errors import ERROR_CODES, InputError
-from dgvib.physics.criteria import RULES
+from dgvib.physics.criteria import RULES, WARNINGS
 from dgvib.report import github, jsonlines, junit, markdown, sarif
 from dgvib.report.json import record
 
@@ -289,10 +289,10 @@ def test_sarif_header_and_rules(outcomes: list[Outcome]) -> None:
     assert driver["name"] == "dgvib" and driver["version"] == dgvib.__version__
     assert driver["informationUri"].startswith("https://")
     ids = [r["id"] for r in driver["rules"]]
-    assert ids == [r.code for r in RULES] + list(ERROR_CODES)
+    assert ids == [r.code for r in RULES] + [r.code for r in WARNINGS] + list(ERROR_CODES)
     for rule in driver["rules"]:
         assert rule["shortDescription"]["text"] and rule["fullDescription"]["text"]
-        assert rule["defaultConfiguration"]["level"] == "error"
+        assert rule["defaultConfiguration"]["level"] == ("warning" if rule["id"].startswith("W") else "error")
 
 
 def test_sarif_results_consistent_with_rules(cases: dict[str, Outcome], outcomes: list[Outcome]) -> None:

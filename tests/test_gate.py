@@ -363,7 +363,7 @@ def test_a_selector_that_matches_no_check_is_a_usage_error(selector: str) -> Non
     for option in ("--select", "--ignore"):
         code, out, err = run("check", str(FAILING), option, selector)
         assert code == 2, (option, selector, out)
-        assert "selects nothing" in err or "matches no check code" in err
+        assert "selects nothing" in err or "matches no check or warning code" in err
 
 
 @pytest.mark.parametrize("key", ["select", "ignore"])

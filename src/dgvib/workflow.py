@@ -32,6 +32,8 @@ class Options:
     isolated: bool = False
     select: tuple[str, ...] | None = None
     ignore: tuple[str, ...] | None = None
+    #: Plausibility warnings fail the run (--strict); None: the project's ``strict``.
+    strict: bool | None = None
     stdin: bytes | None = None
     stdin_filename: str = "<stdin>"
     today: dt.date | None = None
@@ -188,10 +190,11 @@ def _evaluate_bytes(raw: bytes, name: str, sha: str, options: Options) -> Outcom
 
 
 def _selected(result: Result, options: Options, project: Settings) -> Result:
-    """The result with the run's (else the project's) check selection applied."""
+    """The result with the run's (else the project's) check selection and strictness applied."""
     select = options.select if options.select is not None else project.select
     ignore = options.ignore if options.ignore is not None else project.ignore
-    return result.selected(select, ignore) if select or ignore else result
+    strict = options.strict if options.strict is not None else project.strict
+    return result.selected(select, ignore, strict=strict) if select or ignore or strict else result
 
 
 def check_file(path: str, options: Options = Options()) -> Outcome:

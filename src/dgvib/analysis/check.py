@@ -14,6 +14,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from dgvib import __version__
+from dgvib.analysis import plausibility
 from dgvib.analysis.result import (
     FORMAT_VERSION,
     Check,
@@ -102,6 +103,7 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
     checks = _checks(machine, freq, modes) + _static_checks(machine, static_result)
     checks = _waive(machine, checks, today or dt.date.today())
     source = machine.source
+    reduction_error = _relative_errors(ms.coupled.p, full)
     return Result(
         file=source.file if source else None,
         machine=machine.machine.name,
@@ -112,7 +114,7 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
         frequencies=freq,
         modal=paper.constants,
         modes=modes,
-        reduction_error=_relative_errors(ms.coupled.p, full),
+        reduction_error=reduction_error,
         response=_rotor_response(ms, solved[0]),
         static=static_result,
         iso8528=_iso8528(machine, ms, solved),
@@ -127,6 +129,7 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
         criteria={k: float(v) for k, v in machine.criteria.model_dump().items()},
         paper_reduction_error=_relative_errors(paper.coupled, full),
         harmonics=tuple(s.response for s in solved),
+        warnings=plausibility.warnings(machine, paper.constants.m, freq.rigid, reduction_error),
     )
 
 

@@ -42,6 +42,7 @@ RECORD_KEYS = (
     "iso8528",
     "mounts",
     "checks",
+    "warnings",
     "risk",
     "unbalance_basis",
     "provenance",
@@ -168,6 +169,21 @@ class Check:
 
 
 @dataclass(frozen=True, kw_only=True)
+class PlausibilityWarning:
+    """One warning: its stable code, what is implausible and why, and where (key, line)."""
+
+    code: str
+    message: str
+    key: str
+    line: int | None = None
+
+    @property
+    def summary(self) -> str:
+        """The rule's one-line summary."""
+        return criteria.WARNINGS_BY_CODE[self.code].summary
+
+
+@dataclass(frozen=True, kw_only=True)
 class Static:
     """Static equilibrium on the static stiffnesses under gravity.
 
@@ -242,6 +258,10 @@ class Result:
     criteria: dict[str, float] = field(default_factory=dict)
     paper_reduction_error: tuple[float, float, float] = (0.0, 0.0, 0.0)
     harmonics: tuple[HarmonicResponse, ...] = ()
+    #: Plausibility warnings W1xx (docs/standards.md §5); they fail the run only when it is strict.
+    warnings: tuple[PlausibilityWarning, ...] = ()
+    #: True when the run was strict and a warning made the status "fail".
+    strict: bool = False
 
     @property
     def modes_kept(self) -> str:
@@ -254,15 +274,19 @@ class Result:
         """The checks that fail."""
         return tuple(c for c in self.checks if c.status == "fail")
 
-    def selected(self, select: tuple[str, ...] = (), ignore: tuple[str, ...] = ()) -> Result:
-        """Only the checks whose code starts with a ``select`` prefix (all when empty) and no ``ignore`` prefix."""
-        checks = tuple(
-            c
-            for c in self.checks
-            if (not select or c.code.startswith(select)) and not (ignore and c.code.startswith(ignore))
-        )
-        status: Status = "fail" if any(c.status == "fail" for c in checks) else "pass"
-        return replace(self, checks=checks, status=status, risk=risk_of(checks, self.criteria.get("separation", 0.2)))
+    def selected(self, select: tuple[str, ...] = (), ignore: tuple[str, ...] = (), *, strict: bool = False) -> Result:
+        """Only the checks and warnings whose code starts with a ``select`` prefix (all when empty) and no
+        ``ignore`` prefix; ``strict``: a warning left fails the result too."""
+
+        def chosen(code: str) -> bool:
+            return (not select or code.startswith(select)) and not (ignore and code.startswith(ignore))
+
+        checks = tuple(c for c in self.checks if chosen(c.code))
+        warnings = tuple(w for w in self.warnings if chosen(w.code))
+        failing = any(c.status == "fail" for c in checks) or (strict and bool(warnings))
+        status: Status = "fail" if failing else "pass"
+        risk = risk_of(checks, self.criteria.get("separation", 0.2))
+        return replace(self, checks=checks, warnings=warnings, status=status, risk=risk, strict=strict)
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON result record (stable key order, lists for tuples)."""

@@ -104,6 +104,9 @@ def check(
     ignore: Annotated[
         Optional[list[str]], typer.Option(metavar="CODES", help="Skip these check codes or prefixes.")
     ] = None,
+    strict: Annotated[
+        bool, typer.Option("--strict", help="Plausibility warnings (W1xx) fail the run [settings: strict = true].")
+    ] = False,
     exclude: ExcludeOpt = [],  # noqa: B006
     jobs: Annotated[
         Optional[int], typer.Option("--jobs", "-j", min=1, metavar="N", help="Processes [default: number of cores].")
@@ -144,6 +147,7 @@ def check(
         isolated=isolated,
         select=_codes(select),
         ignore=_codes(ignore),
+        strict=True if strict else None,
         stdin=read_stdin(paths),
         stdin_filename=stdin_filename,
     )

@@ -21,7 +21,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from dgvib.errors import InputError
 from dgvib.io.machine import Criteria, Machine
-from dgvib.physics.criteria import RULES_BY_CODE
+from dgvib.physics.criteria import RULES_BY_CODE, WARNINGS_BY_CODE
 
 
 class _Table(BaseModel):
@@ -42,6 +42,7 @@ class SettingsFile(_Table):
     select: list[str] = Field(default_factory=list, description="Check code prefixes to run (all when empty)")
     ignore: list[str] = Field(default_factory=list, description="Check code prefixes to skip")
     exclude: list[str] = Field(default_factory=list, description="Globs skipped in directory searches")
+    strict: bool = Field(default=False, description="Plausibility warnings (W1xx) fail the run, as --strict")
 
 
 def unknown_selector(selectors: Sequence[str]) -> str | None:
@@ -50,7 +51,7 @@ def unknown_selector(selectors: Sequence[str]) -> str | None:
     A selector that matches no check would turn a gate off without a word: an
     empty one, or a typo such as ``S9``, is refused, with the closest code.
     """
-    codes = sorted(RULES_BY_CODE)
+    codes = sorted([*RULES_BY_CODE, *WARNINGS_BY_CODE])
     prefixes = sorted({c[:k] for c in codes for k in range(1, len(c) + 1)})
     for selector in selectors:
         wanted = selector.strip().upper()
@@ -58,7 +59,7 @@ def unknown_selector(selectors: Sequence[str]) -> str | None:
             continue
         hint = difflib.get_close_matches(wanted, prefixes, n=1, cutoff=0.5)
         did_you_mean = f" (did you mean {hint[0]!r}?)" if hint else ""
-        return f"{selector!r} matches no check code{did_you_mean}; codes are {', '.join(codes)}"
+        return f"{selector!r} matches no check or warning code{did_you_mean}; codes are {', '.join(codes)}"
     return None
 
 
@@ -71,6 +72,7 @@ class Settings:
     select: tuple[str, ...] = ()
     ignore: tuple[str, ...] = ()
     exclude: tuple[str, ...] = ()
+    strict: bool = False
 
 
 DEFAULTS = Settings()
@@ -106,6 +108,7 @@ def read_settings(path: str) -> Settings:
         select=tuple(parsed.select),
         ignore=tuple(parsed.ignore),
         exclude=tuple(parsed.exclude),
+        strict=parsed.strict,
     )
 
 
@@ -163,5 +166,6 @@ def describe(machine_file: str, settings: Settings, machine: Machine | None) -> 
         lines.append(f"criteria.{name} = {value:g}   ({origin})")
     lines.append(f"select = {list(settings.select)}")
     lines.append(f"ignore = {list(settings.ignore)}")
+    lines.append(f"strict = {'true' if settings.strict else 'false'}")
     lines.append(f"exclude = {list(settings.exclude)}")
     return lines

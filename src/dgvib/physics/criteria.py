@@ -28,7 +28,7 @@ DEFAULT_LEVEL_DIFFERENCE = 0.002
 #: this multiple of (1 + separation) × the highest excitation (docs/model.md §3.7).
 CUTOFF_FACTOR = 1.5
 
-Kind = Literal["separation", "isolation", "static"]
+Kind = Literal["separation", "isolation", "static", "plausibility"]
 
 
 @dataclass(frozen=True)
@@ -68,6 +68,31 @@ RULES: tuple[Rule, ...] = (
 )
 
 RULES_BY_CODE = {rule.code: rule for rule in RULES}
+
+#: Plausibility warnings: an input a generating set cannot have, most often a unit
+#: slip. They never fail a run unless it is strict (docs/standards.md §5).
+WARNINGS: tuple[Rule, ...] = (
+    Rule("W101", "plausibility", "", "total mass outside 100 kg – 2000 t"),
+    Rule("W102", "plausibility", "", "frame length outside 0.3 – 40 m"),
+    Rule("W103", "plausibility", "", "rotor speed outside 100 – 4000 rpm"),
+    Rule("W104", "plausibility", "", "static sag weight / ΣC of the dynamic stiffnesses outside 0.5 – 50 mm"),
+    Rule("W105", "plausibility", "", "a rigid-body frequency below 1 Hz"),
+    Rule("W106", "plausibility", "", "an unbalance worse than balance grade G 40 for the rotor's mass"),
+    Rule("W107", "plausibility", "", "a loss factor above 1"),
+    Rule("W108", "plausibility", "", "a reduction error above 1e-2 (reduced model vs full FE beam)"),
+)
+
+WARNINGS_BY_CODE = {rule.code: rule for rule in WARNINGS}
+
+#: The ranges behind W101–W108.
+PLAUSIBLE_MASS = (100.0, 2.0e6)  # kg
+PLAUSIBLE_LENGTH = (0.3, 40.0)  # m
+PLAUSIBLE_SPEED = (100.0, 4000.0)  # rpm
+PLAUSIBLE_SAG = (0.5e-3, 50e-3)  # m
+PLAUSIBLE_RIGID_HZ = 1.0
+PLAUSIBLE_GRADE = 40e-3  # m/s: G 40
+PLAUSIBLE_LOSS_FACTOR = 1.0
+PLAUSIBLE_REDUCTION_ERROR = 1e-2
 
 
 def mode_cutoff(highest_excitation: ArrayLike, separation: ArrayLike) -> NDArray[np.float64]:

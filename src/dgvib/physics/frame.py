@@ -507,7 +507,7 @@ def _lowest_modes(
     y = rng.standard_normal((n, block))
     with np.errstate(over="raise", invalid="raise", divide="raise"):
         try:
-            for _ in range(500):
+            for _ in range(SUBSPACE_STEPS):
                 q, mq = _m_orthonormal(y, mass_times)
                 if q.shape[1] < block:  # directions lost to round-off: refill them
                     q, mq = _m_orthonormal(np.hstack([q, rng.standard_normal((n, block - q.shape[1]))]), mass_times)
@@ -524,9 +524,38 @@ def _lowest_modes(
                 # Round-off in x (eps) comes back from A amplified by μ_1/μ: that is the floor.
                 if np.all(residual <= np.maximum(tol, 16 * np.finfo(float).eps * mu[0] / mu)):
                     return 1.0 / (mu * scale), x[:, :count] / np.sqrt(scale)
+            # A cluster of eigenvalues at the edge of the block (a frame so soft that its
+            # mounts act as a foundation) stalls subspace iteration: Lanczos does not stall.
+            return _lanczos(model, solve, count, mass_times, scale)
         except FloatingPointError:
             raise np.linalg.LinAlgError("the eigen-solution is beyond floating point") from None
-    raise np.linalg.LinAlgError("the eigen-solution did not converge")
+
+
+#: Steps of subspace iteration before the Lanczos fallback; ordinary frames need 5–30.
+SUBSPACE_STEPS = 120
+
+
+def _lanczos(
+    model: FrameModel,
+    solve: Callable[[FloatArray], FloatArray],
+    count: int,
+    mass_times: Callable[[FloatArray], FloatArray],
+    scale: float,
+) -> tuple[FloatArray, FloatArray]:
+    """ARPACK's shift-invert Lanczos about 0 on the same solve (scipy, imported only here: it is slow to import)."""
+    from scipy.sparse.linalg import ArpackError, LinearOperator, eigsh
+
+    n = 2 * model.nodes.size
+    mass = LinearOperator((n, n), matvec=mass_times, dtype=float)  # type: ignore[call-arg]
+    op = LinearOperator((n, n), matvec=lambda v: solve(v.reshape(n, 1))[:, 0], dtype=float)  # type: ignore[call-arg]
+    try:
+        lam, vec = eigsh(op, k=count, M=mass, sigma=0.0, OPinv=op, v0=np.ones(n), tol=0.0)
+    except ArpackError as err:
+        raise np.linalg.LinAlgError(f"the eigen-solution did not converge ({err})") from None
+    order = np.argsort(lam)
+    vec = vec[:, order]
+    vec /= np.sqrt(np.einsum("ij,ij->j", vec, mass_times(vec)))
+    return lam[order] / scale, vec / np.sqrt(scale)
 
 
 def free_modes(model: FrameModel, count: int = 1) -> tuple[FloatArray, FloatArray]:
@@ -588,7 +617,10 @@ def mounted_solve(
     border[:n, :n] = np.eye(n) + np.asarray(rows @ flex) * c[None, :]
     border[:n, n:] = -nr
     border[n:, :n] = nr.T * (c / scale)[None, :]
-    if not np.linalg.cond(border) < 1e12:
+    # The springs restrain bounce and pitch when N·R has rank 2 (two positions or more);
+    # a very soft frame makes the bordered matrix ill-scaled, not singular.
+    lever = np.linalg.svd(nr * np.sqrt(c / scale)[:, None], compute_uv=False)
+    if not (lever.size == 2 and lever[-1] > 1e-9 * lever[0]):
         raise np.linalg.LinAlgError("the springs leave a rigid motion unrestrained")
     inverse = np.linalg.inv(border)
 

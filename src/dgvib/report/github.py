@@ -5,6 +5,7 @@ One command per finding::
     ::error file=configs/a.toml,line=45,title=S101::mounted bending p vs rotor 1×: ...
     ::error file=configs/b.toml,line=3,title=E002::TOML syntax error: ...
     ::notice file=configs/c.toml,line=45,title=S101::... waived: reason (approved_by, expires)
+    ::warning file=configs/d.toml,line=12,title=W104::mounts[0].stiffness: ... did you mean 4 kN/mm?
 
 ``line`` is left out where it is not known. Data is escaped by the runner's
 rules (``%``, CR, LF in the message; additionally ``,`` and ``:`` in property
@@ -72,6 +73,10 @@ def commands(outcomes: Sequence[Outcome]) -> list[str]:
                     f"({w.get('approved_by', '')}, {w.get('expires', '')})"
                 )
                 out.append(command("notice", message, file=path, line=c.line, title=c.code))
+        level = "error" if o.result.strict else "warning"
+        out.extend(
+            command(level, f"{w.key}: {w.message}", file=path, line=w.line, title=w.code) for w in o.result.warnings
+        )
     out.append(command("notice", _summary(outcomes), title="dgvib"))
     return out
 

@@ -123,6 +123,16 @@ def margin_text(c: Check) -> tuple[str, str]:
     return f"{(c.value or 0.0) * 1e3:.3g} mm", f"≤ {c.required * 1e3:.3g} mm"
 
 
+def _warnings(r: Result) -> str:
+    """The plausibility warnings W1xx, with key and line (empty when there are none)."""
+    if not r.warnings:
+        return ""
+    rows = [("", [w.code, _e(w.key), str(w.line) if w.line is not None else "–", _e(w.message)]) for w in r.warnings]
+    note = "they fail this strict run" if r.strict else "they do not fail the run"
+    head = [("code", False), ("key", False), ("line", True), ("warning", False)]
+    return f"<h3>Plausibility warnings ({note})</h3>" + _table(head, rows)
+
+
 def _checks(r: Result) -> str:
     head = [
         ("code", False),
@@ -534,6 +544,7 @@ def render(
         summary,
         "<h2>Checks</h2>",
         _checks(r),
+        _warnings(r),
         "<h2>Natural frequencies</h2>",
         _frequencies(r),
         _figure(svgs, "modes"),

@@ -7,7 +7,9 @@ A failed check is a ``<failure type="CODE">``, a waived check is ``<skipped>``
 with the sign-off, and a file that could not be evaluated (a TOML syntax error,
 an invalid description, ...) is one ``<testcase>`` holding an
 ``<error type="E00x">``, so broken files show up in the test report, not only on
-stderr. Attributes outside the common schema (timestamps, hostnames, file/line
+stderr. Plausibility warnings (W1xx) are ``<properties>`` of the suite
+(``warning W104`` = ``key: message``) and lines of its ``<system-out>``; in a
+strict run, where they fail it, each is a ``<testcase>`` with a ``<failure>``. Attributes outside the common schema (timestamps, hostnames, file/line
 on test cases) are left out: the output depends only on the outcomes, and the
 location of a finding is in the text of its failure or error.
 """
@@ -87,6 +89,26 @@ def _error_case(suite: ET.Element, file: str, error: InputError) -> None:
     _sub(case, "error", f"{_where(file, None, error.line)}: {error.code} {what}", message=what, type=error.code)
 
 
+def _warnings(suite: ET.Element, outcome: Outcome, counts: dict[str, int]) -> None:
+    """Plausibility warnings: suite properties and system-out; failing test cases in a strict run."""
+    r = outcome.result
+    if r is None or not r.warnings:
+        return
+    props = ET.Element("properties")
+    suite.insert(0, props)  # the schema puts <properties> first
+    lines = []
+    for w in r.warnings:
+        text = f"{w.key}: {w.message}"
+        _sub(props, "property", name=f"warning {w.code}", value=text)
+        lines.append(f"{_where(outcome.file, w.key, w.line)}: {w.code} warning: {w.message}")
+        if r.strict:
+            case = _sub(suite, "testcase", classname=outcome.file, name=f"{w.code} {w.summary}")
+            _sub(case, "failure", lines[-1], message=text, type=w.code)
+            counts["tests"] += 1
+            counts["failures"] += 1
+    _sub(suite, "system-out", "\n".join(lines))
+
+
 def tree(outcomes: Sequence[Outcome]) -> ET.Element:
     """The ``<testsuites>`` element."""
     root = ET.Element("testsuites", name="dgvib")
@@ -103,6 +125,7 @@ def tree(outcomes: Sequence[Outcome]) -> ET.Element:
             }
             for check in checks:
                 _check_case(suite, outcome.file, check)
+            _warnings(suite, outcome, counts)
         elif outcome.error is None:  # validated only (``dgvib validate``): one passing case
             counts = {"tests": 1, "failures": 0, "errors": 0, "skipped": 0}
             _sub(suite, "testcase", classname=outcome.file, name="valid machine description")

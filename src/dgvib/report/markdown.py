@@ -69,6 +69,7 @@ def render(outcomes: Sequence[Outcome]) -> str:
         ("Failed checks", failed),
         ("Files that could not be evaluated", errors),
         ("Waived checks", waived),
+        ("Plausibility warnings", _warning_items(outcomes)),
     ):
         if items:
             out += ["", f"### {title}", "", *items]
@@ -111,6 +112,17 @@ def _findings(outcomes: Sequence[Outcome]) -> tuple[list[str], list[str], list[s
                 elif c.status == "waived":
                     waived.append(_waived_item(o.file, c))
     return failed, errors, waived
+
+
+def _warning_items(outcomes: Sequence[Outcome]) -> list[str]:
+    """``- file:line **W104** `key`: message`` for every plausibility warning (they fail only a strict run)."""
+    items = []
+    for o in outcomes:
+        for w in o.result.warnings if o.result is not None else ():
+            key = f" `{w.key}`" if "`" not in w.key else f" {escape(w.key)}"
+            strict = " (fails: strict run)" if o.result is not None and o.result.strict else ""
+            items.append(f"- {_place(o.file, w.line)} **{w.code}**{key}: {escape(w.message)}{strict}")
+    return items
 
 
 def _error_item(file: str, e: InputError) -> str:

@@ -1,11 +1,12 @@
 """``dgvib check --format sarif``: SARIF 2.1.0 for code-scanning dashboards.
 
-One run; the driver's rules are every check rule (:data:`dgvib.physics.criteria.RULES`)
-followed by every input-error code (:data:`dgvib.errors.ERROR_CODES`), and each
-result's ``ruleIndex`` points into that array. Results: failed checks (level
-``error``), waived checks (level ``note``, with an external suppression whose
-justification is the waiver's reason), and files that could not be evaluated
-(level ``error``, ruleId ``E00x``). Locations are the file as given, as a
+One run; the driver's rules are every check rule (:data:`dgvib.physics.criteria.RULES`),
+every plausibility warning (:data:`dgvib.physics.criteria.WARNINGS`), then every
+input-error code (:data:`dgvib.errors.ERROR_CODES`), and each result's ``ruleIndex``
+points into that array. Results: failed checks (level ``error``), waived checks
+(level ``note``, with an external suppression whose justification is the waiver's
+reason), plausibility warnings (level ``warning``; ``error`` in a strict run), and
+files that could not be evaluated (level ``error``, ruleId ``E00x``). Locations are the file as given, as a
 relative URI reference with forward slashes (percent-encoded where a URI needs
 it), with ``region.startLine`` where the line is known. Deterministic: no
 timestamps, fixed key order.
@@ -23,9 +24,9 @@ from urllib.parse import quote
 
 from dgvib import __version__
 from dgvib.analysis.outcome import Outcome
-from dgvib.analysis.result import Check
+from dgvib.analysis.result import Check, PlausibilityWarning
 from dgvib.errors import ERROR_CODES, InputError
-from dgvib.physics.criteria import RULES
+from dgvib.physics.criteria import RULES, WARNINGS
 from dgvib.report.text import margin_text
 
 SCHEMA = "https://json.schemastore.org/sarif-2.1.0.json"
@@ -62,6 +63,19 @@ def rules() -> list[dict[str, Any]]:
                 "fullDescription": {"text": f"{rule.code}: {rule.summary}. {_KIND_TEXT[rule.kind]}"},
                 "defaultConfiguration": {"level": "error"},
                 "properties": {"kind": rule.kind, "frequency": rule.frequency},
+            }
+        )
+    for rule in WARNINGS:
+        out.append(
+            {
+                "id": rule.code,
+                "name": f"plausibility-{rule.code.lower()}",
+                "shortDescription": {"text": rule.summary},
+                "fullDescription": {
+                    "text": f"{rule.code}: {rule.summary}: an input a generating set cannot have, often a unit slip."
+                },
+                "defaultConfiguration": {"level": "warning"},
+                "properties": {"kind": "plausibility"},
             }
         )
     for code, description in ERROR_CODES.items():
@@ -148,6 +162,19 @@ def _check_result(file: str, check: Check, index: dict[str, int]) -> dict[str, A
     return result
 
 
+def _warning_result(file: str, w: PlausibilityWarning, strict: bool, index: dict[str, int]) -> dict[str, Any]:
+    """A plausibility warning: level warning (error in a strict run, where it fails)."""
+    return {
+        "ruleId": w.code,
+        "ruleIndex": index[w.code],
+        "level": "error" if strict else "warning",
+        "message": {"text": f"{w.key}: {w.message}"},
+        "locations": [_location(file, w.line)],
+        "partialFingerprints": {"dgvibFinding/v1": _fingerprint(file, w.code, w.key)},
+        "properties": {"key": w.key, "kind": "plausibility"},
+    }
+
+
 def _error_result(file: str, error: InputError, index: dict[str, int]) -> dict[str, Any]:
     what = f"{error.key}: {error.message}" if error.key else error.message
     result: dict[str, Any] = {"ruleId": error.code}
@@ -175,6 +202,7 @@ def document(outcomes: Sequence[Outcome]) -> dict[str, Any]:
         if o.result is None:  # an input error, or validated only (nothing to report)
             continue
         results.extend(_check_result(o.file, c, index) for c in o.result.checks if c.status in ("fail", "waived"))
+        results.extend(_warning_result(o.file, w, o.result.strict, index) for w in o.result.warnings)
     return {
         "$schema": SCHEMA,
         "version": VERSION,

@@ -14,7 +14,7 @@ from dgvib.analysis.result import ROTOR, Check, IsoEvaluation, MountResult, Resu
 from dgvib.physics.criteria import DEFAULT_ISOLATION_RATIO, DEFAULT_SEPARATION
 from dgvib.report.console import add_row
 
-_STATUS_STYLE = {"pass": "bold green", "fail": "bold red", "error": "bold magenta"}
+_STATUS_STYLE = {"pass": "bold green", "fail": "bold red", "error": "bold magenta", "warning": "bold yellow"}
 _ISO_UNITS = {"displacement_mm": "mm", "velocity_mm_s": "mm/s", "acceleration_m_s2": "m/s²"}
 
 
@@ -57,6 +57,9 @@ def _concise(outcomes: Sequence[Outcome], file: IO[str]) -> None:
         for c in o.result.failed:
             where = f"{o.file}:{c.line}" if c.line else o.file
             file.write(f"{where}: {c.code} {c.name}: {margin_text(c)}\n")
+        for w in o.result.warnings:
+            where = f"{o.file}:{w.line}" if w.line else o.file
+            file.write(f"{where}: {w.code} warning: {w.key}: {w.message}\n")
     s = summary(outcomes)
     file.write(
         f"dgvib: {s['files']} files: {s['passed']} passed, {s['failed']} failed, {s['errors']} could not be evaluated\n"
@@ -91,7 +94,19 @@ def _result(console: Any, r: Result, file: str) -> None:
     if r.static is not None:
         _static_equilibrium(console, r.static, r.mounts)
     _waivers(console, r)
+    _warnings(console, r, file)
     _verdict(console, r)
+
+
+def _warnings(console: Any, r: Result, file: str) -> None:
+    """The plausibility warnings, each with its key and line; they fail the run only when it is strict."""
+    if not r.warnings:
+        return
+    strict = " (the run is strict: they fail it)" if r.strict else " (they do not fail the run; --strict makes them)"
+    console.print(f"[{_STATUS_STYLE['warning']}]Plausibility warnings[/]{strict}")
+    for w in r.warnings:
+        where = f"{file}:{w.line}" if w.line else file
+        console.print(f"  {w.code} {_escape(where)} {_escape(w.key)}: {_escape(w.message)}")
 
 
 def _heading(console: Any, r: Result, file: str) -> None:
@@ -331,8 +346,14 @@ def _verdict(console: Any, r: Result) -> None:
         console.print(f"[{_STATUS_STYLE['fail']}]FAIL[/]: {len(failed)} of {len(r.checks)} checks fail")
         for c in failed:
             console.print(f"  {c.code} {_escape(c.name)}: {margin_text(c)}")
+    elif r.status == "fail":  # strict: the warnings fail it
+        console.print(
+            f"[{_STATUS_STYLE['fail']}]FAIL[/]: all {len(r.checks)} checks pass, but {len(r.warnings)} plausibility "
+            "warnings fail a strict run"
+        )
     else:
-        console.print(f"[{_STATUS_STYLE['pass']}]PASS[/]: all {len(r.checks)} checks pass")
+        warned = f" ({len(r.warnings)} plausibility warnings above)" if r.warnings else ""
+        console.print(f"[{_STATUS_STYLE['pass']}]PASS[/]: all {len(r.checks)} checks pass{warned}")
     console.print(f"  risk: {_escape(r.risk.message)}")
 
 

@@ -1,0 +1,194 @@
+"""Plausibility warnings W101–W108: inputs a generating set cannot have, most often a unit slip.
+
+``stiffness = 4`` (meant 4 kN/mm) is a valid number of N/m that gives rigid-body
+modes at 0.01 Hz and passes every check; positions in millimetres describe a
+9 km frame of 40,000 t. A warning names the key and the line and, where a unit
+slip is the likely cause, says which (docs/standards.md §5). Warnings never fail
+a run unless it is strict. The ranges are in :mod:`dgvib.physics.criteria`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from dgvib.analysis.result import PlausibilityWarning
+from dgvib.io.locate import line_of
+from dgvib.io.machine import Machine
+from dgvib.physics import criteria
+
+#: Standard gravity for the static sag. [m/s²]
+G = 9.80665
+
+
+def _where(machine: Machine, key: tuple[str | int, ...]) -> tuple[str, int | None]:
+    text = "".join(f"[{k}]" if isinstance(k, int) else ("." if i else "") + k for i, k in enumerate(key))
+    return text, line_of(machine.source.lines, key) if machine.source else None
+
+
+def _warn(machine: Machine, code: str, key: tuple[str | int, ...], message: str) -> PlausibilityWarning:
+    name, line = _where(machine, key)
+    return PlausibilityWarning(code=code, message=message, key=name, line=line)
+
+
+def _outside(value: float, bounds: tuple[float, float]) -> bool:
+    return not bounds[0] <= value <= bounds[1]
+
+
+def _inside(value: float, bounds: tuple[float, float]) -> bool:
+    return bounds[0] <= value <= bounds[1]
+
+
+def warnings(
+    machine: Machine, mass: float, rigid_hz: tuple[float, float], reduction_error: tuple[float, ...]
+) -> tuple[PlausibilityWarning, ...]:
+    """Every plausibility warning of ``machine``, given its total mass [kg], rigid-body frequencies [Hz]
+    and reduction errors [-] (the analysis has them)."""
+    found = [
+        *_size(machine, mass),
+        *_speed(machine),
+        *_sag(machine, mass),
+        *_rigid(machine, rigid_hz),
+        *_grade(machine),
+        *_loss_factors(machine),
+        *_reduction(machine, reduction_error),
+    ]
+    return tuple(found)
+
+
+def _size(machine: Machine, mass: float) -> list[PlausibilityWarning]:
+    out = []
+    length = float(machine.frame.length)
+    millimetres = _outside(length, criteria.PLAUSIBLE_LENGTH) and _inside(length / 1e3, criteria.PLAUSIBLE_LENGTH)
+    if _outside(length, criteria.PLAUSIBLE_LENGTH):
+        hint = f": positions in millimetres? did you mean {length / 1e3:g} m?" if millimetres else ""
+        out.append(
+            _warn(
+                machine, "W102", ("frame", "stations"), f"the frame is {length:g} m long (plausible 0.3 – 40 m){hint}"
+            )
+        )
+    if _outside(mass, criteria.PLAUSIBLE_MASS):
+        hint = " (positions in millimetres make every section 1000× too long)" if millimetres else ""
+        out.append(
+            _warn(
+                machine,
+                "W101",
+                ("frame", "mass_per_length"),
+                f"the set's total mass is {mass / 1e3:.6g} t (plausible 0.1 – 2000 t){hint}",
+            )
+        )
+    return out
+
+
+def _speed(machine: Machine) -> list[PlausibilityWarning]:
+    rpm = float(machine.rotor.speed)
+    if not _outside(rpm, criteria.PLAUSIBLE_SPEED):
+        return []
+    hint = f": did you mean {rpm:g} Hz ({rpm * 60:g} rpm)?" if _inside(rpm * 60, criteria.PLAUSIBLE_SPEED) else ""
+    return [
+        _warn(machine, "W103", ("rotor", "speed"), f"speed = {rpm:g} rpm (plausible for a genset 100 – 4000 rpm){hint}")
+    ]
+
+
+def _sag(machine: Machine, mass: float) -> list[PlausibilityWarning]:
+    if any(m.stiffness is None for m in machine.mounts):
+        return []  # left to `dgvib select`
+    total = sum(float(m.stiffness or 0.0) * m.count for m in machine.mounts)
+    sag = mass * G / total
+    if not _outside(sag, criteria.PLAUSIBLE_SAG):
+        return []
+    first = machine.mounts[0]
+    c = float(first.stiffness or 0.0)
+    if _inside(sag / 1e6, criteria.PLAUSIBLE_SAG):
+        hint = f"; mounts[0].stiffness = {c:g} N/m: did you mean {c:g} kN/mm?"
+    elif _inside(sag * 1e3, criteria.PLAUSIBLE_SAG):
+        hint = f"; mounts[0].stiffness = {c:g} N/m: did you mean {c / 1e3:g} N/mm?"
+    else:
+        hint = ""
+    return [
+        _warn(
+            machine,
+            "W104",
+            ("mounts", 0, "stiffness"),
+            f"the mounts' dynamic stiffness implies a static sag weight/ΣC = {sag * 1e3:.4g} mm "
+            f"(plausible 0.5 – 50 mm){hint}",
+        )
+    ]
+
+
+def _rigid(machine: Machine, rigid_hz: tuple[float, float]) -> list[PlausibilityWarning]:
+    low = [f for f in rigid_hz if np.isfinite(f) and f < criteria.PLAUSIBLE_RIGID_HZ]
+    if not low:
+        return []
+    return [
+        _warn(
+            machine,
+            "W105",
+            ("mounts",),
+            f"a rigid-body frequency of {min(low):.3g} Hz (below 1 Hz no resilient genset mount is this soft: "
+            "check the mounts' stiffness unit)",
+        )
+    ]
+
+
+def _rotor_mass(machine: Machine) -> float | None:
+    """The rotor's mass [kg]: ``[rotor] mass``, else the heaviest lumped mass at the rotor's x."""
+    rotor = machine.rotor
+    if rotor.mass is not None:
+        return float(rotor.mass)
+    tol = 1e-9 * float(machine.frame.length)
+    at = [float(m.mass) for m in machine.frame.masses if abs(m.x - rotor.x) <= tol]
+    return max(at) if at else None
+
+
+def _grade(machine: Machine) -> list[PlausibilityWarning]:
+    rotor = machine.rotor
+    omega = 2.0 * np.pi * float(rotor.speed) / 60.0
+    mass = _rotor_mass(machine)
+    if rotor.balance_grade is not None:
+        grade, key = float(rotor.balance_grade) * 1e-3, ("rotor", "balance_grade")
+        given = f"balance_grade = {float(rotor.balance_grade):g}"
+    elif rotor.unbalance is not None and mass is not None and mass > 0:
+        grade, key = float(rotor.unbalance) * omega / mass, ("rotor", "unbalance")  # e·ω [m/s]
+        given = f"unbalance = {float(rotor.unbalance):g} kg·m on a {mass:g} kg rotor"
+    else:
+        return []
+    if grade <= criteria.PLAUSIBLE_GRADE:
+        return []
+    slip = " (a unit slip: g·m for kg·m?)" if key[1] == "unbalance" and grade / 1e3 <= criteria.PLAUSIBLE_GRADE else ""
+    return [
+        _warn(
+            machine,
+            "W106",
+            key,
+            f"{given} is balance grade G {grade * 1e3:.4g}, worse than G 40 (a crankshaft's; generator rotors are "
+            f"G 2.5 – 6.3){slip}",
+        )
+    ]
+
+
+def _loss_factors(machine: Machine) -> list[PlausibilityWarning]:
+    places: list[tuple[tuple[str | int, ...], float]] = [(("frame", "loss_factor"), float(machine.frame.loss_factor))]
+    places += [(("mounts", i, "loss_factor"), float(m.loss_factor)) for i, m in enumerate(machine.mounts)]
+    out = []
+    for key, eta in places:
+        if eta > criteria.PLAUSIBLE_LOSS_FACTOR:
+            hint = f": a percentage? did you mean {eta / 100:g} ({eta:g} %)?" if eta <= 100 else ""
+            name, _ = _where(machine, key)
+            out.append(_warn(machine, "W107", key, f"{name} = {eta:g} (above 1: rubber is 0.05 – 0.3){hint}"))
+    return out
+
+
+def _reduction(machine: Machine, reduction_error: tuple[float, ...]) -> list[PlausibilityWarning]:
+    worst = max((abs(e) for e in reduction_error if np.isfinite(e)), default=0.0)
+    if worst <= criteria.PLAUSIBLE_REDUCTION_ERROR:
+        return []
+    return [
+        _warn(
+            machine,
+            "W108",
+            ("frame", "bending_stiffness"),
+            f"the reduced model is up to {worst:.3g} (relative) off the full FE beam (plausible below 1e-2): the "
+            "frame is far softer than its mounts; check frame.bending_stiffness (N·m²) or raise "
+            "[model] bending_modes",
+        )
+    ]

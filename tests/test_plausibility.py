@@ -1,0 +1,174 @@
+"""Plausibility warnings W101–W108 (analysis/plausibility.py, README "Warning codes").
+
+The slips a mount designer makes, each found by trying them: they analyse without an
+error and pass every check, so only a warning tells. Every warning names key and line,
+says which slip is likely, reaches every format, and fails only a strict run.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import tomllib
+from pathlib import Path
+from typing import Any
+
+import pytest
+import tomli_w
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from typer.testing import CliRunner
+
+import dgvib
+from conftest import CONFIGS, load_dict
+from dgvib.cli import app
+from dgvib.physics.criteria import WARNINGS
+
+NINE = CONFIGS / "genset-9l-720.toml"
+
+
+def nine() -> dict[str, Any]:
+    return tomllib.loads(NINE.read_text(encoding="utf-8"))
+
+
+def mounts_in_n_per_m(doc: dict[str, Any]) -> dict[str, Any]:
+    """stiffness = 2.6 (meant 2.6 kN/mm, the 9L example's mounts): the number without its unit, read as N/m."""
+    for m in doc["mounts"]:
+        m["stiffness"] = 2.6
+    return doc
+
+
+def positions_in_mm(doc: dict[str, Any]) -> dict[str, Any]:
+    """Every position in millimetres, read as metres."""
+    fr = doc["frame"]
+    fr["stations"] = [1e3 * x for x in fr["stations"]]
+    for item in (*fr["masses"], *doc["mounts"], doc["rotor"], *doc.get("excitations", [])):
+        if "x" in item:
+            item["x"] = 1e3 * item["x"]
+    return doc
+
+
+def soft_frame(doc: dict[str, Any]) -> dict[str, Any]:
+    doc["frame"]["bending_stiffness"] = [8.0] * len(doc["frame"]["bending_stiffness"])
+    return doc
+
+
+def speed_in_hz(doc: dict[str, Any]) -> dict[str, Any]:
+    doc["rotor"]["speed"] = 15
+    return doc
+
+
+def grade_400(doc: dict[str, Any]) -> dict[str, Any]:
+    doc["rotor"]["balance_grade"] = 400
+    return doc
+
+
+def loss_factor_in_percent(doc: dict[str, Any]) -> dict[str, Any]:
+    doc["mounts"][3]["loss_factor"] = 8
+    return doc
+
+
+#: (slip, the warnings it must raise, the key of the first, words of its hint)
+SLIPS = {
+    "stiffness-4": (mounts_in_n_per_m, {"W104", "W105"}, "mounts[0].stiffness", "did you mean 2.6 kN/mm?"),
+    "positions-mm": (positions_in_mm, {"W101", "W102"}, "frame.stations", "did you mean 10.8 m?"),
+    "bending-stiffness-8": (soft_frame, {"W108"}, "frame.bending_stiffness", "frame.bending_stiffness"),
+    "speed-15": (speed_in_hz, {"W103"}, "rotor.speed", "did you mean 15 Hz (900 rpm)?"),
+    "grade-400": (grade_400, {"W106"}, "rotor.balance_grade", "G 400"),
+    "loss-factor-15": (loss_factor_in_percent, {"W107"}, "mounts[3].loss_factor", "did you mean 0.08 (8 %)?"),
+}
+
+
+def test_the_shipped_examples_raise_no_warning() -> None:
+    for path in sorted(CONFIGS.glob("*.toml")):
+        if "select" in path.name:
+            continue  # mounts left to `dgvib select`
+        assert dgvib.analyse(dgvib.load(path)).warnings == (), path.name
+
+
+@pytest.mark.parametrize("slip", sorted(SLIPS))
+def test_each_slip_is_warned_with_key_line_and_hint(slip: str) -> None:
+    change, codes, key, hint = SLIPS[slip]
+    r = dgvib.analyse(load_dict(change(nine())))
+    assert {w.code for w in r.warnings} >= codes, [w.message for w in r.warnings]
+    first = next(w for w in r.warnings if w.key == key)
+    assert hint in first.message, first.message
+    assert first.line is not None and first.line > 0
+    # A warning never fails the run by itself.
+    assert r.status == "pass" or r.failed
+
+
+@pytest.mark.parametrize(
+    ("fmt", "needle"),
+    [
+        ("text", "Plausibility warnings"),
+        ("json", '"code": "W104"'),
+        ("json-lines", '"code":"W104"'),
+        ("sarif", '"level": "warning"'),
+        ("github", "::warning file="),
+        ("junit", 'property name="warning W104"'),
+        ("markdown", "### Plausibility warnings"),
+    ],
+)
+def test_warnings_reach_every_format_and_do_not_fail(tmp_path: Path, fmt: str, needle: str) -> None:
+    path = tmp_path / "slip.toml"
+    path.write_text(tomli_w.dumps(mounts_in_n_per_m(nine())), encoding="utf-8")
+    result = CliRunner().invoke(app, ["check", str(path), "--format", fmt], env={"NO_COLOR": "1", "COLUMNS": "200"})
+    assert result.exit_code == 0, result.output
+    assert needle in result.stdout and "W104" in result.stdout
+
+
+def test_strict_fails_the_run_and_select_ignore_choose_warnings(tmp_path: Path) -> None:
+    path = tmp_path / "slip.toml"
+    path.write_text(tomli_w.dumps(loss_factor_in_percent(nine())), encoding="utf-8")
+    run = CliRunner().invoke
+    assert run(app, ["check", str(path), "-q"]).exit_code == 0
+    strict = run(app, ["check", str(path), "-q", "--strict"])
+    assert strict.exit_code == 1 and "W107" in strict.stdout
+    assert run(app, ["check", str(path), "--strict", "--ignore", "W107"]).exit_code == 0
+    only = json.loads(run(app, ["check", str(path), "--format", "json", "--select", "W"]).stdout)["results"][0]
+    assert only["checks"] == [] and [w["code"] for w in only["warnings"]] == ["W107"]
+    sarif = json.loads(run(app, ["check", str(path), "--format", "sarif", "--strict"]).stdout)
+    assert [r["level"] for r in sarif["runs"][0]["results"] if r["ruleId"] == "W107"] == ["error"]
+    junit = run(app, ["check", str(path), "--format", "junit", "--strict"]).stdout
+    assert '<failure message="mounts[3].loss_factor' in junit and 'type="W107"' in junit
+    # The project's `strict = true` does what --strict does (a new folder: settings
+    # discovery is cached per folder for the life of the process).
+    project = tmp_path / "project"
+    project.mkdir()
+    (project / "dgvib.toml").write_text("strict = true\n", encoding="utf-8")
+    inside = project / "slip.toml"
+    inside.write_bytes(path.read_bytes())
+    assert run(app, ["check", str(inside), "-q"]).exit_code == 1
+    assert run(app, ["check", str(inside), "-q", "--isolated"]).exit_code == 0
+    assert run(app, ["check", str(path), "--select", "W10X"]).exit_code == 2
+
+
+def test_every_warning_code_has_a_slip_here() -> None:
+    found: set[str] = set()
+    for change, codes, _, _ in SLIPS.values():
+        found |= {w.code for w in dgvib.analyse(load_dict(change(nine()))).warnings} & codes
+    assert found == {r.code for r in WARNINGS}
+
+
+@settings(max_examples=25, deadline=None)
+@given(factor=st.floats(0.5, 2.0))
+def test_any_mount_stiffness_given_in_n_per_m_is_caught(factor: float) -> None:
+    """kN/mm values written as plain numbers (N/m): always W104 with the kN/mm hint, however scaled."""
+    doc = mounts_in_n_per_m(nine())
+    for m in doc["mounts"]:
+        m["stiffness"] *= factor
+    r = dgvib.analyse(load_dict(doc))
+    w104 = [w for w in r.warnings if w.code == "W104"]
+    assert len(w104) == 1 and "kN/mm?" in w104[0].message
+    assert "W105" in {w.code for w in r.warnings}
+
+
+def test_a_plausible_design_near_the_edges_is_not_warned() -> None:
+    # Soft but real mounts (sag 48 mm, rigid body at 2.3 Hz) and a slow set (300 rpm): inside every range.
+    doc = copy.deepcopy(nine())
+    doc["rotor"]["speed"] = 300
+    for m in doc["mounts"]:
+        m["stiffness"] = "0.8 kN/mm"
+    r = dgvib.analyse(load_dict(doc))
+    assert r.warnings == ()
