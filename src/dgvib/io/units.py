@@ -67,7 +67,8 @@ KINDS: dict[str, Kind] = {
 
 # Fast path for the everyday units, so that a file with "4.5 kN/mm" does not pay
 # pint's start-up (~0.5 s). Anything it does not know goes to pint, which stays
-# the authority: tests/test_quantities.py checks that both agree.
+# the authority: tests/test_units_table.py checks every symbol against pint, and
+# tests/test_quantities.py whole strings.
 # symbol: (size in SI, (mass, length, time) exponents, angle: "", "rev" or "rad")
 _BASES: dict[str, tuple[float, tuple[int, int, int], str]] = {
     "m": (1.0, (0, 1, 0), ""),
@@ -85,6 +86,19 @@ _BASES: dict[str, tuple[float, tuple[int, int, int], str]] = {
 }
 _PREFIXED = ("m", "g", "t", "s", "N", "Hz", "W")
 _PREFIXES = {"G": 1e9, "M": 1e6, "k": 1e3, "c": 1e-2, "m": 1e-3, "µ": 1e-6, "u": 1e-6, "n": 1e-9}
+# Prefix + symbol spellings that pint reads as another unit: they go to pint, which
+# converts them as it reads them (5 ct = 1 g) or rejects the dimension (5 kt, a speed).
+_PINT_READS_OTHERWISE = {"ct": "carat", "kt": "knot"}
+#: Every symbol the fast path accepts; tests/test_units_table.py checks each against pint.
+_SYMBOLS: dict[str, tuple[float, tuple[int, int, int], str]] = {
+    **{
+        prefix + name: (size * scale, dims, angle)
+        for prefix, scale in _PREFIXES.items()
+        for name, (size, dims, angle) in _BASES.items()
+        if name in _PREFIXED and prefix + name not in _PINT_READS_OTHERWISE
+    },
+    **_BASES,
+}
 _NUMBER = re.compile(r"\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
 # A number, then the end, a space or the start of a unit: not "kN/mm" (pint: 1 kN/mm)
 # nor "1.2.3" (pint: 1.2 × .3).
@@ -156,13 +170,8 @@ def _fast_convert(text: str, kind: Kind) -> float | None:
 
 
 def _symbol(name: str) -> tuple[float, tuple[int, int, int], str] | None:
-    if name in _BASES:
-        return _BASES[name]
-    for prefix, scale in _PREFIXES.items():
-        if name.startswith(prefix) and name[len(prefix) :] in _PREFIXED:
-            f, d, a = _BASES[name[len(prefix) :]]
-            return f * scale, d, a
-    return None
+    """Size in SI, (mass, length, time) exponents and angle of a fast-path symbol; None for pint."""
+    return _SYMBOLS.get(name)
 
 
 def _pint_convert(text: str, kind: Kind) -> float:
