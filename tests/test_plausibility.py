@@ -63,6 +63,18 @@ def grade_400(doc: dict[str, Any]) -> dict[str, Any]:
     return doc
 
 
+def rotor_mass_in_tonnes(doc: dict[str, Any]) -> dict[str, Any]:
+    doc["rotor"]["mass"] = 12  # meant 12 t
+    return doc
+
+
+def some_mounts_in_n_per_mm(doc: dict[str, Any]) -> dict[str, Any]:
+    """Four entries keep "2.6 kN/mm", six read 2600 (meant N/mm) as N/m: ΣC hardly says so."""
+    for m in doc["mounts"][4:]:
+        m["stiffness"] = 2600
+    return doc
+
+
 def loss_factor_in_percent(doc: dict[str, Any]) -> dict[str, Any]:
     doc["mounts"][3]["loss_factor"] = 8
     return doc
@@ -75,7 +87,9 @@ SLIPS = {
     "bending-stiffness-8": (soft_frame, {"W108"}, "frame.bending_stiffness", "frame.bending_stiffness"),
     "speed-15": (speed_in_hz, {"W103"}, "rotor.speed", "did you mean 15 Hz (900 rpm)?"),
     "grade-400": (grade_400, {"W106"}, "rotor.balance_grade", "G 400"),
-    "loss-factor-15": (loss_factor_in_percent, {"W107"}, "mounts[3].loss_factor", "did you mean 0.08 (8 %)?"),
+    "loss-factor-8": (loss_factor_in_percent, {"W107"}, "mounts[3].loss_factor", "did you mean 0.08 (8 %)?"),
+    "rotor-mass-12": (rotor_mass_in_tonnes, {"W109"}, "rotor.mass", "did you mean 12 t?"),
+    "some-mounts-2600": (some_mounts_in_n_per_mm, {"W104"}, "mounts[4].stiffness", "did you mean 2600 N/mm?"),
 }
 
 
@@ -160,7 +174,9 @@ def test_any_mount_stiffness_given_in_n_per_m_is_caught(factor: float) -> None:
         m["stiffness"] *= factor
     r = dgvib.analyse(load_dict(doc))
     w104 = [w for w in r.warnings if w.code == "W104"]
-    assert len(w104) == 1 and "kN/mm?" in w104[0].message
+    # One per entry, each naming its own key and the slip.
+    assert [w.key for w in w104] == [f"mounts[{i}].stiffness" for i in range(len(doc["mounts"]))]
+    assert all("kN/mm?" in w.message for w in w104)
     assert "W105" in {w.code for w in r.warnings}
 
 

@@ -391,7 +391,7 @@ def test_report_says_when_the_paper_model_is_not_enough() -> None:
     assert auto.bending_modes == 2 and auto.mode_cutoff_hz == pytest.approx(162.0)
     assert {(c.code, c.excitation) for c in auto.failed} == {("S204", "probe")}
     clear = CliRunner().invoke(app, ["check", str(CONFIGS / "uniform-beam.toml")])
-    assert "is clear of every excitation by ±20% (S205)" in clear.stdout
+    assert "are clear of every excitation by ±20% (S205)" in clear.stdout
 
 
 @pytest.mark.parametrize("eta", [0.01, 0.05])

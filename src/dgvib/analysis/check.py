@@ -95,8 +95,11 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
     """Run the design check on one machine (see :func:`analyse`)."""
     ms = mounted.mounted_set(machine, elements)
     paper = mounted.paper_model(ms, machine.rotor.x)
-    full = _full_fe(ms)
-    freq = _frequencies(paper, ms.coupled.p, full)
+    cutoff = float(
+        criteria.mode_cutoff(mounted.highest_excitation(machine, machine.rotor.speed), machine.criteria.separation)
+    )
+    full = _full_fe(ms, cutoff)
+    freq = _frequencies(paper, ms.coupled.p, full, cutoff)
     modes = _modes(ms, freq)
     solved = [_solve_harmonic(machine, ms, h) for h in ms.harmonics]
     static_result = _static(machine, paper.constants.m, ms.mount_x - ms.centre_of_mass)
@@ -133,16 +136,26 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
     )
 
 
-def _full_fe(ms: mounted.MountedSet) -> np.ndarray:
-    """The N + 3 lowest natural frequencies of the full FE beam on the mount springs. [rad/s]"""
+#: Most full-FE frequencies solved to find the modes the reduced model leaves out below f_cut.
+MAX_FULL_FE = 64
+
+
+def _full_fe(ms: mounted.MountedSet, cutoff_hz: float) -> np.ndarray:
+    """The lowest natural frequencies of the full FE beam on the mount springs [rad/s]: N + 3 at least,
+    and on until one lies above ``cutoff_hz`` (so that S205 sees every mode left out below it)."""
+    count = ms.modes.count + 3
     try:
-        lam = frame.mounted_modes(ms.modes.model, ms.mount_x, ms.mount_stiffness.real * ms.counts, ms.modes.count + 3)
+        while True:
+            c = ms.mount_stiffness.real * ms.counts
+            p = np.sqrt(frame.mounted_modes(ms.modes.model, ms.mount_x, c, count))
+            if p[-1] >= TWO_PI * cutoff_hz or count >= MAX_FULL_FE:
+                return p
+            count = min(2 * count, MAX_FULL_FE)
     except np.linalg.LinAlgError:
         raise ModelError(
             "the full FE model of the frame on its mounts has a mode without stiffness: the mounts do not hold the frame",
             key="mounts",
         ) from None
-    return np.sqrt(lam)
 
 
 def _relative_errors(reduced: np.ndarray, full: np.ndarray) -> tuple[float, ...]:
@@ -150,14 +163,18 @@ def _relative_errors(reduced: np.ndarray, full: np.ndarray) -> tuple[float, ...]
     return tuple(float(a / b - 1.0) for a, b in zip(reduced, full))
 
 
-def _frequencies(paper: mounted.PaperModel, coupled: np.ndarray, full: np.ndarray) -> Frequencies:
+def _frequencies(paper: mounted.PaperModel, coupled: np.ndarray, full: np.ndarray, cutoff_hz: float) -> Frequencies:
+    n = coupled.size
+    left_out = [float(p) / TWO_PI for p in full[n:]]
     return Frequencies(
         free_bending=paper.free_bending / TWO_PI,
         mounted_bending=paper.mounted_bending / TWO_PI,
         rigid=(paper.rigid[0] / TWO_PI, paper.rigid[1] / TWO_PI),
         coupled=tuple(float(p) / TWO_PI for p in coupled),
-        full_fe=tuple(float(p) / TWO_PI for p in full[:-1]),
-        next_full_fe=float(full[-1]) / TWO_PI,
+        full_fe=tuple(float(p) / TWO_PI for p in full[:n]),
+        next_full_fe=left_out[0],
+        # The first left out, and every further one below f_cut: S205 judges each.
+        left_out=(left_out[0], *(f for f in left_out[1:] if f < cutoff_hz)),
     )
 
 
@@ -232,7 +249,6 @@ def _rotor_response(ms: mounted.MountedSet, rotor: _Solved) -> Response:
 
 
 _LABELS = {
-    "left_out": "first full-FE mode left out",
     "mounted_bending": "mounted bending p",
     "rigid_1": "rigid-body p_T1",
     "rigid_2": "rigid-body p_T2",
@@ -243,16 +259,20 @@ def _frequency_of(rule: criteria.Rule, freq: Frequencies, modes: tuple[Mode, ...
     name = rule.frequency
     if name == "mounted_bending":
         return freq.mounted_bending, _LABELS[name]
-    if name == "left_out":
-        return freq.next_full_fe, _LABELS[name]
+    if name.startswith("left_out_"):
+        k = int(name.split("_")[-1])
+        return freq.left_out[k], f"full-FE mode {len(freq.full_fe) + k + 1} (left out)"
     if name.startswith("rigid_"):
         return freq.rigid[int(name[-1]) - 1], _LABELS[name]
     j = int(name.split("_")[-1]) - 1
     return freq.coupled[j], f"coupled mode {j + 1} ({modes[j].name})"
 
 
-def _judged(rule: criteria.Rule, modes: tuple[Mode, ...]) -> list[criteria.Rule]:
-    """The rule, or for S204 one rule per coupled mode beyond the third (bending_modes > 1)."""
+def _judged(rule: criteria.Rule, freq: Frequencies, modes: tuple[Mode, ...]) -> list[criteria.Rule]:
+    """The rule; for S204 one rule per coupled mode beyond the third (bending_modes > 1), for S205 one per
+    full-FE mode left out (the first, and every further one below f_cut)."""
+    if rule.frequency == "left_out":
+        return [replace(rule, frequency=f"left_out_{k}") for k in range(len(freq.left_out))]
     if rule.frequency != "coupled_higher":
         return [rule]
     return [replace(rule, frequency=f"coupled_{j + 1}") for j in range(3, len(modes))]
@@ -280,14 +300,14 @@ def _judge(
 ) -> list[Check]:
     crit = machine.criteria
     out: list[Check] = []
-    for rule in _judged(general, modes):
+    for rule in _judged(general, freq, modes):
         f, label = _frequency_of(rule, freq, modes)
         # Where to look in the file: the frame for bending, the mounts for rigid-body motion,
         # [model] bending_modes for a mode the reduced model leaves out.
         bending = rule.frequency == "mounted_bending" or (rule.frequency.startswith("coupled_") and "bending" in label)
         key = "frame" if bending else "mounts"
         line = line_of(lines, ("frame",) if bending else ("mounts", 0))
-        if rule.frequency == "left_out":
+        if rule.frequency.startswith("left_out"):
             key, line = "model.bending_modes", line_of(lines, ("model",)) or line_of(lines, ("frame",))
         if rule.kind == "separation":
             for e in exc:

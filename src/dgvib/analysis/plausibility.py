@@ -1,4 +1,4 @@
-"""Plausibility warnings W101–W108: inputs a generating set cannot have, most often a unit slip.
+"""Plausibility warnings W101–W109: inputs a generating set cannot have, most often a unit slip.
 
 ``stiffness = 4`` (meant 4 kN/mm) is a valid number of N/m that gives rigid-body
 modes at 0.01 Hz and passes every check; positions in millimetres describe a
@@ -13,7 +13,7 @@ import numpy as np
 
 from dgvib.analysis.result import PlausibilityWarning
 from dgvib.io.locate import line_of
-from dgvib.io.machine import Machine
+from dgvib.io.machine import MAX_BENDING_MODES, Machine
 from dgvib.physics import criteria
 
 #: Standard gravity for the static sag. [m/s²]
@@ -49,6 +49,7 @@ def warnings(
         *_sag(machine, mass),
         *_rigid(machine, rigid_hz),
         *_grade(machine),
+        *_rotor_share(machine, mass),
         *_loss_factors(machine),
         *_reduction(machine, reduction_error),
     ]
@@ -90,42 +91,77 @@ def _speed(machine: Machine) -> list[PlausibilityWarning]:
 
 
 def _sag(machine: Machine, mass: float) -> list[PlausibilityWarning]:
-    if any(m.stiffness is None for m in machine.mounts):
-        return []  # left to `dgvib select`
-    total = sum(float(m.stiffness or 0.0) * m.count for m in machine.mounts)
-    sag = mass * G / total
-    if not _outside(sag, criteria.PLAUSIBLE_SAG):
+    """Each entry's static sag under an equal share of the weight, on its dynamic stiffness.
+
+    Per entry, not on ΣC only: a unit slip on some of the mounts (``2600`` meant
+    as N/mm beside ``"2.6 kN/mm"``) changes ΣC little but one entry a lot.
+    """
+    if any(m.stiffness is None for m in machine.mounts) or _millimetres(machine):
+        return []  # left to `dgvib select`; or the mass is off by the length slip (W101, W102)
+    share = mass * G / sum(m.count for m in machine.mounts)  # weight per physical mount [N]
+    out = []
+    for i, m in enumerate(machine.mounts):
+        c = float(m.stiffness or 0.0)
+        sag = share / c
+        if not _outside(sag, criteria.PLAUSIBLE_SAG):
+            continue
+        if _inside(sag / 1e6, criteria.PLAUSIBLE_SAG):
+            hint = f": stiffness = {c:g} N/m; did you mean {c:g} kN/mm?"
+        elif _inside(sag / 1e3, criteria.PLAUSIBLE_SAG):
+            hint = f": stiffness = {c:g} N/m; did you mean {c:g} N/mm?"
+        elif _inside(sag * 1e3, criteria.PLAUSIBLE_SAG):
+            hint = f": stiffness = {c:g} N/m; did you mean {c / 1e3:g} N/mm?"
+        else:
+            hint = ""
+        out.append(
+            _warn(
+                machine,
+                "W104",
+                ("mounts", i, "stiffness"),
+                f"an equal share of the weight ({share / 1e3:.4g} kN per mount) would sag this mount {sag * 1e3:.4g} mm "
+                f"on its dynamic stiffness (plausible 0.5 – 50 mm){hint}",
+            )
+        )
+    return out
+
+
+def _rotor_share(machine: Machine, mass: float) -> list[PlausibilityWarning]:
+    """The rotor's mass against the set's: a generator rotor is some 5–30 % of a set."""
+    rotor = machine.rotor.mass
+    if rotor is None or _millimetres(machine):
+        return []  # with positions in millimetres the set's mass is off (W101, W102)
+    share = float(rotor) / mass
+    if criteria.PLAUSIBLE_ROTOR_SHARE[0] <= share <= criteria.PLAUSIBLE_ROTOR_SHARE[1]:
         return []
-    first = machine.mounts[0]
-    c = float(first.stiffness or 0.0)
-    if _inside(sag / 1e6, criteria.PLAUSIBLE_SAG):
-        hint = f"; mounts[0].stiffness = {c:g} N/m: did you mean {c:g} kN/mm?"
-    elif _inside(sag * 1e3, criteria.PLAUSIBLE_SAG):
-        hint = f"; mounts[0].stiffness = {c:g} N/m: did you mean {c / 1e3:g} N/mm?"
-    else:
-        hint = ""
+    hint = f": did you mean {float(rotor):g} t?" if _inside(share * 1e3, criteria.PLAUSIBLE_ROTOR_SHARE) else ""
     return [
         _warn(
             machine,
-            "W104",
-            ("mounts", 0, "stiffness"),
-            f"the mounts' dynamic stiffness implies a static sag weight/ΣC = {sag * 1e3:.4g} mm "
-            f"(plausible 0.5 – 50 mm){hint}",
+            "W109",
+            ("rotor", "mass"),
+            f"the rotor's mass, {float(rotor):g} kg, is {share:.3g} of the set's {mass / 1e3:.4g} t "
+            f"(plausible 1 – 70 %){hint}",
         )
     ]
+
+
+def _millimetres(machine: Machine) -> bool:
+    """True when the positions look like millimetres read as metres (W102's slip)."""
+    length = float(machine.frame.length)
+    return _outside(length, criteria.PLAUSIBLE_LENGTH) and _inside(length / 1e3, criteria.PLAUSIBLE_LENGTH)
 
 
 def _rigid(machine: Machine, rigid_hz: tuple[float, float]) -> list[PlausibilityWarning]:
     low = [f for f in rigid_hz if np.isfinite(f) and f < criteria.PLAUSIBLE_RIGID_HZ]
     if not low:
         return []
+    cause = "the positions in millimetres (W102) first" if _millimetres(machine) else "the mounts' stiffness unit"
     return [
         _warn(
             machine,
             "W105",
             ("mounts",),
-            f"a rigid-body frequency of {min(low):.3g} Hz (below 1 Hz no resilient genset mount is this soft: "
-            "check the mounts' stiffness unit)",
+            f"a rigid-body frequency of {min(low):.3g} Hz (below 1 Hz no resilient genset mount is this soft: check {cause})",
         )
     ]
 
@@ -174,7 +210,8 @@ def _loss_factors(machine: Machine) -> list[PlausibilityWarning]:
         if eta > criteria.PLAUSIBLE_LOSS_FACTOR:
             hint = f": a percentage? did you mean {eta / 100:g} ({eta:g} %)?" if eta <= 100 else ""
             name, _ = _where(machine, key)
-            out.append(_warn(machine, "W107", key, f"{name} = {eta:g} (above 1: rubber is 0.05 – 0.3){hint}"))
+            typical = "a welded steel frame is 0.01 – 0.05" if key[0] == "frame" else "rubber is 0.05 – 0.3"
+            out.append(_warn(machine, "W107", key, f"{name} = {eta:g} (above 1: {typical}){hint}"))
     return out
 
 
@@ -182,13 +219,18 @@ def _reduction(machine: Machine, reduction_error: tuple[float, ...]) -> list[Pla
     worst = max((abs(e) for e in reduction_error if np.isfinite(e)), default=0.0)
     if worst <= criteria.PLAUSIBLE_REDUCTION_ERROR:
         return []
+    if _millimetres(machine):
+        cause = "check the positions in millimetres (W102) first"
+    elif isinstance(machine.model.bending_modes, int) and machine.model.bending_modes < MAX_BENDING_MODES:
+        cause = 'check frame.bending_stiffness (N·m²), or raise [model] bending_modes (or use "auto")'
+    else:
+        cause = "check frame.bending_stiffness (N·m²)"
     return [
         _warn(
             machine,
             "W108",
             ("frame", "bending_stiffness"),
             f"the reduced model is up to {worst:.3g} (relative) off the full FE beam (plausible below 1e-2): the "
-            "frame is far softer than its mounts; check frame.bending_stiffness (N·m²) or raise "
-            "[model] bending_modes",
+            f"frame is far softer than its mounts; {cause}",
         )
     ]

@@ -55,7 +55,8 @@ class Frequencies:
 
     coupled: the reduced model's N + 2 (N = ``[model] bending_modes``); full_fe:
     as many of the full FE beam on springs; next_full_fe: the full FE frequency
-    after those, a mode the reduced model leaves out.
+    after those, a mode the reduced model leaves out; left_out: that one and every
+    further full-FE mode below the cut-off f_cut (docs/model.md §3.7).
     """
 
     free_bending: float
@@ -64,6 +65,8 @@ class Frequencies:
     coupled: tuple[float, ...]
     full_fe: tuple[float, ...]
     next_full_fe: float
+    #: Full-FE modes the reduced model leaves out that S205 judges: the first, and every further one below f_cut.
+    left_out: tuple[float, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -267,7 +270,9 @@ class Result:
     def modes_kept(self) -> str:
         """How many bending modes the reduced model has, and why (for every report)."""
         sep = self.criteria.get("separation", criteria.DEFAULT_SEPARATION)
-        return modes_kept(self.bending_modes, self.mode_cutoff_hz, sep)
+        cut = self.mode_cutoff_hz
+        capped = cut is not None and any(f < cut for f in self.frequencies.left_out)
+        return modes_kept(self.bending_modes, cut, sep, capped=capped)
 
     @property
     def failed(self) -> tuple[Check, ...]:
@@ -286,6 +291,9 @@ class Result:
         failing = any(c.status == "fail" for c in checks) or (strict and bool(warnings))
         status: Status = "fail" if failing else "pass"
         risk = risk_of(checks, self.criteria.get("separation", 0.2))
+        if strict and warnings and not any(c.status == "fail" for c in checks):
+            codes = ", ".join(dict.fromkeys(w.code for w in warnings))
+            risk = Risk(risk.partial_system, f"plausibility warnings fail this strict run ({codes}); {risk.message}")
         return replace(self, checks=checks, warnings=warnings, status=status, risk=risk, strict=strict)
 
     def to_dict(self) -> dict[str, Any]:
@@ -296,17 +304,22 @@ class Result:
         return {k: d[k] for k in RECORD_KEYS}
 
 
-def modes_kept(count: int, cutoff_hz: float | None, separation: float) -> str:
-    """How many bending modes a reduced model has, and why: the explicit count or the cut-off."""
+def modes_kept(count: int, cutoff_hz: float | None, separation: float, *, capped: bool = False) -> str:
+    """How many bending modes a reduced model has, and why: the explicit count or the cut-off.
+
+    ``capped``: "auto" stopped at its most modes with full-FE modes still below the cut-off.
+    """
     n = f"{count} bending mode{'s' if count > 1 else ''}"
     if cutoff_hz is None:
         return f"{n} (as [model] bending_modes = {count})"
     top = cutoff_hz / (criteria.CUTOFF_FACTOR * (1.0 + separation))
-    return (
-        f'{n} ([model] bending_modes = "auto": every free–free mode whose mounted frequency lies below '
-        f"{criteria.CUTOFF_FACTOR:g} × (1 + {separation:.0%}) × {top:.2f} Hz (the highest excitation) = "
-        f"{cutoff_hz:.1f} Hz)"
-    )
+    rule = f"{criteria.CUTOFF_FACTOR:g} × (1 + {separation:.0%}) × {top:.2f} Hz (the highest excitation) = {cutoff_hz:.1f} Hz"
+    if capped:
+        return (
+            f'{n}, the most [model] bending_modes = "auto" keeps: further full-FE modes lie below {rule}; '
+            "they are left out of the response and judged by S205 alone"
+        )
+    return f'{n} ([model] bending_modes = "auto": every free–free mode whose mounted frequency lies below {rule})'
 
 
 def risk_of(checks: tuple[Check, ...], separation: float) -> Risk:

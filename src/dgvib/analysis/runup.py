@@ -13,7 +13,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import NDArray
 
-from dgvib.analysis.result import modes_kept
+from dgvib.analysis.result import PlausibilityWarning, modes_kept
 from dgvib.errors import ModelError
 from dgvib.io.locate import line_of
 from dgvib.io.machine import Machine
@@ -90,6 +90,8 @@ class Sweep:
     #: Bending modes of the reduced model, and the cut-off that chose them (None: explicit). [Hz]
     bending_modes: int = 1
     mode_cutoff_hz: float | None = None
+    #: Plausibility warnings of the machine (as `check` gives them, but W108, which needs the full FE beam).
+    warnings: tuple[PlausibilityWarning, ...] = ()
 
     @property
     def operating_band(self) -> tuple[float, float]:
@@ -287,7 +289,17 @@ def _sweep(machine: Machine, start: float, top: float, points: int, elements: in
         peaks=peaks,
         bending_modes=ms.modes.count,
         mode_cutoff_hz=ms.cutoff_hz,
+        warnings=_warnings(machine, ms),
     )
+
+
+def _warnings(machine: Machine, ms: MountedSet) -> tuple[PlausibilityWarning, ...]:
+    """The plausibility warnings a sweep can give: every one but the reduction error's (W108)."""
+    from dgvib.analysis import plausibility
+
+    rigid = mounted.paper_model(ms, machine.rotor.x).rigid
+    hz = (rigid[0] / (2.0 * np.pi), rigid[1] / (2.0 * np.pi))
+    return plausibility.warnings(machine, ms.modes.m, hz, ())
 
 
 def _search_grid(ms: MountedSet, start: float, stop: float, natural: FloatArray) -> FloatArray:

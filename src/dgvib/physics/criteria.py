@@ -58,7 +58,7 @@ RULES: tuple[Rule, ...] = (
         "S205",
         "separation",
         "left_out",
-        "first full-FE mode left out of the reduced model clear of each excitation (else raise [model] bending_modes)",
+        "full-FE modes left out of the reduced model (the first, and every further one below f_cut) clear of each excitation",
     ),
     Rule("I101", "isolation", "rigid_1", "rotor frequency / p_T1 at least the isolation ratio"),
     Rule("I102", "isolation", "rigid_2", "rotor frequency / p_T2 at least the isolation ratio"),
@@ -75,16 +75,22 @@ WARNINGS: tuple[Rule, ...] = (
     Rule("W101", "plausibility", "", "total mass outside 100 kg – 2000 t"),
     Rule("W102", "plausibility", "", "frame length outside 0.3 – 40 m"),
     Rule("W103", "plausibility", "", "rotor speed outside 100 – 4000 rpm"),
-    Rule("W104", "plausibility", "", "static sag weight / ΣC of the dynamic stiffnesses outside 0.5 – 50 mm"),
+    Rule(
+        "W104",
+        "plausibility",
+        "",
+        "a mount's static sag under an equal share of the weight, on its dynamic stiffness, outside 0.5 – 50 mm",
+    ),
     Rule("W105", "plausibility", "", "a rigid-body frequency below 1 Hz"),
     Rule("W106", "plausibility", "", "an unbalance worse than balance grade G 40 for the rotor's mass"),
     Rule("W107", "plausibility", "", "a loss factor above 1"),
     Rule("W108", "plausibility", "", "a reduction error above 1e-2 (reduced model vs full FE beam)"),
+    Rule("W109", "plausibility", "", "the rotor's mass outside 1 – 70 % of the set's"),
 )
 
 WARNINGS_BY_CODE = {rule.code: rule for rule in WARNINGS}
 
-#: The ranges behind W101–W108.
+#: The ranges behind W101–W109.
 PLAUSIBLE_MASS = (100.0, 2.0e6)  # kg
 PLAUSIBLE_LENGTH = (0.3, 40.0)  # m
 PLAUSIBLE_SPEED = (100.0, 4000.0)  # rpm
@@ -93,6 +99,7 @@ PLAUSIBLE_RIGID_HZ = 1.0
 PLAUSIBLE_GRADE = 40e-3  # m/s: G 40
 PLAUSIBLE_LOSS_FACTOR = 1.0
 PLAUSIBLE_REDUCTION_ERROR = 1e-2
+PLAUSIBLE_ROTOR_SHARE = (0.01, 0.7)  # of the set's mass
 
 
 def mode_cutoff(highest_excitation: ArrayLike, separation: ArrayLike) -> NDArray[np.float64]:

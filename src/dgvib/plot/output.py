@@ -37,21 +37,29 @@ def to_bytes(fig: Figure, fmt: str) -> bytes:
     """
     if fmt not in FORMATS:
         raise ValueError(f"unknown format {fmt!r}; use one of {', '.join(FORMATS)}")
+    import warnings
+
     from matplotlib import rc_context
 
     buffer = io.BytesIO()
-    # A fixed salt makes the SVG ids, and so the file, the same on every run.
-    with rc_context({"svg.hashsalt": "dgvib"}):
+    # A fixed salt makes the SVG ids, and so the file, the same on every run. matplotlib's
+    # layout warnings (extreme axis ranges) would reach the user as a raw Python warning
+    # naming a source path: the picture is still drawn, so they are kept out of the output.
+    with rc_context({"svg.hashsalt": "dgvib"}), warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
         fig.savefig(buffer, format=fmt, dpi=DPI, metadata=without_dates(fmt))
     return buffer.getvalue()
 
 
 def pdf_pages(figures: Iterable[Figure]) -> bytes:
     """The figures as one PDF, a page each (each at its own size)."""
+    import warnings
+
     from matplotlib.backends.backend_pdf import PdfPages
 
     buffer = io.BytesIO()
-    with PdfPages(buffer, metadata={"CreationDate": None, "Creator": "dgvib"}) as pdf:
+    with PdfPages(buffer, metadata={"CreationDate": None, "Creator": "dgvib"}) as pdf, warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # as in to_bytes
         for fig in figures:
             pdf.savefig(fig)
     return buffer.getvalue()

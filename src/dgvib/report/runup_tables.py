@@ -51,6 +51,7 @@ def to_dict(s: Sweep) -> dict[str, Any]:
         "natural_frequencies_hz": [{"mode": m, "frequency_hz": f} for m, f in zip(s.mode_names, s.natural_frequencies)],
         "bending_modes": s.bending_modes,
         "mode_cutoff_hz": s.mode_cutoff_hz,
+        "warnings": [{"code": w.code, "message": w.message, "key": w.key, "line": w.line} for w in s.warnings],
         "points": [
             {
                 "rpm": float(s.rpm[i]),
@@ -164,6 +165,9 @@ def _heading(console: Any, s: Sweep) -> None:
         )
     )
     console.print(f"  reduced model: {escape(s.modes_kept)}")
+    for w in s.warnings:
+        where = f"line {w.line}, " if w.line else ""
+        console.print(f"  [bold yellow]{w.code} warning[/] ({where}{escape(w.key)}): {escape(w.message)}")
 
 
 def _speed_table(console: Any, s: Sweep) -> None:

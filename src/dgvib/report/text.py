@@ -11,6 +11,7 @@ from typing import IO, Any
 
 from dgvib.analysis.outcome import Outcome, summary
 from dgvib.analysis.result import ROTOR, Check, IsoEvaluation, MountResult, Result, Static
+from dgvib.io.machine import MAX_BENDING_MODES
 from dgvib.physics.criteria import DEFAULT_ISOLATION_RATIO, DEFAULT_SEPARATION
 from dgvib.report.console import add_row
 
@@ -372,19 +373,27 @@ def _reduction(console: Any, r: Result, separation: float) -> None:
             f"  with {r.bending_modes} bending modes ({r.bending_modes + 2} coordinates): largest "
             f"{max(abs(e) for e in r.reduction_error):.1e}"
         )
-    left_out = [c for c in r.checks if c.code == "S205" and c.status != "pass"]
-    if left_out:
-        c = left_out[0]
+    s205 = [c for c in r.checks if c.code == "S205"]
+    failing = [c for c in s205 if c.status != "pass"]
+    left = f.left_out or (f.next_full_fe,)
+    span = f"{left[0]:.2f} Hz" if len(left) == 1 else f"{len(left)} modes, {left[0]:.2f}–{left[-1]:.2f} Hz"
+    if failing:
+        c = failing[0]
+        remedy = (
+            ""
+            if r.bending_modes >= MAX_BENDING_MODES
+            else f': set {_escape("[model]")} bending_modes = "auto" or {r.bending_modes + 1} to check it'
+        )
         console.print(
-            f"  [{_STATUS_STYLE['fail']}]S205[/]: the full FE beam has a mode at {f.next_full_fe:.2f} Hz that the reduced "
-            f"model leaves out, within ±{separation:.0%} of {_escape(c.excitation)} ({c.excitation_hz:.2f} Hz): "
-            f'set {_escape("[model]")} bending_modes = "auto" or {r.bending_modes + 1} to check it'
+            f"  [{_STATUS_STYLE['fail']}]S205[/]: the full FE beam has a mode at {c.frequency_hz:.2f} Hz that the reduced "
+            f"model leaves out, within ±{separation:.0%} of {_escape(c.excitation)} ({c.excitation_hz:.2f} Hz){remedy}"
+        )
+    elif s205:
+        console.print(
+            f"  the modes left out ({span}, full FE) are clear of every excitation by ±{separation:.0%} (S205)"
         )
     else:
-        console.print(
-            f"  the first mode left out ({f.next_full_fe:.2f} Hz, full FE) is clear of every excitation by ±{separation:.0%}"
-            " (S205)"
-        )
+        console.print(f"  the modes left out ({span}, full FE) are not judged: S205 is not selected")
 
 
 #: Columns of words that may wrap; every other column is a number, a code or a status.
