@@ -173,12 +173,13 @@ def test_write_round_trip(genset_run: dict[str, Any]) -> None:
     s_c = data["mount_stiffness_factor"]["value"]
     s_ej = data["bending_stiffness_factor"]["value"]
     machine = load(GENSET)
-    # Only the scaled stiffnesses differ, and by exactly the fitted factors (in SI).
+    # Only the scaled stiffnesses differ, by the fitted factors (in SI), written with 7 significant
+    # digits (io/writeback.py): 5e-7 relative at most.
     for i, (old, new, m) in enumerate(zip(before["mounts"], after["mounts"], machine.mounts)):
-        assert new["stiffness"] == pytest.approx(float(m.stiffness or 0) * s_c, rel=1e-12), i
+        assert new["stiffness"] == pytest.approx(float(m.stiffness or 0) * s_c, rel=5e-7), i
         assert {k: v for k, v in old.items() if k != "stiffness"} == {k: v for k, v in new.items() if k != "stiffness"}
     assert after["frame"]["bending_stiffness"] == pytest.approx(
-        [v * s_ej for v in machine.frame.bending_stiffness], rel=1e-12
+        [v * s_ej for v in machine.frame.bending_stiffness], rel=5e-7
     )
     rest_old, rest_new = copy.deepcopy(before), copy.deepcopy(after)
     for doc in (rest_old, rest_new):

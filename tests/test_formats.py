@@ -144,8 +144,12 @@ def test_junit_structure(outcomes: list[Outcome]) -> None:
     assert [s.get("name") for s in suites] == [o.file for o in outcomes]
     totals = {"tests": 0, "failures": 0, "errors": 0}
     for suite, o in zip(suites, outcomes):
-        cases = list(suite)
-        assert all(c.tag == "testcase" for c in cases)
+        # The schema's order: <properties> first, the test cases, <system-out> last.
+        tags = [c.tag for c in suite]
+        inner = [t for t in tags if t not in ("properties", "system-out")]
+        assert tags == ["properties"] * ("properties" in tags) + inner + ["system-out"] * ("system-out" in tags)
+        cases = [c for c in suite if c.tag == "testcase"]
+        assert len(cases) == len(inner)
         assert all(c.get("classname") == o.file and c.get("name") for c in cases)
         for child in (x for c in cases for x in c):
             assert child.tag in ("failure", "error", "skipped", "system-out", "system-err")

@@ -28,6 +28,7 @@ import dgvib
 from dgvib.analysis import pictures
 from dgvib.analysis.result import ROTOR
 from dgvib.analysis.runup import sweep
+from dgvib.cli.common import plot_extra_hint
 from dgvib.model import mounted
 from dgvib.physics import reduced
 from dgvib.plot import figures as plots
@@ -530,7 +531,8 @@ def test_plot_without_matplotlib_exits_2(tmp_path: Path, monkeypatch: pytest.Mon
     monkeypatch.setitem(sys.modules, "matplotlib", None)  # import matplotlib -> ImportError
     for command, name in (("plot", "pic.png"), ("report", "r.html")):
         result = invoke(command, RESONANT, "--out", tmp_path / name)
-        assert result.exit_code == 2 and "pip install 'dgvib[plot]'" in result.stderr
+        # "pip install ..." for a clone or an installed package: tests/test_packaging.py
+        assert result.exit_code == 2 and plot_extra_hint() in result.stderr and '[plot]"' in result.stderr
 
 
 def test_report_writes_html_and_refuses_other_suffixes(tmp_path: Path) -> None:

@@ -422,7 +422,12 @@ def test_select_json_write_and_check_reproduces(small: dict[str, Any]) -> None:
 
 
 def test_every_reported_design_is_what_check_gives(small: dict[str, Any], tmp_path: Path) -> None:
-    """Fill each reported design in by hand (catalogue figures, chosen x) and check it: the same numbers."""
+    """Fill each reported design in by hand (catalogue figures, chosen x) and check it: the same numbers.
+
+    The figures as `select --write` writes them: 7 significant digits (io/writeback.py).
+    """
+    from dgvib.io.writeback import rounded
+
     source = tomllib.loads(small["machine"].read_text(encoding="utf-8"))
     types = catalogue()
     for k, d in enumerate(small["report"]["designs"]):
@@ -431,11 +436,11 @@ def test_every_reported_design_is_what_check_gives(small: dict[str, Any], tmp_pa
         for m in doc["mounts"]:
             t = types[d["assignment"][m["group"]]]
             m.update(
-                stiffness=t.stiffness,
-                loss_factor=t.loss_factor,
-                static_stiffness=t.static,
-                rated_load=t.rated_load,
-                max_deflection=t.max_deflection,
+                stiffness=rounded(t.stiffness),
+                loss_factor=rounded(t.loss_factor),
+                static_stiffness=rounded(t.static),
+                rated_load=rounded(t.rated_load),
+                max_deflection=rounded(t.max_deflection),
             )
             if m["group"] in xs:
                 m["x"] = xs[m["group"]].pop(0)

@@ -19,6 +19,8 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
+#: The one place the version is written: pyproject.toml reads this line without importing
+#: the package ([tool.setuptools.dynamic]); keep it a plain string literal.
 __version__ = "0.1.0"
 __all__ = ["InputError", "Machine", "Result", "__version__", "analyse", "load", "loads"]
 

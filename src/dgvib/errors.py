@@ -11,6 +11,7 @@ ERROR_CODES = {
     "E003": "invalid machine description (unknown key, wrong type, value out of range, inconsistent tables)",
     "E004": "ill-posed model (no pitch stiffness, reduced stiffness not positive definite, undamped resonance)",
     "E005": "invalid project settings (dgvib.toml or [tool.dgvib] in pyproject.toml)",
+    "E006": "a selection template (every mount a group without stiffness) named for a check: run `dgvib select` on it",
     "E900": "internal error in dgvib (a bug: please report it)",
 }
 
@@ -30,6 +31,8 @@ class InputError(Exception):
         1-based line of the key, where it can be found.
     code : str
         One of :data:`ERROR_CODES`.
+    others : tuple of InputError
+        Further problems of the same file (all problems are :attr:`problems`).
     """
 
     default_code = "E003"
@@ -42,6 +45,7 @@ class InputError(Exception):
         key: str | None = None,
         line: int | None = None,
         code: str | None = None,
+        others: tuple[InputError, ...] = (),
     ) -> None:
         super().__init__(message)
         self.message = message
@@ -49,18 +53,34 @@ class InputError(Exception):
         self.key = key
         self.line = line
         self.code = code or self.default_code
+        self.others = tuple(others)
+
+    @property
+    def problems(self) -> tuple[InputError, ...]:
+        """This problem and every other one found in the same file, in the order reported."""
+        return (self, *self.others)
 
     def __reduce__(self) -> tuple[Any, ...]:
         # Keep every attribute across process boundaries (check --jobs).
-        return (_rebuild, (type(self), self.message, self.file, self.key, self.line, self.code))
+        return (_rebuild, (type(self), self.message, self.file, self.key, self.line, self.code, self.others))
 
     def __str__(self) -> str:
         where = ":".join(str(p) for p in (self.file, self.line) if p is not None)
         what = f"{self.key}: {self.message}" if self.key else self.message
         return f"{where}: {what}" if where else what
 
+    def report(self) -> str:
+        """Every problem on its own line, ``dgvib: file:line: key: message [CODE]``, for stderr."""
+        return "\n".join(f"dgvib: {p} [{p.code}]" for p in self.problems)
+
     def to_dict(self) -> dict[str, Any]:
-        """``{code, message, key, line}`` as in the JSON report."""
+        """``{code, message, key, line, problems}`` as in the JSON report; ``problems`` lists every
+        problem of the file (this one first), each ``{code, message, key, line}``."""
+        record = self._fields()
+        record["problems"] = [p._fields() for p in self.problems]
+        return record
+
+    def _fields(self) -> dict[str, Any]:
         return {"code": self.code, "message": self.message, "key": self.key, "line": self.line}
 
 
@@ -71,9 +91,15 @@ class ModelError(InputError):
 
 
 def _rebuild(
-    cls: type[InputError], message: str, file: str | None, key: str | None, line: int | None, code: str
+    cls: type[InputError],
+    message: str,
+    file: str | None,
+    key: str | None,
+    line: int | None,
+    code: str,
+    others: tuple[InputError, ...] = (),
 ) -> InputError:
-    return cls(message, file=file, key=key, line=line, code=code)
+    return cls(message, file=file, key=key, line=line, code=code, others=others)
 
 
 def internal_error(exc: BaseException, file: str | None = None) -> InputError:

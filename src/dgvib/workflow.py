@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:
     from dgvib.analysis.outcome import Outcome
     from dgvib.analysis.result import Result
-    from dgvib.io.discover import Target
+    from dgvib.io.discover import Skipped, Target
     from dgvib.io.machine import Machine
     from dgvib.io.settings import Settings
 
@@ -105,15 +105,21 @@ def analyse_machine(path: str | os.PathLike[str], options: Options = Options()) 
     return loaded.machine, _selected(result, options, loaded.settings)
 
 
-def find_targets(paths: Sequence[str], exclude: Sequence[str], options: Options) -> list[Target]:
-    """The files to evaluate for ``paths``; the exclude globs of the settings that apply here are added."""
+def find_targets(
+    paths: Sequence[str], exclude: Sequence[str], options: Options, skipped: list[Skipped] | None = None
+) -> list[Target]:
+    """The files to evaluate for ``paths``; the exclude patterns of the settings that apply here are added.
+
+    Directory searches skip selection templates when files are analysed
+    (a template named on its own gets E006); ``skipped`` receives what they left out.
+    """
     from dgvib.io.discover import targets
 
     patterns = list(exclude)
     if not options.isolated:
         start = settings_for(os.path.join(os.getcwd(), "x.toml"), options)
         patterns.extend(start.exclude)
-    return targets(list(paths), patterns)
+    return targets(list(paths), patterns, templates=not options.analyse, skipped=skipped)
 
 
 def display_name(target: Target, options: Options) -> str:
@@ -179,12 +185,15 @@ def _raw(target: Target, options: Options) -> bytes:
 def _evaluate_bytes(raw: bytes, name: str, sha: str, options: Options) -> Outcome:
     from dgvib.analysis.check import analyse
     from dgvib.analysis.outcome import Outcome
+    from dgvib.io.discover import is_template, template_error
     from dgvib.io.loader import loads
 
     if not options.analyse:
         loads(raw, file=name)
         return Outcome(name, sha256=sha, valid=True)
     loaded = read(raw, name, options)
+    if is_template(loaded.machine):
+        raise template_error(name)
     result = _selected(analyse(loaded.machine, today=options.today), options, loaded.settings)
     return Outcome(name, result=result, sha256=sha)
 

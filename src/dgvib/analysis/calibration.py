@@ -153,6 +153,10 @@ class Calibration:
     result_before: Result
     result_after: Result
     document: dict[str, Any]
+    #: The keys the calibration sets, as written (key path -> value; :mod:`dgvib.io.writeback`).
+    values: dict[tuple[str | int, ...], Any] = field(default_factory=dict)
+    #: The machine file's text, into which :attr:`values` are written back.
+    source_text: str = ""
     #: Bounds of both factors, and how measured frequencies were matched (for the report).
     bounds: tuple[float, float] = BOUNDS
     frequencies_note: str = FREQUENCIES_NOTE
@@ -179,30 +183,51 @@ class Calibration:
         return tuple(out)
 
 
-def scaled_document(
-    document: dict[str, Any], machine: Machine, mount_factor: float, frame_factor: float
-) -> dict[str, Any]:
-    """The machine file's TOML document with ``stiffness`` of every mount × s_c and every ``bending_stiffness`` × s_ej.
+def scaled_values(
+    machine: Machine, mount_factor: float, frame_factor: float, *, written: bool = False
+) -> dict[tuple[str | int, ...], Any]:
+    """The keys a calibration sets (key path -> value): every mount's ``stiffness`` × s_c and every
+    ``bending_stiffness`` × s_ej, in SI (N/m, N·m²) from the validated machine.
 
-    The new values are written in SI (N/m, N·m²) from the validated machine, so
-    a quantity string such as ``"2.6 kN/mm"`` becomes a number; every other key
-    is kept as it was.
+    ``written``: the numbers as the written file will hold them (:func:`dgvib.io.writeback.rounded`);
+    the fit itself works on the exact products, which a rounding would make piecewise constant.
 
     Raises
     ------
     InputError
         For a mount without a stiffness (to be chosen with `dgvib select --write` first).
     """
-    doc = copy.deepcopy(document)
-    for i, (entry, mount) in enumerate(zip(doc["mounts"], machine.mounts)):
+    from dgvib.io.writeback import rounded
+
+    keep = rounded if written else float
+    values: dict[tuple[str | int, ...], Any] = {}
+    for i, mount in enumerate(machine.mounts):
         if mount.stiffness is None:
             raise InputError(
                 f"no stiffness: group {mount.group!r} is to be chosen from a catalogue with `dgvib select --write` before calibrating",
                 file=machine.source.file if machine.source else None,
                 key=f"mounts[{i}].stiffness",
             )
-        entry["stiffness"] = float(mount.stiffness) * float(mount_factor)
-    doc["frame"]["bending_stiffness"] = [float(v) * float(frame_factor) for v in machine.frame.bending_stiffness]
+        values[("mounts", i, "stiffness")] = keep(float(mount.stiffness) * float(mount_factor))
+    values[("frame", "bending_stiffness")] = [
+        keep(float(v) * float(frame_factor)) for v in machine.frame.bending_stiffness
+    ]
+    return values
+
+
+def scaled_document(
+    document: dict[str, Any], machine: Machine, mount_factor: float, frame_factor: float, *, written: bool = False
+) -> dict[str, Any]:
+    """The machine file's TOML document with the values of :func:`scaled_values`; every other key as it was.
+
+    A quantity string such as ``"2.6 kN/mm"`` becomes a number (SI).
+    """
+    doc = copy.deepcopy(document)
+    for path, value in scaled_values(machine, mount_factor, frame_factor, written=written).items():
+        if path[0] == "mounts":
+            doc["mounts"][path[1]]["stiffness"] = value
+        else:
+            doc["frame"]["bending_stiffness"] = value
     return doc
 
 
@@ -284,10 +309,12 @@ class _Model:
     evaluations: int = 0
     cache: dict[tuple[float, float], Evaluation] = field(default_factory=dict)
 
-    def scaled(self, mount_factor: float, frame_factor: float) -> tuple[dict[str, Any], Machine]:
-        """The calibrated document and its validated machine."""
+    def scaled(
+        self, mount_factor: float, frame_factor: float, *, written: bool = False
+    ) -> tuple[dict[str, Any], Machine]:
+        """The calibrated document and its validated machine (``written``: numbers as the file will hold them)."""
         file = self.machine.source.file if self.machine.source else "<machine>"
-        doc = scaled_document(self.document, self.machine, mount_factor, frame_factor)
+        doc = scaled_document(self.document, self.machine, mount_factor, frame_factor, written=written)
         # The machine's criteria, project settings included: scaling stiffnesses changes no criterion.
         return doc, _validated(doc, file).model_copy(update={"criteria": self.machine.criteria})
 
@@ -403,7 +430,8 @@ def calibrate(
     at_bound = _at_bounds(q, notes)
     if not fit.success:
         notes.append(f"the fit did not converge: {fit.message}")
-    document_after, after_machine = model.scaled(float(values[0]), float(values[1]))
+    # The result after is that of the file as written: its numbers rounded as the file holds them.
+    document_after, after_machine = model.scaled(float(values[0]), float(values[1]), written=True)
     result_before = analyse(machine)
     result_after = analyse(after_machine)
     shape_after = _shape(after_machine, survey, pts) if pts is not None and survey is not None else None
@@ -431,6 +459,8 @@ def calibrate(
         result_before=result_before,
         result_after=result_after,
         document=document_after,
+        values=scaled_values(machine, float(values[0]), float(values[1]), written=True),
+        source_text=machine.source.text if machine.source else "",
     )
 
 

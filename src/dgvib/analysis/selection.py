@@ -111,24 +111,33 @@ def design_space(machine: Machine, catalogue: dict[str, CatalogueMount], element
     )
 
 
-def filled_document(document: dict[str, Any], space: Space, options: Sequence[int]) -> dict[str, Any]:
-    """The machine file's TOML document with the chosen mounts filled in; every other key as it was."""
-    import copy
+def filled_values(space: Space, options: Sequence[int]) -> dict[tuple[str | int, ...], Any]:
+    """The keys a design sets in the machine file (key path -> value), numbers as the file will hold them."""
+    from dgvib.io.writeback import rounded
 
-    doc = copy.deepcopy(document)
-    mounts = doc["mounts"]
+    values: dict[tuple[str | int, ...], Any] = {}
     for group, option in zip(space.groups, options):
         mount_type, xs, _ = group.choice(int(option))
         for i, x in zip(group.entries, xs):
-            entry = mounts[i]
-            entry["type"] = mount_type.name
-            entry["stiffness"] = float(mount_type.stiffness)
-            entry["loss_factor"] = float(mount_type.loss_factor)
-            entry["static_stiffness"] = float(mount_type.static)
-            entry["rated_load"] = float(mount_type.rated_load)
-            entry["max_deflection"] = float(mount_type.max_deflection)
+            key: tuple[str | int, ...] = ("mounts", i)
+            values[(*key, "type")] = mount_type.name
+            values[(*key, "stiffness")] = rounded(float(mount_type.stiffness))
+            values[(*key, "loss_factor")] = rounded(float(mount_type.loss_factor))
+            values[(*key, "static_stiffness")] = rounded(float(mount_type.static))
+            values[(*key, "rated_load")] = rounded(float(mount_type.rated_load))
+            values[(*key, "max_deflection")] = rounded(float(mount_type.max_deflection))
             if len(group.x_options) > 1:
-                entry["x"] = float(x)
+                values[(*key, "x")] = rounded(float(x))
+    return values
+
+
+def filled_document(document: dict[str, Any], space: Space, options: Sequence[int]) -> dict[str, Any]:
+    """The machine file's TOML document with the chosen mounts filled in (:func:`filled_values`); every other key as it was."""
+    import copy
+
+    doc = copy.deepcopy(document)
+    for (_, i, key), value in filled_values(space, options).items():
+        doc["mounts"][i][key] = value
     return doc
 
 
@@ -259,12 +268,16 @@ def analyse_design(space: Space, document: dict[str, Any], index: int) -> Design
 
     from dgvib.analysis.check import analyse
     from dgvib.io.loader import loads
+    from dgvib.io.writeback import rewritten
 
     options = space.options(index)
     doc = filled_document(document, space, options)
-    name = space.machine.source.file if space.machine.source else "<select>"
-    # The machine's criteria (project settings included): the filled-in mounts change no criterion.
-    filled = loads(tomli_w.dumps(doc), file=name).model_copy(update={"criteria": space.machine.criteria})
+    source = space.machine.source
+    name = source.file if source else "<select>"
+    # The very text `select --write` writes (lines included), analysed as `check` analyses it;
+    # with the machine's criteria (project settings included): the mounts change no criterion.
+    text = rewritten(source.text, filled_values(space, options)) if source and source.text else tomli_w.dumps(doc)
+    filled = loads(text, file=name).model_copy(update={"criteria": space.machine.criteria})
     result = analyse(filled)
     freq_margins = [c.normalised_margin for c in result.checks if c.kind != "static"]
     static_margins = [c.normalised_margin for c in result.checks if c.kind == "static"]

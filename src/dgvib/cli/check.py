@@ -21,7 +21,7 @@ from dgvib.workflow import Options, describe_settings, evaluate, evaluate_all, f
 
 if TYPE_CHECKING:
     from dgvib.analysis.outcome import Outcome
-    from dgvib.io.discover import Target
+    from dgvib.io.discover import Skipped, Target
 
 
 class Format(str, Enum):
@@ -79,7 +79,11 @@ OutputOpt = Annotated[
 ]
 ForceOpt = Annotated[bool, typer.Option("--force", help="Allow --output to replace an existing file.")]
 ExcludeOpt = Annotated[
-    list[str], typer.Option(metavar="GLOB", help="Glob excluded from directory searches (repeatable).")
+    list[str],
+    typer.Option(
+        metavar="PATTERN",
+        help="gitignore pattern, relative to each directory searched, excluded from its search (repeatable).",
+    ),
 ]
 
 CHECK_EPILOG = (
@@ -117,7 +121,10 @@ def check(
     quiet: Annotated[
         bool, typer.Option("--quiet", "-q", help="Text: one line per finding and a summary [default in CI].")
     ] = False,
-    verbose: Annotated[bool, typer.Option("--verbose", "-v", help="Text: the full report even in CI.")] = False,
+    verbose: Annotated[
+        bool,
+        typer.Option("--verbose", "-v", help="Text: the full report even in CI; list the files searches skipped."),
+    ] = False,
     config: Annotated[
         Optional[Path],
         typer.Option(
@@ -151,7 +158,11 @@ def check(
         stdin=read_stdin(paths),
         stdin_filename=stdin_filename,
     )
-    targets = _targets(paths, exclude, options)
+    skipped: list[Skipped] | None = [] if verbose else None
+    _refuse_empty_selection(options)
+    targets = _targets(paths, exclude, options, skipped)
+    for s in skipped or ():
+        typer.echo(f"dgvib: skipped {s.path}: {s.reason}", err=True)
     if show_settings:
         _show_settings(targets, options)
         raise typer.Exit(0)
@@ -183,12 +194,24 @@ def _codes(values: list[str] | None) -> tuple[str, ...] | None:
     return tuple(out)
 
 
-def _targets(paths: list[str], exclude: list[str], options: Options) -> list[Target]:
-    """The files to evaluate; exit 2 for a broken settings file."""
+def _refuse_empty_selection(options: Options) -> None:
+    """Exit 2 when --select and --ignore together leave no check or warning (a gate turned off)."""
+    from dgvib.io.settings import empty_selection
+
+    if options.select is not None or options.ignore is not None:
+        problem = empty_selection(options.select or (), options.ignore or ())
+        if problem is not None:
+            fail(problem)
+
+
+def _targets(
+    paths: list[str], exclude: list[str], options: Options, skipped: list[Skipped] | None = None
+) -> list[Target]:
+    """The files to evaluate (``skipped``: what directory searches left out); exit 2 for a broken settings file."""
     from dgvib.errors import InputError
 
     try:
-        return find_targets(paths, exclude, options)
+        return find_targets(paths, exclude, options, skipped)
     except InputError as exc:
         fail(exc)
 
@@ -203,7 +226,7 @@ def _stream_json_lines(stream: Iterable[Outcome]) -> list[Outcome]:
         sys.stdout.write(jsonlines.line(o))
         sys.stdout.flush()
         if o.error is not None:  # one line on stderr for the log, as every other format gives
-            typer.echo(f"dgvib: {o.error} [{o.error.code}]", err=True)
+            typer.echo(o.error.report(), err=True)
     return outcomes
 
 
@@ -211,7 +234,7 @@ def _report(outcomes: list[Outcome], fmt: Format, output: Path | None, force: bo
     if fmt is not Format.github:
         for o in outcomes:
             if o.error is not None:
-                typer.echo(f"dgvib: {o.error} [{o.error.code}]", err=True)  # one line each, for the log
+                typer.echo(o.error.report(), err=True)  # one line each, for the log
     if fmt is Format.text:
         _text_report(outcomes, output, force, quiet=quiet)
         return
@@ -298,7 +321,7 @@ def _validation_text(outcomes: list[Outcome], *, quiet: bool) -> None:
     bad = sum(o.error is not None for o in outcomes)
     for o in outcomes:
         if o.error is not None:
-            typer.echo(f"{o.error}", err=False)
+            typer.echo("\n".join(str(p) for p in o.error.problems), err=False)
         elif not quiet:
             typer.echo(f"{o.file}: valid")
     if len(outcomes) > 1 or bad:

@@ -52,7 +52,20 @@ class TableFormat(str, Enum):
     csv = "csv"
 
 
-NEEDS_MATPLOTLIB = "needs matplotlib, which is not installed: install the plot extra (pip install 'dgvib[plot]')"
+NEEDS_MATPLOTLIB = "needs matplotlib, which is not installed: install the plot extra"
+
+
+def plot_extra_hint(package: Path | None = None) -> str:
+    """How to install the plot extra for the dgvib at ``package`` (default: this one).
+
+    Run from a clone (``src/dgvib`` next to ``pyproject.toml``: an editable install or
+    ``PYTHONPATH=src``), the extra comes from the clone; an installed package gets it by name.
+    """
+    package = (package or Path(__file__).resolve().parents[1]).resolve()
+    root = package.parent.parent
+    if package.parent.name == "src" and (root / "pyproject.toml").is_file():
+        return f'{NEEDS_MATPLOTLIB}: pip install -e ".[plot]" in the clone {os.fspath(root)}'
+    return f'{NEEDS_MATPLOTLIB}: pip install "dgvib[plot]"'
 
 
 def picture_format(path: Path, option: str) -> str:
@@ -72,7 +85,7 @@ def require_matplotlib(what: str) -> None:
     try:
         import matplotlib  # type: ignore[import-not-found]  # noqa: F401
     except ImportError:
-        raise UsageError(f"{what} {NEEDS_MATPLOTLIB}") from None
+        raise UsageError(f"{what} {plot_extra_hint()}") from None
 
 
 class UsageError(Exception):
@@ -96,8 +109,10 @@ def _root(
 
 
 def fail(message: object) -> NoReturn:
-    """``dgvib: MESSAGE`` on stderr and exit 2 (bad input or usage)."""
-    typer.echo(f"dgvib: {message}", err=True)
+    """``dgvib: MESSAGE`` on stderr and exit 2 (bad input or usage); an InputError with all its problems."""
+    from dgvib.errors import InputError
+
+    typer.echo(message.report() if isinstance(message, InputError) else f"dgvib: {message}", err=True)
     raise typer.Exit(2) from None
 
 
@@ -127,7 +142,7 @@ def emit(text: str, output: Path | None, force: bool) -> None:
     try:
         write_atomic(output, text, force=force)
     except InputError as exc:
-        fail(f"{exc} [{exc.code}]")
+        fail(exc)
 
 
 def main() -> None:

@@ -56,7 +56,7 @@ def _input_error(exc: InputError, survey: str | None) -> NoReturn:
     """Exit 2 for bad input; a survey's errors name a line but not yet the file."""
     if exc.file is None and exc.line is not None and survey is not None:
         exc.file = survey
-    fail(f"{exc} [{exc.code}]")
+    fail(exc)
 
 
 # ---------------------------------------------------------------- decompose
@@ -137,7 +137,7 @@ def _write_plot(result: Decomposition, plot: Path, fmt: str, force: bool) -> Non
     try:
         write_atomic(plot, render_decomposition(decomposition_data(result), fmt), force=force)
     except InputError as exc:
-        fail(f"{exc} [{exc.code}]")
+        fail(exc)
     typer.echo(f"wrote {plot}", err=True)
 
 
@@ -259,11 +259,11 @@ def _calibrate(machine: Path, survey: Path | None, measured: list[float]) -> Cal
 
 
 def _write_calibrated(result: Calibration, write: Path, force: bool) -> None:
-    import tomli_w
-
     from dgvib.io.atomic import write_atomic
+    from dgvib.io.writeback import rewritten
 
-    write_atomic(write, tomli_w.dumps(result.document), force=force)
+    # Into the file's own text: only the scaled values change, comments and layout stay.
+    write_atomic(write, rewritten(result.source_text, result.values), force=force)
 
 
 def _calibration_json(result: Calibration, write: Path | None) -> str:

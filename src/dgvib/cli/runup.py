@@ -138,7 +138,7 @@ def sweep_command(
             fail(f"{name}: {exc}")
     except InputError as exc:
         exc.file = exc.file or name
-        typer.echo(f"dgvib: {exc} [{exc.code}]", err=True)
+        typer.echo(exc.report(), err=True)
         raise typer.Exit(2) from None
 
     from dgvib.report import runup_tables as report
@@ -275,7 +275,7 @@ def _run(machine: Path, out: Path, force: bool, work: Callable[[], bytes]) -> No
         raise typer.Exit(2) from None
     except InputError as exc:  # ModelError too; errors about --out name that file
         exc.file = exc.file or name
-        typer.echo(f"dgvib: {exc} [{exc.code}]", err=True)
+        typer.echo(exc.report(), err=True)
         raise typer.Exit(2) from None
     except Exception as exc:  # a bug must still not show the user a traceback
         if os.environ.get("DGVIB_DEBUG"):

@@ -133,7 +133,7 @@ def _prepare(machine_file: Path, catalogue: list[Path], write: Path | None, forc
             )
     except InputError as exc:
         exc.file = exc.file or name
-        fail(f"{exc} [{exc.code}]")
+        fail(exc)
     return Problem(loaded, space)
 
 
@@ -216,14 +216,14 @@ def _write_best(problem: Problem, found: Found, write: Path | None, force: bool)
     if not (found.scan.feasible and found.designs and found.designs[0].feasible):
         typer.echo(f"dgvib: no feasible design; {write} not written", err=True)
         return
-    import tomli_w
-
-    from dgvib.analysis.selection import filled_document
+    from dgvib.analysis.selection import filled_values
+    from dgvib.io.writeback import rewritten
 
     best = found.designs[0]
-    # From the file's own document: the project's criteria stay in the project's settings.
-    document = filled_document(problem.loaded.document, problem.space, best.options)
-    emit(tomli_w.dumps(document), write, force)
+    # Into the file's own text: comments and layout stay, the project's criteria stay in its settings.
+    source = problem.loaded.machine.source
+    text = source.text if source is not None else ""
+    emit(rewritten(text, filled_values(problem.space, best.options)), write, force)
     typer.echo(f"wrote {write}: {', '.join(f'{k}: {v}' for k, v in best.assignment.items())}", err=True)
 
 

@@ -1,22 +1,35 @@
 """Which files a ``dgvib check PATH...`` call evaluates.
 
-Like ruff: named files are always checked; directories are searched
-recursively for ``*.toml``, skipping hidden folders, project settings files,
-mount catalogues (``[catalogue]`` or ``[[mount]]`` in the first 8 KiB),
-``--exclude`` globs and whatever ``.gitignore`` files (pathspec's git
-semantics) say git would ignore.
+Like ruff: named files (and named directories themselves) are always checked;
+directories are searched recursively for ``*.toml``, skipping hidden folders,
+project settings files, mount catalogues (``[catalogue]`` or ``[[mount]]`` in
+the first 8 KiB), selection templates (every ``[[mounts]]`` entry a group
+without stiffness: input for ``dgvib select``, not for a check), ``--exclude``
+patterns and what git would ignore.
+
+Ignore rules are git's, entry by entry as git walks a tree: ``.git/info/exclude``,
+then each folder's ``.gitignore`` from the work tree's top down (patterns
+relative to the folder of their file, a deeper file's last matching pattern
+wins, ``!`` re-includes, a trailing ``/`` matches folders only), and nothing is
+re-included below an ignored folder, whose ``.gitignore`` is never read.
+Patterns are gitignore patterns compiled by pathspec. ``--exclude`` patterns
+(and the settings' ``exclude``) are gitignore patterns too, relative to the
+directory being searched. A user's global excludes file (``core.excludesFile``)
+is not read, so that a CI gate decides the same on every machine.
 """
 
 from __future__ import annotations
 
-import fnmatch
 import os
 import re
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING
 
 from dgvib.errors import InputError
+
+if TYPE_CHECKING:
+    from dgvib.io.machine import Machine
 
 #: Files that configure dgvib and are never machine descriptions.
 SETTINGS_FILES = frozenset({"dgvib.toml", "pyproject.toml"})
@@ -31,7 +44,23 @@ class Target:
     error: InputError | None = None
 
 
-def targets(paths: Sequence[str], exclude: Sequence[str] = (), gitignore: bool = True) -> list[Target]:
+@dataclass(frozen=True)
+class Skipped:
+    """A file or folder a directory search left out, and why (``dgvib check --verbose``)."""
+
+    path: str
+    kind: str  #: settings, catalogue, template, excluded, ignored or hidden
+    reason: str
+
+
+def targets(
+    paths: Sequence[str],
+    exclude: Sequence[str] = (),
+    gitignore: bool = True,
+    *,
+    templates: bool = False,
+    skipped: list[Skipped] | None = None,
+) -> list[Target]:
     """Expand PATH arguments into files, in a stable order, without duplicates.
 
     Parameters
@@ -39,10 +68,13 @@ def targets(paths: Sequence[str], exclude: Sequence[str] = (), gitignore: bool =
     paths : sequence of str
         Files, directories or ``-`` (stdin), as the user gave them.
     exclude : sequence of str
-        Glob patterns (matched against the path below the directory and each
-        of its parts) excluded from directory searches.
+        gitignore patterns, relative to each directory searched, excluded from its search.
     gitignore : bool
-        Honour ``.gitignore`` files in directory searches.
+        Honour ``.gitignore`` files and ``.git/info/exclude`` in directory searches.
+    templates : bool
+        Keep selection templates found in directories (``dgvib validate``); skipped by default.
+    skipped : list, optional
+        Receives what directory searches left out, in search order.
     """
     out: list[Target] = []
     seen: set[str] = set()
@@ -51,13 +83,12 @@ def targets(paths: Sequence[str], exclude: Sequence[str] = (), gitignore: bool =
             out.append(Target(STDIN))
             continue
         if os.path.isdir(path):
-            found = sorted(_walk(path, exclude, gitignore))
+            left_out: list[Skipped] = []
+            found = sorted(_walk(path, _Walk(exclude, gitignore, templates, left_out)))
+            if skipped is not None:
+                skipped.extend(left_out)
             if not found:
-                out.append(
-                    Target(
-                        path, InputError("no machine files (*.toml) found in this directory", file=path, code="E001")
-                    )
-                )
+                out.append(Target(path, InputError(_nothing_found(left_out), file=path, code="E001")))
             for f in found:
                 key = os.path.normpath(f)
                 if key not in seen:
@@ -73,88 +104,258 @@ def targets(paths: Sequence[str], exclude: Sequence[str] = (), gitignore: bool =
     return out
 
 
-def _excluded(rel: str, patterns: Sequence[str]) -> bool:
-    parts = rel.replace(os.sep, "/").split("/")
-    return any(
-        fnmatch.fnmatchcase(rel.replace(os.sep, "/"), p) or any(fnmatch.fnmatchcase(part, p) for part in parts)
-        for p in patterns
+def _nothing_found(left_out: Sequence[Skipped]) -> str:
+    message = "no machine files (*.toml) found in this directory"
+    shown = [s for s in left_out if s.kind != "hidden"]
+    if shown:
+        kinds = ", ".join(sorted({s.kind for s in shown}))
+        message += f" ({len(shown)} skipped: {kinds}; `dgvib check --verbose` lists them)"
+    return message
+
+
+def is_template(machine: Machine) -> bool:
+    """A selection template: every mount is a group without stiffness, left to ``dgvib select``."""
+    return bool(machine.mounts) and all(m.stiffness is None and m.group is not None for m in machine.mounts)
+
+
+def template_error(file: str) -> InputError:
+    """The E006 a selection template named for a check gets."""
+    return InputError(
+        "a selection template (every [[mounts]] entry is a group without stiffness), not a design to check: "
+        f"choose the mounts with `dgvib select {file} --catalogue CATALOGUE --write CHOSEN.toml`, then check that",
+        file=file,
+        code="E006",
     )
 
 
-def _walk(root: str, exclude: Sequence[str], gitignore: bool) -> Iterator[str]:
-    specs = _ancestor_ignores(root) if gitignore else []
-    for folder, dirs, files in os.walk(root):
-        if gitignore and ".gitignore" in files:
-            spec = _read_ignore(os.path.join(folder, ".gitignore"))
-            if spec is not None:
-                specs.append((folder, spec))
-        kept = []
-        for d in sorted(dirs):
-            full = os.path.join(folder, d)
-            if d.startswith(".") or _excluded(os.path.relpath(full, root), exclude) or _ignored(full, specs, True):
-                continue
-            kept.append(d)
-        dirs[:] = kept
-        for name in sorted(files):
-            if not name.endswith(".toml") or name in SETTINGS_FILES or _is_catalogue(os.path.join(folder, name)):
-                continue
-            full = os.path.join(folder, name)
-            if _excluded(os.path.relpath(full, root), exclude) or _ignored(full, specs, False):
-                continue
-            yield full
+# --- gitignore rules ----------------------------------------------------------------------------
 
 
-_CATALOGUE = re.compile(rb"^[ \t]*(?:\[catalogue\]|\[\[mount\]\])[ \t]*(?:#.*)?$", re.M)
+@dataclass(frozen=True)
+class _Rule:
+    """One gitignore pattern: its regex (pathspec's), and what a match means."""
+
+    regex: re.Pattern[str]
+    ignore: bool  # False for a ``!`` pattern
+    dir_only: bool
+    pattern: str
+    origin: str  # file:line, or the option it came from
 
 
-def _is_catalogue(path: str) -> bool:
-    """A mount catalogue (``[catalogue]`` or ``[[mount]]`` near the top) is not a machine file."""
+@dataclass(frozen=True)
+class _Rules:
+    """The patterns of one source, relative to ``base`` (an absolute folder ending in a separator)."""
+
+    base: str
+    rules: tuple[_Rule, ...]
+
+
+def _rule(line: str, origin: str) -> _Rule | None:
+    """A gitignore line as git reads it (None for blanks and comments)."""
+    text = re.sub(r"(?<!\\)[ ]+$", "", line.rstrip("\r\n"))  # trailing spaces count only when escaped
+    if not text or text.startswith("#"):
+        return None
+    body = text
+    dir_only = body.endswith("/")
+    if dir_only:
+        body = body[:-1]  # git: "dir/" is "dir", for folders only; anchoring is decided without it
+    if body in ("", "!", "/", "!/"):
+        return None
+    import pathspec
+
     try:
-        with open(path, "rb") as fh:
-            head = fh.read(8192)
-    except OSError:
-        return False  # let the checker report it
-    return bool(_CATALOGUE.search(head))
+        compiled = [p for p in pathspec.GitIgnoreSpec.from_lines([body]).patterns if p.include is not None]
+    except (ValueError, re.error):  # e.g. a trailing backslash, a range z-a: git's wildmatch never matches those
+        return None
+    if not compiled or compiled[0].regex is None:
+        return None
+    return _Rule(compiled[0].regex, bool(compiled[0].include), dir_only, text, origin)
 
 
-def _ancestor_ignores(root: str) -> list[tuple[str, Any]]:
-    """``.gitignore`` files from the enclosing git work tree down to ``root`` (exclusive)."""
-    chain: list[str] = []
-    folder = os.path.abspath(root)
-    while True:
-        parent = os.path.dirname(folder)
-        if os.path.exists(os.path.join(folder, ".git")) or parent == folder:
-            break
-        folder = parent
-        chain.append(folder)
-    if not os.path.exists(os.path.join(folder, ".git")):
-        return []  # not in a git work tree: no ancestor .gitignore applies
-    specs = []
-    for d in reversed(chain):
-        spec = _read_ignore(os.path.join(d, ".gitignore"))
-        if spec is not None:
-            specs.append((d, spec))
-    return specs
+def _rules(lines: Sequence[str], base: str, origin: str | None = None) -> _Rules:
+    """Rules of a file (``origin``, named file:line in each rule) or of --exclude patterns (no origin)."""
+    rules = (_rule(line, f"{origin}:{i}" if origin else "--exclude") for i, line in enumerate(lines, 1))
+    return _Rules(os.path.join(os.path.abspath(base), ""), tuple(r for r in rules if r is not None))
 
 
-def _read_ignore(path: str) -> Any:
+def _read_rules(path: str, base: str) -> _Rules | None:
     try:
         with open(path, encoding="utf-8", errors="replace") as fh:
             lines = fh.read().splitlines()
     except OSError:
         return None
-    import pathspec
+    rules = _rules(lines, base, path)
+    return rules if rules.rules else None
 
-    return pathspec.GitIgnoreSpec.from_lines(lines)
+
+def _matches(rule: _Rule, rel: str, is_dir: bool) -> bool:
+    """Whether ``rule`` matches the entry ``rel`` itself (not one of its folders: those were decided first)."""
+    if rule.dir_only and not is_dir:
+        return False
+    found = rule.regex.search(rel)
+    # pathspec's regexes also match the files below a matching folder: that part is marked ps_d.
+    return found is not None and not found.groupdict().get("ps_d")
 
 
-def _ignored(path: str, specs: list[tuple[str, Any]], is_dir: bool) -> bool:
-    absolute = os.path.abspath(path)
-    for base, spec in specs:
-        rel = os.path.relpath(absolute, os.path.abspath(base))
-        if rel.startswith(".."):
+def _last_match(sources: Sequence[_Rules], path: str, is_dir: bool) -> _Rule | None:
+    """The pattern that decides for ``path`` (absolute): the last one to match, later sources winning."""
+    decided = None
+    for source in sources:
+        if not path.startswith(source.base):
             continue
-        rel = rel.replace(os.sep, "/") + ("/" if is_dir else "")
-        if spec.match_file(rel):
-            return True
-    return False
+        rel = path[len(source.base) :].replace(os.sep, "/")
+        for rule in source.rules:
+            if _matches(rule, rel, is_dir):
+                decided = rule
+    return decided
+
+
+# --- git work trees -----------------------------------------------------------------------------
+
+
+def _git_dir(folder: str) -> str | None:
+    """The git directory of a work tree whose top is ``folder`` (``.git``, or where a ``.git`` file points)."""
+    dot_git = os.path.join(folder, ".git")
+    if os.path.isdir(dot_git):
+        return dot_git
+    try:
+        with open(dot_git, encoding="utf-8") as fh:
+            first = fh.readline().strip()
+    except OSError:
+        return None
+    if not first.startswith("gitdir:"):
+        return None
+    git_dir = os.path.join(folder, first[len("gitdir:") :].strip())
+    try:  # a linked work tree: info/exclude is the main repository's
+        with open(os.path.join(git_dir, "commondir"), encoding="utf-8") as fh:
+            return os.path.join(git_dir, fh.read().strip())
+    except OSError:
+        return git_dir
+
+
+def _repo_rules(top: str) -> list[_Rules]:
+    """``.git/info/exclude`` of the work tree at ``top`` (lowest precedence), if it has one."""
+    git_dir = _git_dir(top)
+    found = _read_rules(os.path.join(git_dir, "info", "exclude"), top) if git_dir else None
+    return [found] if found else []
+
+
+def _ancestor_rules(root: str) -> list[_Rules]:
+    """Rules from the enclosing work tree's top down to ``root`` (exclusive): info/exclude, ``.gitignore`` files."""
+    chain: list[str] = []
+    folder = os.path.abspath(root)
+    while not os.path.exists(os.path.join(folder, ".git")):
+        parent = os.path.dirname(folder)
+        if parent == folder:
+            return []  # not in a git work tree: only the .gitignore files below root apply
+        folder = parent
+        chain.append(folder)
+    sources = _repo_rules(folder)
+    for d in reversed(chain):
+        found = _read_rules(os.path.join(d, ".gitignore"), d)
+        if found:
+            sources.append(found)
+    return sources
+
+
+# --- the walk -----------------------------------------------------------------------------------
+
+
+@dataclass
+class _Walk:
+    """What one directory search skips, and where it records what it left out."""
+
+    exclude: Sequence[str]
+    gitignore: bool
+    templates: bool
+    skipped: list[Skipped]
+
+
+def _walk(root: str, how: _Walk) -> Iterator[str]:
+    """Machine files below ``root``, folder by folder as os.walk visits them (names sorted)."""
+    excluded = [_rules(how.exclude, root)] if how.exclude else []
+    sources: dict[str, list[_Rules]] = {}
+    top = os.path.abspath(root)
+    sources[top] = _ancestor_rules(root) if how.gitignore else []
+    for folder, dirs, files in os.walk(root):
+        here = os.path.abspath(folder)
+        chain = sources.pop(here, [])
+        if how.gitignore:
+            if here != top and os.path.exists(os.path.join(here, ".git")):
+                chain = _repo_rules(here)  # a nested repository has its own rules
+            own = _read_rules(os.path.join(here, ".gitignore"), here) if ".gitignore" in files else None
+            chain = [*chain, own] if own else chain
+        kept = []
+        for d in sorted(dirs):
+            full = os.path.join(folder, d)
+            reason = _left_out(full, True, chain, excluded)
+            if reason is None:
+                kept.append(d)
+                sources[os.path.abspath(full)] = chain
+            elif d != ".git":
+                how.skipped.append(Skipped(os.path.join(full, ""), *reason))
+        dirs[:] = kept
+        for name in sorted(files):
+            if not name.endswith(".toml"):
+                continue
+            full = os.path.join(folder, name)
+            reason = _left_out(full, False, chain, excluded) or _not_a_machine(full, how.templates)
+            if reason is None:
+                yield full
+            else:
+                how.skipped.append(Skipped(full, *reason))
+
+
+def _left_out(path: str, is_dir: bool, chain: Sequence[_Rules], excluded: Sequence[_Rules]) -> tuple[str, str] | None:
+    """(kind, reason) when a hidden folder, an --exclude pattern or an ignore rule leaves ``path`` out."""
+    if is_dir and os.path.basename(path).startswith("."):
+        return "hidden", "hidden folder"
+    absolute = os.path.abspath(path)
+    rule = _last_match(excluded, absolute, is_dir)
+    if rule is not None and rule.ignore:
+        return "excluded", f"excluded by pattern {rule.pattern!r}"
+    rule = _last_match(chain, absolute, is_dir)
+    if rule is not None and rule.ignore:
+        return "ignored", f"ignored by git: {rule.origin}: {rule.pattern}"
+    return None
+
+
+def _not_a_machine(path: str, templates: bool) -> tuple[str, str] | None:
+    """(kind, reason) for a settings file, a mount catalogue or (unless ``templates``) a selection template."""
+    if os.path.basename(path) in SETTINGS_FILES:
+        return "settings", "project settings file"
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(8192)
+            if _CATALOGUE.search(head):
+                return "catalogue", "mount catalogue ([catalogue] or [[mount]])"
+            if templates:
+                return None
+            raw = head + fh.read(_MAX_SCAN)
+    except OSError:
+        return None  # let the checker report it
+    # No mount group, no template: most files are not parsed here. A file too large is the checker's E001.
+    if len(raw) <= _MAX_SCAN and b"group" in raw and _is_template_text(raw, path):
+        return "template", "selection template (every mount a group without stiffness): run `dgvib select` on it"
+    return None
+
+
+#: The loader's limit (dgvib.io.loader.MAX_FILE_BYTES), not imported here: discovery stays light.
+_MAX_SCAN = 10 * 1024 * 1024
+_CATALOGUE = re.compile(rb"^[ \t]*(?:\[catalogue\]|\[\[mount\]\])[ \t]*(?:#.*)?$", re.M)
+
+
+def _is_template_text(raw: bytes, path: str) -> bool:
+    """Every ``[[mounts]]`` entry of the TOML document has a group and no stiffness."""
+    from dgvib.io.loader import parse
+
+    try:
+        document, _ = parse(raw, path)
+    except InputError:
+        return False  # let the checker report it
+    mounts = document.get("mounts")
+    return (
+        isinstance(mounts, list)
+        and bool(mounts)
+        and all(isinstance(m, dict) and "stiffness" not in m and m.get("group") is not None for m in mounts)
+    )

@@ -139,24 +139,46 @@ def format_key(path: Path) -> str:
     return out
 
 
+#: Problems reported per file; beyond them, a count.
+MAX_PROBLEMS = 50
+
+
 def _input_error(exc: ValidationError, text: str, file: str, model: type[BaseModel]) -> InputError:
+    """Every problem pydantic found, as one InputError (the first) carrying the others, in file order."""
     errors = exc.errors(include_url=False)
-    # A misspelt key shows up twice: as unknown, and its real name as missing.
-    # The unknown key is the cause (and has the "did you mean").
-    error = next((e for e in errors if e["type"] == "extra_forbidden"), errors[0])
+    lines = key_lines(text)
+    unknown = [e for e in errors if e["type"] == "extra_forbidden"]
+    problems = []
+    for error in errors:
+        if error["type"] == "missing" and _misspelt(error, unknown):
+            continue  # a misspelt key shows up twice: as unknown (with the "did you mean") and as missing
+        path, message = _problem(error, model)
+        problems.append(InputError(message, file=file, key=format_key(path) or None, line=line_of(lines, path)))
+    # The unknown key first (the likely cause), then the rest in the order of the file.
+    problems.sort(key=lambda p: (0 if "unknown key" in p.message else 1, p.line or 0))
+    first, rest = problems[0], problems[1:]
+    if len(rest) >= MAX_PROBLEMS:
+        hidden = len(rest) - (MAX_PROBLEMS - 1)
+        rest = [*rest[: MAX_PROBLEMS - 1], InputError(f"and {hidden} more problems", file=file)]
+    return InputError(first.message, file=file, key=first.key, line=first.line, others=tuple(rest))
+
+
+def _misspelt(missing: Any, unknown: list[Any]) -> bool:
+    """True when a missing key has an unknown sibling: the same key, misspelt."""
+    parent = tuple(missing["loc"][:-1])
+    return any(tuple(u["loc"][:-1]) == parent for u in unknown)
+
+
+def _problem(error: Any, model: type[BaseModel]) -> tuple[Path, str]:
+    """Key path and message of one pydantic error, in the words of a machine file."""
     path: Path = tuple(p for p in error["loc"] if isinstance(p, (str, int)))
     ctx = error.get("ctx") or {}
     if error["type"] == "value_error" and isinstance(ctx.get("error"), KeyedError):
         keyed: KeyedError = ctx["error"]
-        path, message = (*path, *keyed.key), keyed.message
-    elif error["type"] == "extra_forbidden":
-        message = _unknown_key(model, path)
-    else:
-        message = _message(error)
-    more = exc.error_count() - 1
-    if more:
-        message += f" (and {more} more problem{'s' if more > 1 else ''})"
-    return InputError(message, file=file, key=format_key(path) or None, line=line_of(key_lines(text), path))
+        return (*path, *keyed.key), keyed.message
+    if error["type"] == "extra_forbidden":
+        return path, _unknown_key(model, path)
+    return path, _message(error)
 
 
 _TYPE_ERRORS = ("string_type", "int_type", "float_type", "bool_type")

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import Any
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, StrictBool, ValidationError
 
 from dgvib.errors import InputError
 from dgvib.io.machine import Criteria, Machine
@@ -41,8 +41,25 @@ class SettingsFile(_Table):
     criteria: SettingsCriteria = Field(default_factory=SettingsCriteria)
     select: list[str] = Field(default_factory=list, description="Check code prefixes to run (all when empty)")
     ignore: list[str] = Field(default_factory=list, description="Check code prefixes to skip")
-    exclude: list[str] = Field(default_factory=list, description="Globs skipped in directory searches")
-    strict: bool = Field(default=False, description="Plausibility warnings (W1xx) fail the run, as --strict")
+    exclude: list[str] = Field(
+        default_factory=list,
+        description="Gitignore patterns skipped in directory searches, relative to the directory searched",
+    )
+    strict: StrictBool = Field(default=False, description="Plausibility warnings (W1xx) fail the run, as --strict")
+
+
+def empty_selection(select: Sequence[str], ignore: Sequence[str]) -> str | None:
+    """Why ``select`` minus ``ignore`` leaves no check or warning code, or None.
+
+    ``--select S205 --ignore S205`` would turn the gate into "all 0 checks pass".
+    """
+    codes = [*RULES_BY_CODE, *WARNINGS_BY_CODE]
+    wanted = tuple(v.strip().upper() for v in select)
+    dropped = tuple(v.strip().upper() for v in ignore)
+    left = [c for c in codes if (not wanted or c.startswith(wanted)) and not (dropped and c.startswith(dropped))]
+    if left:
+        return None
+    return f"--select {','.join(select) or '(all)'} with --ignore {','.join(ignore)} leaves no check or warning"
 
 
 def unknown_selector(selectors: Sequence[str]) -> str | None:
@@ -102,6 +119,9 @@ def read_settings(path: str) -> Settings:
         problem = unknown_selector(getattr(parsed, key))
         if problem is not None:
             raise InputError(problem, file=path, key=prefix + key, code="E005")
+    problem = empty_selection(parsed.select, parsed.ignore)
+    if problem is not None:
+        raise InputError(problem.replace("--", ""), file=path, key=prefix + "select", code="E005")
     return Settings(
         source=path,
         criteria={k: v for k, v in parsed.criteria.model_dump().items() if v is not None},

@@ -51,9 +51,9 @@ def commands(outcomes: Sequence[Outcome]) -> list[str]:
     for o in outcomes:
         path = _path(o.file)
         if o.error is not None:
-            e = o.error
-            what = f"{e.key}: {e.message}" if e.key else e.message
-            out.append(command("error", what, file=path, line=e.line, title=e.code))
+            for e in o.error.problems:  # every problem of the file, each at its line
+                what = f"{e.key}: {e.message}" if e.key else e.message
+                out.append(command("error", what, file=path, line=e.line, title=e.code))
             continue
         if o.result is None:  # validated only (``dgvib validate``): nothing to report
             continue

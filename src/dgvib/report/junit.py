@@ -21,7 +21,7 @@ import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 
 from dgvib.analysis.outcome import Outcome
-from dgvib.analysis.result import Check
+from dgvib.analysis.result import Check, Result
 from dgvib.errors import ERROR_CODES, InputError
 from dgvib.report.text import margin_text
 
@@ -84,9 +84,23 @@ def _check_case(suite: ET.Element, file: str, check: Check) -> None:
 
 
 def _error_case(suite: ET.Element, file: str, error: InputError) -> None:
+    """One test case for the file, its error text listing every problem, each at its line."""
     case = _sub(suite, "testcase", classname=file, name=error_testcase_name(error))
     what = f"{error.key}: {error.message}" if error.key else error.message
-    _sub(case, "error", f"{_where(file, None, error.line)}: {error.code} {what}", message=what, type=error.code)
+    body = "\n".join(
+        f"{_where(file, None, p.line)}: {p.code} {p.key + ': ' if p.key else ''}{p.message}" for p in error.problems
+    )
+    _sub(case, "error", body, message=what, type=error.code)
+
+
+def _model_properties(suite: ET.Element, r: Result) -> None:
+    """How many bending modes the reduced model kept, and why, as suite properties (first child)."""
+    props = suite.find("properties")
+    if props is None:
+        props = ET.Element("properties")
+        suite.insert(0, props)
+    _sub(props, "property", name="bending_modes", value=str(r.bending_modes))
+    _sub(props, "property", name="reduced model", value=r.modes_kept)
 
 
 def _warnings(suite: ET.Element, outcome: Outcome, counts: dict[str, int]) -> None:
@@ -126,6 +140,7 @@ def tree(outcomes: Sequence[Outcome]) -> ET.Element:
             for check in checks:
                 _check_case(suite, outcome.file, check)
             _warnings(suite, outcome, counts)
+            _model_properties(suite, outcome.result)
         elif outcome.error is None:  # validated only (``dgvib validate``): one passing case
             counts = {"tests": 1, "failures": 0, "errors": 0, "skipped": 0}
             _sub(suite, "testcase", classname=outcome.file, name="valid machine description")

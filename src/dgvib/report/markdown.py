@@ -19,7 +19,11 @@ from dgvib.errors import InputError
 from dgvib.report.text import margin_text
 
 COLUMNS = ("file", "machine", "status", "mounted bending Hz", "p_T1 Hz", "p_T2 Hz", "bending modes", "failed checks")
-_VERDICT = {0: "all checks pass", EXIT_FAIL: "checks fail", EXIT_ERROR: "files could not be evaluated"}
+_VERDICT = {
+    0: "all checks pass",
+    EXIT_FAIL: "checks fail (or, in a strict run, warnings)",
+    EXIT_ERROR: "files could not be evaluated",
+}
 _SPECIAL = re.compile(r"([\\`*_\[\]<>|~&#!])")
 
 
@@ -41,6 +45,8 @@ def _row(o: Outcome) -> list[str]:
     failed = _unique([c.code for c in r.checks if c.status == "fail"])
     waived = _unique([c.code for c in r.checks if c.status == "waived"])
     cell = ", ".join(failed)
+    if r.strict and r.warnings:  # they fail a strict run
+        cell += ("; " if cell else "") + "strict: " + ", ".join(_unique([w.code for w in r.warnings]))
     if waived:
         cell += ("; " if cell else "") + "waived: " + ", ".join(waived)
     f = r.frequencies
@@ -104,7 +110,7 @@ def _findings(outcomes: Sequence[Outcome]) -> tuple[list[str], list[str], list[s
     waived: list[str] = []
     for o in outcomes:
         if o.error is not None:
-            errors.append(_error_item(o.file, o.error))
+            errors.extend(_error_item(o.file, e) for e in o.error.problems)
         elif o.result is not None:
             for c in o.result.checks:
                 if c.status == "fail":

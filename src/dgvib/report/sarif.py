@@ -31,9 +31,15 @@ from dgvib.report.text import margin_text
 
 SCHEMA = "https://json.schemastore.org/sarif-2.1.0.json"
 VERSION = "2.1.0"
-#: Where a reader of the dashboard learns what the tool is. The package's index page
-#: until pyproject.toml names a project home page ([project.urls]).
-INFORMATION_URI = "https://pypi.org/project/dgvib/"
+#: Where a reader of the dashboard learns what the tool is: the README at the project
+#: home of pyproject.toml's [project.urls] (a placeholder until the repository is public).
+INFORMATION_URI = "https://github.com/dgvib/dgvib/blob/HEAD/README.md"
+#: Each rule's help: the README section that lists its code (GitHub's heading anchors).
+HELP_URI = {
+    "check": INFORMATION_URI + "#check-codes",
+    "plausibility": INFORMATION_URI + "#warning-codes",
+    "input": INFORMATION_URI + "#output-formats",  # the input-error-code table
+}
 
 _KIND_TEXT = {
     "separation": (
@@ -61,6 +67,7 @@ def rules() -> list[dict[str, Any]]:
                 "name": f"{rule.kind}-{rule.frequency}".replace("_", "-"),
                 "shortDescription": {"text": rule.summary},
                 "fullDescription": {"text": f"{rule.code}: {rule.summary}. {_KIND_TEXT[rule.kind]}"},
+                "helpUri": HELP_URI["check"],
                 "defaultConfiguration": {"level": "error"},
                 "properties": {"kind": rule.kind, "frequency": rule.frequency},
             }
@@ -74,6 +81,7 @@ def rules() -> list[dict[str, Any]]:
                 "fullDescription": {
                     "text": f"{rule.code}: {rule.summary}: an input a generating set cannot have, often a unit slip."
                 },
+                "helpUri": HELP_URI["plausibility"],
                 "defaultConfiguration": {"level": "warning"},
                 "properties": {"kind": "plausibility"},
             }
@@ -84,6 +92,7 @@ def rules() -> list[dict[str, Any]]:
                 "id": code,
                 "shortDescription": {"text": description},
                 "fullDescription": {"text": f"{code}: the machine file cannot be evaluated: {description}."},
+                "helpUri": HELP_URI["input"],
                 "defaultConfiguration": {"level": "error"},
                 "properties": {"kind": "input"},
             }
@@ -198,7 +207,7 @@ def document(outcomes: Sequence[Outcome]) -> dict[str, Any]:
     results: list[dict[str, Any]] = []
     for o in outcomes:
         if o.error is not None:
-            results.append(_error_result(o.file, o.error, index))
+            results.extend(_error_result(o.file, e, index) for e in o.error.problems)
         if o.result is None:  # an input error, or validated only (nothing to report)
             continue
         results.extend(_check_result(o.file, c, index) for c in o.result.checks if c.status in ("fail", "waived"))
@@ -218,6 +227,20 @@ def document(outcomes: Sequence[Outcome]) -> dict[str, Any]:
                     },
                 },
                 "columnKind": "unicodeCodePoints",
+                # Each analysed file with how its reduced model was built (for dashboards that show passes too).
+                "artifacts": [
+                    {
+                        "location": {"uri": artifact_uri(o.file)},
+                        "properties": {
+                            "status": o.result.status,
+                            "bending_modes": o.result.bending_modes,
+                            "mode_cutoff_hz": _number(o.result.mode_cutoff_hz),
+                            "reduced_model": o.result.modes_kept,
+                        },
+                    }
+                    for o in outcomes
+                    if o.result is not None
+                ],
                 "results": results,
             }
         ],

@@ -1,0 +1,109 @@
+"""Every problem in a file is reported, each with file:line:key, in every format (issue 12 point 3).
+
+A file with three mistakes used to report one "(and 2 more problems)": the author fixed
+one, ran the gate again, and met the next. Now each is named at its line; beyond 50 a
+count. A misspelt key is reported once (as unknown, with its "did you mean"), not again
+as its correct name missing.
+"""
+
+from __future__ import annotations
+
+import json
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from dgvib.cli import app
+from dgvib.io.loader import MAX_PROBLEMS
+
+THREE = """[machine]
+nmae = "three mistakes"
+[frame]
+stations = [0.0, 10.0]
+mass_per_length = [-5000.0]
+bending_stiffness = [5e9]
+[[mounts]]
+name = "A"
+x = 1.0
+stiffness = "abc"
+count = 2
+[[mounts]]
+name = "B"
+x = 9.0
+stiffness = 2e6
+count = 0
+[rotor]
+speed = 720
+x = 9.0
+unbalance = 0.2
+"""
+#: (line, key) of each mistake, in file order.
+EXPECTED = [
+    (2, "machine.nmae"),
+    (5, "frame.mass_per_length[0]"),
+    (10, "mounts[0].stiffness"),
+    (16, "mounts[1].count"),
+]
+
+
+@pytest.fixture
+def three(tmp_path: Path) -> Path:
+    path = tmp_path / "three.toml"
+    path.write_text(THREE, encoding="utf-8")
+    return path
+
+
+def run(*args: str) -> tuple[int, str, str]:
+    result = CliRunner().invoke(app, list(args), env={"NO_COLOR": "1"})
+    return result.exit_code, result.stdout, result.stderr
+
+
+def test_stderr_names_every_problem_at_its_line(three: Path) -> None:
+    code, _, err = run("check", str(three))
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == len(EXPECTED)
+    for line, (n, key) in zip(lines, EXPECTED):
+        assert line.startswith(f"dgvib: {three}:{n}: {key}: ") and line.endswith("[E003]")
+    assert "did you mean 'name'" in lines[0] and "machine.name" not in err  # misspelt, not also missing
+
+
+@pytest.mark.parametrize("fmt", ["json", "json-lines", "sarif", "github", "junit", "markdown"])
+def test_every_format_carries_every_problem(three: Path, fmt: str) -> None:
+    code, out, _ = run("check", str(three), "--format", fmt)
+    assert code == 2
+    if fmt in ("json", "json-lines"):
+        record = json.loads(out)["results"][0] if fmt == "json" else json.loads(out.splitlines()[0])
+        problems = record["error"]["problems"]
+        assert [(p["line"], p["key"]) for p in problems] == EXPECTED
+    elif fmt == "sarif":
+        results = json.loads(out)["runs"][0]["results"]
+        assert [r["locations"][0]["physicalLocation"]["region"]["startLine"] for r in results] == [
+            n for n, _ in EXPECTED
+        ]
+    elif fmt == "junit":
+        error = ET.fromstring(out).find("testsuite/testcase/error")
+        assert error is not None
+        assert all(f"{three}:{n}" in (error.text or "") and key in (error.text or "") for n, key in EXPECTED)
+    else:
+        for n, key in EXPECTED:
+            assert key in out and f"{n}" in out
+
+
+def test_beyond_the_limit_a_count(tmp_path: Path) -> None:
+    bad = ", ".join(["-1.0"] * (MAX_PROBLEMS + 20))
+    text = THREE.replace("mass_per_length = [-5000.0]", f"mass_per_length = [{bad}]").replace(
+        "stations = [0.0, 10.0]", "stations = [" + ", ".join(str(float(i)) for i in range(MAX_PROBLEMS + 21)) + "]"
+    )
+    text = text.replace(
+        "bending_stiffness = [5e9]", "bending_stiffness = [" + ", ".join(["5e9"] * (MAX_PROBLEMS + 20)) + "]"
+    )
+    path = tmp_path / "many.toml"
+    path.write_text(text, encoding="utf-8")
+    code, _, err = run("check", str(path))
+    lines = err.strip().splitlines()
+    # MAX_PROBLEMS problems, then one line with the count of the rest.
+    assert code == 2 and len(lines) == MAX_PROBLEMS + 1
+    assert lines[-1].endswith(f"and {1 + MAX_PROBLEMS + 20 + 2 - MAX_PROBLEMS} more problems [E003]")  # 73 in all
