@@ -441,8 +441,8 @@ def test_text_report_no_color_env():
 
 @pytest.mark.parametrize(
     "env",
-    [{}, {"NO_COLOR": "1"}, {"TERM": "xterm-256color", "FORCE_COLOR": "1"}],
-    ids=["plain", "NO_COLOR", "FORCE_COLOR"],
+    [{}, {"NO_COLOR": "1"}, {"NO_COLOR": "1", "FORCE_COLOR": "1"}, {"FORCE_COLOR": ""}],
+    ids=["plain", "NO_COLOR", "NO_COLOR-wins", "empty-FORCE_COLOR"],
 )
 def test_text_in_a_real_pipe_has_no_escape_codes(env):
     proc = run([script(), "check", str(PASSING), str(FAILING)], env=env)
@@ -450,6 +450,12 @@ def test_text_in_a_real_pipe_has_no_escape_codes(env):
     assert not ANSI.search(proc.stdout)
     assert "\x1b" not in proc.stdout
     assert "0-peak" in proc.stdout and "PASS" in proc.stdout and "FAIL" in proc.stdout
+
+
+def test_force_color_colours_a_real_pipe():
+    # force-color.org: a non-empty FORCE_COLOR asks for colour where there is no terminal.
+    proc = run([script(), "check", str(PASSING)], env={"TERM": "xterm-256color", "FORCE_COLOR": "1"})
+    assert ANSI.search(proc.stdout)
 
 
 def test_text_report_in_a_pipe_is_not_truncated():

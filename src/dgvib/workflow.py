@@ -12,6 +12,7 @@ from __future__ import annotations
 import datetime as dt
 import hashlib
 import os
+import sys
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -80,10 +81,13 @@ def read(raw: bytes, file: str, options: Options = Options()) -> Loaded:
 
 
 def read_machine(path: str | os.PathLike[str], options: Options = Options()) -> Loaded:
-    """:func:`read` of a named file (InputError if it cannot be read)."""
+    """:func:`read` of a named file, or of stdin for ``-`` (InputError if it cannot be read)."""
     from dgvib.io.loader import read_bytes
 
     name = os.fspath(path)
+    if name == "-":
+        raw = options.stdin if options.stdin is not None else sys.stdin.buffer.read()
+        return read(raw, options.stdin_filename, options)
     return read(read_bytes(name), name, options)
 
 

@@ -8,6 +8,7 @@ drawn by :mod:`dgvib.plot.figures`.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -22,6 +23,8 @@ from dgvib.model.mounted import MountedSet, mounted_set
 from dgvib.physics import frame, response
 
 FloatArray = NDArray[np.float64]
+#: A progress callback: (speeds solved, speeds in all).
+Progress = Callable[[int, int], None]
 
 #: Default top of the range as a multiple of the rated speed (docs/model.md §4.6).
 DEFAULT_TOP = 1.25
@@ -130,7 +133,7 @@ _BLOCK = 1000
 
 
 def _solve_in_blocks(
-    ms: MountedSet, rpm: FloatArray, x: FloatArray, named: int
+    ms: MountedSet, rpm: FloatArray, x: FloatArray, named: int, progress: Progress | None = None
 ) -> tuple[_Solved, FloatArray, FloatArray]:
     """:func:`_solve` over blocks of speeds, keeping the named locations and the largest along the frame.
 
@@ -146,6 +149,8 @@ def _solve_in_blocks(
         kept.append(
             replace(part, displacement=part.displacement[:, :named].copy(), velocity=part.velocity[:, :named].copy())
         )
+        if progress is not None:
+            progress(min(i + _BLOCK, rpm.size), rpm.size)
     fields = _Solved.__dataclass_fields__
     joined = _Solved(
         *(np.concatenate([getattr(p, f) for p in kept], axis=1 if f == "per_harmonic" else 0) for f in fields)
@@ -201,11 +206,13 @@ def sweep(
     *,
     elements: int = frame.DEFAULT_ELEMENTS,
     with_peaks: bool = False,
+    progress: Progress | None = None,
 ) -> Sweep:
     """Damped response of ``machine`` from ``start`` to ``stop`` rpm (default 1.25 × rated, or 5 % of rated past the operating band).
 
     ``with_peaks`` adds the speed of every peak found to the evenly spaced
     ``points``, so that a curve drawn through them passes through each peak.
+    ``progress(done, total)`` is called as the speeds are solved (a progress bar).
 
     Raises
     ------
@@ -231,7 +238,7 @@ def sweep(
     # Overflow at absurd magnitudes shows up as a ModelError, not as numpy warnings.
     with np.errstate(all="ignore"):
         try:
-            return _sweep(machine, start, top, points, elements, with_peaks)
+            return _sweep(machine, start, top, points, elements, with_peaks, progress)
         except np.linalg.LinAlgError:
             raise ModelError(
                 "the response cannot be solved in this speed range (values far outside engineering magnitudes)",
@@ -239,7 +246,9 @@ def sweep(
             ) from None
 
 
-def _sweep(machine: Machine, start: float, top: float, points: int, elements: int, with_peaks: bool) -> Sweep:
+def _sweep(
+    machine: Machine, start: float, top: float, points: int, elements: int, with_peaks: bool, progress: Progress | None
+) -> Sweep:
     rated = machine.rotor.speed
     # "auto" keeps the modes up to the cut-off of the highest excitation at the top of the range.
     ms = mounted_set(machine, elements, top_rpm=top)
@@ -255,7 +264,7 @@ def _sweep(machine: Machine, start: float, top: float, points: int, elements: in
     rpm = np.linspace(start, top, points)
     if with_peaks:
         rpm = np.union1d(rpm, [p.rpm for p in peaks])
-    solved, largest, largest_x = _solve_in_blocks(ms, rpm, x, named)
+    solved, largest, largest_x = _solve_in_blocks(ms, rpm, x, named, progress)
     if not all(np.all(np.isfinite(v)) for v in (largest, solved.velocity, solved.mount_forces, solved.net_hull_force)):
         culprit = ms.harmonics[int(np.argmax(np.nan_to_num(solved.per_harmonic, nan=np.inf).max(axis=1)))]
         raise ModelError(

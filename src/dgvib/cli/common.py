@@ -37,7 +37,7 @@ app = typer.Typer(
         f"{EXIT_CODES_HELP}"
     ),
     no_args_is_help=True,
-    add_completion=False,
+    add_completion=True,
     rich_markup_mode=None,
     pretty_exceptions_enable=False,
     context_settings={"help_option_names": ["-h", "--help"]},
@@ -69,9 +69,12 @@ def plot_extra_hint(package: Path | None = None) -> str:
 
 
 def picture_format(path: Path, option: str) -> str:
-    """The picture format a file name's suffix asks for (png, svg, pdf); UsageError for any other."""
+    """The picture format a file name's suffix asks for (png, svg, pdf; ``-``: SVG on stdout, text that a
+    pipe or terminal takes); UsageError for any other."""
     from dgvib.plot.output import FORMATS
 
+    if os.fspath(path) == "-":
+        return "svg"
     fmt = path.suffix.lower().lstrip(".")
     if fmt not in FORMATS:
         raise UsageError(
@@ -121,9 +124,20 @@ def in_ci() -> bool:
     return os.environ.get("CI", "").lower() not in ("", "0", "false", "no")
 
 
-def use_color() -> bool:
-    """Colour on stdout: a terminal, and neither ``NO_COLOR`` nor ``TERM=dumb``."""
-    return sys.stdout.isatty() and "NO_COLOR" not in os.environ and os.environ.get("TERM") != "dumb"
+def use_color(stream: object = None) -> bool:
+    """Colour on ``stream`` (stdout): off for a non-empty ``NO_COLOR``, on for a non-empty ``FORCE_COLOR``,
+    else on a terminal that is not ``TERM=dumb`` (no-color.org, force-color.org: an empty value is unset)."""
+    if os.environ.get("NO_COLOR"):
+        return False
+    if os.environ.get("FORCE_COLOR"):
+        return True
+    out = sys.stdout if stream is None else stream
+    return bool(getattr(out, "isatty", lambda: False)()) and os.environ.get("TERM") != "dumb"
+
+
+def show_progress() -> bool:
+    """A progress bar on stderr: on a terminal, not in CI (a CI log and a pipe stay quiet)."""
+    return sys.stderr.isatty() and not in_ci() and os.environ.get("TERM") != "dumb"
 
 
 def read_stdin(paths: list[str]) -> bytes | None:
@@ -131,14 +145,25 @@ def read_stdin(paths: list[str]) -> bytes | None:
     return sys.stdin.buffer.read() if "-" in paths else None
 
 
-def emit(text: str, output: Path | None, force: bool) -> None:
-    """Write ``text`` to stdout, or atomically to ``output`` (an existing file only with ``force``)."""
-    if output is None:
-        sys.stdout.write(text)
+def to_stdout(output: Path | str | None) -> bool:
+    """True when ``output`` means standard output: not given, or ``-``."""
+    return output is None or os.fspath(output) == "-"
+
+
+def emit(text: str | bytes, output: Path | None, force: bool) -> None:
+    """Write ``text`` to stdout (``output`` None or ``-``), or atomically to ``output`` (an existing file only with ``force``)."""
+    if to_stdout(output):
+        if isinstance(text, bytes):
+            sys.stdout.flush()
+            sys.stdout.buffer.write(text)
+            sys.stdout.buffer.flush()
+        else:
+            sys.stdout.write(text)
         return
     from dgvib.errors import InputError
     from dgvib.io.atomic import write_atomic
 
+    assert output is not None
     try:
         write_atomic(output, text, force=force)
     except InputError as exc:

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Annotated, NoReturn, Optional
 
 import typer
 
-from dgvib.cli.common import TableFormat, UsageError, app, fail, picture_format, require_matplotlib
+from dgvib.cli.common import TableFormat, UsageError, app, emit, fail, picture_format, require_matplotlib, to_stdout
 from dgvib.workflow import load_machine, read_machine
 
 if TYPE_CHECKING:
@@ -130,15 +130,11 @@ def _decompose(survey: Path, machine: Path | None, span: float | None) -> Decomp
 
 def _write_plot(result: Decomposition, plot: Path, fmt: str, force: bool) -> None:
     from dgvib.analysis.pictures import decomposition_data
-    from dgvib.errors import InputError
-    from dgvib.io.atomic import write_atomic
     from dgvib.plot.measured_shape import render_decomposition
 
-    try:
-        write_atomic(plot, render_decomposition(decomposition_data(result), fmt), force=force)
-    except InputError as exc:
-        fail(exc)
-    typer.echo(f"wrote {plot}", err=True)
+    emit(render_decomposition(decomposition_data(result), fmt), plot, force)
+    if not to_stdout(plot):
+        typer.echo(f"wrote {plot}", err=True)
 
 
 def _render_decomposition(result: Decomposition, format: TableFormat) -> None:
@@ -234,7 +230,8 @@ def calibrate_command(
     except InputError as exc:
         _input_error(exc, survey_name)
     if written:
-        typer.echo(f"wrote {write}", err=True)
+        if not to_stdout(write):
+            typer.echo(f"wrote {write}", err=True)
     elif write is not None:
         typer.echo(f"dgvib: the calibration failed; {write} not written (--force writes it anyway)", err=True)
     for failure in result.failures:
@@ -259,11 +256,10 @@ def _calibrate(machine: Path, survey: Path | None, measured: list[float]) -> Cal
 
 
 def _write_calibrated(result: Calibration, write: Path, force: bool) -> None:
-    from dgvib.io.atomic import write_atomic
     from dgvib.io.writeback import rewritten
 
     # Into the file's own text: only the scaled values change, comments and layout stay.
-    write_atomic(write, rewritten(result.source_text, result.values), force=force)
+    emit(rewritten(result.source_text, result.values), write, force)
 
 
 def _calibration_json(result: Calibration, write: Path | None) -> str:

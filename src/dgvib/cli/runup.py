@@ -11,7 +11,7 @@ import os
 from collections.abc import Callable
 from enum import Enum
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Optional
+from typing import TYPE_CHECKING, Annotated, Optional, TypeVar
 
 import typer
 
@@ -23,6 +23,8 @@ from dgvib.cli.common import (
     fail,
     picture_format,
     require_matplotlib,
+    show_progress,
+    to_stdout,
     use_color,
 )
 
@@ -32,6 +34,7 @@ if TYPE_CHECKING:
 
 
 REPORT_SUFFIXES = (".html", ".htm")
+T = TypeVar("T")
 
 SWEEP_EPILOG = (
     "Exit status: 0 no peak in the operating band, 1 a resonance peak lies inside rated × (1 ± separation), "
@@ -133,7 +136,7 @@ def sweep_command(
         from dgvib.analysis.runup import sweep
 
         try:
-            result = sweep(model, low, high, points)
+            result = _with_progress(lambda tick: sweep(model, low, high, points, progress=tick))
         except ValueError as exc:
             fail(f"{name}: {exc}")
     except InputError as exc:
@@ -233,9 +236,10 @@ def report_command(
     def work() -> bytes:
         from dgvib.io.atomic import refuse_to_clobber
 
-        if out.suffix.lower() not in REPORT_SUFFIXES:
-            raise UsageError(f"--out {os.fspath(out)}: the report is HTML; give a file name ending in .html")
-        refuse_to_clobber(out, force=force, option="--out")
+        if os.fspath(out) != "-":
+            if out.suffix.lower() not in REPORT_SUFFIXES:
+                raise UsageError(f"--out {os.fspath(out)}: the report is HTML; give a file name ending in .html, or -")
+            refuse_to_clobber(out, force=force, option="--out")
         require_matplotlib("report")
         from dgvib.analysis import pictures
         from dgvib.plot import figures as plots
@@ -260,6 +264,23 @@ def report_command(
 # ----------------------------------------------------------------------------- shared steps
 
 
+def _with_progress(work: Callable[[Callable[[int, int], None] | None], T]) -> T:
+    """Run ``work(tick)`` with a progress bar on stderr on a terminal (none in CI or a pipe)."""
+    if not show_progress():
+        return work(None)
+    from rich.console import Console
+    from rich.progress import BarColumn, Progress, TaskProgressColumn, TimeRemainingColumn
+
+    columns = ("solving speeds", BarColumn(), TaskProgressColumn(), TimeRemainingColumn())
+    with Progress(*columns, transient=True, console=Console(stderr=True)) as bar:
+        task = bar.add_task("sweep", total=None)
+
+        def tick(done: int, total: int) -> None:
+            bar.update(task, completed=done, total=total)
+
+        return work(tick)
+
+
 def _run(machine: Path, out: Path, force: bool, work: Callable[[], bytes]) -> None:
     """Do the work, write --out atomically, and exit: 0 written, 2 with one line on stderr."""
     from dgvib.errors import InputError
@@ -267,9 +288,7 @@ def _run(machine: Path, out: Path, force: bool, work: Callable[[], bytes]) -> No
     name = os.fspath(machine)
     try:
         data = work()
-        from dgvib.io.atomic import write_atomic
-
-        write_atomic(out, data, force=force)
+        emit(data, out, force)
     except UsageError as exc:
         typer.echo(f"dgvib: {exc}", err=True)
         raise typer.Exit(2) from None
@@ -285,7 +304,8 @@ def _run(machine: Path, out: Path, force: bool, work: Callable[[], bytes]) -> No
         bug = internal_error(exc, name)
         typer.echo(f"dgvib: {bug} [{bug.code}]", err=True)
         raise typer.Exit(2) from None
-    typer.echo(f"wrote {out}", err=True)
+    if not to_stdout(out):
+        typer.echo(f"wrote {out}", err=True)
     raise typer.Exit(0)
 
 

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Annotated, Any, Optional
 
 import typer
 
-from dgvib.cli.common import TableFormat, app, emit, fail, in_ci, use_color
+from dgvib.cli.common import TableFormat, app, emit, fail, in_ci, to_stdout, use_color
 from dgvib.workflow import read_machine
 
 #: Largest design space searched unless --max-candidates raises it.
@@ -102,7 +102,12 @@ def select(
     problem = _prepare(machine_file, catalogue, write, force, max_candidates)
     obj: Objective = objective.value  # type: ignore[assignment]
     found = _search(problem, obj, top, jobs or os.cpu_count() or 1)
-    _render(_summary(problem, catalogue, obj, found), format)
+    # --write -: the machine file is the output, so the report goes to stderr.
+    _render(
+        _summary(problem, catalogue, obj, found),
+        format,
+        sys.stderr if write is not None and to_stdout(write) else sys.stdout,
+    )
     _write_best(problem, found, write, force)
     if found.scan.interrupted:
         raise typer.Exit(130)
@@ -198,15 +203,15 @@ def _summary(problem: Problem, catalogue: list[Path], objective: Objective, foun
     )
 
 
-def _render(rep: Report, format: TableFormat) -> None:
+def _render(rep: Report, format: TableFormat, stream: Any) -> None:
     from dgvib.report import selection_tables as report
 
     if format is TableFormat.json:
-        sys.stdout.write(report.render_json(rep))
+        stream.write(report.render_json(rep))
     elif format is TableFormat.csv:
-        sys.stdout.write(report.render_csv(rep))
+        stream.write(report.render_csv(rep))
     else:
-        report.render_text(rep, sys.stdout, color=use_color())
+        report.render_text(rep, stream, color=use_color(stream))
 
 
 def _write_best(problem: Problem, found: Found, write: Path | None, force: bool) -> None:
@@ -224,7 +229,8 @@ def _write_best(problem: Problem, found: Found, write: Path | None, force: bool)
     source = problem.loaded.machine.source
     text = source.text if source is not None else ""
     emit(rewritten(text, filled_values(problem.space, best.options)), write, force)
-    typer.echo(f"wrote {write}: {', '.join(f'{k}: {v}' for k, v in best.assignment.items())}", err=True)
+    if not to_stdout(write):
+        typer.echo(f"wrote {write}: {', '.join(f'{k}: {v}' for k, v in best.assignment.items())}", err=True)
 
 
 def _run_search(space: Space, objective: Objective, top: int, jobs: int) -> Scan:

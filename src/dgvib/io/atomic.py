@@ -13,6 +13,8 @@ def refuse_to_clobber(path: str | os.PathLike[str], *, force: bool, option: str 
 
     ``option`` names the command-line option the path came from, for the message.
     """
+    if os.fspath(path) == "-":
+        return  # standard output: nothing to clobber
     name = os.fspath(path)
     if os.path.isdir(name):
         where = f"for {option}" if option else "to write"

@@ -52,7 +52,7 @@ def rewritten(text: str, values: Mapping[Path, Any]) -> str:
         for key in path[:-1]:
             table = table[key]
         last = path[-1]
-        current = table.item(last) if last in table else None
+        current = table[last] if last in table else None  # a tomlkit item (Array, Float …)
         if isinstance(value, (list, tuple)) and isinstance(current, list) and len(current) == len(value):
             for i, v in enumerate(value):
                 current[i] = _item(v, current[i])
