@@ -110,7 +110,11 @@ def analyse_machine(path: str | os.PathLike[str], options: Options = Options()) 
 
 
 def find_targets(
-    paths: Sequence[str], exclude: Sequence[str], options: Options, skipped: list[Skipped] | None = None
+    paths: Sequence[str],
+    exclude: Sequence[str],
+    options: Options,
+    skipped: list[Skipped] | None = None,
+    force_exclude: bool = False,
 ) -> list[Target]:
     """The files to evaluate for ``paths``; the exclude patterns of the settings that apply here are added.
 
@@ -123,7 +127,7 @@ def find_targets(
     if not options.isolated:
         start = settings_for(os.path.join(os.getcwd(), "x.toml"), options)
         patterns.extend(start.exclude)
-    return targets(list(paths), patterns, templates=not options.analyse, skipped=skipped)
+    return targets(list(paths), patterns, templates=not options.analyse, skipped=skipped, force_exclude=force_exclude)
 
 
 def display_name(target: Target, options: Options) -> str:
@@ -190,16 +194,35 @@ def _evaluate_bytes(raw: bytes, name: str, sha: str, options: Options) -> Outcom
     from dgvib.analysis.check import analyse
     from dgvib.analysis.outcome import Outcome
     from dgvib.io.discover import is_template, template_error
-    from dgvib.io.loader import loads
 
     if not options.analyse:
-        loads(raw, file=name)
+        _validate_as_what_it_is(raw, name)
         return Outcome(name, sha256=sha, valid=True)
     loaded = read(raw, name, options)
     if is_template(loaded.machine):
         raise template_error(name)
     result = _selected(analyse(loaded.machine, today=options.today), options, loaded.settings)
     return Outcome(name, result=result, sha256=sha)
+
+
+def _validate_as_what_it_is(raw: bytes, name: str) -> None:
+    """Validate a file as a settings file, a mount catalogue or a machine description, by what it is.
+
+    ``dgvib validate catalogue.toml`` judged a catalogue as a machine file and
+    gave a nonsense error; now each kind is validated against its own model.
+    """
+    from dgvib.io.catalogue import loads_catalogue
+    from dgvib.io.discover import SETTINGS_FILES, is_catalogue_text
+    from dgvib.io.loader import loads
+
+    if os.path.basename(name) in SETTINGS_FILES:
+        from dgvib.io.settings import parse_settings
+
+        parse_settings(raw, name)
+    elif is_catalogue_text(raw):
+        loads_catalogue(raw, file=name)
+    else:
+        loads(raw, file=name)
 
 
 def _selected(result: Result, options: Options, project: Settings) -> Result:

@@ -56,8 +56,14 @@ def _group_types(
         k, t = unknown[0]
         lines = machine.source.lines if machine.source else {}
         key: tuple[str | int, ...] = ("select", "group", int(j or 0), "types", k)
+        import difflib
+
+        # Case-insensitive: "ily-10-nr" is a slip of "ILY-10-NR".
+        folded = {name.casefold(): name for name in catalogue}
+        close = difflib.get_close_matches(t.casefold(), list(folded), n=1, cutoff=0.6)
+        hint = f" (did you mean {folded[close[0]]!r}?)" if close else ""
         raise InputError(
-            f"type {t!r} is in no catalogue given",
+            f"type {t!r} is in no catalogue given{hint}",
             file=machine.source.file if machine.source else None,
             key=f"select.group[{j}].types[{k}]",
             line=lines.get(key) or lines.get(key[:-1]),

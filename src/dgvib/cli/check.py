@@ -78,6 +78,14 @@ OutputOpt = Annotated[
     ),
 ]
 ForceOpt = Annotated[bool, typer.Option("--force", help="Allow --output to replace an existing file.")]
+ForceExcludeOpt = Annotated[
+    bool,
+    typer.Option(
+        "--force-exclude",
+        help="Skip named files by the rules of a directory search too (catalogues, templates, settings, "
+        "other TOML, --exclude, .gitignore): what pre-commit needs, as ruff's --force-exclude.",
+    ),
+]
 ExcludeOpt = Annotated[
     list[str],
     typer.Option(
@@ -112,6 +120,7 @@ def check(
         bool, typer.Option("--strict", help="Plausibility warnings (W1xx) fail the run [settings: strict = true].")
     ] = False,
     exclude: ExcludeOpt = [],  # noqa: B006
+    force_exclude: ForceExcludeOpt = False,
     jobs: Annotated[
         Optional[int], typer.Option("--jobs", "-j", min=1, metavar="N", help="Processes [default: number of cores].")
     ] = None,
@@ -160,7 +169,7 @@ def check(
     )
     skipped: list[Skipped] | None = [] if verbose else None
     _refuse_empty_selection(options)
-    targets = _targets(paths, exclude, options, skipped)
+    targets = _targets(paths, exclude, options, skipped, force_exclude)
     for s in skipped or ():
         typer.echo(f"dgvib: skipped {s.path}: {s.reason}", err=True)
     if show_settings:
@@ -205,13 +214,17 @@ def _refuse_empty_selection(options: Options) -> None:
 
 
 def _targets(
-    paths: list[str], exclude: list[str], options: Options, skipped: list[Skipped] | None = None
+    paths: list[str],
+    exclude: list[str],
+    options: Options,
+    skipped: list[Skipped] | None = None,
+    force_exclude: bool = False,
 ) -> list[Target]:
     """The files to evaluate (``skipped``: what directory searches left out); exit 2 for a broken settings file."""
     from dgvib.errors import InputError
 
     try:
-        return find_targets(paths, exclude, options, skipped)
+        return find_targets(paths, exclude, options, skipped, force_exclude)
     except InputError as exc:
         fail(exc)
 
@@ -279,6 +292,7 @@ def validate(
     paths: PathsArg,
     format: Annotated[ValidateFormat, typer.Option("--format", "-f", help="Output format.")] = ValidateFormat.text,
     exclude: ExcludeOpt = [],  # noqa: B006
+    force_exclude: ForceExcludeOpt = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="Print only invalid files.")] = False,
     stdin_filename: Annotated[
         str, typer.Option(metavar="NAME", help="Name for the file read from stdin (-).")
@@ -286,7 +300,7 @@ def validate(
 ) -> None:
     """Validate machine files against format 1, without analysing them (fast)."""
     options = Options(stdin=read_stdin(paths), stdin_filename=stdin_filename, analyse=False, isolated=True)
-    outcomes = [evaluate(t, options) for t in _targets(paths, exclude, options)]
+    outcomes = [evaluate(t, options) for t in _targets(paths, exclude, options, None, force_exclude)]
     if format is ValidateFormat.json:
         sys.stdout.write(_validation_json(outcomes))
     elif format is ValidateFormat.github:
@@ -328,14 +342,28 @@ def _validation_text(outcomes: list[Outcome], *, quiet: bool) -> None:
         typer.echo(f"{len(outcomes)} files: {len(outcomes) - bad} valid, {bad} invalid")
 
 
+class FileKind(str, Enum):
+    """What ``dgvib schema`` describes."""
+
+    machine = "machine"
+    catalogue = "catalogue"
+    settings = "settings"
+
+
 @app.command(
-    epilog="Example:\n\n  dgvib schema --output dgvib.schema.json\n\nThen put `#:schema ./dgvib.schema.json` on the first line of a machine file."
+    epilog="Example:\n\n  dgvib schema --output dgvib.schema.json\n  dgvib schema --kind catalogue -o catalogue.schema.json\n\nThen put `#:schema ./dgvib.schema.json` on the first line of a machine file."
 )
-def schema(output: OutputOpt = None, force: ForceOpt = False) -> None:
-    """Print the JSON Schema of the machine description (for editors and check-jsonschema)."""
+def schema(
+    output: OutputOpt = None,
+    force: ForceOpt = False,
+    kind: Annotated[
+        FileKind, typer.Option("--kind", "-k", help="Which file: machine description, mount catalogue or settings.")
+    ] = FileKind.machine,
+) -> None:
+    """Print the JSON Schema of a machine description, a mount catalogue or a settings file (for editors and check-jsonschema)."""
     from dgvib.io.schema import schema_text
 
-    emit(schema_text(), output, force)
+    emit(schema_text(kind.value), output, force)
 
 
 @app.command(epilog="Example:\n\n  dgvib init ship.toml --name 'MV Example DG1'")

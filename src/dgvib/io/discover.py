@@ -60,6 +60,7 @@ def targets(
     *,
     templates: bool = False,
     skipped: list[Skipped] | None = None,
+    force_exclude: bool = False,
 ) -> list[Target]:
     """Expand PATH arguments into files, in a stable order, without duplicates.
 
@@ -75,6 +76,9 @@ def targets(
         Keep selection templates found in directories (``dgvib validate``); skipped by default.
     skipped : list, optional
         Receives what directory searches left out, in search order.
+    force_exclude : bool
+        Skip a file named explicitly by the same rules as a directory search (what
+        pre-commit needs: it names every staged TOML file), as ruff's --force-exclude.
     """
     out: list[Target] = []
     seen: set[str] = set()
@@ -95,6 +99,11 @@ def targets(
                     seen.add(key)
                     out.append(Target(f))
         elif os.path.exists(path) or os.path.islink(path):
+            reason = _named_left_out(path, exclude, gitignore, templates) if force_exclude else None
+            if reason is not None:
+                if skipped is not None:
+                    skipped.append(Skipped(path, *reason))
+                continue
             key = os.path.normpath(path)
             if key not in seen:
                 seen.add(key)
@@ -320,6 +329,29 @@ def _left_out(path: str, is_dir: bool, chain: Sequence[_Rules], excluded: Sequen
     return None
 
 
+def _named_left_out(path: str, exclude: Sequence[str], gitignore: bool, templates: bool) -> tuple[str, str] | None:
+    """Why a directory search from the current folder would leave out the named file ``path``, or None."""
+    if not path.endswith(".toml"):
+        return "other", "not a .toml file"
+    excluded = [_rules(exclude, os.getcwd())] if exclude else []
+    chain = _ancestor_rules(path) if gitignore else []
+    # Its folders first: nothing is re-included below an ignored folder.
+    folder, parents = os.path.dirname(os.path.abspath(path)), []
+    while folder != os.path.dirname(folder) and not os.path.exists(os.path.join(folder, ".git")):
+        parents.append(folder)
+        folder = os.path.dirname(folder)
+    for d in reversed(parents):
+        reason = _left_out(d, True, chain, excluded)
+        if reason is not None and reason[0] != "hidden":
+            return reason
+    return _left_out(path, False, chain, excluded) or _not_a_machine(path, templates)
+
+
+def is_catalogue_text(raw: bytes) -> bool:
+    """True for a mount catalogue: a ``[catalogue]`` table or ``[[mount]]`` entries in the first 8 KiB."""
+    return _CATALOGUE.search(raw[:8192]) is not None
+
+
 def _not_a_machine(path: str, templates: bool) -> tuple[str, str] | None:
     """(kind, reason) for a settings file, a mount catalogue or (unless ``templates``) a selection template."""
     if os.path.basename(path) in SETTINGS_FILES:
@@ -329,6 +361,8 @@ def _not_a_machine(path: str, templates: bool) -> tuple[str, str] | None:
             head = fh.read(8192)
             if _CATALOGUE.search(head):
                 return "catalogue", "mount catalogue ([catalogue] or [[mount]])"
+            if not _MACHINE.search(head):
+                return "other", "not a machine description (no [machine], [frame], [[mounts]] or [rotor] table)"
             if templates:
                 return None
             raw = head + fh.read(_MAX_SCAN)
@@ -342,6 +376,10 @@ def _not_a_machine(path: str, templates: bool) -> tuple[str, str] | None:
 
 #: The loader's limit (dgvib.io.loader.MAX_FILE_BYTES), not imported here: discovery stays light.
 _MAX_SCAN = 10 * 1024 * 1024
+#: A machine file's tables (or keys of inline tables): in the first 8 KiB of every real one.
+_MACHINE = re.compile(
+    rb"^[ \t]*(?:\[\[?[ \t]*(?:machine|frame|mounts|rotor)[ \t]*\]\]?|(?:machine|frame|mounts|rotor)[ \t]*=)", re.M
+)
 _CATALOGUE = re.compile(rb"^[ \t]*(?:\[catalogue\]|\[\[mount\]\])[ \t]*(?:#.*)?$", re.M)
 
 

@@ -57,28 +57,45 @@ _BOUNDS = {"gt": "exclusiveMinimum", "ge": "minimum", "lt": "exclusiveMaximum", 
 _NUMBER_AND_STRING = [{"type": "number"}, {"type": "string"}]
 
 
+#: The kinds of file dgvib reads, for ``dgvib schema --kind``.
+KINDS_OF_FILE = ("machine", "catalogue", "settings")
+
+
 def machine_schema() -> dict[str, Any]:
     """The JSON Schema (draft-07) of a machine description, as a fresh dict."""
-    from dgvib.io.machine import Machine
+    return file_schema("machine")
 
-    raw = Machine.model_json_schema(ref_template="#/definitions/{model}")
-    models = _models(Machine)
+
+def file_schema(kind: str = "machine") -> dict[str, Any]:
+    """The JSON Schema (draft-07) of a machine description, a mount catalogue or a settings file."""
+    from dgvib.io.catalogue import Catalogue
+    from dgvib.io.machine import Machine
+    from dgvib.io.settings import SettingsFile
+
+    model, title = {
+        "machine": (Machine, "dgvib machine description, format 1"),
+        "catalogue": (Catalogue, "dgvib mount catalogue, format 1"),
+        "settings": (SettingsFile, "dgvib project settings (dgvib.toml, or [tool.dgvib] of pyproject.toml)"),
+    }[kind]
+    raw = model.model_json_schema(ref_template="#/definitions/{model}")
+    models = _models(model)
     definitions = raw.pop("$defs", {})
 
     schema: dict[str, Any] = {"$schema": DRAFT}
-    root = _table(raw, Machine, definitions)
-    root["title"] = "dgvib machine description, format 1"
+    root = _table(raw, model, definitions)
+    root["title"] = title
     schema.update(root)
     schema["definitions"] = {
         name: _table(node, models[name], definitions) for name, node in sorted(definitions.items())
     }
-    _add_rules(schema)
+    if kind == "machine":
+        _add_rules(schema)
     return schema
 
 
-def schema_text() -> str:
-    """:func:`machine_schema` as JSON text: indented, keys sorted, one trailing newline."""
-    return json.dumps(machine_schema(), indent=2, sort_keys=True) + "\n"
+def schema_text(kind: str = "machine") -> str:
+    """:func:`file_schema` as JSON text: indented, keys sorted, one trailing newline."""
+    return json.dumps(file_schema(kind), indent=2, sort_keys=True) + "\n"
 
 
 # --------------------------------------------------------------------------- tables

@@ -99,9 +99,16 @@ def read_settings(path: str) -> Settings:
     """Read a ``dgvib.toml`` or a ``pyproject.toml`` (its ``[tool.dgvib]``)."""
     try:
         with open(path, "rb") as fh:
-            document = tomllib.load(fh)
+            raw = fh.read()
     except OSError as exc:
         raise InputError(f"cannot read settings ({exc.strerror or exc})", file=path, code="E005") from None
+    return parse_settings(raw, path)
+
+
+def parse_settings(raw: bytes, path: str) -> Settings:
+    """The settings in a ``dgvib.toml`` or ``pyproject.toml``'s bytes; ``path`` names the file (and its kind)."""
+    try:
+        document = tomllib.loads(raw.decode("utf-8-sig"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise InputError(f"TOML syntax error in settings: {exc}", file=path, code="E005") from None
     table: Any = document
