@@ -105,5 +105,5 @@ def test_pre_commit_hooks(workspace: Path) -> None:
         r = shell(f"{hook['entry']} {files}", workspace, {"CI": "true"})
         assert r.returncode == expected, (hook_id, r.stdout, r.stderr)
         assert "Traceback" not in r.stderr
-    exclude = re.compile(found["dgvib-check"]["exclude"].strip("'"))
-    assert exclude.search("pyproject.toml") and exclude.search("sub/dgvib.toml") and not exclude.search("ship.toml")
+    # No exclude pattern: --force-exclude skips settings, catalogues and other TOML (tests/test_precommit.py).
+    assert all("--force-exclude" in h["entry"] and "exclude" not in h for h in found.values())

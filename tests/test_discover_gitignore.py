@@ -58,7 +58,7 @@ def build(root: Path, files: Iterable[str], ignores: dict[str, str], info_exclud
     for f in files:
         path = root / f
         path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text("# not a catalogue, not a template\n")
+        path.write_text("# not a catalogue, not a template\n[machine]\n")
     for folder, text in ignores.items():
         (root / folder).mkdir(parents=True, exist_ok=True)
         (root / folder / ".gitignore").write_text(text)
@@ -215,8 +215,8 @@ def test_a_linked_work_tree_reads_the_main_repositorys_info_exclude(repo: Path, 
     git(repo, "-c", "user.name=t", "-c", "user.email=t@t", "commit", "-q", "-m", "tree")
     linked = tmp_path / "linked"
     git(repo, "worktree", "add", "-q", str(linked))
-    (linked / "secret-new.toml").write_text("# untracked\n")
-    (linked / "new.toml").write_text("# untracked\n")
+    (linked / "secret-new.toml").write_text("# untracked\n[machine]\n")
+    (linked / "new.toml").write_text("# untracked\n[machine]\n")
     got = found(linked)
     assert "new.toml" in got and "secret-new.toml" not in got  # info/exclude: secret*.toml
 

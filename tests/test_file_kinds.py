@@ -85,3 +85,15 @@ def test_a_misspelt_type_name_gets_a_did_you_mean(tmp_path: Path) -> None:
     code, _, err = invoke("select", str(path), "-c", str(CATALOGUE), "-j", "1")
     assert code == 2
     assert f"did you mean {names[0]!r}" in err and "select.group[0].types[0]" in err
+
+
+def test_a_search_skips_other_toml_but_never_a_broken_file(tmp_path: Path) -> None:
+    (tmp_path / "ruff.toml").write_text("line-length = 100\n", encoding="utf-8")
+    (tmp_path / "taplo.toml").write_text("[formatting]\nalign_entries = true\n", encoding="utf-8")
+    (tmp_path / "broken.toml").write_text("x = [1, 2\n", encoding="utf-8")  # no machine key, but no TOML either
+    (tmp_path / "good.toml").write_bytes((CONFIGS / "genset-9l-720.toml").read_bytes())
+    result = CliRunner().invoke(app, ["check", str(tmp_path), "--verbose", "--format", "json"])
+    files = {Path(r["file"]).name: r["status"] for r in json.loads(result.stdout)["results"]}
+    assert files == {"broken.toml": "error", "good.toml": "pass"}
+    assert "ruff.toml: not a machine description" in result.stderr
+    assert "taplo.toml: not a machine description" in result.stderr

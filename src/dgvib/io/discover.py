@@ -347,6 +347,23 @@ def _named_left_out(path: str, exclude: Sequence[str], gitignore: bool, template
     return _left_out(path, False, chain, excluded) or _not_a_machine(path, templates)
 
 
+def _other_toml(raw: bytes) -> bool:
+    """True for valid TOML with none of a machine file's top-level keys (ruff.toml, taplo.toml …).
+
+    A file that does not parse, or that has any of them, is left to the checker, which
+    reports it: a broken machine file must never be skipped in silence.
+    """
+    import tomllib
+
+    if len(raw) > _MAX_SCAN:
+        return False
+    try:
+        document = tomllib.loads(raw.decode("utf-8-sig"))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError):
+        return False
+    return not ({"machine", "frame", "mounts", "rotor"} & set(document))
+
+
 def is_catalogue_text(raw: bytes) -> bool:
     """True for a mount catalogue: a ``[catalogue]`` table or ``[[mount]]`` entries in the first 8 KiB."""
     return _CATALOGUE.search(raw[:8192]) is not None
@@ -361,8 +378,11 @@ def _not_a_machine(path: str, templates: bool) -> tuple[str, str] | None:
             head = fh.read(8192)
             if _CATALOGUE.search(head):
                 return "catalogue", "mount catalogue ([catalogue] or [[mount]])"
-            if not _MACHINE.search(head):
-                return "other", "not a machine description (no [machine], [frame], [[mounts]] or [rotor] table)"
+            if not _MACHINE.search(head) and _other_toml(head + fh.read(_MAX_SCAN)):
+                return (
+                    "other",
+                    "not a machine description (valid TOML without [machine], [frame], [[mounts]] or [rotor])",
+                )
             if templates:
                 return None
             raw = head + fh.read(_MAX_SCAN)
