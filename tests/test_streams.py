@@ -10,6 +10,9 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
+import subprocess
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -21,6 +24,7 @@ import dgvib
 from conftest import CONFIGS
 from dgvib.analysis.runup import sweep
 from dgvib.cli import app
+from dgvib.cli.check import PROGRESS_FILES
 from dgvib.cli.common import show_progress, use_color
 
 NINE = CONFIGS / "genset-9l-720.toml"
@@ -137,3 +141,20 @@ def test_no_file_named_dash_is_ever_left(cwd: Path) -> None:
     invoke("schema", "-o", "-")
     invoke("plot", str(NINE), "--out", "-")
     assert sorted(os.listdir(cwd)) == []
+
+
+@pytest.mark.skipif(shutil.which("script") is None, reason="util-linux `script` (a pseudo-terminal) is not installed")
+def test_check_of_many_files_shows_progress_on_a_terminal_only(tmp_path: Path) -> None:
+    folder = tmp_path / "many"
+    folder.mkdir()
+    for i in range(PROGRESS_FILES):
+        (folder / f"m{i:03d}.toml").write_bytes((CONFIGS / "uniform-beam.toml").read_bytes())
+    exe = shutil.which("dgvib", path=str(Path(sys.executable).parent)) or "dgvib"
+    command = f"{exe} check {folder} -q > /dev/null"
+    base = {k: v for k, v in os.environ.items() if k not in ("CI", "GITHUB_ACTIONS", "NO_COLOR")}
+    on_terminal = subprocess.run(["script", "-qec", command, "/dev/null"], capture_output=True, text=True, env=base)
+    in_ci = subprocess.run(
+        ["script", "-qec", command, "/dev/null"], capture_output=True, text=True, env={**base, "CI": "true"}
+    )
+    assert "checking" in on_terminal.stdout
+    assert "checking" not in in_ci.stdout

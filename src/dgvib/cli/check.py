@@ -180,9 +180,32 @@ def check(
     if fmt is Format.json_lines and output is None:
         outcomes = _stream_json_lines(stream)
     else:
-        outcomes = list(stream)
+        outcomes = _collect(stream, len(targets))
         _report(outcomes, fmt, output, force, quiet=(quiet or in_ci()) and not verbose)
     raise typer.Exit(0 if exit_zero else exit_status(outcomes))
+
+
+def _collect(stream: Iterable[Outcome], total: int) -> list[Outcome]:
+    """Every outcome; with a progress bar on stderr when many files are checked on a terminal (never in CI)."""
+    from dgvib.cli.common import show_progress
+
+    if total < PROGRESS_FILES or not show_progress():
+        return list(stream)
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
+
+    outcomes: list[Outcome] = []
+    columns = ("checking", BarColumn(), MofNCompleteColumn(), TimeRemainingColumn())
+    with Progress(*columns, transient=True, console=Console(stderr=True)) as bar:
+        task = bar.add_task("files", total=total)
+        for o in stream:
+            outcomes.append(o)
+            bar.advance(task)
+    return outcomes
+
+
+#: Files from which `dgvib check` shows a progress bar on a terminal (with start-up, about a second).
+PROGRESS_FILES = 50
 
 
 def _codes(values: list[str] | None) -> tuple[str, ...] | None:
