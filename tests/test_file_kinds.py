@@ -97,3 +97,35 @@ def test_a_search_skips_other_toml_but_never_a_broken_file(tmp_path: Path) -> No
     assert files == {"broken.toml": "error", "good.toml": "pass"}
     assert "ruff.toml: not a machine description" in result.stderr
     assert "taplo.toml: not a machine description" in result.stderr
+
+
+def _variants(base: str) -> dict[str, str]:
+    """A failing machine file dressed up (by a typo or on purpose) to look like something else."""
+    lines = base.splitlines()
+    mounts_typo = "\n".join("stifness" + ln[len("stiffness") :] if ln.startswith("stiffness") else ln for ln in lines)
+    return {
+        "hostile.toml": base + '\n[catalogue]\nname = "x"\n',
+        "typo_mount.toml": base.replace("[[mounts]]", "[[mount]]"),
+        "caps.toml": base.replace("[machine]", "[Machine]").replace("[frame]", "[Frame]").replace("[rotor]", "[Rotor]"),
+        "UPPER.TOML": base,
+        "typo_stiffness.toml": mounts_typo,
+        "empty.toml": "",
+    }
+
+
+@pytest.mark.parametrize("force_exclude", [False, True])
+def test_a_failing_machine_file_is_never_skipped_in_silence(tmp_path: Path, force_exclude: bool) -> None:
+    """Found by a README-only probe: each of these used to be skipped as a catalogue, a
+    template or 'other TOML', and the gate (pre-commit included) passed."""
+    base = (CONFIGS / "genset-bending-resonance.toml").read_text(encoding="utf-8")
+    names = _variants(base)
+    for name, text in names.items():
+        (tmp_path / name).write_text(text, encoding="utf-8")
+    args = [str(tmp_path / n) for n in names] if force_exclude else [str(tmp_path)]
+    extra = ["--force-exclude"] if force_exclude else []
+    result = CliRunner().invoke(app, ["check", *args, *extra, "--format", "json"])
+    statuses = {Path(r["file"]).name: r["status"] for r in json.loads(result.stdout)["results"]}
+    assert set(statuses) == set(names), statuses  # every one judged
+    assert statuses["UPPER.TOML"] == "fail"
+    assert all(statuses[n] == "error" for n in names if n != "UPPER.TOML")
+    assert result.exit_code == 2

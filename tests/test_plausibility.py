@@ -140,8 +140,11 @@ def test_strict_fails_the_run_and_select_ignore_choose_warnings(tmp_path: Path) 
     strict = run(app, ["check", str(path), "-q", "--strict"])
     assert strict.exit_code == 1 and "W107" in strict.stdout
     assert run(app, ["check", str(path), "--strict", "--ignore", "W107"]).exit_code == 0
-    only = json.loads(run(app, ["check", str(path), "--format", "json", "--select", "W"]).stdout)["results"][0]
-    assert only["checks"] == [] and [w["code"] for w in only["warnings"]] == ["W107"]
+    chosen = ["check", str(path), "--format", "json", "--select", "W,S101"]
+    only = json.loads(run(app, chosen).stdout)["results"][0]
+    assert {c["code"] for c in only["checks"]} == {"S101"} and [w["code"] for w in only["warnings"]] == ["W107"]
+    # Warnings alone would be a gate that passes every design: refused.
+    assert run(app, ["check", str(path), "--select", "W"]).exit_code == 2
     sarif = json.loads(run(app, ["check", str(path), "--format", "sarif", "--strict"]).stdout)
     assert [r["level"] for r in sarif["runs"][0]["results"] if r["ruleId"] == "W107"] == ["error"]
     junit = run(app, ["check", str(path), "--format", "junit", "--strict"]).stdout

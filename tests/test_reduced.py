@@ -98,7 +98,9 @@ def test_one_mode_is_the_papers_three_dof_model(mounts, big_c, big_m, m, j):
     p, modes = reduced.natural_frequencies(kr.real, mr)
     kre = kr3.real
     pj = modal.coupled_frequencies((kre[0, 0], kre[0, 1], kre[0, 2], kre[1, 1], kre[1, 2], kre[2, 2]), (big_m, m, j))
-    assert_allclose(p, pj, rtol=1e-10)
+    # Two solvers, two round-offs: on hypothesis's most ill-conditioned draws (soft mounts far
+    # from the centre) they differ by up to ~1.2e-10 relative.
+    assert_allclose(p, pj, rtol=1e-9)
     # Mass-normalised modes: Φᵀ M_r Φ = I, Φᵀ K_r Φ = diag(p²).
     assert_allclose(modes.T @ mr @ modes, np.eye(3), atol=1e-10)
     assert_allclose(modes.T @ kr.real @ modes, np.diag(p**2), rtol=1e-9, atol=1e-9 * p[-1] ** 2)

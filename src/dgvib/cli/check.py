@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Annotated, Optional
 import typer
 
 from dgvib import __version__
-from dgvib.cli.common import EXIT_CODES_HELP, app, emit, fail, in_ci, read_stdin, use_color
+from dgvib.cli.common import EXIT_CODES_HELP, app, emit, fail, in_ci, read_stdin, to_stdout, use_color
 from dgvib.workflow import Options, describe_settings, evaluate, evaluate_all, find_targets
 
 if TYPE_CHECKING:
@@ -267,10 +267,12 @@ def _stream_json_lines(stream: Iterable[Outcome]) -> list[Outcome]:
 
 
 def _report(outcomes: list[Outcome], fmt: Format, output: Path | None, force: bool, *, quiet: bool) -> None:
+    # Each problem on stderr, one line each, for the log (a text report written to a file
+    # carries them too: the file must stand on its own).
     if fmt is not Format.github:
         for o in outcomes:
             if o.error is not None:
-                typer.echo(o.error.report(), err=True)  # one line each, for the log
+                typer.echo(o.error.report(), err=True)
     if fmt is Format.text:
         _text_report(outcomes, output, force, quiet=quiet)
         return
@@ -289,11 +291,12 @@ def _text_report(outcomes: list[Outcome], output: Path | None, force: bool, *, q
 
     from dgvib.report import text as text_report
 
-    if output is None:
+    if to_stdout(output):
+        # The problems of a bad file are on stderr already: not twice on a terminal.
         text_report.render(outcomes, sys.stdout, color=use_color(), concise=quiet)
         return
     buffer = io.StringIO()
-    text_report.render(outcomes, buffer, color=False, concise=quiet)
+    text_report.render(outcomes, buffer, color=False, concise=quiet, problems=True)
     emit(buffer.getvalue(), output, force)
 
 

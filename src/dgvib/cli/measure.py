@@ -207,8 +207,8 @@ def calibrate_command(
     best scale factor. Reports the factors with standard errors from the
     Jacobian at the solution (covariance s²·(JᵀJ)⁻¹), the residual, and the
     frequencies before and after. --write writes the machine file with the
-    scaled stiffnesses (in SI numbers), every other key as it was (comments are
-    not kept); an existing file only with --force.
+    scaled stiffnesses (in SI numbers, 7 significant digits) and nothing else
+    changed, comments and layout kept; an existing file only with --force.
     """
     from dgvib.errors import InputError
     from dgvib.io.atomic import refuse_to_clobber

@@ -24,7 +24,7 @@ import os
 import re
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from dgvib.errors import InputError
 
@@ -305,7 +305,7 @@ def _walk(root: str, how: _Walk) -> Iterator[str]:
                 how.skipped.append(Skipped(os.path.join(full, ""), *reason))
         dirs[:] = kept
         for name in sorted(files):
-            if not name.endswith(".toml"):
+            if not name.lower().endswith(".toml"):
                 continue
             full = os.path.join(folder, name)
             reason = _left_out(full, False, chain, excluded) or _not_a_machine(full, how.templates)
@@ -331,7 +331,7 @@ def _left_out(path: str, is_dir: bool, chain: Sequence[_Rules], excluded: Sequen
 
 def _named_left_out(path: str, exclude: Sequence[str], gitignore: bool, templates: bool) -> tuple[str, str] | None:
     """Why a directory search from the current folder would leave out the named file ``path``, or None."""
-    if not path.endswith(".toml"):
+    if not path.lower().endswith(".toml"):
         return "other", "not a .toml file"
     excluded = [_rules(exclude, os.getcwd())] if exclude else []
     chain = _ancestor_rules(path) if gitignore else []
@@ -347,73 +347,96 @@ def _named_left_out(path: str, exclude: Sequence[str], gitignore: bool, template
     return _left_out(path, False, chain, excluded) or _not_a_machine(path, templates)
 
 
-def _other_toml(raw: bytes) -> bool:
-    """True for valid TOML with none of a machine file's top-level keys (ruff.toml, taplo.toml …).
-
-    A file that does not parse, or that has any of them, is left to the checker, which
-    reports it: a broken machine file must never be skipped in silence.
-    """
-    import tomllib
-
-    if len(raw) > _MAX_SCAN:
-        return False
-    try:
-        document = tomllib.loads(raw.decode("utf-8-sig"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError):
-        return False
-    return not ({"machine", "frame", "mounts", "rotor"} & set(document))
-
-
 def is_catalogue_text(raw: bytes) -> bool:
     """True for a mount catalogue: a ``[catalogue]`` table or ``[[mount]]`` entries in the first 8 KiB."""
     return _CATALOGUE.search(raw[:8192]) is not None
 
 
 def _not_a_machine(path: str, templates: bool) -> tuple[str, str] | None:
-    """(kind, reason) for a settings file, a mount catalogue or (unless ``templates``) a selection template."""
+    """(kind, reason) for a settings file, a mount catalogue, (unless ``templates``) a selection
+    template, or other TOML; None for a machine description or anything the checker must judge.
+
+    A file is skipped only when it IS what it looks like: a catalogue that validates as a
+    catalogue and has no machine table, a template that validates as a machine file, other
+    TOML that parses and has no table a machine file has (in any case, or misspelt nearby).
+    An empty file, one that does not parse, a machine file with a ``[catalogue]`` table added,
+    or one whose mounts all lost their stiffness to a typo is reported, never skipped.
+    """
     if os.path.basename(path) in SETTINGS_FILES:
         return "settings", "project settings file"
     try:
         with open(path, "rb") as fh:
-            head = fh.read(8192)
-            if _CATALOGUE.search(head):
-                return "catalogue", "mount catalogue ([catalogue] or [[mount]])"
-            if not _MACHINE.search(head) and _other_toml(head + fh.read(_MAX_SCAN)):
-                return (
-                    "other",
-                    "not a machine description (valid TOML without [machine], [frame], [[mounts]] or [rotor])",
-                )
-            if templates:
-                return None
-            raw = head + fh.read(_MAX_SCAN)
+            raw = fh.read(_MAX_SCAN + 1)
     except OSError:
         return None  # let the checker report it
-    # No mount group, no template: most files are not parsed here. A file too large is the checker's E001.
-    if len(raw) <= _MAX_SCAN and b"group" in raw and _is_template_text(raw, path):
+    if len(raw) > _MAX_SCAN or not raw.strip():
+        return None  # the checker's E001
+    document = _document(raw, path)
+    if document is None:
+        return None  # the checker's E002
+    machine_like = any(_machine_key(k) for k in document)
+    if not machine_like and ("catalogue" in document or "mount" in document):
+        return ("catalogue", "mount catalogue") if _valid_catalogue(raw, path) else None
+    if not machine_like:
+        return "other", "not a machine description (valid TOML without [machine], [frame], [[mounts]] or [rotor])"
+    if not templates and _is_template(document, raw, path):
         return "template", "selection template (every mount a group without stiffness): run `dgvib select` on it"
     return None
 
 
-#: The loader's limit (dgvib.io.loader.MAX_FILE_BYTES), not imported here: discovery stays light.
-_MAX_SCAN = 10 * 1024 * 1024
-#: A machine file's tables (or keys of inline tables): in the first 8 KiB of every real one.
-_MACHINE = re.compile(
-    rb"^[ \t]*(?:\[\[?[ \t]*(?:machine|frame|mounts|rotor)[ \t]*\]\]?|(?:machine|frame|mounts|rotor)[ \t]*=)", re.M
-)
-_CATALOGUE = re.compile(rb"^[ \t]*(?:\[catalogue\]|\[\[mount\]\])[ \t]*(?:#.*)?$", re.M)
+#: The top-level tables of a machine file.
+_MACHINE_KEYS = ("machine", "frame", "mounts", "rotor")
 
 
-def _is_template_text(raw: bytes, path: str) -> bool:
-    """Every ``[[mounts]]`` entry of the TOML document has a group and no stiffness."""
+def _machine_key(key: str) -> bool:
+    """A machine table's name, in any case or misspelt close to it ([Machine], [frmae], [[mount s]])."""
+    import difflib
+
+    folded = key.casefold().replace(" ", "")
+    if key in ("mount", "catalogue"):  # a catalogue's own tables, exactly as written
+        return False
+    return folded in _MACHINE_KEYS or bool(difflib.get_close_matches(folded, _MACHINE_KEYS, n=1, cutoff=0.75))
+
+
+def _document(raw: bytes, path: str) -> dict[str, Any] | None:
     from dgvib.io.loader import parse
 
     try:
         document, _ = parse(raw, path)
     except InputError:
-        return False  # let the checker report it
+        return None
+    return document
+
+
+def _valid_catalogue(raw: bytes, path: str) -> bool:
+    from dgvib.io.catalogue import loads_catalogue
+
+    try:
+        loads_catalogue(raw, file=path)
+    except InputError:
+        return False
+    return True
+
+
+def _is_template(document: dict[str, Any], raw: bytes, path: str) -> bool:
+    """Every ``[[mounts]]`` entry a group without stiffness, and otherwise a valid machine file."""
     mounts = document.get("mounts")
-    return (
+    grouped = (
         isinstance(mounts, list)
         and bool(mounts)
         and all(isinstance(m, dict) and "stiffness" not in m and m.get("group") is not None for m in mounts)
     )
+    if not grouped:
+        return False
+    from dgvib.io.loader import loads
+
+    try:
+        loads(raw, file=path)
+    except InputError:
+        return False  # a typo, not a template: the checker reports it
+    return True
+
+
+#: The loader's limit (dgvib.io.loader.MAX_FILE_BYTES), not imported here: discovery stays light.
+_MAX_SCAN = 10 * 1024 * 1024
+_CATALOGUE = re.compile(rb"^[ \t]*(?:\[catalogue\]|\[\[mount\]\])[ \t]*(?:#.*)?$", re.M)

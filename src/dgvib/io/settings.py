@@ -49,17 +49,24 @@ class SettingsFile(_Table):
 
 
 def empty_selection(select: Sequence[str], ignore: Sequence[str]) -> str | None:
-    """Why ``select`` minus ``ignore`` leaves no check or warning code, or None.
+    """Why ``select`` minus ``ignore`` leaves no check (S, I, M code), or None.
 
-    ``--select S205 --ignore S205`` would turn the gate into "all 0 checks pass".
+    ``--select S205 --ignore S205`` would turn the gate into "all 0 checks pass", and
+    ``--select W`` (or ``ignore = ["S", "I", "M"]`` in a pull request's dgvib.toml) into
+    a gate that only warns.
     """
-    codes = [*RULES_BY_CODE, *WARNINGS_BY_CODE]
     wanted = tuple(v.strip().upper() for v in select)
     dropped = tuple(v.strip().upper() for v in ignore)
-    left = [c for c in codes if (not wanted or c.startswith(wanted)) and not (dropped and c.startswith(dropped))]
-    if left:
-        return None
-    return f"--select {','.join(select) or '(all)'} with --ignore {','.join(ignore)} leaves no check or warning"
+
+    def left(codes: Sequence[str]) -> list[str]:
+        return [c for c in codes if (not wanted or c.startswith(wanted)) and not (dropped and c.startswith(dropped))]
+
+    chosen = f"--select {','.join(select) or '(all)'}" + (f" with --ignore {','.join(ignore)}" if ignore else "")
+    if not left(list(RULES_BY_CODE)):
+        # Warnings alone never fail a run that is not strict: such a gate passes every design.
+        extra = " (only warnings)" if left(list(WARNINGS_BY_CODE)) else ""
+        return f"{chosen} leaves no check{extra}: a gate that judges nothing passes every design"
+    return None
 
 
 def unknown_selector(selectors: Sequence[str]) -> str | None:

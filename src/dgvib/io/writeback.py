@@ -28,7 +28,14 @@ def rounded(value: float, digits: int = DIGITS) -> float:
 
 def number_text(value: float, digits: int = DIGITS) -> str:
     """TOML text of a float with ``digits`` significant digits: ``2.6e6``, ``0.1``, ``1.384615e6``."""
-    text = f"{rounded(value, digits):.{digits}g}"
+    held = rounded(value, digits)
+    # Large and small numbers in exponent form (stiffnesses, E·J): 1.384615e6, not 1384615.0.
+    form = "e" if held != 0 and not 1e-3 <= abs(held) < 1e5 else "g"
+    text = f"{held:.{digits - 1}e}" if form == "e" else f"{held:.{digits}g}"
+    if form == "e":
+        mantissa, exponent = text.split("e")
+        mantissa = mantissa.rstrip("0").rstrip(".") if "." in mantissa else mantissa
+        text = f"{mantissa}e{exponent}"
     if "e" in text:
         mantissa, exponent = text.split("e")
         text = f"{mantissa}e{int(exponent)}"

@@ -386,7 +386,7 @@ def chosen_modes(
         return bending_modes(machine, points, int(wanted), elements), None
     cutoff = float(criteria.mode_cutoff(highest_excitation(machine, top_rpm), machine.criteria.separation))
     x_mount = np.array([m.x for m in machine.mounts])
-    trial = 4
+    trial = 2  # most sets need one to three modes; doubled while every one is below f_cut
     while True:
         modes = bending_modes(machine, points, trial, elements)
         below = np.flatnonzero(modes.mounted_frequencies(x_mount, stiffness) / (2.0 * np.pi) < cutoff)

@@ -459,19 +459,20 @@ def _m_orthonormal(y: FloatArray, mass_times: Callable[[FloatArray], FloatArray]
     and forming YᵀMY squares that. A column that is dependent to round-off is dropped.
     """
     size = np.sqrt(np.einsum("ij,ij->j", y, mass_times(y)))
-    q = np.empty_like(y)
-    mq = np.empty_like(y)
+    # Rows, not columns: each basis vector contiguous, so the projections stream through memory.
+    q = np.empty((y.shape[1], y.shape[0]))
+    mq = np.empty_like(q)
     k = 0
     for j in range(y.shape[1]):
-        v = y[:, j].copy()
+        v = np.ascontiguousarray(y[:, j])
         for _ in range(2):
-            v -= q[:, :k] @ (mq[:, :k].T @ v)
+            v = v - (mq[:k] @ v) @ q[:k]
         mv = mass_times(v)
         norm = float(np.sqrt(max(v @ mv, 0.0)))
         if norm > 1e-13 * size[j]:
-            q[:, k], mq[:, k] = v / norm, mv / norm
+            q[k], mq[k] = v / norm, mv / norm
             k += 1
-    return q[:, :k], mq[:, :k]
+    return q[:k].T, mq[:k].T
 
 
 def _lowest_modes(
@@ -480,7 +481,7 @@ def _lowest_modes(
     """The ``count`` lowest eigenpairs of K·u = λ·M·u, given the solve u = K⁻¹·f.
 
     Subspace iteration with Rayleigh–Ritz for A = K⁻¹M, self-adjoint in the
-    M-inner product, on a block of 2·count + 4 vectors: M-orthonormalise the
+    M-inner product, on a block of count + max(4, count/2) vectors: M-orthonormalise the
     block Q, form Z = A·Q and H = QᵀM·Z, take the Ritz pairs (μ = 1/λ, x = Q·c),
     and continue with A·x = Z·c. No product with K is formed. It stops when every
     wanted pair has ‖A·x − μ·x‖_M <= ``tol``·μ (or the round-off floor
@@ -494,7 +495,7 @@ def _lowest_modes(
         When the description is beyond floating point or the iteration stalls.
     """
     n = 2 * model.nodes.size
-    block = min(n, 2 * count + 4)
+    block = min(n, count + max(4, count // 2))
     scale = model.properties.mass
     if not (np.isfinite(scale) and scale > 0 and np.all(np.isfinite(model.mass / scale))):
         raise np.linalg.LinAlgError("the frame's mass is beyond floating point")

@@ -15,20 +15,34 @@ from dgvib.io.machine import MAX_BENDING_MODES
 from dgvib.physics.criteria import DEFAULT_ISOLATION_RATIO, DEFAULT_SEPARATION
 from dgvib.report.console import add_row
 
-_STATUS_STYLE = {"pass": "bold green", "fail": "bold red", "error": "bold magenta", "warning": "bold yellow"}
+_STATUS_STYLE = {
+    "pass": "bold green",
+    "fail": "bold red",
+    "error": "bold magenta",
+    "waived": "bold yellow",
+    "warning": "bold yellow",
+}
 _ISO_UNITS = {"displacement_mm": "mm", "velocity_mm_s": "mm/s", "acceleration_m_s2": "m/s²"}
 
 
 def render(
-    outcomes: Sequence[Outcome], file: IO[str], *, color: bool, width: int | None = None, concise: bool = False
+    outcomes: Sequence[Outcome],
+    file: IO[str],
+    *,
+    color: bool,
+    width: int | None = None,
+    concise: bool = False,
+    problems: bool = False,
 ) -> None:
     """Write the report of every file, then a one-line summary when there are several.
 
     ``concise``: only one line per finding (``file:line: CODE message``) and the
-    summary, for CI logs.
+    summary, for CI logs. ``problems``: every problem of a file that could not be
+    evaluated, each at its line (for a report written to a file; on a terminal they
+    are on stderr).
     """
     if concise:
-        _concise(outcomes, file)
+        _concise(outcomes, file, problems)
         return
     from dgvib.report.console import console as make_console
 
@@ -43,6 +57,10 @@ def render(
             console.print(
                 f"[{_STATUS_STYLE['error']}]ERROR[/] {_escape(outcome.file)}: could not be evaluated [{outcome.error.code}]"
             )
+            for p in outcome.error.problems if problems else ():
+                where = f"{outcome.file}:{p.line}" if p.line else outcome.file
+                what = f"{p.key}: {p.message}" if p.key else p.message
+                console.print(f"  {_escape(where)}: {_escape(what)} [{p.code}]")
     if len(outcomes) > 1:
         s = summary(outcomes)
         console.print()
@@ -51,10 +69,12 @@ def render(
         )
 
 
-def _concise(outcomes: Sequence[Outcome], file: IO[str]) -> None:
+def _concise(outcomes: Sequence[Outcome], file: IO[str], problems: bool) -> None:
     for o in outcomes:
+        if o.error is not None and problems:
+            file.write("".join(f"{p} [{p.code}]\n" for p in o.error.problems))
         if o.result is None:
-            continue  # errors are on stderr
+            continue
         for c in o.result.failed:
             where = f"{o.file}:{c.line}" if c.line else o.file
             file.write(f"{where}: {c.code} {c.name}: {margin_text(c)}\n")
