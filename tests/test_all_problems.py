@@ -107,3 +107,42 @@ def test_beyond_the_limit_a_count(tmp_path: Path) -> None:
     # MAX_PROBLEMS problems, then one line with the count of the rest.
     assert code == 2 and len(lines) == MAX_PROBLEMS + 1
     assert lines[-1].endswith(f"and {1 + MAX_PROBLEMS + 20 + 2 - MAX_PROBLEMS} more problems [E003]")  # 73 in all
+
+
+def test_every_cross_field_problem_at_once(tmp_path: Path) -> None:
+    """Duplicate names and positions off the frame: all of them in one run, each at its line."""
+    text = """[machine]
+name = "dups"
+[frame]
+stations = [0.0, 10.0]
+mass_per_length = [5000.0]
+bending_stiffness = [5e9]
+[[frame.masses]]
+name = "gen"
+x = 5.0
+mass = 100
+[[frame.masses]]
+name = "gen"
+x = 15.0
+mass = 100
+[[mounts]]
+name = "M"
+x = 1.0
+stiffness = 2e6
+count = 2
+[[mounts]]
+name = "M"
+x = 9.0
+stiffness = 2e6
+count = 2
+[rotor]
+speed = 720
+x = 12.0
+unbalance = 0.2
+"""
+    path = tmp_path / "dups.toml"
+    path.write_text(text, encoding="utf-8")
+    code, _, err = run("check", str(path))
+    keys = [line.split(": ")[2] for line in err.strip().splitlines()]  # dgvib: FILE:LINE: KEY: …
+    assert code == 2
+    assert keys == ["frame.masses[1].name", "frame.masses[1].x", "mounts[1].name", "rotor.x"]

@@ -152,8 +152,8 @@ def _input_error(exc: ValidationError, text: str, file: str, model: type[BaseMod
     for error in errors:
         if error["type"] == "missing" and _misspelt(error, unknown):
             continue  # a misspelt key shows up twice: as unknown (with the "did you mean") and as missing
-        path, message = _problem(error, model)
-        problems.append(InputError(message, file=file, key=format_key(path) or None, line=line_of(lines, path)))
+        for path, message in _problems(error, model):
+            problems.append(InputError(message, file=file, key=format_key(path) or None, line=line_of(lines, path)))
     # The unknown key first (the likely cause), then the rest in the order of the file.
     problems.sort(key=lambda p: (0 if "unknown key" in p.message else 1, p.line or 0))
     first, rest = problems[0], problems[1:]
@@ -169,16 +169,17 @@ def _misspelt(missing: Any, unknown: list[Any]) -> bool:
     return any(tuple(u["loc"][:-1]) == parent for u in unknown)
 
 
-def _problem(error: Any, model: type[BaseModel]) -> tuple[Path, str]:
-    """Key path and message of one pydantic error, in the words of a machine file."""
+def _problems(error: Any, model: type[BaseModel]) -> list[tuple[Path, str]]:
+    """Key path and message of each problem in one pydantic error, in the words of a machine file
+    (a cross-field error of a model carries every problem its rules found)."""
     path: Path = tuple(p for p in error["loc"] if isinstance(p, (str, int)))
     ctx = error.get("ctx") or {}
     if error["type"] == "value_error" and isinstance(ctx.get("error"), KeyedError):
         keyed: KeyedError = ctx["error"]
-        return (*path, *keyed.key), keyed.message
+        return [((*path, *k.key), k.message) for k in (keyed, *keyed.others)]
     if error["type"] == "extra_forbidden":
-        return path, _unknown_key(model, path)
-    return path, _message(error)
+        return [(path, _unknown_key(model, path))]
+    return [(path, _message(error))]
 
 
 _TYPE_ERRORS = ("string_type", "int_type", "float_type", "bool_type")

@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import datetime as dt
 import difflib
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from functools import cached_property
+from functools import cached_property, partial
 from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 from pydantic import (
@@ -67,12 +67,33 @@ class Source:
 
 
 class KeyedError(ValueError):
-    """A cross-field error that belongs to a key below the model it is raised in."""
+    """A cross-field error that belongs to a key below the model it is raised in.
 
-    def __init__(self, key: tuple[str | int, ...], message: str) -> None:
+    ``others``: further cross-field errors found in the same pass, so that a file
+    with two duplicate names and a mount off the frame hears of all three at once.
+    """
+
+    def __init__(self, key: tuple[str | int, ...], message: str, others: tuple[KeyedError, ...] = ()) -> None:
         super().__init__(message)
         self.key = key
         self.message = message
+        self.others = others
+
+
+def _fail(key: tuple[str | int, ...], message: str) -> None:
+    raise KeyedError(key, message)
+
+
+def _all_of(checks: Sequence[Callable[[], None]]) -> None:
+    """Run every check; raise one KeyedError carrying every problem found (none: return)."""
+    found: list[KeyedError] = []
+    for check in checks:
+        try:
+            check()
+        except KeyedError as err:
+            found.extend((err, *err.others))
+    if found:
+        raise KeyedError(found[0].key, found[0].message, tuple(found[1:]))
 
 
 def _quantity(kind_name: str) -> Callable[[Any], float]:
@@ -413,17 +434,25 @@ class Machine(_Table):
 
     @model_validator(mode="after")
     def _on_frame(self) -> Machine:
-        self._check_positions()
-        self._check_unique_names()
-        self._check_waiver_excitations()
-        self._check_select_groups()
+        # Every cross-field rule, each problem reported (not only the first).
+        _all_of(
+            [
+                *(partial(self._require_on_frame, key, x) for key, x in self._placed()),
+                self._check_unique_names,
+                self._check_waiver_excitations,
+                self._check_select_groups,
+                self._check_pitch_restrained,
+            ]
+        )
+        return self
+
+    def _check_pitch_restrained(self) -> None:
         xs = [m.x for m in self.mounts]
         if max(xs) - min(xs) <= self._slack:
             raise KeyedError(
                 ("mounts",),
                 f"all mounts stand at x = {xs[0]:g} m, so nothing restrains pitch; place mounts at two or more positions",
             )
-        return self
 
     @property
     def _slack(self) -> float:
@@ -435,16 +464,14 @@ class Machine(_Table):
         if not lo - self._slack <= x <= hi + self._slack:
             raise KeyedError(key, f"x = {x:g} m is outside the frame, which spans {lo:g} m to {hi:g} m")
 
-    def _check_positions(self) -> None:
-        """Lumped masses, mounts, the rotor and loads stand on the frame."""
-        placed: list[tuple[tuple[str | int, ...], float]] = [
+    def _placed(self) -> list[tuple[tuple[str | int, ...], float]]:
+        """Where lumped masses, mounts, the rotor and loads stand: each must be on the frame."""
+        return [
             *((("frame", "masses", i, "x"), m.x) for i, m in enumerate(self.frame.masses)),
             *((("mounts", i, "x"), m.x) for i, m in enumerate(self.mounts)),
             (("rotor", "x"), self.rotor.x),
             *((("excitations", i, "x"), e.x) for i, e in enumerate(self.excitations) if e.x is not None),
         ]
-        for key, x in placed:
-            self._require_on_frame(key, x)
 
     def _check_unique_names(self) -> None:
         """Mounts, lumped masses and excitations are named once each: reports and waivers refer to them by name."""
@@ -453,17 +480,19 @@ class Machine(_Table):
             ("frame.masses", [m.name for m in self.frame.masses], set()),
             ("excitations", [e.name for e in self.excitations], {ROTOR}),
         ]
+        checks: list[Callable[[], None]] = []
         for table, names, reserved in tables:
             first: dict[str, int] = {}
             for i, name in enumerate(names):
                 key: tuple[str | int, ...] = (*table.split("."), i, "name")
                 if name in reserved:
-                    raise KeyedError(key, f"{name!r} is the name dgvib gives the rotor unbalance; choose another")
-                if name in first:
-                    raise KeyedError(
-                        key, f"{name!r} is already the name of {table}[{first[name]}]; names must be unique"
-                    )
-                first[name] = i
+                    message = f"{name!r} is the name dgvib gives the rotor unbalance; choose another"
+                    checks.append(partial(_fail, key, message))
+                elif name in first:
+                    message = f"{name!r} is already the name of {table}[{first[name]}]; names must be unique"
+                    checks.append(partial(_fail, key, message))
+                first.setdefault(name, i)
+        _all_of(checks)
 
     def _check_waiver_excitations(self) -> None:
         names = {e.name for e in self.excitations} | {ROTOR}
