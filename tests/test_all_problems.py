@@ -146,3 +146,17 @@ unbalance = 0.2
     keys = [line.split(": ")[2] for line in err.strip().splitlines()]  # dgvib: FILE:LINE: KEY: …
     assert code == 2
     assert keys == ["frame.masses[1].name", "frame.masses[1].x", "mounts[1].name", "rotor.x"]
+
+
+def test_field_and_cross_field_problems_in_one_run(tmp_path: Path) -> None:
+    """A negative mass per length, a duplicate name and two positions off the frame: one run, all four."""
+    text = THREE.replace('nmae = "three mistakes"', 'name = "mixed"').replace('stiffness = "abc"', "stiffness = 2e6")
+    text = text.replace('name = "B"', 'name = "A"').replace("count = 0", "count = 2")
+    text = text.replace("[rotor]\nspeed = 720\nx = 9.0", '[rotor]\nspeed = 720\nx = "12 m"')
+    text = text.replace("x = 9.0\nstiffness = 2e6\ncount = 2", "x = 19.0\nstiffness = 2e6\ncount = 2")
+    path = tmp_path / "mixed.toml"
+    path.write_text(text, encoding="utf-8")
+    code, _, err = run("check", str(path))
+    keys = [line.split(": ")[2] for line in err.strip().splitlines()]
+    assert code == 2
+    assert keys == ["frame.mass_per_length[0]", "mounts[1].name", "mounts[1].x", "rotor.x"], err

@@ -13,7 +13,7 @@ from pydantic import BaseModel, ValidationError
 
 from dgvib.errors import InputError
 from dgvib.io.locate import Path, key_lines, line_of
-from dgvib.io.machine import KeyedError, Machine, Source, toml_type
+from dgvib.io.machine import KeyedError, Machine, Source, raw_cross_field, toml_type
 
 ModelT = TypeVar("ModelT", bound=BaseModel)
 
@@ -123,7 +123,7 @@ def validate_as(model: type[ModelT], document: dict[str, Any], text: str, file: 
     try:
         return model.model_validate(document)
     except ValidationError as exc:
-        raise _input_error(exc, text, file, model) from None
+        raise _input_error(exc, text, file, model, document) from None
     except KeyedError as exc:  # raised outside pydantic's wrapping (not expected)
         raise InputError(exc.message, file=file, key=format_key(exc.key)) from None
 
@@ -143,17 +143,30 @@ def format_key(path: Path) -> str:
 MAX_PROBLEMS = 50
 
 
-def _input_error(exc: ValidationError, text: str, file: str, model: type[BaseModel]) -> InputError:
-    """Every problem pydantic found, as one InputError (the first) carrying the others, in file order."""
+def _input_error(
+    exc: ValidationError, text: str, file: str, model: type[BaseModel], document: Any = None
+) -> InputError:
+    """Every problem pydantic found, as one InputError (the first) carrying the others, in file order.
+
+    A machine file's cross-field rules do not run while some key is invalid on its own;
+    those that the raw values already decide (names unique, positions on the frame) are
+    judged here too, so that one run reports both kinds.
+    """
     errors = exc.errors(include_url=False)
     lines = key_lines(text)
     unknown = [e for e in errors if e["type"] == "extra_forbidden"]
-    problems = []
+    found: list[tuple[Path, str]] = []
     for error in errors:
         if error["type"] == "missing" and _misspelt(error, unknown):
             continue  # a misspelt key shows up twice: as unknown (with the "did you mean") and as missing
-        for path, message in _problems(error, model):
-            problems.append(InputError(message, file=file, key=format_key(path) or None, line=line_of(lines, path)))
+        found.extend(_problems(error, model))
+    if model is Machine and isinstance(document, dict):
+        keys = {format_key(path) for path, _ in found}
+        found.extend((path, message) for path, message in raw_cross_field(document) if format_key(path) not in keys)
+    problems = [
+        InputError(message, file=file, key=format_key(path) or None, line=line_of(lines, path))
+        for path, message in found
+    ]
     # The unknown key first (the likely cause), then the rest in the order of the file.
     problems.sort(key=lambda p: (0 if "unknown key" in p.message else 1, p.line or 0))
     first, rest = problems[0], problems[1:]

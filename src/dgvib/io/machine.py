@@ -80,6 +80,59 @@ class KeyedError(ValueError):
         self.others = others
 
 
+def raw_cross_field(document: dict[str, Any]) -> list[tuple[tuple[str | int, ...], str]]:
+    """(key path, message) for the cross-field rules the raw values already decide: names unique
+    (mounts, lumped masses, excitations) and positions on the frame. Values that do not read
+    are left to their own errors. The messages are those of :class:`Machine`'s rules."""
+    out: list[tuple[tuple[str | int, ...], str]] = []
+    frame = document.get("frame") if isinstance(document.get("frame"), dict) else {}
+    tables: list[tuple[str, tuple[str, ...], Any]] = [
+        ("mounts", ("mounts",), document.get("mounts")),
+        ("frame.masses", ("frame", "masses"), frame.get("masses")),
+        ("excitations", ("excitations",), document.get("excitations")),
+    ]
+    for table, path, entries in tables:
+        first: dict[str, int] = {}
+        for i, entry in enumerate(entries if isinstance(entries, list) else []):
+            name = entry.get("name") if isinstance(entry, dict) else None
+            if not isinstance(name, str):
+                continue
+            if table == "excitations" and name == ROTOR:
+                out.append(
+                    ((*path, i, "name"), f"{name!r} is the name dgvib gives the rotor unbalance; choose another")
+                )
+            elif name in first:
+                message = f"{name!r} is already the name of {table}[{first[name]}]; names must be unique"
+                out.append(((*path, i, "name"), message))
+            first.setdefault(name, i)
+    stations = [_raw_length(v) for v in frame.get("stations", [])] if isinstance(frame.get("stations"), list) else []
+    if len(stations) < 2 or any(v is None for v in stations):
+        return out
+    lo, hi = float(stations[0] or 0.0), float(stations[-1] or 0.0)
+    slack = 1e-9 * abs(hi - lo)
+    for table, path, entries in [*tables, ("rotor", ("rotor",), [document.get("rotor")])]:
+        for i, entry in enumerate(entries if isinstance(entries, list) else []):
+            x = _raw_length(entry.get("x")) if isinstance(entry, dict) else None
+            key: tuple[str | int, ...] = (*path, "x") if table == "rotor" else (*path, i, "x")
+            if x is not None and not lo - slack <= x <= hi + slack:
+                out.append((key, f"x = {x:g} m is outside the frame, which spans {lo:g} m to {hi:g} m"))
+    return out
+
+
+def _raw_length(value: Any) -> float | None:
+    """A raw length [m]: a number, or a string with a unit; None when it does not read."""
+    if isinstance(value, bool):
+        return None
+    if isinstance(value, (int, float)):
+        return float(value)
+    if isinstance(value, str):
+        try:
+            return float(_quantity("length")(value))
+        except Exception:
+            return None
+    return None
+
+
 def _fail(key: tuple[str | int, ...], message: str) -> None:
     raise KeyedError(key, message)
 
