@@ -95,9 +95,7 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
     """Run the design check on one machine (see :func:`analyse`)."""
     ms = mounted.mounted_set(machine, elements)
     paper = mounted.paper_model(ms, machine.rotor.x)
-    cutoff = float(
-        criteria.mode_cutoff(mounted.highest_excitation(machine, machine.rotor.speed), machine.criteria.separation)
-    )
+    cutoff = mounted.mode_cutoff_hz(machine, machine.rotor.speed)
     full = _full_fe(ms, cutoff)
     freq = _frequencies(paper, ms.coupled.p, full, cutoff)
     modes = _modes(ms, freq)

@@ -59,7 +59,7 @@ def warnings(
 def _size(machine: Machine, mass: float) -> list[PlausibilityWarning]:
     out = []
     length = float(machine.frame.length)
-    millimetres = _outside(length, criteria.PLAUSIBLE_LENGTH) and _inside(length / 1e3, criteria.PLAUSIBLE_LENGTH)
+    millimetres = _millimetres(machine)
     if _outside(length, criteria.PLAUSIBLE_LENGTH):
         hint = f": positions in millimetres? did you mean {length / 1e3:g} m?" if millimetres else ""
         out.append(

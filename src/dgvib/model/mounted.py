@@ -366,9 +366,12 @@ class MountedSet:
 
 def highest_excitation(machine: Machine, rpm: float) -> float:
     """The highest excitation frequency at shaft speed ``rpm``: every order and every fixed frequency. [Hz]"""
-    shaft = rpm / 60.0
-    orders = [e.order * shaft if e.order is not None else float(e.frequency or 0.0) for e in machine.excitations]
-    return max([shaft, *orders])
+    return max(e.frequency for e in excitations(machine, rpm))
+
+
+def mode_cutoff_hz(machine: Machine, rpm: float) -> float:
+    """f_cut = 1.5·(1 + separation)·the highest excitation at shaft speed ``rpm`` (docs/model.md §3.7). [Hz]"""
+    return float(criteria.mode_cutoff(highest_excitation(machine, rpm), machine.criteria.separation))
 
 
 def chosen_modes(
@@ -384,7 +387,7 @@ def chosen_modes(
     wanted = machine.model.bending_modes
     if wanted != "auto":
         return bending_modes(machine, points, int(wanted), elements), None
-    cutoff = float(criteria.mode_cutoff(highest_excitation(machine, top_rpm), machine.criteria.separation))
+    cutoff = mode_cutoff_hz(machine, top_rpm)
     x_mount = np.array([m.x for m in machine.mounts])
     trial = 2  # most sets need one to three modes; doubled while every one is below f_cut
     while True:
@@ -560,13 +563,14 @@ class Excitation:
     frequency: float
 
 
-def excitations(machine: Machine) -> list[Excitation]:
-    """The rotor excitation (1× shaft speed) first, then the file's further excitations.
+def excitations(machine: Machine, rpm: float | None = None) -> list[Excitation]:
+    """The rotor excitation (1× shaft speed) first, then the file's further excitations, at shaft
+    speed ``rpm`` (default: rated).
 
     An excitation at the frequency of an earlier one (a 1st-order couple at the
     rotor's) is left out: its checks would repeat the earlier one's.
     """
-    shaft = machine.rotor.speed / 60.0
+    shaft = (machine.rotor.speed if rpm is None else rpm) / 60.0
     out = [Excitation(ROTOR, shaft)]
     for e in machine.excitations:
         f = e.order * shaft if e.order is not None else float(e.frequency or 0.0)
