@@ -25,7 +25,10 @@ import typer  # noqa: E402
 
 from dgvib import __version__  # noqa: E402
 
-EXIT_CODES_HELP = "Exit status: 0 every check passes, 1 a check fails, 2 a file could not be evaluated or bad usage."
+EXIT_CODES_HELP = (
+    "Exit status: 0 every check passes, 1 a check fails (or a warning, with --strict), "
+    "2 a file could not be evaluated or bad usage."
+)
 
 app = typer.Typer(
     name="dgvib",
