@@ -160,3 +160,62 @@ def test_field_and_cross_field_problems_in_one_run(tmp_path: Path) -> None:
     keys = [line.split(": ")[2] for line in err.strip().splitlines()]
     assert code == 2
     assert keys == ["frame.mass_per_length[0]", "mounts[1].name", "mounts[1].x", "rotor.x"], err
+
+
+def test_waiver_group_and_pitch_problems_beside_a_field_error(tmp_path: Path) -> None:
+    """A waiver naming no excitation, a select group naming no mount group, mounts that leave
+    pitch free and a bad count: one run, all of them (they were judged only once every field read)."""
+    text = """[machine]
+name = "all at once"
+[frame]
+stations = [0.0, 10.0]
+mass_per_length = [5000.0]
+bending_stiffness = [5e9]
+[[mounts]]
+name = "A"
+x = 5.0
+stiffness = 2e6
+count = 0
+group = "g"
+[[mounts]]
+name = "B"
+x = "5 m"
+stiffness = 2e6
+group = "g"
+[rotor]
+speed = 720
+x = 9.0
+unbalance = 0.2
+[[waivers]]
+code = "S203"
+reason = "signed off"
+approved_by = "QA"
+expires = 2030-01-01
+excitation = "firing"
+[[select.group]]
+name = "h"
+[[select.group]]
+name = "g"
+x_options = [[1.0, 2.0, 3.0]]
+"""
+    path = tmp_path / "all.toml"
+    path.write_text(text, encoding="utf-8")
+    code, _, err = run("check", str(path))
+    keys = [line.split(": ")[2] for line in err.strip().splitlines()]
+    assert code == 2
+    assert sorted(keys) == sorted(
+        ["mounts", "mounts[0].count", "waivers[0].excitation", "select.group[0].name", "select.group[1].x_options[0]"]
+    ), err
+    assert "nothing restrains pitch" in err and "no excitation named 'firing'" in err
+
+
+def test_a_value_that_does_not_read_is_not_judged_again(tmp_path: Path) -> None:
+    """A mount group or excitation name that is not a string leaves the rules that need it unjudged:
+    one problem, not a second, misleading one."""
+    text = THREE.replace('nmae = "three mistakes"', 'name = "x"').replace('stiffness = "abc"', "stiffness = 2e6")
+    text = text.replace("count = 0", "count = 2\ngroup = 7") + '[[select.group]]\nname = "g"\n'
+    path = tmp_path / "one.toml"
+    path.write_text(text, encoding="utf-8")
+    code, _, err = run("check", str(path))
+    keys = [line.split(": ")[2] for line in err.strip().splitlines()]
+    assert code == 2 and keys == ["frame.mass_per_length[0]", "mounts[1].group"], err

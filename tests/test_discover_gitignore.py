@@ -321,3 +321,48 @@ def test_settings_exclude_works_as_the_readme_shows(drafts: Path, monkeypatch: p
     result = runner.invoke(app, ["check", ".", "--show-settings"], env={"CI": "", "GITHUB_ACTIONS": ""})
     shown = {line.split(": ", 1)[1] for line in result.stdout.splitlines() if line.startswith("machine file: ")}
     assert shown == {os.path.join(".", p) for p in ("ship.toml", "a/drafts/x.toml", "a/drafts/deeper/y.toml")}
+
+
+def _checked_from(cwd: Path, target: Path, root: Path, *extra: str) -> set[str]:
+    """The machine files `dgvib check TARGET --show-settings` names when started in ``cwd``, relative to ``root``."""
+    old = os.getcwd()
+    os.chdir(cwd)
+    try:
+        result = runner.invoke(
+            app, ["check", str(target), "--show-settings", *extra], env={"CI": "", "GITHUB_ACTIONS": ""}
+        )
+    finally:
+        os.chdir(old)
+    assert result.exit_code == 0, result.output
+    names = [line.split(": ", 1)[1] for line in result.stdout.splitlines() if line.startswith("machine file: ")]
+    return {Path(n).resolve().relative_to(root.resolve()).as_posix() for n in names}
+
+
+def test_settings_exclude_does_not_depend_on_where_the_run_starts(drafts: Path, tmp_path: Path) -> None:
+    """The settings' patterns are relative to the settings file's folder, whatever the current
+    folder and whichever folder is searched: a CI job started elsewhere decides the same."""
+    (drafts / "dgvib.toml").write_text('exclude = ["drafts/*"]\n')
+    expected = {"ship.toml", "a/drafts/x.toml", "a/drafts/deeper/y.toml"}
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    for cwd in (drafts, drafts / "a", elsewhere, tmp_path):
+        assert _checked_from(cwd, drafts, drafts) == expected, cwd
+        # Searching a/ only: a/drafts is not drafts/ at the settings file's folder, so it stays in.
+        assert _checked_from(cwd, drafts / "a", drafts) == {"a/drafts/x.toml", "a/drafts/deeper/y.toml"}, cwd
+    assert _checked_from(elsewhere, drafts, drafts, "--isolated") == {*expected, "drafts/x.toml"}
+
+
+def test_the_closest_settings_file_decides_in_its_folder(drafts: Path, tmp_path: Path) -> None:
+    """A dgvib.toml in a/ governs a/ and below with its own patterns, relative to a/."""
+    (drafts / "dgvib.toml").write_text('exclude = ["drafts/*"]\n')
+    (drafts / "a" / "dgvib.toml").write_text('exclude = ["drafts/deeper/"]\n')
+    assert _checked_from(tmp_path, drafts, drafts) == {"ship.toml", "a/drafts/x.toml"}
+    skipped: list = []
+    from dgvib.workflow import Options, find_targets
+
+    find_targets([str(drafts)], [], Options(), skipped)
+    reasons = {Path(s.path).relative_to(drafts).as_posix(): s.reason for s in skipped if s.kind == "excluded"}
+    assert reasons == {
+        "drafts/x.toml": f"excluded by pattern 'drafts/*' of {drafts / 'dgvib.toml'}",
+        "a/drafts/deeper": f"excluded by pattern 'drafts/deeper/' of {drafts / 'a' / 'dgvib.toml'}",
+    }

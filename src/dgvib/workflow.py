@@ -116,18 +116,29 @@ def find_targets(
     skipped: list[Skipped] | None = None,
     force_exclude: bool = False,
 ) -> list[Target]:
-    """The files to evaluate for ``paths``; the exclude patterns of the settings that apply here are added.
+    """The files to evaluate for ``paths``.
 
-    Directory searches skip selection templates when files are analysed
-    (a template named on its own gets E006); ``skipped`` receives what they left out.
+    Directory searches skip what ``exclude`` (relative to each directory searched) and
+    the ``exclude`` of the settings that apply to each folder (relative to that settings
+    file) leave out, and selection templates when files are analysed (a template named
+    on its own gets E006); ``skipped`` receives what they left out.
     """
     from dgvib.io.discover import targets
 
-    patterns = list(exclude)
-    if not options.isolated:
-        start = settings_for(os.path.join(os.getcwd(), "x.toml"), options)
-        patterns.extend(start.exclude)
-    return targets(list(paths), patterns, templates=not options.analyse, skipped=skipped, force_exclude=force_exclude)
+    config = settings_for("x.toml", options) if options.config else None  # read once, not per folder
+
+    def settings_exclude(folder: str) -> tuple[str, Sequence[str]] | None:
+        found = config or settings_for(os.path.join(folder, "x.toml"), options)
+        return (found.source, found.exclude) if found.source and found.exclude else None
+
+    return targets(
+        list(paths),
+        list(exclude),
+        templates=not options.analyse,
+        skipped=skipped,
+        force_exclude=force_exclude,
+        settings_exclude=None if options.isolated else settings_exclude,
+    )
 
 
 def display_name(target: Target, options: Options) -> str:

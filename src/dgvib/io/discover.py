@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import os
 import re
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -61,6 +61,7 @@ def targets(
     templates: bool = False,
     skipped: list[Skipped] | None = None,
     force_exclude: bool = False,
+    settings_exclude: SettingsExclude | None = None,
 ) -> list[Target]:
     """Expand PATH arguments into files, in a stable order, without duplicates.
 
@@ -79,7 +80,12 @@ def targets(
     force_exclude : bool
         Skip a file named explicitly by the same rules as a directory search (what
         pre-commit needs: it names every staged TOML file), as ruff's --force-exclude.
+    settings_exclude : callable, optional
+        ``folder -> (settings file, patterns)``: the ``exclude`` of the settings that apply to
+        a folder, gitignore patterns relative to the settings file's own folder, so that what is
+        excluded never depends on where the command was started.
     """
+    own = _SettingsRules(settings_exclude)
     out: list[Target] = []
     seen: set[str] = set()
     for path in paths:
@@ -88,7 +94,7 @@ def targets(
             continue
         if os.path.isdir(path):
             left_out: list[Skipped] = []
-            found = sorted(_walk(path, _Walk(exclude, gitignore, templates, left_out)))
+            found = sorted(_walk(path, _Walk(exclude, gitignore, templates, left_out, own)))
             if skipped is not None:
                 skipped.extend(left_out)
             if not found:
@@ -99,7 +105,7 @@ def targets(
                     seen.add(key)
                     out.append(Target(f))
         elif os.path.exists(path) or os.path.islink(path):
-            reason = _named_left_out(path, exclude, gitignore, templates) if force_exclude else None
+            reason = _named_left_out(path, exclude, gitignore, templates, own) if force_exclude else None
             if reason is not None:
                 if skipped is not None:
                     skipped.append(Skipped(path, *reason))
@@ -181,9 +187,16 @@ def _rule(line: str, origin: str) -> _Rule | None:
     return _Rule(compiled[0].regex, bool(compiled[0].include), dir_only, text, origin)
 
 
-def _rules(lines: Sequence[str], base: str, origin: str | None = None) -> _Rules:
-    """Rules of a file (``origin``, named file:line in each rule) or of --exclude patterns (no origin)."""
-    rules = (_rule(line, f"{origin}:{i}" if origin else "--exclude") for i, line in enumerate(lines, 1))
+def _rules(lines: Sequence[str], base: str, origin: str | None = None, *, numbered: bool = True) -> _Rules:
+    """Rules of a file (``origin``, named file:line in each rule, or the file alone unless
+    ``numbered``) or of --exclude patterns (no origin)."""
+
+    def where(i: int) -> str:
+        if origin is None:
+            return "--exclude"
+        return f"{origin}:{i}" if numbered else origin
+
+    rules = (_rule(line, where(i)) for i, line in enumerate(lines, 1))
     return _Rules(os.path.join(os.path.abspath(base), ""), tuple(r for r in rules if r is not None))
 
 
@@ -278,6 +291,29 @@ class _Walk:
     gitignore: bool
     templates: bool
     skipped: list[Skipped]
+    settings: _SettingsRules
+
+
+#: ``folder -> (settings file, its exclude patterns)``, or None where no settings file applies.
+SettingsExclude = Callable[[str], "tuple[str, Sequence[str]] | None"]
+
+
+
+class _SettingsRules:
+    """The settings' exclude rules that apply in each folder, compiled once per settings file."""
+
+    def __init__(self, lookup: SettingsExclude | None) -> None:
+        self._lookup = lookup
+        self._compiled: dict[str, _Rules] = {}
+
+    def at(self, folder: str) -> list[_Rules]:
+        found = self._lookup(folder) if self._lookup else None
+        if found is None or not found[1]:
+            return []
+        source, patterns = found
+        if source not in self._compiled:
+            self._compiled[source] = _rules(patterns, os.path.dirname(os.path.abspath(source)), source, numbered=False)
+        return [self._compiled[source]]
 
 
 def _walk(root: str, how: _Walk) -> Iterator[str]:
@@ -289,6 +325,7 @@ def _walk(root: str, how: _Walk) -> Iterator[str]:
     for folder, dirs, files in os.walk(root):
         here = os.path.abspath(folder)
         chain = sources.pop(here, [])
+        excluded_here = [*excluded, *how.settings.at(here)]
         if how.gitignore:
             if here != top and os.path.exists(os.path.join(here, ".git")):
                 chain = _repo_rules(here)  # a nested repository has its own rules
@@ -297,7 +334,7 @@ def _walk(root: str, how: _Walk) -> Iterator[str]:
         kept = []
         for d in sorted(dirs):
             full = os.path.join(folder, d)
-            reason = _left_out(full, True, chain, excluded)
+            reason = _left_out(full, True, chain, excluded_here)
             if reason is None:
                 kept.append(d)
                 sources[os.path.abspath(full)] = chain
@@ -308,7 +345,7 @@ def _walk(root: str, how: _Walk) -> Iterator[str]:
             if not name.lower().endswith(".toml"):
                 continue
             full = os.path.join(folder, name)
-            reason = _left_out(full, False, chain, excluded) or _not_a_machine(full, how.templates)
+            reason = _left_out(full, False, chain, excluded_here) or _not_a_machine(full, how.templates)
             if reason is None:
                 yield full
             else:
@@ -322,18 +359,22 @@ def _left_out(path: str, is_dir: bool, chain: Sequence[_Rules], excluded: Sequen
     absolute = os.path.abspath(path)
     rule = _last_match(excluded, absolute, is_dir)
     if rule is not None and rule.ignore:
-        return "excluded", f"excluded by pattern {rule.pattern!r}"
+        origin = "" if rule.origin == "--exclude" else f" of {rule.origin}"
+        return "excluded", f"excluded by pattern {rule.pattern!r}{origin}"
     rule = _last_match(chain, absolute, is_dir)
     if rule is not None and rule.ignore:
         return "ignored", f"ignored by git: {rule.origin}: {rule.pattern}"
     return None
 
 
-def _named_left_out(path: str, exclude: Sequence[str], gitignore: bool, templates: bool) -> tuple[str, str] | None:
+def _named_left_out(
+    path: str, exclude: Sequence[str], gitignore: bool, templates: bool, settings: _SettingsRules
+) -> tuple[str, str] | None:
     """Why a directory search from the current folder would leave out the named file ``path``, or None."""
     if not path.lower().endswith(".toml"):
         return "other", "not a .toml file"
     excluded = [_rules(exclude, os.getcwd())] if exclude else []
+    excluded += settings.at(os.path.dirname(os.path.abspath(path)))
     chain = _ancestor_rules(path) if gitignore else []
     # Its folders first: nothing is re-included below an ignored folder.
     folder, parents = os.path.dirname(os.path.abspath(path)), []

@@ -13,7 +13,7 @@ import datetime as dt
 import difflib
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from functools import cached_property, partial
+from functools import cached_property
 from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 from pydantic import (
@@ -80,22 +80,39 @@ class KeyedError(ValueError):
         self.others = others
 
 
-def raw_cross_field(document: dict[str, Any]) -> list[tuple[tuple[str | int, ...], str]]:
-    """(key path, message) for the cross-field rules the raw values already decide: names unique
-    (mounts, lumped masses, excitations) and positions on the frame. Values that do not read
-    are left to their own errors. The messages are those of :class:`Machine`'s rules."""
-    out: list[tuple[tuple[str | int, ...], str]] = []
-    frame = document.get("frame") if isinstance(document.get("frame"), dict) else {}
-    tables: list[tuple[str, tuple[str, ...], Any]] = [
-        ("mounts", ("mounts",), document.get("mounts")),
-        ("frame.masses", ("frame", "masses"), frame.get("masses")),
-        ("excitations", ("excitations",), document.get("excitations")),
-    ]
-    for table, path, entries in tables:
+Key = tuple[str | int, ...]
+
+
+@dataclass(frozen=True)
+class Layout:
+    """What the cross-field rules look at, read from validated values or from raw ones.
+
+    ``None`` marks a value that does not read (its own error is reported); a rule that
+    needs it is not judged, so a bad value never causes a second, misleading problem.
+    """
+
+    span: tuple[float, float] | None
+    names: list[tuple[str, Key, list[str | None]]]
+    placed: list[tuple[Key, float | None]]
+    mount_x: list[float | None]
+    mount_groups: list[str | None] | None
+    waiver_excitations: list[str | None]
+    choices: list[tuple[str | None, Sequence[Sequence[float | None]] | None]]
+
+    @property
+    def slack(self) -> float:
+        """How far outside the frame a position may lie and still count as on it (round-off). [m]"""
+        return 0.0 if self.span is None else 1e-9 * (self.span[1] - self.span[0])
+
+
+def cross_field_problems(layout: Layout) -> list[tuple[Key, str]]:
+    """(key path, message) of every broken cross-field rule: positions on the frame, names
+    unique, waivers naming an excitation, [[select.group]] consistent, pitch restrained."""
+    out = [(key, message) for key, x in layout.placed if (message := _off_frame(layout, x))]
+    for table, path, names in layout.names:
         first: dict[str, int] = {}
-        for i, entry in enumerate(entries if isinstance(entries, list) else []):
-            name = entry.get("name") if isinstance(entry, dict) else None
-            if not isinstance(name, str):
+        for i, name in enumerate(names):
+            if name is None:
                 continue
             if table == "excitations" and name == ROTOR:
                 out.append(
@@ -105,18 +122,121 @@ def raw_cross_field(document: dict[str, Any]) -> list[tuple[tuple[str | int, ...
                 message = f"{name!r} is already the name of {table}[{first[name]}]; names must be unique"
                 out.append(((*path, i, "name"), message))
             first.setdefault(name, i)
-    stations = [_raw_length(v) for v in frame.get("stations", [])] if isinstance(frame.get("stations"), list) else []
-    if len(stations) < 2 or any(v is None for v in stations):
-        return out
-    lo, hi = float(stations[0] or 0.0), float(stations[-1] or 0.0)
-    slack = 1e-9 * abs(hi - lo)
-    for table, path, entries in [*tables, ("rotor", ("rotor",), [document.get("rotor")])]:
-        for i, entry in enumerate(entries if isinstance(entries, list) else []):
-            x = _raw_length(entry.get("x")) if isinstance(entry, dict) else None
-            key: tuple[str | int, ...] = (*path, "x") if table == "rotor" else (*path, i, "x")
-            if x is not None and not lo - slack <= x <= hi + slack:
-                out.append((key, f"x = {x:g} m is outside the frame, which spans {lo:g} m to {hi:g} m"))
+    excitations = next(names for table, _, names in layout.names if table == "excitations")
+    if None not in excitations:
+        known = {n for n in excitations if n is not None} | {ROTOR}
+        for i, wanted in enumerate(layout.waiver_excitations):
+            if wanted is not None and wanted not in known:
+                message = f"no excitation named {wanted!r}; names are {', '.join(sorted(known))}"
+                out.append((("waivers", i, "excitation"), message))
+    out += _group_problems(layout)
+    xs = [x for x in layout.mount_x if x is not None]
+    if layout.span is not None and xs and len(xs) == len(layout.mount_x) and max(xs) - min(xs) <= layout.slack:
+        message = (
+            f"all mounts stand at x = {xs[0]:g} m, so nothing restrains pitch; place mounts at two or more positions"
+        )
+        out.append((("mounts",), message))
     return out
+
+
+def _off_frame(layout: Layout, x: float | None) -> str | None:
+    """The message for a position off the frame; None when on it or not known."""
+    if x is None or layout.span is None:
+        return None
+    lo, hi = layout.span
+    if lo - layout.slack <= x <= hi + layout.slack:
+        return None
+    return f"x = {x:g} m is outside the frame, which spans {lo:g} m to {hi:g} m"
+
+
+def _group_problems(layout: Layout) -> list[tuple[Key, str]]:
+    """Each [[select.group]] names a mount group once, with one on-frame x per entry in every option."""
+    out: list[tuple[Key, str]] = []
+    sizes: dict[str, int] | None = None
+    if layout.mount_groups is not None:
+        sizes = {}
+        for g in layout.mount_groups:
+            if g is not None:
+                sizes[g] = sizes.get(g, 0) + 1
+    seen: set[str] = set()
+    for j, (name, options) in enumerate(layout.choices):
+        where: Key = ("select", "group", j)
+        if name is None:
+            continue
+        if name in seen:
+            out.append(((*where, "name"), f"group {name!r} appears twice in [[select.group]]"))
+            continue
+        seen.add(name)
+        if sizes is None:
+            continue
+        if name not in sizes:
+            known = ", ".join(sorted(sizes)) or "none"
+            out.append(((*where, "name"), f"no [[mounts]] entry has group = {name!r}; groups are {known}"))
+            continue
+        for k, option in enumerate(options or []):
+            if len(option) != sizes[name]:
+                message = f"has {len(option)} positions; group {name!r} has {sizes[name]} [[mounts]] entries"
+                out.append(((*where, "x_options", k), message))
+            out += [((*where, "x_options", k), m) for x in option if (m := _off_frame(layout, x))]
+    return out
+
+
+def raw_cross_field(document: dict[str, Any]) -> list[tuple[Key, str]]:
+    """The cross-field problems that the raw values of a file already decide, for a file whose
+    fields do not all validate (values that do not read are left to their own errors)."""
+    return cross_field_problems(_raw_layout(document))
+
+
+def _raw_layout(document: dict[str, Any]) -> Layout:
+    """The cross-field view of an unvalidated document: None wherever a value does not read."""
+
+    def table(value: Any) -> dict[str, Any]:
+        return value if isinstance(value, dict) else {}
+
+    def entries(value: Any) -> list[dict[str, Any]]:
+        return [table(v) for v in value] if isinstance(value, list) else []
+
+    def text(value: Any) -> str | None:
+        return value if isinstance(value, str) else None
+
+    frame = table(document.get("frame"))
+    mounts = entries(document.get("mounts"))
+    masses = entries(frame.get("masses"))
+    excitations = entries(document.get("excitations"))
+    raw_stations = frame.get("stations")
+    stations = [_raw_length(v) for v in raw_stations] if isinstance(raw_stations, list) else []
+    span = None
+    if len(stations) >= 2 and None not in stations:
+        span = (float(stations[0] or 0.0), float(stations[-1] or 0.0))
+    groups: list[str | None] | None = [text(m.get("group")) for m in mounts]
+    if any("group" in m and not isinstance(m["group"], str) for m in mounts):
+        groups = None  # a group that does not read might be any group
+    choices: list[tuple[str | None, Sequence[Sequence[float | None]] | None]] = []
+    for c in entries(table(document.get("select")).get("group")):
+        options = c.get("x_options")
+        positions = None
+        if isinstance(options, list) and all(isinstance(o, list) for o in options):
+            positions = [[_raw_length(x) for x in o] for o in options]
+        choices.append((text(c.get("name")), positions))
+    rotor = table(document.get("rotor"))
+    return Layout(
+        span=span,
+        names=[
+            ("mounts", ("mounts",), [text(m.get("name")) for m in mounts]),
+            ("frame.masses", ("frame", "masses"), [text(m.get("name")) for m in masses]),
+            ("excitations", ("excitations",), [text(e.get("name")) for e in excitations]),
+        ],
+        placed=[
+            *((("frame", "masses", i, "x"), _raw_length(m.get("x"))) for i, m in enumerate(masses)),
+            *((("mounts", i, "x"), _raw_length(m.get("x"))) for i, m in enumerate(mounts)),
+            (("rotor", "x"), _raw_length(rotor.get("x"))),
+            *((("excitations", i, "x"), _raw_length(e.get("x"))) for i, e in enumerate(excitations)),
+        ],
+        mount_x=[_raw_length(m.get("x")) for m in mounts],
+        mount_groups=groups,
+        waiver_excitations=[text(w.get("excitation")) for w in entries(document.get("waivers"))],
+        choices=choices,
+    )
 
 
 def _raw_length(value: Any) -> float | None:
@@ -135,18 +255,6 @@ def _raw_length(value: Any) -> float | None:
 
 def _fail(key: tuple[str | int, ...], message: str) -> None:
     raise KeyedError(key, message)
-
-
-def _all_of(checks: Sequence[Callable[[], None]]) -> None:
-    """Run every check; raise one KeyedError carrying every problem found (none: return)."""
-    found: list[KeyedError] = []
-    for check in checks:
-        try:
-            check()
-        except KeyedError as err:
-            found.extend((err, *err.others))
-    if found:
-        raise KeyedError(found[0].key, found[0].message, tuple(found[1:]))
 
 
 def _quantity(kind_name: str) -> Callable[[Any], float]:
@@ -486,98 +594,30 @@ class Machine(_Table):
         return self._source
 
     @model_validator(mode="after")
-    def _on_frame(self) -> Machine:
+    def _cross_field(self) -> Machine:
         # Every cross-field rule, each problem reported (not only the first).
-        _all_of(
-            [
-                *(partial(self._require_on_frame, key, x) for key, x in self._placed()),
-                self._check_unique_names,
-                self._check_waiver_excitations,
-                self._check_select_groups,
-                self._check_pitch_restrained,
-            ]
-        )
+        problems = cross_field_problems(self._layout())
+        if problems:
+            (key, message), *rest = problems
+            raise KeyedError(key, message, tuple(KeyedError(k, m) for k, m in rest))
         return self
 
-    def _check_pitch_restrained(self) -> None:
-        xs = [m.x for m in self.mounts]
-        if max(xs) - min(xs) <= self._slack:
-            raise KeyedError(
-                ("mounts",),
-                f"all mounts stand at x = {xs[0]:g} m, so nothing restrains pitch; place mounts at two or more positions",
-            )
-
-    @property
-    def _slack(self) -> float:
-        """How far outside the frame a position may lie and still count as on it (round-off). [m]"""
-        return 1e-9 * (self.frame.stations[-1] - self.frame.stations[0])
-
-    def _require_on_frame(self, key: tuple[str | int, ...], x: float) -> None:
-        lo, hi = self.frame.stations[0], self.frame.stations[-1]
-        if not lo - self._slack <= x <= hi + self._slack:
-            raise KeyedError(key, f"x = {x:g} m is outside the frame, which spans {lo:g} m to {hi:g} m")
-
-    def _placed(self) -> list[tuple[tuple[str | int, ...], float]]:
-        """Where lumped masses, mounts, the rotor and loads stand: each must be on the frame."""
-        return [
-            *((("frame", "masses", i, "x"), m.x) for i, m in enumerate(self.frame.masses)),
-            *((("mounts", i, "x"), m.x) for i, m in enumerate(self.mounts)),
-            (("rotor", "x"), self.rotor.x),
-            *((("excitations", i, "x"), e.x) for i, e in enumerate(self.excitations) if e.x is not None),
-        ]
-
-    def _check_unique_names(self) -> None:
-        """Mounts, lumped masses and excitations are named once each: reports and waivers refer to them by name."""
-        tables: list[tuple[str, list[str], set[str]]] = [
-            ("mounts", [m.name for m in self.mounts], set()),
-            ("frame.masses", [m.name for m in self.frame.masses], set()),
-            ("excitations", [e.name for e in self.excitations], {ROTOR}),
-        ]
-        checks: list[Callable[[], None]] = []
-        for table, names, reserved in tables:
-            first: dict[str, int] = {}
-            for i, name in enumerate(names):
-                key: tuple[str | int, ...] = (*table.split("."), i, "name")
-                if name in reserved:
-                    message = f"{name!r} is the name dgvib gives the rotor unbalance; choose another"
-                    checks.append(partial(_fail, key, message))
-                elif name in first:
-                    message = f"{name!r} is already the name of {table}[{first[name]}]; names must be unique"
-                    checks.append(partial(_fail, key, message))
-                first.setdefault(name, i)
-        _all_of(checks)
-
-    def _check_waiver_excitations(self) -> None:
-        names = {e.name for e in self.excitations} | {ROTOR}
-        for i, w in enumerate(self.waivers):
-            if w.excitation is not None and w.excitation not in names:
-                raise KeyedError(
-                    ("waivers", i, "excitation"),
-                    f"no excitation named {w.excitation!r}; names are {', '.join(sorted(names))}",
-                )
-
-    def _check_select_groups(self) -> None:
-        """Each [[select.group]] names a mount group once, with one on-frame x per entry in every option."""
-        groups: dict[str, list[int]] = {}
-        for i, m in enumerate(self.mounts):
-            groups.setdefault(m.group or f"#{i}", []).append(i)
-        seen: set[str] = set()
-        for j, choice in enumerate(self.select.group):
-            where: tuple[str | int, ...] = ("select", "group", j)
-            if choice.name in seen:
-                raise KeyedError((*where, "name"), f"group {choice.name!r} appears twice in [[select.group]]")
-            seen.add(choice.name)
-            if choice.name not in groups:
-                known = ", ".join(sorted(g for g in groups if not g.startswith("#"))) or "none"
-                raise KeyedError(
-                    (*where, "name"), f"no [[mounts]] entry has group = {choice.name!r}; groups are {known}"
-                )
-            for k, option in enumerate(choice.x_options or []):
-                size = len(groups[choice.name])
-                if len(option) != size:
-                    raise KeyedError(
-                        (*where, "x_options", k),
-                        f"has {len(option)} positions; group {choice.name!r} has {size} [[mounts]] entries",
-                    )
-                for x in option:
-                    self._require_on_frame((*where, "x_options", k), x)
+    def _layout(self) -> Layout:
+        return Layout(
+            span=(self.frame.stations[0], self.frame.stations[-1]),
+            names=[
+                ("mounts", ("mounts",), [m.name for m in self.mounts]),
+                ("frame.masses", ("frame", "masses"), [m.name for m in self.frame.masses]),
+                ("excitations", ("excitations",), [e.name for e in self.excitations]),
+            ],
+            placed=[
+                *((("frame", "masses", i, "x"), m.x) for i, m in enumerate(self.frame.masses)),
+                *((("mounts", i, "x"), m.x) for i, m in enumerate(self.mounts)),
+                (("rotor", "x"), self.rotor.x),
+                *((("excitations", i, "x"), e.x) for i, e in enumerate(self.excitations)),
+            ],
+            mount_x=[m.x for m in self.mounts],
+            mount_groups=[m.group for m in self.mounts],
+            waiver_excitations=[w.excitation for w in self.waivers],
+            choices=[(c.name, c.x_options) for c in self.select.group],
+        )

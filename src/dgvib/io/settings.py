@@ -43,7 +43,7 @@ class SettingsFile(_Table):
     ignore: list[str] = Field(default_factory=list, description="Check code prefixes to skip")
     exclude: list[str] = Field(
         default_factory=list,
-        description="Gitignore patterns skipped in directory searches, relative to the directory searched",
+        description="Gitignore patterns skipped in directory searches, relative to this settings file's folder",
     )
     strict: StrictBool = Field(default=False, description="Plausibility warnings (W1xx) fail the run, as --strict")
 
