@@ -22,7 +22,7 @@ from typer.testing import CliRunner
 import dgvib
 from conftest import CONFIGS, load_dict
 from dgvib.cli import app
-from dgvib.physics.criteria import WARNINGS
+from dgvib.physics.criteria import RUN_WARNINGS, WARNINGS
 
 NINE = CONFIGS / "genset-9l-720.toml"
 
@@ -165,7 +165,7 @@ def test_every_warning_code_has_a_slip_here() -> None:
     found: set[str] = set()
     for change, codes, _, _ in SLIPS.values():
         found |= {w.code for w in dgvib.analyse(load_dict(change(nine()))).warnings} & codes
-    assert found == {r.code for r in WARNINGS}
+    assert found == {r.code for r in WARNINGS if r.code not in RUN_WARNINGS}  # W110: tests/test_silent_switches.py
 
 
 @settings(max_examples=25, deadline=None)

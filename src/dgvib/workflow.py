@@ -241,7 +241,13 @@ def _selected(result: Result, options: Options, project: Settings) -> Result:
     select = options.select if options.select is not None else project.select
     ignore = options.ignore if options.ignore is not None else project.ignore
     strict = options.strict if options.strict is not None else project.strict
-    return result.selected(select, ignore, strict=strict) if select or ignore or strict else result
+    sources = [
+        "command line" if given is not None else "settings file"
+        for given, chosen in ((options.select, select), (options.ignore, ignore))
+        if chosen
+    ]
+    origin = " and ".join(dict.fromkeys(sources))
+    return result.selected(select, ignore, strict=strict, settings_file=project.source, origin=origin)
 
 
 def check_file(path: str, options: Options = Options()) -> Outcome:

@@ -61,7 +61,32 @@ def analyse(machine: Machine, *, elements: int = frame.DEFAULT_ELEMENTS, today: 
     with np.errstate(all="ignore"):
         result = _analyse(machine, elements, today)
     _require_finite(result)
+    _require_meaningful(result, machine)
     return result
+
+
+#: Lowest rigid-body frequency with a meaning: below it the mounts carry nothing. [Hz]
+MIN_RIGID_HZ = mounted.MIN_RIGID_HZ
+
+
+def _require_meaningful(result: Result, machine: Machine) -> None:
+    """Refuse answers that a linear vibration model cannot give: a rigid-body mode with no stiffness
+    behind it, or a vibration amplitude larger than the frame."""
+    slowest = min(*result.frequencies.rigid, *result.frequencies.coupled)
+    if slowest < MIN_RIGID_HZ:
+        raise ModelError(
+            f"a rigid-body mode has a natural frequency of {slowest:.2g} Hz, below {MIN_RIGID_HZ:g} Hz: the mounts "
+            "hardly restrain it (mounts almost at one position, or almost no stiffness); check mounts' x and stiffness",
+            key="mounts",
+        )
+    length = machine.frame.stations[-1] - machine.frame.stations[0]
+    for h in result.harmonics:
+        if h.max_deflection > length:
+            raise ModelError(
+                f"{h.name!r} makes the frame vibrate {h.max_deflection:.2g} m, more than its length ({length:g} m): "
+                "a linear vibration model has no meaning there; check the load's amplitude and unit",
+                key="rotor" if h.kind == "unbalance" else "excitations",
+            )
 
 
 def _require_finite(result: Result) -> None:

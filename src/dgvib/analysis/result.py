@@ -43,6 +43,7 @@ RECORD_KEYS = (
     "mounts",
     "checks",
     "warnings",
+    "selection",
     "risk",
     "unbalance_basis",
     "provenance",
@@ -186,6 +187,23 @@ class PlausibilityWarning:
         return criteria.WARNINGS_BY_CODE[self.code].summary
 
 
+@dataclass(frozen=True)
+class Selection:
+    """Which checks and warnings a run left out, and where that choice came from.
+
+    settings_file: the project settings file that applied (None: built-in defaults);
+    origin: where ``select``/``ignore`` came from ("command line", "settings file", both
+    joined by "and", or "" when nothing was chosen); deselected: the codes of this file's checks and warnings
+    the choice left out, sorted.
+    """
+
+    settings_file: str | None = None
+    origin: str = ""
+    select: tuple[str, ...] = ()
+    ignore: tuple[str, ...] = ()
+    deselected: tuple[str, ...] = ()
+
+
 @dataclass(frozen=True, kw_only=True)
 class Static:
     """Static equilibrium on the static stiffnesses under gravity.
@@ -265,6 +283,8 @@ class Result:
     warnings: tuple[PlausibilityWarning, ...] = ()
     #: True when the run was strict and a warning made the status "fail".
     strict: bool = False
+    #: What the run's selection (command line or project settings) left out.
+    selection: Selection = field(default_factory=Selection)
 
     @property
     def modes_kept(self) -> str:
@@ -279,22 +299,55 @@ class Result:
         """The checks that fail."""
         return tuple(c for c in self.checks if c.status == "fail")
 
-    def selected(self, select: tuple[str, ...] = (), ignore: tuple[str, ...] = (), *, strict: bool = False) -> Result:
+    def selected(
+        self,
+        select: tuple[str, ...] = (),
+        ignore: tuple[str, ...] = (),
+        *,
+        strict: bool = False,
+        settings_file: str | None = None,
+        origin: str = "",
+    ) -> Result:
         """Only the checks and warnings whose code starts with a ``select`` prefix (all when empty) and no
-        ``ignore`` prefix; ``strict``: a warning left fails the result too."""
+        ``ignore`` prefix; ``strict``: a warning left fails the result too.
+
+        ``settings_file`` and ``origin`` (where the selection came from) are recorded in
+        :attr:`selection`; a settings file that leaves no check of a family (S, I, M) this
+        file has adds warning W110, which no selection removes.
+        """
 
         def chosen(code: str) -> bool:
             return (not select or code.startswith(select)) and not (ignore and code.startswith(ignore))
 
         checks = tuple(c for c in self.checks if chosen(c.code))
-        warnings = tuple(w for w in self.warnings if chosen(w.code))
-        failing = any(c.status == "fail" for c in checks) or (strict and bool(warnings))
+        warnings = tuple(w for w in self.warnings if chosen(w.code) or w.code in criteria.RUN_WARNINGS)
+        dropped = {c.code for c in self.checks if not chosen(c.code)} | {w.code for w in self.warnings}
+        dropped -= {w.code for w in warnings}
+        if "settings file" in origin:
+            warnings += self._switched_off(checks, settings_file, select, ignore)
+        judged = [w for w in warnings if w.code not in criteria.RUN_WARNINGS]
+        failing = any(c.status == "fail" for c in checks) or (strict and bool(judged))
         status: Status = "fail" if failing else "pass"
         risk = risk_of(checks, self.criteria.get("separation", 0.2))
-        if strict and warnings and not any(c.status == "fail" for c in checks):
-            codes = ", ".join(dict.fromkeys(w.code for w in warnings))
+        if strict and judged and not any(c.status == "fail" for c in checks):
+            codes = ", ".join(dict.fromkeys(w.code for w in judged))
             risk = Risk(risk.partial_system, f"plausibility warnings fail this strict run ({codes}); {risk.message}")
-        return replace(self, checks=checks, warnings=warnings, status=status, risk=risk, strict=strict)
+        selection = Selection(settings_file, origin, tuple(select), tuple(ignore), tuple(sorted(dropped)))
+        return replace(
+            self, checks=checks, warnings=warnings, status=status, risk=risk, strict=strict, selection=selection
+        )
+
+    def _switched_off(
+        self, kept: tuple[Check, ...], settings_file: str | None, select: tuple[str, ...], ignore: tuple[str, ...]
+    ) -> tuple[PlausibilityWarning, ...]:
+        """W110 for each family of checks this file has that the settings file's selection leaves empty."""
+        out = []
+        chosen = "; ".join(f"{key} = {list(v)}" for key, v in (("select", select), ("ignore", ignore)) if v)
+        for letter, family in criteria.FAMILIES.items():
+            if any(c.code.startswith(letter) for c in self.checks) and not any(c.code.startswith(letter) for c in kept):
+                message = f"{settings_file} leaves no {letter} check ({family}) for this file: {chosen}"
+                out.append(PlausibilityWarning(code="W110", message=message, key=""))
+        return tuple(out)
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON result record (stable key order, lists for tuples)."""

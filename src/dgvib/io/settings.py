@@ -165,16 +165,26 @@ def _settings_in(folder: str) -> Settings | None:
 
 
 def discover(machine_file: str) -> Settings:
-    """Settings for ``machine_file``: the closest settings file at or above its folder."""
+    """Settings for ``machine_file``: the closest settings file at or above its folder, up to the
+    top of its git work tree (the folder holding ``.git``).
+
+    A settings file above the repository is not the repository's: a pull request cannot
+    place one there, but a CI runner's home or workspace can hold anything.
+    """
     folder = os.path.dirname(os.path.abspath(machine_file))
     while True:
         found = _settings_in(folder)
         if found is not None:
             return found
         parent = os.path.dirname(folder)
-        if parent == folder:
+        if parent == folder or _is_work_tree_top(folder):
             return DEFAULTS
         folder = parent
+
+
+@lru_cache(maxsize=1024)
+def _is_work_tree_top(folder: str) -> bool:
+    return os.path.exists(os.path.join(folder, ".git"))
 
 
 def apply_criteria(machine: Machine, settings: Settings) -> Machine:

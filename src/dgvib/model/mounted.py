@@ -399,6 +399,67 @@ def chosen_modes(
     return modes.first(max(1, int(below[-1]) + 1 if below.size else 1)), cutoff
 
 
+#: Widest ratio between the model's frequency scales (frame bending, rigid body on the mounts,
+#: excitation) that float64 eigen-solves still resolve; real sets span about 1e3.
+MAX_FREQUENCY_RATIO = 1e8
+#: Lowest rigid-body frequency with a meaning: below it the mounts carry nothing. [Hz]
+MIN_RIGID_HZ = 1e-3
+
+
+def _frequency_scales(machine: Machine) -> dict[str, float]:
+    """Order-of-magnitude frequencies [Hz] from the file alone, before any solve: the set bouncing on
+    its mounts (√(ΣK/m)), the frame's first free–free bending mode as a uniform beam of the set's
+    length, mean EJ and mean mass per length (λ₁ = 4.730), and the rotor excitation."""
+    fr = machine.frame
+    props = frame.mass_properties(
+        fr.stations, fr.mass_per_length, [m.x for m in fr.masses], [m.mass for m in fr.masses]
+    )
+    length = fr.stations[-1] - fr.stations[0]
+    h = np.diff(fr.stations)
+    ej = float(np.dot(np.broadcast_to(np.asarray(fr.bending_stiffness, dtype=float), h.shape), h) / length)
+    k_total = sum(float(m.stiffness or 0.0) * m.count for m in machine.mounts)
+    with np.errstate(all="ignore"):
+        rigid = np.sqrt(np.float64(k_total) / props.mass) / (2 * np.pi)
+        bending = 4.730**2 / (2 * np.pi * length**2) * np.sqrt(np.float64(ej) / (props.mass / length))
+    return {"rigid": float(rigid), "bending": float(bending), "rotor": machine.rotor.speed / 60.0}
+
+
+_SCALE_WORDS = {
+    "rigid": ("the set's rigid-body motion on its mounts", "mounts' stiffness (N/m) and the masses (kg)"),
+    "bending": ("the frame's first bending mode", "frame.bending_stiffness (N·m²) and frame.mass_per_length (kg/m)"),
+    "rotor": ("the rotor excitation", "rotor.speed (rpm)"),
+}
+
+
+def require_solvable_scales(machine: Machine) -> None:
+    """Refuse, before any solve, a file whose frequency scales float64 cannot hold together: a wrong
+    message (an undamped resonance, no pitch stiffness) or a PASS would follow otherwise."""
+    scales = _frequency_scales(machine)
+    if scales["rigid"] < MIN_RIGID_HZ:
+        raise ModelError(
+            f"the mounts carry the set at a rigid-body frequency of about {scales['rigid']:.2g} Hz, below "
+            f"{MIN_RIGID_HZ:g} Hz: they hold nothing; check the mounts' stiffness and its unit (N/m)",
+            key="mounts",
+        )
+    finite = all(np.isfinite(v) and v > 0 for v in scales.values())
+    low, high = min(scales, key=scales.__getitem__), max(scales, key=scales.__getitem__)
+    if not finite or scales[high] > MAX_FREQUENCY_RATIO * scales[low]:
+        bad = [k for k, v in scales.items() if not (np.isfinite(v) and v > 0)]
+        if bad:
+            low = high = bad[0]
+        what_high, check_high = _SCALE_WORDS[high]
+        what_low, check_low = _SCALE_WORDS[low]
+        if bad:
+            message = f"{what_high} has no finite frequency scale (values beyond floating point); check {check_high}"
+        else:
+            message = (
+                f"{what_high} (about {scales[high]:.2g} Hz) lies {scales[high] / scales[low]:.1g} times above "
+                f"{what_low} (about {scales[low]:.2g} Hz); beyond {MAX_FREQUENCY_RATIO:.0e} the model cannot be "
+                f"solved in floating point: check {check_high}"
+            )
+        raise ModelError(message, key="frame" if high == "bending" else "mounts" if high == "rigid" else "rotor")
+
+
 def mounted_set(
     machine: Machine,
     elements: int = frame.DEFAULT_ELEMENTS,
@@ -423,6 +484,7 @@ def mounted_set(
                 key=f"mounts[{i}].stiffness",
                 line=line_of(machine.source.lines, ("mounts", i)) if machine.source else None,
             )
+    require_solvable_scales(machine)
     loads = harmonics(machine)
     x_mount = np.array([m.x for m in mounts])
     counts = np.array([m.count for m in mounts], dtype=float)
@@ -517,8 +579,10 @@ def paper_model(ms: MountedSet, x_f: float) -> PaperModel:
         float(v) for v in modal.mount_sums(ms.mount_stiffness.real * ms.counts, ms.mount_x - ms.centre_of_mass, g_mount)
     )
     if not c0 * k - cx * cx > 1e-12 * c0 * k:
+        spread = float(np.ptp(ms.mount_x))
+        where = "all stand at one x" if spread == 0 else f"stand within {spread:.2g} m of one another along the frame"
         raise ModelError(
-            "the mounts give no pitch stiffness (C0·K − Cx² ≈ 0): place mounts at two or more positions", key="mounts"
+            f"the mounts give no pitch stiffness (C0·K − Cx² ≈ 0): they {where}; place mounts well apart", key="mounts"
         )
     big_m, big_c = float(bm.M[0]), float(bm.C[0])
     c1 = big_c + cg2

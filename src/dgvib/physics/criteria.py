@@ -86,7 +86,15 @@ WARNINGS: tuple[Rule, ...] = (
     Rule("W107", "plausibility", "", "a loss factor above 1"),
     Rule("W108", "plausibility", "", "a reduction error above 1e-2 (reduced model vs full FE beam)"),
     Rule("W109", "plausibility", "", "the rotor's mass outside 1 – 70 % of the set's"),
+    Rule("W110", "selection", "", "the project settings leave no check of a family (S, I or M) for this file"),
 )
+
+#: Families of checks, by the first letter of their codes (W110 names the one a settings file switched off).
+FAMILIES = {"S": "natural frequencies", "I": "isolation", "M": "static mount loads"}
+
+#: Warnings that report on the run, not on the file: no selection removes them, and a strict run does
+#: not fail on them (the selection they report is the project's own choice).
+RUN_WARNINGS = frozenset({"W110"})
 
 WARNINGS_BY_CODE = {rule.code: rule for rule in WARNINGS}
 
