@@ -26,6 +26,7 @@ import pytest
 import dgvib
 from dgvib.analysis.outcome import Outcome
 from dgvib.errors import ERROR_CODES, InputError
+from dgvib.inert import shown, unforged
 from dgvib.physics.criteria import RULES, WARNINGS
 from dgvib.report import github, jsonlines, junit, markdown, sarif
 from dgvib.report.json import record
@@ -432,7 +433,10 @@ def test_github_escaping_round_trips(message: str) -> None:
     text = github.render([Outcome(file, error=exc)])
     assert len(text.splitlines()) == 2  # the finding and the summary: nothing broke out of its line
     (cmd, _summary) = parse_commands(text)
-    assert cmd == {"cmd": "error", "file": file, "line": "7", "title": "E003", "message": message}
+    # What the runner reads back is the text shown inert (a line break written \n), exactly; a message
+    # that would start a command ("::error::…", were it on a line of its own) starts with a backslash.
+    shown_file, shown_message = shown(file), unforged(shown(message))
+    assert cmd == {"cmd": "error", "file": shown_file, "line": "7", "title": "E003", "message": shown_message}
 
 
 def test_github_escape_rules() -> None:

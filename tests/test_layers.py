@@ -23,7 +23,7 @@ import pytest
 
 SRC = Path(__file__).resolve().parent.parent / "src" / "dgvib"
 
-#: What each package may import from dgvib at run time (besides itself, dgvib.errors and dgvib.__version__).
+#: What each package may import from dgvib at run time (besides itself, dgvib.errors, dgvib.inert and dgvib.__version__).
 ALLOWED: dict[str, set[str]] = {
     "physics": set(),
     "standards": {"physics"},
@@ -53,8 +53,8 @@ def modules() -> list[Path]:
 
 
 def layered_modules() -> list[Path]:
-    """Every module but the package's lazy ``__init__`` and ``errors`` (which every layer may use)."""
-    return [p for p in modules() if p.parent != SRC or p.stem not in ("__init__", "errors")]
+    """Every module but the package's lazy ``__init__``, ``errors`` and ``inert`` (which every layer may use)."""
+    return [p for p in modules() if p.parent != SRC or p.stem not in ("__init__", "errors", "inert")]
 
 
 def package_of(path: Path) -> str:
@@ -91,7 +91,7 @@ def layer_of(module: str) -> str | None:
 
 
 def allowed(package: str, layer: str) -> bool:
-    if layer.split(".")[0] in (package, "errors", "__version__", ""):
+    if layer.split(".")[0] in (package, "errors", "inert", "__version__", ""):
         return True
     permitted = ALLOWED.get(package, set())
     return any(layer == p or layer.startswith(p + ".") or layer.split(".")[0] == p for p in permitted)
@@ -173,6 +173,11 @@ def test_every_package_has_an_init_with_a_docstring() -> None:
         assert ast.get_docstring(ast.parse(init.read_text(encoding="utf-8"))), init
 
 
-def test_errors_import_no_dgvib_layer() -> None:
-    tree = ast.parse((SRC / "errors.py").read_text(encoding="utf-8"))
-    assert not [m for _, m in runtime_imports(tree) if layer_of(m) is not None]
+@pytest.mark.parametrize("leaf", ["errors", "inert"])
+def test_errors_import_no_dgvib_layer(leaf: str) -> None:
+    """errors and inert (the one rule that makes text from files inert) are leaves every layer may use:
+    errors imports only inert, inert nothing of dgvib."""
+    tree = ast.parse((SRC / f"{leaf}.py").read_text(encoding="utf-8"))
+    assert not [m for _, m in runtime_imports(tree) if layer_of(m) not in (None, "inert")]
+    if leaf == "inert":
+        assert not [m for _, m in runtime_imports(tree) if layer_of(m) is not None]

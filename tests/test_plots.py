@@ -345,7 +345,8 @@ def test_decomposition_picture_is_the_fit() -> None:
 
 
 #: What the drawing and page code may import at run time: the result records and each other, no analysis.
-RENDERER_IMPORTS = ("dgvib.analysis.result", "dgvib.plot.")
+#: dgvib.inert: the rule that makes text from files inert (labels, titles), which every renderer uses.
+RENDERER_IMPORTS = ("dgvib.analysis.result", "dgvib.plot.", "dgvib.inert")
 
 
 def _runtime_imports(path: Path) -> list[tuple[str, list[str]]]:

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from dgvib.inert import shown, unforged
+
 #: Stable codes of the problems that stop a file from being evaluated.
 ERROR_CODES = {
     "E001": "the file cannot be read (missing, unreadable, a directory, too large, binary, not UTF-8, empty)",
@@ -65,13 +67,19 @@ class InputError(Exception):
         return (_rebuild, (type(self), self.message, self.file, self.key, self.line, self.code, self.others))
 
     def __str__(self) -> str:
-        where = ":".join(str(p) for p in (self.file, self.line) if p is not None)
-        what = f"{self.key}: {self.message}" if self.key else self.message
-        return f"{where}: {what}" if where else what
+        # For people (stderr, text reports, CI logs): file, key and message may come from a machine
+        # file or its name, so each is made inert (one line, no control characters), and the line
+        # is no workflow command (it may start a line of a report: a file named "::error …").
+        where = ":".join(shown(str(p)) for p in (self.file, self.line) if p is not None)
+        what = f"{shown(self.key)}: {shown(self.message)}" if self.key else shown(self.message)
+        return unforged(f"{where}: {what}" if where else what)
 
     def report(self) -> str:
-        """Every problem on its own line, ``dgvib: file:line: key: message [CODE]``, for stderr."""
-        return "\n".join(f"dgvib: {p} [{p.code}]" for p in self.problems)
+        """Every problem on its own line, ``dgvib: file:line: key: message [CODE]``, for stderr.
+
+        Text from the file (names, keys, values quoted in the message) and the file's name are
+        shown inert (:func:`dgvib.inert.shown`): a problem is always exactly one line."""
+        return "\n".join(f"dgvib: {p} [{shown(p.code)}]" for p in self.problems)
 
     def to_dict(self) -> dict[str, Any]:
         """``{code, message, key, line, problems}`` as in the JSON report; ``problems`` lists every

@@ -20,7 +20,7 @@ from dgvib.analysis.result import ROTOR
 from dgvib.plot.layout import Label, label_right, new_figure, root, spread, target, x_fraction
 from dgvib.plot.modes import draw_modes
 from dgvib.plot.output import DPI, FORMATS, pdf_pages, to_bytes, to_svg, without_dates
-from dgvib.plot.style import BAND, BAND_ALPHA, FIXED, GREY, mode_colour, mode_label, um
+from dgvib.plot.style import BAND, BAND_ALPHA, FIXED, GREY, literal, mode_colour, mode_label, um
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -97,14 +97,14 @@ def draw_response(data: ResponseData, figure: Figure | SubFigure | None = None, 
             )
     beyond = _natural_speeds(ax, data)
     _response_axes(ax, data, largest_um)
-    note = f"loads: {', '.join(data.harmonics)}"
+    note = f"loads: {', '.join(literal(h) for h in data.harmonics)}"
     if beyond:
         note += "; above the range: " + "; ".join(beyond)
     ax.text(0.0, -0.13, note, transform=ax.transAxes, fontsize=_FONT, color=GREY, va="top", wrap=True)
     ax.grid(True, which="both", alpha=0.25)
     ax.legend(fontsize=_FONT, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     if figure is None:
-        fig.suptitle(data.machine, fontsize=10)
+        fig.suptitle(literal(data.machine), fontsize=10)
     _peak_labels(ax, data)  # last: spaced on the final layout
     return root(fig)
 
@@ -116,10 +116,14 @@ def _natural_speeds(ax: Axes, data: ResponseData) -> list[str]:
     for j, (f, n, name) in enumerate(zip(data.natural_hz, data.natural_rpm, data.mode_names)):
         if data.rpm[0] <= n <= top:
             ax.axvline(
-                n, color=mode_colour(j), linestyle="--", linewidth=1.0, label=f"{name}: {f:.2f} Hz, 1× at {n:.0f} rpm"
+                n,
+                color=mode_colour(j),
+                linestyle="--",
+                linewidth=1.0,
+                label=f"{literal(name)}: {f:.2f} Hz, 1× at {n:.0f} rpm",
             )
         else:
-            beyond.append(f"{name} {f:.2f} Hz (1× at {n:.0f} rpm)")
+            beyond.append(f"{literal(name)} {f:.2f} Hz (1× at {n:.0f} rpm)")
     return beyond
 
 
@@ -163,8 +167,8 @@ def _peak_labels(ax: Axes, data: ResponseData) -> None:
     targets = [(p.rpm - xlo) / (xhi - xlo) for p in data.peaks]
     texts = []
     for p in data.peaks:
-        load = "" if p.harmonic == ROTOR else f"\n{p.harmonic}"
-        texts.append(f"{p.rpm:.0f} rpm, {um(p.amplitude * _UM)} r.m.s.\n{p.mode}{load}")
+        load = "" if p.harmonic == ROTOR else f"\n{literal(p.harmonic)}"
+        texts.append(f"{p.rpm:.0f} rpm, {um(p.amplitude * _UM)} r.m.s.\n{literal(p.mode)}{load}")
     from matplotlib.text import Text
 
     renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
@@ -198,7 +202,7 @@ def draw_no_response(message: str, figure: Figure | SubFigure | None = None) -> 
     ax.text(
         0.5,
         0.5,
-        textwrap.fill("No run-up response: " + message, 70),
+        textwrap.fill("No run-up response: " + literal(message), 70),
         ha="center",
         va="center",
         fontsize=9,
@@ -237,7 +241,7 @@ def draw_interference(data: InterferenceData, figure: Figure | SubFigure | None 
     ax.legend(fontsize=_FONT, loc="best", framealpha=0.92)
     label_right(ax, labels, fontsize=_FONT)
     if figure is None:
-        fig.suptitle(data.machine, fontsize=10)
+        fig.suptitle(literal(data.machine), fontsize=10)
     return root(fig)
 
 
@@ -250,7 +254,7 @@ def _excitation_lines(ax: Axes, data: InterferenceData) -> list[Label]:
         if line.order is None:
             f = float(line.frequency_hz or 0.0)
             ax.plot(data.rpm, line.at(data.rpm), color=FIXED, linewidth=1.2, linestyle=(0, (6, 2, 1, 2, 1, 2)))
-            labels.append((f, f"{line.name}: {f:g} Hz (fixed)", FIXED))
+            labels.append((f, f"{literal(line.name)}: {f:g} Hz (fixed)", FIXED))
         else:
             ax.plot(
                 data.rpm,
@@ -258,7 +262,7 @@ def _excitation_lines(ax: Axes, data: InterferenceData) -> list[Label]:
                 color="k",
                 linewidth=1.0,
                 linestyle=style,
-                label=f"{line.order:g}×: {line.name}",
+                label=f"{line.order:g}×: {literal(line.name)}",
             )
     return labels
 
@@ -288,7 +292,7 @@ def _crossings(ax: Axes, data: InterferenceData) -> None:
     )
     for k, c in enumerate(danger):
         ax.annotate(
-            f"{c.mode} {c.natural_hz:.2f} Hz meets {c.order:g}× at {c.rpm:.0f} rpm\n"
+            f"{literal(c.mode)} {c.natural_hz:.2f} Hz meets {c.order:g}× at {c.rpm:.0f} rpm\n"
             f"({c.rpm / data.rated_rpm - 1.0:+.1%} of rated; ±{data.separation:.0%} required)",
             (c.rpm, c.natural_hz),
             xytext=(-12, 22 + 26 * k),
@@ -344,7 +348,7 @@ def draw_stiffness(data: StiffnessData, figure: Figure | SubFigure | None = None
         boxed=True,
     )
     if figure is None:
-        fig.suptitle(data.machine, fontsize=10)
+        fig.suptitle(literal(data.machine), fontsize=10)
     return root(fig)
 
 
@@ -356,7 +360,7 @@ def _keep_clear_bands(ax: Axes, data: StiffnessData) -> list[Label]:
         colour = tints[i % len(tints)]
         ax.axhspan(b.low_hz, b.high_hz, color=colour, alpha=0.13, linewidth=0)
         ax.axhline(b.frequency_hz, color=colour, linewidth=0.8, alpha=0.8)
-        labels.append((b.frequency_hz, f"{b.name} {b.frequency_hz:.3g} Hz ± {data.separation:.0%}", colour))
+        labels.append((b.frequency_hz, f"{literal(b.name)} {b.frequency_hz:.3g} Hz ± {data.separation:.0%}", colour))
     return labels
 
 
@@ -368,7 +372,7 @@ def _stiffness_curves(ax: Axes, data: StiffnessData) -> int:
             data.frequencies_hz[:, j],
             color=mode_colour(j),
             linewidth=1.8,
-            label=f"coupled {j + 1} ({data.names[j]} at s = 1)",
+            label=f"coupled {j + 1} ({literal(data.names[j])} at s = 1)",
         )
     one = int(np.argmin(np.abs(data.scale - 1.0)))
     ax.axvline(1.0, color="k", linewidth=1.0, label="s = 1: this design")
@@ -443,7 +447,7 @@ def draw_all(data: Pictures) -> Figure:
     draw_interference(data.interference, b)
     _draw_response_or_note(data, c)
     draw_stiffness(data.stiffness, d)
-    fig.suptitle(f"{data.modes.machine}: design review pictures", fontsize=12)
+    fig.suptitle(f"{literal(data.modes.machine)}: design review pictures", fontsize=12)
     return fig
 
 

@@ -11,7 +11,9 @@ import io
 import math
 from typing import TYPE_CHECKING
 
+from dgvib.inert import markup_lines
 from dgvib.plot.output import without_dates
+from dgvib.plot.style import literal
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -40,9 +42,11 @@ def draw_decomposition(data: DecompositionData) -> Figure:
     ax.axhline(0.0, color="0.7", linewidth=0.8)
     ax.axvline(data.x_ref, color="0.7", linewidth=0.8, linestyle=":")
     ax.set_xlabel("x along the frame [m]")
-    ax.set_ylabel(f"{data.quantity}, {data.convention} [{data.unit}] ({data.values})")
+    ax.set_ylabel(
+        f"{literal(data.quantity)}, {literal(data.convention)} [{literal(data.unit)}] ({literal(data.values)})"
+    )
     r2 = f"R² = {data.r2:.3f}" if math.isfinite(data.r2) else "R² n/a"
-    ax.set_title(f"{data.file}: {r2}; dotted line: {data.x_ref_is}", fontsize=9)
+    ax.set_title(f"{literal(data.file)}: {r2}; dotted line: {literal(data.x_ref_is)}", fontsize=9)
     ax.legend(fontsize=8)
     ax.grid(True, alpha=0.3)
     fig.tight_layout()
@@ -60,4 +64,6 @@ def render_decomposition(data: DecompositionData, fmt: str) -> bytes:
     fig = draw_decomposition(data)
     buffer = io.BytesIO()
     fig.savefig(buffer, format=fmt, metadata=without_dates(fmt))
+    if fmt == "svg":  # as dgvib.plot.output.to_bytes: no workflow command in a label
+        return markup_lines(buffer.getvalue().decode("utf-8")).encode("utf-8")
     return buffer.getvalue()

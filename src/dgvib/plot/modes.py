@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from dgvib.plot.layout import root, rows, target
-from dgvib.plot.style import BAND, FIXED, GREY, kn_per_mm, mode_colour, mode_label
+from dgvib.plot.style import BAND, FIXED, GREY, kn_per_mm, literal, mode_colour, mode_label
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -40,7 +40,7 @@ def draw_modes(data: ModesData, figure: Figure | SubFigure | None = None) -> Fig
             ax.axvline(m.x, color="0.82", linewidth=0.7, zorder=0)
         ax.grid(True, axis="y", alpha=0.3)
     if figure is None:
-        fig.suptitle(f"{data.machine}: frame, bending modes and coupled modes", fontsize=10)
+        fig.suptitle(f"{literal(data.machine)}: frame, bending modes and coupled modes", fontsize=10)
     # The frame last, on the final layout, so that its labels are spaced on the real axis width.
     root(fig).draw_without_rendering()
     _draw_frame(ax_frame, data)
@@ -87,7 +87,7 @@ def _draw_shapes(ax: Axes, data: ModesData) -> None:
             data.shapes[:, j],
             color=mode_colour(j),
             linewidth=1.6,
-            label=f"{mode_label(j, data.names[j], data.frequencies_hz[j])}, {data.share[j]:.0%} {data.names[j]}",
+            label=f"{mode_label(j, data.names[j], data.frequencies_hz[j])}, {data.share[j]:.0%} {literal(data.names[j])}",
         )
     ax.axhline(0.0, color="0.6", linewidth=0.7)
     ax.set_ylim(-1.3, 1.3)
@@ -165,7 +165,7 @@ def _draw_mounts(ax: Axes, data: ModesData, length: float) -> None:
         ax.plot([m.x - 1.6 * w, m.x + 1.6 * w], [_GROUND, _GROUND], color="#2c3e50", linewidth=1.4)
     ax.axhline(_GROUND, color="0.75", linewidth=0.6, zorder=0, xmin=0.02, xmax=0.98)
     same = len({(m.value, m.count) for m in data.mounts}) == 1
-    labels = [m.name if same else f"{m.name}\n{kn_per_mm(m.value)} ×{m.count}" for m in data.mounts]
+    labels = [literal(m.name) if same else f"{literal(m.name)}\n{kn_per_mm(m.value)} ×{m.count}" for m in data.mounts]
     placed = rows(ax, [(m.x, lab) for m, lab in zip(data.mounts, labels)], _FONT)
     for m, lab, row in zip(data.mounts, labels, placed):
         ax.annotate(
@@ -203,7 +203,7 @@ def _draw_masses(ax: Axes, data: ModesData) -> list[tuple[float, str, str]]:
     for m in data.masses:
         size = 40.0 + 360.0 * m.value / biggest
         ax.scatter([m.x], [_HALF + 0.12], s=size, color="#566573", edgecolor="k", linewidth=0.6, zorder=4)
-        items.append((m.x, f"{m.name} {m.value / 1e3:.3g} t", "k"))
+        items.append((m.x, f"{literal(m.name)} {m.value / 1e3:.3g} t", "k"))
     return items
 
 
@@ -225,7 +225,7 @@ def _draw_load(ax: Axes, load: Mark, length: float) -> tuple[float, str, str]:
                 zorder=4,
             )
         )
-        return load.x, f"couple: {load.name}", colour
+        return load.x, f"couple: {literal(load.name)}", colour
     ax.annotate(
         "",
         xy=(load.x, _HALF + 0.02),
@@ -233,5 +233,5 @@ def _draw_load(ax: Axes, load: Mark, length: float) -> tuple[float, str, str]:
         arrowprops={"arrowstyle": "-|>", "color": colour, "linewidth": 1.5},
         zorder=4,
     )
-    what = "F0·sin ωt, " + load.name if load.kind == "unbalance" else "force: " + load.name
+    what = "F0·sin ωt, " + literal(load.name) if load.kind == "unbalance" else "force: " + literal(load.name)
     return load.x, f"{what} (x = {load.x:g} m)", colour

@@ -10,6 +10,8 @@ import re
 from collections.abc import Iterable
 from typing import TYPE_CHECKING, Any
 
+from dgvib.inert import markup_lines
+
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
@@ -48,6 +50,8 @@ def to_bytes(fig: Figure, fmt: str) -> bytes:
     with rc_context({"svg.hashsalt": "dgvib"}), warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)
         fig.savefig(buffer, format=fmt, dpi=DPI, metadata=without_dates(fmt))
+    if fmt == "svg":  # text a CI log may show (``--out -``): no workflow command in a label
+        return markup_lines(buffer.getvalue().decode("utf-8")).encode("utf-8")
     return buffer.getvalue()
 
 

@@ -1,6 +1,8 @@
-"""Colours and number formats shared by the design-review pictures (no matplotlib needed)."""
+"""Colours, number formats and label text shared by the design-review pictures (no matplotlib needed)."""
 
 from __future__ import annotations
+
+from dgvib.inert import shown
 
 #: Operating band and rotor excitation.
 BAND = "#d62728"
@@ -12,9 +14,16 @@ GREY = "0.45"
 FIXED = "#8e44ad"
 
 
+def literal(text: object) -> str:
+    """Text from a file (a name, a file name) for a matplotlib label or title: shown inert
+    (:func:`dgvib.inert.shown`: one line, no control character) and every ``$`` escaped, so that
+    ``$\\frac{`` in a name is printed as it is, not parsed as mathtext (which would fail the picture)."""
+    return shown(str(text)).replace("$", "\\$")
+
+
 def mode_label(j: int, name: str, f: float) -> str:
     """Legend text of coupled mode ``j`` (from 0) named ``name`` at ``f`` [Hz]."""
-    return f"coupled {j + 1} ({name}), {f:.2f} Hz"
+    return f"coupled {j + 1} ({literal(name)}), {f:.2f} Hz"
 
 
 def mode_colour(j: int) -> str:

@@ -9,13 +9,13 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 import math
 from typing import IO, TYPE_CHECKING, Any
 
 import numpy as np
 
 from dgvib import __version__
+from dgvib.inert import dumps, shown, spreadsheet, unforged
 
 if TYPE_CHECKING:
     from dgvib.analysis.decomposition import Decomposition
@@ -136,7 +136,8 @@ def _correlation(d: Decomposition) -> dict[str, Any] | None:
 
 
 def render_json(d: Decomposition) -> str:
-    return json.dumps(document(d), indent=2, ensure_ascii=False, allow_nan=False) + "\n"
+    """The JSON document as text (valid UTF-8 even for a file name that is not), ending in a newline."""
+    return dumps(document(d), indent=2, ensure_ascii=False, allow_nan=False) + "\n"
 
 
 CSV_COLUMNS = ("point", "x", "x_about_ref", "g", "measured", "fitted", "rigid", "bending", "residual")
@@ -148,26 +149,27 @@ def render_csv(d: Decomposition) -> str:
     out = io.StringIO()
     _csv_header(out, d, doc)
     _csv_points(out, d, doc)
-    return out.getvalue()
+    return unforged(out.getvalue())
 
 
 def _csv_header(out: IO[str], d: Decomposition, doc: dict[str, Any]) -> None:
     """The ``# name = value`` lines: the survey's settings, the three parts, the fit quality and the model."""
     out.write(
-        f"# file = {d.file}\n# quantity = {doc['quantity']}\n# unit = {doc['unit']}\n# convention = {doc['convention']}\n"
+        f"# file = {shown(d.file)}\n# quantity = {shown(doc['quantity'])}\n# unit = {shown(doc['unit'])}\n"
+        f"# convention = {shown(doc['convention'])}\n"
     )
-    out.write(f"# note = {d.note}\n# x_ref = {d.x_ref:.6g} m ({d.x_ref_is})\n")
+    out.write(f"# note = {shown(d.note)}\n# x_ref = {d.x_ref:.6g} m ({shown(d.x_ref_is)})\n")
     for k in PARAMETERS:
         se = doc["standard_error"][k]
-        out.write(f"# {k} = {doc[k]:.6g} {doc['units'][k]}" + (f" +- {se:.3g}" if se is not None else "") + "\n")
+        out.write(f"# {k} = {doc[k]:.6g} {shown(doc['units'][k])}" + (f" +- {se:.3g}" if se is not None else "") + "\n")
     r2 = doc["r2"]
-    out.write(f"# r2 = {'' if r2 is None else f'{r2:.6f}'}\n# residual = {doc['residual']:.6g} {d.unit} (rms)\n")
+    out.write(f"# r2 = {'' if r2 is None else f'{r2:.6f}'}\n# residual = {doc['residual']:.6g} {shown(d.unit)} (rms)\n")
     out.write(f"# condition = {doc['condition']:.4g}\n")
     corr = doc["correlation"]
     if corr is not None:
         out.write(
             f"# model_mac = {corr['mac']:.6f}\n# model_scale = {corr['scale']:.6g}\n"
-            f"# model_frequency = {corr['frequency_hz']:g} Hz ({corr['frequency_from']})\n"
+            f"# model_frequency = {corr['frequency_hz']:g} Hz ({shown(corr['frequency_from'])})\n"
         )
 
 
@@ -179,7 +181,7 @@ def _csv_points(out: IO[str], d: Decomposition, doc: dict[str, Any]) -> None:
     columns += ("model", "model_error") if corr is not None else ()
     w.writerow(columns)
     for i, rec in enumerate(doc["points"]):
-        row = [rec["point"], *(f"{rec[c]:.6g}" for c in CSV_COLUMNS[1:])]
+        row = [spreadsheet(str(rec["point"])), *(f"{rec[c]:.6g}" for c in CSV_COLUMNS[1:])]
         if d.mode == "phase":
             row += [f"{rec['phase_deg']['measured']:.6g}", f"{rec['phase_deg']['fitted']:.6g}"]
         if corr is not None:
@@ -188,25 +190,29 @@ def _csv_points(out: IO[str], d: Decomposition, doc: dict[str, Any]) -> None:
 
 
 def render_text(d: Decomposition, file: IO[str]) -> None:
-    """The human report: what was assumed, the three amplitudes, the fit quality, and the points."""
+    """The human report: what was assumed, the three amplitudes, the fit quality, and the points.
+
+    Text from the files is shown inert, and no line is a workflow command (:mod:`dgvib.inert`)."""
     doc = document(d)
-    _assumptions(file, d)
-    _parts(file, d, doc)
-    _fit_quality(file, d, doc)
-    _model_comparison(file, d, doc)
-    _points(file, d, doc)
+    out = io.StringIO()
+    _assumptions(out, d)
+    _parts(out, d, doc)
+    _fit_quality(out, d, doc)
+    _model_comparison(out, d, doc)
+    _points(out, d, doc)
+    file.write(unforged(out.getvalue()))
 
 
 def _assumptions(file: IO[str], d: Decomposition) -> None:
     """The survey (points, quantity, unit, frequency, what is missing), the shape g and where x is measured from."""
-    s, p, unit = d.survey, d.points, d.unit
+    s, p, unit = d.survey, d.points, shown(d.unit)
     w = file.write
     freq = f" at {s.frequency:g} Hz" if s.frequency is not None else ""
-    missing = f"; not measured: {', '.join(map(str, p.missing))}" if p.missing else ""
-    w(f"{d.file}: {p.x.size} points, {s.quantity} {s.convention} [{unit}]{freq}{missing}\n")
-    w(f"  shape g: {d.shape}\n")
-    w(f"  x about the {d.x_ref_is} at x = {d.x_ref:.4g} m (frame {d.start:g} to {d.start + d.length:g} m)\n")
-    w(f"  {d.note}\n\n")
+    missing = f"; not measured: {shown(', '.join(map(str, p.missing)))}" if p.missing else ""
+    w(f"{shown(d.file)}: {p.x.size} points, {shown(s.quantity)} {shown(s.convention)} [{unit}]{freq}{missing}\n")
+    w(f"  shape g: {shown(d.shape)}\n")
+    w(f"  x about the {shown(d.x_ref_is)} at x = {d.x_ref:.4g} m (frame {d.start:g} to {d.start + d.length:g} m)\n")
+    w(f"  {shown(d.note)}\n\n")
 
 
 def _parts(file: IO[str], d: Decomposition, doc: dict[str, Any]) -> None:
@@ -218,13 +224,14 @@ def _parts(file: IO[str], d: Decomposition, doc: dict[str, Any]) -> None:
         phase = f"  phase {doc['phase_deg'][k]:+.1f} deg" if d.mode == "phase" else ""
         label = f"{k} ({PART_NAMES[k]})"
         w(
-            f"  {label:<16} {doc[k]:>12.4g}  {'n/a' if se is None else f'{se:.2g}':>10}  {doc['units'][k]} {d.survey.convention}{phase}\n"
+            f"  {label:<16} {doc[k]:>12.4g}  {'n/a' if se is None else f'{se:.2g}':>10}  "
+            f"{shown(doc['units'][k])} {shown(d.survey.convention)}{phase}\n"
         )
 
 
 def _fit_quality(file: IO[str], d: Decomposition, doc: dict[str, Any]) -> None:
     """R², residual and condition; the r.m.s. of each part; the parts as 0-peak displacement when known."""
-    unit = d.unit
+    unit = shown(d.unit)
     w = file.write
     r2 = doc["r2"]
     w(
@@ -245,20 +252,22 @@ def _fit_quality(file: IO[str], d: Decomposition, doc: dict[str, Any]) -> None:
 
 def _model_comparison(file: IO[str], d: Decomposition, doc: dict[str, Any]) -> None:
     """How the measured shape compares with the machine model's, or why it was not compared."""
-    unit = d.unit
+    unit = shown(d.unit)
     w = file.write
     corr = doc["correlation"]
     if corr is not None:
         model_a = ", ".join(f"{k} {corr['model_A'][k]:.3g}" for k in PARAMETERS)
         w(
-            f"\n  model of {d.machine} at {corr['frequency_hz']:g} Hz ({corr['frequency_from']}), {corr['compared']} compared:\n"
+            f"\n  model of {shown(str(d.machine))} at {corr['frequency_hz']:g} Hz ({shown(corr['frequency_from'])}), "
+            f"{shown(corr['compared'])} compared:\n"
         )
         w(
-            f"    MAC {corr['mac']:.3f}; measured ≈ {corr['scale']:.3g} × model; model {model_a} ({unit}, {unit}/m; {d.survey.convention})\n"
+            f"    MAC {corr['mac']:.3f}; measured ≈ {corr['scale']:.3g} × model; model {model_a} "
+            f"({unit}, {unit}/m; {shown(d.survey.convention)})\n"
         )
         w(f"    r.m.s. error |measured| − |model| {corr['rms_error']:.3g} {unit}\n")
     elif d.correlation_note:
-        w(f"\n  {d.correlation_note}\n")
+        w(f"\n  {shown(d.correlation_note)}\n")
 
 
 def _points(file: IO[str], d: Decomposition, doc: dict[str, Any]) -> None:
@@ -272,7 +281,7 @@ def _points(file: IO[str], d: Decomposition, doc: dict[str, Any]) -> None:
     for i, rec in enumerate(doc["points"]):
         more = f" {corr['points'][i]['model']:>9.4g} {corr['points'][i]['error']:>9.3g}" if corr is not None else ""
         w(
-            f"  {rec['point']:>5} {rec['x']:>8.4g} {rec['g']:>7.3f} {rec['measured']:>9.4g} {rec['fitted']:>9.4g} "
+            f"  {shown(str(rec['point'])):>5} {rec['x']:>8.4g} {rec['g']:>7.3f} {rec['measured']:>9.4g} {rec['fitted']:>9.4g} "
             f"{rec['rigid']:>9.4g} {rec['bending']:>9.4g} {rec['residual']:>9.3g}{more}\n"
         )
     if d.mode == "phase":

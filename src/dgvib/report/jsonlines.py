@@ -8,10 +8,10 @@ consumer can read the stream before the run ends.
 
 from __future__ import annotations
 
-import json
 from collections.abc import Iterable
 
 from dgvib.analysis.outcome import Outcome
+from dgvib.inert import dumps
 from dgvib.report.json import record
 
 
@@ -19,7 +19,7 @@ def line(outcome: Outcome) -> str:
     """One file's record as a single JSON line, ending in ``"\\n"``."""
     # ASCII escapes keep NEL, LINE SEPARATOR and PARAGRAPH SEPARATOR (which
     # str.splitlines() and some readers take as line ends) inside the line.
-    return json.dumps(record(outcome), ensure_ascii=True, allow_nan=False, separators=(",", ":")) + "\n"
+    return dumps(record(outcome), ensure_ascii=True, allow_nan=False, separators=(",", ":")) + "\n"
 
 
 def render(outcomes: Iterable[Outcome]) -> str:

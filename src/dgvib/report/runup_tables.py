@@ -8,13 +8,13 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 import math
 from collections.abc import Sequence
 from typing import IO, TYPE_CHECKING, Any
 
 from dgvib import __version__
-from dgvib.report.console import add_row
+from dgvib.inert import dumps, shown, spreadsheet, unforged
+from dgvib.report.console import add_row, literal
 
 if TYPE_CHECKING:
     from dgvib.analysis.runup import Sweep
@@ -85,7 +85,7 @@ def to_dict(s: Sweep) -> dict[str, Any]:
 
 def render_json(s: Sweep) -> str:
     """The JSON record as text, ending in a newline."""
-    return json.dumps(to_dict(s), indent=2, ensure_ascii=False) + "\n"
+    return dumps(to_dict(s), indent=2, ensure_ascii=False) + "\n"
 
 
 def render_csv(s: Sweep) -> str:
@@ -93,14 +93,15 @@ def render_csv(s: Sweep) -> str:
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     names = [n for n, _ in s.locations]
+    # Names come from the file: inert, and never the start of a spreadsheet formula.
     w.writerow(
         [
             "rpm",
             "largest_displacement_rms_m",
             "largest_x_m",
-            *(f"displacement_rms_m[{n}]" for n in names),
-            *(f"velocity_rms_m_s[{n}]" for n in names),
-            *(f"mount_force_rms_N[{m}]" for m in s.mounts),
+            *(spreadsheet(f"displacement_rms_m[{shown(n)}]") for n in names),
+            *(spreadsheet(f"velocity_rms_m_s[{shown(n)}]") for n in names),
+            *(spreadsheet(f"mount_force_rms_N[{shown(m)}]") for m in s.mounts),
             "net_hull_force_rms_N",
             "mount_force_sum_rms_N",
             "exciting_force_rms_N",
@@ -123,7 +124,7 @@ def render_csv(s: Sweep) -> str:
                 f"{t:.6g}" if math.isfinite(t) else "",
             ]
         )
-    return buf.getvalue()
+    return unforged(buf.getvalue())
 
 
 def render_text(s: Sweep, file: IO[str], *, color: bool, width: int | None = None) -> None:
@@ -150,24 +151,22 @@ def _table(title: str, columns: Sequence[tuple[str, str]]) -> Any:
 
 def _heading(console: Any, s: Sweep) -> None:
     """Machine and file; the speed range, operating band and loads; the natural frequencies."""
-    from rich.markup import escape
-
     band = s.operating_band
-    console.print(f"[bold]{escape(s.machine)}[/]  ({escape(s.file or '<machine>')})")
+    console.print(f"[bold]{literal(s.machine)}[/]  ({literal(s.file or '<machine>')})")
     console.print(
         f"  damped response {s.rpm[0]:.0f}-{s.rpm[-1]:.0f} rpm, rated {s.rated_rpm:.0f} rpm "
-        f"(operating band {band[0]:.0f}-{band[1]:.0f} rpm); loads: " + ", ".join(escape(h[0]) for h in s.harmonics)
+        f"(operating band {band[0]:.0f}-{band[1]:.0f} rpm); loads: " + ", ".join(literal(h[0]) for h in s.harmonics)
     )
     console.print(
         "  natural frequencies: "
         + ", ".join(
-            f"{escape(m)} {f:.2f} Hz ({60 * f:.0f} rpm at 1×)" for m, f in zip(s.mode_names, s.natural_frequencies)
+            f"{literal(m)} {f:.2f} Hz ({60 * f:.0f} rpm at 1×)" for m, f in zip(s.mode_names, s.natural_frequencies)
         )
     )
-    console.print(f"  reduced model: {escape(s.modes_kept)}")
+    console.print(f"  reduced model: {literal(s.modes_kept)}")
     for w in s.warnings:
         where = f"line {w.line}, " if w.line else ""
-        console.print(f"  [bold yellow]{w.code} warning[/] ({where}{escape(w.key)}): {escape(w.message)}")
+        console.print(f"  [bold yellow]{w.code} warning[/] ({where}{literal(w.key)}): {literal(w.message)}")
 
 
 def _speed_table(console: Any, s: Sweep) -> None:
@@ -193,8 +192,6 @@ def _speed_table(console: Any, s: Sweep) -> None:
 
 def _peaks(console: Any, s: Sweep) -> None:
     """Each resonance peak crossed, flagged when it lies in the operating band."""
-    from rich.markup import escape
-
     if not s.peaks:
         console.print("Peaks: none in this range (no resonance crossed)")
         return
@@ -207,10 +204,10 @@ def _peaks(console: Any, s: Sweep) -> None:
             table,
             f"{p.rpm:.0f}",
             f"{p.amplitude * 1e6:.3g}",
-            escape(p.location),
-            escape(p.harmonic),
+            literal(p.location),
+            literal(p.harmonic),
             f"{p.frequency_hz:.2f}",
-            escape(p.mode),
+            literal(p.mode),
             f"{p.natural_frequency_hz:.2f}",
             warn,
         )

@@ -8,13 +8,13 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import IO, TYPE_CHECKING, Any
 
 from dgvib import __version__
+from dgvib.inert import dumps, shown, spreadsheet, unforged
 
 if TYPE_CHECKING:
     from dgvib.analysis.selection import Design
@@ -98,7 +98,7 @@ def document(rep: Report) -> dict[str, Any]:
 
 def render_json(rep: Report) -> str:
     """The JSON document as text, ending in a newline."""
-    return json.dumps(document(rep), indent=2, ensure_ascii=False, allow_nan=False) + "\n"
+    return dumps(document(rep), indent=2, ensure_ascii=False, allow_nan=False) + "\n"
 
 
 CSV_COLUMNS = (
@@ -137,8 +137,9 @@ def render_csv(rep: Report) -> str:
             [
                 i + 1,
                 rec["status"],
-                ";".join(f"{k}={v}" for k, v in d.assignment.items()),
-                ";".join(f"{k}={'/'.join(f'{x:g}' for x in v)}" for k, v in d.positions.items()),
+                # Group and mount-type names come from the files: inert, never a formula.
+                spreadsheet(";".join(f"{k}={v}" for k, v in d.assignment.items())),
+                spreadsheet(";".join(f"{k}={'/'.join(f'{x:g}' for x in v)}" for k, v in d.positions.items())),
                 f"{d.mount_force_sum:.6g}",
                 f"{d.net_hull_force:.6g}",
                 f"{d.margin:.6g}",
@@ -154,7 +155,7 @@ def render_csv(rep: Report) -> str:
                 " ".join(rec["failed"]),
             ]
         )
-    return out.getvalue()
+    return unforged(out.getvalue())
 
 
 def render_text(rep: Report, file: IO[str], *, color: bool) -> None:
@@ -191,7 +192,7 @@ _DESIGN_COLUMNS = (
 
 def _heading(console: Any, rep: Report) -> None:
     """Machine and catalogues, the mount groups, and how much of the design space was searched."""
-    from rich.markup import escape
+    from dgvib.report.console import literal as escape
 
     console.print(
         f"[bold]{escape(rep.machine)}[/]: mount selection from {', '.join(escape(c) for c in rep.catalogues)}"
@@ -230,7 +231,7 @@ def _designs(console: Any, rep: Report) -> None:
 
 def _design_row(rank: int, d: Design) -> list[str]:
     """The cells of one design in the design table."""
-    from rich.markup import escape
+    from dgvib.report.console import literal as escape
 
     f = d.result.frequencies
     st = d.result.static
@@ -254,7 +255,7 @@ def _design_row(rank: int, d: Design) -> list[str]:
 
 def _pareto_front(console: Any, rep: Report) -> None:
     """The designs no other design beats on both frequency margin and sum of mount forces."""
-    from rich.markup import escape
+    from dgvib.report.console import literal as escape
 
     if not rep.pareto:
         return
@@ -275,5 +276,5 @@ def _placement(d: Design, separator: str) -> str:
 
 
 def best_lines(designs: Sequence[Design]) -> list[str]:
-    """Short lines naming designs, for messages."""
-    return [", ".join(f"{k}: {v}" for k, v in d.assignment.items()) for d in designs]
+    """Short lines naming designs, for messages (shown inert: the names come from the files)."""
+    return [shown(", ".join(f"{k}: {v}" for k, v in d.assignment.items())) for d in designs]
