@@ -4,11 +4,18 @@ Orchestration over :mod:`dgvib.model.mounted` (no I/O, no rendering): every harm
 load is solved at every speed; values combine over harmonics as overall r.m.s.
 (:func:`dgvib.physics.response.overall_rms`). Rendered by :mod:`dgvib.report.runup_tables`,
 drawn by :mod:`dgvib.plot.figures`.
+
+Speeds are solved in blocks, the loads a coherent group after another
+(:class:`dgvib.physics.response.RmsSum`): beyond the result (speeds × locations) the
+working memory is about :data:`BLOCK_BYTES`, whatever the number of loads, bending modes
+and frame points (:func:`block_pairs`, :func:`search_speeds`). The peak search, thousands
+of speeds when many orders meet many modes, sums the loads of one-load groups as one
+quadratic form per speed, with modal amplitudes away from resonance (:meth:`_Solver.search`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -20,9 +27,10 @@ from dgvib.io.locate import line_of
 from dgvib.io.machine import Machine
 from dgvib.model import mounted
 from dgvib.model.mounted import MountedSet, mounted_set
-from dgvib.physics import frame, response
+from dgvib.physics import frame, reduced, response
 
 FloatArray = NDArray[np.float64]
+ComplexArray = NDArray[np.complex128]
 #: A progress callback: (speeds solved, speeds in all).
 Progress = Callable[[int, int], None]
 
@@ -119,78 +127,215 @@ class Sweep:
 
 @dataclass(frozen=True)
 class _Solved:
-    displacement: FloatArray
-    velocity: FloatArray
-    mount_forces: FloatArray
-    net_hull_force: FloatArray
-    mount_force_sum: FloatArray
-    exciting_force: FloatArray
-    per_harmonic: FloatArray  # largest 0-peak displacement of each harmonic alone, (H, k)
+    """Every harmonic at some speeds (k), combined as overall r.m.s.; the named locations (n) only, and the largest."""
+
+    displacement: FloatArray  # (k, n)
+    velocity: FloatArray  # (k, n)
+    mount_forces: FloatArray  # (k, mounts)
+    net_hull_force: FloatArray  # (k,)
+    mount_force_sum: FloatArray  # (k,)
+    exciting_force: FloatArray  # (k,)
+    largest: FloatArray  # (k,) largest displacement over every point
+    where: NDArray[np.intp]  # (k,) the point of it
+    harmonic_peak: FloatArray  # (H,) largest 0-peak displacement of each harmonic alone, NaN counted as inf
 
 
-#: Speeds solved at once: bounds the complex (loads × speeds × points) arrays to ~10 MB.
+#: Bytes of the working arrays of one block: the memory of a sweep beyond its result
+#: (the table of speeds × locations) is a small multiple of this, whatever its loads,
+#: modes and frame points.
+BLOCK_BYTES = 32 * 2**20
+#: Most speeds, or (speed, harmonic) pairs, solved at once.
 _BLOCK = 1000
 
 
-def _solve_in_blocks(
-    ms: MountedSet, rpm: FloatArray, x: FloatArray, named: int, progress: Progress | None = None
-) -> tuple[_Solved, FloatArray, FloatArray]:
-    """:func:`_solve` over blocks of speeds, keeping the named locations and the largest along the frame.
+def block_pairs(points: int, coordinates: int, mounts: int) -> int:
+    """(speed, harmonic) pairs solved at once so that their working arrays take about :data:`BLOCK_BYTES`.
 
-    Returns the solution at the first ``named`` points, and the largest
-    displacement over all points with its position, at every speed.
+    Per pair (16-byte complex): the dynamic stiffness, its scaled copy and the
+    solver's (~6 × D², D coordinates), the deflection at every point and its
+    magnitude, the running sums of the speed's coherent group and of squares,
+    the same for the mount forces: about 16 × (6·D² + 4·points + 4·mounts) bytes.
     """
-    kept, largest, where = [], [], []
-    for i in range(0, rpm.size, _BLOCK):
-        part = _solve(ms, rpm[i : i + _BLOCK], x)
-        largest.append(part.displacement.max(axis=1))
-        where.append(x[part.displacement.argmax(axis=1)])
-        # Copies, not views: a view would keep the whole block alive.
-        kept.append(
-            replace(part, displacement=part.displacement[:, :named].copy(), velocity=part.velocity[:, :named].copy())
-        )
-        if progress is not None:
-            progress(min(i + _BLOCK, rpm.size), rpm.size)
-    fields = _Solved.__dataclass_fields__
-    joined = _Solved(
-        *(np.concatenate([getattr(p, f) for p in kept], axis=1 if f == "per_harmonic" else 0) for f in fields)
-    )
-    return joined, np.concatenate(largest), np.concatenate(where)
+    per_pair = 16 * (6 * coordinates * coordinates + 4 * points + 4 * mounts)
+    return max(1, min(_BLOCK, BLOCK_BYTES // per_pair))
 
 
-def _solve(ms: MountedSet, rpm: FloatArray, x: FloatArray) -> _Solved:
-    """Every harmonic at every speed, combined as overall r.m.s."""
-    freqs, y, fm, hull, total, exc = [], [], [], [], [], []
-    for h in ms.harmonics:
-        a = ms.amplitudes(h, rpm)
-        if not np.all(np.isfinite(a)):
+def search_speeds(points: int, coordinates: int) -> int:
+    """Speeds of one block of the peak search: per speed a D × D quadratic form, packed, and the squares at every point."""
+    per_speed = 8 * (2 * coordinates * coordinates + 4 * points)
+    return max(1, min(_BLOCK, BLOCK_BYTES // per_speed))
+
+
+class _Solver:
+    """Every harmonic load of a mounted set at points x (the ``named`` locations first), in blocks.
+
+    Harmonics are solved a coherent group after another (:class:`dgvib.physics.response.RmsSum`),
+    many at once when there are few speeds: a single speed (the peak refinement) costs one
+    batched solve, not one per load.
+    """
+
+    def __init__(self, ms: MountedSet, x: FloatArray, named: int) -> None:
+        self.ms = ms
+        self.named = named
+        self.rows = ms.rows(x)  # (points, D), once: not once per load and speed
+        self.groups = mounted.coherent_groups(ms.harmonics)
+        self.order = sorted(range(len(ms.harmonics)), key=lambda h: (int(self.groups[h]), h))
+        # Generalised force of a unit load: ms.load(h, n) is h.load_at(n) times this.
+        self.shapes = [ms.load(replace(h, amplitude=1.0, speed_law="constant"), [0.0])[0] for h in ms.harmonics]
+        self.pairs = block_pairs(x.size, self.rows.shape[1], ms.mount_x.size)
+        self.search_block = search_speeds(x.size, self.rows.shape[1])
+        self.modal = response.ModalSolve.of(ms.kr, ms.mr)
+        # ψᵀ·Q·ψ = Σ_{d ≤ e} w_de·Q_de·ψ_d·ψ_e (w = 1 on the diagonal, 2 off it): one product per block.
+        self.triangle = np.triu_indices(self.rows.shape[1])
+        self.point_chunk = max(1, BLOCK_BYTES // (8 * self.triangle[0].size))
+        self.packed_rows = self._packed(0, x.size) if self.point_chunk >= x.size else None
+
+    def _amplitudes(self, hs: list[int], rpm: FloatArray, modal: bool = False) -> ComplexArray:
+        """Generalised amplitudes of harmonics ``hs`` at speeds ``rpm`` in one solve; shape (len(hs), k, D).
+
+        ``modal``: through the eigenvectors (:class:`dgvib.physics.response.ModalSolve`), solving
+        directly only near a resonance; for the peak search.
+        """
+        ms = self.ms
+        harmonics = [ms.harmonics[h] for h in hs]
+        omega = np.concatenate([2.0 * np.pi * h.frequency_at(rpm) for h in harmonics])
+        load = np.concatenate([h.load_at(rpm, ms.rated_rpm)[:, None] * self.shapes[i] for i, h in zip(hs, harmonics)])
+        if modal and self.modal is not None:
+            a, unsure = self.modal.solve(omega, load @ self.modal.to_modal.T)
+            if np.any(unsure):
+                a[unsure] = reduced.harmonic_amplitudes(ms.kr, ms.mr, omega[unsure], load[unsure])
+        else:
+            a = reduced.harmonic_amplitudes(ms.kr, ms.mr, omega, load)
+        a = a.reshape(len(hs), rpm.size, -1)
+        finite = [bool(np.all(np.isfinite(part))) for part in a]
+        if not all(finite):
+            h = ms.harmonics[min(i for i, ok in zip(hs, finite) if not ok)]
             raise ModelError(
                 f"undamped resonance in the speed range ({h.name}): the response is unbounded; give the mounts a loss_factor",
                 key="mounts",
             )
-        freqs.append(h.frequency_at(rpm))
-        y.append(ms.deflection(a, x))
-        fm.append(ms.mount_forces(a))
-        hull.append(ms.hull_force_phasor(a))
-        total.append(ms.mount_force_sum(a))
-        exc.append(h.load_at(rpm, ms.rated_rpm) if h.kind != "moment" else np.zeros(rpm.shape))
-    f = np.stack(freqs)  # (H, k)
-    y_all, fm_all, hull_all, exc_all = np.stack(y), np.stack(fm), np.stack(hull), np.stack(exc)
+        return a
 
-    groups = mounted.coherent_groups(ms.harmonics)  # the rule of `dgvib check`
+    def _chunks(
+        self, rpm: FloatArray, harmonics: list[int] | None = None, modal: bool = False
+    ) -> Iterator[tuple[list[int], ComplexArray, FloatArray]]:
+        """(harmonics, amplitudes (c, k, D), |deflection| (c, k, points)), a coherent group after another."""
+        order = self.order if harmonics is None else harmonics
+        per_chunk = max(1, self.pairs // rpm.size)
+        for start in range(0, len(order), per_chunk):
+            hs = order[start : start + per_chunk]
+            a = self._amplitudes(hs, rpm, modal)
+            yield hs, a, np.abs(a.reshape(-1, a.shape[2]) @ self.rows.T).reshape(len(hs), rpm.size, -1)
 
-    def rms(values: NDArray[np.generic], derivative: int = 0) -> FloatArray:
-        return response.overall_rms(values, f, groups, derivative)
+    def _frequencies(self, hs: list[int], rpm: FloatArray) -> FloatArray:
+        return np.stack([self.ms.harmonics[h].frequency_at(rpm) for h in hs])
 
-    return _Solved(
-        displacement=rms(y_all),
-        velocity=rms(y_all, 1),
-        mount_forces=rms(fm_all),
-        net_hull_force=rms(hull_all),
-        mount_force_sum=rms(np.stack(total)),
-        exciting_force=rms(exc_all),
-        per_harmonic=np.abs(y_all).max(axis=2),
-    )
+    def largest(self, rpm: FloatArray) -> tuple[FloatArray, NDArray[np.intp]]:
+        """Largest displacement r.m.s. over every point at each speed of one block, and its point."""
+        total = response.RmsSum()
+        for hs, _, y in self._chunks(rpm):
+            total.add(y, self._frequencies(hs, rpm), self.groups[hs], magnitude=True)
+        d = total.result()
+        return d.max(axis=1), d.argmax(axis=1)
+
+    def _packed(self, start: int, stop: int) -> FloatArray:
+        """w_de·ψ_d·ψ_e of points start…stop, d ≤ e; shape (points, D(D + 1)/2)."""
+        i, j = self.triangle
+        rows = self.rows[start:stop]
+        return rows[:, i] * rows[:, j] * np.where(i == j, 1.0, 2.0)
+
+    def _quadratic(self, form: FloatArray) -> FloatArray:
+        """ψ(x)ᵀ·Q·ψ(x) at every point for each speed's symmetric Q (k, D, D); shape (k, points)."""
+        packed = form[:, self.triangle[0], self.triangle[1]]
+        if self.packed_rows is not None:
+            return packed @ self.packed_rows.T
+        points = self.rows.shape[0]
+        out = np.empty((form.shape[0], points))
+        for start in range(0, points, self.point_chunk):
+            stop = min(start + self.point_chunk, points)
+            out[:, start:stop] = packed @ self._packed(start, stop).T
+        return out
+
+    def search(self, rpm: FloatArray, modal: bool = True) -> FloatArray:
+        """:meth:`largest` for the peak search, the same up to round-off, in a fraction of its time.
+
+        A coherent group of one harmonic adds |ψ(x)·A|² = ψᵀ·Re(A·Aᴴ)·ψ to the sum of
+        squares: its harmonics are summed in one D × D matrix per speed, whatever their
+        number. Groups of several harmonics add magnitudes, point by point, as in
+        :meth:`largest`. ``modal``: amplitudes from :class:`~dgvib.physics.response.ModalSolve`
+        (the grid), else from the direct solve (the refinement).
+        """
+        sizes = np.bincount(self.groups)
+        alone = [h for h in self.order if sizes[self.groups[h]] == 1]
+        together = [h for h in self.order if sizes[self.groups[h]] > 1]
+        d = self.rows.shape[1]
+        form = np.zeros((rpm.size, d, d))
+        per_chunk = max(1, self.pairs * (self.rows.shape[0] // d + 1) // rpm.size)
+        for start in range(0, len(alone), per_chunk):
+            a = self._amplitudes(alone[start : start + per_chunk], rpm, modal)
+            for part in (a.real, a.imag):  # Re(A·Aᴴ) = Re A·Re Aᵀ + Im A·Im Aᵀ, summed over harmonics
+                form += part.transpose(1, 2, 0) @ part.transpose(1, 0, 2)
+        squares = self._quadratic(form)
+        if together:
+            grouped = response.RmsSum()
+            for hs, _, y in self._chunks(rpm, together, modal):
+                grouped.add(y, self._frequencies(hs, rpm), self.groups[hs], magnitude=True)
+            squares += grouped.squares()
+        out = np.sqrt(np.maximum(squares.max(axis=1), 0.0) / 2.0)
+        return out if np.all(np.isfinite(out)) else self.largest(rpm)[0]
+
+    def solve(self, rpm: FloatArray) -> _Solved:
+        """Everything a sweep reports at the speeds of one block."""
+        ms = self.ms
+        sums = {k: response.RmsSum(1 if k == "velocity" else 0) for k in ("d", "velocity", "fm", "hull", "sum", "exc")}
+        peak = np.zeros(len(ms.harmonics))
+        for hs, a, y in self._chunks(rpm):
+            f, g = self._frequencies(hs, rpm), self.groups[hs]
+            peak[hs] = np.nan_to_num(y.max(axis=2), nan=np.inf).max(axis=1)
+            fm = ms.mount_forces(a)
+            exc = np.stack(
+                [
+                    ms.harmonics[h].load_at(rpm, ms.rated_rpm) if ms.harmonics[h].kind != "moment" else 0 * rpm
+                    for h in hs
+                ]
+            )
+            sums["d"].add(y, f, g, magnitude=True)
+            sums["velocity"].add(y[:, :, : self.named], f, g, magnitude=True)
+            sums["fm"].add(fm, f, g)
+            sums["hull"].add(fm @ ms.counts, f, g)
+            sums["sum"].add(np.abs(fm) @ ms.counts, f, g, magnitude=True)
+            sums["exc"].add(exc, f, g)
+        d = sums["d"].result()
+        return _Solved(
+            displacement=d[:, : self.named].copy(),  # a copy: a view would keep the whole block alive
+            velocity=sums["velocity"].result(),
+            mount_forces=sums["fm"].result(),
+            net_hull_force=sums["hull"].result(),
+            mount_force_sum=sums["sum"].result(),
+            exciting_force=sums["exc"].result(),
+            largest=d.max(axis=1),
+            where=d.argmax(axis=1),
+            harmonic_peak=peak,
+        )
+
+
+def _solve_in_blocks(solver: _Solver, rpm: FloatArray, progress: Progress | None = None) -> _Solved:
+    """:meth:`_Solver.solve` over blocks of speeds, joined; memory of one block beyond the result."""
+    parts = []
+    for i in range(0, rpm.size, solver.pairs):
+        parts.append(solver.solve(rpm[i : i + solver.pairs]))
+        if progress is not None:
+            progress(min(i + solver.pairs, rpm.size), rpm.size)
+    joined = {
+        f: np.concatenate([getattr(p, f) for p in parts]) for f in _Solved.__dataclass_fields__ if f != "harmonic_peak"
+    }
+    return _Solved(**joined, harmonic_peak=np.max([p.harmonic_peak for p in parts], axis=0))
+
+
+def _search_in_blocks(solver: _Solver, rpm: FloatArray) -> FloatArray:
+    """:meth:`_Solver.search` over blocks of speeds: the peak search's grid, in the memory of one block."""
+    step = solver.search_block
+    return np.concatenate([solver.search(rpm[i : i + step]) for i in range(0, rpm.size, step)])
 
 
 def default_top(machine: Machine) -> float:
@@ -259,14 +404,16 @@ def _sweep(
     point_names = [n for n, _ in locations] + [f"x = {v:.2f} m" for v in x[named:]]
     natural = ms.coupled.p / (2.0 * np.pi)
     mode_names = tuple(f"coupled {j + 1} ({name})" for j, name in enumerate(ms.coupled.names))
+    solver = _Solver(ms, x, named)
     # The peaks do not depend on the table's speeds: they are searched on their own grid.
-    peaks = _peaks(ms, start, top, x, point_names, natural, mode_names)
+    peaks = _peaks(solver, start, top, point_names, natural, mode_names)
     rpm = np.linspace(start, top, points)
     if with_peaks:
         rpm = np.union1d(rpm, [p.rpm for p in peaks])
-    solved, largest, largest_x = _solve_in_blocks(ms, rpm, x, named, progress)
+    solved = _solve_in_blocks(solver, rpm, progress)
+    largest, largest_x = solved.largest, x[solved.where]
     if not all(np.all(np.isfinite(v)) for v in (largest, solved.velocity, solved.mount_forces, solved.net_hull_force)):
-        culprit = ms.harmonics[int(np.argmax(np.nan_to_num(solved.per_harmonic, nan=np.inf).max(axis=1)))]
+        culprit = ms.harmonics[int(np.argmax(solved.harmonic_peak))]
         raise ModelError(
             f"the response to {culprit.name} overflows floating point (a value far outside engineering magnitudes)",
             key=culprit.where,
@@ -327,10 +474,9 @@ def _search_grid(ms: MountedSet, start: float, stop: float, natural: FloatArray)
 
 
 def _peaks(
-    ms: MountedSet,
+    solver: _Solver,
     start: float,
     stop: float,
-    x: FloatArray,
     names: list[str],
     natural: FloatArray,
     mode_names: tuple[str, ...],
@@ -339,35 +485,27 @@ def _peaks(
     from scipy.optimize import minimize_scalar
     from scipy.signal import find_peaks
 
+    ms = solver.ms
     grid = _search_grid(ms, start, stop, natural)
-    largest = _solve(ms, grid, x).displacement.max(axis=1)
+    largest = _search_in_blocks(solver, grid)
     # Prominence keeps resonances and drops round-off ripples on a flat response.
     found, _ = find_peaks(largest, prominence=1e-3 * float(largest.max(initial=0.0)))
     out = []
     for i in found:
         lo, hi = float(grid[i - 1]), float(grid[i + 1])
         res = minimize_scalar(
-            lambda n: -float(_solve(ms, np.array([n]), x).displacement.max()),
+            lambda n: -float(solver.search(np.array([n]), modal=False)[0]),
             bounds=(lo, hi),
             method="bounded",
             options={"xatol": 1e-6 * (hi - lo)},
         )
         rpm = float(res.x)
-        solved = _solve(ms, np.array([rpm]), x)
-        where = int(np.argmax(solved.displacement[0]))
-        h = int(np.argmax(solved.per_harmonic[:, 0]))
-        harmonic = ms.harmonics[h]
+        solved = solver.solve(np.array([rpm]))
+        where = int(solved.where[0])
+        harmonic = ms.harmonics[int(np.argmax(solved.harmonic_peak))]
         f = float(harmonic.frequency_at(rpm))
         j = int(np.argmin(np.abs(natural - f)))
         out.append(
-            Peak(
-                rpm,
-                float(solved.displacement[0, where]),
-                names[where],
-                harmonic.name,
-                f,
-                mode_names[j],
-                float(natural[j]),
-            )
+            Peak(rpm, float(solved.largest[0]), names[where], harmonic.name, f, mode_names[j], float(natural[j]))
         )
     return tuple(out)

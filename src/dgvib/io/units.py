@@ -1,7 +1,19 @@
 """Quantities in machine files: plain numbers in the documented unit, or strings with a unit.
 
-``"4.5 kN/mm"`` is converted with pint, which is imported only when a string is
-met, so files of plain numbers never pay its import time.
+A quantity string is read by a grammar of its own, and nothing in it is evaluated
+(pint's parser would evaluate ``"9**9**9 N/m"``, and never finish):
+
+- a number, decimal or exponent notation with an optional sign: ``4.5``, ``-2``, ``2.6e6``;
+- then a product or quotient of unit names, each with an optional exponent of at
+  most :data:`MAX_EXPONENT` in size, written ``^2``, ``**2``, ``²``, ``³`` or ``⁻¹``
+  (decimals too: ``^0.5``), separated by ``*``, ``·``, ``/`` or spaces; ``1/min`` is
+  allowed, and one level of parentheses: ``kg/(m*s^2)``. ``/`` divides by the next
+  unit or parenthesis only, as in pint (``kN/mm*s`` is kN·s/mm).
+
+The common symbols (mm, kN, t, rpm, Hz, … with SI prefixes) are converted by a
+table of their own; other unit names are looked up in pint one name at a time
+(``ureg.get_name("lbf")``), pint being imported only then, so files of plain
+numbers or common units never pay its import time.
 
 Shaft speeds and frequencies need care: pint takes a revolution as 2π rad, so
 ``Quantity("12 Hz").to("rpm")`` is 114.6. Here a rate with an angle in it
@@ -99,11 +111,123 @@ _SYMBOLS: dict[str, tuple[float, tuple[int, int, int], str]] = {
     },
     **_BASES,
 }
-_NUMBER = re.compile(r"\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
+# The grammar of a quantity string: a number, then a product or quotient of unit
+# names, each with an optional small exponent. Nothing is evaluated: pint is asked
+# about single unit names only (pint's own parser evaluates "9**9**9", forever).
+_NUMBER_TEXT = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 # A number, then the end, a space or the start of a unit: not "kN/mm" (pint: 1 kN/mm)
 # nor "1.2.3" (pint: 1.2 × .3).
-_LEADING_NUMBER = re.compile(r"\s*[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?(?![\d.eE])")
-_FACTOR = re.compile(r"\s*([*/·]?)\s*([A-Za-zµ]+)(?:\s*(?:\^|\*\*)\s*([-+]?\d))?")
+_LEADING_NUMBER = re.compile(rf"\s*({_NUMBER_TEXT})(?![\d.eE])")
+_SUPERSCRIPTS = "⁰¹²³⁴⁵⁶⁷⁸⁹"
+# A unit name: letters (µ, Greek), underscores inside, no digits; "%" and "°" alone.
+_NAME = re.compile(rf"°?[^\W\d_{_SUPERSCRIPTS}][^\W\d{_SUPERSCRIPTS}]*+|%|°")
+_EXPONENT = re.compile(r"[ \t]*(?:\^|\*\*)[ \t]*([-+]?(?:\d+\.?\d*|\.\d+))")
+_SUPERSCRIPT = re.compile(rf"[⁺⁻]?[{_SUPERSCRIPTS}]+")
+_OPERATOR = re.compile(r"[ \t]*([*·/])[ \t]*|[ \t]+")
+_POWER_OF_NUMBER = re.compile(rf"[ \t]*(?:\^|\*\*)[ \t]*(?:{_NUMBER_TEXT})?")
+# The unit 1, as in "720 1/min": not the start of another number or of a power.
+_ONE = re.compile(rf"1(?![\d.eE^{_SUPERSCRIPTS}⁺⁻]|[ \t]*\*\*)")
+#: Largest unit exponent, written m^4 (an area moment of inertia); kg*m^2 needs 2.
+MAX_EXPONENT = 4
+_EXAMPLE = 'give a number and a unit, e.g. "4.5 kN/mm"'
+#: Names pint knows by another spelling.
+_ALIASES = {"%": "percent", "°": "degree", "°C": "degC", "°F": "degF"}
+
+
+def _parse(text: str) -> tuple[float, tuple[tuple[str, float], ...]]:
+    """The number and the (unit name, exponent) factors of ``"<number> <unit>"``; "1" is the unit 1.
+
+    Raises
+    ------
+    ValueError
+        For anything outside the grammar (module docs), with what to write instead.
+    """
+    number = _LEADING_NUMBER.match(text)
+    if not number:
+        raise ValueError(f"cannot read {text!r} as a quantity: expected a number, then a unit, e.g. '4.5 kN/mm'")
+    pos = number.end()
+    power = _POWER_OF_NUMBER.match(text, pos)
+    if power and power.group().strip():
+        raise ValueError(f"exponent {number.group(1)}{_squeeze(power.group())} is not allowed: {_EXAMPLE}")
+    factors: list[tuple[str, float]] = []
+    rest = text[pos:].rstrip()
+    if rest.strip():
+        _units(text, rest, factors)
+    return float(number.group(1)), tuple(factors)
+
+
+def _units(text: str, rest: str, factors: list[tuple[str, float]]) -> None:
+    """Append the factors of ``rest``, the unit part of ``text``; at most one level of parentheses."""
+    i, depth, sign, group, outer = 0, 0, 1.0, 0, 1.0
+    lead = _OPERATOR.match(rest, i)
+    if lead:  # "4.5*kN" and "720 /min" as pint reads them
+        sign, i = (-1.0 if lead.group(1) == "/" else 1.0), lead.end()
+    while True:
+        if rest.startswith("(", i):
+            if depth:
+                raise ValueError(f"cannot read {text!r} as a quantity: parentheses inside parentheses; {_EXAMPLE}")
+            depth, group, outer, sign, i = 1, len(factors), sign, 1.0, i + 1
+            continue
+        i = _factor(text, rest, i, sign, factors)
+        if depth and rest.startswith(")", i):
+            exponent, i = _exponent(rest, i + 1)
+            factors[group:] = [(name, p * exponent * outer) for name, p in factors[group:]]
+            if any(abs(p) > MAX_EXPONENT for _, p in factors[group:]):
+                raise ValueError(f'unit exponents of at most ±{MAX_EXPONENT} are allowed, e.g. "3 t*m^2"')
+            depth = 0
+        if i >= len(rest):
+            break
+        op = _OPERATOR.match(rest, i)
+        if not op:
+            raise ValueError(f"cannot read {text!r} as a quantity: unexpected {_excerpt(rest[i:])}; {_EXAMPLE}")
+        sign, i = (-1.0 if op.group(1) == "/" else 1.0), op.end()
+    if depth:
+        raise ValueError(f"cannot read {text!r} as a quantity: '(' without ')'; {_EXAMPLE}")
+
+
+def _factor(text: str, rest: str, i: int, sign: float, factors: list[tuple[str, float]]) -> int:
+    """Read one unit name (or the unit 1) at ``i`` with its exponent; the position after it."""
+    name = _NAME.match(rest, i)
+    if name:
+        exponent, end = _exponent(rest, name.end())
+        factors.append((name.group(), sign * exponent))
+        return end
+    if _ONE.match(rest, i):
+        factors.append(("1", sign))
+        return i + 1
+    found = f"at {_excerpt(rest[i:])}" if rest[i:] else "at the end"
+    if re.match(r",\d", rest[i:]) and re.search(r"\d$", text[: len(text) - len(rest) + i]):
+        # "1,2 t" is 1.2 t in much of Europe: say so rather than "expected a unit"
+        hint = "; a decimal comma? write the number with a point, e.g. 1.2"
+        raise ValueError(f"cannot read {text!r} as a quantity: expected a unit {found}{hint}")
+    raise ValueError(f"cannot read {text!r} as a quantity: expected a unit {found}; {_EXAMPLE}")
+
+
+def _excerpt(rest: str) -> str:
+    return repr(rest if len(rest) <= 12 else rest[:12] + "…")
+
+
+def _squeeze(found: str) -> str:
+    return re.sub(r"\s+", "", found)
+
+
+def _exponent(rest: str, i: int) -> tuple[float, int]:
+    """The exponent written at ``i`` (1 if none) and the position after it; small numbers only."""
+    match = _EXPONENT.match(rest, i)
+    if match:
+        written, end = match.group(1), match.end()
+    else:
+        sup = _SUPERSCRIPT.match(rest, i)
+        if not sup:
+            return 1.0, i
+        written, end = sup.group().translate(str.maketrans(_SUPERSCRIPTS + "⁺⁻", "0123456789+-")), sup.end()
+    value = float(written)
+    if abs(value) > MAX_EXPONENT:
+        raise ValueError(f'unit exponent {written} is not allowed: at most ±{MAX_EXPONENT}, e.g. "3 t*m^2"')
+    again = _POWER_OF_NUMBER.match(rest, end)
+    if (again and again.group().strip()) or _SUPERSCRIPT.match(rest, end):
+        raise ValueError(f'exponent {_squeeze(rest[i:])} is not allowed: one exponent per unit, e.g. "2 GN*m^2"')
+    return value, end
 
 
 @lru_cache(maxsize=1)
@@ -125,38 +249,35 @@ def convert(text: str, kind: Kind) -> float:
         raise ValueError("empty string; expected a number or a quantity such as '2500 mm'")
     if len(text) > MAX_QUANTITY_LENGTH:
         raise ValueError(f"quantity string longer than {MAX_QUANTITY_LENGTH} characters")
-    if not _LEADING_NUMBER.match(text):
-        raise ValueError(f"cannot read {text!r} as a quantity: expected a number, then a unit, e.g. '4.5 kN/mm'")
-    fast = _fast_convert(text, kind)
+    value, factors = _parse(text)
+    fast = _fast_value(value, factors, kind)
     if fast is not None:
         return fast
-    return _pint_convert(text, kind)
+    return _pint_value(value, factors, text, kind)
 
 
 def _fast_convert(text: str, kind: Kind) -> float | None:
     """Convert common "<number> <unit>" strings without pint; None when unsure."""
-    match = _NUMBER.fullmatch(text)
-    if not match:
+    try:
+        value, factors = _parse(text)
+    except ValueError:
         return None
-    value = float(match.group(1))
-    rest = match.group(2)
+    return _fast_value(value, factors, kind)
+
+
+def _fast_value(value: float, factors: tuple[tuple[str, float], ...], kind: Kind) -> float | None:
     size, dims, angle = 1.0, [0, 0, 0], {"rev": 0, "rad": 0}
-    pos = 0
-    while pos < len(rest):
-        factor = _FACTOR.match(rest, pos)
-        if not factor or (pos == 0 and factor.group(1) in "*/·" and factor.group(1)):
+    for name, exponent in factors:
+        base = _symbol(name)
+        if base is None or exponent != int(exponent):
             return None
-        base = _symbol(factor.group(2))
-        if base is None:
-            return None
-        power = int(factor.group(3) or 1) * (-1 if factor.group(1) == "/" else 1)
+        power = int(exponent)
         f, d, a = base
         size *= f**power
         for i in range(3):
             dims[i] += d[i] * power
         if a:
             angle[a] += power
-        pos = factor.end()
     if tuple(dims) != kind.dims:
         return None
     if kind.rate:
@@ -175,15 +296,34 @@ def _symbol(name: str) -> tuple[float, tuple[int, int, int], str] | None:
 
 
 def _pint_convert(text: str, kind: Kind) -> float:
+    """Convert with pint's units (looked up by name, one at a time): the authority on every unit."""
+    value, factors = _parse(text)
+    return _pint_value(value, factors, text, kind)
+
+
+@lru_cache(maxsize=256)
+def _pint_unit(name: str) -> Any:
+    """pint's unit of one name ("kN", "inch", "kilonewtons"); pint parses only its own canonical name."""
+    ureg = _registry()
+    return ureg.Unit(ureg.get_name(_ALIASES.get(name, name)))
+
+
+def _pint_value(value: float, factors: tuple[tuple[str, float], ...], text: str, kind: Kind) -> float:
     import pint
 
     ureg = _registry()
+    unit = ureg.Unit("")
+    for name, exponent in factors:
+        if name == "1":
+            continue
+        try:
+            unit = unit * _pint_unit(name) ** (int(exponent) if exponent == int(exponent) else exponent)
+        except Exception:  # pint raises UndefinedUnitError, and more for odd names
+            raise ValueError(f"cannot read {text!r} as a quantity: unknown unit {name!r}") from None
     try:
-        q = ureg.Quantity(text.strip())
-    except Exception as exc:  # pint's parser raises anything from KeyError to AssertionError
+        q = ureg.Quantity(value, unit)
+    except Exception as exc:  # offset units (°C) do not multiply
         raise ValueError(f"cannot read {text!r} as a quantity ({_first_line(exc)})") from None
-    if not isinstance(q.magnitude, (int, float)) or isinstance(q.magnitude, bool):
-        raise ValueError(f"cannot read {text!r} as a quantity")
     if kind.rate:
         return _convert_rate(q, text, kind)
     if kind.unit == "" and q.dimensionless:
@@ -192,6 +332,8 @@ def _pint_convert(text: str, kind: Kind) -> float:
         return float(q.to(kind.unit).magnitude)
     except pint.errors.DimensionalityError:
         raise ValueError(f"{text!r} has dimension {_dimension(q)}; expected a quantity in {kind.label}") from None
+    except Exception as exc:  # offset units (°C) and the like
+        raise ValueError(f"cannot read {text!r} as a quantity ({_first_line(exc)})") from None
 
 
 def _convert_rate(q: Any, text: str, kind: Kind) -> float:
