@@ -125,10 +125,22 @@ def find_targets(
     """
     from dgvib.io.discover import targets
 
-    config = settings_for("x.toml", options) if options.config else None  # read once, not per folder
+    config = None
+    if options.config:
+        from dgvib.errors import InputError
+
+        try:
+            config = settings_for("x.toml", options)  # read once, not per folder
+        except InputError:
+            pass  # reported with each machine file
 
     def settings_exclude(folder: str) -> tuple[str, Sequence[str]] | None:
-        found = config or settings_for(os.path.join(folder, "x.toml"), options)
+        from dgvib.errors import InputError
+
+        try:
+            found = config or settings_for(os.path.join(folder, "x.toml"), options)
+        except InputError:
+            return None  # a broken settings file is each of its machine files' error, in every format
         return (found.source, found.exclude) if found.source and found.exclude else None
 
     return targets(
@@ -247,7 +259,19 @@ def _selected(result: Result, options: Options, project: Settings) -> Result:
         if chosen
     ]
     origin = " and ".join(dict.fromkeys(sources))
-    return result.selected(select, ignore, strict=strict, settings_file=project.source, origin=origin)
+    chosen = result.selected(select, ignore, strict=strict, settings_file=project.source, origin=origin)
+    if result.checks and not chosen.checks:
+        from dgvib.errors import InputError
+
+        parts = [f"{k} = {list(v)}" for k, v in (("select", select), ("ignore", ignore)) if v]
+        where = origin.replace("settings file", f"settings file {project.source}")
+        raise InputError(
+            f"the selection {'; '.join(parts)} ({where}) leaves none of this file's "
+            f"{len(result.checks)} checks: a gate that judges nothing passes every design",
+            file=result.file,
+            code="E005",
+        )
+    return chosen
 
 
 def check_file(path: str, options: Options = Options()) -> Outcome:
@@ -262,7 +286,12 @@ def _evaluate_star(args: tuple[Target, Options]) -> Outcome:
 
 
 def evaluate_all(targets: Sequence[Target], options: Options, jobs: int) -> Iterator[Outcome]:
-    """Outcomes in the order of ``targets``, computed on ``jobs`` processes."""
+    """Outcomes in the order of ``targets``, computed on ``jobs`` processes.
+
+    The workers end with the run: when the caller stops iterating or an exception (Ctrl-C, the
+    CLI's SIGTERM) reaches the pool, the work not started is cancelled and the workers are
+    terminated; a worker whose parent dies (SIGKILL included) exits by itself.
+    """
     # Small runs are not worth a pool; large ones fork after the heavy imports
     # so every worker starts warm.
     if jobs <= 1 or len(targets) < 4 * jobs:
@@ -275,9 +304,34 @@ def evaluate_all(targets: Sequence[Target], options: Options, jobs: int) -> Iter
     import dgvib.analysis.check  # noqa: F401  (warm the parent before forking)
     import dgvib.io.loader  # noqa: F401
     import dgvib.io.settings  # noqa: F401
+    from dgvib.analysis.selection import parent_of_workers
 
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else None
     context = multiprocessing.get_context(method)
     chunk = max(1, min(32, len(targets) // (8 * jobs)))
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
+    pool = ProcessPoolExecutor(
+        max_workers=jobs, mp_context=context, initializer=_pool_worker, initargs=parent_of_workers()
+    )
+    try:
         yield from pool.map(_evaluate_star, [(t, options) for t in targets], chunksize=chunk)
+    except BaseException:  # GeneratorExit too: nobody wants the rest
+        _stop_pool(pool)
+        raise
+    pool.shutdown()
+
+
+def _pool_worker(parent: int, death_signal: bool) -> None:
+    """A pool worker's start: it ends with its parent, and Ctrl-C is the parent's to handle."""
+    from dgvib.analysis.selection import end_with_parent
+
+    end_with_parent(parent, death_signal)
+
+
+def _stop_pool(pool: Any) -> None:
+    """Cancel the work not started and terminate the workers at once (not after their current task)."""
+    from dgvib.analysis.selection import end_processes
+
+    # ProcessPoolExecutor has no terminate(): its processes, taken before shutdown() forgets them.
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    end_processes(processes)

@@ -157,16 +157,89 @@ def positions(space: Space, options: Sequence[int]) -> dict[str, list[float]]:
     return {g.name: list(g.choice(int(o))[1]) for g, o in zip(space.groups, options) if len(g.x_options) > 1}
 
 
-def _worker(space: Space, start: int, stop: int, objective: Objective, top: int, done: Any, queue: Any) -> None:
-    """Scan one block in a child process; report progress through a shared counter."""
+def end_with_parent(parent: int, death_signal: bool = True, sigint: Any = None) -> None:
+    """Make a forked worker process end with its parent ``parent`` (a pid), whatever ends the parent.
+
+    SIGTERM and SIGHUP get their default action (the parent's handlers raise exceptions meant for the
+    parent; a signal ignored, as under ``nohup``, stays ignored) and SIGINT ``sigint`` (default: ignored,
+    as Ctrl-C in a terminal reaches the whole process group and the parent ends its workers itself).
+    On Linux the kernel kills the worker when the parent dies (``PR_SET_PDEATHSIG``; only when
+    ``death_signal``: it fires when the *thread* that forked the worker ends, so only for workers forked
+    by the main thread); everywhere a watchdog thread exits the worker within half a second of the
+    parent's end, SIGKILL included.
+    """
+    import os
     import signal
+    import threading
+
+    for name in ("SIGTERM", "SIGHUP"):
+        signum = getattr(signal, name, None)
+        if signum is not None and signal.getsignal(signum) is not signal.SIG_IGN:
+            signal.signal(signum, signal.SIG_DFL)
+    signal.signal(signal.SIGINT, signal.SIG_IGN if sigint is None else sigint)
+    if death_signal:
+        _kill_me_with_my_parent()
+    if os.getppid() != parent:  # the parent ended before the worker got here
+        os._exit(1)
+    threading.Thread(target=_watch_parent, args=(parent,), name="dgvib-parent-watch", daemon=True).start()
+
+
+def _kill_me_with_my_parent() -> None:
+    """``prctl(PR_SET_PDEATHSIG, SIGKILL)`` on Linux; nothing elsewhere (the watchdog covers it)."""
+    import signal
+    import sys
+
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, int(signal.SIGKILL), 0, 0, 0)  # PR_SET_PDEATHSIG = 1
+    except (OSError, AttributeError):
+        pass  # no prctl (another libc): the watchdog alone
+
+
+def _watch_parent(parent: int) -> None:
+    import os
+    import time
+
+    while os.getppid() == parent:
+        time.sleep(0.5)
+    os._exit(1)  # orphaned: the result has nobody to go to
+
+
+def _worker(
+    space: Space,
+    span: tuple[int, int],
+    objective: Objective,
+    top: int,
+    done: Any,
+    halt: Any,
+    queue: Any,
+    parent: tuple[int, bool],
+) -> None:
+    """Scan one block in a child process; report progress through a shared counter.
+
+    Ctrl-C is the parent's: it raises ``halt``, and the scan ends after its current chunk with what it found.
+    """
 
     def tick(n: int) -> None:
         with done.get_lock():
             done.value += n
+        if halt.value:
+            raise KeyboardInterrupt  # scan() keeps what it found and returns it, marked interrupted
 
-    signal.signal(signal.SIGINT, signal.default_int_handler)
-    queue.put(scan(space, start, stop, objective, top, tick))
+    end_with_parent(*parent)
+    queue.put(scan(space, *span, objective, top, tick))
+
+
+def parent_of_workers() -> tuple[int, bool]:
+    """(pid, forked on the main thread) for :func:`end_with_parent` of the workers this thread forks."""
+    import os
+    import threading
+
+    return os.getpid(), threading.current_thread() is threading.main_thread()
 
 
 def search(
@@ -176,25 +249,34 @@ def search(
     jobs: int = 1,
     progress: Callable[[int], None] | None = None,
 ) -> Scan:
-    """Evaluate the whole design space on ``jobs`` processes; Ctrl-C returns the best found so far."""
+    """Evaluate the whole design space on ``jobs`` processes; Ctrl-C returns the best found so far.
+
+    Any other exception (a SIGTERM's, in the CLI) ends the workers at once and propagates.
+    """
     size = space.size
     if jobs <= 1 or size < 8 * CHUNK:
         return scan(space, 0, size, objective, top, progress)
     import multiprocessing as mp
 
     context = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else None)
-    done = context.Value("q", 0)
+    done, halt = context.Value("q", 0), context.Value("b", 0)
     results: Any = context.Queue()
     bounds = np.linspace(0, size, jobs + 1).astype(np.int64)
+    parent = parent_of_workers()
     workers = [
-        context.Process(target=_worker, args=(space, int(a), int(b), objective, top, done, results), daemon=True)
+        context.Process(
+            target=_worker, args=(space, (int(a), int(b)), objective, top, done, halt, results, parent), daemon=True
+        )
         for a, b in zip(bounds[:-1], bounds[1:])
     ]
-    for w in workers:
-        w.start()
-    parts, interrupted = _collect(workers, results, done, progress)
-    for w in workers:
-        w.join(timeout=1)
+    try:
+        for w in workers:
+            w.start()
+        parts, interrupted = _collect(workers, results, done, halt, progress)
+        for w in workers:
+            w.join(timeout=1)
+    finally:
+        end_processes(workers)
     total = Scan()
     for part in parts:
         total.merge(part, objective, top)
@@ -203,7 +285,7 @@ def search(
 
 
 def _collect(
-    workers: list[Any], results: Any, done: Any, progress: Callable[[int], None] | None
+    workers: list[Any], results: Any, done: Any, halt: Any, progress: Callable[[int], None] | None
 ) -> tuple[list[Scan], bool]:
     """Every worker's scan as it arrives, reporting progress; on Ctrl-C the workers send what they have."""
     import queue as queue_mod
@@ -218,7 +300,7 @@ def _collect(
             pass
         except KeyboardInterrupt:
             interrupted = True
-            _interrupt(workers)
+            _interrupt(halt)
         if progress is not None and done.value > reported:
             now = done.value
             progress(now - reported)
@@ -228,17 +310,22 @@ def _collect(
     return parts, interrupted
 
 
-def _interrupt(workers: list[Any]) -> None:
-    """Pass Ctrl-C on to the workers still running (each then reports its best so far)."""
-    import os
-    import signal
+def _interrupt(halt: Any) -> None:
+    """Pass Ctrl-C on to the workers (each then reports its best so far, after its current chunk)."""
+    halt.value = 1
 
-    for w in workers:
-        if w.is_alive() and w.pid is not None:
-            try:
-                os.kill(w.pid, signal.SIGINT)
-            except OSError:
-                pass
+
+def end_processes(workers: Sequence[Any]) -> None:
+    """Terminate the (multiprocessing) processes still running: SIGTERM, SIGKILL for one that lingers; reap them all."""
+    started = [w for w in workers if w.pid is not None]
+    for w in started:
+        if w.is_alive():
+            w.terminate()
+    for w in started:
+        w.join(timeout=1)
+        if w.is_alive():
+            w.kill()
+            w.join(timeout=1)
 
 
 @dataclass(frozen=True)

@@ -24,10 +24,11 @@ os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
 import typer  # noqa: E402
 
 from dgvib import __version__  # noqa: E402
+from dgvib.inert import shown, unforged  # noqa: E402
 
 EXIT_CODES_HELP = (
     "Exit status: 0 every check passes, 1 a check fails (or a warning, with --strict), "
-    "2 a file could not be evaluated or bad usage."
+    "2 a file could not be evaluated or bad usage; 130 Ctrl-C, 143 SIGTERM, 129 SIGHUP."
 )
 
 app = typer.Typer(
@@ -115,11 +116,21 @@ def _root(
 
 
 def fail(message: object) -> NoReturn:
-    """``dgvib: MESSAGE`` on stderr and exit 2 (bad input or usage); an InputError with all its problems."""
+    """``dgvib: MESSAGE`` on stderr and exit 2 (bad input or usage); an InputError with all its problems.
+
+    The message is shown inert (:func:`dgvib.inert.shown`, :func:`dgvib.inert.unforged`): a file name
+    or a value from a file in it cannot break the line, colour the terminal or forge a CI log command."""
     from dgvib.errors import InputError
 
-    typer.echo(message.report() if isinstance(message, InputError) else f"dgvib: {message}", err=True)
+    typer.echo(
+        message.report() if isinstance(message, InputError) else unforged(f"dgvib: {shown(str(message))}"), err=True
+    )
     raise typer.Exit(2) from None
+
+
+def say(message: object) -> None:
+    """One line on stderr (``wrote FILE``, ``dgvib: skipped …``), shown inert as :func:`fail` shows it."""
+    typer.echo(unforged(shown(str(message))), err=True)
 
 
 def in_ci() -> bool:
@@ -173,14 +184,133 @@ def emit(text: str | bytes, output: Path | None, force: bool) -> None:
         fail(exc)
 
 
+class Terminated(BaseException):
+    """A SIGTERM or SIGHUP to ``main()``: raised in the main thread so that every ``finally`` and ``with``
+    block runs (worker pools end, temporary files go) before the exit with status 128 + the signal number."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = signum
+
+
+#: The process that installed the handlers (a forked worker inherits them until it sets its own).
+_main_pid = 0
+#: The first SIGTERM/SIGHUP received (0: none): later ones are ignored while the run ends.
+_terminating = 0
+
+
+def _on_terminate(signum: int, frame: object) -> None:
+    """The SIGTERM/SIGHUP handler of ``main()``: raise :class:`Terminated` once."""
+    import signal
+
+    global _terminating
+    if os.getpid() != _main_pid:  # a forked worker that has not reset its handlers yet: end as by default
+        signal.signal(signum, signal.SIG_DFL)
+        os.kill(os.getpid(), signum)
+        return
+    if _terminating:
+        return  # already ending: let the cleanup finish (SIGKILL still ends the run at once)
+    _terminating = signum
+    raise Terminated(signum)
+
+
+def _handle_termination() -> list[tuple[int, object]]:
+    """Install the SIGTERM/SIGHUP handler (main thread only; a signal ignored at start, as under
+    ``nohup``, stays ignored); returns the handlers it replaced."""
+    import signal
+    import threading
+
+    global _main_pid, _terminating
+    if threading.current_thread() is not threading.main_thread():
+        return []
+    _main_pid, _terminating = os.getpid(), 0
+    replaced: list[tuple[int, object]] = []
+    for name in ("SIGTERM", "SIGHUP"):
+        signum = getattr(signal, name, None)
+        if signum is not None and signal.getsignal(signum) is not signal.SIG_IGN:
+            replaced.append((int(signum), signal.signal(signum, _on_terminate)))
+    return replaced
+
+
+def _restore_handlers(replaced: list[tuple[int, object]]) -> None:
+    import signal
+
+    for signum, handler in replaced:
+        signal.signal(signum, handler)  # type: ignore[arg-type]
+
+
+def end_children() -> None:
+    """End the worker processes of this process that still run (e.g. of a pool left suspended by a signal)."""
+    mp = sys.modules.get("multiprocessing")
+    if mp is None:
+        return  # no worker was ever started
+    children = mp.active_children()
+    for child in children:
+        child.terminate()
+    for child in children:
+        child.join(timeout=1)
+        if child.is_alive():
+            child.kill()
+            child.join(timeout=1)
+
+
+def _terminated(signum: int) -> NoReturn:
+    """``dgvib: terminated (SIGTERM)`` on stderr, the workers ended, exit 128 + ``signum``."""
+    import signal
+
+    end_children()
+    try:
+        name = signal.Signals(signum).name
+    except ValueError:
+        name = f"signal {signum}"
+    sys.stderr.write(f"dgvib: terminated ({name})\n")
+    sys.exit(128 + signum)
+
+
 def main() -> None:
-    """Console-script entry point."""
+    """Console-script entry point.
+
+    Exit 130 on SIGINT (Ctrl-C), 143 on SIGTERM, 129 on SIGHUP: each ends every worker process
+    first, and leaves no half-written output file behind.
+    """
+    global _terminating
+    replaced = _handle_termination()
+    try:
+        _run()
+    except Terminated as exc:
+        _terminated(exc.signum)
+    finally:
+        _terminating = _terminating or -1  # ending anyway: a signal now raises nothing more
+        _restore_handlers(replaced)
+        end_children()
+
+
+def _ctrl_c(exc: BaseException) -> bool:
+    """Whether ``exc`` comes of a KeyboardInterrupt (its cause or context, a few levels deep)."""
+    seen: BaseException | None = exc
+    for _ in range(8):
+        if seen is None:
+            return False
+        if isinstance(seen, KeyboardInterrupt):
+            return True
+        seen = seen.__cause__ or seen.__context__
+    return False
+
+
+def _run() -> None:
+    """The app, with a one-line message and an exit status for Ctrl-C and for a bug."""
     try:
         app()
     except KeyboardInterrupt:
         sys.stderr.write("dgvib: interrupted\n")
         sys.exit(130)
+    except SystemExit as exc:
+        if _ctrl_c(exc):  # typer turns a KeyboardInterrupt into a silent exit 130
+            sys.stderr.write("dgvib: interrupted\n")
+        raise
     except Exception as exc:  # never a traceback for the user; DGVIB_DEBUG=1 shows it
+        if _terminating > 0:  # e.g. a pool broken by the same SIGHUP (a closed terminal's reaches every worker)
+            raise Terminated(_terminating) from None
         if os.environ.get("DGVIB_DEBUG"):
             raise
         from dgvib.errors import internal_error

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
+import signal
 import tempfile
+from collections.abc import Iterator
 
 from dgvib.errors import InputError
 
@@ -27,7 +30,9 @@ def write_atomic(path: str | os.PathLike[str], text: str | bytes, *, force: bool
     """Write ``text`` (or bytes) to ``path`` via a temporary file in the same folder and a rename.
 
     A reader sees the old file or the whole new one, never a half-written one,
-    even when the process is killed mid-write.
+    even when the process is killed mid-write. The temporary file (``.dgvib-*.tmp``)
+    is removed on every way out Python sees: an error, Ctrl-C, or the exception a
+    signal handler raises (``dgvib``'s SIGTERM/SIGHUP); only SIGKILL can leave it.
 
     Raises
     ------
@@ -37,16 +42,16 @@ def write_atomic(path: str | os.PathLike[str], text: str | bytes, *, force: bool
     name = os.fspath(path)
     refuse_to_clobber(name, force=force)
     folder = os.path.dirname(os.path.abspath(name))
+    data = text.encode("utf-8") if isinstance(text, str) else text
+    tmp: str | None = None
     try:
-        fd, tmp = tempfile.mkstemp(prefix=".dgvib-", suffix=".tmp", dir=folder)
-    except OSError as exc:
-        raise InputError(f"cannot write here ({exc.strerror or exc})", file=name, code="E001") from None
-    try:
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; the result is an ordinary file
-        data = text.encode("utf-8") if isinstance(text, str) else text
-        with os.fdopen(fd, "wb") as fh:
+        with _signals_held():  # a signal's exception cannot fall between creating the file and knowing its name
+            fd, tmp = _create(folder, name)
+            fh = os.fdopen(fd, "wb")
+        with fh:
+            umask = os.umask(0)
+            os.umask(umask)
+            os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; the result is an ordinary file
             fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
@@ -54,8 +59,37 @@ def write_atomic(path: str | os.PathLike[str], text: str | bytes, *, force: bool
             raise InputError("appeared while writing; not overwritten (use --force)", file=name, code="E001")
         os.replace(tmp, name)
     except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
+        if tmp is not None:
+            with _signals_held():  # nor between the error and the file's removal
+                _remove(tmp)
         raise
+
+
+def _create(folder: str, name: str) -> tuple[int, str]:
+    """A new temporary file next to ``name`` (InputError when the folder takes none)."""
+    try:
+        return tempfile.mkstemp(prefix=".dgvib-", suffix=".tmp", dir=folder)
+    except OSError as exc:
+        raise InputError(f"cannot write here ({exc.strerror or exc})", file=name, code="E001") from None
+
+
+def _remove(tmp: str) -> None:
+    try:
+        os.unlink(tmp)
+    except OSError:
+        pass
+
+
+@contextlib.contextmanager
+def _signals_held() -> Iterator[None]:
+    """Hold SIGINT, SIGTERM and SIGHUP back (their handlers run when it ends) where the platform can."""
+    mask = getattr(signal, "pthread_sigmask", None)
+    if mask is None:
+        yield
+        return
+    wanted = {getattr(signal, n) for n in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, n)}
+    previous = mask(signal.SIG_BLOCK, wanted)
+    try:
+        yield
+    finally:
+        mask(signal.SIG_SETMASK, previous)

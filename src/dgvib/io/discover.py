@@ -16,12 +16,21 @@ Patterns are gitignore patterns compiled by pathspec. ``--exclude`` patterns
 (and the settings' ``exclude``) are gitignore patterns too, relative to the
 directory being searched. A user's global excludes file (``core.excludesFile``)
 is not read, so that a CI gate decides the same on every machine.
+
+A search stays in the searched folder and opens only regular files: a symbolic
+link to a file outside it is left out (kind ``outside``), one to a file inside is
+checked (once: a link to a file the search finds itself is left out, kind
+``link``), a linked folder is never followed (``outside``, or ``link`` when its
+target is in the tree and searched where it is; no loop can form), and a FIFO,
+socket or device is left out without being opened (``special``). A file named on
+the command line is read as given, links and named pipes included (as ``cat``).
 """
 
 from __future__ import annotations
 
 import os
 import re
+import stat
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -49,7 +58,7 @@ class Skipped:
     """A file or folder a directory search left out, and why (``dgvib check --verbose``)."""
 
     path: str
-    kind: str  #: settings, catalogue, template, excluded, ignored or hidden
+    kind: str  #: settings, catalogue, template, excluded, ignored, hidden, outside, link or special
     reason: str
 
 
@@ -94,7 +103,7 @@ def targets(
             continue
         if os.path.isdir(path):
             left_out: list[Skipped] = []
-            found = sorted(_walk(path, _Walk(exclude, gitignore, templates, left_out, own)))
+            found = _once(sorted(_walk(path, _Walk(exclude, gitignore, templates, left_out, own))), left_out)
             if skipped is not None:
                 skipped.extend(left_out)
             if not found:
@@ -201,12 +210,10 @@ def _rules(lines: Sequence[str], base: str, origin: str | None = None, *, number
 
 
 def _read_rules(path: str, base: str) -> _Rules | None:
-    try:
-        with open(path, encoding="utf-8", errors="replace") as fh:
-            lines = fh.read().splitlines()
-    except OSError:
+    raw = _read_regular(path)
+    if raw is None:
         return None
-    rules = _rules(lines, base, path)
+    rules = _rules(raw.decode("utf-8", errors="replace").splitlines(), base, path)
     return rules if rules.rules else None
 
 
@@ -240,19 +247,15 @@ def _git_dir(folder: str) -> str | None:
     dot_git = os.path.join(folder, ".git")
     if os.path.isdir(dot_git):
         return dot_git
-    try:
-        with open(dot_git, encoding="utf-8") as fh:
-            first = fh.readline().strip()
-    except OSError:
-        return None
+    raw = _read_regular(dot_git)
+    first = raw.decode("utf-8", errors="replace").partition("\n")[0].strip() if raw is not None else ""
     if not first.startswith("gitdir:"):
         return None
     git_dir = os.path.join(folder, first[len("gitdir:") :].strip())
-    try:  # a linked work tree: info/exclude is the main repository's
-        with open(os.path.join(git_dir, "commondir"), encoding="utf-8") as fh:
-            return os.path.join(git_dir, fh.read().strip())
-    except OSError:
-        return git_dir
+    common = _read_regular(
+        os.path.join(git_dir, "commondir")
+    )  # a linked work tree: info/exclude is the main repository's
+    return os.path.join(git_dir, common.decode("utf-8", errors="replace").strip()) if common is not None else git_dir
 
 
 def _repo_rules(top: str) -> list[_Rules]:
@@ -298,7 +301,6 @@ class _Walk:
 SettingsExclude = Callable[[str], "tuple[str, Sequence[str]] | None"]
 
 
-
 class _SettingsRules:
     """The settings' exclude rules that apply in each folder, compiled once per settings file."""
 
@@ -322,7 +324,8 @@ def _walk(root: str, how: _Walk) -> Iterator[str]:
     sources: dict[str, list[_Rules]] = {}
     top = os.path.abspath(root)
     sources[top] = _ancestor_rules(root) if how.gitignore else []
-    for folder, dirs, files in os.walk(root):
+    tree = os.path.realpath(root)
+    for folder, dirs, files in os.walk(root):  # never into a linked folder (followlinks=False)
         here = os.path.abspath(folder)
         chain = sources.pop(here, [])
         excluded_here = [*excluded, *how.settings.at(here)]
@@ -334,7 +337,7 @@ def _walk(root: str, how: _Walk) -> Iterator[str]:
         kept = []
         for d in sorted(dirs):
             full = os.path.join(folder, d)
-            reason = _left_out(full, True, chain, excluded_here)
+            reason = _left_out(full, True, chain, excluded_here) or _linked_folder(full, tree)
             if reason is None:
                 kept.append(d)
                 sources[os.path.abspath(full)] = chain
@@ -345,7 +348,11 @@ def _walk(root: str, how: _Walk) -> Iterator[str]:
             if not name.lower().endswith(".toml"):
                 continue
             full = os.path.join(folder, name)
-            reason = _left_out(full, False, chain, excluded_here) or _not_a_machine(full, how.templates)
+            reason = (
+                _left_out(full, False, chain, excluded_here)
+                or _not_in_tree(full, tree)
+                or _not_a_machine(full, how.templates)
+            )
             if reason is None:
                 yield full
             else:
@@ -365,6 +372,93 @@ def _left_out(path: str, is_dir: bool, chain: Sequence[_Rules], excluded: Sequen
     if rule is not None and rule.ignore:
         return "ignored", f"ignored by git: {rule.origin}: {rule.pattern}"
     return None
+
+
+def _inside(path: str, tree: str) -> bool:
+    """Whether the real path ``path`` lies in the real folder ``tree``."""
+    try:
+        return os.path.commonpath([path, tree]) == tree
+    except ValueError:  # another drive
+        return False
+
+
+def _linked_folder(path: str, tree: str) -> tuple[str, str] | None:
+    """(kind, reason) for a symbolic link to a folder: never followed (no loops, nothing outside, nothing twice)."""
+    if not os.path.islink(path):
+        return None
+    if not _inside(os.path.realpath(path), tree):
+        return "outside", "symbolic link to a folder outside the searched folder"
+    return "link", "symbolic link to a folder inside the searched folder (not followed: searched where it is)"
+
+
+def _not_in_tree(path: str, tree: str) -> tuple[str, str] | None:
+    """(kind, reason) for a file the search must not open: a symbolic link to a file outside ``tree``
+    (the real searched folder) or a FIFO, socket or device, which is left out without being opened.
+
+    A link to a file inside is followed; a broken link or a loop is left to the checker's E001."""
+    try:
+        st = os.lstat(path)
+        if stat.S_ISLNK(st.st_mode):
+            if not _inside(os.path.realpath(path), tree):
+                return "outside", "symbolic link to a file outside the searched folder"
+            st = os.stat(path)
+    except OSError:
+        return None  # gone, broken or a loop: the checker reports it (without waiting for anything)
+    if stat.S_ISREG(st.st_mode):
+        return None
+    return "special", f"not a regular file ({_special_kind(st.st_mode)}): not opened by a search"
+
+
+def _special_kind(mode: int) -> str:
+    if stat.S_ISFIFO(mode):
+        return "a named pipe"
+    if stat.S_ISSOCK(mode):
+        return "a socket"
+    if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):
+        return "a device"
+    return "a folder" if stat.S_ISDIR(mode) else "not a file"
+
+
+def _once(found: Sequence[str], skipped: list[Skipped]) -> list[str]:
+    """``found`` (sorted) with each file once: a symbolic link to a file the search finds itself (or
+    through an earlier link) is left out, kind ``link``; the file is checked under its own name."""
+    if not any(os.path.islink(f) for f in found):
+        return list(found)
+    own = {os.path.realpath(f): f for f in found if not os.path.islink(f)}
+    out: list[str] = []
+    for f in found:
+        real = os.path.realpath(f)
+        first = own.setdefault(real, f)
+        if first != f:
+            skipped.append(Skipped(f, "link", f"symbolic link to {first}, which is checked"))
+        else:
+            out.append(f)
+    return out
+
+
+def _read_regular(path: str, limit: int = -1) -> bytes | None:
+    """Up to ``limit`` bytes of ``path`` (all: -1) if it is a regular file, else None (unreadable too).
+
+    A FIFO (which would wait for a writer), a socket or a device is never read: judged by its
+    status before it is opened (opening a FIFO would release a writer waiting for the real reader),
+    then by what was opened, without blocking, should it have been replaced meanwhile.
+    """
+    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0) | getattr(os, "O_NOCTTY", 0)
+    try:
+        if not stat.S_ISREG(os.stat(path).st_mode):
+            return None
+        fd = os.open(path, flags)
+    except OSError:
+        return None
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            return None
+        with os.fdopen(fd, "rb", closefd=False) as fh:
+            return fh.read(limit)
+    except OSError:
+        return None
+    finally:
+        os.close(fd)
 
 
 def _named_left_out(
@@ -405,11 +499,9 @@ def _not_a_machine(path: str, templates: bool) -> tuple[str, str] | None:
     """
     if os.path.basename(path) in SETTINGS_FILES:
         return "settings", "project settings file"
-    try:
-        with open(path, "rb") as fh:
-            raw = fh.read(_MAX_SCAN + 1)
-    except OSError:
-        return None  # let the checker report it
+    raw = _read_regular(path, _MAX_SCAN + 1)
+    if raw is None:
+        return None  # unreadable, or not a regular file (never opened here): let the checker judge it
     if len(raw) > _MAX_SCAN or not raw.strip():
         return None  # the checker's E001
     document = _document(raw, path)
