@@ -219,3 +219,44 @@ def test_a_value_that_does_not_read_is_not_judged_again(tmp_path: Path) -> None:
     code, _, err = run("check", str(path))
     keys = [line.split(": ")[2] for line in err.strip().splitlines()]
     assert code == 2 and keys == ["frame.mass_per_length[0]", "mounts[1].group"], err
+
+
+def test_rules_within_a_table_beside_its_invalid_keys(tmp_path: Path) -> None:
+    """Stations out of order beside a negative mass per length, and two unbalance forms beside a speed
+    in kg: a table's own rules are judged even while one of its keys is invalid."""
+    text = (Path(__file__).parents[1] / "configs" / "uniform-beam.toml").read_text(encoding="utf-8")
+    text = text.replace("stations = [0.0, 10.0]", "stations = [0.0, 10.0, 9.0]")
+    text = text.replace("mass_per_length = [5000.0]", "mass_per_length = [5000.0, -1]")
+    text = text.replace("unbalance = 0.2 ", "unbalance = 0.2\nmass = 100 ").replace("speed = 720 ", 'speed = "720 kg" ')
+    path = tmp_path / "tables.toml"
+    path.write_text(text, encoding="utf-8")
+    code, _, err = run("check", str(path))
+    keys = [line.split(": ")[2] for line in err.strip().splitlines()]
+    assert code == 2
+    for key in ("frame.stations[2]", "frame.mass_per_length[1]", "frame.bending_stiffness", "rotor.speed"):
+        assert key in keys, (key, err)
+    assert "rotor.unbalance" in keys and "not both" in err
+
+
+def test_a_misspelt_key_is_not_reported_missing_by_a_table_rule(tmp_path: Path) -> None:
+    text = (Path(__file__).parents[1] / "configs" / "uniform-beam.toml").read_text(encoding="utf-8")
+    text = text.replace("unbalance = 0.2 ", "unbalence = 0.2 ").replace("count = 2\n", "count = 0\n", 1)
+    path = tmp_path / "misspelt.toml"
+    path.write_text(text, encoding="utf-8")
+    code, _, err = run("check", str(path))
+    keys = [line.split(": ")[2] for line in err.strip().splitlines()]
+    assert code == 2 and sorted(keys) == ["mounts[0].count", "rotor.unbalence"], err
+
+
+def test_catalogue_names_unique_beside_a_bad_stiffness(tmp_path: Path) -> None:
+    text = (Path(__file__).parents[1] / "configs" / "catalogues" / "illustrative-conical.toml").read_text(
+        encoding="utf-8"
+    )
+    first = text.index('name = "ILY-16-NR"')
+    text = text[:first] + 'name = "ILY-10-NR"' + text[first + len('name = "ILY-16-NR"') :]
+    text = text.replace('stiffness = "4 kN/mm"', 'stiffness = "abc"', 1)
+    path = tmp_path / "catalogue.toml"
+    path.write_text(text, encoding="utf-8")
+    code, out, err = run("validate", str(path))
+    assert code == 2
+    assert "mount[0].stiffness" in out + err and "mount[1].name: duplicate type name 'ILY-10-NR'" in out + err

@@ -150,7 +150,7 @@ def test_json_report(path: Path) -> None:
     assert "Traceback" not in result.output
     assert result.exit_code == want.exit, result.output
     document = json.loads(result.stdout)
-    assert document["summary"] == {"files": 1, "passed": 0, "failed": 0, "errors": 1}
+    assert document["summary"] == {"files": 1, "passed": 0, "failed": 0, "errors": 1, "skipped": 0, "skipped_by": {}}
     (record,) = document["results"]
     assert record["file"] == name
     assert record["status"] == "error"

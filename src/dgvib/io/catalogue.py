@@ -160,6 +160,19 @@ class CatalogueMount(_Table):
         }
 
 
+def _name_problems(names: list[str | None]) -> list[tuple[tuple[str | int, ...], str]]:
+    """Each mount type named once (None: a name that does not read)."""
+    seen: dict[str, int] = {}
+    out: list[tuple[tuple[str | int, ...], str]] = []
+    for i, name in enumerate(names):
+        if name is None:
+            continue
+        if name in seen:
+            out.append((("mount", i, "name"), f"duplicate type name {name!r}: mount[{seen[name]}] has the same name"))
+        seen.setdefault(name, i)
+    return out
+
+
 class Catalogue(_Table):
     """A mount catalogue file (format 1): mount types by name."""
 
@@ -174,14 +187,26 @@ class Catalogue(_Table):
 
     @model_validator(mode="after")
     def _unique_names(self) -> Catalogue:
-        seen: dict[str, int] = {}
-        for i, m in enumerate(self.mount):
-            if m.name in seen:
-                raise KeyedError(
-                    ("mount", i, "name"), f"duplicate type name {m.name!r}: mount[{seen[m.name]}] has the same name"
-                )
-            seen[m.name] = i
+        problems = _name_problems([m.name for m in self.mount])
+        if problems:
+            (key, message), *rest = problems
+            raise KeyedError(key, message, tuple(KeyedError(k, m) for k, m in rest))
         return self
+
+    @staticmethod
+    def raw_problems(document: dict[str, Any]) -> list[tuple[tuple[str | int, ...], str]]:
+        """Type names unique and one static form per type, judged on raw values (beside invalid keys)."""
+        entries = document.get("mount")
+        if not isinstance(entries, list):
+            return []
+        tables = [e if isinstance(e, dict) else {} for e in entries]
+        out = _name_problems([t.get("name") if isinstance(t.get("name"), str) else None for t in tables])
+        out += [
+            (("mount", i, "dynamic_ratio"), "give either static_stiffness or dynamic_ratio, not both")
+            for i, t in enumerate(tables)
+            if "static_stiffness" in t and "dynamic_ratio" in t
+        ]
+        return out
 
     @property
     def source(self) -> Source | None:

@@ -6,6 +6,7 @@ import difflib
 import hashlib
 import os
 import re
+import sys
 import tomllib
 from typing import Any, TypeVar
 
@@ -13,7 +14,8 @@ from pydantic import BaseModel, ValidationError
 
 from dgvib.errors import InputError
 from dgvib.io.locate import Path, key_lines, line_of
-from dgvib.io.machine import KeyedError, Machine, Source, raw_cross_field, toml_type
+from dgvib.io.machine import KeyedError, Machine, Source, toml_type
+from dgvib.io.screen import screen
 
 ModelT = TypeVar("ModelT", bound=BaseModel)
 
@@ -81,8 +83,13 @@ def validate_source(document: dict[str, Any], *, file: str, raw: bytes, text: st
 
 
 def parse(raw: bytes, file: str) -> tuple[dict[str, Any], str]:
-    """TOML document and text of a file's bytes, or an InputError (E001 / E002)."""
+    """TOML document and text of a file's bytes, or an InputError (E001 / E002).
+
+    The text is screened first (:func:`dgvib.io.screen.screen`): keys of many dotted
+    parts and deep nesting are refused before ``tomllib`` would spend quadratic memory.
+    """
     text = decode(raw, file)
+    screen(text, file)
     try:
         document = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -91,6 +98,12 @@ def parse(raw: bytes, file: str) -> tuple[dict[str, Any], str]:
         raise InputError(f"TOML syntax error: {message}", file=file, line=line, code="E002") from None
     except RecursionError:
         raise InputError("TOML nesting is too deep", file=file, code="E002") from None
+    except ValueError:  # not a TOMLDecodeError: an integer of more digits than int() converts
+        raise InputError(
+            f"TOML syntax error: an integer of more than {sys.get_int_max_str_digits()} digits",
+            file=file,
+            code="E002",
+        ) from None
     return document, text
 
 
@@ -144,7 +157,14 @@ MAX_PROBLEMS = 50
 
 
 def _input_error(
-    exc: ValidationError, text: str, file: str, model: type[BaseModel], document: Any = None
+    exc: ValidationError,
+    text: str,
+    file: str,
+    model: type[BaseModel],
+    document: Any = None,
+    *,
+    prefix: Path = (),
+    code: str | None = None,
 ) -> InputError:
     """Every problem pydantic found, as one InputError (the first) carrying the others, in file order.
 
@@ -160,11 +180,23 @@ def _input_error(
         if error["type"] == "missing" and _misspelt(error, unknown):
             continue  # a misspelt key shows up twice: as unknown (with the "did you mean") and as missing
         found.extend(_problems(error, model))
-    if model is Machine and isinstance(document, dict):
+    raw_problems = getattr(model, "raw_problems", None)  # the model's own rules, judged on raw values
+    if raw_problems is not None and isinstance(document, dict):
         keys = {format_key(path) for path, _ in found}
-        found.extend((path, message) for path, message in raw_cross_field(document) if format_key(path) not in keys)
+        misspelt = {tuple(u["loc"][:-1]) for u in unknown}  # "missing" there is the unknown key, misspelt
+        found.extend(
+            (path, message)
+            for path, message in raw_problems(document)
+            if format_key(path) not in keys and not ("missing" in message and tuple(path[:-1]) in misspelt)
+        )
     problems = [
-        InputError(message, file=file, key=format_key(path) or None, line=line_of(lines, path))
+        InputError(
+            message,
+            file=file,
+            key=format_key((*prefix, *path)) or None,
+            line=line_of(lines, (*prefix, *path)),
+            code=code,
+        )
         for path, message in found
     ]
     # The unknown key first (the likely cause), then the rest in the order of the file.
@@ -172,8 +204,8 @@ def _input_error(
     first, rest = problems[0], problems[1:]
     if len(rest) >= MAX_PROBLEMS:
         hidden = len(rest) - (MAX_PROBLEMS - 1)
-        rest = [*rest[: MAX_PROBLEMS - 1], InputError(f"and {hidden} more problems", file=file)]
-    return InputError(first.message, file=file, key=first.key, line=first.line, others=tuple(rest))
+        rest = [*rest[: MAX_PROBLEMS - 1], InputError(f"and {hidden} more problems", file=file, code=code)]
+    return InputError(first.message, file=file, key=first.key, line=first.line, code=code, others=tuple(rest))
 
 
 def _misspelt(missing: Any, unknown: list[Any]) -> bool:
@@ -215,6 +247,9 @@ def _message(error: Any) -> str:
         return f"{error['msg'].replace('Input should be', 'expected')}, got {_describe(value)}"
     if kind == "dgvib":
         return str(error["msg"])
+    if kind == "date_type":
+        got = f"a date-time {value.isoformat()}" if hasattr(value, "isoformat") else _describe(value)
+        return f"expected a TOML date such as 2027-06-30 (unquoted, no time of day), got {got}"
     message = str(error["msg"]).replace("Input should be", "must be")
     if kind in ("too_short", "too_long") and isinstance(value, (list, str)):
         return message + f" (it has {len(value)})"

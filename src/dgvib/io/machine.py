@@ -181,10 +181,127 @@ def _group_problems(layout: Layout) -> list[tuple[Key, str]]:
     return out
 
 
+# --- rules within one table, judged on validated values or on raw ones -------------------------
+# A table's own "after" validator does not run while one of its keys is invalid; the
+# loader judges the same rules on the raw values then (raw_cross_field), so one run
+# reports every problem. Each takes what decides it: values, or which keys are given.
+
+
+def _raise_all(problems: list[tuple[Key, str]]) -> None:
+    if problems:
+        (key, message), *rest = problems
+        raise KeyedError(key, message, tuple(KeyedError(k, m) for k, m in rest))
+
+
+def frame_problems(
+    stations: Sequence[float | None], mass_values: int | None, ej_values: int | None
+) -> list[tuple[Key, str]]:
+    """Stations strictly increasing; one mass per length and one E·J per section."""
+    out: list[tuple[Key, str]] = []
+    for i in range(1, len(stations)):
+        a, b = stations[i - 1], stations[i]
+        if a is not None and b is not None and not b > a:
+            out.append((("stations", i), f"stations must be strictly increasing: {b:g} m follows {a:g} m"))
+    sections = len(stations) - 1
+    for key, n in (("mass_per_length", mass_values), ("bending_stiffness", ej_values)):
+        if n is not None and sections >= 1 and n != sections:
+            message = f"has {n} values; expected {sections}, one per section between the {sections + 1} stations"
+            out.append(((key,), message))
+    return out
+
+
+def mount_problems(has_stiffness: bool, has_group: bool) -> list[tuple[Key, str]]:
+    """A stiffness, or a group whose type `dgvib select` chooses."""
+    if has_stiffness or has_group:
+        return []
+    return [(("stiffness",), "required key is missing (or give a group to choose the type with `dgvib select`)")]
+
+
+def rotor_problems(has_unbalance: bool, has_mass: bool, has_grade: bool) -> list[tuple[Key, str]]:
+    """The unbalance as U, or as the rotor's mass with a balance grade: one form."""
+    graded = has_mass or has_grade
+    if has_unbalance and graded:
+        return [(("unbalance",), "give either unbalance, or mass and balance_grade, not both")]
+    if not has_unbalance and not graded:
+        return [(("unbalance",), "missing: give unbalance (kg·m), or mass (kg) and balance_grade (mm/s)")]
+    if graded and not has_mass:
+        return [(("mass",), "missing: balance_grade needs the rotor mass")]
+    return []
+
+
+def excitation_problems(given: set[str]) -> list[tuple[Key, str]]:
+    """Exactly one of order and frequency; at most one of force and moment, with its x."""
+    out: list[tuple[Key, str]] = []
+    if ("order" in given) == ("frequency" in given):
+        out.append((("order",), "give exactly one of order or frequency"))
+    loaded = given & {"force", "moment"}
+    if len(loaded) == 2:
+        out.append((("moment",), "give either force or moment, not both (use two [[excitations]])"))
+    if loaded and "x" not in given:
+        out.append((("x",), f"missing: where the {'force' if 'force' in loaded else 'moment'} acts"))
+    if "x" in given and not loaded:
+        out.append((("x",), "x is only used with force or moment"))
+    return out
+
+
+def waiver_problems(code: str | None, reason: str | None) -> list[tuple[Key, str]]:
+    """A known check code, and a reason that says something."""
+    out: list[tuple[Key, str]] = []
+    if code is not None and code not in RULES_BY_CODE:
+        hint = difflib.get_close_matches(code, list(RULES_BY_CODE), n=1, cutoff=0.5)
+        extra = f" (did you mean '{hint[0]}'?)" if hint else f"; codes are {', '.join(RULES_BY_CODE)}"
+        out.append((("code",), f"unknown check code '{code}'{extra}"))
+    if reason is not None and not reason.strip():
+        out.append((("reason",), "must say why the failure is acceptable"))
+    return out
+
+
+def _table_problems(document: dict[str, Any]) -> list[tuple[Key, str]]:
+    """The rules within each table, on the raw values of an unvalidated document."""
+
+    def table(value: Any) -> dict[str, Any]:
+        return value if isinstance(value, dict) else {}
+
+    def entries(value: Any) -> list[dict[str, Any]]:
+        return [table(v) for v in value] if isinstance(value, list) else []
+
+    def count(value: Any) -> int | None:
+        return len(value) if isinstance(value, list) else None
+
+    def text(value: Any) -> str | None:
+        return value if isinstance(value, str) else None
+
+    out: list[tuple[Key, str]] = []
+    frame = table(document.get("frame"))
+    stations = frame.get("stations")
+    if isinstance(stations, list):
+        found = frame_problems(
+            [_raw_length(v) for v in stations],
+            count(frame.get("mass_per_length")),
+            count(frame.get("bending_stiffness")),
+        )
+        out += [(("frame", *key), message) for key, message in found]
+    for i, m in enumerate(entries(document.get("mounts"))):
+        if m:
+            out += [(("mounts", i, *key), msg) for key, msg in mount_problems("stiffness" in m, "group" in m)]
+    rotor = document.get("rotor")
+    if isinstance(rotor, dict):
+        found = rotor_problems("unbalance" in rotor, "mass" in rotor, "balance_grade" in rotor)
+        out += [(("rotor", *key), message) for key, message in found]
+    for i, e in enumerate(entries(document.get("excitations"))):
+        if e:
+            given: set[str] = {k for k in ("order", "frequency", "force", "moment", "x") if k in e}
+            out += [(("excitations", i, *key), message) for key, message in excitation_problems(given)]
+    for i, w in enumerate(entries(document.get("waivers"))):
+        found = waiver_problems(text(w.get("code")), text(w.get("reason")))
+        out += [(("waivers", i, *key), message) for key, message in found]
+    return out
+
+
 def raw_cross_field(document: dict[str, Any]) -> list[tuple[Key, str]]:
     """The cross-field problems that the raw values of a file already decide, for a file whose
     fields do not all validate (values that do not read are left to their own errors)."""
-    return cross_field_problems(_raw_layout(document))
+    return [*_table_problems(document), *cross_field_problems(_raw_layout(document))]
 
 
 def _raw_layout(document: dict[str, Any]) -> Layout:
@@ -356,19 +473,7 @@ class Frame(_Table):
 
     @model_validator(mode="after")
     def _sections(self) -> Frame:
-        for i in range(1, len(self.stations)):
-            if not self.stations[i] > self.stations[i - 1]:
-                raise KeyedError(
-                    ("stations", i),
-                    f"stations must be strictly increasing: {self.stations[i]:g} m follows {self.stations[i - 1]:g} m",
-                )
-        sections = len(self.stations) - 1
-        for key in ("mass_per_length", "bending_stiffness"):
-            n = len(getattr(self, key))
-            if n != sections:
-                raise KeyedError(
-                    (key,), f"has {n} values; expected {sections}, one per section between the {sections + 1} stations"
-                )
+        _raise_all(frame_problems(self.stations, len(self.mass_per_length), len(self.bending_stiffness)))
         return self
 
     @property
@@ -402,10 +507,7 @@ class Mount(_Table):
 
     @model_validator(mode="after")
     def _stiffness_or_group(self) -> Mount:
-        if self.stiffness is None and self.group is None:
-            raise KeyedError(
-                ("stiffness",), "required key is missing (or give a group to choose the type with `dgvib select`)"
-            )
+        _raise_all(mount_problems(self.stiffness is not None, self.group is not None))
         return self
 
 
@@ -423,13 +525,7 @@ class Rotor(_Table):
 
     @model_validator(mode="after")
     def _one_unbalance_form(self) -> Rotor:
-        graded = self.mass is not None or self.balance_grade is not None
-        if self.unbalance is not None and graded:
-            raise KeyedError(("unbalance",), "give either unbalance, or mass and balance_grade, not both")
-        if self.unbalance is None and not graded:
-            raise KeyedError(("unbalance",), "missing: give unbalance (kg·m), or mass (kg) and balance_grade (mm/s)")
-        if graded and self.mass is None:
-            raise KeyedError(("mass",), "missing: balance_grade needs the rotor mass")
+        _raise_all(rotor_problems(self.unbalance is not None, self.mass is not None, self.balance_grade is not None))
         return self
 
 
@@ -456,14 +552,8 @@ class Excitation(_Table):
 
     @model_validator(mode="after")
     def _one_form(self) -> Excitation:
-        if (self.order is None) == (self.frequency is None):
-            raise KeyedError(("order",), "give exactly one of order or frequency")
-        if self.force is not None and self.moment is not None:
-            raise KeyedError(("moment",), "give either force or moment, not both (use two [[excitations]])")
-        if (self.force is not None or self.moment is not None) and self.x is None:
-            raise KeyedError(("x",), f"missing: where the {'force' if self.force is not None else 'moment'} acts")
-        if self.x is not None and self.force is None and self.moment is None:
-            raise KeyedError(("x",), "x is only used with force or moment")
+        given = {k for k in ("order", "frequency", "force", "moment", "x") if getattr(self, k) is not None}
+        _raise_all(excitation_problems(given))
         return self
 
     @property
@@ -560,12 +650,7 @@ class Waiver(_Table):
 
     @model_validator(mode="after")
     def _known(self) -> Waiver:
-        if self.code not in RULES_BY_CODE:
-            hint = difflib.get_close_matches(self.code, list(RULES_BY_CODE), n=1, cutoff=0.5)
-            extra = f" (did you mean '{hint[0]}'?)" if hint else f"; codes are {', '.join(RULES_BY_CODE)}"
-            raise KeyedError(("code",), f"unknown check code '{self.code}'{extra}")
-        if not self.reason.strip():
-            raise KeyedError(("reason",), "must say why the failure is acceptable")
+        _raise_all(waiver_problems(self.code, self.reason))
         return self
 
 
@@ -587,6 +672,9 @@ class Machine(_Table):
     def attach_source(self, source: Source) -> None:
         """Record the file this was read from: for messages (key → line) and provenance (SHA-256)."""
         self._source = source
+
+    #: The rules of this model judged on an unvalidated document (for a file with invalid keys too).
+    raw_problems = staticmethod(raw_cross_field)
 
     @property
     def source(self) -> Source | None:
