@@ -278,3 +278,15 @@ def test_a_calibration_that_breaks_a_check_fails(tmp_path: Path) -> None:
     assert res.exit_code == 1, res.output
     assert "S101" in res.stderr and "passed before calibration and fails after" in res.stderr
     assert not target.exists()
+
+
+def test_write_to_stdout_is_the_machine_file_alone(genset_run: dict[str, Any]) -> None:
+    """--write -: stdout is the calibrated file (valid TOML, the same as written to a file); the report
+    goes to stderr."""
+    true = truth(GENSET)
+    freqs = ",".join(f"{f:g}" for f in measured_frequencies(true))
+    res = run(GENSET, "--frequencies", freqs, "--write", "-", "--force")
+    assert res.exit_code in (0, 1), res.output  # --force: written even when a check fails after it
+    written = tomllib.loads(res.stdout)
+    assert written["machine"] == document(GENSET)["machine"]
+    assert "frame bending stiffness" in res.stderr and "Calibration of" not in res.stdout

@@ -213,7 +213,7 @@ def test_json_document_shape():
     assert code == 1
     assert set(doc) == {"dgvib", "results", "summary"}
     assert doc["dgvib"] == dgvib.__version__
-    assert doc["summary"] == {"files": 3, "passed": 2, "failed": 1, "errors": 0}
+    assert doc["summary"] == {"files": 3, "passed": 2, "failed": 1, "errors": 0, "skipped": 0, "skipped_by": {}}
     assert [r["file"] for r in doc["results"]] == [str(PASSING), str(FAILING), str(UNIFORM)]
     assert [r["status"] for r in doc["results"]] == ["pass", "fail", "pass"]
     for r in doc["results"]:
@@ -263,7 +263,7 @@ def test_json_error_result(tmp_path):
     bad, line = bad_file(tmp_path)
     code, doc = run_json(PASSING, bad)
     assert code == 2
-    assert doc["summary"] == {"files": 2, "passed": 1, "failed": 0, "errors": 1}
+    assert doc["summary"] == {"files": 2, "passed": 1, "failed": 0, "errors": 1, "skipped": 0, "skipped_by": {}}
     err = doc["results"][1]
     assert err["file"] == str(bad)
     assert err["status"] == "error"
@@ -585,7 +585,9 @@ def test_real_exit_codes_console_script(tmp_path):
     assert dgvib.__version__ in run([exe, "--version"]).stdout
 
 
-@pytest.mark.parametrize("selection", [["--select", "S1"], ["--select", "I"], ["--select", "M"], ["--ignore", "S201"]])
+@pytest.mark.parametrize(
+    "selection", [["--select", "S1"], ["--select", "I"], ["--select", "M,I"], ["--ignore", "S201"]]
+)
 def test_text_report_of_a_selection(selection: list[str]) -> None:
     # The text report must not assume a kind of check survived --select/--ignore.
     r = CliRunner().invoke(app, ["check", str(CONFIGS / "uniform-beam.toml"), *selection])

@@ -366,3 +366,21 @@ def test_the_closest_settings_file_decides_in_its_folder(drafts: Path, tmp_path:
         "drafts/x.toml": f"excluded by pattern 'drafts/*' of {drafts / 'dgvib.toml'}",
         "a/drafts/deeper": f"excluded by pattern 'drafts/deeper/' of {drafts / 'a' / 'dgvib.toml'}",
     }
+
+
+def test_validate_leaves_out_what_the_settings_exclude_as_check_does(drafts: Path, tmp_path: Path) -> None:
+    """The check and validate hooks of pre-commit decide alike: a broken draft the settings exclude
+    is skipped by both, in a search and with --force-exclude."""
+    (drafts / "dgvib.toml").write_text('exclude = ["drafts/"]\n')
+    broken = drafts / "drafts" / "x.toml"
+    broken.write_text("x = [\n")
+    old = os.getcwd()
+    os.chdir(drafts)
+    try:
+        for command in ("check", "validate"):
+            named = runner.invoke(app, [command, "--force-exclude", "-q", "drafts/x.toml"], env={"CI": ""})
+            assert named.exit_code == 0 and "x.toml" not in named.output, (command, named.output)
+        searched = runner.invoke(app, ["validate", "."], env={"CI": ""})
+    finally:
+        os.chdir(old)
+    assert "ship.toml" in searched.output and "drafts" not in searched.output  # drafts/ matches at any depth

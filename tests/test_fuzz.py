@@ -13,6 +13,7 @@ from __future__ import annotations
 import itertools
 import json
 import math
+import os
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -300,3 +301,98 @@ def test_strategies_reach_every_outcome(workdir: Path) -> None:
     broken.write_bytes(RAW[CONFIG_FILES[0].name][:-40] + b"= [")
     result = CliRunner().invoke(app, ["check", str(broken)], catch_exceptions=False, env=ENV)
     assert result.exit_code == 2 and str(broken) in result.output
+
+
+# --- every format, with waivers and project settings (issue 13 point 1) ----------------------
+
+FORMATS = ["text", "quiet", "json", "json-lines", "sarif", "junit", "github", "markdown"]
+_CODES = ["S101", "S203", "S204", "S205", "I101", "M101", "S9", "", "W104", "s101"]
+_SELECTORS = ["S", "I", "M", "W", "S1", "S2", "I101", "W104", "", "X", "s", "S9"]
+
+
+@st.composite
+def waivers(draw: Any) -> list[dict[str, Any]]:
+    """0 to 3 waivers: known and unknown codes, expired and current, with and without an excitation."""
+    import datetime as dt
+
+    out = []
+    for _ in range(draw(st.integers(0, 3))):
+        waiver: dict[str, Any] = {
+            "code": draw(st.sampled_from(_CODES)),
+            "reason": draw(st.sampled_from(["signed off", "", " ", "x" * 50])),
+            "approved_by": draw(st.sampled_from(["QA", ""])),
+            "expires": draw(st.sampled_from([dt.date(2000, 1, 1), dt.date(2999, 1, 1)])),
+        }
+        if draw(st.booleans()):
+            waiver["excitation"] = draw(st.sampled_from(["rotor 1×", "firing order", "nope", ""]))
+        out.append(waiver)
+    return out
+
+
+@st.composite
+def project_settings(draw: Any) -> dict[str, Any] | None:
+    """None (no settings file) or a dgvib.toml: selections valid and not, strictness, criteria."""
+    if draw(st.booleans()):
+        return None
+    out: dict[str, Any] = {}
+    for key in ("select", "ignore"):
+        if draw(st.booleans()):
+            out[key] = draw(st.lists(st.sampled_from(_SELECTORS), max_size=3))
+    if draw(st.booleans()):
+        out["strict"] = draw(st.sampled_from([True, False, "yes"]))
+    if draw(st.booleans()):
+        out["criteria"] = {"separation": draw(st.sampled_from([0.1, 0.3, 0.0, 2.0, "20 %"]))}
+    return out
+
+
+def check_every_format(folder: Path, fmt: str) -> None:
+    import xml.etree.ElementTree as ET
+
+    args = ["check", "-q" if fmt == "quiet" else "--format", *([] if fmt == "quiet" else [fmt]), "."]
+    old = os.getcwd()
+    os.chdir(folder)
+    try:
+        result = CliRunner().invoke(app, [a for a in args if a], catch_exceptions=False, env=ENV)
+    finally:
+        os.chdir(old)
+    assert result.exit_code in (0, 1, 2), result.output
+    out = result.stdout
+    assert "Traceback" not in result.output, result.output
+    if fmt == "sarif":  # its rule list names E900: look at the results
+        found = [r["ruleId"] for run in json.loads(out)["runs"] for r in run["results"]]
+        assert "E900" not in found, out
+    else:
+        assert "E900" not in result.output and "internal error" not in result.output, result.output
+    if fmt == "json":
+        json.loads(out)
+    elif fmt == "json-lines":
+        for line in out.splitlines():
+            json.loads(line)
+    elif fmt == "junit" and out.strip():
+        ET.fromstring(out)
+    elif fmt == "github":
+        assert all(line.startswith("::") for line in out.splitlines() if line.strip()), out
+
+
+@FUZZ
+@given(
+    case=mutated_documents(),
+    waived=waivers(),
+    project=project_settings(),
+    fmt=st.sampled_from(FORMATS),
+)
+def test_files_waivers_and_settings_in_every_format(
+    workdir: Path, case: tuple[str, dict[str, Any], list[str]], waived: list[dict[str, Any]], project: Any, fmt: str
+) -> None:
+    """Whatever the file, its waivers and the project's settings: exit 0, 1 or 2, never an internal
+    error, and the machine-readable formats well formed."""
+    name, doc, _log = case
+    folder = workdir / f"gate-{next(_counter)}"
+    folder.mkdir()
+    (folder / ".git").mkdir()  # the top of a work tree: no settings from above
+    if waived:
+        doc["waivers"] = waived
+    (folder / name).write_text(tomli_w.dumps(doc), encoding="utf-8")
+    if project is not None:
+        (folder / "dgvib.toml").write_text(tomli_w.dumps(project), encoding="utf-8")
+    check_every_format(folder, fmt)

@@ -357,7 +357,7 @@ def test_json_lines_on_stdout_names_a_broken_file_on_stderr(tmp_path: Path) -> N
     assert len(err.strip().splitlines()) == 1  # once, as with --output
 
 
-@pytest.mark.parametrize("selector", ["S9", "X", "S1O1", ""])
+@pytest.mark.parametrize("selector", ["S9", "X", "S1O1", "", "S1,", "S1,,I"])
 def test_a_selector_that_matches_no_check_is_a_usage_error(selector: str) -> None:
     """A typo in --select must not turn the gate green with 'all 0 checks pass'."""
     for option in ("--select", "--ignore"):

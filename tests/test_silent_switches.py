@@ -97,3 +97,67 @@ def test_a_mixed_selection_names_both_origins(repo: Path) -> None:
     assert selection["origin"] == "settings file and command line"
     assert selection["deselected"] == ["I101"]  # this file has no M checks: select = ["S", "I"] leaves none out
     assert all(w["code"] != "W110" for w in doc["results"][0]["warnings"])
+
+
+@pytest.mark.parametrize(
+    ("settings", "args"),
+    [('ignore = ["S", "I"]\n', []), ("", ["--select", "M"]), ('select = ["s1 "]\nignore = ["S"]\n', [])],
+    ids=["settings-leave-only-M", "command-line-M", "settings-case-and-blanks"],
+)
+def test_a_selection_that_leaves_a_file_no_check_is_an_error(repo: Path, settings: str, args: list[str]) -> None:
+    """This file has no M checks (no static stiffness): selecting M alone judges nothing in it, so the
+    file is an error (E005, exit 2), never "PASS: all 0 checks pass"."""
+    if settings:
+        (repo / "dgvib.toml").write_text(settings, encoding="utf-8")
+    code, doc = check_json(str(repo / "machines" / "ship.toml"), *args)
+    record = doc["results"][0]
+    assert code == 2 and record["status"] == "error" and record["error"]["code"] == "E005", record
+    assert "a gate that judges nothing" in record["error"]["message"]
+
+
+def test_settings_selectors_read_as_the_command_line_reads_them(repo: Path) -> None:
+    (repo / "dgvib.toml").write_text('select = ["s1 ", "i"]\n', encoding="utf-8")
+    code, doc = check_json(str(repo / "machines" / "ship.toml"))
+    record = doc["results"][0]
+    assert code == 1 and record["selection"]["select"] == ["S1", "I"]
+    assert {c["code"] for c in record["checks"]} == {"S101", "S102", "S103", "I101", "I102"}
+
+
+def test_settings_problems_each_at_their_line(repo: Path) -> None:
+    (repo / "dgvib.toml").write_text('selct = ["S1"]\nstrict = "yes"\n[criteria]\nseparaton = 2\n', encoding="utf-8")
+    result = runner.invoke(app, ["check", str(repo / "machines" / "ship.toml")], env={"NO_COLOR": "1", "CI": ""})
+    lines = [line for line in result.stderr.splitlines() if "[E005]" in line]
+    assert result.exit_code == 2 and len(lines) == 3
+    assert any(":1: selct: unknown key 'selct' (did you mean 'select'?)" in line for line in lines)
+    assert any(":4: criteria.separaton:" in line for line in lines) and any(":2: strict:" in line for line in lines)
+
+
+@pytest.mark.parametrize("fmt", ["text", "quiet", "json", "json-lines", "sarif", "junit", "github", "markdown"])
+def test_every_format_names_the_settings_file_and_what_it_left_out(repo: Path, fmt: str) -> None:
+    (repo / "dgvib.toml").write_text('ignore = ["I"]\n', encoding="utf-8")
+    shutil.copy(CONFIGS / "genset-9l-720.toml", repo / "machines" / "ship.toml")
+    args = ["check", str(repo / "machines")] + (["-q"] if fmt == "quiet" else ["--format", fmt])
+    result = runner.invoke(app, args, env={"NO_COLOR": "1", "CI": "", "GITHUB_ACTIONS": ""})
+    assert result.exit_code == 0, result.output
+    out = result.stdout.replace("\\", "") if fmt == "markdown" else result.stdout  # markdown escapes _ ( )
+    assert str(repo / "dgvib.toml") in out, out
+    assert "I101" in out and "I102" in out, out
+
+
+@pytest.mark.parametrize("fmt", ["text", "quiet", "json", "github", "markdown", "sarif"])
+def test_files_a_search_left_out_are_counted_in_the_summary(repo: Path, fmt: str) -> None:
+    machines = repo / "machines"
+    shutil.copy(CONFIGS / "catalogues" / "illustrative-conical.toml", machines / "catalogue.toml")
+    (machines / "drafts").mkdir()
+    shutil.copy(CONFIGS / "uniform-beam.toml", machines / "drafts" / "draft.toml")
+    (repo / ".gitignore").write_text("drafts/\n", encoding="utf-8")
+    args = ["check", str(machines)] + (["-q"] if fmt == "quiet" else ["--format", fmt])
+    result = runner.invoke(app, args, env={"NO_COLOR": "1", "CI": "", "GITHUB_ACTIONS": ""})
+    assert result.exit_code == 1, result.output
+    if fmt in ("json", "sarif"):
+        doc = json.loads(result.stdout)
+        found = doc["summary"] if fmt == "json" else doc["runs"][0]["properties"]["summary"]
+        assert found["skipped"] == 2 and found["skipped_by"] == {"catalogue": 1, "ignored": 1}
+    else:
+        out = result.stdout.replace("\\", "") if fmt == "markdown" else result.stdout
+        assert "2 skipped (1 catalogue, 1 ignored; --verbose lists them)" in out, out

@@ -102,3 +102,13 @@ def test_calibrate_write_changes_only_the_stiffnesses(tmp_path: Path) -> None:
     reported = json.loads(run.stdout)["frequencies"]["full_fe_after"]
     check = json.loads(CliRunner().invoke(app, ["check", str(out), "--format", "json"]).stdout)
     assert check["results"][0]["frequencies_hz"]["full_fe"] == reported
+
+
+def test_a_crlf_file_stays_crlf_throughout() -> None:
+    """The keys select adds (a new mount key, a changed array) end their lines as the file's others do."""
+    text = TEMPLATE.read_text(encoding="utf-8").replace("\n", "\r\n")
+    out = rewritten(text, {("mounts", 0, "stiffness"): 1.5e6, ("mounts", 0, "loss_factor"): 0.12})
+    assert out.count("\n") == out.count("\r\n") and out.count("\n") >= text.count("\n")
+    assert tomllib.loads(out)["mounts"][0]["stiffness"] == 1.5e6
+    lf = NINE.read_text(encoding="utf-8")
+    assert "\r" not in rewritten(lf, {("mounts", 0, "stiffness"): 1.5e6})

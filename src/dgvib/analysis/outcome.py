@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 from dgvib.analysis.result import Result
 from dgvib.errors import InputError
@@ -31,15 +31,43 @@ class Outcome:
         return "pass" if self.valid and self.error is None else "error"
 
 
-def summary(outcomes: Sequence[Outcome]) -> dict[str, int]:
-    """Counts of files by status: ``{"files", "passed", "failed", "errors"}``."""
+def summary(outcomes: Sequence[Outcome], skipped: Mapping[str, int] | None = None) -> dict[str, Any]:
+    """Counts of files by status: ``{"files", "passed", "failed", "errors", "skipped", "skipped_by"}``.
+
+    ``skipped``: how many files and folders directory searches left out, by kind
+    (catalogue, template, excluded, ignored …): a gate says what it did not look at.
+    """
     statuses = [o.status for o in outcomes]
+    by_kind = dict(sorted((skipped or {}).items()))
     return {
         "files": len(statuses),
         "passed": statuses.count("pass"),
         "failed": statuses.count("fail"),
         "errors": statuses.count("error"),
+        "skipped": sum(by_kind.values()),
+        "skipped_by": by_kind,
     }
+
+
+def summary_line(outcomes: Sequence[Outcome], skipped: Mapping[str, int] | None = None) -> str:
+    """``N files: P passed, F failed, E could not be evaluated; K skipped (…)``, as every report writes it."""
+    s = summary(outcomes, skipped)
+    line = f"{s['files']} files: {s['passed']} passed, {s['failed']} failed, {s['errors']} could not be evaluated"
+    if s["skipped"]:
+        kinds = ", ".join(f"{n} {kind}" for kind, n in s["skipped_by"].items())
+        line += f"; {s['skipped']} skipped ({kinds}; --verbose lists them)"
+    return line
+
+
+def selection_notes(outcomes: Sequence[Outcome]) -> list[str]:
+    """Each distinct :attr:`Selection.note` of a run with the number of files it applied to: a report
+    names every switch that changed what the gate judged."""
+    counts: dict[str, int] = {}
+    for o in outcomes:
+        note = o.result.selection.note if o.result is not None else None
+        if note is not None:
+            counts[note] = counts.get(note, 0) + 1
+    return [f"{note} ({n} file{'s' if n > 1 else ''})" for note, n in counts.items()]
 
 
 def exit_status(outcomes: Sequence[Outcome]) -> int:

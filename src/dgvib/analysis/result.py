@@ -203,6 +203,17 @@ class Selection:
     ignore: tuple[str, ...] = ()
     deselected: tuple[str, ...] = ()
 
+    @property
+    def note(self) -> str | None:
+        """``settings FILE; ignore = ['I'] (settings file) leaves out I101, I102``: which settings file
+        applied and what the selection left out, as every report names it; None when neither."""
+        if self.settings_file is None and not self.deselected:
+            return None
+        where = f"settings {self.settings_file}" if self.settings_file else "no settings file"
+        chosen = "; ".join(f"{k} = {list(v)}" for k, v in (("select", self.select), ("ignore", self.ignore)) if v)
+        left = f"; {chosen} ({self.origin}) leaves out {', '.join(self.deselected)}" if self.deselected else ""
+        return where + left
+
 
 @dataclass(frozen=True, kw_only=True)
 class Static:

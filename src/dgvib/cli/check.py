@@ -6,6 +6,7 @@ hand the outcomes to a renderer, exit with a stable status.
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import sys
 from collections.abc import Iterable, Sequence
@@ -16,7 +17,8 @@ from typing import TYPE_CHECKING, Annotated, Optional
 import typer
 
 from dgvib import __version__
-from dgvib.cli.common import EXIT_CODES_HELP, app, emit, fail, in_ci, read_stdin, to_stdout, use_color
+from dgvib.cli.common import EXIT_CODES_HELP, app, emit, fail, in_ci, read_stdin, say, to_stdout, use_color
+from dgvib.inert import dumps, shown, unforged
 from dgvib.workflow import Options, describe_settings, evaluate, evaluate_all, find_targets
 
 if TYPE_CHECKING:
@@ -167,11 +169,11 @@ def check(
         stdin=read_stdin(paths),
         stdin_filename=stdin_filename,
     )
-    skipped: list[Skipped] | None = [] if verbose else None
+    skipped: list[Skipped] = []
     _refuse_empty_selection(options)
     targets = _targets(paths, exclude, options, skipped, force_exclude)
-    for s in skipped or ():
-        typer.echo(f"dgvib: skipped {s.path}: {s.reason}", err=True)
+    for s in skipped if verbose else ():
+        say(f"dgvib: skipped {s.path}: {s.reason}")
     if show_settings:
         _show_settings(targets, options)
         raise typer.Exit(0)
@@ -181,8 +183,18 @@ def check(
         outcomes = _stream_json_lines(stream)
     else:
         outcomes = _collect(stream, len(targets))
-        _report(outcomes, fmt, output, force, quiet=(quiet or in_ci()) and not verbose)
+        left_out = _skipped_by_kind(skipped)
+        _report(outcomes, fmt, output, force, quiet=(quiet or in_ci()) and not verbose, skipped=left_out)
     raise typer.Exit(0 if exit_zero else exit_status(outcomes))
+
+
+def _skipped_by_kind(skipped: Sequence[Skipped]) -> dict[str, int]:
+    """How many files and folders the searches left out, by kind; hidden folders (.git …) are not counted."""
+    counts: dict[str, int] = {}
+    for s in skipped:
+        if s.kind != "hidden":
+            counts[s.kind] = counts.get(s.kind, 0) + 1
+    return counts
 
 
 def _collect(stream: Iterable[Outcome], total: int) -> list[Outcome]:
@@ -217,7 +229,7 @@ def _codes(values: list[str] | None) -> tuple[str, ...] | None:
     out: list[str] = []
     for v in values:
         parts = v.split(",")
-        if not any(p.strip() for p in parts):
+        if not all(p.strip() for p in parts):
             fail(f"an empty check code selects nothing: {v!r}")
         out.extend(p.strip().upper() for p in parts if p.strip())
     problem = unknown_selector(out)
@@ -266,7 +278,15 @@ def _stream_json_lines(stream: Iterable[Outcome]) -> list[Outcome]:
     return outcomes
 
 
-def _report(outcomes: list[Outcome], fmt: Format, output: Path | None, force: bool, *, quiet: bool) -> None:
+def _report(
+    outcomes: list[Outcome],
+    fmt: Format,
+    output: Path | None,
+    force: bool,
+    *,
+    quiet: bool,
+    skipped: dict[str, int] | None = None,
+) -> None:
     # Each problem on stderr, one line each, for the log (a text report written to a file
     # carries them too: the file must stand on its own).
     if fmt is not Format.github:
@@ -274,7 +294,7 @@ def _report(outcomes: list[Outcome], fmt: Format, output: Path | None, force: bo
             if o.error is not None:
                 typer.echo(o.error.report(), err=True)
     if fmt is Format.text:
-        _text_report(outcomes, output, force, quiet=quiet)
+        _text_report(outcomes, output, force, quiet=quiet, skipped=skipped)
         return
     from importlib import import_module
 
@@ -282,21 +302,23 @@ def _report(outcomes: list[Outcome], fmt: Format, output: Path | None, force: bo
     if fmt is Format.json_lines:
         text = "".join(renderer.line(o) for o in outcomes)
     else:
-        text = renderer.render(outcomes)
+        text = renderer.render(outcomes, skipped=skipped)
     emit(text, output, force)
 
 
-def _text_report(outcomes: list[Outcome], output: Path | None, force: bool, *, quiet: bool) -> None:
+def _text_report(
+    outcomes: list[Outcome], output: Path | None, force: bool, *, quiet: bool, skipped: dict[str, int] | None = None
+) -> None:
     import io
 
     from dgvib.report import text as text_report
 
     if to_stdout(output):
         # The problems of a bad file are on stderr already: not twice on a terminal.
-        text_report.render(outcomes, sys.stdout, color=use_color(), concise=quiet)
+        text_report.render(outcomes, sys.stdout, color=use_color(), concise=quiet, skipped=skipped)
         return
     buffer = io.StringIO()
-    text_report.render(outcomes, buffer, color=False, concise=quiet, problems=True)
+    text_report.render(outcomes, buffer, color=False, concise=quiet, problems=True, skipped=skipped)
     emit(buffer.getvalue(), output, force)
 
 
@@ -310,7 +332,7 @@ def _show_settings(targets: Sequence[Target], options: Options) -> None:
             lines = describe_settings(t, options)
         except InputError as exc:
             fail(exc)
-        typer.echo("\n".join(lines))
+        typer.echo(unforged("\n".join(shown(line) for line in lines)))
 
 
 @app.command(epilog="Exit status: 0 every file is valid, 2 a file is not.\n\nExample:\n\n  dgvib validate configs/")
@@ -326,7 +348,9 @@ def validate(
 ) -> None:
     """Validate machine files against format 1, without analysing them (fast)."""
     options = Options(stdin=read_stdin(paths), stdin_filename=stdin_filename, analyse=False, isolated=True)
-    outcomes = [evaluate(t, options) for t in _targets(paths, exclude, options, None, force_exclude)]
+    # Settings are not applied to a validation, but their exclude patterns choose the files, as for check.
+    found = _targets(paths, exclude, dataclasses.replace(options, isolated=False), None, force_exclude)
+    outcomes = [evaluate(t, options) for t in found]
     if format is ValidateFormat.json:
         sys.stdout.write(_validation_json(outcomes))
     elif format is ValidateFormat.github:
@@ -339,8 +363,6 @@ def validate(
 
 
 def _validation_json(outcomes: list[Outcome]) -> str:
-    import json
-
     bad = sum(o.error is not None for o in outcomes)
     doc = {
         "dgvib": __version__,
@@ -354,16 +376,16 @@ def _validation_json(outcomes: list[Outcome]) -> str:
         ],
         "summary": {"files": len(outcomes), "valid": len(outcomes) - bad, "errors": bad},
     }
-    return json.dumps(doc, indent=2, ensure_ascii=False) + "\n"
+    return dumps(doc, indent=2, ensure_ascii=False) + "\n"
 
 
 def _validation_text(outcomes: list[Outcome], *, quiet: bool) -> None:
     bad = sum(o.error is not None for o in outcomes)
     for o in outcomes:
         if o.error is not None:
-            typer.echo("\n".join(str(p) for p in o.error.problems), err=False)
+            typer.echo("\n".join(str(p) for p in o.error.problems), err=False)  # each inert (InputError.__str__)
         elif not quiet:
-            typer.echo(f"{o.file}: valid")
+            typer.echo(unforged(f"{shown(o.file)}: valid"))
     if len(outcomes) > 1 or bad:
         typer.echo(f"{len(outcomes)} files: {len(outcomes) - bad} valid, {bad} invalid")
 
@@ -404,5 +426,9 @@ def init(
     """Write a commented, valid template machine description."""
     from dgvib.io.template import template
 
-    emit(template(name, schema=schema_ref), path, force)
-    typer.echo(f"wrote {path}; check it with: dgvib check {path}", err=True)
+    try:
+        text = template(name, schema=schema_ref)
+    except ValueError as exc:  # a name or --schema the format refuses: bad usage, not a bug
+        fail(exc)
+    emit(text, path, force)
+    say(f"wrote {path}; check it with: dgvib check {path}")

@@ -8,7 +8,6 @@ inside the commands, matplotlib only for ``decompose --plot``.
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import sys
@@ -18,7 +17,18 @@ from typing import TYPE_CHECKING, Annotated, NoReturn, Optional
 
 import typer
 
-from dgvib.cli.common import TableFormat, UsageError, app, emit, fail, picture_format, require_matplotlib, to_stdout
+from dgvib.cli.common import (
+    TableFormat,
+    UsageError,
+    app,
+    emit,
+    fail,
+    picture_format,
+    require_matplotlib,
+    say,
+    to_stdout,
+)
+from dgvib.inert import dumps
 from dgvib.workflow import load_machine, read_machine
 
 if TYPE_CHECKING:
@@ -134,7 +144,7 @@ def _write_plot(result: Decomposition, plot: Path, fmt: str, force: bool) -> Non
 
     emit(render_decomposition(decomposition_data(result), fmt), plot, force)
     if not to_stdout(plot):
-        typer.echo(f"wrote {plot}", err=True)
+        say(f"wrote {plot}")
 
 
 def _render_decomposition(result: Decomposition, format: TableFormat) -> None:
@@ -231,17 +241,19 @@ def calibrate_command(
         _input_error(exc, survey_name)
     if written:
         if not to_stdout(write):
-            typer.echo(f"wrote {write}", err=True)
+            say(f"wrote {write}")
     elif write is not None:
-        typer.echo(f"dgvib: the calibration failed; {write} not written (--force writes it anyway)", err=True)
+        say(f"dgvib: the calibration failed; {write} not written (--force writes it anyway)")
     for failure in result.failures:
-        typer.echo(f"dgvib: calibration failed: {failure}", err=True)
+        say(f"dgvib: calibration failed: {failure}")
+    # --write -: the machine file is the output on stdout, so the report goes to stderr (as select's).
+    out = sys.stderr if written and write is not None and to_stdout(write) else sys.stdout
     if format is CalibrateFormat.json:
-        sys.stdout.write(_calibration_json(result, write if written else None))
+        out.write(_calibration_json(result, write if written else None))
     else:
         from dgvib.report.calibration_tables import render_text
 
-        render_text(result, sys.stdout)
+        render_text(result, out)
     raise typer.Exit(1 if result.failures else 0)
 
 
@@ -267,7 +279,7 @@ def _calibration_json(result: Calibration, write: Path | None) -> str:
 
     out = to_dict(result)
     out["written"] = os.fspath(write) if write is not None else None
-    return json.dumps(out, indent=2, ensure_ascii=False) + "\n"
+    return dumps(out, indent=2, ensure_ascii=False) + "\n"
 
 
 def _frequencies(text: str) -> list[float]:

@@ -23,6 +23,7 @@ from dgvib.cli.common import (
     fail,
     picture_format,
     require_matplotlib,
+    say,
     show_progress,
     to_stdout,
     use_color,
@@ -290,7 +291,7 @@ def _run(machine: Path, out: Path, force: bool, work: Callable[[], bytes]) -> No
         data = work()
         emit(data, out, force)
     except UsageError as exc:
-        typer.echo(f"dgvib: {exc}", err=True)
+        say(f"dgvib: {exc}")
         raise typer.Exit(2) from None
     except InputError as exc:  # ModelError too; errors about --out name that file
         exc.file = exc.file or name
@@ -302,10 +303,10 @@ def _run(machine: Path, out: Path, force: bool, work: Callable[[], bytes]) -> No
         from dgvib.errors import internal_error
 
         bug = internal_error(exc, name)
-        typer.echo(f"dgvib: {bug} [{bug.code}]", err=True)
+        say(f"dgvib: {bug} [{bug.code}]")
         raise typer.Exit(2) from None
     if not to_stdout(out):
-        typer.echo(f"wrote {out}", err=True)
+        say(f"wrote {out}")
     raise typer.Exit(0)
 
 

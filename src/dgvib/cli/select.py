@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Annotated, Any, Optional
 
 import typer
 
-from dgvib.cli.common import TableFormat, app, emit, fail, in_ci, to_stdout, use_color
+from dgvib.cli.common import TableFormat, app, emit, fail, in_ci, say, to_stdout, use_color
 from dgvib.workflow import read_machine
 
 #: Largest design space searched unless --max-candidates raises it.
@@ -40,7 +40,7 @@ class ObjectiveChoice(str, Enum):
 SELECT_EPILOG = (
     "Exit status: 0 a feasible design was found (one that `dgvib check` passes), 1 none is feasible, "
     "2 bad input, 130 interrupted "
-    "(the best designs found so far are printed).\n\n"
+    "(the best designs found so far are printed), 143/129 terminated by SIGTERM/SIGHUP (nothing printed).\n\n"
     "Examples:\n\n"
     "  dgvib select ship.toml --catalogue configs/catalogues/illustrative-conical.toml\n\n"
     "  dgvib select ship.toml -c makerA.toml -c makerB.toml --objective margin --top 5 --write best.toml"
@@ -174,7 +174,7 @@ def _analysed(problem: Problem, indices: Any) -> list[Design]:
         except InputError as exc:  # ModelError too: e.g. every mount at one x for this choice of positions
             options = problem.space.options(int(i))
             types, where = selection.assignment(problem.space, options), selection.positions(problem.space, options)
-            typer.echo(f"dgvib: candidate {types} at {where} left out: {exc.message} [{exc.code}]", err=True)
+            say(f"dgvib: candidate {types} at {where} left out: {exc.message} [{exc.code}]")
     return out
 
 
@@ -219,7 +219,7 @@ def _write_best(problem: Problem, found: Found, write: Path | None, force: bool)
     if write is None:
         return
     if not (found.scan.feasible and found.designs and found.designs[0].feasible):
-        typer.echo(f"dgvib: no feasible design; {write} not written", err=True)
+        say(f"dgvib: no feasible design; {write} not written")
         return
     from dgvib.analysis.selection import filled_values
     from dgvib.io.writeback import rewritten
@@ -230,7 +230,7 @@ def _write_best(problem: Problem, found: Found, write: Path | None, force: bool)
     text = source.text if source is not None else ""
     emit(rewritten(text, filled_values(problem.space, best.options)), write, force)
     if not to_stdout(write):
-        typer.echo(f"wrote {write}: {', '.join(f'{k}: {v}' for k, v in best.assignment.items())}", err=True)
+        say(f"wrote {write}: {', '.join(f'{k}: {v}' for k, v in best.assignment.items())}")
 
 
 def _run_search(space: Space, objective: Objective, top: int, jobs: int) -> Scan:

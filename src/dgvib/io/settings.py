@@ -20,7 +20,9 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field, StrictBool, ValidationError
 
 from dgvib.errors import InputError
+from dgvib.io.locate import key_lines, line_of
 from dgvib.io.machine import Criteria, Machine
+from dgvib.io.screen import screen
 from dgvib.physics.criteria import RULES_BY_CODE, WARNINGS_BY_CODE
 
 
@@ -101,22 +103,29 @@ class Settings:
 
 DEFAULTS = Settings()
 
+#: Largest pyproject.toml read to look for a [tool.dgvib] table (a settings file is a few hundred bytes).
+MAX_SETTINGS_BYTES = 10 * 1024 * 1024
+
 
 def read_settings(path: str) -> Settings:
     """Read a ``dgvib.toml`` or a ``pyproject.toml`` (its ``[tool.dgvib]``)."""
     try:
         with open(path, "rb") as fh:
-            raw = fh.read()
+            raw = fh.read(MAX_SETTINGS_BYTES + 1)
     except OSError as exc:
         raise InputError(f"cannot read settings ({exc.strerror or exc})", file=path, code="E005") from None
+    if len(raw) > MAX_SETTINGS_BYTES:
+        raise InputError(f"settings file over {MAX_SETTINGS_BYTES // 2**20} MiB", file=path, code="E005")
     return parse_settings(raw, path)
 
 
 def parse_settings(raw: bytes, path: str) -> Settings:
     """The settings in a ``dgvib.toml`` or ``pyproject.toml``'s bytes; ``path`` names the file (and its kind)."""
     try:
-        document = tomllib.loads(raw.decode("utf-8-sig"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        text = raw.decode("utf-8-sig")
+        screen(text, path, code="E005")  # constructs whose parsing cost grows faster than the text
+        document = tomllib.loads(text)
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError, ValueError) as exc:
         raise InputError(f"TOML syntax error in settings: {exc}", file=path, code="E005") from None
     table: Any = document
     prefix = ""
@@ -126,24 +135,37 @@ def parse_settings(raw: bytes, path: str) -> Settings:
     try:
         parsed = SettingsFile.model_validate(table)
     except ValidationError as exc:
-        err = exc.errors(include_url=False)[0]
-        key = prefix + ".".join(str(p) for p in err["loc"])
-        raise InputError(f"{err['msg']}", file=path, key=key, code="E005") from None
+        from dgvib.io.loader import _input_error
+
+        at = ("tool", "dgvib") if prefix else ()
+        raise _input_error(exc, text, path, SettingsFile, table, prefix=at, code="E005") from None
+    lines = key_lines(text)
     for key in ("select", "ignore"):
         problem = unknown_selector(getattr(parsed, key))
         if problem is not None:
-            raise InputError(problem, file=path, key=prefix + key, code="E005")
-    problem = empty_selection(parsed.select, parsed.ignore)
+            raise InputError(problem, file=path, key=prefix + key, line=_line(lines, prefix, key), code="E005")
+    select, ignore = _codes(parsed.select), _codes(parsed.ignore)
+    problem = empty_selection(select, ignore)
     if problem is not None:
-        raise InputError(problem.replace("--", ""), file=path, key=prefix + "select", code="E005")
+        line = _line(lines, prefix, "select" if parsed.select else "ignore")
+        raise InputError(problem.replace("--", ""), file=path, key=prefix + "select", line=line, code="E005")
     return Settings(
         source=path,
         criteria={k: v for k, v in parsed.criteria.model_dump().items() if v is not None},
-        select=tuple(parsed.select),
-        ignore=tuple(parsed.ignore),
+        select=select,
+        ignore=ignore,
         exclude=tuple(parsed.exclude),
         strict=parsed.strict,
     )
+
+
+def _codes(values: Sequence[str]) -> tuple[str, ...]:
+    """Selectors as the command line reads them: case and surrounding blanks do not matter."""
+    return tuple(v.strip().upper() for v in values)
+
+
+def _line(lines: dict[tuple[str | int, ...], int], prefix: str, key: str) -> int | None:
+    return line_of(lines, (*(("tool", "dgvib") if prefix else ()), key))
 
 
 @lru_cache(maxsize=1024)
@@ -156,8 +178,10 @@ def _settings_in(folder: str) -> Settings | None:
     if os.path.isfile(pyproject):
         try:
             with open(pyproject, "rb") as fh:
-                has_table = "dgvib" in tomllib.load(fh).get("tool", {})
-        except (OSError, tomllib.TOMLDecodeError, UnicodeDecodeError):
+                text = fh.read(MAX_SETTINGS_BYTES + 1).decode("utf-8-sig")
+            screen(text, pyproject)
+            has_table = len(text) <= MAX_SETTINGS_BYTES and "dgvib" in tomllib.loads(text).get("tool", {})
+        except (OSError, tomllib.TOMLDecodeError, UnicodeDecodeError, ValueError, InputError):
             has_table = False  # someone else's broken pyproject is not ours to judge
         if has_table:
             return read_settings(pyproject)

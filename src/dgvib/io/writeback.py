@@ -67,7 +67,10 @@ def rewritten(text: str, values: Mapping[Path, Any]) -> str:
             table[last] = [_item(v) for v in value]
         else:
             table[last] = _item(value, current)
-    return str(tomlkit.dumps(document))
+    out = str(tomlkit.dumps(document))
+    if "\r\n" in text:  # tomlkit writes new lines with \n: keep a CRLF file CRLF throughout
+        out = out.replace("\r\n", "\n").replace("\n", "\r\n")
+    return out
 
 
 def _item(value: Any, replaced: Any = None) -> Any:

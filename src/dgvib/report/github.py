@@ -7,17 +7,21 @@ One command per finding::
     ::notice file=configs/c.toml,line=45,title=S101::... waived: reason (approved_by, expires)
     ::warning file=configs/d.toml,line=12,title=W104::mounts[0].stiffness: ... did you mean 4 kN/mm?
 
-``line`` is left out where it is not known. Data is escaped by the runner's
-rules (``%``, CR, LF in the message; additionally ``,`` and ``:`` in property
-values), so nothing from a machine file can end a command early or start a new
-one. The output ends with one ``::notice`` summary line and nothing else.
+``line`` is left out where it is not known. Text from a machine file or its name
+is first shown inert (:func:`dgvib.inert.shown`: a newline is written ``\\n``, an
+ESC ``\\x1b``, a bidi override ``\\u202e``), then escaped by the runner's rules
+(``%``, CR, LF in the message; additionally ``,`` and ``:`` in property values),
+so nothing from a machine file can end a command early, start a new one
+(``::add-mask::``, ``::error``), colour the log or reorder what a reviewer reads.
+The output ends with one ``::notice`` summary line and nothing else.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
-from dgvib.analysis.outcome import Outcome, summary
+from dgvib.analysis.outcome import Outcome, selection_notes, summary_line
+from dgvib.inert import shown, unforged
 from dgvib.report.text import margin_text
 
 
@@ -32,9 +36,13 @@ def escape_property(text: str) -> str:
 
 
 def command(name: str, message: str, **properties: str | int | None) -> str:
-    """One workflow command line (without the newline); properties that are None are left out."""
-    props = ",".join(f"{k}={escape_property(str(v))}" for k, v in properties.items() if v is not None)
-    return f"::{name}{' ' + props if props else ''}::{escape_data(message)}"
+    """One workflow command line (without the newline); properties that are None are left out.
+
+    The message and the property values are shown inert, then escaped: one line, always. The
+    message also holds no ``##[`` (:func:`dgvib.inert.unforged`): the runner reads this line as
+    the command it is, but another reader of the log might take the legacy form anywhere."""
+    props = ",".join(f"{k}={escape_property(shown(str(v)))}" for k, v in properties.items() if v is not None)
+    return f"::{name}{' ' + props if props else ''}::{escape_data(unforged(shown(message)))}"
 
 
 def _path(file: str) -> str:
@@ -45,7 +53,7 @@ def _path(file: str) -> str:
     return path
 
 
-def commands(outcomes: Sequence[Outcome]) -> list[str]:
+def commands(outcomes: Sequence[Outcome], skipped: Mapping[str, int] | None = None) -> list[str]:
     """Every command, in file order then check order, and the summary notice last."""
     out: list[str] = []
     for o in outcomes:
@@ -75,20 +83,20 @@ def commands(outcomes: Sequence[Outcome]) -> list[str]:
                 out.append(command("notice", message, file=path, line=c.line, title=c.code))
         level = "error" if o.result.strict else "warning"
         out.extend(
-            command(level, f"{w.key}: {w.message}", file=path, line=w.line, title=w.code) for w in o.result.warnings
+            command(level, f"{w.key}: {w.message}" if w.key else w.message, file=path, line=w.line, title=w.code)
+            for w in o.result.warnings
         )
-    out.append(command("notice", _summary(outcomes), title="dgvib"))
+    out.append(command("notice", _summary(outcomes, skipped), title="dgvib"))
     return out
 
 
-def _summary(outcomes: Sequence[Outcome]) -> str:
+def _summary(outcomes: Sequence[Outcome], skipped: Mapping[str, int] | None = None) -> str:
     if any(o.result is None and o.error is None for o in outcomes):  # dgvib validate
         bad = sum(o.error is not None for o in outcomes)
         return f"{len(outcomes)} files: {len(outcomes) - bad} valid, {bad} invalid"
-    s = summary(outcomes)
-    return f"{s['files']} files: {s['passed']} passed, {s['failed']} failed, {s['errors']} could not be evaluated"
+    return "; ".join([summary_line(outcomes, skipped), *selection_notes(outcomes)])
 
 
-def render(outcomes: Sequence[Outcome]) -> str:
+def render(outcomes: Sequence[Outcome], skipped: Mapping[str, int] | None = None) -> str:
     """The workflow commands, one per line."""
-    return "".join(line + "\n" for line in commands(outcomes))
+    return "".join(line + "\n" for line in commands(outcomes, skipped))

@@ -2,8 +2,10 @@
 
 Inline CSS, the pictures as inline SVG (:func:`dgvib.plot.figures.svgs`), no
 scripts, no links, no network: the file can be mailed, archived and opened
-offline. Every string that comes from the machine file (names, descriptions,
-waiver reasons) is escaped with :func:`html.escape`. Amplitudes at the rated
+offline. Every string that comes from the machine file or its name (names,
+descriptions, waiver reasons, the file name) is shown inert
+(:func:`dgvib.inert.shown`: no control character, NUL included, no bidi override,
+no lone surrogate) and escaped with :func:`html.escape`. Amplitudes at the rated
 speed are 0-peak (as in ``dgvib check``); the run-up response and ISO 8528-9
 values are overall r.m.s.
 
@@ -19,6 +21,7 @@ from html import escape
 from typing import TYPE_CHECKING, Any
 
 from dgvib.analysis.result import ROTOR, Check, Frequencies, Result
+from dgvib.inert import markup_lines, shown
 
 if TYPE_CHECKING:
     from dgvib.analysis.runup import Sweep
@@ -69,8 +72,8 @@ footer { margin-top: 40px; color: var(--muted); font-size: 12px; border-top: 1px
 
 
 def _e(value: object) -> str:
-    """Escape any value for HTML text or attribute."""
-    return escape(str(value), quote=True)
+    """Any value for HTML text or attribute: shown inert, then HTML-escaped."""
+    return escape(shown(str(value)), quote=True)
 
 
 def _load(value: float, unit: str) -> str:
@@ -484,6 +487,22 @@ def _provenance(r: Result, judged_on: dt.date | None) -> str:
 # ----------------------------------------------------------------------------- page
 
 
+def _machine(r: Result, excitations: Sequence[tuple[str, float]]) -> str:
+    """The machine's key figures, the reduced model and the project settings that applied."""
+    fe = r.excitation_hz
+    note = r.selection.note
+    return _kv(
+        [
+            ("mass", f"{r.mass / 1e3:.4g} t"),
+            ("centre of mass", f"x = {r.centre_of_mass:.3f} m"),
+            ("rated speed", f"{fe * 60:.0f} rpm = {fe:.3f} Hz"),
+            ("excitations checked", ", ".join(f"{_e(n)} ({hz:.4g} Hz)" for n, hz in excitations)),
+            ("reduced model", f"{_e(r.modes_kept)} + bounce + pitch"),
+            *([("project settings", _e(note))] if note else []),
+        ]
+    )
+
+
 def render(
     result: Result,
     *,
@@ -519,15 +538,7 @@ def render(
         {(c.excitation, c.excitation_hz) for c in r.checks if c.excitation_hz is not None},
         key=lambda e: (e[0] != ROTOR, e[1] or 0.0),
     )
-    summary = _kv(
-        [
-            ("mass", f"{r.mass / 1e3:.4g} t"),
-            ("centre of mass", f"x = {r.centre_of_mass:.3f} m"),
-            ("rated speed", f"{fe * 60:.0f} rpm = {fe:.3f} Hz"),
-            ("excitations checked", ", ".join(f"{_e(n)} ({hz:.4g} Hz)" for n, hz in excitations)),
-            ("reduced model", f"{_e(r.modes_kept)} + bounce + pitch"),
-        ]
-    )
+    summary = _machine(r, excitations)
     parts = [
         "<!DOCTYPE html>",
         '<html lang="en"><head><meta charset="utf-8">',
@@ -568,4 +579,4 @@ def render(
         "values are overall r.m.s.</footer>",
         "</body></html>",
     ]
-    return "\n".join(p for p in parts if p) + "\n"
+    return markup_lines("\n".join(p for p in parts if p)) + "\n"

@@ -16,40 +16,36 @@ location of a finding is in the text of its failure or error.
 
 from __future__ import annotations
 
-import re
 import xml.etree.ElementTree as ET
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 from dgvib.analysis.outcome import Outcome
 from dgvib.analysis.result import Check, Result
 from dgvib.errors import ERROR_CODES, InputError
+from dgvib.inert import markup_lines, shown
 from dgvib.report.text import margin_text
-
-#: Characters that XML 1.0 does not allow, even escaped (C0 controls but tab,
-#: newline and carriage return; surrogates; U+FFFE, U+FFFF). ElementTree writes
-#: them as they are, which makes the file unparsable, so they are shown as \\xNN.
-_ILLEGAL_XML = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ud800-\udfff\ufffe\uffff]")
-
-
-def _visible(match: re.Match[str]) -> str:
-    code = ord(match.group())
-    return f"\\x{code:02x}" if code < 0x100 else f"\\u{code:04x}"
 
 
 def _xml_text(text: str) -> str:
-    return _ILLEGAL_XML.sub(_visible, text)
+    """Text for an element: each line shown inert (:func:`dgvib.inert.shown`), the report's own
+    line breaks kept. XML 1.0 forbids most control characters even escaped (ElementTree would
+    write them as they are, an unparsable file); none is left, nor a bidi override or a lone
+    surrogate."""
+    return "\n".join(shown(line) for line in text.split("\n"))
 
 
 def _sub(parent: ET.Element, tag: str, text: str | None = None, **attrib: str) -> ET.Element:
-    element = ET.SubElement(parent, tag, {k: _xml_text(v) for k, v in attrib.items()})
+    """A child element; attributes are one line each, shown inert (a name's newline is ``\\n``)."""
+    element = ET.SubElement(parent, tag, {k: shown(v) for k, v in attrib.items()})
     if text is not None:
         element.text = _xml_text(text)
     return element
 
 
 def _where(file: str, key: str | None, line: int | None) -> str:
-    place = f"{file}:{line}" if line is not None else file
-    return f"{place} ({key})" if key else place
+    """``file:line (key)``, one line: the file's name and the key shown inert."""
+    place = f"{shown(file)}:{line}" if line is not None else shown(file)
+    return f"{place} ({shown(key)})" if key else place
 
 
 def testcase_name(check: Check) -> str:
@@ -66,11 +62,11 @@ def _check_case(suite: ET.Element, file: str, check: Check) -> None:
     case = _sub(suite, "testcase", classname=file, name=testcase_name(check))
     detail = margin_text(check)
     if check.status == "fail":
-        body = f"{_where(file, check.key, check.line)}: {check.code} {check.name}: {detail}"
+        body = f"{_where(file, check.key, check.line)}: {check.code} {shown(check.name)}: {detail}"
         if check.waiver:
-            body += (
-                f"\nwaiver expired on {check.waiver.get('expires')} "
-                f"(approved by {check.waiver.get('approved_by')}: {check.waiver.get('reason')})"
+            w = check.waiver
+            body += "\n" + shown(
+                f"waiver expired on {w.get('expires')} (approved by {w.get('approved_by')}: {w.get('reason')})"
             )
         _sub(case, "failure", body, message=f"{check.name}: {detail}", type=check.code)
     elif check.status == "waived":
@@ -78,7 +74,7 @@ def _check_case(suite: ET.Element, file: str, check: Check) -> None:
         _sub(
             case,
             "skipped",
-            f"{_where(file, check.key, check.line)}: {check.code} {check.name}: {detail}",
+            f"{_where(file, check.key, check.line)}: {check.code} {shown(check.name)}: {detail}",
             message=f"waived: {w.get('reason', '')} ({w.get('approved_by', '')}, {w.get('expires', '')})",
         )
 
@@ -88,7 +84,8 @@ def _error_case(suite: ET.Element, file: str, error: InputError) -> None:
     case = _sub(suite, "testcase", classname=file, name=error_testcase_name(error))
     what = f"{error.key}: {error.message}" if error.key else error.message
     body = "\n".join(
-        f"{_where(file, None, p.line)}: {p.code} {p.key + ': ' if p.key else ''}{p.message}" for p in error.problems
+        f"{_where(file, None, p.line)}: {p.code} {shown(p.key) + ': ' if p.key else ''}{shown(p.message)}"
+        for p in error.problems
     )
     _sub(case, "error", body, message=what, type=error.code)
 
@@ -101,6 +98,9 @@ def _model_properties(suite: ET.Element, r: Result) -> None:
         suite.insert(0, props)
     _sub(props, "property", name="bending_modes", value=str(r.bending_modes))
     _sub(props, "property", name="reduced model", value=r.modes_kept)
+    note = r.selection.note
+    if note is not None:  # which settings file applied, and what it left out
+        _sub(props, "property", name="selection", value=note)
 
 
 def _warnings(suite: ET.Element, outcome: Outcome, counts: dict[str, int]) -> None:
@@ -112,9 +112,9 @@ def _warnings(suite: ET.Element, outcome: Outcome, counts: dict[str, int]) -> No
     suite.insert(0, props)  # the schema puts <properties> first
     lines = []
     for w in r.warnings:
-        text = f"{w.key}: {w.message}"
+        text = f"{w.key}: {w.message}" if w.key else w.message
         _sub(props, "property", name=f"warning {w.code}", value=text)
-        lines.append(f"{_where(outcome.file, w.key, w.line)}: {w.code} warning: {w.message}")
+        lines.append(f"{_where(outcome.file, w.key, w.line)}: {w.code} warning: {shown(w.message)}")
         if r.strict:
             case = _sub(suite, "testcase", classname=outcome.file, name=f"{w.code} {w.summary}")
             _sub(case, "failure", lines[-1], message=text, type=w.code)
@@ -156,8 +156,10 @@ def tree(outcomes: Sequence[Outcome]) -> ET.Element:
     return root
 
 
-def render(outcomes: Sequence[Outcome]) -> str:
-    """The JUnit XML document, UTF-8, indented, ending in a newline."""
+def render(outcomes: Sequence[Outcome], skipped: Mapping[str, int] | None = None) -> str:
+    """The JUnit XML document, UTF-8, indented, ending in a newline (``skipped``: unused, JUnit has no
+    place for files a search left out)."""
     root = tree(outcomes)
     ET.indent(root)
-    return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
+    # A body line starts with the file's name: no CI runner must read it as a workflow command.
+    return '<?xml version="1.0" encoding="UTF-8"?>\n' + markup_lines(ET.tostring(root, encoding="unicode")) + "\n"

@@ -4,18 +4,22 @@ A heading with the counts, a table with a row per file (machine, status, the
 partial-system frequencies the paper judges, the codes of failed checks), then
 the findings: failed checks with their margins, waived checks with their
 sign-off, and files that could not be evaluated with ``file:line key message``.
-Text from machine files is escaped, so a ``|`` or a ``*`` in a name cannot break
-the table or the formatting.
+Text from machine files and their names is shown inert (:func:`dgvib.inert.shown`:
+no control, bidi or surrogate character, one line), then escaped as literal
+Markdown: a ``|`` or a ``*`` in a name cannot break the table or the formatting,
+``[x](<url>)``, ``<script>``, ``$math$`` and bare ``<scheme>://`` or ``www.``
+addresses are text, not links or markup, and ``@someone`` does not notify anyone.
 """
 
 from __future__ import annotations
 
 import re
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
-from dgvib.analysis.outcome import EXIT_ERROR, EXIT_FAIL, Outcome, exit_status, summary
+from dgvib.analysis.outcome import EXIT_ERROR, EXIT_FAIL, Outcome, exit_status, selection_notes, summary_line
 from dgvib.analysis.result import Check
 from dgvib.errors import InputError
+from dgvib.inert import shown, unforged
 from dgvib.report.text import margin_text
 
 COLUMNS = ("file", "machine", "status", "mounted bending Hz", "p_T1 Hz", "p_T2 Hz", "bending modes", "failed checks")
@@ -24,12 +28,23 @@ _VERDICT = {
     EXIT_FAIL: "checks fail (or, in a strict run, warnings)",
     EXIT_ERROR: "files could not be evaluated",
 }
-_SPECIAL = re.compile(r"([\\`*_\[\]<>|~&#!])")
+#: Characters that start Markdown (GFM) markup: emphasis, code, links and images, HTML and
+#: entities, tables, strikethrough, headings, math.
+_SPECIAL = re.compile(r"([\\`*_\[\]()<>|~&#!$])")
+#: What GFM turns into a link without any markup: scheme-and-colon and ``www.`` addresses.
+_AUTOLINK = re.compile(r"(?i)(https?|ftp|file|mailto|xmpp|javascript|data)(:)|(www)(\.)")
+#: An @mention (a user or a team): GitHub notifies whoever it names.
+_MENTION = "@&#8203;"
 
 
 def escape(text: str) -> str:
-    """Text as literal Markdown on one line: markup characters backslash-escaped (``|`` → ``\\|``)."""
-    return _SPECIAL.sub(r"\\\1", re.sub(r"[\r\n]+", " ", text))
+    """Text as literal Markdown on one line: shown inert (:func:`dgvib.inert.shown`), markup
+    characters backslash-escaped (``|`` → ``\\|``), ``http:``/``www.`` cut from their autolink
+    (``http\\:``, ``www\\.``), and ``@`` followed by a zero-width space (``@&#8203;``, as an
+    entity: the output stays ASCII there), so ``@octocat`` reads the same but mentions no one."""
+    text = _SPECIAL.sub(r"\\\1", shown(text))
+    text = _AUTOLINK.sub(lambda m: f"{m[1]}\\:" if m[1] else f"{m[3]}\\.", text)
+    return text.replace("@", _MENTION)
 
 
 def _unique(codes: Sequence[str]) -> list[str]:
@@ -67,9 +82,9 @@ def _place(file: str, line: int | None) -> str:
     return escape(f"{file}:{line}" if line is not None else file)
 
 
-def render(outcomes: Sequence[Outcome]) -> str:
+def render(outcomes: Sequence[Outcome], skipped: Mapping[str, int] | None = None) -> str:
     """The Markdown summary, ending in a newline."""
-    out = _heading(outcomes) + _table(outcomes)
+    out = _heading(outcomes, skipped) + _table(outcomes)
     failed, errors, waived = _findings(outcomes)
     for title, items in (
         ("Failed checks", failed),
@@ -79,18 +94,19 @@ def render(outcomes: Sequence[Outcome]) -> str:
     ):
         if items:
             out += ["", f"### {title}", "", *items]
-    return "\n".join(out) + "\n"
+    # Escaped text holds no "##[" (a CI runner's legacy command), but a key in a code span may.
+    return unforged("\n".join(out)) + "\n"
 
 
-def _heading(outcomes: Sequence[Outcome]) -> list[str]:
-    """The heading with the counts, and the verdict with the exit status."""
-    s = summary(outcomes)
+def _heading(outcomes: Sequence[Outcome], skipped: Mapping[str, int] | None = None) -> list[str]:
+    """The heading with the counts, the verdict with the exit status, and the settings that applied."""
+    notes = [f"- {escape(note)}" for note in selection_notes(outcomes)]
     return [
-        f"## dgvib: {s['files']} files: {s['passed']} passed, {s['failed']} failed, "
-        f"{s['errors']} could not be evaluated",
+        f"## dgvib: {escape(summary_line(outcomes, skipped))}",
         "",
         f"Verdict: {_VERDICT[exit_status(outcomes)]} (exit status {exit_status(outcomes)}).",
         "",
+        *([*notes, ""] if notes else []),
     ]
 
 
@@ -125,15 +141,21 @@ def _warning_items(outcomes: Sequence[Outcome]) -> list[str]:
     items = []
     for o in outcomes:
         for w in o.result.warnings if o.result is not None else ():
-            key = f" `{w.key}`" if "`" not in w.key else f" {escape(w.key)}"
+            key = _code(w.key)
             strict = " (fails: strict run)" if o.result is not None and o.result.strict else ""
             items.append(f"- {_place(o.file, w.line)} **{w.code}**{key}: {escape(w.message)}{strict}")
     return items
 
 
+def _code(key: str) -> str:
+    """`` `key` `` after a space, shown inert; a key holding a backtick is escaped instead of code-formatted."""
+    inert = shown(key)
+    return f" `{inert}`" if "`" not in inert else f" {escape(key)}"
+
+
 def _error_item(file: str, e: InputError) -> str:
     """``- file:line `key`: message (E00x)``; a key holding a backtick is escaped instead of code-formatted."""
-    key = f" `{e.key}`" if e.key and "`" not in e.key else f" {escape(e.key)}" if e.key else ""
+    key = _code(e.key) if e.key else ""
     return f"- {_place(file, e.line)}{key}: {escape(e.message)} ({e.code})"
 
 

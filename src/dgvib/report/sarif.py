@@ -15,17 +15,17 @@ timestamps, fixed key order.
 from __future__ import annotations
 
 import hashlib
-import json
 import math
 import re
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 from urllib.parse import quote
 
 from dgvib import __version__
-from dgvib.analysis.outcome import Outcome
+from dgvib.analysis.outcome import Outcome, summary
 from dgvib.analysis.result import Check, PlausibilityWarning
 from dgvib.errors import ERROR_CODES, InputError
+from dgvib.inert import dumps
 from dgvib.physics.criteria import RULES, WARNINGS
 from dgvib.report.text import margin_text
 
@@ -105,15 +105,21 @@ def _index() -> dict[str, int]:
 
 
 def artifact_uri(file: str) -> str:
-    """The file as a URI reference: a relative path stays relative; an absolute path becomes ``file://``."""
+    """The file as a URI reference: a relative path stays relative; an absolute path becomes ``file://``.
+
+    Percent-encoded from the name's bytes (RFC 3986): UTF-8, and a byte that is not UTF-8 (a file
+    name Python holds as a lone surrogate, ``\\udcff``) as itself, ``%FF``; a ``:`` in the first
+    segment of a relative path is encoded too, so it cannot read as a URI scheme.
+    """
     path = file.replace("\\", "/")
     while path.startswith("./"):
         path = path[2:]
+    raw = path.encode("utf-8", "surrogateescape")
     if re.match(r"^[A-Za-z]:/", path):  # Windows drive
-        return "file:///" + quote(path, safe="/:")
+        return "file:///" + raw[:2].decode("ascii") + quote(raw[2:], safe="/")
     if path.startswith("/"):
-        return "file://" + quote(path, safe="/")
-    return quote(path, safe="/")
+        return "file://" + quote(raw, safe="/")
+    return quote(raw, safe="/")
 
 
 def _location(file: str, line: int | None) -> dict[str, Any]:
@@ -177,7 +183,7 @@ def _warning_result(file: str, w: PlausibilityWarning, strict: bool, index: dict
         "ruleId": w.code,
         "ruleIndex": index[w.code],
         "level": "error" if strict else "warning",
-        "message": {"text": f"{w.key}: {w.message}"},
+        "message": {"text": f"{w.key}: {w.message}" if w.key else w.message},
         "locations": [_location(file, w.line)],
         "partialFingerprints": {"dgvibFinding/v1": _fingerprint(file, w.code, w.key)},
         "properties": {"key": w.key, "kind": "plausibility"},
@@ -236,6 +242,7 @@ def document(outcomes: Sequence[Outcome]) -> dict[str, Any]:
                             "bending_modes": o.result.bending_modes,
                             "mode_cutoff_hz": _number(o.result.mode_cutoff_hz),
                             "reduced_model": o.result.modes_kept,
+                            "selection": o.result.selection.note,
                         },
                     }
                     for o in outcomes
@@ -247,6 +254,10 @@ def document(outcomes: Sequence[Outcome]) -> dict[str, Any]:
     }
 
 
-def render(outcomes: Sequence[Outcome]) -> str:
+def render(outcomes: Sequence[Outcome], skipped: Mapping[str, int] | None = None) -> str:
     """The SARIF log as JSON text, ending in a newline."""
-    return json.dumps(document(outcomes), indent=2, ensure_ascii=False, allow_nan=False) + "\n"
+    # Messages keep the file's text (JSON escapes control characters); a file name that is not
+    # UTF-8 has its bytes written as \udcff, so the log is valid UTF-8 (the URIs are percent-encoded).
+    log = document(outcomes)
+    log["runs"][0]["properties"] = {"summary": summary(outcomes, skipped)}  # files checked and left out
+    return dumps(log, indent=2, ensure_ascii=False, allow_nan=False) + "\n"

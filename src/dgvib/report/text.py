@@ -6,14 +6,15 @@ Every amplitude is labelled 0-peak; every number carries its unit.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from typing import IO, Any
 
-from dgvib.analysis.outcome import Outcome, summary
+from dgvib.analysis.outcome import Outcome, selection_notes, summary_line
 from dgvib.analysis.result import ROTOR, Check, IsoEvaluation, MountResult, Result, Static
+from dgvib.inert import shown, unforged
 from dgvib.io.machine import MAX_BENDING_MODES
 from dgvib.physics.criteria import DEFAULT_ISOLATION_RATIO, DEFAULT_SEPARATION
-from dgvib.report.console import add_row
+from dgvib.report.console import add_row, literal
 
 _STATUS_STYLE = {
     "pass": "bold green",
@@ -33,16 +34,17 @@ def render(
     width: int | None = None,
     concise: bool = False,
     problems: bool = False,
+    skipped: Mapping[str, int] | None = None,
 ) -> None:
     """Write the report of every file, then a one-line summary when there are several.
 
     ``concise``: only one line per finding (``file:line: CODE message``) and the
     summary, for CI logs. ``problems``: every problem of a file that could not be
     evaluated, each at its line (for a report written to a file; on a terminal they
-    are on stderr).
+    are on stderr). ``skipped``: what directory searches left out, by kind, for the summary.
     """
     if concise:
-        _concise(outcomes, file, problems)
+        _concise(outcomes, file, problems, skipped)
         return
     from dgvib.report.console import console as make_console
 
@@ -61,15 +63,16 @@ def render(
                 where = f"{outcome.file}:{p.line}" if p.line else outcome.file
                 what = f"{p.key}: {p.message}" if p.key else p.message
                 console.print(f"  {_escape(where)}: {_escape(what)} [{p.code}]")
-    if len(outcomes) > 1:
-        s = summary(outcomes)
+    if len(outcomes) > 1 or skipped:
         console.print()
-        console.print(
-            f"{s['files']} files: {s['passed']} passed, {s['failed']} failed, {s['errors']} could not be evaluated"
-        )
+        console.print(_escape(summary_line(outcomes, skipped)))
 
 
-def _concise(outcomes: Sequence[Outcome], file: IO[str], problems: bool) -> None:
+def _concise(
+    outcomes: Sequence[Outcome], file: IO[str], problems: bool, skipped: Mapping[str, int] | None = None
+) -> None:
+    """One line per finding, ``file:line: CODE …``: each starts with the file's name, so each is
+    shown inert and is no workflow command (:func:`dgvib.inert.unforged`)."""
     for o in outcomes:
         if o.error is not None and problems:
             file.write("".join(f"{p} [{p.code}]\n" for p in o.error.problems))
@@ -77,20 +80,19 @@ def _concise(outcomes: Sequence[Outcome], file: IO[str], problems: bool) -> None
             continue
         for c in o.result.failed:
             where = f"{o.file}:{c.line}" if c.line else o.file
-            file.write(f"{where}: {c.code} {c.name}: {margin_text(c)}\n")
+            file.write(unforged(f"{shown(where)}: {c.code} {shown(c.name)}: {margin_text(c)}") + "\n")
         for w in o.result.warnings:
             where = f"{o.file}:{w.line}" if w.line else o.file
-            file.write(f"{where}: {w.code} warning: {w.key}: {w.message}\n")
-    s = summary(outcomes)
-    file.write(
-        f"dgvib: {s['files']} files: {s['passed']} passed, {s['failed']} failed, {s['errors']} could not be evaluated\n"
-    )
+            what = f"{shown(w.key)}: {shown(w.message)}" if w.key else shown(w.message)
+            file.write(unforged(f"{shown(where)}: {w.code} warning: {what}") + "\n")
+    for note in selection_notes(outcomes):
+        file.write(unforged(f"dgvib: {shown(note)}") + "\n")
+    file.write(unforged(f"dgvib: {shown(summary_line(outcomes, skipped))}") + "\n")
 
 
 def _escape(text: str) -> str:
-    from rich.markup import escape
-
-    return escape(text)
+    """Text from a file, for rich markup: inert and literal (:func:`dgvib.report.console.literal`)."""
+    return literal(text)
 
 
 def _pct(margin: float) -> str:
@@ -127,7 +129,8 @@ def _warnings(console: Any, r: Result, file: str) -> None:
     console.print(f"[{_STATUS_STYLE['warning']}]Plausibility warnings[/]{strict}")
     for w in r.warnings:
         where = f"{file}:{w.line}" if w.line else file
-        console.print(f"  {w.code} {_escape(where)} {_escape(w.key)}: {_escape(w.message)}")
+        what = f"{_escape(w.key)}: {_escape(w.message)}" if w.key else _escape(w.message)
+        console.print(f"  {w.code} {_escape(where)}: {what}")
 
 
 def _heading(console: Any, r: Result, file: str) -> None:
@@ -138,6 +141,9 @@ def _heading(console: Any, r: Result, file: str) -> None:
         f"  mass {r.mass / 1000:.3g} t, centre of mass at x = {r.centre_of_mass:.3f} m; "
         f"rotor {fe * 60:.0f} rpm = {fe:.2f} Hz"
     )
+    note = r.selection.note
+    if note is not None:
+        console.print(f"  {_escape(note)}")
 
 
 def _natural_frequencies(console: Any, r: Result) -> None:
@@ -156,7 +162,7 @@ def _natural_frequencies(console: Any, r: Result) -> None:
         ("status", "left"),
     )
     for label, hz, check in _frequency_rows(r):
-        cells = [label, f"{hz:.2f}", f"{hz * 60:.0f}", f"{hz / fe:.2f}"]
+        cells = [_escape(label), f"{hz:.2f}", f"{hz * 60:.0f}", f"{hz / fe:.2f}"]
         if check is None:
             cells += ["", "", "", ""]
         else:
@@ -219,7 +225,7 @@ def _further_excitations(console: Any, r: Result) -> None:
             table,
             _escape(c.excitation),
             f"{c.excitation_hz:.2f}",
-            c.frequency_name,
+            _escape(c.frequency_name),
             f"{c.frequency_hz:.2f}",
             _pct(c.margin),
             c.code,
@@ -282,7 +288,7 @@ def _harmonic_loads(console: Any, r: Result) -> None:
         add_row(
             table,
             _escape(h.name),
-            h.kind,
+            _escape(h.kind),
             f"{h.frequency_hz:.2f}",
             f"{h.load:.4g} {unit}",
             f"{h.max_deflection * 1e6:.3g}",
@@ -305,7 +311,9 @@ def _iso8528(console: Any, evaluation: IsoEvaluation) -> None:
     for key, v in evaluation.values.items():
         lim = "" if v["value1"] is None else f" (generator value 1 {v['value1']:g}, value 2 {v['value2']:g})"
         eng = "" if v["engine"] is None else f"; engine limit {v['engine']:g}: {v['engine_status']}"
-        console.print(f"  {key.split('_')[0]} {v['value']:.3g} {_ISO_UNITS[key]}: {v['generator']}{lim}{eng}")
+        console.print(
+            f"  {_escape(key.split('_')[0])} {v['value']:.3g} {_ISO_UNITS[key]}: {_escape(str(v['generator']))}{lim}{eng}"
+        )
     if evaluation.points:
         _iso8528_points(console, evaluation.points)
 
@@ -330,8 +338,8 @@ def _iso8528_points(console: Any, points: Sequence[dict[str, Any]]) -> None:
             f"{p['displacement_mm']:.3g}",
             f"{p['velocity_mm_s']:.3g}",
             f"{p['acceleration_m_s2']:.3g}",
-            str(p["generator"]),
-            str(p["engine_status"]),
+            _escape(str(p["generator"])),
+            _escape(str(p["engine_status"])),
         )
     console.print(table)
 
@@ -355,7 +363,7 @@ def _waivers(console: Any, r: Result) -> None:
             w = c.waiver or {}
             state = "waived" if c.status == "waived" else "waiver EXPIRED"
             console.print(
-                f"  {c.code} {_escape(c.name)}: {state} until {w.get('expires')} by {_escape(w.get('approved_by', ''))}: "
+                f"  {c.code} {_escape(c.name)}: {state} until {_escape(str(w.get('expires')))} by {_escape(w.get('approved_by', ''))}: "
                 f"{_escape(w.get('reason', ''))}"
             )
 
@@ -374,7 +382,13 @@ def _verdict(console: Any, r: Result) -> None:
         )
     else:
         warned = f" ({len(r.warnings)} plausibility warnings above)" if r.warnings else ""
-        console.print(f"[{_STATUS_STYLE['pass']}]PASS[/]: all {len(r.checks)} checks pass{warned}")
+        waived = sum(c.status == "waived" for c in r.checks)
+        passed = (
+            f"all {len(r.checks)} checks pass"
+            if not waived
+            else f"{len(r.checks) - waived} checks pass, {waived} waived"
+        )
+        console.print(f"[{_STATUS_STYLE['pass']}]PASS[/]: {passed}{warned}")
     console.print(f"  risk: {_escape(r.risk.message)}")
 
 
