@@ -244,14 +244,9 @@ def end_children() -> None:
     mp = sys.modules.get("multiprocessing")
     if mp is None:
         return  # no worker was ever started
-    children = mp.active_children()
-    for child in children:
-        child.terminate()
-    for child in children:
-        child.join(timeout=1)
-        if child.is_alive():
-            child.kill()
-            child.join(timeout=1)
+    from dgvib.analysis.selection import end_processes
+
+    end_processes(mp.active_children())
 
 
 def _terminated(signum: int) -> NoReturn:
