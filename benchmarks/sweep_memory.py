@@ -1,12 +1,12 @@
 """Peak memory and time of `dgvib sweep` with many loads and modes (printed, not a timed test).
 
-Target: `dgvib sweep` of a machine with 50 force excitations and 8 bending modes
-(a 7 KB file; before the sweep was solved in blocks it needed 13 GB and more) in
-under 500 MB peak resident memory and a few seconds; printed with its ratio to
-a 1-load baseline measured in the same run, each in a fresh process
-(ru_maxrss of that process, from os.wait4).
+Target: `dgvib sweep` of a machine with 32 force excitations (the most a file may
+hold) and 8 bending modes in under 500 MB peak resident memory and a few seconds
+(before the sweep was solved in blocks, 50 loads needed 13 GB and more); printed with
+its ratio to a 1-load baseline measured in the same run, each in a fresh process
+(ru_maxrss of that process, from os.wait4). ``--modes 24`` is the most modes.
 
-    python benchmarks/sweep_memory.py [--loads 1 50] [--modes 8] [--repeat 1]
+    python benchmarks/sweep_memory.py [--loads 1 32] [--modes 8] [--repeat 1]
 """
 
 from __future__ import annotations
@@ -61,7 +61,7 @@ def run(path: Path) -> tuple[float, float, int]:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--loads", type=int, nargs="+", default=[1, 50], help="load counts; the first is the baseline")
+    parser.add_argument("--loads", type=int, nargs="+", default=[1, 32], help="load counts; the first is the baseline")
     parser.add_argument("--modes", type=int, default=8, help="[model] bending_modes")
     parser.add_argument("--repeat", type=int, default=1, help="runs per case; the smallest time and memory count")
     args = parser.parse_args()

@@ -296,13 +296,23 @@ def test_a_survey_toml_is_screened_too() -> None:
 # --- the sweep in blocks ------------------------------------------------------------------------
 
 
-def test_fifty_loads_and_eight_modes_sweep_in_bounded_memory(tmp_path: Path) -> None:
-    """A 8 KB file of 50 force excitations took 89 s and 13.4 GB (MemoryError with 8 modes)."""
-    path = tmp_path / "fifty.toml"
-    path.write_text(loads_machine(50), encoding="utf-8")
+def test_the_most_loads_and_eight_modes_sweep_in_bounded_memory(tmp_path: Path) -> None:
+    """A 8 KB file of 50 force excitations took 89 s and 13.4 GB (MemoryError with 8 modes); a file now
+    holds at most MAX_EXCITATIONS, and those sweep within the limits."""
+    from dgvib.io.machine import MAX_EXCITATIONS
+
+    path = tmp_path / "most.toml"
+    path.write_text(loads_machine(MAX_EXCITATIONS), encoding="utf-8")
     code, out, _ = hostile(tmp_path, "sweep", str(path))
     assert code in (0, 1), out
-    assert "load 49" in out and "rpm" in out, out
+    assert f"load {MAX_EXCITATIONS - 1}" in out and "rpm" in out, out
+
+
+def test_fifty_loads_are_refused_with_the_limit(tmp_path: Path) -> None:
+    path = tmp_path / "fifty.toml"
+    path.write_text(loads_machine(50), encoding="utf-8")
+    code, both, _ = hostile(tmp_path, "sweep", str(path))
+    assert code == 2 and "excitations:" in both and "at most 32" in both, both
 
 
 MIXED = (

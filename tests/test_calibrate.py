@@ -219,7 +219,7 @@ def test_text_report() -> None:
     [
         ((BEAM,), "--survey"),
         ((BEAM, "--frequencies", "2.5,abc"), "cannot read"),
-        ((BEAM, "--frequencies", "2.5,-3"), "positive"),
+        ((BEAM, "--frequencies", "2.5,-3"), "not a natural frequency"),
         ((BEAM, "--frequencies", "3.3,2.5"), "ascending"),
         ((BEAM, "--frequencies", "1,2,3,4"), "4 frequencies"),
         ((BEAM, "--frequencies", "2.5"), "at least two"),
@@ -290,3 +290,11 @@ def test_write_to_stdout_is_the_machine_file_alone(genset_run: dict[str, Any]) -
     written = tomllib.loads(res.stdout)
     assert written["machine"] == document(GENSET)["machine"]
     assert "frame bending stiffness" in res.stderr and "Calibration of" not in res.stdout
+
+
+@pytest.mark.parametrize("value", ["1e-300", "0.001", "1e7"])
+def test_a_frequency_no_set_can_have_is_a_usage_error(value: str) -> None:
+    """1e-300 Hz once ended in an internal error (NaN in the fit)."""
+    res = run(GENSET, "--frequencies", f"4.1,{value}")
+    assert res.exit_code == 2 and "not a natural frequency between 0.01 and 1e+06 Hz" in res.output
+    assert "internal error" not in res.output

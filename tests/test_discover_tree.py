@@ -193,3 +193,42 @@ def test_a_named_fifo_is_read(tree: Path) -> None:
         writer.join(timeout=5)
     assert done.returncode == 0, done.stderr
     assert "1 files: 1 passed" in done.stdout + done.stderr
+
+
+def test_a_settings_file_linked_outside_the_repository_is_not_read(tmp_path: Path) -> None:
+    """A pull request's dgvib.toml -> a file on the runner: E005, and nothing of that file is echoed."""
+    import shutil
+
+    from typer.testing import CliRunner
+
+    from dgvib.cli import app
+
+    secret = tmp_path / "runner" / "secret.env"
+    secret.parent.mkdir()
+    secret.write_text('API_KEY = "s3cr3t-value"\n[criteria]\nseparation = "hunter2"\n', encoding="utf-8")
+    repo = tmp_path / "repo"
+    (repo / ".git").mkdir(parents=True)
+    shutil.copy(Path(__file__).parents[1] / "configs" / "uniform-beam.toml", repo / "ship.toml")
+    (repo / "dgvib.toml").symlink_to(secret)
+    result = CliRunner().invoke(app, ["check", str(repo)], env={"NO_COLOR": "1", "CI": ""})
+    assert result.exit_code == 2 and "[E005]" in result.stderr
+    assert "outside the repository" in result.stderr
+    assert "API_KEY" not in result.output and "hunter2" not in result.output and "s3cr3t" not in result.output
+    inside = repo / "shared.toml"
+    inside.write_text('ignore = ["I"]\n', encoding="utf-8")
+    (repo / "dgvib.toml").unlink()
+    (repo / "dgvib.toml").symlink_to(inside)  # a link within the repository is read
+    result = CliRunner().invoke(app, ["check", str(repo / "ship.toml")], env={"NO_COLOR": "1", "CI": ""})
+    assert result.exit_code == 0 and "W110" in result.stdout
+
+
+def test_a_linked_gitignore_is_not_followed(tmp_path: Path) -> None:
+    from dgvib.io.discover import targets
+
+    outside = tmp_path / "outside.gitignore"
+    outside.write_text("*.toml\n", encoding="utf-8")
+    repo = tmp_path / "repo"
+    (repo / ".git").mkdir(parents=True)
+    (repo / "ship.toml").write_text("[machine]\n", encoding="utf-8")
+    (repo / ".gitignore").symlink_to(outside)
+    assert [Path(t.path).name for t in targets([str(repo)])] == ["ship.toml"]

@@ -60,6 +60,27 @@ CASES = {
         "mounts",
         "within 2e-08 m of one another",
     ),
+    "one mount of 1e-12 N/m": (
+        beam(k=("stiffness = 2.5e6 ", "stiffness = 1e-12 ")),
+        "mounts",
+        "mounts[0] holds 4e-19 of the stiffest entry's stiffness",
+    ),
+    "a frame of 1e-3 N·m²": (
+        beam(ej=("bending_stiffness = [5.0e9]", "bending_stiffness = [1e-3]")),
+        "frame",
+        "the frame has almost no bending stiffness for its length",
+    ),
+    "everything 1e155 times": (
+        beam(
+            m=("mass_per_length = [5000.0]", "mass_per_length = [5e158]"),
+            ej=("bending_stiffness = [5.0e9]", "bending_stiffness = [5e164]"),
+            k=("stiffness = 2.5e6 ", "stiffness = 2.5e161 "),
+            k2=("stiffness = 2.5e6\n", "stiffness = 2.5e161\n"),
+            u=("unbalance = 0.2 ", "unbalance = 2e154 "),
+        ),
+        "frame",
+        "overflows floating point",
+    ),
     "mounts 20 µm apart": (
         beam(x=("x = 9.0\nstiffness", "x = 1.00002\nstiffness")),
         "mounts",
@@ -108,3 +129,11 @@ def test_engineering_magnitudes_are_never_refused(mass: float, stiffness: float,
     )
     result = analyse(loads(text, file="ordinary.toml"))
     assert min(result.frequencies.rigid) > 1e-3
+
+
+def test_an_implausible_amplitude_warns() -> None:
+    """An unbalance of 1.4e5 kg·m shakes the 10 m frame 9.3 m: below the frame's length, so no E004,
+    but W112 says no mounted set runs so."""
+    result = analyse(loads(beam(u=("unbalance = 0.2 ", "unbalance = 1.4e5 ")), file="shaken.toml"))
+    assert [w.code for w in result.warnings] == ["W112"] and "9.3e+03 mm" in result.warnings[0].message
+    assert "W112" not in {w.code for w in analyse(loads(BEAM, file="beam.toml")).warnings}

@@ -559,3 +559,15 @@ def test_sarif_uri_is_percent_encoded_from_the_bytes() -> None:
     assert sarif.artifact_uri("dir/bad\udcff.toml") == "dir/bad%FF.toml"
     assert sarif.artifact_uri("x:y\n.toml") == "x%3Ay%0A.toml"
     assert sarif.artifact_uri("/abs/é.toml") == "file:///abs/%C3%A9.toml"
+
+
+def test_a_file_named_with_the_legacy_command_forges_nothing_in_github_properties(tmp_path: Path) -> None:
+    """A file (or folder) named ``a##[group]b.toml``: the runner reads ``##[`` anywhere in a line."""
+    import shutil
+
+    folder = tmp_path / "d##[group]x"
+    folder.mkdir()
+    shutil.copy(Path(__file__).parents[1] / "configs" / "genset-bending-resonance.toml", folder / "a##[group]b.toml")
+    result = CliRunner().invoke(app, ["check", str(folder), "--format", "github"], env={"NO_COLOR": "1"})
+    assert result.exit_code == 1 and result.stdout.count("::error ") >= 2
+    assert "##[" not in result.stdout, result.stdout

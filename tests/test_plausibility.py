@@ -75,6 +75,14 @@ def some_mounts_in_n_per_mm(doc: dict[str, Any]) -> dict[str, Any]:
     return doc
 
 
+def couple_in_newton_millimetres(doc: dict[str, Any]) -> dict[str, Any]:
+    """The 1st-order free couple of 25 kN·m given as 2.5e7 (N·mm) and read as N·m: the frame vibrates centimetres."""
+    couple = next(e for e in doc["excitations"] if "moment" in e)
+    assert couple["moment"] == "25 kN*m"
+    couple["moment"] = 2.5e7
+    return doc
+
+
 def loss_factor_in_percent(doc: dict[str, Any]) -> dict[str, Any]:
     doc["mounts"][3]["loss_factor"] = 8
     return doc
@@ -90,6 +98,7 @@ SLIPS = {
     "loss-factor-8": (loss_factor_in_percent, {"W107"}, "mounts[3].loss_factor", "did you mean 0.08 (8 %)?"),
     "rotor-mass-12": (rotor_mass_in_tonnes, {"W109"}, "rotor.mass", "did you mean 12 t?"),
     "some-mounts-2600": (some_mounts_in_n_per_mm, {"W104"}, "mounts[4].stiffness", "did you mean 2600 N/mm?"),
+    "couple-n-mm": (couple_in_newton_millimetres, {"W112"}, "excitations[0].moment", "this load's amplitude"),
 }
 
 

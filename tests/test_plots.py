@@ -590,3 +590,16 @@ def test_peak_markers_lie_on_the_drawn_curve() -> None:
         (x,), (y,) = m.get_data()
         assert float(x) in curve_x  # the peak's speed is one of the curve's points
         assert float(np.interp(x, curve_x, curve_y)) == pytest.approx(float(y), rel=1e-12)
+
+
+@pytest.mark.parametrize("command", ["plot", "report"])
+def test_an_output_in_a_missing_folder_is_e001_not_a_bug(tmp_path: Path, command: str) -> None:
+    pytest.importorskip("matplotlib")
+    from typer.testing import CliRunner
+
+    from dgvib.cli import app
+
+    out = tmp_path / "missing" / ("x.svg" if command == "plot" else "x.html")
+    beam = Path(__file__).resolve().parent.parent / "configs" / "uniform-beam.toml"
+    result = CliRunner().invoke(app, [command, str(beam), "--out", str(out)])
+    assert result.exit_code == 2 and "[E001]" in result.output and "E900" not in result.output, result.output

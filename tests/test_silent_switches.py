@@ -161,3 +161,26 @@ def test_files_a_search_left_out_are_counted_in_the_summary(repo: Path, fmt: str
     else:
         out = result.stdout.replace("\\", "") if fmt == "markdown" else result.stdout
         assert "2 skipped (1 catalogue, 1 ignored; --verbose lists them)" in out, out
+
+
+@pytest.mark.parametrize(
+    ("criteria", "keys"),
+    [
+        ("separation = 1e-300\nisolation_ratio = 1e-300\n", ["criteria.separation", "criteria.isolation_ratio"]),
+        ("separation = 0.05\n", ["criteria.separation"]),
+    ],
+)
+def test_criteria_that_switch_checks_off_are_named_and_warned(repo: Path, criteria: str, keys: list[str]) -> None:
+    """A pull request's dgvib.toml with [criteria] separation = 1e-300 passes every design: the reports say
+    which criteria the settings set, and W111 (which no selection removes) says what it means."""
+    (repo / "dgvib.toml").write_text("ignore = ['W']\n[criteria]\n" + criteria, encoding="utf-8")
+    code, doc = check_json(str(repo / "machines" / "ship.toml"))
+    record = doc["results"][0]
+    w111 = [w for w in record["warnings"] if w["code"] == "W111"]
+    assert [w["key"] for w in w111] == keys
+    assert record["selection"]["criteria"] and record["selection"]["criteria"][0][0] in (
+        "isolation_ratio",
+        "separation",
+    )
+    result = runner.invoke(app, ["check", str(repo / "machines" / "ship.toml"), "-q"], env={"NO_COLOR": "1", "CI": ""})
+    assert "(criteria " in result.stdout and "W111" in result.stdout

@@ -259,7 +259,11 @@ def _selected(result: Result, options: Options, project: Settings) -> Result:
         if chosen
     ]
     origin = " and ".join(dict.fromkeys(sources))
-    chosen = result.selected(select, ignore, strict=strict, settings_file=project.source, origin=origin)
+    # The settings' criteria that took effect (a file's own [criteria] win over them).
+    applied = tuple((k, v) for k, v in sorted(project.criteria.items()) if result.criteria.get(k) == v)
+    chosen = result.selected(
+        select, ignore, strict=strict, settings_file=project.source, origin=origin, settings_criteria=applied
+    )
     if result.checks and not chosen.checks:
         from dgvib.errors import InputError
 
@@ -304,7 +308,7 @@ def evaluate_all(targets: Sequence[Target], options: Options, jobs: int) -> Iter
     import dgvib.analysis.check  # noqa: F401  (warm the parent before forking)
     import dgvib.io.loader  # noqa: F401
     import dgvib.io.settings  # noqa: F401
-    from dgvib.analysis.selection import parent_of_workers
+    from dgvib.analysis.selection import forking, parent_of_workers
 
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else None
     context = multiprocessing.get_context(method)
@@ -313,7 +317,9 @@ def evaluate_all(targets: Sequence[Target], options: Options, jobs: int) -> Iter
         max_workers=jobs, mp_context=context, initializer=_pool_worker, initargs=parent_of_workers()
     )
     try:
-        yield from pool.map(_evaluate_star, [(t, options) for t in targets], chunksize=chunk)
+        with forking():  # map forks every worker at its first submit
+            results = pool.map(_evaluate_star, [(t, options) for t in targets], chunksize=chunk)
+        yield from results
     except BaseException:  # GeneratorExit too: nobody wants the rest
         _stop_pool(pool)
         raise

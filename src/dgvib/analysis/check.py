@@ -72,7 +72,16 @@ MIN_RIGID_HZ = mounted.MIN_RIGID_HZ
 def _require_meaningful(result: Result, machine: Machine) -> None:
     """Refuse answers that a linear vibration model cannot give: a rigid-body mode with no stiffness
     behind it, or a vibration amplitude larger than the frame."""
-    slowest = min(*result.frequencies.rigid, *result.frequencies.coupled)
+    f = result.frequencies
+    slowest = min(*f.rigid, *f.coupled)
+    if slowest < MIN_RIGID_HZ and min(f.rigid) >= MIN_RIGID_HZ:
+        # The rigid body is held: the slow mode is the frame's own.
+        raise ModelError(
+            f"a bending mode of the mounted frame has a natural frequency of {slowest:.2g} Hz, below "
+            f"{MIN_RIGID_HZ:g} Hz: the frame has almost no bending stiffness for its length; check "
+            "frame.bending_stiffness and its unit (N·m²)",
+            key="frame",
+        )
     if slowest < MIN_RIGID_HZ:
         raise ModelError(
             f"a rigid-body mode has a natural frequency of {slowest:.2g} Hz, below {MIN_RIGID_HZ:g} Hz: the mounts "
@@ -155,8 +164,24 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
         criteria={k: float(v) for k, v in machine.criteria.model_dump().items()},
         paper_reduction_error=_relative_errors(paper.coupled, full),
         harmonics=tuple(s.response for s in solved),
-        warnings=plausibility.warnings(machine, paper.constants.m, freq.rigid, reduction_error),
+        warnings=plausibility.warnings(
+            machine, paper.constants.m, freq.rigid, reduction_error, _amplitudes(machine, solved)
+        ),
     )
+
+
+def _amplitudes(machine: Machine, solved: list[_Solved]) -> list[tuple[tuple[str | int, ...], float]]:
+    """(key of the load in the file, the largest frame deflection it causes [m, 0-peak]) for each load."""
+    index = {e.name: i for i, e in enumerate(machine.excitations)}
+    out: list[tuple[tuple[str | int, ...], float]] = []
+    for s in solved:
+        r = s.response
+        if r.kind == "unbalance":
+            key: tuple[str | int, ...] = ("rotor", "unbalance" if machine.rotor.unbalance is not None else "mass")
+        else:
+            key = ("excitations", index.get(r.name, 0), r.kind)
+        out.append((key, r.max_deflection))
+    return out
 
 
 #: Most full-FE frequencies solved to find the modes the reduced model leaves out below f_cut.

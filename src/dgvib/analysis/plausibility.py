@@ -1,4 +1,4 @@
-"""Plausibility warnings W101–W109: inputs a generating set cannot have, most often a unit slip.
+"""Plausibility warnings W101–W112: inputs a generating set cannot have, most often a unit slip.
 
 ``stiffness = 4`` (meant 4 kN/mm) is a valid number of N/m that gives rigid-body
 modes at 0.01 Hz and passes every check; positions in millimetres describe a
@@ -8,6 +8,8 @@ a run unless it is strict. The ranges are in :mod:`dgvib.physics.criteria`.
 """
 
 from __future__ import annotations
+
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -39,11 +41,18 @@ def _inside(value: float, bounds: tuple[float, float]) -> bool:
 
 
 def warnings(
-    machine: Machine, mass: float, rigid_hz: tuple[float, float], reduction_error: tuple[float, ...]
+    machine: Machine,
+    mass: float,
+    rigid_hz: tuple[float, float],
+    reduction_error: tuple[float, ...],
+    amplitudes: Sequence[tuple[tuple[str | int, ...], float]] = (),
 ) -> tuple[PlausibilityWarning, ...]:
-    """Every plausibility warning of ``machine``, given its total mass [kg], rigid-body frequencies [Hz]
-    and reduction errors [-] (the analysis has them)."""
+    """Every plausibility warning of ``machine``, given its total mass [kg], rigid-body frequencies [Hz],
+    reduction errors [-] and each load's key with the largest frame deflection it causes [m, 0-peak]
+    (the analysis has them)."""
     found = [
+        *_weak_criteria(machine),
+        *_amplitude(machine, amplitudes),
         *_size(machine, mass),
         *_speed(machine),
         *_sag(machine, mass),
@@ -54,6 +63,52 @@ def warnings(
         *_reduction(machine, reduction_error),
     ]
     return tuple(found)
+
+
+def _weak_criteria(machine: Machine) -> list[PlausibilityWarning]:
+    """W111: a separation or isolation ratio so small that its checks pass nearly any design, from the
+    file or the project settings (a pull request's dgvib.toml must not switch the gate off unseen)."""
+    c = machine.criteria
+    out = []
+    if c.separation < criteria.WEAKEST_SEPARATION:
+        out.append(
+            _warn(
+                machine,
+                "W111",
+                ("criteria", "separation"),
+                f"separation {c.separation:.3g} is below {criteria.WEAKEST_SEPARATION:g}, half the ±20 % practice: "
+                "the frequency checks S1xx/S2xx pass nearly any design",
+            )
+        )
+    if c.isolation_ratio < criteria.WEAKEST_ISOLATION_RATIO:
+        out.append(
+            _warn(
+                machine,
+                "W111",
+                ("criteria", "isolation_ratio"),
+                f"isolation_ratio {c.isolation_ratio:.3g} is below √2, below which mounts isolate nothing: "
+                "the isolation checks I1xx pass any design",
+            )
+        )
+    return out
+
+
+def _amplitude(
+    machine: Machine, amplitudes: Sequence[tuple[tuple[str | int, ...], float]]
+) -> list[PlausibilityWarning]:
+    """W112 for each load that shakes the frame centimetres (an unbalance in g·mm given as kg·m, a couple
+    in N·mm as N·m)."""
+    return [
+        _warn(
+            machine,
+            "W112",
+            key,
+            f"makes the frame vibrate {amplitude * 1e3:.3g} mm (0-peak); above {criteria.PLAUSIBLE_AMPLITUDE * 1e3:g} "
+            "mm no mounted set runs: check this load's amplitude and unit",
+        )
+        for key, amplitude in amplitudes
+        if amplitude > criteria.PLAUSIBLE_AMPLITUDE
+    ]
 
 
 def _size(machine: Machine, mass: float) -> list[PlausibilityWarning]:

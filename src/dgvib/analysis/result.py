@@ -202,6 +202,8 @@ class Selection:
     select: tuple[str, ...] = ()
     ignore: tuple[str, ...] = ()
     deselected: tuple[str, ...] = ()
+    #: The criteria the settings file set for this file (the file's own [criteria] win): (name, value).
+    criteria: tuple[tuple[str, float], ...] = ()
 
     @property
     def note(self) -> str | None:
@@ -210,6 +212,8 @@ class Selection:
         if self.settings_file is None and not self.deselected:
             return None
         where = f"settings {self.settings_file}" if self.settings_file else "no settings file"
+        if self.criteria:
+            where += " (criteria " + ", ".join(f"{k} = {v:g}" for k, v in self.criteria) + ")"
         chosen = "; ".join(f"{k} = {list(v)}" for k, v in (("select", self.select), ("ignore", self.ignore)) if v)
         left = f"; {chosen} ({self.origin}) leaves out {', '.join(self.deselected)}" if self.deselected else ""
         return where + left
@@ -318,6 +322,7 @@ class Result:
         strict: bool = False,
         settings_file: str | None = None,
         origin: str = "",
+        settings_criteria: tuple[tuple[str, float], ...] = (),
     ) -> Result:
         """Only the checks and warnings whose code starts with a ``select`` prefix (all when empty) and no
         ``ignore`` prefix; ``strict``: a warning left fails the result too.
@@ -343,7 +348,9 @@ class Result:
         if strict and judged and not any(c.status == "fail" for c in checks):
             codes = ", ".join(dict.fromkeys(w.code for w in judged))
             risk = Risk(risk.partial_system, f"plausibility warnings fail this strict run ({codes}); {risk.message}")
-        selection = Selection(settings_file, origin, tuple(select), tuple(ignore), tuple(sorted(dropped)))
+        selection = Selection(
+            settings_file, origin, tuple(select), tuple(ignore), tuple(sorted(dropped)), settings_criteria
+        )
         return replace(
             self, checks=checks, warnings=warnings, status=status, risk=risk, strict=strict, selection=selection
         )

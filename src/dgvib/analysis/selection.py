@@ -13,7 +13,8 @@ written file reproduces the reported numbers exactly.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
 
@@ -157,6 +158,33 @@ def positions(space: Space, options: Sequence[int]) -> dict[str, list[float]]:
     return {g.name: list(g.choice(int(o))[1]) for g, o in zip(space.groups, options) if len(g.x_options) > 1}
 
 
+#: The signals that end a run (the CLI turns them into exceptions in the parent).
+_ENDING = ("SIGINT", "SIGTERM", "SIGHUP")
+
+
+@contextmanager
+def forking() -> Iterator[None]:
+    """Hold back SIGINT, SIGTERM and SIGHUP while worker processes are forked.
+
+    A signal that lands inside ``os.fork`` runs the parent's handler in an after-fork hook,
+    where Python ignores the exception it raises ("Exception ignored in _releaseLock"): the
+    Ctrl-C would be lost and the run go on; a worker would die before it ignores SIGINT.
+    Held back, it is delivered when the forks are done, in ordinary code. The workers unblock
+    them in :func:`end_with_parent`.
+    """
+    import signal
+
+    ending = {getattr(signal, name) for name in _ENDING if hasattr(signal, name)}
+    if not hasattr(signal, "pthread_sigmask"):  # Windows: no fork either
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, ending)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
 def end_with_parent(parent: int, death_signal: bool = True, sigint: Any = None) -> None:
     """Make a forked worker process end with its parent ``parent`` (a pid), whatever ends the parent.
 
@@ -177,6 +205,8 @@ def end_with_parent(parent: int, death_signal: bool = True, sigint: Any = None) 
         if signum is not None and signal.getsignal(signum) is not signal.SIG_IGN:
             signal.signal(signum, signal.SIG_DFL)
     signal.signal(signal.SIGINT, signal.SIG_IGN if sigint is None else sigint)
+    if hasattr(signal, "pthread_sigmask"):  # forked inside forking(): take the signals again
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {getattr(signal, n) for n in _ENDING if hasattr(signal, n)})
     if death_signal:
         _kill_me_with_my_parent()
     if os.getppid() != parent:  # the parent ended before the worker got here
@@ -270,8 +300,9 @@ def search(
         for a, b in zip(bounds[:-1], bounds[1:])
     ]
     try:
-        for w in workers:
-            w.start()
+        with forking():
+            for w in workers:
+                w.start()
         parts, interrupted = _collect(workers, results, done, halt, progress)
         for w in workers:
             w.join(timeout=1)

@@ -271,13 +271,29 @@ def main() -> None:
     global _terminating
     replaced = _handle_termination()
     try:
-        _run()
-    except Terminated as exc:
-        _terminated(exc.signum)
-    finally:
-        _terminating = _terminating or -1  # ending anyway: a signal now raises nothing more
-        _restore_handlers(replaced)
-        end_children()
+        try:
+            _run()
+        except Terminated as exc:
+            _terminated(exc.signum)
+        finally:
+            _terminating = _terminating or -1  # ending anyway: a signal now raises nothing more
+            _restore_handlers(replaced)
+            end_children()
+    except SystemExit as exc:
+        if exc.code in (130, 128 + 1, 128 + 15):
+            _exit_now(int(exc.code))
+        raise
+
+
+def _exit_now(code: int) -> NoReturn:
+    """Exit a stopped run at once, its clean-up done: interpreter shutdown would join the threads of a
+    pool broken by the signal, which print tracebacks of their closed pipes ("Exception ignored")."""
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+    os._exit(code)
 
 
 def _ctrl_c(exc: BaseException) -> bool:

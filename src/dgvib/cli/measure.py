@@ -282,6 +282,10 @@ def _calibration_json(result: Calibration, write: Path | None) -> str:
     return dumps(out, indent=2, ensure_ascii=False) + "\n"
 
 
+#: Measured natural frequencies a mounted set can have [Hz] (those of `[[excitations]] frequency`).
+MEASURED_HZ = (0.01, 1e6)
+
+
 def _frequencies(text: str) -> list[float]:
     """``4.1,4.2,31.5`` (or separated by ``;`` or spaces) -> Hz."""
     parts = [p for p in text.replace(";", ",").replace(" ", ",").split(",") if p.strip()]
@@ -295,7 +299,8 @@ def _frequencies(text: str) -> list[float]:
             raise UsageError(
                 f"--frequencies: cannot read {p.strip()!r} as a number (Hz, separated by commas)"
             ) from None
-        if not (math.isfinite(f) and f > 0):
-            raise UsageError(f"--frequencies: {p.strip()!r} is not a positive frequency")
+        if not (math.isfinite(f) and MEASURED_HZ[0] <= f <= MEASURED_HZ[1]):
+            lo, hi = MEASURED_HZ
+            raise UsageError(f"--frequencies: {p.strip()!r} is not a natural frequency between {lo:g} and {hi:g} Hz")
         out.append(f)
     return out

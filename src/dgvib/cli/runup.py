@@ -297,6 +297,8 @@ def _run(machine: Path, out: Path, force: bool, work: Callable[[], bytes]) -> No
         exc.file = exc.file or name
         typer.echo(exc.report(), err=True)
         raise typer.Exit(2) from None
+    except typer.Exit:  # a usage error already reported (fail() raises it): not a bug
+        raise
     except Exception as exc:  # a bug must still not show the user a traceback
         if os.environ.get("DGVIB_DEBUG"):
             raise

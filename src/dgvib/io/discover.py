@@ -210,6 +210,8 @@ def _rules(lines: Sequence[str], base: str, origin: str | None = None, *, number
 
 
 def _read_rules(path: str, base: str) -> _Rules | None:
+    if os.path.basename(path) == ".gitignore" and os.path.islink(path):
+        return None  # as git (2.32 on) does: a linked .gitignore could point anywhere on the runner
     raw = _read_regular(path)
     if raw is None:
         return None

@@ -37,6 +37,12 @@ ROTOR = "rotor 1×"
 #: Longest array accepted (stations, sections, mounts, masses): far above any
 #: real frame, low enough that a runaway generated file is refused quickly.
 MAX_ITEMS = 10_000
+#: Most [[mounts]] entries: a set stands on a few dozen; the analysis grows with their square
+#: (1,000 take about a second and 170 MB).
+MAX_MOUNTS = 1000
+#: Most [[excitations]]: every half order of a 20-cylinder four-stroke and the grid's fit; a
+#: sweep's peak search grows with their square (32 take under 2 s; plot and report some 5 s).
+MAX_EXCITATIONS = 32
 
 
 @dataclass(frozen=True)
@@ -660,9 +666,11 @@ class Machine(_Table):
     format: Literal[1] = Field(default=1, description="Format version of the machine description")
     machine: MachineInfo
     frame: Frame
-    mounts: list[Mount] = Field(min_length=1, max_length=MAX_ITEMS, description="Mount positions")
+    mounts: list[Mount] = Field(min_length=1, max_length=MAX_MOUNTS, description="Mount positions")
     rotor: Rotor
-    excitations: list[Excitation] = Field(default_factory=list, max_length=1000, description="Further excitations")
+    excitations: list[Excitation] = Field(
+        default_factory=list, max_length=MAX_EXCITATIONS, description="Further excitations"
+    )
     model: Model = Field(default_factory=Model, description="Reduced-model options")
     criteria: Criteria = Field(default_factory=Criteria, description="Acceptance criteria")
     waivers: list[Waiver] = Field(default_factory=list, max_length=1000, description="Signed-off exceptions")

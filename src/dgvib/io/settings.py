@@ -173,9 +173,11 @@ def _settings_in(folder: str) -> Settings | None:
     """The settings file in ``folder`` itself, or None."""
     own = os.path.join(folder, "dgvib.toml")
     if os.path.isfile(own):
+        _refuse_link_out(own)
         return read_settings(own)
     pyproject = os.path.join(folder, "pyproject.toml")
     if os.path.isfile(pyproject):
+        _refuse_link_out(pyproject)
         try:
             with open(pyproject, "rb") as fh:
                 text = fh.read(MAX_SETTINGS_BYTES + 1).decode("utf-8-sig")
@@ -186,6 +188,29 @@ def _settings_in(folder: str) -> Settings | None:
         if has_table:
             return read_settings(pyproject)
     return None
+
+
+def _refuse_link_out(path: str) -> None:
+    """E005 for a settings file that is a symbolic link to a file outside its repository (the top of
+    its git work tree, or its own folder outside one): a pull request could point it at any file on
+    the runner and have its keys and values echoed, or settings from outside applied."""
+    if not os.path.islink(path):
+        return
+    folder = os.path.dirname(os.path.abspath(path))
+    top = folder
+    while not _is_work_tree_top(top):
+        parent = os.path.dirname(top)
+        if parent == top:
+            top = folder  # not in a work tree: the link may point within its own folder only
+            break
+        top = parent
+    target = os.path.realpath(path)
+    if os.path.commonpath([os.path.realpath(top), target]) != os.path.realpath(top):
+        raise InputError(
+            "is a symbolic link to a file outside the repository; not read (name a settings file with --config)",
+            file=path,
+            code="E005",
+        )
 
 
 def discover(machine_file: str) -> Settings:

@@ -564,6 +564,22 @@ def _three_dof_frequencies(ms: MountedSet) -> FloatArray:
     return p
 
 
+def _no_pitch_stiffness(ms: MountedSet) -> str:
+    """Why the mounts give no pitch stiffness: where they stand, or which one holds nearly nothing."""
+    per_entry = ms.mount_stiffness.real * ms.counts
+    spread = float(np.ptp(ms.mount_x))
+    if spread > 0 and per_entry.max() > 0:
+        weak = int(np.argmin(per_entry))
+        share = float(per_entry[weak] / per_entry.max())
+        if share < 1e-6:
+            return (
+                f"the mounts give no pitch stiffness (C0·K − Cx² ≈ 0): mounts[{weak}] holds {share:.1g} of the "
+                f"stiffest entry's stiffness, so the set rests on one position; check mounts[{weak}].stiffness"
+            )
+    where = "all stand at one x" if spread == 0 else f"stand within {spread:.2g} m of one another along the frame"
+    return f"the mounts give no pitch stiffness (C0·K − Cx² ≈ 0): they {where}; place mounts well apart"
+
+
 def paper_model(ms: MountedSet, x_f: float) -> PaperModel:
     """The paper's model of a mounted set with the unbalance at ``x_f`` (file coordinates) [m].
 
@@ -578,12 +594,10 @@ def paper_model(ms: MountedSet, x_f: float) -> PaperModel:
     c0, cx, k, cg2, c2, c3 = (
         float(v) for v in modal.mount_sums(ms.mount_stiffness.real * ms.counts, ms.mount_x - ms.centre_of_mass, g_mount)
     )
-    if not c0 * k - cx * cx > 1e-12 * c0 * k:
-        spread = float(np.ptp(ms.mount_x))
-        where = "all stand at one x" if spread == 0 else f"stand within {spread:.2g} m of one another along the frame"
-        raise ModelError(
-            f"the mounts give no pitch stiffness (C0·K − Cx² ≈ 0): they {where}; place mounts well apart", key="mounts"
-        )
+    # C0·K − Cx² > 0 written as K/C0 − (Cx/C0)² > 0: the same test without overflow for huge stiffnesses.
+    a, b = (k / c0, cx / c0) if c0 > 0 else (0.0, 0.0)
+    if not a - b * b > 1e-12 * a:
+        raise ModelError(_no_pitch_stiffness(ms), key="mounts")
     big_m, big_c = float(bm.M[0]), float(bm.C[0])
     c1 = big_c + cg2
     g_xf = float(bm.at([x_f])[0, 0])

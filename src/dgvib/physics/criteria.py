@@ -87,6 +87,8 @@ WARNINGS: tuple[Rule, ...] = (
     Rule("W108", "plausibility", "", "a reduction error above 1e-2 (reduced model vs full FE beam)"),
     Rule("W109", "plausibility", "", "the rotor's mass outside 1 – 70 % of the set's"),
     Rule("W110", "selection", "", "the project settings leave no check of a family (S, I or M) for this file"),
+    Rule("W111", "selection", "", "a criterion weaker than the practice it stands for (separation, isolation ratio)"),
+    Rule("W112", "plausibility", "", "a vibration amplitude above 10 mm (0-peak): no mounted set runs so"),
 )
 
 #: Families of checks, by the first letter of their codes (W110 names the one a settings file switched off).
@@ -94,11 +96,18 @@ FAMILIES = {"S": "natural frequencies", "I": "isolation", "M": "static mount loa
 
 #: Warnings that report on the run, not on the file: no selection removes them, and a strict run does
 #: not fail on them (the selection they report is the project's own choice).
-RUN_WARNINGS = frozenset({"W110"})
+RUN_WARNINGS = frozenset({"W110", "W111"})
+
+#: Weakest criteria that still mean what they say (docs/standards.md §3): half the ±20 % separation
+#: practice, and √2, below which mounts isolate nothing. Weaker ones warn W111.
+WEAKEST_SEPARATION = 0.10
+WEAKEST_ISOLATION_RATIO = 2.0**0.5
+#: Largest plausible vibration amplitude of a mounted set, 0-peak [m] (ISO 8528-9 limits are ~0.1–1 mm r.m.s.).
+PLAUSIBLE_AMPLITUDE = 10e-3
 
 WARNINGS_BY_CODE = {rule.code: rule for rule in WARNINGS}
 
-#: The ranges behind W101–W109.
+#: The ranges behind W101–W109 (W111, W112: below).
 PLAUSIBLE_MASS = (100.0, 2.0e6)  # kg
 PLAUSIBLE_LENGTH = (0.3, 40.0)  # m
 PLAUSIBLE_SPEED = (100.0, 4000.0)  # rpm

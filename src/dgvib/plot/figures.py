@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any, cast
 import numpy as np
 
 from dgvib.analysis.result import ROTOR
-from dgvib.plot.layout import Label, label_right, new_figure, root, spread, target, x_fraction
+from dgvib.plot.layout import Label, label_right, new_figure, root, settle, spread, target, x_fraction
 from dgvib.plot.modes import draw_modes
 from dgvib.plot.output import DPI, FORMATS, pdf_pages, to_bytes, to_svg, without_dates
 from dgvib.plot.style import BAND, BAND_ALPHA, FIXED, GREY, literal, mode_colour, mode_label, um
@@ -161,7 +161,7 @@ def _peak_labels(ax: Axes, data: ResponseData) -> None:
     if not data.peaks:
         return
     fig = root(ax.figure)
-    fig.draw_without_rendering()
+    settle(fig)
     width_pt = ax.get_window_extent().width * 72.0 / fig.dpi
     xlo, xhi = ax.get_xlim()
     targets = [(p.rpm - xlo) / (xhi - xlo) for p in data.peaks]
@@ -214,6 +214,15 @@ def draw_no_response(message: str, figure: Figure | SubFigure | None = None) -> 
 # ----------------------------------------------------------------------------- interference
 
 
+#: Lines beyond which a legend goes to a fixed corner: matplotlib's "best" weighs every point of
+#: every line, seconds for a file with dozens of loads.
+BEST_LEGEND_LINES = 24
+
+
+def _legend_place(ax: Axes) -> str:
+    return "best" if len(ax.lines) <= BEST_LEGEND_LINES else "upper left"
+
+
 def draw_interference(data: InterferenceData, figure: Figure | SubFigure | None = None) -> Figure:
     """Campbell diagram: natural frequencies (horizontal), excitation lines, crossings; operating band shaded."""
     fig = target(figure, (11.0, 6.5))
@@ -238,7 +247,7 @@ def draw_interference(data: InterferenceData, figure: Figure | SubFigure | None 
     ax.set_ylabel("frequency [Hz]")
     ax.set_title("Interference (Campbell) diagram: natural frequencies vs excitations", fontsize=10, loc="left")
     ax.grid(True, alpha=0.25)
-    ax.legend(fontsize=_FONT, loc="best", framealpha=0.92)
+    ax.legend(fontsize=_FONT, loc=_legend_place(ax), framealpha=0.92)
     label_right(ax, labels, fontsize=_FONT)
     if figure is None:
         fig.suptitle(literal(data.machine), fontsize=10)
@@ -335,7 +344,7 @@ def draw_stiffness(data: StiffnessData, figure: Figure | SubFigure | None = None
     )
     one = _stiffness_curves(ax, data)
     _stiffness_axes(ax, data)
-    ax.legend(fontsize=_FONT, loc="best", framealpha=0.92)
+    ax.legend(fontsize=_FONT, loc=_legend_place(ax), framealpha=0.92)
     label_right(ax, band_labels, fontsize=_FONT)
     current = [float(f) for f in data.frequencies_hz[one]]
     label_right(

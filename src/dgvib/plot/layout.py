@@ -34,6 +34,19 @@ def target(figure: Figure | SubFigure | None, size: tuple[float, float]) -> Figu
     return figure if figure is not None else new_figure(size)
 
 
+def settle(fig: Figure) -> None:
+    """Lay ``fig`` out without rendering it, so labels can be spaced on the final axes.
+
+    A crowded figure (dozens of loads) makes constrained layout give up for one pass with a
+    UserWarning; the figure is still drawn, so the warning is not the user's to read.
+    """
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="constrained_layout not applied", category=UserWarning)
+        fig.draw_without_rendering()
+
+
 def root(fig: Figure | SubFigure) -> Figure:
     """The top-level Figure of a (sub)figure."""
     top = fig
@@ -93,7 +106,7 @@ def label_right(
     if not labels:
         return
     fig = root(ax.figure)
-    fig.draw_without_rendering()  # final limits and layout, so the spacing is right
+    settle(fig)  # final limits and layout, so the spacing is right
     height_pt = ax.get_window_extent().height * 72.0 / fig.dpi
     x_left = ax.get_xlim()[0]
     frac = [float(ax.transAxes.inverted().transform(ax.transData.transform((x_left, y)))[1]) for y, _, _ in labels]

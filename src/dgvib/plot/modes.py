@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from dgvib.plot.layout import root, rows, target
+from dgvib.plot.layout import root, rows, settle, target
 from dgvib.plot.style import BAND, FIXED, GREY, kn_per_mm, literal, mode_colour, mode_label
 
 if TYPE_CHECKING:
@@ -42,7 +42,7 @@ def draw_modes(data: ModesData, figure: Figure | SubFigure | None = None) -> Fig
     if figure is None:
         fig.suptitle(f"{literal(data.machine)}: frame, bending modes and coupled modes", fontsize=10)
     # The frame last, on the final layout, so that its labels are spaced on the real axis width.
-    root(fig).draw_without_rendering()
+    settle(root(fig))
     _draw_frame(ax_frame, data)
     return root(fig)
 

@@ -41,7 +41,11 @@ def command(name: str, message: str, **properties: str | int | None) -> str:
     The message and the property values are shown inert, then escaped: one line, always. The
     message also holds no ``##[`` (:func:`dgvib.inert.unforged`): the runner reads this line as
     the command it is, but another reader of the log might take the legacy form anywhere."""
-    props = ",".join(f"{k}={escape_property(shown(str(v)))}" for k, v in properties.items() if v is not None)
+    # A property holds no "##[" either (a file or folder may be named so): "[" written %5B, which the
+    # runner does not decode, so such a file's annotation names it wrongly but forges nothing.
+    props = ",".join(
+        f"{k}={escape_property(shown(str(v))).replace('##[', '##%5B')}" for k, v in properties.items() if v is not None
+    )
     return f"::{name}{' ' + props if props else ''}::{escape_data(unforged(shown(message)))}"
 
 
