@@ -244,7 +244,30 @@ GOOD: dict[str, Callable[[dict[str, Any]], None]] = {
         d["rotor"].update(x=4.0),
     ),
     "format-and-criteria": lambda d: d.update(format=1, criteria={"separation": "20 %", "isolation_ratio": 3}),
+    "spatial": lambda d: _spatial(d),
+    "vertical-plane-descriptions": lambda d: (
+        d["frame"].update(z=0.4, roll_inertia_per_length=[300.0]),
+        d["rotor"].update(y=0.0, z="900 mm", rotation="clockwise"),
+        d["mounts"][0].update(z=0.0, inclination=0),
+    ),
 }
+
+
+def _spatial(d: dict[str, Any]) -> None:
+    """Every spatial key: mirror pairs, one inclined, a torque and a yaw couple."""
+    for m in d["mounts"]:
+        m.update(y="600 mm", stiffness_lateral=1e6, stiffness_longitudinal="1.2 kN/mm")
+    d["mounts"][0].update(z=-0.05, inclination="30 deg")
+    d["frame"].update(z=0.4, roll_inertia_per_length=["0.3 t*m^2/m"])
+    d["frame"]["masses"] = [{"name": "g", "x": 8.0, "mass": 900, "y": 0.1, "z": 0.9, "inertia_roll": 5}]
+    d["excitations"] = [
+        {"name": "firing", "order": 4.5, "torque": "8 kN*m"},
+        {"name": "couple", "order": 2, "moment": 5e3, "moment_axis": "yaw", "x": 3.0},
+    ]
+
+
+def _spatial_then(change: Callable[[dict[str, Any]], None]) -> Callable[[dict[str, Any]], None]:
+    return lambda d: (_spatial(d), change(d))
 
 
 def _write_cases(tmp_path: Path, cases: dict[str, Callable[[dict[str, Any]], None]]) -> dict[str, Path]:
@@ -341,6 +364,20 @@ BAD: dict[str, Callable[[dict[str, Any]], None]] = {
     "waiver-no-reason": lambda d: (_waiver(d, dt.date(2027, 6, 30)), d["waivers"][0].pop("reason")),
     "waiver-not-a-date": lambda d: _waiver(d, "next summer"),
     "waiver-datetime": lambda d: _waiver(d, dt.datetime(2027, 6, 30, 10, 0, tzinfo=dt.timezone.utc)),
+    "mount-without-stiffness-or-group": _delete("mounts", 0, "stiffness"),
+    "spatial-mixed-y": _spatial_then(_delete("mounts", 1, "y")),
+    "spatial-count-3": _spatial_then(_set(("mounts", 0, "count"), 3)),
+    "spatial-pair-at-negative-y": _spatial_then(_set(("mounts", 0, "y"), -0.6)),
+    "spatial-without-lateral": _spatial_then(_delete("mounts", 1, "stiffness_lateral")),
+    "spatial-inclination-90": _spatial_then(_set(("mounts", 0, "inclination"), 90)),
+    "spatial-torque-and-moment": _spatial_then(_set(("excitations", 1, "torque"), 10.0)),
+    "spatial-axis-without-moment": _spatial_then(_set(("excitations", 0, "moment_axis"), "pitch")),
+    "vertical-lateral-stiffness": _set(("mounts", 0, "stiffness_lateral"), 1e6),
+    "vertical-mount-z": _set(("mounts", 0, "z"), 0.1),
+    "vertical-torque": _set(("excitations",), [{"name": "firing", "order": 4.5, "torque": 8e3}]),
+    "vertical-yaw-couple": _set(
+        ("excitations",), [{"name": "couple", "order": 2, "moment": 5e3, "moment_axis": "yaw", "x": 3.0}]
+    ),
 }
 
 

@@ -2,9 +2,14 @@
 
 One source of truth: this model validates TOML files and notebooks' input
 alike. Quantities are stored as floats in the unit the format documents: SI
-(m, kg, N/m, N·m², Hz), except shaft speeds in rpm and balance grades in mm/s,
-which :mod:`dgvib.model.mounted` converts where it builds the model.
+(m, kg, N/m, N·m², Hz), except shaft speeds in rpm, balance grades in mm/s and
+mount inclinations in degrees, which the model layer converts where it builds the model.
 Unknown keys are errors, so a typo is never silently ignored.
+
+Axes: x along the frame, y lateral (positive to port), z vertical (up), right-handed.
+A file whose every ``[[mounts]]`` entry gives ``y`` is analysed in space
+(:attr:`Machine.spatial`); without ``y`` anywhere, in the vertical plane, and the keys
+only the spatial analysis uses are refused there (:func:`spatial_problems`).
 """
 
 from __future__ import annotations
@@ -200,9 +205,10 @@ def _raise_all(problems: list[tuple[Key, str]]) -> None:
 
 
 def frame_problems(
-    stations: Sequence[float | None], mass_values: int | None, ej_values: int | None
+    stations: Sequence[float | None], mass_values: int | None, ej_values: int | None, roll_values: int | None = None
 ) -> list[tuple[Key, str]]:
-    """Stations strictly increasing; one mass per length and one E·J per section."""
+    """Stations strictly increasing; one mass per length and one E·J per section; one roll inertia
+    per length per section, or one for all."""
     out: list[tuple[Key, str]] = []
     for i in range(1, len(stations)):
         a, b = stations[i - 1], stations[i]
@@ -213,14 +219,37 @@ def frame_problems(
         if n is not None and sections >= 1 and n != sections:
             message = f"has {n} values; expected {sections}, one per section between the {sections + 1} stations"
             out.append(((key,), message))
+    if roll_values is not None and sections >= 1 and roll_values not in (1, sections):
+        message = f"has {roll_values} values; expected 1 (for every section) or {sections}, one per section"
+        out.append((("roll_inertia_per_length",), message))
     return out
 
 
-def mount_problems(has_stiffness: bool, has_group: bool) -> list[tuple[Key, str]]:
-    """A stiffness, or a group whose type `dgvib select` chooses."""
-    if has_stiffness or has_group:
-        return []
-    return [(("stiffness",), "required key is missing (or give a group to choose the type with `dgvib select`)")]
+def mount_problems(
+    has_stiffness: bool, has_group: bool, has_y: bool = False, y: float | None = None, count: int | None = 1
+) -> list[tuple[Key, str]]:
+    """A stiffness, or a group whose type `dgvib select` chooses; with y, one mount at y or a
+    mirror pair at ±y (``y``, ``count``: None when not known)."""
+    out: list[tuple[Key, str]] = []
+    if not (has_stiffness or has_group):
+        message = "required key is missing (or give a group to choose the type with `dgvib select`)"
+        out.append((("stiffness",), message))
+    if has_y and count is not None and count > 2:
+        message = (
+            f"count = {count} with y: give 1 (one mount at y) or 2 (a mirror pair at +y and −y), "
+            "and further mounts entries of their own"
+        )
+        out.append((("count",), message))
+    elif count == 2 and y is not None and not y > 0:
+        if y == 0:
+            message = "a pair at y = 0 stands in one place: give count = 1 (one mount on the centre line) or y > 0"
+        else:
+            message = (
+                f"y = {y:g} m with count = 2: the pair stands at +y and −y, so give y > 0, "
+                f"or count = 1 for one mount at y = {y:g} m"
+            )
+        out.append((("y",), message))
+    return out
 
 
 def rotor_problems(has_unbalance: bool, has_mass: bool, has_grade: bool) -> list[tuple[Key, str]]:
@@ -235,18 +264,31 @@ def rotor_problems(has_unbalance: bool, has_mass: bool, has_grade: bool) -> list
     return []
 
 
+#: The loads an [[excitations]] entry may carry, at most one.
+LOADS = ("force", "moment", "torque")
+#: The keys of an [[excitations]] entry its rules look at (given or not).
+EXCITATION_KEYS = ("order", "frequency", *LOADS, "moment_axis", "x")
+
+
 def excitation_problems(given: set[str]) -> list[tuple[Key, str]]:
-    """Exactly one of order and frequency; at most one of force and moment, with its x."""
+    """Exactly one of order and frequency; at most one of force, moment and torque; x with a force
+    or moment (a torque acts about the shaft axis: x optional); moment_axis only with a moment."""
     out: list[tuple[Key, str]] = []
     if ("order" in given) == ("frequency" in given):
         out.append((("order",), "give exactly one of order or frequency"))
-    loaded = given & {"force", "moment"}
+    loaded = [k for k in LOADS if k in given]
     if len(loaded) == 2:
-        out.append((("moment",), "give either force or moment, not both (use two [[excitations]])"))
-    if loaded and "x" not in given:
-        out.append((("x",), f"missing: where the {'force' if 'force' in loaded else 'moment'} acts"))
+        message = f"give either {loaded[0]} or {loaded[1]}, not both (use two [[excitations]])"
+        out.append(((loaded[1],), message))
+    elif len(loaded) == 3:
+        out.append((("torque",), "give one of force, moment or torque (use one [[excitations]] entry each)"))
+    placed = [k for k in loaded if k != "torque"]
+    if placed and "x" not in given:
+        out.append((("x",), f"missing: where the {placed[0]} acts"))
     if "x" in given and not loaded:
-        out.append((("x",), "x is only used with force or moment"))
+        out.append((("x",), "x is only used with force, moment or torque"))
+    if "moment_axis" in given and "moment" not in given:
+        out.append((("moment_axis",), "moment_axis is only used with moment: the axis of the couple"))
     return out
 
 
@@ -260,6 +302,88 @@ def waiver_problems(code: str | None, reason: str | None) -> list[tuple[Key, str
     if reason is not None and not reason.strip():
         out.append((("reason",), "must say why the failure is acceptable"))
     return out
+
+
+# --- the spatial analysis: every mount gives y, or none does ---------------------------------
+
+#: Why a key is refused in a file analysed in the vertical plane (no mount gives y).
+SPATIAL_ONLY = "only used in the spatial analysis: give every mount a y"
+#: The keys of a [[mounts]] entry the spatial rules look at (given or not).
+SPATIAL_MOUNT_KEYS = ("y", "stiffness", "group", "stiffness_lateral", "stiffness_longitudinal")
+
+
+@dataclass(frozen=True)
+class Spatial:
+    """What the spatial rules look at, read from validated values or from raw ones.
+
+    ``mounts``: per [[mounts]] entry, the keys of :data:`SPATIAL_MOUNT_KEYS` it gives and its
+    z and inclination (None when they do not read); None for an entry that is not a table.
+    ``excitations``: per entry, whether it gives a torque, and its moment_axis (None when not
+    given or not a string).
+    """
+
+    mounts: list[tuple[frozenset[str], float | None, float | None] | None]
+    excitations: list[tuple[bool, str | None]]
+
+
+def spatial_problems(view: Spatial) -> list[tuple[Key, str]]:
+    """Every mount gives y (the spatial analysis, with each mount's lateral and longitudinal
+    stiffness unless a group leaves the type to `dgvib select`), or none does (the vertical
+    plane, where keys only the spatial analysis uses are refused)."""
+    given = [(i, m[0]) for i, m in enumerate(view.mounts) if m is not None]
+    without_y = [i for i, keys in given if "y" not in keys]
+    if not given or len(without_y) == len(given):
+        return _vertical_plane_problems(view)
+    if without_y:
+        return [
+            (("mounts", i, "y"), "required: the other mounts give y, so the analysis is spatial") for i in without_y
+        ]
+    return [
+        (("mounts", i, key), "required key is missing: the analysis is spatial (every mount gives y)")
+        for i, keys in given
+        if "stiffness" in keys or "group" not in keys
+        for key in ("stiffness_lateral", "stiffness_longitudinal")
+        if key not in keys
+    ]
+
+
+def _vertical_plane_problems(view: Spatial) -> list[tuple[Key, str]]:
+    """The keys a vertical-plane analysis would ignore: lateral stiffness, a mount's height or
+    inclination other than 0, a torque, a yaw couple."""
+    out: list[tuple[Key, str]] = []
+    for i, mount in enumerate(view.mounts):
+        if mount is None:
+            continue
+        keys, z, inclination = mount
+        out += [(("mounts", i, k), SPATIAL_ONLY) for k in ("stiffness_lateral", "stiffness_longitudinal") if k in keys]
+        if z is not None and z != 0:
+            out.append((("mounts", i, "z"), f"z = {z:g} m is {SPATIAL_ONLY} (or leave z out)"))
+        if inclination is not None and inclination != 0:
+            message = f"inclination = {inclination:g} deg is {SPATIAL_ONLY} (or leave inclination out)"
+            out.append((("mounts", i, "inclination"), message))
+    for j, (torque, axis) in enumerate(view.excitations):
+        if torque:
+            out.append((("excitations", j, "torque"), f"a torque (a roll moment) is {SPATIAL_ONLY}"))
+        if axis == "yaw":
+            message = f'a yaw couple is {SPATIAL_ONLY} (or moment_axis = "pitch")'
+            out.append((("excitations", j, "moment_axis"), message))
+    return out
+
+
+def _raw_spatial(document: dict[str, Any]) -> Spatial:
+    """The spatial view of an unvalidated document."""
+    mounts = document.get("mounts")
+    excitations = document.get("excitations")
+    view: list[tuple[frozenset[str], float | None, float | None] | None] = []
+    for m in mounts if isinstance(mounts, list) else []:
+        if not isinstance(m, dict) or not m:
+            view.append(None)  # its own error; it might have been anything
+            continue
+        keys = frozenset(k for k in SPATIAL_MOUNT_KEYS if k in m)
+        view.append((keys, _raw_value(m.get("z", 0.0)), _raw_value(m.get("inclination", 0.0), "angle")))
+    loads = [e if isinstance(e, dict) else {} for e in excitations] if isinstance(excitations, list) else []
+    axes = [e.get("moment_axis") for e in loads]
+    return Spatial(view, [("torque" in e, a if isinstance(a, str) else None) for e, a in zip(loads, axes)])
 
 
 def _table_problems(document: dict[str, Any]) -> list[tuple[Key, str]]:
@@ -285,18 +409,27 @@ def _table_problems(document: dict[str, Any]) -> list[tuple[Key, str]]:
             [_raw_length(v) for v in stations],
             count(frame.get("mass_per_length")),
             count(frame.get("bending_stiffness")),
+            count(frame.get("roll_inertia_per_length")),
         )
         out += [(("frame", *key), message) for key, message in found]
     for i, m in enumerate(entries(document.get("mounts"))):
         if m:
-            out += [(("mounts", i, *key), msg) for key, msg in mount_problems("stiffness" in m, "group" in m)]
+            n = m.get("count", 1)
+            found = mount_problems(
+                "stiffness" in m,
+                "group" in m,
+                "y" in m,
+                _raw_value(m.get("y")),
+                n if isinstance(n, int) and not isinstance(n, bool) else None,
+            )
+            out += [(("mounts", i, *key), msg) for key, msg in found]
     rotor = document.get("rotor")
     if isinstance(rotor, dict):
         found = rotor_problems("unbalance" in rotor, "mass" in rotor, "balance_grade" in rotor)
         out += [(("rotor", *key), message) for key, message in found]
     for i, e in enumerate(entries(document.get("excitations"))):
         if e:
-            given: set[str] = {k for k in ("order", "frequency", "force", "moment", "x") if k in e}
+            given: set[str] = {k for k in EXCITATION_KEYS if k in e}
             out += [(("excitations", i, *key), message) for key, message in excitation_problems(given)]
     for i, w in enumerate(entries(document.get("waivers"))):
         found = waiver_problems(text(w.get("code")), text(w.get("reason")))
@@ -307,7 +440,11 @@ def _table_problems(document: dict[str, Any]) -> list[tuple[Key, str]]:
 def raw_cross_field(document: dict[str, Any]) -> list[tuple[Key, str]]:
     """The cross-field problems that the raw values of a file already decide, for a file whose
     fields do not all validate (values that do not read are left to their own errors)."""
-    return [*_table_problems(document), *cross_field_problems(_raw_layout(document))]
+    return [
+        *_table_problems(document),
+        *cross_field_problems(_raw_layout(document)),
+        *spatial_problems(_raw_spatial(document)),
+    ]
 
 
 def _raw_layout(document: dict[str, Any]) -> Layout:
@@ -364,13 +501,18 @@ def _raw_layout(document: dict[str, Any]) -> Layout:
 
 def _raw_length(value: Any) -> float | None:
     """A raw length [m]: a number, or a string with a unit; None when it does not read."""
+    return _raw_value(value, "length")
+
+
+def _raw_value(value: Any, kind: str = "length") -> float | None:
+    """A raw quantity of a :data:`KINDS` entry: a number, or a string with a unit; None when it does not read."""
     if isinstance(value, bool):
         return None
     if isinstance(value, (int, float)):
         return float(value)
     if isinstance(value, str):
         try:
-            return float(_quantity("length")(value))
+            return float(_quantity(kind)(value))
         except Exception:
             return None
     return None
@@ -459,7 +601,11 @@ class LumpedMass(_Table):
     name: Name = Field(description="Name of the mass")
     x: Length = Field(description="Position of its centre")
     mass: _q("mass", "Mass", gt=0)  # type: ignore[valid-type]
-    inertia: _q("inertia", "Pitch inertia about its own centre", ge=0) = 0.0  # type: ignore[valid-type]
+    inertia: _q("inertia", "Pitch inertia about its own centre (y axis)", ge=0) = 0.0  # type: ignore[valid-type]
+    y: Length | None = Field(default=None, description="Lateral position of its centre, positive to port (default 0)")
+    z: Length | None = Field(default=None, description="Height of its centre (default: the frame's z)")
+    inertia_roll: _q("inertia", "Roll inertia about its own centre (x axis)", ge=0) = 0.0  # type: ignore[valid-type]
+    inertia_yaw: _q("inertia", "Yaw inertia about its own centre (z axis)", ge=0) = 0.0  # type: ignore[valid-type]
 
 
 class Frame(_Table):
@@ -476,10 +622,20 @@ class Frame(_Table):
     )
     masses: list[LumpedMass] = Field(default_factory=list, max_length=MAX_ITEMS, description="Lumped masses")
     loss_factor: _q("dimensionless", "Structural loss factor η of the frame, E·J(1 + iη)", ge=0, le=10) = 0.0  # type: ignore[valid-type]
+    z: Length = Field(default=0.0, description="Height of the frame's axis and its distributed mass")
+    roll_inertia_per_length: (
+        list[_q("inertia_per_length", "Roll inertia per length of a section about the frame's axis", ge=0)] | None  # type: ignore[valid-type]
+    ) = Field(
+        default=None,
+        min_length=1,
+        max_length=MAX_ITEMS,
+        description="Mass moment of inertia per length about the frame's axis: one per section, or one for all [kg·m²/m]",
+    )
 
     @model_validator(mode="after")
     def _sections(self) -> Frame:
-        _raise_all(frame_problems(self.stations, len(self.mass_per_length), len(self.bending_stiffness)))
+        roll = None if self.roll_inertia_per_length is None else len(self.roll_inertia_per_length)
+        _raise_all(frame_problems(self.stations, len(self.mass_per_length), len(self.bending_stiffness), roll))
         return self
 
     @property
@@ -489,15 +645,37 @@ class Frame(_Table):
 
 
 class Mount(_Table):
-    """``[[mounts]]``: identical resilient mounts at one position along the frame."""
+    """``[[mounts]]``: identical resilient mounts at one position along the frame.
+
+    With ``y`` (on every entry: the spatial analysis) ``count`` is 1, one mount at y, or 2,
+    a mirror pair at +y and −y whose inclinations are +θ and −θ. The mount's own axes are the
+    frame's turned by ``inclination`` about x; ``stiffness`` is along its own vertical.
+    """
 
     name: Name = Field(description="Name of the mount position")
     x: Length = Field(description="Position [m]")
     stiffness: (
-        _q("stiffness", "Vertical dynamic stiffness of ONE mount; may be left to `dgvib select` in a group", gt=0)
+        _q(
+            "stiffness",
+            "Dynamic stiffness of ONE mount along its own vertical (compression) axis; "
+            "may be left to `dgvib select` in a group",
+            gt=0,
+        )
         | None
     ) = None  # type: ignore[valid-type]
-    count: Count = Field(default=1, description="Number of identical mounts at this x (port + starboard)")
+    count: Count = Field(
+        default=1,
+        description="Number of identical mounts at this x (port + starboard); with y: 1 (at y) or 2 (a pair at ±y)",
+    )
+    y: Length | None = Field(
+        default=None,
+        description="Lateral position of the elastic centre, positive to port (a pair: +y and −y); "
+        "given on every mount, the analysis is spatial",
+    )
+    z: Length = Field(default=0.0, description="Height of the elastic centre (spatial analysis; 0: the mount plane)")
+    stiffness_lateral: _q("stiffness", "Dynamic stiffness of ONE mount along its own y axis", gt=0) | None = None  # type: ignore[valid-type]
+    stiffness_longitudinal: _q("stiffness", "Dynamic stiffness of ONE mount along its own x axis", gt=0) | None = None  # type: ignore[valid-type]
+    inclination: _q("angle", "Rotation of its axes about x; a pair: +θ at +y, −θ at −y", gt=-90, lt=90) = 0.0  # type: ignore[valid-type]
     loss_factor: _q("dimensionless", "Loss factor η of the rubber, C(1 + iη)", ge=0, le=10) = 0.0  # type: ignore[valid-type]
     group: Name | None = Field(
         default=None, description="Entries of one group get the same mount type in `dgvib select`"
@@ -513,7 +691,10 @@ class Mount(_Table):
 
     @model_validator(mode="after")
     def _stiffness_or_group(self) -> Mount:
-        _raise_all(mount_problems(self.stiffness is not None, self.group is not None))
+        found = mount_problems(
+            self.stiffness is not None, self.group is not None, self.y is not None, self.y, self.count
+        )
+        _raise_all(found)
         return self
 
 
@@ -528,6 +709,11 @@ class Rotor(_Table):
         _q("balance_grade", "ISO 21940-11 balance grade G, with mass (default G 6.3 up to 950 rpm, G 2.5 above)", gt=0)
         | None
     ) = None  # type: ignore[valid-type]
+    y: Length | None = Field(default=None, description="Lateral position of the shaft axis (default 0)")
+    z: Length | None = Field(default=None, description="Height of the shaft axis (default: the frame's z)")
+    rotation: Literal["counterclockwise", "clockwise"] = Field(
+        default="counterclockwise", description="Sense of rotation seen from +x looking toward −x"
+    )
 
     @model_validator(mode="after")
     def _one_unbalance_form(self) -> Rotor:
@@ -547,9 +733,15 @@ class Excitation(_Table):
     order: _q("dimensionless", "Multiple of the shaft speed", ge=0.01, le=1000) | None = None  # type: ignore[valid-type]
     frequency: _q("frequency", "Fixed frequency", ge=0.01, le=1e6) | None = None  # type: ignore[valid-type]
     force: _q("force", "Amplitude (0-peak) of a vertical force at x", gt=0) | None = None  # type: ignore[valid-type]
-    moment: _q("moment", "Amplitude (0-peak) of a pitching couple M0, e.g. an engine free couple", gt=0) | None = None  # type: ignore[valid-type]
+    moment: _q("moment", "Amplitude (0-peak) of a couple M0 about moment_axis, e.g. a free couple", gt=0) | None = None  # type: ignore[valid-type]
+    torque: _q("moment", "Amplitude (0-peak) of a roll moment about the shaft axis", gt=0) | None = None  # type: ignore[valid-type]
+    moment_axis: Literal["pitch", "yaw"] | None = Field(
+        default=None, description='Axis of the couple, with moment: "pitch" (default, about y) or "yaw" (about z)'
+    )
     x: Length | None = Field(
-        default=None, description="Where the force or couple acts (a couple: the engine's crankshaft centre)"
+        default=None,
+        description="Where the force or couple acts (a couple: the engine's crankshaft centre); "
+        "with a torque optional, where its reaction enters the frame (default: the rotor's x)",
     )
     speed_law: Literal["constant", "quadratic"] = Field(
         default="constant",
@@ -558,14 +750,15 @@ class Excitation(_Table):
 
     @model_validator(mode="after")
     def _one_form(self) -> Excitation:
-        given = {k for k in ("order", "frequency", "force", "moment", "x") if getattr(self, k) is not None}
+        given = {k for k in EXCITATION_KEYS if getattr(self, k) is not None}
         _raise_all(excitation_problems(given))
         return self
 
     @property
     def loaded(self) -> bool:
-        """True when the excitation is a load, not only a frequency."""
-        return self.force is not None or self.moment is not None
+        """True when the excitation is a load in the vertical plane: a force, or a pitching couple.
+        (A torque or a yaw couple loads the spatial analysis only.)"""
+        return self.force is not None or (self.moment is not None and self.moment_axis != "yaw")
 
 
 #: Most bending modes the reduced model takes, chosen or "auto".
@@ -689,14 +882,25 @@ class Machine(_Table):
         """The file this description was loaded from, if any."""
         return self._source
 
+    @property
+    def spatial(self) -> bool:
+        """True when every mount gives y: the set is analysed in space, not in the vertical plane."""
+        return all(m.y is not None for m in self.mounts)
+
     @model_validator(mode="after")
     def _cross_field(self) -> Machine:
         # Every cross-field rule, each problem reported (not only the first).
-        problems = cross_field_problems(self._layout())
-        if problems:
-            (key, message), *rest = problems
-            raise KeyedError(key, message, tuple(KeyedError(k, m) for k, m in rest))
+        _raise_all([*cross_field_problems(self._layout()), *spatial_problems(self._spatial_view())])
         return self
+
+    def _spatial_view(self) -> Spatial:
+        return Spatial(
+            mounts=[
+                (frozenset(k for k in SPATIAL_MOUNT_KEYS if getattr(m, k) is not None), m.z, m.inclination)
+                for m in self.mounts
+            ],
+            excitations=[(e.torque is not None, e.moment_axis) for e in self.excitations],
+        )
 
     def _layout(self) -> Layout:
         return Layout(

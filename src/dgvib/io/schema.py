@@ -23,9 +23,17 @@ RFC 3339 strings, so a native date and a quoted ``"2027-06-30"`` both validate.
 
 Rules that pydantic cannot put in a schema but JSON Schema can express are added
 here, each one mirroring a model validator (tests check both agree): the two
-unbalance forms of ``[rotor]``, ``order`` xor ``frequency`` of ``[[excitations]]``,
-the known check codes of ``[[waivers]] code``. Rules JSON Schema cannot express
-(stations increasing, one value per section, positions on the frame) stay in the model.
+unbalance forms of ``[rotor]``, a ``stiffness`` or a ``group`` on each ``[[mounts]]``
+entry, ``order`` xor ``frequency`` of ``[[excitations]]``, at
+most one of its ``force``, ``moment`` and ``torque`` and ``moment_axis`` only with a
+``moment``, the known check codes of ``[[waivers]] code``; and the spatial analysis
+(:func:`dgvib.io.machine.spatial_problems`): ``y`` on every mount or on none, with ``y``
+a ``count`` of 1 or 2 and a pair at y > 0, every spatial mount with its lateral and
+longitudinal stiffness (unless a group leaves it to `dgvib select`), and without ``y``
+no lateral stiffness, a mount's ``z`` and ``inclination`` 0, no torque and no yaw couple.
+A quantity string is checked for its shape only, so the number rules (y > 0, z = 0)
+hold for plain numbers. Rules JSON Schema cannot express (stations increasing, one
+value per section, positions on the frame) stay in the model.
 """
 
 from __future__ import annotations
@@ -149,9 +157,10 @@ def _drop_null(prop: dict[str, Any]) -> dict[str, Any]:
         if len(rest) == 1:
             inner = rest[0]
             merged = {**inner, **{k: v for k, v in prop.items() if k not in inner or k == "title"}}
-            # the inner (annotated) description carries the unit; keep it
+            # the inner (annotated) description carries the unit; keep it unless the field has its
+            # own (``y: Length | None = Field(description=...)``: the unit is added from its kind)
             if "description" in inner:
-                merged["description"] = inner["description"]
+                merged["description"] = prop.get("description", inner["description"])
             return merged
         prop["anyOf"] = rest
     return prop
@@ -261,6 +270,44 @@ def _add_rules(schema: dict[str, Any]) -> None:
     excitation = defs.get("Excitation")
     if excitation is not None:
         excitation["oneOf"] = [{"required": ["order"]}, {"required": ["frequency"]}]
+        # at most one load (machine.excitation_problems); the axis only of a couple
+        pairs = [["force", "moment"], ["force", "torque"], ["moment", "torque"]]
+        excitation["not"] = {"anyOf": [{"required": pair} for pair in pairs]}
+        excitation["dependencies"] = {"moment_axis": ["moment"]}
+    mount = defs.get("Mount")
+    if mount is not None:
+        # with y: one mount at y, or a mirror pair at ±y, y > 0 (machine.mount_problems)
+        pair_at_y = [
+            {"not": {"required": ["count"]}},
+            {"properties": {"count": {"maximum": 1}}},
+            {"properties": {"y": {"not": {"type": "number", "maximum": 0}}}},  # a string: its shape only
+        ]
+        mount["dependencies"] = {"y": {"properties": {"count": {"maximum": 2}}, "anyOf": pair_at_y}}
+        # a stiffness, or a group whose type `dgvib select` chooses
+        mount["anyOf"] = [{"required": ["stiffness"]}, {"required": ["group"]}]
+    schema["anyOf"] = _spatial_rules()
     waiver = defs.get("Waiver")
     if waiver is not None and "code" in waiver["properties"]:
         waiver["properties"]["code"]["enum"] = list(RULES_BY_CODE)
+
+
+def _spatial_rules() -> list[dict[str, Any]]:
+    """The two analyses a file may ask for (machine.spatial_problems): spatial, every mount with
+    y (and its lateral and longitudinal stiffness, unless a group leaves it to `dgvib select`),
+    or the vertical plane, no mount with y and none of the keys only the spatial analysis uses."""
+    lateral = ["stiffness_lateral", "stiffness_longitudinal"]
+    left_to_select = {"required": ["group"], "not": {"required": ["stiffness"]}}
+    spatial_mount = {"required": ["y"], "anyOf": [{"required": lateral}, left_to_select]}
+    zero = {"anyOf": [{"type": "string"}, {"type": "number", "minimum": 0, "maximum": 0}]}
+    vertical_mount = {
+        "not": {"anyOf": [{"required": [key]} for key in ["y", *lateral]]},
+        "properties": {"z": zero, "inclination": zero},
+    }
+    vertical_excitation = {"not": {"required": ["torque"]}, "properties": {"moment_axis": {"enum": ["pitch"]}}}
+    return [
+        {"title": "spatial analysis", "properties": {"mounts": {"items": spatial_mount}}},
+        {
+            "title": "vertical-plane analysis",
+            "properties": {"mounts": {"items": vertical_mount}, "excitations": {"items": vertical_excitation}},
+        },
+    ]

@@ -174,6 +174,34 @@ _FOOTER = """\
 # name = "A"
 # types = ["CM-30", "CM-45"]
 # x_options = [[0.5, 2.5], [0.7, 2.7]]
+
+# The spatial analysis (optional): give EVERY [[mounts]] entry a lateral position y and
+# the set is analysed in space instead of in the vertical plane. Axes: x along the frame,
+# y lateral (positive to port), z up. Without y anywhere, the keys only the spatial
+# analysis uses (lateral stiffness, a mount's z or inclination, torque, a yaw couple)
+# are refused, so that nothing is silently ignored. Keys of a [[mounts]] entry:
+# y = 0.6                          # m, elastic centre; count = 1: one mount at y,
+#                                  # count = 2: a mirror pair at +y and -y (then y > 0)
+# z = -0.05                        # m, height of the elastic centre (default 0, the mount plane)
+# stiffness_lateral = 1.0e6        # N/m, ONE mount along its own y axis (required)
+# stiffness_longitudinal = 1.2e6   # N/m, ONE mount along its own x axis (required)
+#                                  # (a group entry left to `dgvib select` may leave both out)
+# inclination = 30                 # deg, its axes turned about x, -90 < angle < 90 (default 0);
+#                                  # a pair is mirrored: +30 at +y, -30 at -y (a V-arrangement)
+# Keys of [frame]:
+# z = 0.4                          # m, height of the frame's axis and its mass (default 0)
+# roll_inertia_per_length = [300]  # kg*m^2/m about the frame's axis: one per section, or one for all
+# Keys of a [[frame.masses]] entry (inertia stays the pitch inertia):
+# y = 0.0                          # m, lateral position of its centre (default 0)
+# z = 0.9                          # m, height of its centre (default: the frame's z)
+# inertia_roll = 800.0             # kg*m^2, about its own x axis (default 0)
+# inertia_yaw = 1500.0             # kg*m^2, about its own z axis (default 0)
+# Keys of [rotor]: y and z, the shaft axis (m; defaults 0 and the frame's z), and
+# rotation = "counterclockwise"    # (default) or "clockwise", seen from +x looking toward -x
+# Keys of an [[excitations]] entry:
+# torque = 8e3                     # N*m, a roll moment about the shaft axis (the torque
+#                                  # fluctuation reaction), 0-peak; x optional
+# moment_axis = "yaw"              # with moment: "pitch" (default) or "yaw" (a free couple about z)
 """
 
 

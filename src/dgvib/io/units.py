@@ -51,6 +51,9 @@ class Kind:
         Size of ``unit`` in SI (cycles per second for rates).
     rate : bool
         A cycles-per-time quantity (shaft speed, frequency); see module docs.
+    angle : bool
+        A plane angle: a unit with radians in it (``deg``, ``rad``), never a bare number
+        or ratio (pint would take ``"30"`` as 30 rad).
     """
 
     unit: str
@@ -58,12 +61,14 @@ class Kind:
     dims: tuple[int, int, int]
     scale: float = 1.0
     rate: bool = False
+    angle: bool = False
 
 
 KINDS: dict[str, Kind] = {
     "length": Kind("m", "m", (0, 1, 0)),
     "mass": Kind("kg", "kg", (1, 0, 0)),
     "inertia": Kind("kg*m^2", "kg·m²", (1, 2, 0)),
+    "inertia_per_length": Kind("kg*m^2/m", "kg·m²/m", (1, 1, 0)),
     "mass_per_length": Kind("kg/m", "kg/m", (1, -1, 0)),
     "bending_stiffness": Kind("N*m^2", "N·m²", (1, 3, -2)),
     "stiffness": Kind("N/m", "N/m", (1, 0, -2)),
@@ -75,6 +80,7 @@ KINDS: dict[str, Kind] = {
     "speed": Kind("rpm", "rpm", (0, 0, -1), 1.0 / 60.0, rate=True),
     "frequency": Kind("Hz", "Hz", (0, 0, -1), rate=True),
     "dimensionless": Kind("", "–", (0, 0, 0)),
+    "angle": Kind("degree", "deg", (0, 0, 0), math.pi / 180.0, angle=True),
 }
 
 # Fast path for the everyday units, so that a file with "4.5 kN/mm" does not pay
@@ -280,6 +286,8 @@ def _fast_value(value: float, factors: tuple[tuple[str, float], ...], kind: Kind
             angle[a] += power
     if tuple(dims) != kind.dims:
         return None
+    if kind.angle:  # radians once, no revolutions; degrees and the rest go to pint
+        return value * size / kind.scale if angle == {"rev": 0, "rad": 1} else None
     if kind.rate:
         if angle["rev"] + angle["rad"] > 1 or min(angle.values()) < 0:
             return None
@@ -326,6 +334,8 @@ def _pint_value(value: float, factors: tuple[tuple[str, float], ...], text: str,
         raise ValueError(f"cannot read {text!r} as a quantity ({_first_line(exc)})") from None
     if kind.rate:
         return _convert_rate(q, text, kind)
+    if kind.angle:
+        return _convert_angle(q, text, kind)
     if kind.unit == "" and q.dimensionless:
         return float(q.to("").magnitude)
     try:
@@ -346,6 +356,15 @@ def _convert_rate(q: Any, text: str, kind: Kind) -> float:
     if "radian" in str(root):
         per_second /= 2.0 * math.pi
     return per_second * 60.0 if kind.unit == "rpm" else per_second
+
+
+def _convert_angle(q: Any, text: str, kind: Kind) -> float:
+    """An angle in ``kind.unit``: its unit must be radians once (deg, rad, arcmin…), not a bare ratio."""
+    ureg = _registry()
+    _, root = ureg.get_root_units(q.units)
+    if root != ureg.Unit("radian"):
+        raise ValueError(f"{text!r} is not an angle; expected a quantity in {kind.label}, e.g. '30 deg'")
+    return float(q.to(kind.unit).magnitude)
 
 
 def _dimension(q: Any) -> str:
