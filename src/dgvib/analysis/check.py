@@ -26,6 +26,7 @@ from dgvib.analysis.result import (
     MountResult,
     Response,
     Result,
+    RigidBody,
     Static,
     risk_of,
 )
@@ -132,6 +133,10 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
     cutoff = mounted.mode_cutoff_hz(machine, machine.rotor.speed)
     full = _full_fe(ms, cutoff)
     freq = _frequencies(paper, ms.coupled.p, full, cutoff)
+    rigid_body = _rigid_body(machine, ms) if machine.spatial else None
+    if rigid_body is not None:
+        names = tuple(m["name"] for m in rigid_body.modes)
+        freq = replace(freq, rigid_body=rigid_body.frequencies_hz, rigid_body_names=names)
     modes = _modes(ms, freq)
     solved = [_solve_harmonic(machine, ms, h) for h in ms.harmonics]
     static_result = _static(machine, paper.constants.m, ms.mount_x - ms.centre_of_mass)
@@ -164,6 +169,7 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
         criteria={k: float(v) for k, v in machine.criteria.model_dump().items()},
         paper_reduction_error=_relative_errors(paper.coupled, full),
         harmonics=tuple(s.response for s in solved),
+        rigid_body=rigid_body,
         warnings=plausibility.warnings(
             machine, paper.constants.m, freq.rigid, reduction_error, _amplitudes(machine, solved)
         ),
@@ -182,6 +188,27 @@ def _amplitudes(machine: Machine, solved: list[_Solved]) -> list[tuple[tuple[str
             key = ("excitations", index.get(r.name, 0), r.kind)
         out.append((key, r.max_deflection))
     return out
+
+
+def _rigid_body(machine: Machine, ms: mounted.MountedSet) -> RigidBody:
+    """The spatial model's six rigid-body modes with their kinetic-energy shares, and its coupled modes."""
+    from dgvib.model import spatial
+    from dgvib.physics.rigid import COORDINATES
+
+    ss = spatial.spatial_set(machine, ms)
+    rb, coupled = ss.rigid_body, ss.coupled
+    modes = tuple(
+        {"name": rb.names[k], "shares": {c: float(rb.shares[j, k]) for j, c in enumerate(COORDINATES)}}
+        for k in range(6)
+    )
+    return RigidBody(
+        frequencies_hz=tuple(float(f) for f in rb.frequencies_hz),
+        modes=modes,
+        inertia=tuple(tuple(float(v) for v in row) for row in ss.inertia),  # type: ignore[misc]
+        centre_of_mass=tuple(float(v) for v in ss.centre),  # type: ignore[arg-type]
+        coupled_hz=tuple(float(f) for f in coupled.frequencies_hz),
+        coupled_names=coupled.names,
+    )
 
 
 #: Most full-FE frequencies solved to find the modes the reduced model leaves out below f_cut.
@@ -310,6 +337,9 @@ def _frequency_of(rule: criteria.Rule, freq: Frequencies, modes: tuple[Mode, ...
     if name.startswith("left_out_"):
         k = int(name.split("_")[-1])
         return freq.left_out[k], f"full-FE mode {len(freq.full_fe) + k + 1} (left out)"
+    if name.startswith("rigid_body_"):
+        k = int(name[-1])
+        return freq.rigid_body[k - 1], f"rigid-body mode {k} ({freq.rigid_body_names[k - 1]})"
     if name.startswith("rigid_"):
         return freq.rigid[int(name[-1]) - 1], _LABELS[name]
     j = int(name.split("_")[-1]) - 1
@@ -321,6 +351,8 @@ def _judged(rule: criteria.Rule, freq: Frequencies, modes: tuple[Mode, ...]) -> 
     full-FE mode left out (the first, and every further one below f_cut)."""
     if rule.frequency == "left_out":
         return [replace(rule, frequency=f"left_out_{k}") for k in range(len(freq.left_out))]
+    if rule.frequency.startswith("rigid_body_"):
+        return [rule] if len(freq.rigid_body) >= int(rule.frequency[-1]) else []  # the spatial model only
     if rule.frequency != "coupled_higher":
         return [rule]
     return [replace(rule, frequency=f"coupled_{j + 1}") for j in range(3, len(modes))]

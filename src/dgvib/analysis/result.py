@@ -43,6 +43,7 @@ RECORD_KEYS = (
     "mounts",
     "checks",
     "warnings",
+    "rigid_body",
     "selection",
     "risk",
     "unbalance_basis",
@@ -68,6 +69,9 @@ class Frequencies:
     next_full_fe: float
     #: Full-FE modes the reduced model leaves out that S205 judges: the first, and every further one below f_cut.
     left_out: tuple[float, ...] = ()
+    #: The six rigid-body modes of the spatial model (empty in the vertical plane), ascending, and their names.
+    rigid_body: tuple[float, ...] = ()
+    rigid_body_names: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -188,6 +192,24 @@ class PlausibilityWarning:
 
 
 @dataclass(frozen=True)
+class RigidBody:
+    """The spatial model's rigid-body view (null in a vertical-plane analysis).
+
+    frequencies_hz: the six modes of the set as a rigid body on its mounts, ascending; modes: each
+    one's name (its dominant coordinate) and kinetic-energy shares {x, y, z, rx, ry, rz} [-];
+    inertia: the tensor about the centre of mass [kg·m²]; centre_of_mass [m] (x, y, z);
+    coupled_hz and coupled_names: the 6 + N modes with the frame's bending (docs/model.md §8).
+    """
+
+    frequencies_hz: tuple[float, ...]
+    modes: tuple[dict[str, Any], ...]
+    inertia: tuple[tuple[float, float, float], ...]
+    centre_of_mass: tuple[float, float, float]
+    coupled_hz: tuple[float, ...]
+    coupled_names: tuple[str, ...]
+
+
+@dataclass(frozen=True)
 class Selection:
     """Which checks and warnings a run left out, and where that choice came from.
 
@@ -300,6 +322,8 @@ class Result:
     strict: bool = False
     #: What the run's selection (command line or project settings) left out.
     selection: Selection = field(default_factory=Selection)
+    #: The six rigid-body modes and the spatial coupled ones, when every mount has y; else None.
+    rigid_body: RigidBody | None = None
 
     @property
     def modes_kept(self) -> str:

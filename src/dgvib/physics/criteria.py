@@ -60,8 +60,26 @@ RULES: tuple[Rule, ...] = (
         "left_out",
         "full-FE modes left out of the reduced model (the first, and every further one below f_cut) clear of each excitation",
     ),
+    *(
+        Rule(
+            f"S30{k}",
+            "separation",
+            f"rigid_body_{k}",
+            f"rigid-body mode {k} of 6 (spatial model) clear of each excitation",
+        )
+        for k in range(1, 7)
+    ),
     Rule("I101", "isolation", "rigid_1", "rotor frequency / p_T1 at least the isolation ratio"),
     Rule("I102", "isolation", "rigid_2", "rotor frequency / p_T2 at least the isolation ratio"),
+    *(
+        Rule(
+            f"I20{k}",
+            "isolation",
+            f"rigid_body_{k}",
+            f"rotor frequency / rigid-body mode {k} of 6 at least the isolation ratio",
+        )
+        for k in range(1, 7)
+    ),
     Rule("M101", "static", "load", "static load of each mount at most its rated load"),
     Rule("M102", "static", "deflection", "static deflection of each mount at most its maximum"),
     Rule("M103", "static", "level", "static deflections of all mounts within the level difference one shim takes up"),

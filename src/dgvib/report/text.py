@@ -109,6 +109,7 @@ def _result(console: Any, r: Result, file: str) -> None:
     _natural_frequencies(console, r)
     _reduction(console, r, r.criteria.get("separation", DEFAULT_SEPARATION))
     _isolation(console, r)
+    _rigid_body(console, r)
     _further_excitations(console, r)
     _forced_response(console, r)
     _harmonic_loads(console, r)
@@ -202,6 +203,30 @@ def _isolation(console: Any, r: Result) -> None:
     console.print(
         "  isolation f_rotor / p_T (at least "
         f"{iso:g} required): " + ", ".join(f"{c.code} {c.margin:.2f} {_status(c.status)}" for c in iso_checks)
+    )
+
+
+def _rigid_body(console: Any, r: Result) -> None:
+    """The six rigid-body modes with their kinetic-energy distribution (spatial analysis), or the note
+    that the analysis stayed in the vertical plane."""
+    rb = r.rigid_body
+    if rb is None:
+        console.print("  vertical-plane analysis (give every [[mounts]] entry a y for the six-degree-of-freedom one)")
+        return
+    coords = ("x", "y", "z", "rx", "ry", "rz")
+    table = _table(
+        "Rigid-body modes (six degrees of freedom), kinetic energy by coordinate",
+        ("mode", "left"),
+        ("Hz", "right"),
+        *((f"{c} %", "right") for c in coords),
+    )
+    for k, (f, mode) in enumerate(zip(rb.frequencies_hz, rb.modes)):
+        table.add_row(f"{k + 1} {mode['name']}", f"{f:.2f}", *(str(round(100 * mode["shares"][c])) for c in coords))
+    console.print(table)
+    x, y, z = rb.centre_of_mass
+    console.print(
+        f"  centre of mass at ({x:.3f}, {y:.3f}, {z:.3f}) m; with the frame's bending: "
+        + ", ".join(f"{f:.2f} Hz ({n})" for f, n in zip(rb.coupled_hz, rb.coupled_names))
     )
 
 
