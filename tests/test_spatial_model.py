@@ -63,9 +63,15 @@ def vertical_modes(ss: spatial.SpatialSet) -> list[int]:
 # --- the vertical-plane analysis is the special case ------------------------------------------
 
 
-@pytest.mark.parametrize("doc", [NINE, BEAM], ids=["9L", "beam"])
-def test_symmetric_set_has_todays_frequencies_and_decoupled_lateral_modes(doc: dict[str, Any]) -> None:
-    m = machine(spatial_doc(doc))
+@pytest.mark.parametrize(("doc", "inclination"), [(NINE, 0.0), (BEAM, 0.0), (NINE, 25.0)], ids=["9L", "beam", "9L-V"])
+def test_symmetric_set_has_todays_frequencies_and_decoupled_lateral_modes(
+    doc: dict[str, Any], inclination: float
+) -> None:
+    """Inclined pairs too: the vertical-plane model takes k cos²θ + k_lat sin²θ, the spatial k_zz."""
+    sym = spatial_doc(doc)
+    for mount in sym["mounts"]:
+        mount["inclination"] = inclination
+    m = machine(sym)
     ms = mounted.mounted_set(m)
     ss = spatial.spatial_set(m, ms)
     today = np.sort(ms.coupled.p / (2 * math.pi))

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import datetime as dt
 import difflib
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -696,6 +697,19 @@ class Mount(_Table):
         )
         _raise_all(found)
         return self
+
+    @property
+    def vertical_stiffness(self) -> float | None:
+        """The stiffness of ONE mount along the set's vertical: an inclined mount's compression and
+        lateral stiffness turned by its inclination θ, k cos²θ + k_lat sin²θ (as the spatial model's
+        k_zz). [N/m] The vertical-plane model uses it, so both views agree on the vertical."""
+        if self.stiffness is None:
+            return None
+        if not self.inclination:
+            return float(self.stiffness)
+        theta = math.radians(float(self.inclination))
+        lateral = float(self.stiffness_lateral or 0.0)
+        return float(self.stiffness) * math.cos(theta) ** 2 + lateral * math.sin(theta) ** 2
 
 
 class Rotor(_Table):

@@ -417,7 +417,7 @@ def _frequency_scales(machine: Machine) -> dict[str, float]:
     length = fr.stations[-1] - fr.stations[0]
     h = np.diff(fr.stations)
     ej = float(np.dot(np.broadcast_to(np.asarray(fr.bending_stiffness, dtype=float), h.shape), h) / length)
-    k_total = sum(float(m.stiffness or 0.0) * m.count for m in machine.mounts)
+    k_total = sum(float(m.vertical_stiffness or 0.0) * m.count for m in machine.mounts)
     with np.errstate(all="ignore"):
         rigid = np.sqrt(np.float64(k_total) / props.mass) / (2 * np.pi)
         bending = 4.730**2 / (2 * np.pi * length**2) * np.sqrt(np.float64(ej) / (props.mass / length))
@@ -488,7 +488,9 @@ def mounted_set(
     loads = harmonics(machine)
     x_mount = np.array([m.x for m in mounts])
     counts = np.array([m.count for m in mounts], dtype=float)
-    per_mount = response.complex_stiffness([float(m.stiffness or 0.0) for m in mounts], [m.loss_factor for m in mounts])
+    per_mount = response.complex_stiffness(
+        [float(m.vertical_stiffness or 0.0) for m in mounts], [m.loss_factor for m in mounts]
+    )
     points = [*x_mount, *(h.x for h in loads)]
     if bending is not None:
         modes, cutoff = bending_modes(machine, points, bending, elements), None

@@ -1,5 +1,5 @@
 """The spatial model: six rigid-body coordinates and the frame's vertical bending modes, coupled
-through three-axis mounts (docs/model.md §8; issue 14, "Spatial model I").
+through three-axis mounts (docs/model.md §9).
 
 Coordinates q = (u_x, u_y, u_z, θ_x, θ_y, θ_z, φ_1 … φ_N): the rigid body's translations and
 rotations at its centre of mass C, then the modal coordinates of the free–free bending modes
