@@ -24,14 +24,15 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Literal
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from dgvib.errors import ModelError
 from dgvib.io.machine import LumpedMass, Machine
 from dgvib.model import mounted
-from dgvib.physics import rigid
+from dgvib.physics import response, rigid
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
@@ -252,3 +253,312 @@ def spatial_set(machine: Machine, ms: mounted.MountedSet | None = None) -> Spati
         kr=k_damped,
         frame_z=_frame_z(machine),
     )
+
+
+# --- harmonic loads and the forced response in space (docs/model.md §9 "Loads"; issue 14 point 3) ---
+#
+# Sign conventions (axes of :mod:`dgvib.physics.rigid`: x along the frame, y to port, z up,
+# right-handed; amplitudes complex 0-peak, u(t) = Re(u·e^{iωt})):
+#
+# - Rotor unbalance. ``rotation`` is seen from +x looking toward −x: the viewer's line of sight
+#   is −x, so +x points at the viewer and the y–z plane is seen with y to the right and z up
+#   (y × z = x toward the eye). Counterclockwise there is the positive sense about +x by the
+#   right-hand rule: +y turns toward +z, and +z toward −y. The unbalance vector turning with
+#   angular velocity σω about +x (σ = +1 counterclockwise, −1 clockwise) points along
+#   R_x(σωt)·e_z = (0, −sin σωt, cos σωt), so F(t) = F0·(0, −σ sin ωt, cos ωt): complex amplitude
+#   F0·(0, iσ, 1). The vertical component is real, as the vertical-plane model's F0; the lateral
+#   one leads it by 90° counterclockwise (F_y/F_z = +i) and lags it clockwise (−i).
+# - Pitch couple (``moment_axis = "pitch"``). The file's M0 is the vertical-plane model's couple
+#   (docs/model.md §4.4): it works on the slope dw/dx of the vertical deflection, i.e. it turns
+#   +x upward — counterclockwise in the side view with x to the right and z up. A rotation θ_y
+#   about +y lowers +x (Δz = −θ_y·(x − x_c)), so this couple is the moment vector −M0·e_y. Its
+#   work on the frame's bending is that of −M0 on the section's rotation about y, −Σ g_k'(x)φ_k
+#   (the same rotation that moves a point at height h by −h·g'φ along x): Q_φk = +M0·g_k'(x), and
+#   the spatial model gives the vertical-plane model's response exactly (tests/test_spatial_loads.py).
+# - Yaw couple: the moment vector +M0·e_z (counterclockwise seen from above, +x toward +y); the
+#   vertical bending modes have no rotation about z, so it does no work on them.
+# - Torque (roll moment about the shaft axis): the moment vector +T·e_x (right-hand rule about +x,
+#   i.e. counterclockwise seen from +x, as ``rotation``); a couple is a free vector, so the shaft's
+#   height does not enter, and vertical bending has no rotation about x.
+
+#: Which load a :class:`SpatialLoad` is.
+SpatialKind = Literal["unbalance", "force", "pitch", "yaw", "torque"]
+
+
+@dataclass(frozen=True)
+class SpatialLoad:
+    """One harmonic load of the spatial model at one shaft speed.
+
+    harmonic: the load as the vertical-plane model describes it (frequency and speed law; a torque
+    or a yaw couple is a ``"moment"`` there); frequency_hz [Hz] and amplitude (F0 = U·ω² [N], a
+    force [N] or a couple [N·m], 0-peak) at the speed; point [m] (3,) where it acts; force [N] and
+    couple [N·m] (3,), complex, the physical load in global axes; q (6 + N,) its generalised load.
+    """
+
+    name: str
+    kind: SpatialKind
+    harmonic: mounted.Harmonic
+    frequency_hz: float
+    amplitude: float
+    point: FloatArray
+    force: ComplexArray
+    couple: ComplexArray
+    q: ComplexArray
+
+    def moment_about(self, centre: ArrayLike) -> ComplexArray:
+        """Moment of the load about ``centre`` [m]: (r − c) × F + M. [N·m]"""
+        d = self.point - np.asarray(centre, dtype=float)
+        return np.asarray(np.cross(d, self.force) + self.couple, dtype=complex)
+
+
+def point_maps(ss: SpatialSet, points: ArrayLike) -> FloatArray:
+    """Φ(r) (n, 3, 6 + N) at any points of the set: q → the point's displacement (the mounts' map)."""
+    p = np.asarray(points, dtype=float).reshape(-1, 3)
+    return _maps(ss.mounted.modes, p, ss.centre, ss.frame_z)
+
+
+def rotation_map(ss: SpatialSet, x: float) -> FloatArray:
+    """R(x) (3, 6 + N): q → the small rotation of the frame's section at x, (θ_x, θ_y − Σ g_k'(x)φ_k, θ_z).
+
+    The bending part is the rotation about y of the section, −dw/dx; it is the rotation behind
+    the longitudinal term −(z − z_f)·g'(x)·φ of a point above the axis.
+    """
+    out = np.zeros((3, 6 + ss.bending))
+    out[:, 3:6] = np.eye(3)
+    out[1, 6:] = -ss.mounted.modes.at([float(x)], derivative=True)[0]
+    return out
+
+
+def load_vector(
+    ss: SpatialSet, point: ArrayLike, force: ArrayLike, couple: ArrayLike = (0.0, 0.0, 0.0)
+) -> ComplexArray:
+    """Generalised load of a force F at ``point`` and a couple M at the same section, by virtual work:
+    Q = Φ(r)ᵀ F + R(x)ᵀ M (:func:`point_maps`, :func:`rotation_map`). [N, N·m], shape (6 + N,)"""
+    p = np.asarray(point, dtype=float).reshape(3)
+    f = np.asarray(force, dtype=complex).reshape(3)
+    m = np.asarray(couple, dtype=complex).reshape(3)
+    return np.asarray(point_maps(ss, p)[0].T @ f + rotation_map(ss, float(p[0])).T @ m, dtype=complex)
+
+
+def shaft_position(machine: Machine) -> FloatArray:
+    """(x_r, y_s, z_s) of the shaft at the rotor: y default 0, z default the frame's axis. [m]"""
+    r = machine.rotor
+    return np.array([float(r.x), 0.0 if r.y is None else float(r.y), _frame_z(machine) if r.z is None else float(r.z)])
+
+
+def rotation_sign(machine: Machine) -> float:
+    """σ = +1 for a rotor turning counterclockwise seen from +x toward −x (positive about +x), −1 clockwise."""
+    return 1.0 if machine.rotor.rotation == "counterclockwise" else -1.0
+
+
+def spatial_harmonics(machine: Machine) -> tuple[tuple[mounted.Harmonic, SpatialKind], ...]:
+    """Every harmonic load of the spatial analysis with its kind: the rotor unbalance first, then every
+    ``[[excitations]]`` entry with a force, couple (pitch or yaw) or torque, in file order.
+
+    The rotor and the force and pitch-couple entries are those of :func:`mounted.harmonics`; a yaw
+    couple and a torque (loads of the spatial analysis only) are ``"moment"`` harmonics here, a torque
+    at its x or the rotor's.
+    """
+    out: list[tuple[mounted.Harmonic, SpatialKind]] = [(mounted.rotor_harmonic(machine), "unbalance")]
+    for i, e in enumerate(machine.excitations):
+        if e.force is not None:
+            kind: SpatialKind = "force"
+            amplitude, x, key = float(e.force), float(e.x or 0.0), "force"
+        elif e.moment is not None:
+            kind = "yaw" if e.moment_axis == "yaw" else "pitch"
+            amplitude, x, key = float(e.moment), float(e.x or 0.0), "moment"
+        elif e.torque is not None:
+            kind = "torque"
+            amplitude, x, key = float(e.torque), float(machine.rotor.x if e.x is None else e.x), "torque"
+        else:
+            continue
+        vertical_kind: mounted.Kind = "force" if kind == "force" else "moment"
+        harmonic = mounted.Harmonic(
+            e.name, vertical_kind, amplitude, x, e.order, e.frequency, e.speed_law, key=("excitations", i, key)
+        )
+        out.append((harmonic, kind))
+    return tuple(out)
+
+
+def spatial_loads(machine: Machine, ss: SpatialSet, rpm: float | None = None) -> tuple[SpatialLoad, ...]:
+    """The harmonic loads of the spatial model at shaft speed ``rpm`` (default: rated), in the order of
+    :func:`spatial_harmonics`, each with its generalised load Q (docs/model.md §4.1, §4.4, §9 "Loads").
+
+    The amplitude is that at the rated speed scaled by the load's speed law (the unbalance as U·ω²),
+    the frequency ``order`` × the shaft's or the fixed one (:meth:`mounted.Harmonic.frequency_at`).
+    Unbalance: F0·(0, iσ, 1) at the shaft (:func:`shaft_position`, :func:`rotation_sign`); force:
+    (0, 0, F) at (x, 0, z_f); couples and torque as the notes above this function state.
+    """
+    n = machine.rotor.speed if rpm is None else float(rpm)
+    z_f = ss.frame_z
+    out: list[SpatialLoad] = []
+    for harmonic, kind in spatial_harmonics(machine):
+        amplitude = float(harmonic.load_at(n, machine.rotor.speed))
+        force = np.zeros(3, dtype=complex)
+        couple = np.zeros(3, dtype=complex)
+        if kind == "unbalance":
+            point = shaft_position(machine)
+            force[1], force[2] = 1j * rotation_sign(machine) * amplitude, amplitude
+        else:
+            point = np.array([harmonic.x, 0.0, z_f])
+            if kind == "force":
+                force[2] = amplitude
+            elif kind == "pitch":
+                couple[1] = -amplitude  # the vertical-plane model's couple: +x up (see the notes above)
+            elif kind == "yaw":
+                couple[2] = amplitude
+            else:
+                point = np.array([harmonic.x, *shaft_position(machine)[1:]])
+                couple[0] = amplitude
+        out.append(
+            SpatialLoad(
+                name=harmonic.name,
+                kind=kind,
+                harmonic=harmonic,
+                frequency_hz=float(harmonic.frequency_at(n)),
+                amplitude=amplitude,
+                point=point,
+                force=force,
+                couple=couple,
+                q=load_vector(ss, point, force, couple),
+            )
+        )
+    return tuple(out)
+
+
+def dynamic_stiffness(machine: Machine, ss: SpatialSet) -> ComplexArray:
+    """The complex stiffness the forced response uses: ``ss.kr`` (mounts k_i(1 + iη_i)) with the
+    frame's structural damping, every bending stiffness C_k(1 + iη_frame) (docs/model.md §4.2, as the
+    vertical-plane model). [N/m, N, N·m]"""
+    out = np.array(ss.kr, dtype=complex)
+    k = np.arange(6, 6 + ss.bending)
+    out[k, k] += 1j * float(machine.frame.loss_factor) * ss.mounted.modes.C
+    return out
+
+
+#: Condition number of the mass-scaled dynamic stiffness from which the system counts as singular (§4.2).
+SINGULAR = 1e13
+
+
+def solve_amplitudes(
+    ss: SpatialSet, stiffness: ArrayLike, omega: float, q: ArrayLike, name: str = "the load"
+) -> ComplexArray:
+    """A of (K − ω²M)·A = Q by a dense complex solve. [m, rad]
+
+    Raises
+    ------
+    ModelError
+        When the dynamic stiffness is singular at ω (no damping at a natural frequency), judged like
+        the vertical-plane model on the mass-scaled matrix (condition number ≥ :data:`SINGULAR`).
+    """
+    dyn = np.asarray(stiffness, dtype=complex) - float(omega) ** 2 * ss.mr
+    d = 1.0 / np.sqrt(np.diagonal(ss.mr))
+    cond = float(np.linalg.cond(d[:, None] * dyn * d[None, :]))
+    if not (np.isfinite(cond) and cond < SINGULAR):
+        raise ModelError(
+            f"undamped resonance at {omega / (2.0 * math.pi):g} Hz ({name}): the spatial response is unbounded; "
+            "give the mounts a loss_factor",
+            key="mounts",
+        )
+    return np.asarray(np.linalg.solve(dyn, np.asarray(q, dtype=complex)), dtype=complex)
+
+
+@dataclass(frozen=True)
+class SpatialResponse:
+    """The steady-state response to one harmonic load (complex, 0-peak).
+
+    amplitudes (6 + N,) [m, rad]; mount_forces (n, 3) [N]: the dynamic force k_i(1 + iη_i)·Φ_i·A that
+    each physical mount passes to its seating, global x, y, z; net_force (3,) [N] their sum and
+    net_moment (3,) [N·m] Σ d_i × F_i about the centre of mass (d_i = r_i − C); mount_displacements
+    (n, 3) [m] Φ_i·A; largest_vertical and largest_lateral [m]: the largest |z| and |y| of those.
+    """
+
+    load: SpatialLoad
+    amplitudes: ComplexArray
+    mount_forces: ComplexArray
+    net_force: ComplexArray
+    net_moment: ComplexArray
+    mount_displacements: ComplexArray
+    largest_vertical: float
+    largest_lateral: float
+
+
+def respond(ss: SpatialSet, stiffness: ArrayLike, load: SpatialLoad, omega: float | None = None) -> SpatialResponse:
+    """The response of ``ss`` to ``load`` at ω [rad/s] (default: the load's own frequency; 0: static),
+    with the complex ``stiffness`` (:func:`dynamic_stiffness`)."""
+    w = 2.0 * math.pi * load.frequency_hz if omega is None else float(omega)
+    a = solve_amplitudes(ss, stiffness, w, load.q, load.name)
+    moved = np.einsum("nij,j->ni", ss.mount_maps(), a)
+    forces = np.einsum("n,nij,nj->ni", 1.0 + 1j * ss.loss_factors, ss.stiffnesses, moved)
+    return SpatialResponse(
+        load=load,
+        amplitudes=a,
+        mount_forces=forces,
+        net_force=forces.sum(axis=0),
+        net_moment=np.cross(ss.positions - ss.centre, forces).sum(axis=0),
+        mount_displacements=moved,
+        largest_vertical=float(np.max(np.abs(moved[:, 2]))),
+        largest_lateral=float(np.max(np.abs(moved[:, 1]))),
+    )
+
+
+@dataclass(frozen=True)
+class SpatialForcedResponse:
+    """Every harmonic load's response at one shaft speed, and the totals.
+
+    The loads have their own frequencies (and, within one coherent group, a fixed but unknown phase
+    to each other), so the totals are overall r.m.s. values by the one rule for combining harmonics
+    (:func:`dgvib.physics.response.overall_rms`, docs/model.md §4.5), not phasor sums.
+    """
+
+    rpm: float
+    responses: tuple[SpatialResponse, ...]
+
+    @property
+    def amplitudes(self) -> ComplexArray:
+        """Per load (rows), the amplitudes A (6 + N). [m, rad]"""
+        return np.stack([r.amplitudes for r in self.responses])
+
+    def _rms(self, values: ArrayLike) -> FloatArray:
+        f = np.array([r.load.frequency_hz for r in self.responses])
+        groups = mounted.coherent_groups([r.load.harmonic for r in self.responses])
+        return response.overall_rms(values, f, groups)
+
+    @property
+    def mount_forces_rms(self) -> FloatArray:
+        """Overall r.m.s. force of every physical mount in x, y, z, (n, 3). [N]"""
+        return self._rms(np.stack([r.mount_forces for r in self.responses]))
+
+    @property
+    def net_force_rms(self) -> FloatArray:
+        """Overall r.m.s. of the net force into the seating in x, y, z. [N]"""
+        return self._rms(np.stack([r.net_force for r in self.responses]))
+
+    @property
+    def net_moment_rms(self) -> FloatArray:
+        """Overall r.m.s. of the net moment into the seating about the centre of mass. [N·m]"""
+        return self._rms(np.stack([r.net_moment for r in self.responses]))
+
+    @property
+    def largest_vertical_rms(self) -> float:
+        """The largest overall r.m.s. vertical displacement at the mount positions. [m]"""
+        return float(np.max(self._rms(np.stack([r.mount_displacements[:, 2] for r in self.responses]))))
+
+    @property
+    def largest_lateral_rms(self) -> float:
+        """The largest overall r.m.s. lateral displacement at the mount positions. [m]"""
+        return float(np.max(self._rms(np.stack([r.mount_displacements[:, 1] for r in self.responses]))))
+
+
+def spatial_response(machine: Machine, ss: SpatialSet, rpm: float | None = None) -> SpatialForcedResponse:
+    """The forced response of the spatial model to every harmonic load at shaft speed ``rpm`` (default:
+    rated): (K − ω²M)·A = Q per load (:func:`spatial_loads`, :func:`dynamic_stiffness`).
+
+    Raises
+    ------
+    ModelError
+        At an undamped resonance of any load (:func:`solve_amplitudes`).
+    """
+    n = machine.rotor.speed if rpm is None else float(rpm)
+    k = dynamic_stiffness(machine, ss)
+    return SpatialForcedResponse(n, tuple(respond(ss, k, load) for load in spatial_loads(machine, ss, n)))
