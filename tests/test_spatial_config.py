@@ -210,11 +210,15 @@ def test_a_file_without_y_is_the_vertical_plane_with_the_defaults() -> None:
     assert schema_accepts(tomllib.loads(VERTICAL))
 
 
-def test_the_shipped_examples_are_all_vertical_plane() -> None:
+#: The shipped examples analysed in space (every mount with y); the others stay in the vertical plane.
+SPATIAL_EXAMPLES = {"genset-9l-720-inclined.toml"}
+
+
+def test_the_shipped_examples_are_spatial_exactly_where_meant() -> None:
     from pathlib import Path
 
     for path in sorted((Path(__file__).resolve().parents[1] / "configs").glob("*.toml")):
-        assert not dgvib.load(path).spatial, path.name
+        assert dgvib.load(path).spatial == (path.name in SPATIAL_EXAMPLES), path.name
 
 
 #: Descriptions a vertical-plane file may carry: they change nothing there, and mean what they say.

@@ -276,3 +276,41 @@ def test_a_spatial_set_without_roll_inertia_is_refused() -> None:
 
     with pytest.raises(ModelError, match="roll_inertia_per_length"):
         spatial.spatial_set(machine(doc))
+
+
+def test_a_bending_mode_lowered_in_space_is_judged(tmp_path: Path) -> None:
+    """Masses high above the frame's axis move fore and aft as it bends: the spatial bending frequency
+    drops into a band the vertical-plane one is clear of, and S310 says so."""
+    doc = tomllib.loads((CONFIGS / "genset-9l-720-inclined.toml").read_text(encoding="utf-8"))
+    for m in doc["frame"]["masses"]:
+        if m["name"] in ("turbocharger", "generator rotor"):
+            m["z"] = 2.6 if m["name"] == "turbocharger" else 1.6
+    from dgvib.analysis.check import analyse
+
+    result = analyse(machine(doc))
+    failing = {c.code for c in result.checks if c.status == "fail"}
+    assert "S310" in failing and not any(code.startswith(("S1", "S2")) for code in failing)
+    s310 = [c for c in result.checks if c.code == "S310"]
+    assert [c.frequency_hz for c in s310][:: len(result.excitations)] == pytest.approx(
+        list(result.rigid_body.coupled_hz[6:]), rel=1e-12
+    )
+
+
+def test_mounts_on_one_line_along_the_frame_leave_roll_free() -> None:
+    doc = spatial_doc(BEAM)
+    for m in doc["mounts"]:
+        m.update(count=1, y=0.5)
+    from dgvib.errors import ModelError
+
+    with pytest.raises(ModelError, match="nothing restrains roll"):
+        spatial.spatial_set(machine(doc))
+
+
+@settings(max_examples=20, deadline=None)
+@given(offset=st.floats(-1.0, 1.0), height=st.floats(-0.6, 0.6))
+def test_each_rigid_body_mode_gets_its_own_name(offset: float, height: float) -> None:
+    doc = spatial_doc(NINE)
+    doc["mounts"][0].update(count=1, y=offset, z=height)
+    doc["frame"]["masses"][0].update(y=offset, z=height + 1.0)
+    names = spatial.spatial_set(machine(doc)).rigid_body.names
+    assert sorted(names) == sorted(rigid.MODE_NAMES)

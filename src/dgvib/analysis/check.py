@@ -136,7 +136,13 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
     rigid_body = _rigid_body(machine, ms) if machine.spatial else None
     if rigid_body is not None:
         names = tuple(m["name"] for m in rigid_body.modes)
-        freq = replace(freq, rigid_body=rigid_body.frequencies_hz, rigid_body_names=names)
+        freq = replace(
+            freq,
+            rigid_body=rigid_body.frequencies_hz,
+            rigid_body_names=names,
+            spatial_bending=rigid_body.coupled_hz[6:],
+            spatial_bending_names=rigid_body.coupled_names[6:],
+        )
     modes = _modes(ms, freq)
     solved = [_solve_harmonic(machine, ms, h) for h in ms.harmonics]
     static_result = _static(machine, paper.constants.m, ms.mount_x - ms.centre_of_mass)
@@ -337,6 +343,9 @@ def _frequency_of(rule: criteria.Rule, freq: Frequencies, modes: tuple[Mode, ...
     if name.startswith("left_out_"):
         k = int(name.split("_")[-1])
         return freq.left_out[k], f"full-FE mode {len(freq.full_fe) + k + 1} (left out)"
+    if name.startswith("spatial_bending_"):
+        j = int(name.split("_")[-1])
+        return freq.spatial_bending[j], f"spatial coupled mode {j + 7} ({freq.spatial_bending_names[j]})"
     if name.startswith("rigid_body_"):
         k = int(name[-1])
         return freq.rigid_body[k - 1], f"rigid-body mode {k} ({freq.rigid_body_names[k - 1]})"
@@ -351,6 +360,8 @@ def _judged(rule: criteria.Rule, freq: Frequencies, modes: tuple[Mode, ...]) -> 
     full-FE mode left out (the first, and every further one below f_cut)."""
     if rule.frequency == "left_out":
         return [replace(rule, frequency=f"left_out_{k}") for k in range(len(freq.left_out))]
+    if rule.frequency == "spatial_bending":
+        return [replace(rule, frequency=f"spatial_bending_{j}") for j in range(len(freq.spatial_bending))]
     if rule.frequency.startswith("rigid_body_"):
         return [rule] if len(freq.rigid_body) >= int(rule.frequency[-1]) else []  # the spatial model only
     if rule.frequency != "coupled_higher":

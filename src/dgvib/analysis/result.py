@@ -72,6 +72,9 @@ class Frequencies:
     #: The six rigid-body modes of the spatial model (empty in the vertical plane), ascending, and their names.
     rigid_body: tuple[float, ...] = ()
     rigid_body_names: tuple[str, ...] = ()
+    #: The spatial coupled model's modes beyond the six lowest (the frame's bending in space), and names.
+    spatial_bending: tuple[float, ...] = ()
+    spatial_bending_names: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)

@@ -218,6 +218,20 @@ def _mass_position(m: LumpedMass, z_f: float) -> tuple[float, float, float]:
     return float(m.x), 0.0 if y is None else float(y), z_f if z is None else float(z)
 
 
+def _require_restrained(positions: FloatArray, stiffnesses: FloatArray) -> None:
+    """ModelError when the mounts stand on one line along x: nothing then restrains roll about it."""
+    lateral = positions[:, 1:] - positions[:, 1:].mean(axis=0)
+    spread = float(np.max(np.abs(lateral))) if lateral.size else 0.0
+    length = float(np.ptp(positions[:, 0])) or 1.0
+    inclined = np.abs(stiffnesses[:, 1, 2]).max() > 1e-12 * np.abs(stiffnesses).max()
+    if spread <= 1e-9 * length and not inclined:
+        raise ModelError(
+            f"nothing restrains roll: every mount stands at y = {positions[0, 1]:g} m, z = {positions[0, 2]:g} m, on "
+            "one line along the frame; give the mounts lateral positions apart (a count = 2 pair at ±y)",
+            key="mounts",
+        )
+
+
 def spatial_set(machine: Machine, ms: mounted.MountedSet | None = None) -> SpatialSet:
     """The spatial model of a machine whose every mount has ``y`` (see the module notes).
 
@@ -234,6 +248,7 @@ def spatial_set(machine: Machine, ms: mounted.MountedSet | None = None) -> Spati
             key="frame",
         )
     positions, stiffnesses, eta = mounts_in_space(machine)
+    _require_restrained(positions, stiffnesses)
     phi = _maps(modes, positions, centre, _frame_z(machine))
     k_modal = np.zeros((6 + modes.count, 6 + modes.count))
     k_modal[6:, 6:] = np.diag(modes.C)

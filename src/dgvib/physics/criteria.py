@@ -69,6 +69,12 @@ RULES: tuple[Rule, ...] = (
         )
         for k in range(1, 7)
     ),
+    Rule(
+        "S310",
+        "separation",
+        "spatial_bending",
+        "each bending mode of the spatial coupled model (the frame's bending with the six rigid motions) clear of each excitation",
+    ),
     Rule("I101", "isolation", "rigid_1", "rotor frequency / p_T1 at least the isolation ratio"),
     Rule("I102", "isolation", "rigid_2", "rotor frequency / p_T2 at least the isolation ratio"),
     *(

@@ -298,9 +298,17 @@ def rigid_body_modes(mass: ArrayLike, stiffness: ArrayLike) -> tuple[FloatArray,
 
 
 def mode_names(shares: ArrayLike) -> tuple[str, ...]:
-    """Name of each mode (column of ``shares``) by its dominant coordinate (:data:`MODE_NAMES`)."""
-    dominant = np.argmax(np.asarray(shares, dtype=float), axis=0)
-    return tuple(MODE_NAMES[int(j)] for j in dominant)
+    """Name of each mode (column of ``shares``) by its coordinate (:data:`MODE_NAMES`), each name once:
+    the assignment of coordinates to modes with the largest total share (scipy's linear_sum_assignment),
+    so two strongly coupled modes are not both called "surge". Decoupled modes get their dominant one."""
+    from scipy.optimize import linear_sum_assignment
+
+    s = np.asarray(shares, dtype=float)
+    rows, cols = linear_sum_assignment(-s)
+    names = [""] * s.shape[1]
+    for j, k in zip(rows, cols):
+        names[int(k)] = MODE_NAMES[int(j)]
+    return tuple(names)
 
 
 def static_deflection(stiffness: ArrayLike, load: ArrayLike) -> FloatArray:

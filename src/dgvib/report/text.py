@@ -223,6 +223,10 @@ def _rigid_body(console: Any, r: Result) -> None:
     for k, (f, mode) in enumerate(zip(rb.frequencies_hz, rb.modes)):
         table.add_row(f"{k + 1} {mode['name']}", f"{f:.2f}", *(str(round(100 * mode["shares"][c])) for c in coords))
     console.print(table)
+    console.print(
+        "  the forced response below is the vertical-plane model's: loads in space (the unbalance's lateral half, "
+        "roll torques, yaw couples) are checked for separation only"
+    )
     x, y, z = rb.centre_of_mass
     console.print(
         f"  centre of mass at ({x:.3f}, {y:.3f}, {z:.3f}) m; with the frame's bending: "
