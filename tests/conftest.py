@@ -42,6 +42,13 @@ SIGMA1 = 0.982502215
 Mount = dict[str, Any]
 
 
+def edit(text: str, old: str, new: str, after: str = "") -> str:
+    """Replace the first ``old`` that follows the first occurrence of ``after``."""
+    start = text.index(after) if after else 0
+    at = text.index(old, start)
+    return text[:at] + new + text[at + len(old) :]
+
+
 def mount(x: float, stiffness: float, count: int = 1, loss_factor: float = 0.0, name: str | None = None) -> Mount:
     """One ``[[mounts]]`` entry: stiffness of ONE mount [N/m], ``count`` mounts at x [m]."""
     return {

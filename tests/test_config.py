@@ -19,6 +19,7 @@ import tomli_w
 from pydantic import ValidationError
 
 import dgvib
+from conftest import edit
 from dgvib import InputError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -71,13 +72,6 @@ frequency = 120.0
 
 
 # ---------------------------------------------------------------- helpers
-
-
-def edit(text: str, old: str, new: str, after: str = "") -> str:
-    """Replace the first ``old`` that follows the first occurrence of ``after``."""
-    start = text.index(after) if after else 0
-    at = text.index(old, start)
-    return text[:at] + new + text[at + len(old) :]
 
 
 def line_no(text: str, needle: str, after: str = "") -> int:

@@ -22,6 +22,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import dgvib
+from conftest import edit
 from dgvib import InputError
 from dgvib.io.machine import Machine, raw_cross_field
 from dgvib.io.schema import machine_schema
@@ -130,13 +131,6 @@ x = 3.0
 
 
 # ---------------------------------------------------------------- helpers
-
-
-def edit(text: str, old: str, new: str, after: str = "") -> str:
-    """Replace the first ``old`` that follows the first occurrence of ``after``."""
-    start = text.index(after) if after else 0
-    at = text.index(old, start)
-    return text[:at] + new + text[at + len(old) :]
 
 
 def line_no(text: str, needle: str, after: str = "") -> int:
