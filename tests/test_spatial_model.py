@@ -314,3 +314,14 @@ def test_each_rigid_body_mode_gets_its_own_name(offset: float, height: float) ->
     doc["frame"]["masses"][0].update(y=offset, z=height + 1.0)
     names = spatial.spatial_set(machine(doc)).rigid_body.names
     assert sorted(names) == sorted(rigid.MODE_NAMES)
+
+
+def test_the_inclined_example_passes_as_its_header_says() -> None:
+    """configs/genset-9l-720-inclined.toml says it is meant to PASS every check, roll governing."""
+    from dgvib.analysis.check import analyse
+    from dgvib.io.loader import load
+
+    result = analyse(load(CONFIGS / "genset-9l-720-inclined.toml"))
+    assert result.status == "pass" and result.warnings == ()
+    assert result.risk.message.startswith("rigid-body motion on the mounts governs (I206)")
+    assert result.rigid_body is not None and max(result.rigid_body.frequencies_hz) < 12.0 / 2.5

@@ -420,15 +420,21 @@ def modes_kept(count: int, cutoff_hz: float | None, separation: float, *, capped
     return f'{n} ([model] bending_modes = "auto": every free–free mode whose mounted frequency lies below {rule})'
 
 
+#: The paper's partial systems (§5): the mounted bending frequency and the two rigid-body ones.
+_PARTIAL = ("S101", "S102", "S103", "I101", "I102")
+
+
 def risk_of(checks: tuple[Check, ...], separation: float) -> Risk:
     """The risk line: the worst failing check, or else the partial system nearest its limit (paper §5).
 
     The paper judges bending and rigid-body motion separately (S101–S103,
-    I101–I102); when any check fails, the line names the failure instead, so
-    that it never points at a margin while another check fails.
+    I101–I102); the spatial analysis adds the six rigid-body modes (S301–S306,
+    I201–I206) and its bending modes (S310) as partial systems of the same kind.
+    When any check fails, the line names the failure instead, so that it never
+    points at a margin while another check fails.
     """
     failing = [c for c in checks if c.status == "fail"]
-    partial = [c for c in checks if c.code in ("S101", "S102", "S103", "I101", "I102")]
+    partial = [c for c in checks if c.code in _PARTIAL or c.code.startswith(("S30", "I20", "S31"))]
     pool = failing or partial or list(checks)
     if not pool:
         return Risk("rigid", "no checks selected")
@@ -451,7 +457,9 @@ def _risk_detail(c: Check, separation: float) -> str:
             f"{c.excitation} ({c.excitation_hz:.4g} Hz; ±{separation:.0%} required)"
         )
     if c.kind == "isolation":
-        return f"isolation ratio f_rotor / {c.frequency_name.split()[-1]} = {c.margin:.2f} (at least {c.required:g} required)"
+        # "rigid-body p_T1" -> p_T1; "rigid-body mode 6 (roll)" stays whole
+        name = c.frequency_name.split()[-1] if c.frequency_name.startswith("rigid-body p_") else c.frequency_name
+        return f"isolation ratio f_rotor / {name} = {c.margin:.2f} (at least {c.required:g} required)"
     return c.name
 
 
