@@ -265,12 +265,12 @@ def _selected(result: Result, options: Options, project: Settings) -> Result:
         select, ignore, strict=strict, settings_file=project.source, origin=origin, settings_criteria=applied
     )
     if result.checks and not chosen.checks:
+        from dgvib.analysis.result import choice_text
         from dgvib.errors import InputError
 
-        parts = [f"{k} = {list(v)}" for k, v in (("select", select), ("ignore", ignore)) if v]
         where = origin.replace("settings file", f"settings file {project.source}")
         raise InputError(
-            f"the selection {'; '.join(parts)} ({where}) leaves none of this file's "
+            f"the selection {choice_text(select, ignore)} ({where}) leaves none of this file's "
             f"{len(result.checks)} checks: a gate that judges nothing passes every design",
             file=result.file,
             code="E005",

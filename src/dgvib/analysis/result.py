@@ -6,6 +6,7 @@ Frequencies are in Hz, positions in m in file coordinates unless a field says
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any, Literal
 
@@ -212,6 +213,11 @@ class RigidBody:
     coupled_names: tuple[str, ...]
 
 
+def choice_text(select: Sequence[str], ignore: Sequence[str]) -> str:
+    """``select = ['S1']; ignore = ['I']``: a selection as the settings file writes it (empty parts left out)."""
+    return "; ".join(f"{k} = {list(v)}" for k, v in (("select", select), ("ignore", ignore)) if v)
+
+
 @dataclass(frozen=True)
 class Selection:
     """Which checks and warnings a run left out, and where that choice came from.
@@ -239,7 +245,7 @@ class Selection:
         where = f"settings {self.settings_file}" if self.settings_file else "no settings file"
         if self.criteria:
             where += " (criteria " + ", ".join(f"{k} = {v:g}" for k, v in self.criteria) + ")"
-        chosen = "; ".join(f"{k} = {list(v)}" for k, v in (("select", self.select), ("ignore", self.ignore)) if v)
+        chosen = choice_text(self.select, self.ignore)
         left = f"; {chosen} ({self.origin}) leaves out {', '.join(self.deselected)}" if self.deselected else ""
         return where + left
 
@@ -387,7 +393,7 @@ class Result:
     ) -> tuple[PlausibilityWarning, ...]:
         """W110 for each family of checks this file has that the settings file's selection leaves empty."""
         out = []
-        chosen = "; ".join(f"{key} = {list(v)}" for key, v in (("select", select), ("ignore", ignore)) if v)
+        chosen = choice_text(select, ignore)
         for letter, family in criteria.FAMILIES.items():
             if any(c.code.startswith(letter) for c in self.checks) and not any(c.code.startswith(letter) for c in kept):
                 message = f"{settings_file} leaves no {letter} check ({family}) for this file: {chosen}"

@@ -255,7 +255,7 @@ def _targets(
     skipped: list[Skipped] | None = None,
     force_exclude: bool = False,
 ) -> list[Target]:
-    """The files to evaluate (``skipped``: what directory searches left out); exit 2 for a broken settings file."""
+    """The files to evaluate (``skipped``: what directory searches left out); exit 2 for an input error met while finding them."""
     from dgvib.errors import InputError
 
     try:

@@ -20,7 +20,7 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import TYPE_CHECKING, Annotated, Any, Literal
+from typing import TYPE_CHECKING, Annotated, Any, ClassVar, Literal
 
 from pydantic import (
     BaseModel,
@@ -387,33 +387,40 @@ def _raw_spatial(document: dict[str, Any]) -> Spatial:
     return Spatial(view, [("torque" in e, a if isinstance(a, str) else None) for e, a in zip(loads, axes)])
 
 
+# --- raw values: what an unvalidated document holds, None or empty where it does not read ----
+
+
+def _table(value: Any) -> dict[str, Any]:
+    return value if isinstance(value, dict) else {}
+
+
+def _entries(value: Any) -> list[dict[str, Any]]:
+    return [_table(v) for v in value] if isinstance(value, list) else []
+
+
+def _count(value: Any) -> int | None:
+    return len(value) if isinstance(value, list) else None
+
+
+def _text(value: Any) -> str | None:
+    return value if isinstance(value, str) else None
+
+
 def _table_problems(document: dict[str, Any]) -> list[tuple[Key, str]]:
     """The rules within each table, on the raw values of an unvalidated document."""
 
-    def table(value: Any) -> dict[str, Any]:
-        return value if isinstance(value, dict) else {}
-
-    def entries(value: Any) -> list[dict[str, Any]]:
-        return [table(v) for v in value] if isinstance(value, list) else []
-
-    def count(value: Any) -> int | None:
-        return len(value) if isinstance(value, list) else None
-
-    def text(value: Any) -> str | None:
-        return value if isinstance(value, str) else None
-
     out: list[tuple[Key, str]] = []
-    frame = table(document.get("frame"))
+    frame = _table(document.get("frame"))
     stations = frame.get("stations")
     if isinstance(stations, list):
         found = frame_problems(
             [_raw_length(v) for v in stations],
-            count(frame.get("mass_per_length")),
-            count(frame.get("bending_stiffness")),
-            count(frame.get("roll_inertia_per_length")),
+            _count(frame.get("mass_per_length")),
+            _count(frame.get("bending_stiffness")),
+            _count(frame.get("roll_inertia_per_length")),
         )
         out += [(("frame", *key), message) for key, message in found]
-    for i, m in enumerate(entries(document.get("mounts"))):
+    for i, m in enumerate(_entries(document.get("mounts"))):
         if m:
             n = m.get("count", 1)
             found = mount_problems(
@@ -428,12 +435,12 @@ def _table_problems(document: dict[str, Any]) -> list[tuple[Key, str]]:
     if isinstance(rotor, dict):
         found = rotor_problems("unbalance" in rotor, "mass" in rotor, "balance_grade" in rotor)
         out += [(("rotor", *key), message) for key, message in found]
-    for i, e in enumerate(entries(document.get("excitations"))):
+    for i, e in enumerate(_entries(document.get("excitations"))):
         if e:
             given: set[str] = {k for k in EXCITATION_KEYS if k in e}
             out += [(("excitations", i, *key), message) for key, message in excitation_problems(given)]
-    for i, w in enumerate(entries(document.get("waivers"))):
-        found = waiver_problems(text(w.get("code")), text(w.get("reason")))
+    for i, w in enumerate(_entries(document.get("waivers"))):
+        found = waiver_problems(_text(w.get("code")), _text(w.get("reason")))
         out += [(("waivers", i, *key), message) for key, message in found]
     return out
 
@@ -451,41 +458,32 @@ def raw_cross_field(document: dict[str, Any]) -> list[tuple[Key, str]]:
 def _raw_layout(document: dict[str, Any]) -> Layout:
     """The cross-field view of an unvalidated document: None wherever a value does not read."""
 
-    def table(value: Any) -> dict[str, Any]:
-        return value if isinstance(value, dict) else {}
-
-    def entries(value: Any) -> list[dict[str, Any]]:
-        return [table(v) for v in value] if isinstance(value, list) else []
-
-    def text(value: Any) -> str | None:
-        return value if isinstance(value, str) else None
-
-    frame = table(document.get("frame"))
-    mounts = entries(document.get("mounts"))
-    masses = entries(frame.get("masses"))
-    excitations = entries(document.get("excitations"))
+    frame = _table(document.get("frame"))
+    mounts = _entries(document.get("mounts"))
+    masses = _entries(frame.get("masses"))
+    excitations = _entries(document.get("excitations"))
     raw_stations = frame.get("stations")
     stations = [_raw_length(v) for v in raw_stations] if isinstance(raw_stations, list) else []
     span = None
     if len(stations) >= 2 and None not in stations:
         span = (float(stations[0] or 0.0), float(stations[-1] or 0.0))
-    groups: list[str | None] | None = [text(m.get("group")) for m in mounts]
+    groups: list[str | None] | None = [_text(m.get("group")) for m in mounts]
     if any("group" in m and not isinstance(m["group"], str) for m in mounts):
         groups = None  # a group that does not read might be any group
     choices: list[tuple[str | None, Sequence[Sequence[float | None]] | None]] = []
-    for c in entries(table(document.get("select")).get("group")):
+    for c in _entries(_table(document.get("select")).get("group")):
         options = c.get("x_options")
         positions = None
         if isinstance(options, list) and all(isinstance(o, list) for o in options):
             positions = [[_raw_length(x) for x in o] for o in options]
-        choices.append((text(c.get("name")), positions))
-    rotor = table(document.get("rotor"))
+        choices.append((_text(c.get("name")), positions))
+    rotor = _table(document.get("rotor"))
     return Layout(
         span=span,
         names=[
-            ("mounts", ("mounts",), [text(m.get("name")) for m in mounts]),
-            ("frame.masses", ("frame", "masses"), [text(m.get("name")) for m in masses]),
-            ("excitations", ("excitations",), [text(e.get("name")) for e in excitations]),
+            ("mounts", ("mounts",), [_text(m.get("name")) for m in mounts]),
+            ("frame.masses", ("frame", "masses"), [_text(m.get("name")) for m in masses]),
+            ("excitations", ("excitations",), [_text(e.get("name")) for e in excitations]),
         ],
         placed=[
             *((("frame", "masses", i, "x"), _raw_length(m.get("x"))) for i, m in enumerate(masses)),
@@ -495,7 +493,7 @@ def _raw_layout(document: dict[str, Any]) -> Layout:
         ],
         mount_x=[_raw_length(m.get("x")) for m in mounts],
         mount_groups=groups,
-        waiver_excitations=[text(w.get("excitation")) for w in entries(document.get("waivers"))],
+        waiver_excitations=[_text(w.get("excitation")) for w in _entries(document.get("waivers"))],
         choices=choices,
     )
 
@@ -889,7 +887,7 @@ class Machine(_Table):
         self._source = source
 
     #: The rules of this model judged on an unvalidated document (for a file with invalid keys too).
-    raw_problems = staticmethod(raw_cross_field)
+    raw_problems: ClassVar[Callable[[dict[str, Any]], list[tuple[Key, str]]]] = staticmethod(raw_cross_field)
 
     @property
     def source(self) -> Source | None:

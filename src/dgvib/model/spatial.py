@@ -96,19 +96,12 @@ class SpatialSet:
     @cached_property
     def coupled(self) -> SpatialModes:
         """The 6 + N coupled modes, each named by its largest share of kinetic energy."""
-        import scipy.linalg
-
-        k = 0.5 * (self.kr_undamped + self.kr_undamped.T)
-        m = 0.5 * (self.mr + self.mr.T)
-        try:
-            lam, shapes = scipy.linalg.eigh(k, m)
+        try:  # the same generalised eigenproblem as the rigid body's, of dimension 6 + N
+            f, shapes, shares = rigid.rigid_body_modes(self.mr, self.kr_undamped)
         except np.linalg.LinAlgError:
             raise ModelError(mounted.NOT_HELD, key="mounts") from None
-        if lam[0] < -rigid.PSD_TOLERANCE * float(np.max(np.abs(lam))):
-            raise ModelError(mounted.NOT_HELD, key="mounts")
-        shares = shapes * (m @ shapes)
-        names = tuple(_name(self.coordinates, shares[:, j]) for j in range(lam.size))
-        return SpatialModes(np.sqrt(np.clip(lam, 0.0, None)) / (2.0 * math.pi), shapes, shares, names)
+        names = tuple(_name(self.coordinates, shares[:, j]) for j in range(f.size))
+        return SpatialModes(f, shapes, shares, names)
 
     def mount_maps(self) -> FloatArray:
         """Φ_i of every physical mount: (n, 3, 6 + N), q → the mount's displacement (global axes)."""
