@@ -325,3 +325,19 @@ def test_the_inclined_example_passes_as_its_header_says() -> None:
     assert result.status == "pass" and result.warnings == ()
     assert result.risk.message.startswith("rigid-body motion on the mounts governs (I206)")
     assert result.rigid_body is not None and max(result.rigid_body.frequencies_hz) < 12.0 / 2.5
+
+
+def test_splitting_a_frame_section_changes_nothing() -> None:
+    """The uniform beam's one section as two (the same μ, EJ and roll inertia): the same spatial modes."""
+    doc = spatial_doc(BEAM)
+    split = copy.deepcopy(doc)
+    split["frame"].update(
+        stations=[0.0, 3.7, 10.0],
+        mass_per_length=[5000.0, 5000.0],
+        bending_stiffness=[5.0e9, 5.0e9],
+        roll_inertia_per_length=[1200.0, 1200.0],
+    )
+    a = spatial.spatial_set(machine(doc))
+    b = spatial.spatial_set(machine(split))
+    np.testing.assert_allclose(b.rigid_body.frequencies_hz, a.rigid_body.frequencies_hz, rtol=1e-12)
+    np.testing.assert_allclose(b.coupled.frequencies_hz, a.coupled.frequencies_hz, rtol=1e-9)
