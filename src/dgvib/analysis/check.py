@@ -27,13 +27,16 @@ from dgvib.analysis.result import (
     Response,
     Result,
     RigidBody,
+    Spatial,
+    SpatialHarmonic,
     Static,
+    StaticCase,
     risk_of,
 )
 from dgvib.errors import ModelError
 from dgvib.io.locate import line_of
 from dgvib.io.machine import Machine
-from dgvib.model import mounted
+from dgvib.model import mounted, spatial
 from dgvib.physics import criteria, frame, response, static
 from dgvib.standards import iso8528
 
@@ -133,7 +136,9 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
     cutoff = mounted.mode_cutoff_hz(machine, machine.rotor.speed)
     full = _full_fe(ms, cutoff)
     freq = _frequencies(paper, ms.coupled.p, full, cutoff)
-    rigid_body = _rigid_body(machine, ms) if machine.spatial else None
+    ss = spatial.spatial_set(machine, ms) if machine.spatial else None
+    rigid_body = _rigid_body(ss) if ss is not None else None
+    in_space = _spatial(machine, ss) if ss is not None else None
     if rigid_body is not None:
         names = tuple(m["name"] for m in rigid_body.modes)
         freq = replace(
@@ -145,8 +150,13 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
         )
     modes = _modes(ms, freq)
     solved = [_solve_harmonic(machine, ms, h) for h in ms.harmonics]
-    static_result = _static(machine, paper.constants.m, ms.mount_x - ms.centre_of_mass)
-    checks = _checks(machine, freq, modes) + _static_checks(machine, static_result)
+    if in_space is not None:
+        static_result = _static_in_space(machine, in_space)
+        static_checks = _static_checks_in_space(machine, in_space)
+    else:
+        static_result = _static(machine, paper.constants.m, ms.mount_x - ms.centre_of_mass)
+        static_checks = _static_checks(machine, static_result)
+    checks = _checks(machine, freq, modes) + static_checks
     checks = _waive(machine, checks, today or dt.date.today())
     source = machine.source
     reduction_error = _relative_errors(ms.coupled.p, full)
@@ -176,6 +186,7 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
         paper_reduction_error=_relative_errors(paper.coupled, full),
         harmonics=tuple(s.response for s in solved),
         rigid_body=rigid_body,
+        spatial=in_space,
         warnings=plausibility.warnings(
             machine, paper.constants.m, freq.rigid, reduction_error, _amplitudes(machine, solved)
         ),
@@ -196,12 +207,10 @@ def _amplitudes(machine: Machine, solved: list[_Solved]) -> list[tuple[tuple[str
     return out
 
 
-def _rigid_body(machine: Machine, ms: mounted.MountedSet) -> RigidBody:
+def _rigid_body(ss: spatial.SpatialSet) -> RigidBody:
     """The spatial model's six rigid-body modes with their kinetic-energy shares, and its coupled modes."""
-    from dgvib.model import spatial
     from dgvib.physics.rigid import COORDINATES
 
-    ss = spatial.spatial_set(machine, ms)
     rb, coupled = ss.rigid_body, ss.coupled
     modes = tuple(
         {"name": rb.names[k], "shares": {c: float(rb.shares[j, k]) for j, c in enumerate(COORDINATES)}}
@@ -215,6 +224,53 @@ def _rigid_body(machine: Machine, ms: mounted.MountedSet) -> RigidBody:
         coupled_hz=tuple(float(f) for f in coupled.frequencies_hz),
         coupled_names=coupled.names,
     )
+
+
+def _spatial(machine: Machine, ss: spatial.SpatialSet) -> Spatial:
+    """The spatial model's forced response to every load at the rated speed, and its static cases."""
+    forced = spatial.spatial_response(machine, ss)
+    physical = spatial.physical_mounts(machine)
+    harmonics = tuple(
+        SpatialHarmonic(
+            name=r.load.name,
+            kind=r.load.kind,
+            frequency_hz=r.load.frequency_hz,
+            load=r.load.amplitude,
+            rigid={c: float(abs(a)) for c, a in zip(spatial.RIGID, r.amplitudes[:6])},
+            bending=tuple(float(abs(a)) for a in r.amplitudes[6:]),
+            largest_vertical=r.largest_vertical,
+            largest_lateral=r.largest_lateral,
+        )
+        for r in forced.responses
+    )
+    static_cases = tuple(
+        StaticCase(
+            name=c.name,
+            displacement=_triple(c.q[:3]),
+            rotation=_triple(c.q[3:]),
+            loads=tuple(_triple(v) for v in c.loads),
+            deflections=tuple(_triple(v) for v in c.deflections),
+            vertical=tuple(float(v) for v in c.vertical),
+        )
+        for c in spatial.static_cases(machine, ss)
+    )
+    return Spatial(
+        mounts=tuple(
+            {"name": name, "entry": i, "position": _triple(p)}
+            for name, i, p in zip(physical.names, physical.entries, ss.positions)
+        ),
+        static=static_cases,
+        harmonics=harmonics,
+        mount_forces_rms=tuple(_triple(v) for v in forced.mount_forces_rms),
+        net_force_rms=_triple(forced.net_force_rms),
+        net_moment_rms=_triple(forced.net_moment_rms),
+        largest_vertical_rms=forced.largest_vertical_rms,
+        largest_lateral_rms=forced.largest_lateral_rms,
+    )
+
+
+def _triple(v: np.ndarray) -> tuple[float, float, float]:
+    return (float(v[0]), float(v[1]), float(v[2]))
 
 
 #: Most full-FE frequencies solved to find the modes the reduced model leaves out below f_cut.
@@ -546,15 +602,17 @@ def _static(machine: Machine, mass: float, x: np.ndarray) -> Static | None:
     )
 
 
-def _static_check(code: str, name: str, what: str, value: float, limit: float, key: str, line: int | None) -> Check:
-    """A static check under gravity: ``value`` (a load [N] or deflection [m]) at most ``limit``."""
+def _static_check(
+    code: str, name: str, what: str, value: float, limit: float, key: str, line: int | None, case: str = "gravity"
+) -> Check:
+    """A static check under ``case``: ``value`` (a load [N] or deflection [m]) at most ``limit``."""
     return Check(
         code=code,
         kind="static",
         name=name,
         frequency_name=what,
         frequency_hz=None,
-        excitation="gravity",
+        excitation=case,
         excitation_hz=None,
         value=value,
         required=limit,
@@ -585,6 +643,64 @@ def _static_checks(machine: Machine, st: Static | None) -> tuple[Check, ...]:
         _static_check(
             "M103", "level difference between mounts", "level difference", st.level_difference, limit, "mounts", where
         )
+    )
+    return tuple(out)
+
+
+def _static_in_space(machine: Machine, sp: Spatial) -> Static | None:
+    """The vertical-plane summary of the spatial statics under gravity: sag and pitch of the centre of
+    mass, and per ``[[mounts]]`` entry the most loaded and most deflected of its mounts (compression)."""
+    if not sp.static:
+        return None
+    gravity = sp.static[0]
+    entries = [m["entry"] for m in sp.mounts]
+    loads, deflections = [], []
+    for i in range(len(machine.mounts)):
+        mine = [j for j, e in enumerate(entries) if e == i]
+        loads.append(max(gravity.loads[j][2] for j in mine))
+        deflections.append(max(gravity.deflections[j][2] for j in mine))
+    return Static(
+        sag=-gravity.displacement[2],
+        tilt=gravity.rotation[1],
+        loads=tuple(loads),
+        deflections=tuple(deflections),
+        level_difference=float(max(gravity.vertical) - min(gravity.vertical)),
+    )
+
+
+def _static_checks_in_space(machine: Machine, sp: Spatial) -> tuple[Check, ...]:
+    """M101–M104 on the three-axis statics, each entry judged by its worst mount in the worst case:
+    M101 the compression load vs rated_load, M102 the deflection's length in its three axes vs
+    max_deflection, M103 the levels under gravity, M104 no mount in tension (gravity, and with the
+    torque reaction)."""
+    if not sp.static:
+        return ()
+    lines = machine.source.tables if machine.source else {}
+    entries = [m["entry"] for m in sp.mounts]
+    mean = float(np.mean([load[2] for load in sp.static[0].loads]))
+    out: list[Check] = []
+    for i, m in enumerate(machine.mounts):
+        key, line = f"mounts[{i}]", line_of(lines, ("mounts", i))
+        mine = [j for j, e in enumerate(entries) if e == i]
+        load, load_case = max((c.loads[j][2], c.name) for c in sp.static for j in mine)
+        if m.rated_load is not None:
+            name = f"static load of {m.name} vs its rating ({load_case})"
+            out.append(_static_check("M101", name, m.name, load, m.rated_load, key, line, load_case))
+        if m.max_deflection is not None:
+            defl, defl_case = max((float(np.linalg.norm(c.deflections[j])), c.name) for c in sp.static for j in mine)
+            name = f"static deflection of {m.name} vs its maximum ({defl_case})"
+            out.append(_static_check("M102", name, m.name, defl, m.max_deflection, key, line, defl_case))
+        # M104 as the load a mount loses from the mean share, against that share: the normalised margin
+        # is then the least compression over the mean (< 0: tension).
+        least, least_case = min((c.loads[j][2], c.name) for c in sp.static for j in mine)
+        name = f"{m.name} in compression ({least_case})"
+        out.append(_static_check("M104", name, m.name, mean - least, mean, key, line, least_case))
+    gravity = sp.static[0]
+    level = float(max(gravity.vertical) - min(gravity.vertical))
+    limit = machine.criteria.max_level_difference
+    where = line_of(lines, ("mounts",))
+    out.append(
+        _static_check("M103", "level difference between mounts", "level difference", level, limit, "mounts", where)
     )
     return tuple(out)
 

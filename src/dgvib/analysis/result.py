@@ -45,6 +45,7 @@ RECORD_KEYS = (
     "checks",
     "warnings",
     "rigid_body",
+    "spatial",
     "selection",
     "risk",
     "unbalance_basis",
@@ -213,6 +214,64 @@ class RigidBody:
     coupled_names: tuple[str, ...]
 
 
+@dataclass(frozen=True, kw_only=True)
+class StaticCase:
+    """The set at rest under one static load in space (gravity; gravity + torque reaction).
+
+    displacement [m] and rotation [rad] of the centre of mass (x, y, z; roll, pitch, yaw); loads [N]
+    and deflections [m] of every physical mount in its own axes (longitudinal, lateral, compression),
+    compression positive, in the order of :attr:`Spatial.mounts`; vertical [m]: each one's downward
+    deflection in global z (its level, for M103).
+    """
+
+    name: str
+    displacement: tuple[float, float, float]
+    rotation: tuple[float, float, float]
+    loads: tuple[tuple[float, float, float], ...]
+    deflections: tuple[tuple[float, float, float], ...]
+    vertical: tuple[float, ...]
+
+
+@dataclass(frozen=True, kw_only=True)
+class SpatialHarmonic:
+    """One harmonic load's steady-state response in space at the rated speed (0-peak magnitudes).
+
+    load: F0, the force [N], couple or torque [N·m]; rigid: |u_x|, |u_y|, |u_z| [m], |θ_x|, |θ_y|,
+    |θ_z| [rad] at the centre of mass; bending: |φ_k| [m]; largest_vertical and largest_lateral [m]:
+    the largest vertical and lateral motion at a mount.
+    """
+
+    name: str
+    kind: str
+    frequency_hz: float
+    load: float
+    rigid: dict[str, float]
+    bending: tuple[float, ...]
+    largest_vertical: float
+    largest_lateral: float
+
+
+@dataclass(frozen=True, kw_only=True)
+class Spatial:
+    """The spatial analysis's loads and statics (null in a vertical-plane analysis).
+
+    mounts: every physical mount's name and position (x, y, z) [m]; static: the static cases (empty
+    without static_stiffness on every entry); harmonics: each load's response; mount_forces_rms: the
+    overall r.m.s. dynamic force of each physical mount into its seating, (x, y, z) [N];
+    net_force_rms [N] and net_moment_rms [N·m, about the centre of mass] into the seating;
+    largest_vertical_rms, largest_lateral_rms [m] at the mounts (docs/model.md §4.5 combination).
+    """
+
+    mounts: tuple[dict[str, Any], ...]
+    static: tuple[StaticCase, ...]
+    harmonics: tuple[SpatialHarmonic, ...]
+    mount_forces_rms: tuple[tuple[float, float, float], ...]
+    net_force_rms: tuple[float, float, float]
+    net_moment_rms: tuple[float, float, float]
+    largest_vertical_rms: float
+    largest_lateral_rms: float
+
+
 def choice_text(select: Sequence[str], ignore: Sequence[str]) -> str:
     """``select = ['S1']; ignore = ['I']``: a selection as the settings file writes it (empty parts left out)."""
     return "; ".join(f"{k} = {list(v)}" for k, v in (("select", select), ("ignore", ignore)) if v)
@@ -333,6 +392,8 @@ class Result:
     selection: Selection = field(default_factory=Selection)
     #: The six rigid-body modes and the spatial coupled ones, when every mount has y; else None.
     rigid_body: RigidBody | None = None
+    #: The spatial analysis's forced response and statics, when every mount has y; else None.
+    spatial: Spatial | None = None
 
     @property
     def modes_kept(self) -> str:

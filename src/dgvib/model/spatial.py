@@ -33,6 +33,7 @@ from dgvib.errors import ModelError
 from dgvib.io.machine import LumpedMass, Machine
 from dgvib.model import mounted
 from dgvib.physics import response, rigid
+from dgvib.physics.static import GRAVITY
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
@@ -570,3 +571,111 @@ def spatial_response(machine: Machine, ss: SpatialSet, rpm: float | None = None)
     n = machine.rotor.speed if rpm is None else float(rpm)
     k = dynamic_stiffness(machine, ss)
     return SpatialForcedResponse(n, tuple(respond(ss, k, load) for load in spatial_loads(machine, ss, n)))
+
+
+# --- statics in space (docs/model.md §10 "In space"; issue 14 point 3) ---
+
+
+@dataclass(frozen=True)
+class PhysicalMounts:
+    """Every physical mount in the order of :func:`mounts_in_space`: its ``[[mounts]]`` entry (index),
+    its name ("M1 port" / "M1 starboard" for a pair at ±y, else the entry's) and its inclination [rad]."""
+
+    entries: tuple[int, ...]
+    names: tuple[str, ...]
+    inclinations: FloatArray
+
+
+def physical_mounts(machine: Machine) -> PhysicalMounts:
+    """The physical mounts behind :func:`mounts_in_space`: a ``count = 2`` entry is a pair at +|y|
+    (port, inclined +θ) and −|y| (starboard, −θ)."""
+    entries: list[int] = []
+    names: list[str] = []
+    theta: list[float] = []
+    for i, m in enumerate(machine.mounts):
+        t = math.radians(float(m.inclination))
+        if m.count == 2:
+            entries += [i, i]
+            names += [f"{m.name} port", f"{m.name} starboard"]
+            theta += [t, -t]
+        else:
+            entries.append(i)
+            names.append(m.name)
+            theta.append(t)
+    return PhysicalMounts(tuple(entries), tuple(names), np.asarray(theta, dtype=float))
+
+
+@dataclass(frozen=True)
+class StaticCase:
+    """The set at rest under one static load, as a rigid body on the mounts' static stiffnesses.
+
+    q (6,): the motion of the centre of mass (u_x, u_y, u_z [m], θ_x, θ_y, θ_z [rad]); for every
+    physical mount, in its own axes (longitudinal, lateral, compression): loads [N], the force the
+    set puts on the mount, and deflections [m], compression positive along the third axis and the
+    mount's top displaced along its own x and y in the first two; vertical [m] (n,): each mount's
+    downward deflection in global z (its level).
+    """
+
+    name: str
+    q: FloatArray
+    loads: FloatArray
+    deflections: FloatArray
+    vertical: FloatArray
+
+
+def static_stiffnesses(machine: Machine, ss: SpatialSet) -> FloatArray | None:
+    """The static global 3×3 stiffness of every physical mount [N/m], (n, 3, 3): the dynamic one scaled
+    by the entry's static_stiffness / stiffness (one ratio for the three axes); None when an entry has
+    no static_stiffness (as the vertical-plane statics)."""
+    ratios = []
+    for m in machine.mounts:
+        if m.static_stiffness is None or not m.stiffness:
+            return None
+        ratios.append(float(m.static_stiffness) / float(m.stiffness))
+    per_mount = np.asarray([ratios[i] for i in physical_mounts(machine).entries])
+    return np.asarray(per_mount[:, None, None] * ss.stiffnesses, dtype=float)
+
+
+def rated_torque(machine: Machine) -> float | None:
+    """T = P/ω of the rated power at the rated speed [N·m] (``[machine] power`` in kW), None without a power."""
+    power = machine.machine.power
+    if power is None:
+        return None
+    return float(power) * 1e3 / (2.0 * math.pi * machine.rotor.speed / 60.0)
+
+
+def static_cases(machine: Machine, ss: SpatialSet) -> tuple[StaticCase, ...]:
+    """Gravity, and gravity with the rated torque reaction (when ``[machine] power`` is given); empty when
+    an entry has no static_stiffness.
+
+    The torque reaction is that of the engine's block, −σ·T about +x (opposite the shaft's sense of
+    rotation, :func:`rotation_sign`). On one rigid common frame the generator's stator takes +σ·T and
+    the two cancel; the case then bounds the roll a real frame's torsion passes to the mounts from
+    above, as mount makers take it.
+    """
+    k_static = static_stiffnesses(machine, ss)
+    if k_static is None:
+        return ()
+    ones = np.ones(ss.positions.shape[0])
+    k6 = rigid.stiffness_matrix(ss.positions, k_static, ones, ss.centre)
+    weight = np.array([0.0, 0.0, -ss.mass * GRAVITY, 0.0, 0.0, 0.0])
+    cases = [("gravity", weight)]
+    torque = rated_torque(machine)
+    if torque is not None:
+        cases.append(
+            ("gravity + torque reaction", weight + np.array([0, 0, 0, -rotation_sign(machine) * torque, 0, 0]))
+        )
+    axes = rigid.rotation_about_x(physical_mounts(machine).inclinations)
+    out = []
+    for name, load in cases:
+        try:
+            q = rigid.static_deflection(k6, load)
+        except np.linalg.LinAlgError:
+            raise ModelError(mounted.NOT_HELD, key="mounts") from None
+        moved = rigid.mount_deflections(q, ss.positions, ss.centre)
+        forces = rigid.mount_forces(q, ss.positions, k_static, ss.centre)
+        # In the mount's own axes; compression is the top moving down its third axis.
+        local_moved = np.einsum("nji,nj->ni", axes, moved) * np.array([1.0, 1.0, -1.0])
+        local_forces = np.einsum("nji,nj->ni", axes, forces) * np.array([1.0, 1.0, -1.0])
+        out.append(StaticCase(name, q, local_forces, local_moved, -moved[:, 2]))
+    return tuple(out)

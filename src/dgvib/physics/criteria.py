@@ -89,6 +89,7 @@ RULES: tuple[Rule, ...] = (
     Rule("M101", "static", "load", "static load of each mount at most its rated load"),
     Rule("M102", "static", "deflection", "static deflection of each mount at most its maximum"),
     Rule("M103", "static", "level", "static deflections of all mounts within the level difference one shim takes up"),
+    Rule("M104", "static", "tension", "no mount in tension under gravity and the torque reaction (spatial analysis)"),
 )
 
 RULES_BY_CODE = {rule.code: rule for rule in RULES}

@@ -16,11 +16,12 @@ pictures, and computes nothing of its own.
 from __future__ import annotations
 
 import datetime as dt
+import math
 from collections.abc import Iterable, Mapping, Sequence
 from html import escape
 from typing import TYPE_CHECKING, Any
 
-from dgvib.analysis.result import ROTOR, Check, Frequencies, Result
+from dgvib.analysis.result import ROTOR, Check, Frequencies, Result, Spatial
 from dgvib.inert import markup_lines, shown
 
 if TYPE_CHECKING:
@@ -123,6 +124,8 @@ def margin_text(c: Check) -> tuple[str, str]:
         return f"{c.margin:.2f}", f"≥ {c.required:g}"
     if c.code == "M101":
         return f"{(c.value or 0.0) / 1e3:.3g} kN", f"≤ {c.required / 1e3:.3g} kN"
+    if c.code == "M104":
+        return f"least {(c.required - (c.value or 0.0)) / 1e3:.3g} kN", "≥ 0 kN (no tension)"
     return f"{(c.value or 0.0) * 1e3:.3g} mm", f"≤ {c.required * 1e3:.3g} mm"
 
 
@@ -420,6 +423,118 @@ def _static(r: Result) -> str:
     )
 
 
+_COORDINATES = ("x", "y", "z", "rx", "ry", "rz")
+
+
+def _in_space(r: Result, svgs: Mapping[str, str]) -> str:
+    """The spatial analysis: rigid-body modes with their kinetic-energy table, the coupled modes, each
+    load's response in space and the static cases (empty in a vertical-plane analysis)."""
+    rb, sp = r.rigid_body, r.spatial
+    if rb is None or sp is None:
+        return "<p>Vertical-plane analysis: give every [[mounts]] entry a y for the six-degree-of-freedom one.</p>"
+    modes = _table(
+        [("mode", False), ("Hz", True), ("rpm", True), *((f"{c} %", True) for c in _COORDINATES)],
+        [
+            (
+                "",
+                [
+                    f"{k + 1} {_e(m['name'])}",
+                    f"{f:.3f}",
+                    f"{f * 60:.0f}",
+                    *(f"{100 * m['shares'][c]:.0f}" for c in _COORDINATES),
+                ],
+            )
+            for k, (f, m) in enumerate(zip(rb.frequencies_hz, rb.modes))
+        ],
+    )
+    x, y, z = rb.centre_of_mass
+    coupled = ", ".join(f"{f:.2f} Hz ({_e(n)})" for f, n in zip(rb.coupled_hz, rb.coupled_names))
+    loads = _table(
+        [
+            ("load", False),
+            ("Hz", True),
+            *((f"|{c}| µ{'m' if c in ('x', 'y', 'z') else 'rad'}", True) for c in _COORDINATES),
+            ("mount z µm", True),
+            ("mount y µm", True),
+        ],
+        [
+            (
+                "",
+                [
+                    _e(h.name),
+                    f"{h.frequency_hz:.2f}",
+                    *(f"{h.rigid[c] * 1e6:.3g}" for c in _COORDINATES),
+                    f"{h.largest_vertical * 1e6:.3g}",
+                    f"{h.largest_lateral * 1e6:.3g}",
+                ],
+            )
+            for h in sp.harmonics
+        ],
+    )
+    fx, fy, fz = sp.net_force_rms
+    mx, my, mz = sp.net_moment_rms
+    return (
+        "<h3>Rigid-body modes (six degrees of freedom), kinetic energy by coordinate</h3>"
+        + modes
+        + f"<p>Centre of mass at ({x:.3f}, {y:.3f}, {z:.3f}) m. With the frame's bending: {coupled}.</p>"
+        + _figure(svgs, "rigid")
+        + "<h3>Forced response in space at rated speed (0-peak)</h3>"
+        + loads
+        + f"<p>Overall r.m.s. at the mounts: vertical {sp.largest_vertical_rms * 1e6:.3g} µm, lateral "
+        f"{sp.largest_lateral_rms * 1e6:.3g} µm. Into the seating: force ({fx:.4g}, {fy:.4g}, {fz:.4g}) N, moment "
+        f"({mx:.4g}, {my:.4g}, {mz:.4g}) N·m about the centre of mass.</p>" + _mount_forces(sp) + _static_in_space(sp)
+    )
+
+
+def _mount_forces(sp: Spatial) -> str:
+    """Each physical mount's position and overall r.m.s. dynamic force into its seating in x, y, z."""
+    return _table(
+        [
+            ("mount", False),
+            ("x m", True),
+            ("y m", True),
+            ("z m", True),
+            ("F_x N r.m.s.", True),
+            ("F_y N r.m.s.", True),
+            ("F_z N r.m.s.", True),
+        ],
+        [
+            ("", [_e(m["name"]), *(f"{v:.3f}" for v in m["position"]), *(f"{v:.4g}" for v in f)])
+            for m, f in zip(sp.mounts, sp.mount_forces_rms)
+        ],
+    )
+
+
+def _static_in_space(sp: Spatial) -> str:
+    """Each static case: the set's motion and each mount's loads and deflections in its own axes."""
+    if not sp.static:
+        return "<p>No static cases: give every [[mounts]] entry a static_stiffness.</p>"
+    out = []
+    for case in sp.static:
+        ux, uy, uz = (v * 1e3 for v in case.displacement)
+        rx, ry, rz = (math.degrees(v) for v in case.rotation)
+        rows = [
+            ("", [_e(m["name"]), *(f"{v / 1e3:.3g}" for v in load), *(f"{v * 1e3:.2f}" for v in defl)])
+            for m, load, defl in zip(sp.mounts, case.loads, case.deflections)
+        ]
+        head = [
+            ("mount", False),
+            ("longitudinal kN", True),
+            ("lateral kN", True),
+            ("compression kN", True),
+            ("longitudinal mm", True),
+            ("lateral mm", True),
+            ("compression mm", True),
+        ]
+        out.append(
+            f"<h3>Static equilibrium in space: {_e(case.name)}</h3>"
+            f"<p>Centre of mass moves ({ux:.2f}, {uy:.2f}, {uz:.2f}) mm; roll {rx:.3f}°, pitch {ry:.3f}°, yaw {rz:.3f}°; "
+            f"level difference {(max(case.vertical) - min(case.vertical)) * 1e3:.2f} mm. Loads and deflections in "
+            "each mount's own axes.</p>" + _table(head, rows)
+        )
+    return "".join(out)
+
+
 def _peaks(sweep: Sweep | None, note: str) -> str:
     if sweep is None:
         return f"<p>No run-up response: {_e(note)}</p>" if note else ""
@@ -564,6 +679,8 @@ def render(
         "<h2>ISO 8528-9 evaluation</h2>",
         _iso(r),
         _static(r),
+        "<h2>In space (six degrees of freedom)</h2>",
+        _in_space(r, svgs),
         "<h2>Run-up response</h2>",
         _figure(svgs, "response"),
         _peaks(sweep, sweep_note),

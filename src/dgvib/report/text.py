@@ -10,7 +10,7 @@ from collections.abc import Iterator, Mapping, Sequence
 from typing import IO, Any
 
 from dgvib.analysis.outcome import Outcome, selection_notes, summary_line
-from dgvib.analysis.result import ROTOR, Check, IsoEvaluation, MountResult, Result, Static
+from dgvib.analysis.result import ROTOR, Check, IsoEvaluation, MountResult, Result, Spatial, Static
 from dgvib.inert import shown, unforged
 from dgvib.io.machine import MAX_BENDING_MODES
 from dgvib.physics.criteria import DEFAULT_ISOLATION_RATIO, DEFAULT_SEPARATION
@@ -113,9 +113,13 @@ def _result(console: Any, r: Result, file: str) -> None:
     _further_excitations(console, r)
     _forced_response(console, r)
     _harmonic_loads(console, r)
+    if r.spatial is not None:
+        _spatial_response(console, r.spatial)
     if r.iso8528 is not None:
         _iso8528(console, r.iso8528)
-    if r.static is not None:
+    if r.spatial is not None and r.spatial.static:
+        _spatial_static(console, r.spatial)
+    elif r.static is not None:
         _static_equilibrium(console, r.static, r.mounts)
     _waivers(console, r)
     _warnings(console, r, file)
@@ -223,10 +227,6 @@ def _rigid_body(console: Any, r: Result) -> None:
     for k, (f, mode) in enumerate(zip(rb.frequencies_hz, rb.modes)):
         table.add_row(f"{k + 1} {mode['name']}", f"{f:.2f}", *(str(round(100 * mode["shares"][c])) for c in coords))
     console.print(table)
-    console.print(
-        "  the forced response below is the vertical-plane model's: loads in space (the unbalance's lateral half, "
-        "roll torques, yaw couples) are checked for separation only"
-    )
     x, y, z = rb.centre_of_mass
     console.print(
         f"  centre of mass at ({x:.3f}, {y:.3f}, {z:.3f}) m; with the frame's bending: "
@@ -385,6 +385,75 @@ def _static_equilibrium(console: Any, st: Static, mounts: Sequence[MountResult])
     console.print(table)
 
 
+def _spatial_response(console: Any, sp: Spatial) -> None:
+    """Each load's response in space (0-peak at the centre of mass and the largest at a mount), and the
+    overall r.m.s. motion at the mounts and load into the seating."""
+    table = _table(
+        "Forced response in space at rated speed (0-peak; every load in its three axes)",
+        ("load", "left"),
+        ("Hz", "right"),
+        ("u_y µm", "right"),
+        ("u_z µm", "right"),
+        ("roll µrad", "right"),
+        ("pitch µrad", "right"),
+        ("yaw µrad", "right"),
+        ("mount z µm", "right"),
+        ("mount y µm", "right"),
+    )
+    for h in sp.harmonics:
+        g = h.rigid
+        add_row(
+            table,
+            _escape(h.name),
+            f"{h.frequency_hz:.2f}",
+            *(f"{g[c] * 1e6:.3g}" for c in ("y", "z", "rx", "ry", "rz")),
+            f"{h.largest_vertical * 1e6:.3g}",
+            f"{h.largest_lateral * 1e6:.3g}",
+        )
+    console.print(table)
+    fx, fy, fz = (v / 1e3 for v in sp.net_force_rms)
+    mx, my, mz = (v / 1e3 for v in sp.net_moment_rms)
+    forces = [math.hypot(*f) for f in sp.mount_forces_rms]
+    worst = max(range(len(forces)), key=forces.__getitem__) if forces else 0
+    console.print(
+        f"  overall r.m.s. at the mounts: vertical {sp.largest_vertical_rms * 1e6:.3g} µm, lateral "
+        f"{sp.largest_lateral_rms * 1e6:.3g} µm; into the seating: force ({fx:.3g}, {fy:.3g}, {fz:.3g}) kN, "
+        f"moment ({mx:.3g}, {my:.3g}, {mz:.3g}) kN·m about the centre of mass"
+    )
+    if forces:
+        console.print(
+            f"  largest dynamic mount force {forces[worst] / 1e3:.3g} kN r.m.s. ({_escape(sp.mounts[worst]['name'])})"
+        )
+
+
+def _spatial_static(console: Any, sp: Spatial) -> None:
+    """The static cases in space: the set's sag and angles, and each mount's loads and deflection in its own axes."""
+    for case in sp.static:
+        ux, uy, uz = case.displacement
+        rx, ry, rz = case.rotation
+        console.print(
+            f"Static equilibrium in space, {_escape(case.name)}: centre of mass moves ({ux * 1e3:.2f}, {uy * 1e3:.2f}, "
+            f"{uz * 1e3:.2f}) mm; roll {math.degrees(rx):.3f}°, pitch {math.degrees(ry):.3f}°, yaw {math.degrees(rz):.3f}°; "
+            f"level difference {(max(case.vertical) - min(case.vertical)) * 1e3:.2f} mm"
+        )
+    columns = [("mount", "left")]
+    for k, _ in enumerate(sp.static):
+        tag = "gravity" if k == 0 else "+ torque"
+        columns += [(f"{tag} kN", "right"), ("lateral kN", "right"), ("mm", "right")]
+    table = _table(None, *columns)
+    for j, mount in enumerate(sp.mounts):
+        cells = [_escape(mount["name"])]
+        for case in sp.static:
+            load, moved = case.loads[j], case.deflections[j]
+            cells += [f"{load[2] / 1e3:.3g}", f"{load[1] / 1e3:.3g}", f"{math.hypot(*moved) * 1e3:.2f}"]
+        add_row(table, *cells)
+    console.print(table)
+    console.print(
+        "  per case (" + "; ".join(_escape(c.name) for c in sp.static) + "): compression and lateral load in each "
+        "mount's own axes, and its deflection (the length of its three-axis vector)"
+    )
+
+
 def _waivers(console: Any, r: Result) -> None:
     """Each waived check, and each failed check whose waiver has expired, with its sign-off."""
     for c in r.checks:
@@ -480,6 +549,11 @@ def margin_text(c: Check) -> str:
     if c.kind == "static":
         if c.code == "M101":
             return f"static load {(c.value or 0.0) / 1e3:.3g} kN (rated {c.required / 1e3:.3g} kN)"
+        if c.code == "M104":
+            least = c.required - (c.value or 0.0)
+            return (
+                f"least compression {least / 1e3:.3g} kN against a mean of {c.required / 1e3:.3g} kN (below 0: tension)"
+            )
         return f"{(c.value or 0.0) * 1e3:.3g} mm (at most {c.required * 1e3:.3g} mm)"
     return f"ratio {c.margin:.2f} (at least {c.required:g} required)"
 
