@@ -25,6 +25,7 @@ from hypothesis import strategies as st
 
 from dgvib import analyse
 from dgvib.analysis.result import Result
+from dgvib.errors import ModelError
 from dgvib.io.machine import Machine
 from dgvib.physics import rigid
 from dgvib.physics.static import GRAVITY
@@ -205,3 +206,19 @@ def test_json_carries_the_spatial_record_and_null_in_the_plane() -> None:
     }
     assert len(sp["mounts"]) == 2 * len(NINE["mounts"]) == len(sp["mount_forces_rms"])
     assert sp["static"][0]["name"] == "gravity" and len(sp["static"][0]["loads"][0]) == 3
+
+
+@pytest.mark.parametrize(("lateral", "outcome"), [(1e-3, "E004"), (2e3, "W105")])
+def test_mounts_without_lateral_stiffness_are_refused_or_warned(lateral: float, outcome: str) -> None:
+    """A lateral stiffness in N/m where kN/mm was meant: no answer (below 1e-3 Hz), or warning W105 (below 1 Hz)."""
+    doc = in_space(NINE)
+    for m in doc["mounts"]:
+        m["stiffness_lateral"] = m["stiffness_longitudinal"] = lateral
+    if outcome == "E004":
+        with pytest.raises(ModelError, match="stiffness_lateral") as caught:
+            check(doc)
+        assert caught.value.key == "mounts"
+    else:
+        r = check(doc)
+        assert r.rigid_body is not None and min(r.rigid_body.frequencies_hz) < 1.0
+        assert any(w.code == "W105" and "lateral" in w.message for w in r.warnings)

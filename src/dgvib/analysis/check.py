@@ -92,7 +92,25 @@ def _require_meaningful(result: Result, machine: Machine) -> None:
             "hardly restrain it (mounts almost at one position, or almost no stiffness); check mounts' x and stiffness",
             key="mounts",
         )
+    rb = result.rigid_body
+    if rb is not None and min(rb.frequencies_hz) < MIN_RIGID_HZ:
+        k = min(range(6), key=lambda j: rb.frequencies_hz[j])
+        raise ModelError(
+            f"the rigid-body mode {rb.modes[k]['name']} has a natural frequency of {rb.frequencies_hz[k]:.2g} Hz, "
+            f"below {MIN_RIGID_HZ:g} Hz: the mounts hardly restrain it; check mounts' stiffness_lateral, "
+            "stiffness_longitudinal and y, and their units (N/m)",
+            key="mounts",
+        )
     length = machine.frame.stations[-1] - machine.frame.stations[0]
+    for sh in result.spatial.harmonics if result.spatial is not None else ():
+        largest = max(sh.largest_vertical, sh.largest_lateral)
+        if largest > length:
+            raise ModelError(
+                f"{sh.name!r} makes the mounts move {largest:.2g} m in space, more than the frame's length "
+                f"({length:g} m): a linear vibration model has no meaning there; check the load's amplitude and unit "
+                "and the mounts' lateral and longitudinal stiffness",
+                key="rotor" if sh.kind == "unbalance" else "excitations",
+            )
     for h in result.harmonics:
         if h.max_deflection > length:
             raise ModelError(
@@ -121,12 +139,25 @@ def _require_finite(result: Result) -> None:
         r.max_deflection,
         *r.mount_forces,
         *(c.normalised_margin for c in result.checks),
+        *_spatial_numbers(result),
     ]
     if not np.all(np.isfinite(numbers)):
         raise ModelError(
             "the analysis overflows floating point (a value in the file is far outside engineering magnitudes)",
             key="frame",
         )
+
+
+def _spatial_numbers(result: Result) -> list[float]:
+    """Every number of the spatial analysis (none in the vertical plane)."""
+    rb, sp = result.rigid_body, result.spatial
+    if rb is None or sp is None:
+        return []
+    out = [*rb.frequencies_hz, *rb.coupled_hz, *sp.net_force_rms, *sp.net_moment_rms]
+    out += [v for h in sp.harmonics for v in (*h.rigid.values(), *h.bending, h.largest_vertical, h.largest_lateral)]
+    out += [v for f in sp.mount_forces_rms for v in f]
+    out += [v for c in sp.static for v in (*c.displacement, *c.rotation, *(x for load in c.loads for x in load))]
+    return out
 
 
 def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
@@ -188,7 +219,11 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
         rigid_body=rigid_body,
         spatial=in_space,
         warnings=plausibility.warnings(
-            machine, paper.constants.m, freq.rigid, reduction_error, _amplitudes(machine, solved)
+            machine,
+            paper.constants.m,
+            (*freq.rigid, *freq.rigid_body),
+            reduction_error,
+            _amplitudes(machine, solved),
         ),
     )
 

@@ -43,11 +43,12 @@ def _inside(value: float, bounds: tuple[float, float]) -> bool:
 def warnings(
     machine: Machine,
     mass: float,
-    rigid_hz: tuple[float, float],
+    rigid_hz: Sequence[float],
     reduction_error: tuple[float, ...],
     amplitudes: Sequence[tuple[tuple[str | int, ...], float]] = (),
 ) -> tuple[PlausibilityWarning, ...]:
-    """Every plausibility warning of ``machine``, given its total mass [kg], rigid-body frequencies [Hz],
+    """Every plausibility warning of ``machine``, given its total mass [kg], rigid-body frequencies [Hz] (two in
+    the vertical plane, and the six in space),
     reduction errors [-] and each load's key with the largest frame deflection it causes [m, 0-peak]
     (the analysis has them)."""
     found = [
@@ -206,11 +207,13 @@ def _millimetres(machine: Machine) -> bool:
     return _outside(length, criteria.PLAUSIBLE_LENGTH) and _inside(length / 1e3, criteria.PLAUSIBLE_LENGTH)
 
 
-def _rigid(machine: Machine, rigid_hz: tuple[float, float]) -> list[PlausibilityWarning]:
+def _rigid(machine: Machine, rigid_hz: Sequence[float]) -> list[PlausibilityWarning]:
     low = [f for f in rigid_hz if np.isfinite(f) and f < criteria.PLAUSIBLE_RIGID_HZ]
     if not low:
         return []
     cause = "the positions in millimetres (W102) first" if _millimetres(machine) else "the mounts' stiffness unit"
+    if machine.spatial:
+        cause += " (vertical, lateral and longitudinal)"
     return [
         _warn(
             machine,

@@ -505,6 +505,12 @@ def _mount_forces(sp: Spatial) -> str:
     )
 
 
+def _small(value: float, beside: Sequence[float], unit: float, fmt: str) -> str:
+    """``value`` × ``unit`` in ``fmt``; round-off (below 1e-9 of the largest ``beside`` it) as 0."""
+    scale = max((abs(v) for v in beside), default=0.0)
+    return "0" if abs(value) <= 1e-9 * scale else format(value * unit, fmt)
+
+
 def _static_in_space(sp: Spatial) -> str:
     """Each static case: the set's motion and each mount's loads and deflections in its own axes."""
     if not sp.static:
@@ -514,7 +520,14 @@ def _static_in_space(sp: Spatial) -> str:
         ux, uy, uz = (v * 1e3 for v in case.displacement)
         rx, ry, rz = (math.degrees(v) for v in case.rotation)
         rows = [
-            ("", [_e(m["name"]), *(f"{v / 1e3:.3g}" for v in load), *(f"{v * 1e3:.2f}" for v in defl)])
+            (
+                "",
+                [
+                    _e(m["name"]),
+                    *(_small(v, load, 1e-3, ".3g") for v in load),
+                    *(_small(v, defl, 1e3, ".2f") for v in defl),
+                ],
+            )
             for m, load, defl in zip(sp.mounts, case.loads, case.deflections)
         ]
         head = [

@@ -445,7 +445,7 @@ def _spatial_static(console: Any, sp: Spatial) -> None:
         cells = [_escape(mount["name"])]
         for case in sp.static:
             load, moved = case.loads[j], case.deflections[j]
-            cells += [f"{load[2] / 1e3:.3g}", f"{load[1] / 1e3:.3g}", f"{math.hypot(*moved) * 1e3:.2f}"]
+            cells += [_kn(load[2], load), _kn(load[1], load), f"{math.hypot(*moved) * 1e3:.2f}"]
         add_row(table, *cells)
     console.print(table)
     console.print(
@@ -536,6 +536,12 @@ def _table(title: str | None, *columns: tuple[str, str]) -> Any:
     from dgvib.report.console import table
 
     return table(title, columns, text=_TEXT_COLUMNS)
+
+
+def _kn(value: float, beside: Sequence[float]) -> str:
+    """A load in kN to 3 digits; round-off (below 1e-9 of the largest ``beside`` it) as 0. [N in]"""
+    scale = max((abs(v) for v in beside), default=0.0)
+    return "0" if abs(value) <= 1e-9 * scale else f"{value / 1e3:.3g}"
 
 
 def _um(metres: float) -> str:
