@@ -1,4 +1,5 @@
-"""The data behind the design-review pictures: mode shapes, run-up response, Campbell diagram, stiffness map.
+"""The data behind the design-review pictures: mode shapes, run-up response, Campbell diagram, stiffness map,
+and the six rigid-body modes of a spatial machine.
 
 Each picture has a function that computes what is drawn as a small frozen
 dataclass of numpy arrays (``*_data``; tested against the analysis);
@@ -30,15 +31,16 @@ from dgvib.analysis.result import ROTOR, Result
 from dgvib.errors import ModelError
 from dgvib.io.machine import Machine
 from dgvib.model.mounted import NOT_HELD, MountedSet, mounted_set
-from dgvib.physics import reduced
+from dgvib.model.spatial import SpatialSet, spatial_set
+from dgvib.physics import reduced, rigid
 
 if TYPE_CHECKING:
     from dgvib.analysis.decomposition import Decomposition
     from dgvib.analysis.runup import Sweep
 
 FloatArray = NDArray[np.float64]
-Kind = Literal["modes", "response", "interference", "stiffness", "all"]
-KINDS: tuple[str, ...] = ("modes", "response", "interference", "stiffness", "all")
+Kind = Literal["modes", "response", "interference", "stiffness", "rigid", "all"]
+KINDS: tuple[str, ...] = ("modes", "response", "interference", "stiffness", "rigid", "all")
 
 #: Points along the frame for the mode shapes (FE nodes are added). [-]
 MODE_POINTS = 401
@@ -48,6 +50,14 @@ SWEEP_POINTS = 361
 STIFFNESS_SCALES = np.unique(np.append(np.logspace(-1.0, 1.0, 101), 1.0))
 #: Points along the frame for the fitted curves of a decomposition. [-]
 DECOMPOSITION_POINTS = 241
+#: The rigid-body picture moves the farthest outline corner by this fraction of the set's size across. [-]
+RIGID_DISPLACEMENT = 0.2
+
+#: Why there is no rigid-body picture of a machine analysed in the vertical plane.
+NOT_SPATIAL = (
+    "the rigid-body mode picture is of the spatial model, and no mount gives y: give every [[mounts]] entry "
+    "its lateral position y (m), with stiffness_lateral and stiffness_longitudinal"
+)
 
 _TWO_PI = 2.0 * np.pi
 
@@ -239,11 +249,49 @@ class StiffnessData:
 
 
 @dataclass(frozen=True)
+class RigidModesData:
+    """The six rigid-body modes of a spatial machine, for a plan (x–y) and an end (y–z) view.
+
+    frequencies_hz (6,) ascending [Hz], names ("sway", "roll", …) and shapes (6, 6): column k the
+    M-normalised shape of mode k over (u_x, u_y, u_z, θ_x, θ_y, θ_z) at the centre of mass
+    (:attr:`dgvib.model.spatial.SpatialSet.rigid_body`). The set is drawn as a box x_range ×
+    (−half_width, half_width) × z_range [m]: the frame's stations, the mounts' largest |y| and from
+    the lowest mount to as high again above the centre of mass; corners (8, 3) [m], joined by
+    ``edges`` (pairs of corner indices). centre (3,) [m]: the centre of mass; mounts (n, 3) [m]: every
+    physical mount. size [m]: the box's larger dimension across (width or height); scale (6,): the
+    factor on each shape that moves the farthest corner by fraction × size. displaced_corners (6, 8, 3),
+    displaced_mounts (6, n, 3), displaced_centre (6, 3) [m]: the points in each scaled mode,
+    r + u + θ × (r − C) (:func:`rigid_motion`).
+    """
+
+    picture: ClassVar[str] = "rigid"
+
+    machine: str
+    frequencies_hz: FloatArray
+    names: tuple[str, ...]
+    shapes: FloatArray
+    x_range: tuple[float, float]
+    half_width: float
+    z_range: tuple[float, float]
+    centre: FloatArray
+    mounts: FloatArray
+    corners: FloatArray
+    edges: tuple[tuple[int, int], ...]
+    size: float
+    fraction: float
+    scale: FloatArray
+    displaced_corners: FloatArray
+    displaced_mounts: FloatArray
+    displaced_centre: FloatArray
+
+
+@dataclass(frozen=True)
 class Pictures:
     """The data of every picture of one machine, and the sweep behind the response.
 
     ``response`` and ``sweep`` are None, with the reason in ``response_note``,
-    when the response cannot be computed (mounts without damping).
+    when the response cannot be computed (mounts without damping); ``rigid`` is
+    None for a machine analysed in the vertical plane.
     """
 
     picture: ClassVar[str] = "all"
@@ -254,6 +302,7 @@ class Pictures:
     interference: InterferenceData
     stiffness: StiffnessData
     sweep: Sweep | None = None
+    rigid: RigidModesData | None = None
 
 
 @dataclass(frozen=True)
@@ -286,7 +335,7 @@ class DecompositionData:
     r2: float
 
 
-PictureData = ModesData | ResponseData | InterferenceData | StiffnessData | Pictures
+PictureData = ModesData | ResponseData | InterferenceData | StiffnessData | RigidModesData | Pictures
 
 
 # ----------------------------------------------------------------------------- shared steps
@@ -511,6 +560,92 @@ def stiffness_data(
     )
 
 
+def rigid_motion(q: FloatArray, points: FloatArray, centre: FloatArray) -> FloatArray:
+    """Motion u + θ × (r − C) of ``points`` (n, 3) [m] of the rigid body in q = (u [m], θ [rad]) at C. [m], (n, 3)"""
+    return rigid.mount_deflections(q, points, centre)
+
+
+def box_edges() -> tuple[tuple[int, int], ...]:
+    """The 12 edges of a box whose corner i is (x_a, y_b, z_c) with i = 4a + 2b + c: corners one bit apart."""
+    return tuple((i, i | bit) for bit in (4, 2, 1) for i in range(8) if not i & bit)
+
+
+def _outline(
+    stations: FloatArray, mounts: FloatArray, centre: FloatArray
+) -> tuple[tuple[float, float], float, tuple[float, float]]:
+    """The box drawn for the set: x range [m], lateral half-width [m], z range [m] (see :class:`RigidModesData`)."""
+    x_range = (float(stations[0]), float(stations[-1]))
+    length = x_range[1] - x_range[0]
+    # Mounts all on the centre line (held by their inclination) still give the box a width.
+    half_width = float(np.max(np.abs(mounts[:, 1]))) or 0.1 * length
+    bottom = float(mounts[:, 2].min())
+    top = max(float(mounts[:, 2].max()), 2.0 * float(centre[2]) - bottom)
+    if top <= bottom:  # the centre of mass in the mount plane: a box as high as it is wide
+        top = bottom + 2.0 * half_width
+    return x_range, half_width, (bottom, top)
+
+
+def rigid_modes_data(
+    machine: Machine,
+    *,
+    mounted: MountedSet | None = None,
+    spatial: SpatialSet | None = None,
+    fraction: float = RIGID_DISPLACEMENT,
+) -> RigidModesData | None:
+    """The six rigid-body modes in space, each scaled so its farthest outline corner moves fraction × size.
+
+    None for a machine analysed in the vertical plane (no mount gives y).
+
+    Raises
+    ------
+    ModelError
+        When the mounts do not hold the set (:attr:`~dgvib.model.spatial.SpatialSet.rigid_body`).
+    """
+    if not machine.spatial:
+        return None
+    ss = spatial if spatial is not None else spatial_set(machine, _mounted(machine, mounted))
+    modes = ss.rigid_body
+    centre = np.asarray(ss.centre, dtype=float)
+    mounts = np.asarray(ss.positions, dtype=float)
+    x_range, half_width, z_range = _outline(np.asarray(machine.frame.stations, dtype=float), mounts, centre)
+    corners = np.array(
+        [(x, y, z) for x in x_range for y in (-half_width, half_width) for z in z_range],
+        dtype=float,
+    )
+    size = max(2.0 * half_width, z_range[1] - z_range[0])
+    count = modes.frequencies_hz.size
+    scale = np.empty(count)
+    moved_corners = np.empty((count, *corners.shape))
+    moved_mounts = np.empty((count, *mounts.shape))
+    moved_centre = np.empty((count, 3))
+    for k in range(count):
+        farthest = float(np.max(np.linalg.norm(rigid_motion(modes.shapes[:, k], corners, centre), axis=1)))
+        scale[k] = fraction * size / farthest
+        q = scale[k] * modes.shapes[:, k]
+        moved_corners[k] = corners + rigid_motion(q, corners, centre)
+        moved_mounts[k] = mounts + rigid_motion(q, mounts, centre)
+        moved_centre[k] = centre + q[:3]
+    return RigidModesData(
+        machine=machine.machine.name,
+        frequencies_hz=np.asarray(modes.frequencies_hz, dtype=float),
+        names=tuple(modes.names),
+        shapes=np.asarray(modes.shapes, dtype=float),
+        x_range=x_range,
+        half_width=half_width,
+        z_range=z_range,
+        centre=centre,
+        mounts=mounts,
+        corners=corners,
+        edges=box_edges(),
+        size=size,
+        fraction=fraction,
+        scale=scale,
+        displaced_corners=moved_corners,
+        displaced_mounts=moved_mounts,
+        displaced_centre=moved_centre,
+    )
+
+
 def decomposition_data(d: Decomposition, points: int = DECOMPOSITION_POINTS) -> DecompositionData:
     """The fitted shape y(x) = g(x)·A_φ + A_y + (x − x_ref)·A_α and its parts at ``points`` positions.
 
@@ -551,7 +686,8 @@ def pictures(
     """Every picture's data. Computes the analysis and the sweep when not given.
 
     A sweep that is impossible (no mount damping: unbounded resonances) gives
-    ``response = None`` and the reason in ``response_note``.
+    ``response = None`` and the reason in ``response_note``; a machine analysed in
+    the vertical plane gives ``rigid = None``.
     """
     r = _analysed(machine, result)
     ms = mounted_set(machine)
@@ -565,6 +701,7 @@ def pictures(
         interference=interference_data(machine, r),
         stiffness=stiffness_data(machine, r, mounted=ms),
         sweep=sweep,
+        rigid=rigid_modes_data(machine, mounted=ms),
     )
 
 
@@ -576,12 +713,18 @@ def picture(
     Raises
     ------
     ModelError
-        For an ill-posed model, and for "response" when the mounts have no damping.
+        For an ill-posed model, for "response" when the mounts have no damping, and for
+        "rigid" when the machine is analysed in the vertical plane.
     ValueError
         For an unknown ``kind``.
     """
     if kind not in KINDS:
         raise ValueError(f"unknown kind {kind!r}; use one of {', '.join(KINDS)}")
+    if kind == "rigid":
+        data = rigid_modes_data(machine)
+        if data is None:
+            raise ModelError(NOT_SPATIAL, key="mounts")
+        return data
     r = _analysed(machine, result)
     if kind == "modes":
         return modes_data(machine, r)

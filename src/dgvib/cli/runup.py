@@ -51,18 +51,22 @@ PLOT_EPILOG = (
     "shapes), response (largest frame amplitude vs shaft speed, r.m.s., with the operating band and the peaks), "
     "interference (Campbell diagram: natural frequencies vs excitation orders, crossings in the operating band "
     "highlighted), stiffness (natural frequencies vs a factor on every mount stiffness, with the excitations' "
-    "keep-clear bands), all (the four in one figure; as PDF one page each).\n\n"
-    "Exit status: 0 the file was written, 2 bad input, an ill-posed model, or bad usage.\n\n"
+    "keep-clear bands), rigid (the six rigid-body modes of a spatial machine, every mount with y: each in plan x–y "
+    "and end elevation y–z, at rest and displaced), all (the four, and rigid for a spatial machine, in one figure; "
+    "as PDF one page each).\n\n"
+    "Exit status: 0 the file was written, 2 bad input, an ill-posed model (or --kind rigid for a machine analysed "
+    "in the vertical plane), or bad usage.\n\n"
     "Examples:\n\n"
     "  dgvib plot configs/genset-9l-720.toml --out genset.png\n\n"
     "  dgvib plot ship.toml --out campbell.svg --kind interference\n\n"
+    "  dgvib plot ship.toml --out rigid.svg --kind rigid\n\n"
     "  dgvib plot ship.toml --out review.pdf --force"
 )
 
 REPORT_EPILOG = (
     "The page holds the provenance (file, SHA-256, dgvib version), every check with its margin, the natural "
     "frequencies and reduction error, the forced response to every harmonic load, the ISO 8528-9 evaluation, "
-    "the run-up peaks and the four pictures of `dgvib plot`. It is one file with inline SVG and CSS: no "
+    "the run-up peaks and the pictures of `dgvib plot` (the rigid-body modes too for a spatial machine). It is one file with inline SVG and CSS: no "
     "scripts, no links, opens offline.\n\n"
     "Exit status: 0 the report was written (whether the design passes or not: see `dgvib check`), "
     "2 bad input, an ill-posed model, or bad usage.\n\n"
@@ -79,6 +83,7 @@ class PlotKind(str, Enum):
     response = "response"
     interference = "interference"
     stiffness = "stiffness"
+    rigid = "rigid"
     all = "all"
 
 
@@ -199,7 +204,8 @@ def plot_command(
     coupled natural frequencies of the reduced model (N bending modes, bounce,
     pitch), the damped response over the default range of `dgvib sweep` (overall r.m.s. of
     every harmonic load; needs mount loss factors), and the natural frequencies
-    with every mount stiffness scaled by 0.1 ... 10.
+    with every mount stiffness scaled by 0.1 ... 10. A spatial machine (every
+    mount gives y) adds its six rigid-body modes in plan and end elevation.
     """
 
     def work() -> bytes:

@@ -1,4 +1,5 @@
-"""The design-review pictures drawn with matplotlib: mode shapes, run-up response, Campbell diagram, stiffness map.
+"""The design-review pictures drawn with matplotlib: mode shapes, run-up response, Campbell diagram, stiffness map,
+and the rigid-body modes of a spatial machine (:mod:`dgvib.plot.rigid`).
 
 Every ``draw_*`` turns one data object of :mod:`dgvib.analysis.pictures` into a
 matplotlib :class:`~matplotlib.figure.Figure` and starts no analysis: the
@@ -20,6 +21,7 @@ from dgvib.analysis.result import ROTOR
 from dgvib.plot.layout import Label, label_right, new_figure, root, settle, spread, target, x_fraction
 from dgvib.plot.modes import draw_modes
 from dgvib.plot.output import DPI, FORMATS, pdf_pages, to_bytes, to_svg, without_dates
+from dgvib.plot.rigid import draw_rigid
 from dgvib.plot.style import BAND, BAND_ALPHA, FIXED, GREY, literal, mode_colour, mode_label, um
 
 if TYPE_CHECKING:
@@ -45,6 +47,7 @@ __all__ = [
     "draw_modes",
     "draw_no_response",
     "draw_response",
+    "draw_rigid",
     "draw_stiffness",
     "render",
     "svgs",
@@ -449,9 +452,18 @@ def _draw_response_or_note(data: Pictures, figure: Figure | SubFigure | None = N
 
 
 def draw_all(data: Pictures) -> Figure:
-    """One figure with all four pictures (2 × 2); a note in place of a response that could not be computed."""
-    fig = new_figure((21.0, 15.0))
-    a, b, c, d = np.asarray(fig.subfigures(2, 2, hspace=0.02, wspace=0.02), dtype=object).ravel()
+    """One figure with all four pictures (2 × 2); a note in place of a response that could not be computed.
+
+    A spatial machine's rigid-body modes stand in a third column beside them, as tall as the four.
+    """
+    if data.rigid is None:
+        fig = new_figure((21.0, 15.0))
+        four: Figure | SubFigure = fig
+    else:
+        fig = new_figure((30.0, 15.0))
+        four, side = np.asarray(fig.subfigures(1, 2, width_ratios=[21.0, 9.0], wspace=0.02), dtype=object).ravel()
+        draw_rigid(data.rigid, side)
+    a, b, c, d = np.asarray(four.subfigures(2, 2, hspace=0.02, wspace=0.02), dtype=object).ravel()
     draw_modes(data.modes, a)
     draw_interference(data.interference, b)
     _draw_response_or_note(data, c)
@@ -466,12 +478,13 @@ _DRAW: dict[str, Callable[[Any], Figure]] = {
     "response": draw_response,
     "interference": draw_interference,
     "stiffness": draw_stiffness,
+    "rigid": draw_rigid,
     "all": draw_all,
 }
 
 
 def draw(data: PictureData) -> Figure:
-    """The figure of any picture's data (:func:`dgvib.analysis.pictures.picture`); :class:`Pictures`: all four.
+    """The figure of any picture's data (:func:`dgvib.analysis.pictures.picture`); :class:`Pictures`: all of them.
 
     Raises
     ------
@@ -498,26 +511,29 @@ def render(data: PictureData, fmt: str) -> bytes:
 
 
 def _pages(data: Pictures) -> bytes:
-    """The four pictures as a four-page PDF (each at a readable size)."""
-    return pdf_pages(
-        [
-            draw_modes(data.modes),
-            draw_interference(data.interference),
-            _draw_response_or_note(data),
-            draw_stiffness(data.stiffness),
-        ]
-    )
+    """The four pictures as a four-page PDF (each at a readable size); a spatial machine's rigid-body modes fifth."""
+    pages = [
+        draw_modes(data.modes),
+        draw_interference(data.interference),
+        _draw_response_or_note(data),
+        draw_stiffness(data.stiffness),
+    ]
+    if data.rigid is not None:
+        pages.append(draw_rigid(data.rigid))
+    return pdf_pages(pages)
 
 
 def svgs(data: Pictures) -> dict[str, str]:
-    """Every picture as an inline ``<svg>`` element, by key of :data:`dgvib.report.html.PICTURES`.
+    """Every picture as an inline ``<svg>`` element, by key of :data:`dgvib.report.html.PICTURES`, and "rigid".
 
-    A response that could not be computed is left out (the page gives the reason).
+    A response that could not be computed is left out (the page gives the reason); "rigid", the
+    rigid-body modes, is there for a spatial machine only.
     """
     figures: dict[str, Figure | None] = {
         "modes": draw_modes(data.modes),
         "response": draw_response(data.response) if data.response is not None else None,
         "interference": draw_interference(data.interference),
         "stiffness": draw_stiffness(data.stiffness),
+        "rigid": draw_rigid(data.rigid) if data.rigid is not None else None,
     }
     return {key: to_svg(fig, f"dgvib-{key}") for key, fig in figures.items() if fig is not None}
