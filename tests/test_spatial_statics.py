@@ -222,3 +222,26 @@ def test_mounts_without_lateral_stiffness_are_refused_or_warned(lateral: float, 
         r = check(doc)
         assert r.rigid_body is not None and min(r.rigid_body.frequencies_hz) < 1.0
         assert any(w.code == "W105" and "lateral" in w.message for w in r.warnings)
+
+
+def test_the_html_report_of_a_spatial_file_shows_it_in_space(tmp_path: Path) -> None:
+    """The rigid-body table and picture, each load's response in space and every static case."""
+    import tomli_w
+    from typer.testing import CliRunner
+
+    from dgvib.cli import app
+
+    source = tmp_path / "set.toml"
+    source.write_text(tomli_w.dumps(in_space(with_statics(NINE), inclination=20.0)), encoding="utf-8")
+    out = tmp_path / "set.html"
+    run = CliRunner().invoke(app, ["report", str(source), "-o", str(out)])
+    assert run.exit_code == 0, run.output
+    page = out.read_text(encoding="utf-8")
+    assert "Rigid-body modes (six degrees of freedom)" in page
+    assert "Rigid-body modes in plan" in page  # the picture's caption
+    assert "Forced response in space" in page
+    for case in ("gravity", "gravity + torque reaction"):
+        assert f"Static equilibrium in space: {case}" in page
+    r = check(in_space(with_statics(NINE), inclination=20.0))
+    assert r.spatial is not None
+    assert all(m["name"] in page for m in r.spatial.mounts)

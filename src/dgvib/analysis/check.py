@@ -171,22 +171,10 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
     rigid_body = _rigid_body(ss) if ss is not None else None
     in_space = _spatial(machine, ss) if ss is not None else None
     if rigid_body is not None:
-        names = tuple(m["name"] for m in rigid_body.modes)
-        freq = replace(
-            freq,
-            rigid_body=rigid_body.frequencies_hz,
-            rigid_body_names=names,
-            spatial_bending=rigid_body.coupled_hz[6:],
-            spatial_bending_names=rigid_body.coupled_names[6:],
-        )
+        freq = _with_rigid_body(freq, rigid_body)
     modes = _modes(ms, freq)
     solved = [_solve_harmonic(machine, ms, h) for h in ms.harmonics]
-    if in_space is not None:
-        static_result = _static_in_space(machine, in_space)
-        static_checks = _static_checks_in_space(machine, in_space)
-    else:
-        static_result = _static(machine, paper.constants.m, ms.mount_x - ms.centre_of_mass)
-        static_checks = _static_checks(machine, static_result)
+    static_result, static_checks = _statics(machine, paper.constants.m, ms, in_space)
     checks = _checks(machine, freq, modes) + static_checks
     checks = _waive(machine, checks, today or dt.date.today())
     source = machine.source
@@ -226,6 +214,27 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
             _amplitudes(machine, solved),
         ),
     )
+
+
+def _with_rigid_body(freq: Frequencies, rigid_body: RigidBody) -> Frequencies:
+    """The frequencies with the spatial model's six rigid-body modes and its bending modes."""
+    return replace(
+        freq,
+        rigid_body=rigid_body.frequencies_hz,
+        rigid_body_names=tuple(m["name"] for m in rigid_body.modes),
+        spatial_bending=rigid_body.coupled_hz[6:],
+        spatial_bending_names=rigid_body.coupled_names[6:],
+    )
+
+
+def _statics(
+    machine: Machine, mass: float, ms: mounted.MountedSet, in_space: Spatial | None
+) -> tuple[Static | None, tuple[Check, ...]]:
+    """The static equilibrium and its checks: in space when the analysis is spatial, else in the plane."""
+    if in_space is not None:
+        return _static_in_space(machine, in_space), _static_checks_in_space(machine, in_space)
+    plane = _static(machine, mass, ms.mount_x - ms.centre_of_mass)
+    return plane, _static_checks(machine, plane)
 
 
 def _amplitudes(machine: Machine, solved: list[_Solved]) -> list[tuple[tuple[str | int, ...], float]]:

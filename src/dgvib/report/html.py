@@ -33,6 +33,7 @@ PICTURES: tuple[tuple[str, str], ...] = (
     ("response", "Run-up response: largest frame displacement vs shaft speed (overall r.m.s.)"),
     ("interference", "Interference (Campbell) diagram"),
     ("stiffness", "Stiffness map: natural frequencies vs a factor on every mount stiffness"),
+    ("rigid", "Rigid-body modes in plan (x–y, from above) and end elevation (y–z, from +x)"),
 )
 
 _CSS = """
