@@ -5,6 +5,13 @@ frequencies + margins + static loads + hull force; >= 40x a straightforward
 loop over candidates calling the single-design functions, measured in the same
 run; peak memory < 500 MB for a 10^8-candidate space (peak RSS printed).
 
+The spatial analysis (issue 14): the same design space on the set of
+genset-9l-720-inclined.toml (mounts at ±y, inclined; the six rigid-body modes and
+the statics in space, with the torque reaction) searched at >= 0.25 x the
+vertical-plane designs/s, both timed in the same run, one process each. Printed
+too: the spatial kernel with the six modes solved for every candidate (the worst
+case: the search solves them only where they can change what it keeps).
+
     python benchmarks/select.py [--quick]
 """
 
@@ -37,14 +44,17 @@ from dgvib.io.catalogue import load_catalogue, merge  # noqa: E402
 TARGET_RATE = 2_000_000
 TARGET_RATIO = 40.0
 TARGET_RSS_MB = 500.0
+#: Spatial designs/s over vertical-plane designs/s, same space, same run (issue 14).
+TARGET_SPATIAL = 0.25
 
 
-def space(position_options: int) -> selection.Space:
+def space(position_options: int, machine_file: str = "genset-9l-720.toml") -> selection.Space:
     """The 9L example, its 10 mount positions in 5 groups of 2, 24 types each, x options on one group."""
-    doc = tomllib.loads((ROOT / "configs" / "genset-9l-720.toml").read_text())
+    doc = tomllib.loads((ROOT / "configs" / machine_file).read_text())
     for i, m in enumerate(doc["mounts"]):
         m["group"] = f"G{i // 2}"
-        m.pop("stiffness")
+        for key in ("stiffness", "stiffness_lateral", "stiffness_longitudinal"):
+            m.pop(key, None)
     first = [m["x"] for m in doc["mounts"][:2]]
     doc["select"] = {
         "group": [{"name": "G0", "x_options": [[x + 0.02 * k for x in first] for k in range(position_options)]}]
@@ -80,26 +90,65 @@ def main() -> None:
         f"loop over evaluate_one: {loop_rate:,.0f} candidates/s; ratio {ratio:.0f}x (target >= {TARGET_RATIO:.0f}x) "
         f"{'ok' if ratio >= TARGET_RATIO else 'BELOW TARGET'}"
     )
+    inclined = spatial_search(full, n_vec)
 
     if not args.quick:
         jobs = os.cpu_count() or 1
-        t = time.perf_counter()
-        result = selection.search(full, "force", 10, jobs)
-        dt = time.perf_counter() - t
-        rss = (
-            max(
-                resource.getrusage(resource.RUSAGE_SELF).ru_maxrss,
-                resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss,
+        for name, s in (("full search", full), ("full spatial search", inclined)):
+            t = time.perf_counter()
+            result = selection.search(s, "force", 10, jobs)
+            dt = time.perf_counter() - t
+            rss = (
+                max(
+                    resource.getrusage(resource.RUSAGE_SELF).ru_maxrss,
+                    resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss,
+                )
+                / 1024
             )
-            / 1024
-        )
-        print(
-            f"full search, {jobs} processes: {result.evaluated:,} candidates in {dt:.1f} s = {result.evaluated / dt:,.0f}/s "
-            f"({result.evaluated / dt / jobs:,.0f}/s per core); {result.feasible:,} feasible"
-        )
-        print(
-            f"peak RSS (largest process): {rss:.0f} MB (target < {TARGET_RSS_MB:.0f}) {'ok' if rss < TARGET_RSS_MB else 'ABOVE TARGET'}"
-        )
+            print(
+                f"{name}, {jobs} processes: {result.evaluated:,} candidates in {dt:.1f} s = "
+                f"{result.evaluated / dt:,.0f}/s ({result.evaluated / dt / jobs:,.0f}/s per core); "
+                f"{result.feasible:,} feasible"
+            )
+            print(
+                f"peak RSS (largest process so far): {rss:.0f} MB (target < {TARGET_RSS_MB:.0f}) "
+                f"{'ok' if rss < TARGET_RSS_MB else 'ABOVE TARGET'}"
+            )
+
+
+def spatial_search(plane: selection.Space, n: int) -> selection.Space:
+    """The spatial search of the same space (genset-9l-720-inclined.toml), timed against the vertical-plane
+    one in turn (best of three each, so that a busy moment of the machine does not decide the ratio)."""
+    import numpy as np
+
+    inclined = space(len(plane.groups[0].x_options), "genset-9l-720-inclined.toml")
+    assert inclined.spatial is not None and inclined.shape == plane.shape
+    rates: dict[str, list[float]] = {"vertical": [], "spatial": []}
+    for _ in range(3):
+        for name, s in (("vertical", plane), ("spatial", inclined)):
+            t = time.perf_counter()
+            found = selection_kernel.scan(s, 0, n, "force", 10)
+            rates[name].append(found.evaluated / (time.perf_counter() - t))
+    vertical, spatial = max(rates["vertical"]), max(rates["spatial"])
+    ratio = spatial / vertical
+    print(
+        f"spatial search (six rigid-body modes, statics in space), 1 process: {spatial:,.0f} candidates/s against "
+        f"{vertical:,.0f}/s in the vertical plane: ratio {ratio:.2f} (target >= {TARGET_SPATIAL}) "
+        f"{'ok' if ratio >= TARGET_SPATIAL else 'BELOW TARGET'}"
+    )
+    # The worst case: the six modes solved for every candidate (the bound the search passes, at infinity).
+    block = selection_kernel.block_of(inclined)
+    assert block is not None
+    blocks = max(1, min(n // block.size, 40))
+    t = time.perf_counter()
+    with np.errstate(all="ignore"):
+        for slow in range(blocks):
+            selection_kernel.evaluate_block(inclined, block, slow)
+    every = blocks * block.size / (time.perf_counter() - t)
+    print(
+        f"  spatial kernel with the six modes of every candidate solved: {every:,.0f} candidates/s ({every / vertical:.2f} x)"
+    )
+    return inclined
 
 
 if __name__ == "__main__":

@@ -205,7 +205,7 @@ def test_a_file_without_y_is_the_vertical_plane_with_the_defaults() -> None:
 
 
 #: The shipped examples analysed in space (every mount with y); the others stay in the vertical plane.
-SPATIAL_EXAMPLES = {"genset-9l-720-inclined.toml"}
+SPATIAL_EXAMPLES = {"genset-9l-720-inclined.toml", "genset-9l-720-select-spatial.toml"}
 
 
 def test_the_shipped_examples_are_spatial_exactly_where_meant() -> None:

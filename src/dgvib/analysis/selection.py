@@ -5,7 +5,11 @@ position options). The frame's bending mode and its constants do not depend on
 the mounts, so they are computed once (with FE nodes at every candidate
 position); each candidate then costs a few sums, the 3-DOF frequencies, the
 forced response and the static equilibrium, evaluated over chunks of
-candidates by :mod:`dgvib.analysis.selection_kernel`. The best designs are finally re-analysed by
+candidates by :mod:`dgvib.analysis.selection_kernel`. For a machine analysed in
+space (every mount gives ``y``) the margins include the six rigid-body modes of the
+spatial model and the statics are those in space (:mod:`dgvib.analysis.selection_spatial`),
+and every type a group may get must give its lateral and longitudinal stiffness. The best designs
+are finally re-analysed by
 :func:`dgvib.analyse` on the filled-in machine file, so `dgvib check` on the
 written file reproduces the reported numbers exactly.
 """
@@ -20,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from dgvib.analysis import selection_spatial
 from dgvib.analysis.selection_kernel import (
     CHUNK,
     OBJECTIVES,
@@ -98,11 +103,16 @@ def design_space(machine: Machine, catalogue: dict[str, CatalogueMount], element
     if not catalogue:
         raise InputError("no mount types: give at least one --catalogue with [[mount]] entries", code="E003")
     groups = _groups(machine, catalogue)
+    if machine.spatial:
+        for g in groups:
+            for t in g.types:
+                t.require_spatial()
     points = sorted({x for g in groups for opt in g.x_options for x in opt} | {machine.rotor.x})
     mode = bending_mode(machine, points, elements) if elements else bending_mode(machine, points)
     x_c = mode.model.centre_of_mass
     counts = np.array([m.count for m in machine.mounts], dtype=float)
-    tables = tuple(table(g, mode, x_c, counts) for g in groups)
+    turn = np.radians([float(m.inclination) for m in machine.mounts]) if machine.spatial else None
+    tables = tuple(table(g, mode, x_c, counts, turn) for g in groups)
     omega = float(response.circular_frequency(machine.rotor.speed))
     return Space(
         machine=machine,
@@ -115,20 +125,29 @@ def design_space(machine: Machine, catalogue: dict[str, CatalogueMount], element
         g_xf=float(mode.at([machine.rotor.x])[0]),
         x_f=machine.rotor.x - x_c,
         tables=tables,
+        spatial=selection_spatial.spatial_tables(machine, groups) if machine.spatial else None,
     )
 
 
 def filled_values(space: Space, options: Sequence[int]) -> dict[tuple[str | int, ...], Any]:
-    """The keys a design sets in the machine file (key path -> value), numbers as the file will hold them."""
+    """The keys a design sets in the machine file (key path -> value), numbers as the file will hold them.
+
+    A spatial machine's mounts get the type's lateral and longitudinal stiffness too; their y, z and
+    inclination are the file's and stay as they are.
+    """
     from dgvib.io.writeback import rounded
 
     values: dict[tuple[str | int, ...], Any] = {}
+    spatial = space.machine.spatial
     for group, option in zip(space.groups, options):
         mount_type, xs, _ = group.choice(int(option))
         for i, x in zip(group.entries, xs):
             key: tuple[str | int, ...] = ("mounts", i)
             values[(*key, "type")] = mount_type.name
             values[(*key, "stiffness")] = rounded(float(mount_type.stiffness))
+            if spatial:
+                values[(*key, "stiffness_lateral")] = rounded(float(mount_type.stiffness_lateral or 0.0))
+                values[(*key, "stiffness_longitudinal")] = rounded(float(mount_type.stiffness_longitudinal or 0.0))
             values[(*key, "loss_factor")] = rounded(float(mount_type.loss_factor))
             values[(*key, "static_stiffness")] = rounded(float(mount_type.static))
             values[(*key, "rated_load")] = rounded(float(mount_type.rated_load))

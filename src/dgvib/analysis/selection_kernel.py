@@ -5,6 +5,15 @@ the static equilibrium, evaluated over chunks of candidates (:func:`evaluate`)
 from per-group tables built once (:class:`Space`). :func:`evaluate_one` is the
 same computation for one design with the single-design functions (eigh, solve);
 a test holds the two to 1e-12. No I/O here.
+
+For a machine analysed in space (every mount gives ``y``) the margin includes the six
+rigid-body modes of the spatial model (S301–S306, I201–I206), and the statics are those in
+space (M101–M104), both of :mod:`dgvib.analysis.selection_spatial`; the frequencies and the
+forced response of the vertical plane are those of the mounts' vertical stiffness (their
+inclination included), as `dgvib check`'s vertical-plane model takes it. The statics and the
+six modes are solved lazily, only where they can change what a scan keeps (:func:`evaluate`'s
+``bound``): for a candidate that already fails a check they can only add to a violation that
+already rules it out.
 """
 
 from __future__ import annotations
@@ -16,6 +25,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from dgvib.analysis import selection_spatial
 from dgvib.io.catalogue import CatalogueMount
 from dgvib.io.machine import Machine
 from dgvib.model.mounted import BendingMode
@@ -66,6 +76,8 @@ class Space:
     g_xf: float
     x_f: float
     tables: tuple[dict[str, np.ndarray], ...] = field(repr=False)
+    #: The spatial model's tables (six rigid-body modes, statics), for a machine analysed in space (else None).
+    spatial: selection_spatial.SpatialTables | None = field(default=None, repr=False)
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -82,38 +94,55 @@ class Space:
         return tuple(int(v) for v in np.unravel_index(index, self.shape))
 
 
-def table(group: Group, mode: BendingMode, x_c: float, counts: np.ndarray) -> dict[str, np.ndarray]:
+def table(
+    group: Group, mode: BendingMode, x_c: float, counts: np.ndarray, inclination: np.ndarray | None = None
+) -> dict[str, Any]:
     """Per-option values of one group, option = type × position option (type-major).
 
     The mount sums of eq. (21), (25) and of the static equilibrium are linear in
     the stiffness, and one group has one type: so a group's share of every sum
     is its type's stiffness times a position-only sum, tabulated here once.
+
+    ``inclination`` [rad], per ``[[mounts]]`` entry (a spatial machine): the vertical
+    stiffness of an inclined mount is k cos²θ + k_lat sin²θ (``Mount.vertical_stiffness``),
+    so each dynamic sum is k times its cos²θ-weighted position sum plus k_lat times the
+    sin²θ-weighted one. (The static sums are the vertical plane's, for a machine analysed in it:
+    a spatial one's statics are :func:`selection_spatial.static_metrics`.)
     """
     types = group.types
     xo = np.array(group.x_options, dtype=float) - x_c  # (X, entries), from the centre of mass
     go = mode.at((xo + x_c).ravel()).reshape(xo.shape)
     n = counts[list(group.entries)]
-    geometry = {
-        "C0": np.full(len(xo), n.sum()),
-        "Cx": xo @ n,
-        "K": (xo * xo) @ n,
-        "Cg2": (go * go) @ n,
-        "C2": go @ n,
-        "C3": (go * xo) @ n,
-    }
-    c = np.array([t.stiffness for t in types])
+    theta = np.zeros(n.size) if inclination is None else inclination[list(group.entries)]
+    # Weights of the compression (k) and lateral (k_lat) stiffness in each entry's vertical one.
+    parts = [(np.cos(theta) ** 2, np.array([t.stiffness for t in types]))]
+    if np.any(theta != 0.0):
+        parts.append((np.sin(theta) ** 2, np.array([float(t.stiffness_lateral or 0.0) for t in types])))
     eta = np.array([t.loss_factor for t in types])
     cs = np.array([t.static for t in types])
-    table: dict[str, np.ndarray] = {}
-    for key, values in geometry.items():
-        table[key] = np.outer(c, values).ravel()
-        # Complex stiffness C(1 + iη): its sums feed eq. (26) directly.
-        table["z" + key] = np.outer(c * (1.0 + 1j * eta), values).ravel()
-        if key in ("C0", "Cx", "K"):
-            table["s" + key] = np.outer(cs, values).ravel()
+    table: dict[str, Any] = {}
+    for w, c in parts:
+        nw = n * w
+        geometry = {
+            "C0": np.full(len(xo), nw.sum()),
+            "Cx": xo @ nw,
+            "K": (xo * xo) @ nw,
+            "Cg2": (go * go) @ nw,
+            "C2": go @ nw,
+            "C3": (go * xo) @ nw,
+        }
+        for key, values in geometry.items():
+            _accumulate(table, key, np.outer(c, values).ravel())
+            # Complex stiffness C(1 + iη): its sums feed eq. (26) directly.
+            _accumulate(table, "z" + key, np.outer(c * (1.0 + 1j * eta), values).ravel())
+    for key, values in {"C0": np.full(len(xo), n.sum()), "Cx": xo @ n, "K": (xo * xo) @ n}.items():
+        table["s" + key] = np.outer(cs, values).ravel()
     ones = np.ones(len(xo))
+    # |C(1 + iη)| of one mount of each entry, as a sum over the stiffness parts: per option, the
+    # weight of each part and, per entry, its count times that part's share.
+    table["weights"] = tuple(np.outer(c * np.sqrt(1.0 + eta * eta), ones).ravel() for _, c in parts)
+    table["counts"] = tuple(n * w for w, _ in parts)
     table.update(
-        weight=np.outer(c * np.sqrt(1.0 + eta * eta), ones).ravel(),  # |C(1 + iη)| of one mount
         cs=np.outer(cs, ones).ravel(),
         load_ratio=np.outer(cs / np.array([t.rated_load for t in types]), ones).ravel(),
         maxd=np.outer(np.array([t.max_deflection for t in types]), ones).ravel(),
@@ -126,6 +155,10 @@ def table(group: Group, mode: BendingMode, x_c: float, counts: np.ndarray) -> di
     table["x"], table["g"], table["count"] = xo, go, n
     table["basis"] = np.stack([go, np.ones_like(go), xo], axis=1)
     return table
+
+
+def _accumulate(table: dict[str, Any], key: str, values: np.ndarray) -> None:
+    table[key] = table[key] + values if key in table else values
 
 
 #: Names of the per-candidate metrics of :func:`evaluate` and :func:`evaluate_one`.
@@ -146,10 +179,14 @@ METRICS = (
 )
 
 
+#: The metrics a spatial space adds (:func:`evaluate`).
+SPATIAL_METRICS = ("rigid_body_margin",)
+
+
 _SUMS = ("C0", "Cx", "K", "Cg2", "C2", "C3", "zC0", "zCx", "zK", "zCg2", "zC2", "zC3", "sC0", "sCx", "sK", "cost")
 
 
-def evaluate(space: Space, indices: np.ndarray) -> dict[str, np.ndarray]:
+def evaluate(space: Space, indices: np.ndarray, bound: float = math.inf) -> dict[str, np.ndarray]:
     """Metrics of many candidates at once (vectorised over ``indices``).
 
     Frequencies in Hz; ``margin``: the smallest normalised frequency margin
@@ -158,6 +195,17 @@ def evaluate(space: Space, indices: np.ndarray) -> dict[str, np.ndarray]:
     difference; ``mount_force_sum``: Σ count·|F| over every physical mount
     [N, 0-peak]; ``max_load`` [N], ``max_deflection`` [m], ``level_difference``
     [m] of the static equilibrium; ``cost`` (NaN when a type has none).
+
+    A spatial space adds ``rigid_body_margin``, the smallest normalised margin of the six
+    rigid-body modes (S301–S306, I201–I206), and ``margin`` includes it; the static results are
+    those in space (M101–M104). Both are solved lazily, only where they can change what a scan
+    keeps: the statics for the candidates whose violation of the frequency checks of the vertical
+    plane is at most ``bound`` (default ∞: all of them), the six modes for those whose
+    :func:`violation` with the statics is. Elsewhere ``static_margin`` is −∞ (the static results
+    NaN), ``rigid_body_margin`` NaN and ``margin`` the vertical plane's, an upper bound: their
+    violation is more than ``bound`` either way. :func:`scan` passes 0 once a feasible design is
+    found (only candidates feasible so far can be), else the violation of the ``top``-th closest
+    candidate so far (:meth:`Scan.bound`).
     """
     idx = np.asarray(indices, dtype=np.int64)
     # In a contiguous chunk the slow groups keep one option: use it as a
@@ -169,10 +217,10 @@ def evaluate(space: Space, indices: np.ndarray) -> dict[str, np.ndarray]:
     for table, option in zip(space.tables, digits):
         for key in _SUMS:
             sums[key] += np.take(table[key], option)
-    return _evaluate(space, digits, sums, idx.size)
+    return _evaluate(space, digits, sums, idx.size, bound)
 
 
-def evaluate_block(space: Space, block: Block, slow: int) -> dict[str, np.ndarray]:
+def evaluate_block(space: Space, block: Block, slow: int, bound: float = math.inf) -> dict[str, np.ndarray]:
     """:func:`evaluate` of the ``block.size`` consecutive candidates from ``slow · block.size``.
 
     The fastest-varying groups run through all their combinations, whose share
@@ -185,7 +233,12 @@ def evaluate_block(space: Space, block: Block, slow: int) -> dict[str, np.ndarra
         total = block.sums[key]
         extra = sum(table[key][int(d)] for table, d in zip(space.tables, fixed))
         sums[key] = total + extra if extra else total  # read-only below
-    return _evaluate(space, digits, sums, block.size)
+    rb = space.spatial
+    if rb is not None:  # the spatial model's stiffness sums, likewise
+        head = [int(d) for d in fixed]
+        sums["rigid_lower"] = block.sums["rigid_lower"] + selection_spatial.rigid_lower(rb.blocks, head, 1)
+        sums["static_lower"] = block.sums["static_lower"] + selection_spatial.static_lower(rb.static.blocks, head, 1)
+    return _evaluate(space, digits, sums, block.size, bound)
 
 
 @dataclass(frozen=True)
@@ -211,11 +264,17 @@ def block_of(space: Space, smallest: int = 4096, largest: int = 4 * CHUNK) -> Bl
             for table, option in zip(space.tables[first:], options):
                 for key in _SUMS:
                     sums[key] += table[key][option]
+            rb = space.spatial
+            if rb is not None:  # a spatial space: its stiffness sums, of these groups alone
+                sums["rigid_lower"] = selection_spatial.rigid_lower(rb.blocks[first:], options, size)
+                sums["static_lower"] = selection_spatial.static_lower(rb.static.blocks[first:], options, size)
             return Block(first, size, options, sums)
     return None
 
 
-def _evaluate(space: Space, digits: list[Any], sums: dict[str, np.ndarray], n: int) -> dict[str, np.ndarray]:
+def _evaluate(
+    space: Space, digits: list[Any], sums: dict[str, np.ndarray], n: int, bound: float
+) -> dict[str, np.ndarray]:
     """The metrics of :func:`evaluate` from each group's options and the mount sums."""
     mode = space.mode
     c0, cx, k, c2, c3 = sums["C0"], sums["Cx"], sums["K"], sums["C2"], sums["C3"]
@@ -228,8 +287,72 @@ def _evaluate(space: Space, digits: list[Any], sums: dict[str, np.ndarray], n: i
     out = _frequency_margins(space, p, pt1, pt2, coupled)
     # The search ranks by Σ|F| alone; the reported designs get both hull forces from `dgvib check`.
     out.update(mount_force_sum=_mount_force_sum(space, digits, amp, n), cost=sums["cost"])
-    out.update(_static_metrics(space, digits, sums, n))
+    if space.spatial is None:
+        out.update(_static_metrics(space, digits, sums, n))
+    else:  # the statics in space, as `dgvib check` judges a spatial machine's, then the six modes
+        _add_statics(space, digits, out, bound, sums.get("static_lower"))
+        _add_rigid_body(space, digits, out, bound, sums.get("rigid_lower"))
     return out
+
+
+def _add_statics(
+    space: Space, digits: list[Any], out: dict[str, np.ndarray], bound: float, lower: np.ndarray | None
+) -> None:
+    """The statics in space where the violation of the frequency checks alone is at most ``bound``; elsewhere
+    ``static_margin`` −∞ and the static results NaN, not solved (``lower``: the candidates'
+    :func:`selection_spatial.static_lower`, when the caller has it)."""
+    assert space.spatial is not None
+    tables, limit = space.spatial.static, space.machine.criteria.max_level_difference
+    n = out["margin"].size
+    need = np.maximum(0.0, -out["margin"]) <= bound
+    if need.all():
+        out.update(selection_spatial.static_metrics(tables, digits, n, limit, lower))
+        return
+    found = {name: np.full(n, np.nan) for name in ("max_load", "max_deflection", "level_difference")}
+    found["static_margin"] = np.full(n, -np.inf)
+    where = np.flatnonzero(need)
+    if where.size:
+        part = [d if np.ndim(d) == 0 else d[where] for d in digits]
+        solved = selection_spatial.static_metrics(
+            tables, part, where.size, limit, None if lower is None else lower[:, where]
+        )
+        for name, values in solved.items():
+            found[name][where] = values
+    out.update(found)
+
+
+def _add_rigid_body(
+    space: Space, digits: list[Any], out: dict[str, np.ndarray], bound: float, lower: np.ndarray | None
+) -> None:
+    """``rigid_body_margin`` where the violation without it is at most ``bound``, and ``margin`` with it
+    (``lower``: the candidates' :func:`selection_spatial.rigid_lower`, when the caller has it)."""
+    assert space.spatial is not None
+    n = out["margin"].size
+    need = violation(out) <= bound
+    rb = np.full(n, np.nan)
+    if need.all():
+        rb = rigid_body_margin(space, digits, lower)
+        out["margin"] = np.minimum(out["margin"], rb)
+    elif need.any():
+        where = np.flatnonzero(need)
+        part = [d if np.ndim(d) == 0 else d[where] for d in digits]
+        rb[where] = rigid_body_margin(space, part, None if lower is None else lower[where])
+        out["margin"][where] = np.minimum(out["margin"][where], rb[where])
+    out["rigid_body_margin"] = rb
+
+
+def rigid_body_hz(space: Space, digits: Sequence[Any], lower: np.ndarray | None = None) -> np.ndarray:
+    """The six rigid-body frequencies [Hz] (n, 6) of the candidates with options ``digits`` (one array,
+    or one int, per group: ``np.unravel_index(indices, space.shape)``) of a spatial space."""
+    assert space.spatial is not None, "a machine analysed in the vertical plane has no six rigid-body modes"
+    return selection_spatial.rigid_body_frequencies(space.spatial, digits, lower)
+
+
+def rigid_body_margin(space: Space, digits: Sequence[Any], lower: np.ndarray | None = None) -> np.ndarray:
+    """The smallest normalised margin of S301–S306 and I201–I206 of those candidates (≥ 0 passes)."""
+    return selection_spatial.rigid_body_margin(
+        rigid_body_hz(space, digits, lower), space.excitation_hz, space.machine.criteria
+    )
 
 
 def _forced_response(space: Space, sums: dict[str, np.ndarray]) -> np.ndarray:
@@ -265,7 +388,9 @@ def _mount_force_sum(space: Space, digits: list[Any], amp: np.ndarray, n: int) -
             xg, gg = table["x"][k_opt], table["g"][k_opt]
             re = amp_re[:, 0:1] * gg + amp_re[:, 1:2] + amp_re[:, 2:3] * xg
             im = amp_im[:, 0:1] * gg + amp_im[:, 1:2] + amp_im[:, 2:3] * xg
-        total += np.take(table["weight"], option) * (np.sqrt(re * re + im * im) @ table["count"])
+        size = np.sqrt(re * re + im * im)
+        for weight, count in zip(table["weights"], table["counts"]):
+            total += np.take(weight, option) * (size @ count)
     return total
 
 
@@ -384,7 +509,7 @@ def evaluate_one(space: Space, options: Sequence[int]) -> dict[str, float]:
     for group, option in zip(space.groups, options):
         mount_type, xs, _ = group.choice(int(option))
         for i, xi in zip(group.entries, xs):
-            c[i], eta[i], cs[i] = mount_type.stiffness, mount_type.loss_factor, mount_type.static
+            c[i], eta[i], cs[i] = _vertical(machine.mounts[i], mount_type), mount_type.loss_factor, mount_type.static
             rated[i], maxd[i], x[i] = mount_type.rated_load, mount_type.max_deflection, xi - x_c
             cost += (mount_type.cost if mount_type.cost is not None else math.nan) * space.counts[i]
     g = mode.at(x + x_c)
@@ -413,7 +538,23 @@ def evaluate_one(space: Space, options: Sequence[int]) -> dict[str, float]:
     )
     e = {"rated": rated[None, :], "maxd": maxd[None, :], "cost": np.array([cost])}
     out = _judge(space, freqs, np.array([total]), load[None, :], defl[None, :], np.array([np.ptp(defl)]), e)
-    return {k: float(v[0]) for k, v in out.items()}
+    one = {k: float(v[0]) for k, v in out.items()}
+    if space.spatial is not None:  # the statics and the six rigid-body modes in space
+        limit = machine.criteria.max_level_difference
+        one.update(selection_spatial.static_one(machine, space.spatial, space.groups, options, limit))
+        f = selection_spatial.rigid_body_frequencies_one(space.spatial, space.groups, options)
+        rb = selection_spatial.rigid_body_margin(f[None, :], space.excitation_hz, machine.criteria)
+        one["rigid_body_margin"] = float(rb[0])
+        one["margin"] = min(one["margin"], one["rigid_body_margin"])
+    return one
+
+
+def _vertical(entry: Any, mount_type: CatalogueMount) -> float:
+    """One mount's vertical stiffness with ``mount_type`` at ``entry`` (its inclination). [N/m]"""
+    if not getattr(entry, "inclination", 0.0):
+        return float(mount_type.stiffness)
+    update = {"stiffness": mount_type.stiffness, "stiffness_lateral": mount_type.stiffness_lateral}
+    return float(entry.model_copy(update=update).vertical_stiffness)
 
 
 def objective_key(metrics: dict[str, np.ndarray], objective: Objective) -> np.ndarray:
@@ -461,6 +602,16 @@ class Scan:
             self.closest, self.closest_key = _keep(
                 np.concatenate([self.closest, indices]), np.concatenate([self.closest_key, violation(metrics)]), top
             )
+
+    def bound(self, top: int) -> float:
+        """The largest violation a candidate may have and still change this scan (:func:`evaluate`'s
+        ``bound``): 0 once a design is feasible (only feasible ones count then), else that of the
+        ``top``-th closest so far (∞ until there are ``top`` of them)."""
+        if self.feasible:
+            return 0.0
+        if 0 < top <= self.closest_key.size:
+            return float(self.closest_key[top - 1])
+        return math.inf
 
     def _front(self, idx: np.ndarray, margin: np.ndarray, force: np.ndarray) -> None:
         idx = np.concatenate([self.front, idx])
@@ -522,16 +673,17 @@ def scan(
     try:
         lo = start
         while lo < stop:
+            bound = result.bound(top)
             if block is not None and lo % block.size == 0 and lo + block.size <= stop:
                 idx = np.arange(lo, lo + block.size, dtype=np.int64)
                 with np.errstate(all="ignore"):
-                    metrics = evaluate_block(space, block, lo // block.size)
+                    metrics = evaluate_block(space, block, lo // block.size, bound)
             else:
                 # Up to the next block boundary (or a plain chunk without blocks).
                 end = min(stop, lo + chunk) if block is None else min(stop, (lo // block.size + 1) * block.size)
                 idx = np.arange(lo, end, dtype=np.int64)
                 with np.errstate(all="ignore"):
-                    metrics = evaluate(space, idx)
+                    metrics = evaluate(space, idx, bound)
             result.add(idx, metrics, objective, top)
             lo = int(idx[-1]) + 1
             if progress is not None:

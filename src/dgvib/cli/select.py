@@ -95,9 +95,12 @@ def select(
     The candidates are all combinations, over the mount groups, of the allowed
     catalogue types and position options. Each gets the paper's 3-DOF
     frequencies and margins, the static loads and deflections on the static
-    stiffnesses, and the sum of mount forces Σ|F| at rotor speed; the feasible
-    ones are ranked by the objective, and the best are re-analysed exactly as
-    `dgvib check` analyses the written file (with the file's bending modes).
+    stiffnesses, and the sum of mount forces Σ|F| at rotor speed; a machine
+    analysed in space (every mount gives y) also the six rigid-body modes and
+    the statics in space, so every type its groups may get needs
+    stiffness_lateral and stiffness_longitudinal. The feasible ones are ranked
+    by the objective, and the best are re-analysed exactly as `dgvib check`
+    analyses the written file (with the file's bending modes).
     """
     problem = _prepare(machine_file, catalogue, write, force, max_candidates)
     obj: Objective = objective.value  # type: ignore[assignment]

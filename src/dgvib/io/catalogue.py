@@ -10,6 +10,8 @@ A catalogue file (TOML) looks like::
     [[mount]]
     name = "C40"
     stiffness = "2.6 kN/mm"         # vertical DYNAMIC stiffness of one mount
+    stiffness_lateral = "1.3 kN/mm"      # optional; along its own y and x axes: required
+    stiffness_longitudinal = "1.3 kN/mm" # for a spatial machine (every mount gives y)
     dynamic_ratio = 1.3             # or static_stiffness = "2.0 kN/mm"
     loss_factor = 0.1
     rated_load = "40 kN"            # static
@@ -17,7 +19,10 @@ A catalogue file (TOML) looks like::
     cost = 420                      # any currency, plain number
 
 Quantities are plain numbers in SI (N/m, N, m) or strings with a unit, exactly as in
-machine files. Errors are :class:`~dgvib.errors.InputError` with file, key and line,
+machine files. The lateral and longitudinal stiffness are those of ``[[mounts]]`` in a spatial
+machine file (docs/model.md §9): `dgvib select` needs them of every type a spatial machine
+may get (:meth:`CatalogueMount.require_spatial`), and ignores them for one analysed in the
+vertical plane. Errors are :class:`~dgvib.errors.InputError` with file, key and line,
 e.g. ``mount[3].rated_load``.
 """
 
@@ -93,6 +98,12 @@ class CatalogueMount(_Table):
 
     name: Name = Field(description="Type name, unique across the catalogue")
     stiffness: _q("stiffness", "Vertical dynamic stiffness of ONE mount", gt=0)  # type: ignore[valid-type]
+    stiffness_lateral: (
+        _q("stiffness", "Dynamic stiffness of ONE mount along its own y axis (spatial analysis)", gt=0) | None  # type: ignore[valid-type]
+    ) = None
+    stiffness_longitudinal: (
+        _q("stiffness", "Dynamic stiffness of ONE mount along its own x axis (spatial analysis)", gt=0) | None  # type: ignore[valid-type]
+    ) = None
     static_stiffness: _q("stiffness", "Vertical static stiffness of ONE mount (or give dynamic_ratio)", gt=0) | None = (
         None  # type: ignore[valid-type]
     )
@@ -110,6 +121,8 @@ class CatalogueMount(_Table):
     max_deflection: _q("length", "Largest allowed static deflection", gt=0)  # type: ignore[valid-type]
     cost: Cost | None = None
     description: Text | None = Field(default=None, description="Free text")
+    #: The catalogue file and the index of this ``[[mount]]`` in it (for messages).
+    _origin: tuple[Source | None, int] = PrivateAttr(default=(None, 0))
 
     @model_validator(mode="after")
     def _one_static_form(self) -> CatalogueMount:
@@ -148,10 +161,35 @@ class CatalogueMount(_Table):
             return self.static_stiffness
         return self.stiffness / (self.dynamic_ratio if self.dynamic_ratio is not None else DEFAULT_DYNAMIC_RATIO)
 
+    def attach_origin(self, source: Source | None, index: int) -> None:
+        """Record the catalogue file this type was read from and its ``[[mount]]`` index in it (for messages)."""
+        self._origin = (source, index)
+
+    def require_spatial(self) -> None:
+        """InputError (E003, naming the catalogue file, key and line) unless this type gives its lateral and
+        longitudinal stiffness, which the spatial analysis of a machine whose mounts give y needs."""
+        missing = [k for k in ("stiffness_lateral", "stiffness_longitudinal") if getattr(self, k) is None]
+        if not missing:
+            return
+        source, i = self._origin
+        key = ("mount", i, missing[0])
+        lines = source.lines if source is not None else {}
+        raise InputError(
+            f"type {self.name!r} has no {' and no '.join(missing)}: the machine is analysed in space (its mounts give "
+            "y), so every type its groups may get needs stiffness_lateral and stiffness_longitudinal (ONE mount "
+            "along its own y and x axes); give them, or restrict the groups' types in [[select.group]]",
+            file=source.file if source is not None else "<catalogue>",
+            key=f"mount[{i}].{missing[0]}",
+            line=line_of(lines, key),  # the key, or (absent) its [[mount]] table
+            code="E003",
+        )
+
     def data(self) -> dict[str, float | None]:
         """The figures `dgvib select` uses, in SI (static stiffness in effect, not its form)."""
         return {
             "stiffness": self.stiffness,
+            "stiffness_lateral": self.stiffness_lateral,
+            "stiffness_longitudinal": self.stiffness_longitudinal,
             "static": self.static,
             "loss_factor": self.loss_factor,
             "rated_load": self.rated_load,
@@ -184,6 +222,8 @@ class Catalogue(_Table):
     def attach_source(self, source: Source) -> None:
         """Record the file this was read from: for messages (key → line) and provenance (SHA-256)."""
         self._source = source
+        for i, m in enumerate(self.mount):
+            m.attach_origin(source, i)
 
     @model_validator(mode="after")
     def _unique_names(self) -> Catalogue:
@@ -279,7 +319,14 @@ def merge(catalogues: list[Catalogue]) -> dict[str, CatalogueMount]:
 
 
 def _differences(a: CatalogueMount, b: CatalogueMount) -> list[str]:
-    units = {"stiffness": "N/m", "static": "N/m", "rated_load": "N", "max_deflection": "m"}
+    units = {
+        "stiffness": "N/m",
+        "stiffness_lateral": "N/m",
+        "stiffness_longitudinal": "N/m",
+        "static": "N/m",
+        "rated_load": "N",
+        "max_deflection": "m",
+    }
     out = []
     for field, x in a.data().items():
         y = b.data()[field]

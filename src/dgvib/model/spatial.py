@@ -135,6 +135,25 @@ def mass_properties(machine: Machine) -> tuple[float, FloatArray, FloatArray]:
     return rigid.combine(parts)
 
 
+def held_mass_properties(machine: Machine) -> tuple[float, FloatArray, FloatArray]:
+    """:func:`mass_properties`, refused when the set has no inertia about one axis (a rotation with no mass).
+
+    Raises
+    ------
+    ModelError
+        When the smallest principal inertia is round-off beside the largest.
+    """
+    mass, centre, inertia = mass_properties(machine)
+    principal = np.linalg.eigvalsh(inertia)
+    if not principal[0] > 1e-12 * principal[-1]:
+        raise ModelError(
+            "the set has no inertia about one axis (a roll inertia of 0?): give [frame] roll_inertia_per_length "
+            "(kg·m²/m) or the lumped masses' inertia_roll; without it a rotation has no mass to move",
+            key="frame",
+        )
+    return mass, centre, inertia
+
+
 def mounts_in_space(machine: Machine) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Every physical mount: positions (n, 3) [m], global stiffness (n, 3, 3) [N/m] and loss factor (n,).
 
@@ -233,14 +252,7 @@ def spatial_set(machine: Machine, ms: mounted.MountedSet | None = None) -> Spati
     """
     ms = ms if ms is not None else mounted.mounted_set(machine)
     modes = ms.modes
-    mass, centre, inertia = mass_properties(machine)
-    principal = np.linalg.eigvalsh(inertia)
-    if not principal[0] > 1e-12 * principal[-1]:
-        raise ModelError(
-            "the set has no inertia about one axis (a roll inertia of 0?): give [frame] roll_inertia_per_length "
-            "(kg·m²/m) or the lumped masses' inertia_roll; without it a rotation has no mass to move",
-            key="frame",
-        )
+    mass, centre, inertia = held_mass_properties(machine)
     positions, stiffnesses, eta = mounts_in_space(machine)
     _require_restrained(positions, stiffnesses)
     phi = _maps(modes, positions, centre, _frame_z(machine))
