@@ -14,6 +14,7 @@ import os
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
+import copy  # noqa: E402
 from pathlib import Path  # noqa: E402
 from typing import Any, Sequence  # noqa: E402
 
@@ -262,3 +263,43 @@ def full_fe_harmonic(
     kt += at_mounts.T @ (c[:, None] * at_mounts)
     row = fm.rows([x], derivative=kind == "moment")[0] @ t
     return fm, t @ np.linalg.solve(kt - omega**2 * mt, amplitude * row)
+
+
+#: The keys that describe a set in space (issue 14), by table: without them a file is analysed in the
+#: vertical plane, and the 9L example is the paper's set.
+SPATIAL_KEYS: dict[str, tuple[str, ...]] = {
+    "frame": ("z", "roll_inertia_per_length"),
+    "masses": ("y", "z", "inertia_roll", "inertia_yaw"),
+    "mounts": ("y", "z", "stiffness_lateral", "stiffness_longitudinal", "inclination"),
+    "rotor": ("y", "z", "rotation"),
+    "excitations": ("moment_axis", "torque"),
+}
+#: The mounts' static keys (they add the M1xx checks).
+STATIC_KEYS = ("static_stiffness", "rated_load", "max_deflection")
+
+
+def vertical_plane(doc: dict[str, Any], *, statics: bool = False) -> dict[str, Any]:
+    """``doc`` without its description in space (and, unless ``statics``, without the mounts' static
+    keys): a vertical-plane file. An excitation that only had a torque keeps its frequency (a
+    frequency-only excitation, judged for separation)."""
+    out = copy.deepcopy(doc)
+    parts = {
+        "frame": [out.get("frame", {})],
+        "masses": out.get("frame", {}).get("masses", []),
+        "mounts": out.get("mounts", []),
+        "rotor": [out.get("rotor", {})],
+        "excitations": out.get("excitations", []),
+    }
+    for table, keys in SPATIAL_KEYS.items():
+        for part in parts[table]:
+            for key in keys:
+                part.pop(key, None)
+    for m in out.get("mounts", []) if not statics else []:
+        for key in STATIC_KEYS:
+            m.pop(key, None)
+    return out
+
+
+#: configs/genset-9l-720.toml without its keys in space and its static keys: the paper's set, as
+#: the tests of the vertical-plane model and of the commands built on it use it.
+PLANE_NINE = Path(__file__).resolve().parent / "data" / "genset-9l-720-plane.toml"

@@ -22,6 +22,7 @@ import typer
 from typer.testing import CliRunner
 
 import dgvib
+from conftest import PLANE_NINE
 from dgvib.analysis.calibration import calibrate, scaled_document
 from dgvib.analysis.correlation import rotor_response
 from dgvib.cli.measure import CALIBRATE_EPILOG as EPILOG
@@ -30,7 +31,7 @@ from dgvib.io.loader import load, parse, read_bytes, validate
 from dgvib.model import mounted
 
 CONFIGS = Path(__file__).resolve().parent.parent / "configs"
-GENSET = CONFIGS / "genset-9l-720.toml"
+GENSET = PLANE_NINE  # the vertical-plane 9L: the tests fit the vertical-plane model
 BEAM = CONFIGS / "uniform-beam.toml"
 TRUE_C, TRUE_EJ = 1.3, 0.8
 NOISE = 0.003
@@ -298,3 +299,23 @@ def test_a_frequency_no_set_can_have_is_a_usage_error(value: str) -> None:
     res = run(GENSET, "--frequencies", f"4.1,{value}")
     assert res.exit_code == 2 and "not a natural frequency between 0.01 and 1e+06 Hz" in res.output
     assert "internal error" not in res.output
+
+
+def test_a_spatial_file_scales_every_direction_of_its_mounts() -> None:
+    """s_c on the lateral and longitudinal stiffness too: a spatial set keeps its mounts' proportions, and
+    its static loads (static stiffness as given) do not move."""
+    path = CONFIGS / "genset-9l-720.toml"
+    machine = load(path)
+    assert machine.spatial
+    doc = scaled_document(document(path), machine, 1.25, 1.0)
+    scaled = dgvib.Machine.model_validate(doc)
+    for before, after in zip(machine.mounts, scaled.mounts):
+        for key in ("stiffness", "stiffness_lateral", "stiffness_longitudinal"):
+            assert float(getattr(after, key)) == pytest.approx(1.25 * float(getattr(before, key)), rel=1e-12)
+    a, b = dgvib.analyse(machine), dgvib.analyse(scaled)
+    assert a.rigid_body is not None and b.rigid_body is not None
+    np.testing.assert_allclose(
+        b.rigid_body.frequencies_hz, np.sqrt(1.25) * np.array(a.rigid_body.frequencies_hz), rtol=1e-9
+    )
+    assert a.spatial is not None and b.spatial is not None
+    np.testing.assert_allclose(b.spatial.static[0].loads, a.spatial.static[0].loads, rtol=1e-9, atol=1e-6)

@@ -34,6 +34,8 @@ ANSI = re.compile(r"\x1b\[")
 
 SEPARATION_CODES = ("S101", "S102", "S103", "S201", "S202", "S203", "S205")
 ISOLATION_CODES = ("I101", "I102")
+SPATIAL_SEPARATION = ("S301", "S302", "S303", "S304", "S305", "S306")
+SPATIAL_ISOLATION = ("I201", "I202", "I203", "I204", "I205", "I206")
 
 
 # ---------------------------------------------------------------- helpers
@@ -320,6 +322,8 @@ def _frequency_of(code: str, f: dict) -> float:
         return f["next_full_fe"]
     if code.startswith("S20"):
         return f["coupled"][int(code[-1]) - 1]
+    if code.startswith(("S30", "I20")):
+        return f["rigid_body"][int(code[-1]) - 1]
     raise AssertionError(f"unknown check code {code}")
 
 
@@ -327,6 +331,8 @@ def _judged_frequency(c: dict, f: dict) -> float:
     """The frequency a check judges: S204 names its coupled mode ("coupled mode 4 (bending 2)")."""
     if c["code"] == "S204":
         return f["coupled"][int(c["frequency_name"].split()[2]) - 1]
+    if c["code"] == "S310":  # "spatial coupled mode 7 (bending 1)": the six rigid-body modes come first
+        return f["spatial_bending"][int(c["frequency_name"].split()[3]) - 7]
     return _frequency_of(c["code"], f)
 
 
@@ -347,29 +353,41 @@ def test_json_numbers_are_consistent(path):
     assert abs(r["modal"]["m2"]) <= 1e-8 * r["modal"]["m"] * exp["length"]
 
     f = r["frequencies_hz"]
-    checks = r["checks"]
+    spatial = r["rigid_body"] is not None
+    statics = [c for c in r["checks"] if c["kind"] == "static"]
+    checks = [c for c in r["checks"] if c["kind"] != "static"]
+    separation = (*SEPARATION_CODES, *(SPATIAL_SEPARATION if spatial else ()))
+    isolation = (*ISOLATION_CODES, *(SPATIAL_ISOLATION if spatial else ()))
     seen = {}
     for c in checks:
         assert c["frequency_hz"] == pytest.approx(_judged_frequency(c, f), rel=1e-12), c
         fe, fn = c["excitation_hz"], c["frequency_hz"]
-        if c["code"] in (*SEPARATION_CODES, "S204"):
+        if c["code"] in (*separation, "S204", "S310"):
             assert c["margin"] == pytest.approx((fn - fe) / fe, rel=1e-9, abs=1e-12), c
             assert c["required"] == pytest.approx(exp["separation"])
             assert c["status"] == ("pass" if abs(c["margin"]) >= c["required"] else "fail"), c
         else:
-            assert c["code"] in ISOLATION_CODES
+            assert c["code"] in isolation
             assert fe == pytest.approx(exp["excitation_hz"], rel=1e-12)
             assert c["margin"] == pytest.approx(fe / fn, rel=1e-9), c
             assert c["required"] == pytest.approx(exp["isolation_ratio"])
             assert c["status"] == ("pass" if c["margin"] >= c["required"] else "fail"), c
         seen.setdefault(c["code"], []).append(fe)
     # every separation rule against every excitation exactly once; isolation once each
-    for code_ in SEPARATION_CODES:
+    for code_ in separation:
         assert sorted(seen[code_]) == pytest.approx(sorted(exp["excitations"]), rel=1e-12), code_
-    for code_ in ISOLATION_CODES:
+    for code_ in isolation:
         assert len(seen[code_]) == 1
     higher = r["bending_modes"] - 1  # coupled modes 4 … N + 2, each under S204
-    assert len(checks) == (len(SEPARATION_CODES) + higher) * len(exp["excitations"]) + len(ISOLATION_CODES)
+    higher += len(f["spatial_bending"])  # S310: the spatial coupled modes beyond the six rigid-body ones
+    assert len(checks) == (len(separation) + higher) * len(exp["excitations"]) + len(isolation)
+    # M101/M102 for each entry with a rating or a largest deflection, M104 for each in space, one M103
+    entries = tomllib.loads(path.read_text(encoding="utf-8"))["mounts"]
+    if all("static_stiffness" in m for m in entries):
+        per_entry = sum(("rated_load" in m) + ("max_deflection" in m) + spatial for m in entries)
+        assert len(statics) == per_entry + 1
+    else:
+        assert statics == []
 
     failed = [c for c in checks if c["status"] == "fail"]
     assert r["status"] == ("fail" if failed else "pass")

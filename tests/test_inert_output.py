@@ -338,7 +338,8 @@ def test_a_long_name_keeps_every_column_at_80(tmp_path: Path) -> None:
     write_toml(tmp_path / "long.toml", doc)
     for env in ({"COLUMNS": "80"}, {"COLUMNS": ""}):  # a CI log's width, and a pipe's default
         lines = run("check", tmp_path / "long.toml", env=env, codes=(0,)).stdout.splitlines()
-        (excitation,) = [line for line in lines if line.startswith(word[:12])]
+        # the further-excitations table; the forced response in space lists the firing torque later
+        excitation = next(line for line in lines if line.startswith(word[:12]))
         assert re.search(r"54\.00 .* 33\.02 .* -39% +S101 +pass", excitation), excitation
         (mount,) = [line for line in lines if line.startswith("very long") and "0.400" in line]
         assert re.search(r"0\.400 +2 +2\.6 +\d+\.\d+$", mount.rstrip()), mount

@@ -15,6 +15,7 @@ from numpy.testing import assert_allclose
 from typer.testing import CliRunner
 
 import dgvib
+from conftest import PLANE_NINE
 from dgvib.analysis import pictures
 from dgvib.analysis.runup import sweep
 from dgvib.model.spatial import spatial_set
@@ -25,7 +26,7 @@ pytest.importorskip("matplotlib")
 
 ROOT = Path(__file__).resolve().parents[1]
 INCLINED = ROOT / "configs" / "genset-9l-720-inclined.toml"
-GENSET = ROOT / "configs" / "genset-9l-720.toml"
+GENSET = PLANE_NINE  # a vertical-plane machine
 
 #: The same eigenproblem solved along two code paths: round-off only.
 RTOL = 1e-12

@@ -27,13 +27,14 @@ from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 import dgvib
+from conftest import PLANE_NINE
 from dgvib.analysis import selection, selection_kernel
 from dgvib.cli import app
 from dgvib.io.catalogue import load_catalogue, merge
 from dgvib.physics import modal, response
 
 ROOT = Path(__file__).resolve().parents[1]
-GENSET = ROOT / "configs" / "genset-9l-720.toml"
+GENSET = PLANE_NINE  # the paper's vertical-plane 9L (the spatial selection: test_select_spatial.py)
 CATALOGUE = ROOT / "configs" / "catalogues" / "illustrative-conical.toml"
 GRAVITY = 9.80665
 
@@ -729,7 +730,7 @@ def test_ctrl_c_prints_the_best_so_far_and_exits_130(tmp_path: Path) -> None:
     import sys
     import time
 
-    doc = tomllib.loads((ROOT / "configs" / "genset-9l-720.toml").read_text())
+    doc = tomllib.loads(PLANE_NINE.read_text())
     for i, m in enumerate(doc["mounts"]):
         if i < 8:
             m["group"] = f"G{i // 2}"

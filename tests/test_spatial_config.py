@@ -205,7 +205,7 @@ def test_a_file_without_y_is_the_vertical_plane_with_the_defaults() -> None:
 
 
 #: The shipped examples analysed in space (every mount with y); the others stay in the vertical plane.
-SPATIAL_EXAMPLES = {"genset-9l-720-inclined.toml"}
+SPATIAL_EXAMPLES = {"genset-9l-720.toml", "genset-9l-720-inclined.toml"}
 
 
 def test_the_shipped_examples_are_spatial_exactly_where_meant() -> None:
@@ -757,3 +757,14 @@ def test_mirroring_single_mounts_changes_no_verdict(
             m["y"] = -m["y"]
     keys = {k for k, _, _ in problems(tomli_w.dumps(doc))}
     assert {k for k, _, _ in problems(tomli_w.dumps(mirrored))} == keys
+
+
+def test_the_vertical_plane_test_file_is_the_example_without_its_keys_in_space() -> None:
+    """tests/data/genset-9l-720-plane.toml, on which the vertical-plane tests run, cannot drift from the example."""
+    import tomllib
+
+    from conftest import CONFIGS, PLANE_NINE, vertical_plane
+
+    example = tomllib.loads((CONFIGS / "genset-9l-720.toml").read_text(encoding="utf-8"))
+    assert tomllib.loads(PLANE_NINE.read_text(encoding="utf-8")) == vertical_plane(example)
+    assert not dgvib.load(PLANE_NINE).spatial

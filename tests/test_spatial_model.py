@@ -26,12 +26,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
+from conftest import vertical_plane
 from dgvib.io.machine import Machine
 from dgvib.model import mounted, spatial
 from dgvib.physics import rigid
 
 CONFIGS = Path(__file__).resolve().parent.parent / "configs"
-NINE = tomllib.loads((CONFIGS / "genset-9l-720.toml").read_text(encoding="utf-8"))
+# The paper's vertical-plane 9L set: each test adds what it studies in space.
+NINE = vertical_plane(tomllib.loads((CONFIGS / "genset-9l-720.toml").read_text(encoding="utf-8")))
 BEAM = tomllib.loads((CONFIGS / "uniform-beam.toml").read_text(encoding="utf-8"))
 VERTICAL = {"z", "ry"}  # with the bending coordinates
 
@@ -265,7 +267,9 @@ def test_check_reports_the_six_modes_and_judges_each(tmp_path: Path) -> None:
     # Roll at 9.1 Hz is not isolated from 12 Hz (ratio 1.32 < 2.5): the gate says so.
     roll = next(c for c in record["checks"] if c["code"].startswith("I20") and "(roll)" in c["name"])
     assert roll["status"] == "fail" and result.exit_code == 1
-    text = CliRunner().invoke(app, ["check", str(CONFIGS / "genset-9l-720.toml")], env={"NO_COLOR": "1"}).stdout
+    plane = tmp_path / "plane.toml"
+    plane.write_text(tomli_w.dumps(NINE), encoding="utf-8")
+    text = CliRunner().invoke(app, ["check", str(plane)], env={"NO_COLOR": "1"}).stdout
     assert "vertical-plane analysis" in text
 
 

@@ -23,6 +23,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from conftest import vertical_plane
 from dgvib import analyse
 from dgvib.analysis.result import Result
 from dgvib.errors import ModelError
@@ -31,7 +32,8 @@ from dgvib.physics import rigid
 from dgvib.physics.static import GRAVITY
 
 CONFIGS = Path(__file__).resolve().parent.parent / "configs"
-NINE = tomllib.loads((CONFIGS / "genset-9l-720.toml").read_text(encoding="utf-8"))
+# The paper's vertical-plane 9L set: each test adds what it studies in space.
+NINE = vertical_plane(tomllib.loads((CONFIGS / "genset-9l-720.toml").read_text(encoding="utf-8")))
 STATIC_SHARE = 0.8  # static / dynamic stiffness
 SPEED = Machine.model_validate(NINE).rotor.speed  # rpm
 

@@ -90,13 +90,16 @@ def test_calibrate_write_changes_only_the_stiffnesses(tmp_path: Path) -> None:
     assert comments(after) == comments(before)
     assert len(after.splitlines()) == len(before.splitlines())  # arrays keep their lines
     removed, added = changed_lines(before, after)
-    assert all(line.strip().startswith("stiffness =") or NUMBER.search(line) for line in added)
+    # a spatial file: the lateral and longitudinal stiffness scale with the vertical one
+    keys = ("stiffness", "stiffness_lateral", "stiffness_longitudinal")
+    assert all(line.strip().startswith(tuple(f"{k} =" for k in keys)) or NUMBER.search(line) for line in added)
     assert all("stiffness" in line or line.strip()[0].isdigit() for line in removed), removed
     old, new = tomllib.loads(before), tomllib.loads(after)
     for doc in (old, new):
         del doc["frame"]["bending_stiffness"]
         for m in doc["mounts"]:
-            del m["stiffness"]
+            for k in keys:
+                m.pop(k, None)
     assert old == new
     # The written file analyses to the frequencies calibrate reported after the fit.
     reported = json.loads(run.stdout)["frequencies"]["full_fe_after"]

@@ -1,7 +1,7 @@
 """Orchestration of `dgvib calibrate`: fit a mount stiffness factor and a frame EJ factor to measurements.
 
-The model is the machine file with every ``[[mounts]]`` ``stiffness`` multiplied by
-``s_c`` and every ``frame.bending_stiffness`` multiplied by ``s_ej`` (nothing else
+The model is the machine file with every ``[[mounts]]`` ``stiffness`` (and, in a spatial
+file, ``stiffness_lateral`` and ``stiffness_longitudinal``) multiplied by ``s_c`` and every ``frame.bending_stiffness`` multiplied by ``s_ej`` (nothing else
 changes: static stiffness, masses, loss factors stay as given). The two factors
 are found by bounded least squares (:func:`scipy.optimize.least_squares`, in
 log space) on dimensionless residuals:
@@ -186,8 +186,9 @@ class Calibration:
 def scaled_values(
     machine: Machine, mount_factor: float, frame_factor: float, *, written: bool = False
 ) -> dict[tuple[str | int, ...], Any]:
-    """The keys a calibration sets (key path -> value): every mount's ``stiffness`` × s_c and every
-    ``bending_stiffness`` × s_ej, in SI (N/m, N·m²) from the validated machine.
+    """The keys a calibration sets (key path -> value): every mount's ``stiffness`` (and, in a spatial
+    file, its ``stiffness_lateral`` and ``stiffness_longitudinal``) × s_c and every ``bending_stiffness``
+    × s_ej, in SI (N/m, N·m²) from the validated machine.
 
     ``written``: the numbers as the written file will hold them (:func:`dgvib.io.writeback.rounded`);
     the fit itself works on the exact products, which a rounding would make piecewise constant.
@@ -209,6 +210,10 @@ def scaled_values(
                 key=f"mounts[{i}].stiffness",
             )
         values[("mounts", i, "stiffness")] = keep(float(mount.stiffness) * float(mount_factor))
+        # The rubber's stiffness in every direction: a spatial file keeps its mounts' proportions.
+        for key in ("stiffness_lateral", "stiffness_longitudinal"):
+            if getattr(mount, key) is not None:
+                values[("mounts", i, key)] = keep(float(getattr(mount, key)) * float(mount_factor))
     values[("frame", "bending_stiffness")] = [
         keep(float(v) * float(frame_factor)) for v in machine.frame.bending_stiffness
     ]
@@ -225,7 +230,7 @@ def scaled_document(
     doc = copy.deepcopy(document)
     for path, value in scaled_values(machine, mount_factor, frame_factor, written=written).items():
         if path[0] == "mounts":
-            doc["mounts"][path[1]]["stiffness"] = value
+            doc["mounts"][path[1]][path[2]] = value
         else:
             doc["frame"]["bending_stiffness"] = value
     return doc
