@@ -5,9 +5,9 @@ frequencies + margins + static loads + hull force; >= 40x a straightforward
 loop over candidates calling the single-design functions, measured in the same
 run; peak memory < 500 MB for a 10^8-candidate space (peak RSS printed).
 
-The spatial analysis (issue 14): the same design space on the set of
-genset-9l-720-inclined.toml (mounts at ±y, inclined; the six rigid-body modes and
-the statics in space, with the torque reaction) searched at >= 0.25 x the
+The spatial analysis (issue 14): the same design space on the 9L example as it
+is (mounts at ±y; the six rigid-body modes and the statics in space, with the
+torque reaction) searched at >= 0.25 x the
 vertical-plane designs/s, both timed in the same run, one process each. Printed
 too: the spatial kernel with the six modes solved for every candidate (the worst
 case: the search solves them only where they can change what it keeps).
@@ -48,13 +48,17 @@ TARGET_RSS_MB = 500.0
 TARGET_SPATIAL = 0.25
 
 
-def space(position_options: int, machine_file: str = "genset-9l-720.toml") -> selection.Space:
-    """The 9L example, its 10 mount positions in 5 groups of 2, 24 types each, x options on one group."""
-    doc = tomllib.loads((ROOT / "configs" / machine_file).read_text())
+def space(position_options: int, *, in_space: bool = False) -> selection.Space:
+    """The 9L example, its 10 mount positions in 5 groups of 2, 24 types each, x options on one group;
+    analysed in the vertical plane (the mounts' y left out) unless ``in_space``."""
+    doc = tomllib.loads((ROOT / "configs" / "genset-9l-720.toml").read_text())
     for i, m in enumerate(doc["mounts"]):
         m["group"] = f"G{i // 2}"
-        for key in ("stiffness", "stiffness_lateral", "stiffness_longitudinal"):
+        for key in ("stiffness", "stiffness_lateral", "stiffness_longitudinal", *(() if in_space else ("y",))):
             m.pop(key, None)
+    if not in_space:  # a roll torque is a load of the spatial analysis only
+        for e in doc.get("excitations", []):
+            e.pop("torque", None)
     first = [m["x"] for m in doc["mounts"][:2]]
     doc["select"] = {
         "group": [{"name": "G0", "x_options": [[x + 0.02 * k for x in first] for k in range(position_options)]}]
@@ -90,11 +94,11 @@ def main() -> None:
         f"loop over evaluate_one: {loop_rate:,.0f} candidates/s; ratio {ratio:.0f}x (target >= {TARGET_RATIO:.0f}x) "
         f"{'ok' if ratio >= TARGET_RATIO else 'BELOW TARGET'}"
     )
-    inclined = spatial_search(full, n_vec)
+    in_space_set = spatial_search(full, n_vec)
 
     if not args.quick:
         jobs = os.cpu_count() or 1
-        for name, s in (("full search", full), ("full spatial search", inclined)):
+        for name, s in (("full search", full), ("full spatial search", in_space_set)):
             t = time.perf_counter()
             result = selection.search(s, "force", 10, jobs)
             dt = time.perf_counter() - t
@@ -117,15 +121,15 @@ def main() -> None:
 
 
 def spatial_search(plane: selection.Space, n: int) -> selection.Space:
-    """The spatial search of the same space (genset-9l-720-inclined.toml), timed against the vertical-plane
+    """The spatial search of the same space (the 9L with its mounts at ±y), timed against the vertical-plane
     one in turn (best of three each, so that a busy moment of the machine does not decide the ratio)."""
     import numpy as np
 
-    inclined = space(len(plane.groups[0].x_options), "genset-9l-720-inclined.toml")
-    assert inclined.spatial is not None and inclined.shape == plane.shape
+    in_space_set = space(len(plane.groups[0].x_options), in_space=True)
+    assert in_space_set.spatial is not None and in_space_set.shape == plane.shape
     rates: dict[str, list[float]] = {"vertical": [], "spatial": []}
     for _ in range(3):
-        for name, s in (("vertical", plane), ("spatial", inclined)):
+        for name, s in (("vertical", plane), ("spatial", in_space_set)):
             t = time.perf_counter()
             found = selection_kernel.scan(s, 0, n, "force", 10)
             rates[name].append(found.evaluated / (time.perf_counter() - t))
@@ -137,18 +141,18 @@ def spatial_search(plane: selection.Space, n: int) -> selection.Space:
         f"{'ok' if ratio >= TARGET_SPATIAL else 'BELOW TARGET'}"
     )
     # The worst case: the six modes solved for every candidate (the bound the search passes, at infinity).
-    block = selection_kernel.block_of(inclined)
+    block = selection_kernel.block_of(in_space_set)
     assert block is not None
     blocks = max(1, min(n // block.size, 40))
     t = time.perf_counter()
     with np.errstate(all="ignore"):
         for slow in range(blocks):
-            selection_kernel.evaluate_block(inclined, block, slow)
+            selection_kernel.evaluate_block(in_space_set, block, slow)
     every = blocks * block.size / (time.perf_counter() - t)
     print(
         f"  spatial kernel with the six modes of every candidate solved: {every:,.0f} candidates/s ({every / vertical:.2f} x)"
     )
-    return inclined
+    return in_space_set
 
 
 if __name__ == "__main__":

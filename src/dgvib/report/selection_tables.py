@@ -121,6 +121,8 @@ CSV_COLUMNS = (
     "max_static_deflection_m",
     "level_difference_m",
     "failed",
+    # spatial analysis only (empty in the vertical plane): the six rigid-body modes, ascending
+    *(f"rigid_body_{k}_hz" for k in range(1, 7)),
 )
 
 
@@ -153,6 +155,7 @@ def render_csv(rep: Report) -> str:
                 f"{max(st['deflections']):.6g}",
                 f"{st['level_difference']:.6g}",
                 " ".join(rec["failed"]),
+                *([f"{v:.6g}" for v in f["rigid_body"]] if f["rigid_body"] else [""] * 6),
             ]
         )
     return unforged(out.getvalue())
@@ -190,6 +193,11 @@ _DESIGN_COLUMNS = (
 )
 
 
+#: The design table of a spatial search: the six rigid-body modes' range in place of p_T1, p_T2.
+_SPATIAL_COLUMNS = tuple(c for c in _DESIGN_COLUMNS if c not in ("p_T1 Hz", "p_T2 Hz"))
+_SPATIAL_COLUMNS = (*_SPATIAL_COLUMNS[:3], "6 rigid-body Hz", *_SPATIAL_COLUMNS[3:])
+
+
 def _heading(console: Any, rep: Report) -> None:
     """Machine and catalogues, the mount groups, and how much of the design space was searched."""
     from dgvib.report.console import literal as escape
@@ -222,26 +230,32 @@ def _designs(console: Any, rep: Report) -> None:
     else:
         title = f"No feasible design: the {len(rep.designs)} closest candidates and what fails"
     # The mount types may wrap; every other column is kept whole.
-    columns = [(col, "left" if col in ("mount types", "fails") else "right") for col in _DESIGN_COLUMNS]
+    in_space = any(d.result.rigid_body is not None for d in rep.designs)
+    names = _SPATIAL_COLUMNS if in_space else _DESIGN_COLUMNS
+    columns = [(col, "left" if col in ("mount types", "fails") else "right") for col in names]
     table = make_table(title, columns, text=("mount types",))
     for i, d in enumerate(rep.designs):
-        add_row(table, *_design_row(i + 1, d))
+        add_row(table, *_design_row(i + 1, d, in_space))
     console.print(table)
 
 
-def _design_row(rank: int, d: Design) -> list[str]:
-    """The cells of one design in the design table."""
+def _design_row(rank: int, d: Design, in_space: bool = False) -> list[str]:
+    """The cells of one design in the design table; ``in_space``: the six rigid-body modes' range in place
+    of the paper's two."""
     from dgvib.report.console import literal as escape
 
     f = d.result.frequencies
     st = d.result.static
     fails = " ".join(sorted({c.code for c in d.result.checks if c.status == "fail"}))
+    if in_space:
+        rigid = [f"{min(f.rigid_body):.2f}–{max(f.rigid_body):.2f}" if f.rigid_body else ""]
+    else:
+        rigid = [f"{f.rigid[0]:.2f}", f"{f.rigid[1]:.2f}"]
     return [
         str(rank),
         escape(_placement(d, "; ")),
         f"{f.mounted_bending:.2f}",
-        f"{f.rigid[0]:.2f}",
-        f"{f.rigid[1]:.2f}",
+        *rigid,
         f"{d.margin:+.0%}",
         f"{max(st.loads) / 1e3:.1f}" if st else "",
         f"{max(st.deflections) * 1e3:.1f}" if st else "",
