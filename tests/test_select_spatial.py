@@ -128,6 +128,8 @@ def check_json(path: Path) -> dict[str, Any]:
 def normalised(c: Any) -> float:
     """A check's normalised margin (≥ 0 passes), from a JSON check or a Check."""
     get = c.get if isinstance(c, dict) else lambda k: getattr(c, k)
+    if get("reference") is not None:  # M104: the least compression over the mean one
+        return float(get("value")) / float(get("reference"))
     judged = get("value") if get("kind") == "static" else get("margin")
     return float(criteria.normalised_margin(get("kind"), float(judged), get("required")))
 

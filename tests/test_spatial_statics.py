@@ -85,9 +85,25 @@ def test_gravity_case_equals_the_vertical_plane_statics() -> None:
     assert space.spatial is not None and space.spatial.static[0].name == "gravity"
     assert space.static.sag == pytest.approx(plane.static.sag, rel=1e-10)
     assert space.static.tilt == pytest.approx(plane.static.tilt, rel=1e-8, abs=1e-15)
-    np.testing.assert_allclose(space.static.loads, plane.static.loads, rtol=1e-10)
-    np.testing.assert_allclose(space.static.deflections, plane.static.deflections, rtol=1e-10)
+    gravity = space.spatial.static[0]
+    pairs = np.array(gravity.loads)[:, 2].reshape(-1, 2)  # port, starboard of each entry: alike here
+    np.testing.assert_allclose(pairs, np.repeat(np.array(plane.static.loads)[:, None], 2, axis=1), rtol=1e-10)
+    levels = np.array(gravity.vertical).reshape(-1, 2)
+    np.testing.assert_allclose(levels, np.repeat(np.array(plane.static.deflections)[:, None], 2, axis=1), rtol=1e-10)
     assert space.static.level_difference == pytest.approx(plane.static.level_difference, rel=1e-6, abs=1e-12)
+
+
+def test_the_static_summary_is_what_m101_and_m102_judge() -> None:
+    """Per entry the largest compression and the longest three-axis deflection over every case and mount."""
+    r = check(in_space(with_statics(NINE), half_width=0.7, inclination=20.0))
+    assert r.static is not None and r.spatial is not None
+    entries = [m["entry"] for m in r.spatial.mounts]
+    for i, (load, defl) in enumerate(zip(r.static.loads, r.static.deflections)):
+        mine = [j for j, e in enumerate(entries) if e == i]
+        assert load == max(c.loads[j][2] for c in r.spatial.static for j in mine)
+        assert defl == pytest.approx(
+            max(math.dist(c.deflections[j], (0, 0, 0)) for c in r.spatial.static for j in mine)
+        )
 
 
 @settings(max_examples=12, deadline=None)
@@ -205,7 +221,11 @@ def test_json_carries_the_spatial_record_and_null_in_the_plane() -> None:
         "net_moment_rms",
         "largest_vertical_rms",
         "largest_lateral_rms",
+        "torque_reaction",
     }
+    assert sp["torque_reaction"] == pytest.approx(NINE["machine"]["power"] * 1e3 / (2 * math.pi * SPEED / 60.0))
+    rotor = sp["harmonics"][0]
+    assert len(rotor["mount_forces"]) == len(sp["mounts"]) and len(rotor["mount_forces"][0]) == 3
     assert len(sp["mounts"]) == 2 * len(NINE["mounts"]) == len(sp["mount_forces_rms"])
     assert sp["static"][0]["name"] == "gravity" and len(sp["static"][0]["loads"][0]) == 3
 
@@ -247,3 +267,40 @@ def test_the_html_report_of_a_spatial_file_shows_it_in_space(tmp_path: Path) -> 
     r = check(in_space(with_statics(NINE), inclination=20.0))
     assert r.spatial is not None
     assert all(m["name"] in page for m in r.spatial.mounts)
+
+
+def test_m104_reports_the_least_compression_itself() -> None:
+    """JSON value is the least compression load [N] of the entry's mounts in the worst case, required 0,
+    reference the mean load; a mount in tension has a negative value."""
+    for half_width, power in ((0.9, 4500.0), (0.12, 20000.0)):
+        doc = in_space(with_statics(NINE), half_width=half_width)
+        doc["machine"]["power"] = power
+        r = check(doc)
+        assert r.spatial is not None
+        entries = [m["entry"] for m in r.spatial.mounts]
+        mean = np.mean([load[2] for load in r.spatial.static[0].loads])
+        for c in (c for c in r.checks if c.code == "M104"):
+            i = int(c.key[len("mounts[") : -1])
+            least = min(case.loads[j][2] for case in r.spatial.static for j, e in enumerate(entries) if e == i)
+            assert c.value == pytest.approx(least, rel=1e-12) and c.required == 0.0
+            assert c.reference == pytest.approx(mean, rel=1e-12)
+            assert c.status == ("pass" if least >= 0 else "fail")
+            record = next(x for x in r.to_dict()["checks"] if x["code"] == "M104" and x["key"] == c.key)
+            assert record["value"] == c.value and record["reference"] == c.reference
+
+
+@pytest.mark.parametrize(("side", "words"), [(0.6, "port down"), (-0.6, "starboard down")])
+def test_a_mass_to_one_side_sinks_that_side_in_words(side: float, words: str) -> None:
+    """A heavy mass off the centre line: the side it is on goes down (roll), as the report says in words."""
+    from dgvib.report.text import tilt_words
+
+    doc = in_space(with_statics(NINE))
+    doc["machine"].pop("power")  # gravity alone
+    doc["frame"]["masses"][1]["y"] = side
+    r = check(doc)
+    assert r.spatial is not None
+    gravity = r.spatial.static[0]
+    for j in range(0, len(r.spatial.mounts), 2):  # each pair: port, then starboard, at one x
+        port, starboard = gravity.vertical[j], gravity.vertical[j + 1]
+        assert (port > starboard) == (side > 0)
+    assert words in tilt_words(gravity.rotation)

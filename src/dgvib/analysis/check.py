@@ -284,6 +284,7 @@ def _spatial(machine: Machine, ss: spatial.SpatialSet) -> Spatial:
             bending=tuple(float(abs(a)) for a in r.amplitudes[6:]),
             largest_vertical=r.largest_vertical,
             largest_lateral=r.largest_lateral,
+            mount_forces=tuple(_triple(np.abs(f)) for f in r.mount_forces),
         )
         for r in forced.responses
     )
@@ -310,6 +311,7 @@ def _spatial(machine: Machine, ss: spatial.SpatialSet) -> Spatial:
         net_moment_rms=_triple(forced.net_moment_rms),
         largest_vertical_rms=forced.largest_vertical_rms,
         largest_lateral_rms=forced.largest_lateral_rms,
+        torque_reaction=spatial.rated_torque(machine) if len(static_cases) > 1 else None,
     )
 
 
@@ -692,8 +694,9 @@ def _static_checks(machine: Machine, st: Static | None) -> tuple[Check, ...]:
 
 
 def _static_in_space(machine: Machine, sp: Spatial) -> Static | None:
-    """The vertical-plane summary of the spatial statics under gravity: sag and pitch of the centre of
-    mass, and per ``[[mounts]]`` entry the most loaded and most deflected of its mounts (compression)."""
+    """The one-line summary of the spatial statics: sag and pitch of the centre of mass and the level
+    difference under gravity, and per ``[[mounts]]`` entry what M101 and M102 judge: the largest compression
+    load and the longest three-axis deflection of its mounts over the static cases."""
     if not sp.static:
         return None
     gravity = sp.static[0]
@@ -701,8 +704,8 @@ def _static_in_space(machine: Machine, sp: Spatial) -> Static | None:
     loads, deflections = [], []
     for i in range(len(machine.mounts)):
         mine = [j for j, e in enumerate(entries) if e == i]
-        loads.append(max(gravity.loads[j][2] for j in mine))
-        deflections.append(max(gravity.deflections[j][2] for j in mine))
+        loads.append(max(c.loads[j][2] for c in sp.static for j in mine))
+        deflections.append(max(float(np.linalg.norm(c.deflections[j])) for c in sp.static for j in mine))
     return Static(
         sag=-gravity.displacement[2],
         tilt=gravity.rotation[1],
@@ -734,11 +737,11 @@ def _static_checks_in_space(machine: Machine, sp: Spatial) -> tuple[Check, ...]:
             defl, defl_case = max((float(np.linalg.norm(c.deflections[j])), c.name) for c in sp.static for j in mine)
             name = f"static deflection of {m.name} vs its maximum ({defl_case})"
             out.append(_static_check("M102", name, m.name, defl, m.max_deflection, key, line, defl_case))
-        # M104 as the load a mount loses from the mean share, against that share: the normalised margin
-        # is then the least compression over the mean (< 0: tension).
         least, least_case = min((c.loads[j][2], c.name) for c in sp.static for j in mine)
-        name = f"{m.name} in compression ({least_case})"
-        out.append(_static_check("M104", name, m.name, mean - least, mean, key, line, least_case))
+        tension = _static_check(
+            "M104", f"{m.name} in compression ({least_case})", m.name, least, 0.0, key, line, least_case
+        )
+        out.append(replace(tension, status="pass" if least >= 0.0 else "fail", reference=mean))
     gravity = sp.static[0]
     level = float(max(gravity.vertical) - min(gravity.vertical))
     limit = machine.criteria.max_level_difference

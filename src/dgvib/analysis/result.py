@@ -153,7 +153,8 @@ class Check:
     ratio f_e/f for isolation checks (None for static checks); value is, for
     static checks only, the load [N], deflection [m] or level difference [m]
     judged (frequency fields are None there); required is the criterion or
-    limit it is held to.
+    limit it is held to (at most; for M104 the least compression load, at
+    least 0, with the mean load as ``reference``).
     key and line locate what the check is about in the machine file (the frame
     for bending, the mounts for rigid-body motion); waiver is the sign-off that
     accepts a failure (status "waived"), or an expired one (status "fail").
@@ -173,10 +174,16 @@ class Check:
     key: str = ""
     line: int | None = None
     waiver: dict[str, str] | None = None
+    #: M104 only: the mean compression load [N] that its value (the least one, at least ``required`` = 0) is
+    #: measured against.
+    reference: float | None = None
 
     @property
     def normalised_margin(self) -> float:
-        """How far inside its limit the check lies, as a fraction of the limit (≥ 0 passes)."""
+        """How far inside its limit the check lies, as a fraction of the limit (≥ 0 passes); for M104 the
+        least compression over the mean one."""
+        if self.reference is not None:
+            return float(criteria.compression_margin(float(self.value or 0.0), self.reference))
         judged = self.value if self.kind == "static" else self.margin
         return float(criteria.normalised_margin(self.kind, float(judged or 0.0), self.required))
 
@@ -238,7 +245,9 @@ class SpatialHarmonic:
 
     load: F0, the force [N], couple or torque [N·m]; rigid: |u_x|, |u_y|, |u_z| [m], |θ_x|, |θ_y|,
     |θ_z| [rad] at the centre of mass; bending: |φ_k| [m]; largest_vertical and largest_lateral [m]:
-    the largest vertical and lateral motion at a mount.
+    the largest vertical and lateral motion at a mount; mount_forces [N]: |F_x|, |F_y|, |F_z| of the
+    dynamic force each physical mount passes to its seating (ship axes, in the order of
+    :attr:`Spatial.mounts`).
     """
 
     name: str
@@ -249,6 +258,7 @@ class SpatialHarmonic:
     bending: tuple[float, ...]
     largest_vertical: float
     largest_lateral: float
+    mount_forces: tuple[tuple[float, float, float], ...] = ()
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -270,6 +280,8 @@ class Spatial:
     net_moment_rms: tuple[float, float, float]
     largest_vertical_rms: float
     largest_lateral_rms: float
+    #: The rated torque's reaction in the static case "gravity + torque reaction", T = P/ω [N·m], or None.
+    torque_reaction: float | None = None
 
 
 def choice_text(select: Sequence[str], ignore: Sequence[str]) -> str:
@@ -315,7 +327,10 @@ class Static:
 
     sag [m] and tilt [rad] of the rigid set; loads [N] and deflections [m]
     (downward) of ONE mount of each ``[[mounts]]`` entry; level_difference [m]
-    between the most and least deflected mounts.
+    between the most and least deflected mounts. In a spatial analysis, per
+    entry what M101 and M102 judge: the largest compression load and the longest
+    three-axis deflection of its mounts over the static cases (:class:`Spatial`
+    has every mount and case).
     """
 
     sag: float

@@ -290,7 +290,7 @@ def static_one(
         *criteria.normalised_margin("static", load.max(axis=0), rated),
         *criteria.normalised_margin("static", length.max(axis=0), maxd),
         float(criteria.normalised_margin("static", np.ptp(vertical[0]), limit)),
-        float(criteria.normalised_margin("static", mean - load.min(), mean)),
+        float(criteria.compression_margin(load.min(), mean)),
     ]
     worst = min(margins)
     return {
@@ -405,7 +405,7 @@ def static_metrics(
         np.minimum(1.0 - load_use, 1.0 - defl_use),
         np.minimum(
             criteria.normalised_margin("static", level, limit),
-            criteria.normalised_margin("static", mean - least, mean),
+            criteria.compression_margin(least, mean),
         ),
     )
     return {

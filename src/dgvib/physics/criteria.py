@@ -181,6 +181,11 @@ def normalised_margin(kind: Kind, value: ArrayLike, required: ArrayLike) -> NDAr
     return np.asarray(1.0 - v / r)
 
 
+def compression_margin(least: ArrayLike, mean: ArrayLike) -> NDArray[np.float64]:
+    """M104's normalised margin: the least compression load over the mean one (< 0: a mount in tension). [-]"""
+    return np.asarray(np.asarray(least, dtype=float) / np.asarray(mean, dtype=float))
+
+
 def isolation_ratio(excitation: ArrayLike, frequency: ArrayLike) -> NDArray[np.float64]:
     """Frequency ratio f_e/f_n of the rotor excitation to a rigid-body frequency. [-]"""
     return np.asarray(excitation, dtype=float) / np.asarray(frequency, dtype=float)

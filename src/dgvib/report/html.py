@@ -16,13 +16,13 @@ pictures, and computes nothing of its own.
 from __future__ import annotations
 
 import datetime as dt
-import math
 from collections.abc import Iterable, Mapping, Sequence
 from html import escape
 from typing import TYPE_CHECKING, Any
 
 from dgvib.analysis.result import ROTOR, Check, Frequencies, Result, Spatial
 from dgvib.inert import markup_lines, shown
+from dgvib.report.text import tilt_words
 
 if TYPE_CHECKING:
     from dgvib.analysis.runup import Sweep
@@ -126,7 +126,7 @@ def margin_text(c: Check) -> tuple[str, str]:
     if c.code == "M101":
         return f"{(c.value or 0.0) / 1e3:.3g} kN", f"≤ {c.required / 1e3:.3g} kN"
     if c.code == "M104":
-        return f"least {(c.required - (c.value or 0.0)) / 1e3:.3g} kN", "≥ 0 kN (no tension)"
+        return f"least {(c.value or 0.0) / 1e3:.3g} kN", "≥ 0 kN (no tension)"
     return f"{(c.value or 0.0) * 1e3:.3g} mm", f"≤ {c.required * 1e3:.3g} mm"
 
 
@@ -410,7 +410,7 @@ def _iso_points(points: Sequence[Mapping[str, Any]]) -> str:
 
 def _static(r: Result) -> str:
     st = r.static
-    if st is None:
+    if st is None or r.spatial is not None:  # in space: every mount and case under "In space"
         return ""
     rows = [
         ("", [_e(m.name), f"{load / 1e3:.3g}", f"{d * 1e3:.2f}"])
@@ -442,7 +442,7 @@ def _in_space(r: Result, svgs: Mapping[str, str]) -> str:
                     f"{k + 1} {_e(m['name'])}",
                     f"{f:.3f}",
                     f"{f * 60:.0f}",
-                    *(f"{100 * m['shares'][c]:.0f}" for c in _COORDINATES),
+                    *(str(round(100 * m["shares"][c])) for c in _COORDINATES),  # an int: no "-0"
                 ],
             )
             for k, (f, m) in enumerate(zip(rb.frequencies_hz, rb.modes))
@@ -519,7 +519,6 @@ def _static_in_space(sp: Spatial) -> str:
     out = []
     for case in sp.static:
         ux, uy, uz = (v * 1e3 for v in case.displacement)
-        rx, ry, rz = (math.degrees(v) for v in case.rotation)
         rows = [
             (
                 "",
@@ -542,9 +541,15 @@ def _static_in_space(sp: Spatial) -> str:
         ]
         out.append(
             f"<h3>Static equilibrium in space: {_e(case.name)}</h3>"
-            f"<p>Centre of mass moves ({ux:.2f}, {uy:.2f}, {uz:.2f}) mm; roll {rx:.3f}°, pitch {ry:.3f}°, yaw {rz:.3f}°; "
+            f"<p>Centre of mass moves ({ux:.2f}, {uy:.2f}, {uz:.2f}) mm; {_e(tilt_words(case.rotation))}; "
             f"level difference {(max(case.vertical) - min(case.vertical)) * 1e3:.2f} mm. Loads and deflections in "
             "each mount's own axes.</p>" + _table(head, rows)
+        )
+    if sp.torque_reaction is not None:
+        out.append(
+            f"<p>Torque reaction T = P/ω = {sp.torque_reaction / 1e3:.4g} kN·m about x, against the shaft's sense of "
+            "rotation: the engine block's. On one rigid common frame the generator's stator takes the opposite "
+            "reaction and the two cancel, so this case is conservative.</p>"
         )
     return "".join(out)
 

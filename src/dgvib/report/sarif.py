@@ -51,8 +51,9 @@ _KIND_TEXT = {
         "must be at least the isolation ratio."
     ),
     "static": (
-        "Static equilibrium under gravity on the mounts' static stiffnesses: loads, deflections "
-        "and level difference within the mounts' ratings."
+        "Static equilibrium under gravity (in a spatial analysis also with the torque reaction) on the "
+        "mounts' static stiffnesses: loads, deflections and level difference within the mounts' ratings, "
+        "no mount in tension."
     ),
 }
 

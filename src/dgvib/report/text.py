@@ -336,7 +336,10 @@ def _iso8528(console: Any, evaluation: IsoEvaluation) -> None:
         )
     else:
         flag = " (uncertain row: " + _escape(evaluation.note) + ")" if evaluation.uncertain else ""
-        console.print(f"ISO 8528-9 row {_escape(evaluation.row)}{flag}; largest frame vibration, overall r.m.s.:")
+        console.print(
+            f"ISO 8528-9 row {_escape(evaluation.row)}{flag}; largest frame vibration, overall r.m.s. "
+            "(vertical, from the vertical-plane model):"
+        )
     for key, v in evaluation.values.items():
         lim = "" if v["value1"] is None else f" (generator value 1 {v['value1']:g}, value 2 {v['value2']:g})"
         eng = "" if v["engine"] is None else f"; engine limit {v['engine']:g}: {v['engine_status']}"
@@ -392,6 +395,7 @@ def _spatial_response(console: Any, sp: Spatial) -> None:
         "Forced response in space at rated speed (0-peak; every load in its three axes)",
         ("load", "left"),
         ("Hz", "right"),
+        ("u_x µm", "right"),
         ("u_y µm", "right"),
         ("u_z µm", "right"),
         ("roll µrad", "right"),
@@ -406,7 +410,7 @@ def _spatial_response(console: Any, sp: Spatial) -> None:
             table,
             _escape(h.name),
             f"{h.frequency_hz:.2f}",
-            *(f"{g[c] * 1e6:.3g}" for c in ("y", "z", "rx", "ry", "rz")),
+            *(f"{g[c] * 1e6:.3g}" for c in ("x", "y", "z", "rx", "ry", "rz")),
             f"{h.largest_vertical * 1e6:.3g}",
             f"{h.largest_lateral * 1e6:.3g}",
         )
@@ -426,15 +430,30 @@ def _spatial_response(console: Any, sp: Spatial) -> None:
         )
 
 
+def tilt_words(rotation: Sequence[float]) -> str:
+    """``roll 0.026° port down, pitch 0.004° +x end down, yaw 0.000°``: the static angles in words.
+
+    θ_x > 0 lifts the +y (port) side, θ_y > 0 lowers the +x end (right-hand rule, z up). [rad in]
+    """
+    rx, ry, rz = (math.degrees(v) for v in rotation)
+    roll = "" if round(rx, 3) == 0 else (" starboard down" if rx > 0 else " port down")
+    pitch = "" if round(ry, 3) == 0 else (" +x end down" if ry > 0 else " +x end up")
+    return f"roll {abs(rx):.3f}°{roll}, pitch {abs(ry):.3f}°{pitch}, yaw {rz:.3f}°"
+
+
 def _spatial_static(console: Any, sp: Spatial) -> None:
     """The static cases in space: the set's sag and angles, and each mount's loads and deflection in its own axes."""
     for case in sp.static:
         ux, uy, uz = case.displacement
-        rx, ry, rz = case.rotation
         console.print(
             f"Static equilibrium in space, {_escape(case.name)}: centre of mass moves ({ux * 1e3:.2f}, {uy * 1e3:.2f}, "
-            f"{uz * 1e3:.2f}) mm; roll {math.degrees(rx):.3f}°, pitch {math.degrees(ry):.3f}°, yaw {math.degrees(rz):.3f}°; "
+            f"{uz * 1e3:.2f}) mm; {tilt_words(case.rotation)}; "
             f"level difference {(max(case.vertical) - min(case.vertical)) * 1e3:.2f} mm"
+        )
+    if sp.torque_reaction is not None:
+        console.print(
+            f"  torque reaction T = P/ω = {sp.torque_reaction / 1e3:.3g} kN·m about x, against the shaft's sense of "
+            "rotation (the engine block's; on one rigid common frame the generator's cancels it: conservative)"
         )
     columns = [("mount", "left")]
     for k, _ in enumerate(sp.static):
