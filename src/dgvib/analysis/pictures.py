@@ -1,6 +1,10 @@
 """The data behind the design-review pictures: mode shapes, run-up response, Campbell diagram, stiffness map,
 and the six rigid-body modes of a spatial machine.
 
+For a machine analysed in space (every mount gives y) the Campbell diagram and the stiffness map
+carry the frequencies the spatial checks judge: the six rigid-body modes and the frame's bending in
+space (:class:`InterferenceData`, :class:`StiffnessData`).
+
 Each picture has a function that computes what is drawn as a small frozen
 dataclass of numpy arrays (``*_data``; tested against the analysis);
 :mod:`dgvib.plot.figures` turns that data into matplotlib figures and starts
@@ -195,9 +199,19 @@ class Crossing:
 class InterferenceData:
     """The Campbell (interference) diagram: natural frequencies vs excitation lines over speed.
 
-    rpm: the speed axis [0, top × rated] [rpm]; natural_hz: coupled natural
-    frequencies [Hz] with mode names; next_full_fe_hz: the first full-FE mode
-    outside the reduced model [Hz].
+    rpm: the speed axis [0, top × rated] [rpm]; natural_hz: the drawn natural
+    frequencies [Hz] with mode names, and the crossings are theirs; next_full_fe_hz:
+    the first full-FE mode outside the reduced model [Hz].
+
+    In the vertical plane natural_hz are the reduced model's N + 2 coupled modes
+    (:attr:`Result.frequencies.coupled`) and ``rigid_count`` is 0. For a machine
+    analysed in space (every mount gives y) they are what the spatial checks judge:
+    the six rigid-body modes (``Result.frequencies.rigid_body``: S301–S306, I201–I206),
+    then the frame's bending in space, spatial coupled modes 7 on
+    (``Result.frequencies.spatial_bending``: S310); ``rigid_count`` is 6. They
+    replace the vertical-plane model's coupled modes, which are not drawn: its bounce
+    and pitch lie on the spatial ones and its bending lines a few per cent off them,
+    each with its own label and crossings, would crowd the diagram.
     """
 
     picture: ClassVar[str] = "interference"
@@ -212,6 +226,12 @@ class InterferenceData:
     next_full_fe_hz: float
     lines: tuple[ExcitationLine, ...]
     crossings: tuple[Crossing, ...]
+    rigid_count: int = 0
+
+    @property
+    def spatial(self) -> bool:
+        """Whether natural_hz are the spatial model's modes (six rigid-body modes, then bending in space)."""
+        return self.rigid_count > 0
 
 
 @dataclass(frozen=True)
@@ -228,11 +248,23 @@ class Band:
 class StiffnessData:
     """Coupled natural frequencies vs a factor s on every mount stiffness.
 
-    scale: s [-] (includes 1 exactly); frequencies_hz: (len(scale), N + 2),
-    ascending in each row [Hz]; names at s = 1; bands: the excitations'
-    keep-clear bands; isolation_hz: rotor frequency / isolation ratio, the most a
-    rigid-body frequency may be [Hz]; mount_stiffness: the one stiffness [N/m]
-    of every mount when they are all alike (for a kN/mm axis), else None.
+    scale: s [-] (includes 1 exactly); frequencies_hz: (len(scale), N + 2) the
+    vertical-plane model's coupled modes, ascending in each row [Hz]; names at
+    s = 1; bands: the excitations' keep-clear bands; isolation_hz: rotor frequency /
+    isolation ratio, the most a rigid-body frequency may be [Hz]; mount_stiffness:
+    the one (vertical) stiffness [N/m] of every mount when they are all alike (for a
+    kN/mm axis), else None.
+
+    A machine analysed in space (every mount gives y) adds the spatial model with
+    every mount's three stiffnesses (vertical, lateral, longitudinal) times s:
+    rigid_body_hz (len(scale), 6), the six rigid-body modes with the frame held
+    rigid (:attr:`~dgvib.model.spatial.SpatialSet.rigid_body`, what S301–S306 and
+    I201–I206 judge), and spatial_hz (len(scale), 6 + N), the spatial coupled modes
+    (:attr:`~dgvib.model.spatial.SpatialSet.coupled`), ascending in each row, of
+    which modes 7 on, the frame's bending in space, are what S310 judges; their names
+    at s = 1. The picture draws those six and those bending modes in colour and keeps
+    the vertical-plane model's curves, thin, dashed and grey, for comparison (on the
+    log axes they stay apart from the spatial ones). None and () in the vertical plane.
     """
 
     picture: ClassVar[str] = "stiffness"
@@ -246,6 +278,15 @@ class StiffnessData:
     isolation_ratio: float
     separation: float
     mount_stiffness: float | None
+    rigid_body_hz: FloatArray | None = None
+    rigid_body_names: tuple[str, ...] = ()
+    spatial_hz: FloatArray | None = None
+    spatial_names: tuple[str, ...] = ()
+
+    @property
+    def spatial(self) -> bool:
+        """Whether the spatial model's frequencies are there (a machine analysed in space)."""
+        return self.spatial_hz is not None
 
 
 @dataclass(frozen=True)
@@ -465,10 +506,13 @@ def excitation_lines(machine: Machine) -> tuple[ExcitationLine, ...]:
 
 
 def interference_data(machine: Machine, result: Result | None = None, *, top: float | None = None) -> InterferenceData:
-    """The Campbell diagram: coupled natural frequencies, excitation lines and their crossings.
+    """The Campbell diagram: natural frequencies, excitation lines and their crossings.
 
-    ``top``: end of the speed axis as a multiple of the rated speed [-]; default that of
-    :func:`dgvib.analysis.runup.default_top` (1.25, or past the operating band).
+    The vertical-plane model's coupled modes, or for a machine analysed in space the six
+    rigid-body modes and the spatial bending modes that the spatial checks judge
+    (:class:`InterferenceData`). ``top``: end of the speed axis as a multiple of the rated
+    speed [-]; default that of :func:`dgvib.analysis.runup.default_top` (1.25, or past the
+    operating band).
     """
     from dgvib.analysis.runup import default_top
 
@@ -477,27 +521,46 @@ def interference_data(machine: Machine, result: Result | None = None, *, top: fl
     rated = machine.rotor.speed
     sep = machine.criteria.separation
     top_rpm = top * rated
+    freq = r.frequencies
+    if freq.rigid_body:  # analysed in space
+        natural = (*freq.rigid_body, *freq.spatial_bending)
+        names = (*freq.rigid_body_names, *freq.spatial_bending_names)
+    else:
+        natural, names = freq.coupled, tuple(m.name for m in r.modes)
     lines = excitation_lines(machine)
-    crossings = []
-    for line in lines:
-        if line.order is None:
-            continue
-        for f, mode in zip(r.frequencies.coupled, r.modes):
-            n = 60.0 * f / line.order
-            if 0.0 < n <= top_rpm:
-                crossings.append(Crossing(line.name, line.order, mode.name, f, n, abs(n / rated - 1.0) < sep))
     return InterferenceData(
         machine=r.machine,
         rpm=np.array([0.0, top_rpm]),
         rated_rpm=rated,
         separation=sep,
         band_rpm=(rated * (1.0 - sep), rated * (1.0 + sep)),
-        natural_hz=r.frequencies.coupled,
-        names=tuple(m.name for m in r.modes),
-        next_full_fe_hz=r.frequencies.next_full_fe,
+        natural_hz=natural,
+        names=names,
+        next_full_fe_hz=freq.next_full_fe,
         lines=lines,
-        crossings=tuple(sorted(crossings, key=lambda c: c.rpm)),
+        crossings=_crossings(lines, natural, names, rated, sep, top_rpm),
+        rigid_count=len(freq.rigid_body),
     )
+
+
+def _crossings(
+    lines: Sequence[ExcitationLine],
+    natural_hz: Sequence[float],
+    names: Sequence[str],
+    rated: float,
+    separation: float,
+    top_rpm: float,
+) -> tuple[Crossing, ...]:
+    """Where each order line meets each natural frequency up to ``top_rpm`` [rpm], by speed."""
+    out = []
+    for line in lines:
+        if line.order is None:
+            continue
+        for f, name in zip(natural_hz, names):
+            n = 60.0 * f / line.order
+            if 0.0 < n <= top_rpm:
+                out.append(Crossing(line.name, line.order, name, f, n, abs(n / rated - 1.0) < separation))
+    return tuple(sorted(out, key=lambda c: c.rpm))
 
 
 def _scaled_frequencies(ms: MountedSet, s: FloatArray) -> FloatArray:
@@ -515,17 +578,46 @@ def _scaled_frequencies(ms: MountedSet, s: FloatArray) -> FloatArray:
     return out
 
 
+def _spatial_scaled_frequencies(ss: SpatialSet, s: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """The six rigid-body and the 6 + N spatial coupled frequencies with every mount's three stiffnesses
+    times s[i], one row per factor. [Hz]
+
+    K(s) = K_frame + s·K_mounts with K_mounts = Σ_i Φ_iᵀ k_i Φ_i over every physical mount and
+    K_frame = diag(0, C_k) (:func:`dgvib.model.spatial.spatial_set`); the rigid body's, the frame held
+    rigid, is s·K_mounts[:6, :6], the frame having no stiffness in the rigid coordinates.
+    """
+    phi = ss.mount_maps()
+    k_mounts = np.einsum("nai,nab,nbj->ij", phi, ss.stiffnesses, phi)
+    k_mounts = 0.5 * (k_mounts + k_mounts.T)
+    k_frame = np.zeros_like(k_mounts)
+    bending = np.arange(6, 6 + ss.bending)
+    k_frame[bending, bending] = ss.mounted.modes.C
+    rigid_hz = np.empty((s.size, 6))
+    coupled_hz = np.empty((s.size, k_mounts.shape[0]))
+    for i, factor in enumerate(s):
+        try:
+            rigid_hz[i] = rigid.rigid_body_modes(ss.mr[:6, :6], factor * k_mounts[:6, :6])[0]
+            coupled_hz[i] = rigid.rigid_body_modes(ss.mr, k_frame + factor * k_mounts)[0]
+        except np.linalg.LinAlgError:
+            raise ModelError(NOT_HELD, key="mounts") from None
+    return rigid_hz, coupled_hz
+
+
 def stiffness_data(
     machine: Machine,
     result: Result | None = None,
     *,
     mounted: MountedSet | None = None,
+    spatial: SpatialSet | None = None,
     scales: Sequence[float] | FloatArray | None = None,
 ) -> StiffnessData:
     """Coupled natural frequencies with every mount stiffness scaled by s (the frame unchanged).
 
     K_r(s) = diag(C_k) + Σ s·C_i·ψ_iψ_iᵀ (:func:`dgvib.physics.reduced.reduced_stiffness`);
-    the bending modes g_k do not depend on the mounts, so one FE solve serves every s.
+    the bending modes g_k do not depend on the mounts, so one FE solve serves every s. A machine
+    analysed in space adds the spatial model's six rigid-body and 6 + N coupled frequencies with
+    all three stiffnesses of every mount times s (:func:`_spatial_scaled_frequencies`); ``spatial``:
+    its :class:`~dgvib.model.spatial.SpatialSet` (built when not given).
 
     Raises
     ------
@@ -542,6 +634,11 @@ def stiffness_data(
     if s.ndim != 1 or s.size == 0 or not np.all(np.isfinite(s) & (s > 0)):
         raise ValueError("scales must be positive and finite")
     out = _scaled_frequencies(ms, s)
+    rigid_hz = coupled_hz = None
+    ss = None
+    if machine.spatial:
+        ss = spatial if spatial is not None else spatial_set(machine, ms)
+        rigid_hz, coupled_hz = _spatial_scaled_frequencies(ss, s)
     sep = machine.criteria.separation
     bands = tuple(
         Band(e.name, e.frequency, e.frequency * (1.0 - sep), e.frequency * (1.0 + sep)) for e in excitations(machine)
@@ -557,6 +654,10 @@ def stiffness_data(
         isolation_ratio=machine.criteria.isolation_ratio,
         separation=sep,
         mount_stiffness=stiff.pop() if len(stiff) == 1 else None,
+        rigid_body_hz=rigid_hz,
+        rigid_body_names=tuple(ss.rigid_body.names) if ss is not None else (),
+        spatial_hz=coupled_hz,
+        spatial_names=tuple(ss.coupled.names) if ss is not None else (),
     )
 
 
@@ -691,6 +792,7 @@ def pictures(
     """
     r = _analysed(machine, result)
     ms = mounted_set(machine)
+    ss = spatial_set(machine, ms) if machine.spatial else None
     note = ""
     if sweep is None:
         sweep, note = sweep_or_note(machine, sweep_points)
@@ -699,9 +801,9 @@ def pictures(
         response=response_data(sweep) if sweep is not None else None,
         response_note=note,
         interference=interference_data(machine, r),
-        stiffness=stiffness_data(machine, r, mounted=ms),
+        stiffness=stiffness_data(machine, r, mounted=ms, spatial=ss),
         sweep=sweep,
-        rigid=rigid_modes_data(machine, mounted=ms),
+        rigid=rigid_modes_data(machine, mounted=ms, spatial=ss),
     )
 
 

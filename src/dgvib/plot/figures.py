@@ -13,7 +13,7 @@ The data are in SI units (speeds in rpm); the pictures show amplitudes in µm.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Any, cast
+from typing import TYPE_CHECKING, Any, Literal, cast
 
 import numpy as np
 
@@ -222,8 +222,48 @@ def draw_no_response(message: str, figure: Figure | SubFigure | None = None) -> 
 BEST_LEGEND_LINES = 24
 
 
-def _legend_place(ax: Axes) -> str:
+def _legend_place(ax: Axes) -> Literal["best", "upper left"]:
     return "best" if len(ax.lines) <= BEST_LEGEND_LINES else "upper left"
+
+
+#: Colours of the spatial model's bending modes; its six rigid-body modes take the rigid-body picture's.
+SPATIAL_BENDING_COLOURS = ("C6", "C8", "C9", "#393b79", "#8c6d31", "#843c39", "#637939", "#7b4173")
+#: The vertical-plane model's curves where the spatial model's are drawn in colour.
+PLANE_COLOUR = "0.55"
+
+
+def natural_colour(rigid_count: int, j: int) -> str:
+    """Colour of natural frequency ``j`` (from 0) of a list whose first ``rigid_count`` are rigid-body modes.
+
+    In the vertical plane (0) the coupled mode's colour of every picture; in space the rigid-body
+    modes take the rigid-body picture's colours and the bending modes :data:`SPATIAL_BENDING_COLOURS`.
+    """
+    if j < rigid_count or rigid_count == 0:
+        return mode_colour(j)
+    return SPATIAL_BENDING_COLOURS[(j - rigid_count) % len(SPATIAL_BENDING_COLOURS)]
+
+
+def natural_name(rigid_count: int, j: int, name: str) -> str:
+    """The name of natural frequency ``j`` (from 0; the first ``rigid_count`` are rigid-body modes) in the
+    words of the checks: "coupled 3 (bending)", in space "rigid-body mode 6 (roll)" and "spatial coupled
+    mode 7 (bending 1)"."""
+    if rigid_count == 0:
+        return f"coupled {j + 1} ({literal(name)})"
+    kind = "rigid-body mode" if j < rigid_count else "spatial coupled mode"
+    return f"{kind} {j + 1} ({literal(name)})"
+
+
+def natural_label(rigid_count: int, j: int, name: str, f: float) -> str:
+    """Label of natural frequency ``j`` at ``f`` [Hz] (:func:`natural_name`; :func:`mode_label` in the plane)."""
+    return mode_label(j, name, f) if rigid_count == 0 else f"{natural_name(rigid_count, j, name)}, {f:.2f} Hz"
+
+
+#: Title of the Campbell diagram in the vertical plane (False) and in space (True).
+_INTERFERENCE_TITLES = {
+    False: "Interference (Campbell) diagram: natural frequencies vs excitations",
+    True: "Interference (Campbell) diagram in space: natural frequencies vs excitations\n"
+    "the spatial model's rigid-body and bending modes (S301–S306, S310) replace the vertical-plane coupled modes",
+}
 
 
 def draw_interference(data: InterferenceData, figure: Figure | SubFigure | None = None) -> Figure:
@@ -234,8 +274,9 @@ def draw_interference(data: InterferenceData, figure: Figure | SubFigure | None 
     _operating_band(ax, data.rated_rpm, data.separation, data.band_rpm)
     labels: list[Label] = []
     for j, (f, name) in enumerate(zip(data.natural_hz, data.names)):
-        ax.plot(rpm, [f, f], color=mode_colour(j), linewidth=1.6)
-        labels.append((f, mode_label(j, name, f), mode_colour(j)))
+        colour = natural_colour(data.rigid_count, j)
+        ax.plot(rpm, [f, f], color=colour, linewidth=1.6)
+        labels.append((f, natural_label(data.rigid_count, j, name, f), colour))
     labels += _excitation_lines(ax, data)
     _crossings(ax, data)
     ytop = 1.15 * _highest_line(data)
@@ -248,10 +289,12 @@ def draw_interference(data: InterferenceData, figure: Figure | SubFigure | None 
     ax.set_ylim(0.0, ytop)
     ax.set_xlabel("shaft speed [rpm]")
     ax.set_ylabel("frequency [Hz]")
-    ax.set_title("Interference (Campbell) diagram: natural frequencies vs excitations", fontsize=10, loc="left")
+    ax.set_title(_INTERFERENCE_TITLES[data.spatial], fontsize=10, loc="left")
     ax.grid(True, alpha=0.25)
     ax.legend(fontsize=_FONT, loc=_legend_place(ax), framealpha=0.92)
-    label_right(ax, labels, fontsize=_FONT)
+    # Highest first, each on a white box in space: the leader lines of the higher labels, which
+    # cross the lower ones when a cluster of rigid-body modes is spread upward, pass under them.
+    label_right(ax, sorted(labels, key=lambda lab: -lab[0]), fontsize=_FONT, boxed=data.spatial)
     if figure is None:
         fig.suptitle(literal(data.machine), fontsize=10)
     return root(fig)
@@ -334,25 +377,34 @@ def _highest_line(data: InterferenceData) -> float:
 
 
 def draw_stiffness(data: StiffnessData, figure: Figure | SubFigure | None = None) -> Figure:
-    """Coupled natural frequencies vs the mount-stiffness factor s, with the excitations' keep-clear bands."""
-    fig = target(figure, (11.0, 6.5))
+    """Natural frequencies vs the mount-stiffness factor s, with the excitations' keep-clear bands.
+
+    In the vertical plane the coupled modes; in space the six rigid-body modes and the spatial
+    bending modes in colour, the vertical-plane model's coupled modes thin, dashed and grey.
+    """
+    fig = target(figure, (11.0, 7.5 if data.spatial else 6.5))
     ax = fig.subplots()
     band_labels = _keep_clear_bands(ax, data)
-    ax.axhline(
+    isolation = ax.axhline(
         data.isolation_hz,
         color="k",
         linestyle=(0, (4, 3)),
         linewidth=1.0,
         label=f"isolation: rigid-body modes below f_rotor / {data.isolation_ratio:g} = {data.isolation_hz:.2f} Hz",
     )
-    one = _stiffness_curves(ax, data)
+    one, handles, values = _stiffness_curves(ax, data)
     _stiffness_axes(ax, data)
-    ax.legend(fontsize=_FONT, loc=_legend_place(ax), framealpha=0.92)
+    # In space a dozen curves: the legend below the axes, off them.
+    place: dict[str, Any] = (
+        {"loc": "upper center", "bbox_to_anchor": (0.5, -0.09), "ncol": 2}
+        if data.spatial
+        else {"loc": _legend_place(ax)}
+    )
+    ax.legend(handles=[isolation, *handles], fontsize=_FONT, framealpha=0.92, **place)
     label_right(ax, band_labels, fontsize=_FONT)
-    current = [float(f) for f in data.frequencies_hz[one]]
     label_right(
         ax,
-        [(f, f"{f:.2f} Hz", mode_colour(j)) for j, f in enumerate(current)],
+        [(f, f"{f:.2f} Hz", colour) for f, colour in values],
         fontsize=_FONT,
         at=x_fraction(ax, 1.0),
         offset=-0.02,
@@ -376,40 +428,99 @@ def _keep_clear_bands(ax: Axes, data: StiffnessData) -> list[Label]:
     return labels
 
 
-def _stiffness_curves(ax: Axes, data: StiffnessData) -> int:
-    """One curve per coupled mode and this design (s = 1) marked; returns the row of s = 1."""
-    for j in range(data.frequencies_hz.shape[1]):
-        ax.plot(
-            data.scale,
-            data.frequencies_hz[:, j],
-            color=mode_colour(j),
-            linewidth=1.8,
-            label=f"coupled {j + 1} ({literal(data.names[j])} at s = 1)",
-        )
+def _stiffness_curves(ax: Axes, data: StiffnessData) -> tuple[int, list[Any], list[tuple[float, str]]]:
+    """One curve per mode and this design (s = 1) marked.
+
+    Returns the row of s = 1, the legend's handles and the (frequency at s = 1 [Hz], colour) of
+    every curve drawn in colour.
+    """
     one = int(np.argmin(np.abs(data.scale - 1.0)))
-    ax.axvline(1.0, color="k", linewidth=1.0, label="s = 1: this design")
+    plane = []
+    for j in range(data.frequencies_hz.shape[1]):
+        style: dict[str, Any] = (
+            {"color": PLANE_COLOUR, "linewidth": 0.9, "linestyle": "--"}
+            if data.spatial
+            else {"color": mode_colour(j), "linewidth": 1.8}
+        )
+        (line,) = ax.plot(
+            data.scale, data.frequencies_hz[:, j], label=f"coupled {j + 1} ({literal(data.names[j])} at s = 1)", **style
+        )
+        plane.append(line)
+    curves = (
+        _spatial_curves(ax, data) if data.spatial else [(ln, data.frequencies_hz[:, j]) for j, ln in enumerate(plane)]
+    )
+    handles = [line for line, _ in curves]
+    if data.spatial:
+        from matplotlib.lines import Line2D
+
+        at_one = ", ".join(f"{f:.2f}" for f in data.frequencies_hz[one])
+        label = f"vertical-plane model, coupled 1–{len(plane)}:\n{at_one} Hz at s = 1"
+        handles.append(Line2D([], [], color=PLANE_COLOUR, linewidth=0.9, linestyle="--", label=label))
+    handles.append(ax.axvline(1.0, color="k", linewidth=1.0, label="s = 1: this design"))
+    values = [(float(f[one]), str(line.get_color())) for line, f in curves]
     ax.plot(
-        np.full(data.frequencies_hz.shape[1], data.scale[one]),
-        data.frequencies_hz[one],
+        np.full(len(values), data.scale[one]),
+        [f for f, _ in values],
         "o",
         color="k",
         markersize=5,
         linestyle="none",
     )
-    return one
+    return one, handles, values
+
+
+def _spatial_curves(ax: Axes, data: StiffnessData) -> list[tuple[Any, FloatArray]]:
+    """The six rigid-body modes and the spatial bending modes (7 on) vs s; (line, frequencies [Hz]) each."""
+    rigid = np.asarray(data.rigid_body_hz)
+    coupled = np.asarray(data.spatial_hz)
+    columns = [(rigid[:, k], data.rigid_body_names[k], "") for k in range(rigid.shape[1])]
+    columns += [(coupled[:, j], data.spatial_names[j], " at s = 1") for j in range(rigid.shape[1], coupled.shape[1])]
+    out = []
+    for j, (f, name, when) in enumerate(columns):
+        (line,) = ax.plot(
+            data.scale,
+            f,
+            color=natural_colour(rigid.shape[1], j),
+            linewidth=1.8,
+            label=natural_name(rigid.shape[1], j, f"{name}{when}"),
+        )
+        out.append((line, f))
+    return out
+
+
+def _drawn_hz(data: StiffnessData) -> list[FloatArray]:
+    """Every drawn frequency curve's values [Hz]: the vertical plane's, and in space the spatial model's."""
+    return [data.frequencies_hz, *(a for a in (data.rigid_body_hz, data.spatial_hz) if a is not None)]
+
+
+#: Title and x label of the stiffness map in the vertical plane (False) and in space (True).
+_STIFFNESS_TEXT = {
+    False: (
+        "Stiffness map: natural frequencies vs mount stiffness (frame unchanged)",
+        "factor s on every mount stiffness [-]",
+    ),
+    True: (
+        "Stiffness map in space: natural frequencies vs mount stiffness (frame unchanged)\n"
+        "the spatial model's rigid-body and bending modes (I201–I206, S301–S306, S310) in colour; "
+        "grey dashed: the vertical-plane model",
+        "factor s on every mount's three stiffnesses (vertical, lateral, longitudinal) [-]",
+    ),
+}
 
 
 def _stiffness_axes(ax: Axes, data: StiffnessData) -> None:
     """Log axes with plain 1-2-5 tick labels, limits, titles; a kN/mm axis when every mount is alike."""
     ax.set_xscale("log")
     ax.set_yscale("log")
-    fmin = float(data.frequencies_hz.min())
-    fmax = max(float(data.frequencies_hz.max()), *(b.high_hz for b in data.bands))
+    drawn = _drawn_hz(data)
+    fmin = min(float(a.min()) for a in drawn)
+    fmax = max(*(float(a.max()) for a in drawn), *(b.high_hz for b in data.bands))
     ax.set_ylim(fmin / 1.3, fmax * 1.3)
     ax.set_xlim(float(data.scale[0]), float(data.scale[-1]))
-    ax.set_xlabel("factor s on every mount stiffness [-]")
+    title, xlabel = _STIFFNESS_TEXT[data.spatial]
+    ax.set_xlabel(xlabel)
     ax.set_ylabel("natural frequency [Hz]")
-    ax.set_title("Stiffness map: natural frequencies vs mount stiffness (frame unchanged)", fontsize=10, loc="left")
+    ax.set_title(title, fontsize=10, loc="left")
     ax.grid(True, which="both", alpha=0.25)
     from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
@@ -419,11 +530,11 @@ def _stiffness_axes(ax: Axes, data: StiffnessData) -> None:
         axis.set_major_formatter(plain)
         axis.set_minor_formatter(NullFormatter())
     if data.mount_stiffness is not None:
-        _stiffness_axis(ax, data.mount_stiffness, plain)
+        _stiffness_axis(ax, data.mount_stiffness, plain, vertical=data.spatial)
 
 
-def _stiffness_axis(ax: Axes, mount_stiffness: float, plain: Formatter) -> None:
-    """A top axis in kN/mm of one mount: s × ``mount_stiffness`` [N/m]."""
+def _stiffness_axis(ax: Axes, mount_stiffness: float, plain: Formatter, *, vertical: bool = False) -> None:
+    """A top axis in kN/mm of one mount: s × ``mount_stiffness`` [N/m] (``vertical``: named the vertical one)."""
     from matplotlib.ticker import LogLocator, NullFormatter
 
     k0 = mount_stiffness / 1e6
@@ -435,7 +546,8 @@ def _stiffness_axis(ax: Axes, mount_stiffness: float, plain: Formatter) -> None:
         return stiffness / k0
 
     sec = ax.secondary_xaxis("top", functions=(to_stiffness, to_factor))
-    sec.set_xlabel("dynamic stiffness of one mount [kN/mm]", fontsize=8)
+    which = "vertical dynamic stiffness of one mount [kN/mm], the lateral and longitudinal in proportion"
+    sec.set_xlabel(which if vertical else "dynamic stiffness of one mount [kN/mm]", fontsize=8)
     sec.xaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
     sec.xaxis.set_major_formatter(plain)
     sec.xaxis.set_minor_formatter(NullFormatter())
