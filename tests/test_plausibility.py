@@ -83,6 +83,12 @@ def couple_in_newton_millimetres(doc: dict[str, Any]) -> dict[str, Any]:
     return doc
 
 
+def static_stiffness_in_mn_per_mm(doc: dict[str, Any]) -> dict[str, Any]:
+    """M typed for k: a static stiffness 1000 times the one meant."""
+    doc["mounts"][2]["static_stiffness"] = "2.0 MN/mm"
+    return doc
+
+
 def loss_factor_in_percent(doc: dict[str, Any]) -> dict[str, Any]:
     doc["mounts"][3]["loss_factor"] = 8
     return doc
@@ -99,6 +105,7 @@ SLIPS = {
     "rotor-mass-12": (rotor_mass_in_tonnes, {"W109"}, "rotor.mass", "did you mean 12 t?"),
     "some-mounts-2600": (some_mounts_in_n_per_mm, {"W104"}, "mounts[4].stiffness", "did you mean 2600 N/mm?"),
     "couple-n-mm": (couple_in_newton_millimetres, {"W112"}, "excitations[0].moment", "this load's amplitude"),
+    "static-mn-mm": (static_stiffness_in_mn_per_mm, {"W113"}, "mounts[2].static_stiffness", "check its unit"),
 }
 
 
@@ -198,5 +205,7 @@ def test_a_plausible_design_near_the_edges_is_not_warned() -> None:
     doc["rotor"]["speed"] = 300
     for m in doc["mounts"]:
         m["stiffness"] = "0.8 kN/mm"
+        m["static_stiffness"] = "0.6 kN/mm"
+        m["stiffness_lateral"] = m["stiffness_longitudinal"] = "0.4 kN/mm"
     r = dgvib.analyse(load_dict(doc))
     assert r.warnings == ()

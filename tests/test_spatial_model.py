@@ -300,14 +300,30 @@ def test_a_bending_mode_lowered_in_space_is_judged(tmp_path: Path) -> None:
     )
 
 
-def test_mounts_on_one_line_along_the_frame_leave_roll_free() -> None:
+@pytest.mark.parametrize(
+    "place",
+    [
+        lambda m, i: m.update(count=1, y=0.5),  # along the frame
+        lambda m, i: m.update(count=1, y=0.5, inclination=30.0),  # inclined: a rotation about the line still moves none
+        lambda m, i: m.update(count=1, y=0.1 * m["x"] - 0.5, z=0.05 * m["x"]),  # a skew line
+    ],
+    ids=["along x", "inclined", "skew"],
+)
+def test_mounts_on_one_straight_line_leave_a_rotation_free(place: Any) -> None:
     doc = spatial_doc(BEAM)
-    for m in doc["mounts"]:
-        m.update(count=1, y=0.5)
+    for i, m in enumerate(doc["mounts"]):
+        place(m, i)
     from dgvib.errors import ModelError
 
-    with pytest.raises(ModelError, match="nothing restrains roll"):
+    with pytest.raises(ModelError, match="one straight line"):
         spatial.spatial_set(machine(doc))
+    # the independent reference: K has a zero eigenvalue for that rotation (no ModelError in rigid.py)
+    m = machine(doc)
+    mass, centre, inertia = spatial.mass_properties(m)
+    positions, stiffnesses, _ = spatial.mounts_in_space(m)
+    k = rigid.stiffness_matrix(positions, stiffnesses, np.ones(len(positions)), centre)
+    lam = np.linalg.eigvalsh(k)
+    assert abs(lam[0]) < 1e-9 * lam[-1]
 
 
 @settings(max_examples=20, deadline=None)
@@ -345,3 +361,16 @@ def test_splitting_a_frame_section_changes_nothing() -> None:
     b = spatial.spatial_set(machine(split))
     np.testing.assert_allclose(b.rigid_body.frequencies_hz, a.rigid_body.frequencies_hz, rtol=1e-12)
     np.testing.assert_allclose(b.coupled.frequencies_hz, a.coupled.frequencies_hz, rtol=1e-9)
+
+
+@settings(max_examples=15, deadline=None)
+@given(height=st.floats(0.0, 6.0))
+def test_each_coupled_mode_gets_its_own_name(height: float) -> None:
+    """Masses high above the frame couple bending, pitch and surge strongly: still one name per mode."""
+    doc = spatial_doc(NINE)
+    for m in doc["frame"]["masses"]:
+        m["z"] = height
+    ss = spatial.spatial_set(machine(doc))
+    names = ss.coupled.names
+    assert len(set(names)) == len(names)
+    assert set(names) == {*rigid.MODE_NAMES, *(f"bending {k + 1}" for k in range(ss.bending))}

@@ -292,8 +292,6 @@ def test_m104_reports_the_least_compression_itself() -> None:
 @pytest.mark.parametrize(("side", "words"), [(0.6, "port down"), (-0.6, "starboard down")])
 def test_a_mass_to_one_side_sinks_that_side_in_words(side: float, words: str) -> None:
     """A heavy mass off the centre line: the side it is on goes down (roll), as the report says in words."""
-    from dgvib.report.text import tilt_words
-
     doc = in_space(with_statics(NINE))
     doc["machine"].pop("power")  # gravity alone
     doc["frame"]["masses"][1]["y"] = side
@@ -303,4 +301,68 @@ def test_a_mass_to_one_side_sinks_that_side_in_words(side: float, words: str) ->
     for j in range(0, len(r.spatial.mounts), 2):  # each pair: port, then starboard, at one x
         port, starboard = gravity.vertical[j], gravity.vertical[j + 1]
         assert (port > starboard) == (side > 0)
-    assert words in tilt_words(gravity.rotation)
+    assert words in gravity.tilt_words
+
+
+def _set_mounts(key: str, value: float) -> Any:
+    def edit(doc: dict[str, Any]) -> None:
+        for m in doc["mounts"]:
+            m[key] = value
+
+    return edit
+
+
+#: Values far outside engineering magnitudes, each in one place of the spatial description.
+ABSURD: dict[str, Any] = {
+    "mount y 1e200": _set_mounts("y", 1e200),
+    "mount z 1e200": _set_mounts("z", 1e200),
+    "mount z -1e6": _set_mounts("z", -1e6),
+    "frame z 1e200": lambda d: d["frame"].update(z=1e200),
+    "mass y 1e200": lambda d: d["frame"]["masses"][0].update(y=1e200),
+    "mass y 1e6": lambda d: d["frame"]["masses"][0].update(y=1e6),
+    "roll inertia 1e300": lambda d: d["frame"].update(roll_inertia_per_length=[1e300]),
+    "lateral 1e22": lambda d: d["mounts"][0].update(stiffness_lateral=1e22),
+    "longitudinal 1e30": _set_mounts("stiffness_longitudinal", 1e30),
+    "lateral 1e-300": lambda d: [
+        m.update(stiffness_lateral=1e-300, stiffness_longitudinal=1e-300) for m in d["mounts"]
+    ],
+}
+
+
+def test_a_static_stiffness_of_nothing_fails_and_warns() -> None:
+    """1e-300 N/m: the set sinks without end; the statics fail and W113 names the unit."""
+    doc = in_space(with_statics(NINE))
+    _set_mounts("static_stiffness", 1e-300)(doc)
+    r = check(doc)
+    assert r.status == "fail" and any(w.code == "W113" for w in r.warnings)
+
+
+@pytest.mark.parametrize("name", list(ABSURD))
+def test_absurd_magnitudes_in_space_are_a_clear_e004(name: str, tmp_path: Path) -> None:
+    """Never an internal error (E900), never a raw Python warning on stderr: one dgvib message, exit 2."""
+    import subprocess
+    import sys
+
+    import tomli_w
+
+    doc = in_space(with_statics(NINE))
+    ABSURD[name](doc)
+    path = tmp_path / "absurd.toml"
+    path.write_text(tomli_w.dumps(doc), encoding="utf-8")
+    run = subprocess.run(
+        [sys.executable, "-m", "dgvib", "check", str(path)], capture_output=True, text=True, check=False
+    )
+    assert run.returncode == 2, (run.returncode, run.stdout[-500:], run.stderr)
+    assert "E900" not in run.stderr and "Warning" not in run.stderr and "Traceback" not in run.stderr, run.stderr
+    lines = run.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("dgvib: ") and lines[0].endswith(("[E004]", "[E003]")), lines
+
+
+def test_a_name_that_collides_with_a_pairs_mount_is_refused() -> None:
+    doc = in_space(with_statics(NINE))
+    extra = copy.deepcopy(doc["mounts"][1])
+    extra.update(name=f"{doc['mounts'][0]['name']} port", count=1, y=0.9)
+    doc["mounts"].append(extra)
+    with pytest.raises(ModelError, match="both be called") as caught:
+        check(doc)
+    assert caught.value.key == f"mounts[{len(doc['mounts']) - 1}].name"

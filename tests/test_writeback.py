@@ -14,7 +14,7 @@ import re
 import tomllib
 from pathlib import Path
 
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 from typer.testing import CliRunner
 
@@ -115,3 +115,16 @@ def test_a_crlf_file_stays_crlf_throughout() -> None:
     assert tomllib.loads(out)["mounts"][0]["stiffness"] == 1.5e6
     lf = NINE.read_text(encoding="utf-8")
     assert "\r" not in rewritten(lf, {("mounts", 0, "stiffness"): 1.5e6})
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.text(alphabet=st.characters(blacklist_categories=("Cs",)), max_size=30))
+def test_a_written_name_reads_back_and_hides_nothing(name: str) -> None:
+    """A catalogue type name with bidi overrides, controls or quotes: the same value for a parser, and
+    every such character an escape in the file (a reviewer sees it)."""
+    from dgvib.inert import _dangerous
+
+    out = rewritten('[[mounts]]\nname = "a"\ntype = "x"  # chosen\n', {("mounts", 0, "type"): name})
+    assert tomllib.loads(out)["mounts"][0]["type"] == name
+    assert not any(_dangerous(ch) for ch in out if ch not in "\n")
+    assert "# chosen" in out

@@ -26,7 +26,7 @@ import re
 import unicodedata
 from typing import Any
 
-__all__ = ["dumps", "markup_lines", "shown", "spreadsheet", "unforged", "unicode", "unicode_data"]
+__all__ = ["dumps", "markup_lines", "shown", "spreadsheet", "toml_basic", "unforged", "unicode", "unicode_data"]
 
 _NAMED = {"\n": "\\n", "\r": "\\r", "\t": "\\t"}
 
@@ -65,6 +65,22 @@ def shown(text: str) -> str:
     if text.isascii() and text.isprintable():
         return text  # the common case, at C speed
     return "".join(_escape(ch) if _dangerous(ch) else ch for ch in text)
+
+
+def toml_basic(text: str) -> str:
+    """``text`` as a TOML basic string, quotes included, with every control and format character (bidi
+    overrides too, which a TOML writer keeps raw) as a ``\\uXXXX`` escape: the same value for a parser,
+    nothing hidden for a reader of the file."""
+    body = []
+    for ch in text:
+        if ch in '"\\':
+            body.append("\\" + ch)
+        elif _dangerous(ch):
+            code = ord(ch)
+            body.append(f"\\u{code:04X}" if code <= 0xFFFF else f"\\U{code:08X}")
+        else:
+            body.append(ch)
+    return '"' + "".join(body) + '"'
 
 
 def unicode(text: str) -> str:

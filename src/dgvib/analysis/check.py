@@ -92,15 +92,6 @@ def _require_meaningful(result: Result, machine: Machine) -> None:
             "hardly restrain it (mounts almost at one position, or almost no stiffness); check mounts' x and stiffness",
             key="mounts",
         )
-    rb = result.rigid_body
-    if rb is not None and min(rb.frequencies_hz) < MIN_RIGID_HZ:
-        k = min(range(6), key=lambda j: rb.frequencies_hz[j])
-        raise ModelError(
-            f"the rigid-body mode {rb.modes[k]['name']} has a natural frequency of {rb.frequencies_hz[k]:.2g} Hz, "
-            f"below {MIN_RIGID_HZ:g} Hz: the mounts hardly restrain it; check mounts' stiffness_lateral, "
-            "stiffness_longitudinal and y, and their units (N/m)",
-            key="mounts",
-        )
     length = machine.frame.stations[-1] - machine.frame.stations[0]
     for sh in result.spatial.harmonics if result.spatial is not None else ():
         largest = max(sh.largest_vertical, sh.largest_lateral)
@@ -118,6 +109,27 @@ def _require_meaningful(result: Result, machine: Machine) -> None:
                 "a linear vibration model has no meaning there; check the load's amplitude and unit",
                 key="rotor" if h.kind == "unbalance" else "excitations",
             )
+
+
+def _require_spatial_scales(machine: Machine, rb: RigidBody) -> None:
+    """Refuse spatial modes a linear model cannot mean: a rigid-body mode the mounts hardly restrain, or
+    frequencies so far above the rotor's that the model loses its digits (as the vertical plane does)."""
+    if min(rb.frequencies_hz) < MIN_RIGID_HZ:
+        k = min(range(6), key=lambda j: rb.frequencies_hz[j])
+        raise ModelError(
+            f"the rigid-body mode {rb.modes[k]['name']} has a natural frequency of {rb.frequencies_hz[k]:.2g} Hz, "
+            f"below {MIN_RIGID_HZ:g} Hz: the mounts hardly restrain it; check mounts' stiffness_lateral, "
+            "stiffness_longitudinal and y, and their units (N/m)",
+            key="mounts",
+        )
+    ratio = max(rb.coupled_hz) / (machine.rotor.speed / 60.0)
+    if not ratio <= mounted.MAX_FREQUENCY_RATIO:
+        raise ModelError(
+            f"a mode of the spatial model lies {ratio:.2g} times above the rotor excitation, beyond "
+            f"{mounted.MAX_FREQUENCY_RATIO:.0e}: the model cannot hold both scales; check mounts' stiffness_lateral, "
+            "stiffness_longitudinal, the positions y and z, and their units",
+            key="mounts",
+        )
 
 
 def _require_finite(result: Result) -> None:
@@ -169,6 +181,8 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
     freq = _frequencies(paper, ms.coupled.p, full, cutoff)
     ss = spatial.spatial_set(machine, ms) if machine.spatial else None
     rigid_body = _rigid_body(ss) if ss is not None else None
+    if rigid_body is not None:
+        _require_spatial_scales(machine, rigid_body)
     in_space = _spatial(machine, ss) if ss is not None else None
     if rigid_body is not None:
         freq = _with_rigid_body(freq, rigid_body)

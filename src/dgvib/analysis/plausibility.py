@@ -1,4 +1,4 @@
-"""Plausibility warnings W101–W112: inputs a generating set cannot have, most often a unit slip.
+"""Plausibility warnings W101–W113: inputs a generating set cannot have, most often a unit slip.
 
 ``stiffness = 4`` (meant 4 kN/mm) is a valid number of N/m that gives rigid-body
 modes at 0.01 Hz and passes every check; positions in millimetres describe a
@@ -61,6 +61,7 @@ def warnings(
         *_grade(machine),
         *_rotor_share(machine, mass),
         *_loss_factors(machine),
+        *_static_ratios(machine),
         *_reduction(machine, reduction_error),
     ]
     return tuple(found)
@@ -270,6 +271,23 @@ def _loss_factors(machine: Machine) -> list[PlausibilityWarning]:
             name, _ = _where(machine, key)
             typical = "a welded steel frame is 0.01 – 0.05" if key[0] == "frame" else "rubber is 0.05 – 0.3"
             out.append(_warn(machine, "W107", key, f"{name} = {eta:g} (above 1: {typical}){hint}"))
+    return out
+
+
+def _static_ratios(machine: Machine) -> list[PlausibilityWarning]:
+    """W113: a static stiffness the dynamic one does not bear out (a unit slip: "2 MN/mm" for "2 kN/mm")."""
+    lo, hi = criteria.PLAUSIBLE_STATIC_RATIO
+    out = []
+    for i, m in enumerate(machine.mounts):
+        if m.static_stiffness is None or not m.stiffness:
+            continue
+        ratio = float(m.static_stiffness) / float(m.stiffness)
+        if not lo <= ratio <= hi:
+            message = (
+                f"static_stiffness is {ratio:.3g} × the dynamic stiffness (rubber is 1.2 – 1.4 times stiffer "
+                "dynamically, so 0.7 – 0.85; check its unit)"
+            )
+            out.append(_warn(machine, "W113", ("mounts", i, "static_stiffness"), message))
     return out
 
 

@@ -6,6 +6,7 @@ Frequencies are in Hz, positions in m in file coordinates unless a field says
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any, Literal
@@ -237,6 +238,17 @@ class StaticCase:
     loads: tuple[tuple[float, float, float], ...]
     deflections: tuple[tuple[float, float, float], ...]
     vertical: tuple[float, ...]
+
+    @property
+    def tilt_words(self) -> str:
+        """``roll 0.026° port down, pitch 0.004° +x end down, yaw 0.000°``: the angles in words.
+
+        θ_x > 0 lifts the +y (port) side and θ_y > 0 lowers the +x end (right-hand rule, z up).
+        """
+        rx, ry, rz = (math.degrees(v) for v in self.rotation)
+        roll = "" if round(rx, 3) == 0 else (" starboard down" if rx > 0 else " port down")
+        pitch = "" if round(ry, 3) == 0 else (" +x end down" if ry > 0 else " +x end up")
+        return f"roll {abs(rx):.3f}°{roll}, pitch {abs(ry):.3f}°{pitch}, yaw {rz:.3f}°"
 
 
 @dataclass(frozen=True, kw_only=True)

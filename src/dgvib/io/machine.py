@@ -310,7 +310,16 @@ def waiver_problems(code: str | None, reason: str | None) -> list[tuple[Key, str
 #: Why a key is refused in a file analysed in the vertical plane (no mount gives y).
 SPATIAL_ONLY = "only used in the spatial analysis: give every mount a y"
 #: The keys of a [[mounts]] entry the spatial rules look at (given or not).
-SPATIAL_MOUNT_KEYS = ("y", "stiffness", "group", "stiffness_lateral", "stiffness_longitudinal")
+SPATIAL_MOUNT_KEYS = (
+    "y",
+    "stiffness",
+    "group",
+    "stiffness_lateral",
+    "stiffness_longitudinal",
+    "static_stiffness",
+    "rated_load",
+    "max_deflection",
+)
 
 
 @dataclass(frozen=True)
@@ -345,6 +354,26 @@ def spatial_problems(view: Spatial) -> list[tuple[Key, str]]:
         if "stiffness" in keys or "group" not in keys
         for key in ("stiffness_lateral", "stiffness_longitudinal")
         if key not in keys
+    ]
+
+
+def static_problems(view: Spatial) -> list[tuple[Key, str]]:
+    """A rating (rated_load, max_deflection) is judged on the static equilibrium, which needs every
+    mount's static_stiffness: without one the rating would go unjudged, and the gate green. An entry
+    whose type `dgvib select` still has to choose (a group, no stiffness) gets it from the catalogue."""
+    given = [(i, m[0]) for i, m in enumerate(view.mounts) if m is not None]
+    rated = [(i, k) for i, keys in given for k in ("rated_load", "max_deflection") if k in keys]
+    if not rated:
+        return []
+    i0, k0 = rated[0]
+    return [
+        (
+            ("mounts", i, "static_stiffness"),
+            f"required: mounts[{i0}].{k0} is judged on the static equilibrium, which "
+            "needs the static stiffness of every mount",
+        )
+        for i, keys in given
+        if "static_stiffness" not in keys and ("stiffness" in keys or "group" not in keys)
     ]
 
 
@@ -452,6 +481,7 @@ def raw_cross_field(document: dict[str, Any]) -> list[tuple[Key, str]]:
         *_table_problems(document),
         *cross_field_problems(_raw_layout(document)),
         *spatial_problems(_raw_spatial(document)),
+        *static_problems(_raw_spatial(document)),
     ]
 
 
@@ -902,7 +932,8 @@ class Machine(_Table):
     @model_validator(mode="after")
     def _cross_field(self) -> Machine:
         # Every cross-field rule, each problem reported (not only the first).
-        _raise_all([*cross_field_problems(self._layout()), *spatial_problems(self._spatial_view())])
+        view = self._spatial_view()
+        _raise_all([*cross_field_problems(self._layout()), *spatial_problems(view), *static_problems(view)])
         return self
 
     def _spatial_view(self) -> Spatial:

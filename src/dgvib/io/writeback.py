@@ -81,6 +81,12 @@ def _item(value: Any, replaced: Any = None) -> Any:
     trivia = replaced.trivia if isinstance(replaced, Item) else Trivia()
     if isinstance(value, float):
         return Float(rounded(value), trivia, number_text(value))
+    if isinstance(value, str):  # a name from a catalogue: every hidden character escaped in the file
+        from tomlkit.items import String, StringType
+
+        from dgvib.inert import toml_basic
+
+        return String(StringType.SLB, value, toml_basic(value)[1:-1], trivia)
     new = tomlkit.item(value)
     if isinstance(replaced, Item):
         new.trivia.comment_ws, new.trivia.comment = trivia.comment_ws, trivia.comment

@@ -96,24 +96,29 @@ class SpatialSet:
 
     @cached_property
     def coupled(self) -> SpatialModes:
-        """The 6 + N coupled modes, each named by its largest share of kinetic energy."""
+        """The 6 + N coupled modes, each named once by its share of kinetic energy (:func:`_names`)."""
         try:  # the same generalised eigenproblem as the rigid body's, of dimension 6 + N
             f, shapes, shares = rigid.rigid_body_modes(self.mr, self.kr_undamped)
         except np.linalg.LinAlgError:
             raise ModelError(mounted.NOT_HELD, key="mounts") from None
-        names = tuple(_name(self.coordinates, shares[:, j]) for j in range(f.size))
-        return SpatialModes(f, shapes, shares, names)
+        return SpatialModes(f, shapes, shares, _names(self.coordinates, shares))
 
     def mount_maps(self) -> FloatArray:
         """Φ_i of every physical mount: (n, 3, 6 + N), q → the mount's displacement (global axes)."""
         return _maps(self.mounted.modes, self.positions, self.centre, self.frame_z)
 
 
-def _name(coordinates: tuple[str, ...], shares: FloatArray) -> str:
-    """A mode's name: its dominant coordinate, in the words of the rigid-body modes."""
-    j = int(np.argmax(shares))
+def _names(coordinates: tuple[str, ...], shares: FloatArray) -> tuple[str, ...]:
+    """Each mode's name, each once: the coordinate the assignment of coordinates to modes with the largest
+    total share gives it (as :func:`rigid.mode_names`), in the words of the rigid-body modes."""
+    from scipy.optimize import linear_sum_assignment
+
+    rows, cols = linear_sum_assignment(-np.asarray(shares, dtype=float))
     words = dict(zip(rigid.COORDINATES, rigid.MODE_NAMES))
-    return words.get(coordinates[j], coordinates[j])
+    names = [""] * shares.shape[1]
+    for j, k in zip(rows, cols):
+        names[int(k)] = words.get(coordinates[int(j)], coordinates[int(j)])
+    return tuple(names)
 
 
 def _frame_z(machine: Machine) -> float:
@@ -144,14 +149,21 @@ def held_mass_properties(machine: Machine) -> tuple[float, FloatArray, FloatArra
         When the smallest principal inertia is round-off beside the largest.
     """
     mass, centre, inertia = mass_properties(machine)
+    if not (np.all(np.isfinite(centre)) and np.all(np.isfinite(inertia))):
+        raise ModelError(OVERFLOW.format(what="the set's inertia"), key="frame")
     principal = np.linalg.eigvalsh(inertia)
     if not principal[0] > 1e-12 * principal[-1]:
         raise ModelError(
-            "the set has no inertia about one axis (a roll inertia of 0?): give [frame] roll_inertia_per_length "
-            "(kg·m²/m) or the lumped masses' inertia_roll; without it a rotation has no mass to move",
+            f"the set's principal inertias span more than 12 orders of magnitude ({principal[0]:.3g} to "
+            f"{principal[-1]:.3g} kg·m²): a roll inertia of 0 (give [frame] roll_inertia_per_length, kg·m²/m, or "
+            "the lumped masses' inertia_roll), or an inertia or a position far outside engineering magnitudes",
             key="frame",
         )
     return mass, centre, inertia
+
+
+#: The message for a spatial model that floating point cannot hold (absurd magnitudes in the file).
+OVERFLOW = "{what} overflows floating point: a position, a stiffness or an inertia in the file is far outside engineering magnitudes"
 
 
 def mounts_in_space(machine: Machine) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -231,16 +243,15 @@ def _mass_position(m: LumpedMass, z_f: float) -> tuple[float, float, float]:
     return float(m.x), 0.0 if y is None else float(y), z_f if z is None else float(z)
 
 
-def _require_restrained(positions: FloatArray, stiffnesses: FloatArray) -> None:
-    """ModelError when the mounts stand on one line along x: nothing then restrains roll about it."""
-    lateral = positions[:, 1:] - positions[:, 1:].mean(axis=0)
-    spread = float(np.max(np.abs(lateral))) if lateral.size else 0.0
-    length = float(np.ptp(positions[:, 0])) or 1.0
-    inclined = np.abs(stiffnesses[:, 1, 2]).max() > 1e-12 * np.abs(stiffnesses).max()
-    if spread <= 1e-9 * length and not inclined:
+def _require_restrained(positions: FloatArray) -> None:
+    """ModelError when the mounts stand on one straight line: a rotation about it moves none of them
+    (whatever their inclination), so nothing restrains it."""
+    spread = positions - positions.mean(axis=0)
+    sizes = np.linalg.svd(spread, compute_uv=False) if positions.shape[0] > 1 else np.zeros(1)
+    if sizes.size < 2 or not sizes[1] > 1e-9 * max(float(sizes[0]), 1e-300):
         raise ModelError(
-            f"nothing restrains roll: every mount stands at y = {positions[0, 1]:g} m, z = {positions[0, 2]:g} m, on "
-            "one line along the frame; give the mounts lateral positions apart (a count = 2 pair at ±y)",
+            "nothing restrains a rotation about the line the mounts stand on: every mount is on one straight line; "
+            "give them positions off that line (a count = 2 pair at ±y, or entries at different y)",
             key="mounts",
         )
 
@@ -254,12 +265,14 @@ def spatial_set(machine: Machine, ms: mounted.MountedSet | None = None) -> Spati
     modes = ms.modes
     mass, centre, inertia = held_mass_properties(machine)
     positions, stiffnesses, eta = mounts_in_space(machine)
-    _require_restrained(positions, stiffnesses)
+    _require_restrained(positions)
     phi = _maps(modes, positions, centre, _frame_z(machine))
     k_modal = np.zeros((6 + modes.count, 6 + modes.count))
     k_modal[6:, 6:] = np.diag(modes.C)
     per_mount = np.einsum("nai,nab,nbj->nij", phi, stiffnesses, phi)
     k_real = k_modal + per_mount.sum(axis=0)
+    if not np.all(np.isfinite(k_real)):
+        raise ModelError(OVERFLOW.format(what="the mounts' stiffness in space"), key="mounts")
     k_damped = k_modal + np.einsum("n,nij->ij", 1.0 + 1j * eta, per_mount)
     return SpatialSet(
         mounted=ms,
@@ -477,8 +490,10 @@ def solve_amplitudes(
     cond = float(np.linalg.cond(d[:, None] * dyn * d[None, :]))
     if not (np.isfinite(cond) and cond < SINGULAR):
         raise ModelError(
-            f"undamped resonance at {omega / (2.0 * math.pi):g} Hz ({name}): the spatial response is unbounded; "
-            "give the mounts a loss_factor",
+            f"the spatial response to {name} at {omega / (2.0 * math.pi):g} Hz cannot be solved (condition number "
+            f"{cond:.2g}): an undamped resonance (give the mounts a loss_factor), or stiffnesses and positions so far "
+            "apart in magnitude that the model loses its digits (check mounts' stiffness_lateral, "
+            "stiffness_longitudinal, y and z, and their units)",
             key="mounts",
         )
     return np.asarray(np.linalg.solve(dyn, np.asarray(q, dtype=complex)), dtype=complex)
@@ -614,6 +629,14 @@ def physical_mounts(machine: Machine) -> PhysicalMounts:
             entries.append(i)
             names.append(m.name)
             theta.append(t)
+    seen: dict[str, int] = {}
+    for entry, name in zip(entries, names):
+        if seen.setdefault(name, entry) != entry:
+            raise ModelError(
+                f"two mounts would both be called {name!r} (a pair's port or starboard mount and another entry); "
+                "rename one",
+                key=f"mounts[{entry}].name",
+            )
     return PhysicalMounts(tuple(entries), tuple(names), np.asarray(theta, dtype=float))
 
 
@@ -656,6 +679,28 @@ def rated_torque(machine: Machine) -> float | None:
     return float(power) * 1e3 / (2.0 * math.pi * machine.rotor.speed / 60.0)
 
 
+def _static_motion(k6: FloatArray, load: FloatArray) -> FloatArray:
+    """q of K_s·q = Q, refused (ModelError) when K_s is singular or so ill-conditioned that q has no digits."""
+    import warnings
+
+    from scipy.linalg import LinAlgWarning
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", LinAlgWarning)
+        try:
+            q = rigid.static_deflection(k6, load)
+        except (np.linalg.LinAlgError, LinAlgWarning):
+            raise ModelError(
+                "the static equilibrium in space cannot be solved: the mounts' static stiffness hardly restrains one "
+                "motion of the set (check static_stiffness and the mounts' positions) or spans magnitudes floating "
+                "point cannot hold",
+                key="mounts",
+            ) from None
+    if not np.all(np.isfinite(q)):
+        raise ModelError(OVERFLOW.format(what="the static equilibrium in space"), key="mounts")
+    return np.asarray(q, dtype=float)
+
+
 def static_cases(machine: Machine, ss: SpatialSet) -> tuple[StaticCase, ...]:
     """Gravity, and gravity with the rated torque reaction (when ``[machine] power`` is given); empty when
     an entry has no static_stiffness.
@@ -680,10 +725,7 @@ def static_cases(machine: Machine, ss: SpatialSet) -> tuple[StaticCase, ...]:
     axes = rigid.rotation_about_x(physical_mounts(machine).inclinations)
     out = []
     for name, load in cases:
-        try:
-            q = rigid.static_deflection(k6, load)
-        except np.linalg.LinAlgError:
-            raise ModelError(mounted.NOT_HELD, key="mounts") from None
+        q = _static_motion(k6, load)
         moved = rigid.mount_deflections(q, ss.positions, ss.centre)
         forces = rigid.mount_forces(q, ss.positions, k_static, ss.centre)
         # In the mount's own axes; compression is the top moving down its third axis.

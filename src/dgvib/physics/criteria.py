@@ -114,7 +114,12 @@ WARNINGS: tuple[Rule, ...] = (
     Rule("W110", "selection", "", "the project settings leave no check of a family (S, I or M) for this file"),
     Rule("W111", "selection", "", "a criterion weaker than the practice it stands for (separation, isolation ratio)"),
     Rule("W112", "plausibility", "", "a vibration amplitude above 10 mm (0-peak): no mounted set runs so"),
+    Rule("W113", "plausibility", "", "a mount's static stiffness outside 0.25 – 1.05 × its dynamic one"),
 )
+
+#: Static over dynamic stiffness of a mount: rubber is 1.2–1.4 (up to 2–3 for highly damped compounds)
+#: times stiffer dynamically, a steel spring alike; outside this range W113 (a unit slip). [-]
+PLAUSIBLE_STATIC_RATIO = (0.25, 1.05)
 
 #: Families of checks, by the first letter of their codes (W110 names the one a settings file switched off).
 FAMILIES = {"S": "natural frequencies", "I": "isolation", "M": "static mount loads"}

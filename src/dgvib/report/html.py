@@ -22,7 +22,6 @@ from typing import TYPE_CHECKING, Any
 
 from dgvib.analysis.result import ROTOR, Check, Frequencies, Result, Spatial
 from dgvib.inert import markup_lines, shown
-from dgvib.report.text import tilt_words
 
 if TYPE_CHECKING:
     from dgvib.analysis.runup import Sweep
@@ -327,7 +326,8 @@ def _iso(r: Result) -> str:
     else:
         flag = f" (uncertain row: {_e(evaluation.note)})" if evaluation.uncertain else ""
         head = (
-            f"<p>Row {_e(evaluation.row)}{flag}. Largest along the frame, overall r.m.s. over all harmonic loads:</p>"
+            f"<p>Row {_e(evaluation.row)}{flag}. Largest along the frame, overall r.m.s. over all harmonic loads "
+            "(vertical, from the vertical-plane model):</p>"
         )
     points = _iso_points(evaluation.points)
     return (
@@ -541,7 +541,7 @@ def _static_in_space(sp: Spatial) -> str:
         ]
         out.append(
             f"<h3>Static equilibrium in space: {_e(case.name)}</h3>"
-            f"<p>Centre of mass moves ({ux:.2f}, {uy:.2f}, {uz:.2f}) mm; {_e(tilt_words(case.rotation))}; "
+            f"<p>Centre of mass moves ({ux:.2f}, {uy:.2f}, {uz:.2f}) mm; {_e(case.tilt_words)}; "
             f"level difference {(max(case.vertical) - min(case.vertical)) * 1e3:.2f} mm. Loads and deflections in "
             "each mount's own axes.</p>" + _table(head, rows)
         )

@@ -215,7 +215,8 @@ def _rigid_body(console: Any, r: Result) -> None:
     that the analysis stayed in the vertical plane."""
     rb = r.rigid_body
     if rb is None:
-        console.print("  vertical-plane analysis (give every [[mounts]] entry a y for the six-degree-of-freedom one)")
+        hint = _escape("give every [[mounts]] entry a y for the six-degree-of-freedom one")
+        console.print(f"  vertical-plane analysis ({hint})")
         return
     coords = ("x", "y", "z", "rx", "ry", "rz")
     table = _table(
@@ -430,24 +431,13 @@ def _spatial_response(console: Any, sp: Spatial) -> None:
         )
 
 
-def tilt_words(rotation: Sequence[float]) -> str:
-    """``roll 0.026° port down, pitch 0.004° +x end down, yaw 0.000°``: the static angles in words.
-
-    θ_x > 0 lifts the +y (port) side, θ_y > 0 lowers the +x end (right-hand rule, z up). [rad in]
-    """
-    rx, ry, rz = (math.degrees(v) for v in rotation)
-    roll = "" if round(rx, 3) == 0 else (" starboard down" if rx > 0 else " port down")
-    pitch = "" if round(ry, 3) == 0 else (" +x end down" if ry > 0 else " +x end up")
-    return f"roll {abs(rx):.3f}°{roll}, pitch {abs(ry):.3f}°{pitch}, yaw {rz:.3f}°"
-
-
 def _spatial_static(console: Any, sp: Spatial) -> None:
     """The static cases in space: the set's sag and angles, and each mount's loads and deflection in its own axes."""
     for case in sp.static:
         ux, uy, uz = case.displacement
         console.print(
             f"Static equilibrium in space, {_escape(case.name)}: centre of mass moves ({ux * 1e3:.2f}, {uy * 1e3:.2f}, "
-            f"{uz * 1e3:.2f}) mm; {tilt_words(case.rotation)}; "
+            f"{uz * 1e3:.2f}) mm; {case.tilt_words}; "
             f"level difference {(max(case.vertical) - min(case.vertical)) * 1e3:.2f} mm"
         )
     if sp.torque_reaction is not None:
