@@ -89,6 +89,13 @@ def static_stiffness_in_mn_per_mm(doc: dict[str, Any]) -> dict[str, Any]:
     return doc
 
 
+def mount_y_in_millimetres(doc: dict[str, Any]) -> dict[str, Any]:
+    """The mounts' lateral position 0.7 m given as 700 (mm) and read as metres."""
+    for m in doc["mounts"]:
+        m["y"] = 700
+    return doc
+
+
 def loss_factor_in_percent(doc: dict[str, Any]) -> dict[str, Any]:
     doc["mounts"][3]["loss_factor"] = 8
     return doc
@@ -106,6 +113,7 @@ SLIPS = {
     "some-mounts-2600": (some_mounts_in_n_per_mm, {"W104"}, "mounts[4].stiffness", "did you mean 2600 N/mm?"),
     "couple-n-mm": (couple_in_newton_millimetres, {"W112"}, "excitations[0].moment", "this load's amplitude"),
     "static-mn-mm": (static_stiffness_in_mn_per_mm, {"W113"}, "mounts[2].static_stiffness", "check its unit"),
+    "mount-y-mm": (mount_y_in_millimetres, {"W114"}, "mounts[0].y", "did you mean 0.7 m (700 mm)?"),
 }
 
 

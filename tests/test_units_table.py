@@ -10,6 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from dgvib.io import units
 from dgvib.io.units import (
     _BASES,
     _PINT_READS_OTHERWISE,
@@ -138,3 +139,11 @@ def test_random_numbers_times_table_units_match_pint(
     assert fast is not None, text
     # rtol 1e-12: both multiply the same exact SI factors, in another order.
     assert fast == pytest.approx(q.to_base_units().magnitude, rel=1e-12), text
+
+
+@pytest.mark.parametrize("text", ["4.5 MVA", "4500 kVA", "4.5e6 VA"])
+def test_apparent_power_is_not_read_as_rated_power(text: str) -> None:
+    """pint reads a volt-ampere as a watt: 5625 kVA at cos φ 0.8 would be 25 % over the rating (the torque reaction too)."""
+    with pytest.raises(ValueError, match="apparent power"):
+        units.convert(text, units.KINDS["power"])
+    assert units.convert("4.5 MW", units.KINDS["power"]) == 4500.0

@@ -1,4 +1,4 @@
-"""Plausibility warnings W101–W113: inputs a generating set cannot have, most often a unit slip.
+"""Plausibility warnings W101–W114: inputs a generating set cannot have, most often a unit slip.
 
 ``stiffness = 4`` (meant 4 kN/mm) is a valid number of N/m that gives rigid-body
 modes at 0.01 Hz and passes every check; positions in millimetres describe a
@@ -62,6 +62,7 @@ def warnings(
         *_rotor_share(machine, mass),
         *_loss_factors(machine),
         *_static_ratios(machine),
+        *_positions_in_space(machine),
         *_reduction(machine, reduction_error),
     ]
     return tuple(found)
@@ -288,6 +289,29 @@ def _static_ratios(machine: Machine) -> list[PlausibilityWarning]:
                 "dynamically, so 0.7 – 0.85; check its unit)"
             )
             out.append(_warn(machine, "W113", ("mounts", i, "static_stiffness"), message))
+    return out
+
+
+def _positions_in_space(machine: Machine) -> list[PlausibilityWarning]:
+    """W114: a y or z further from the frame's axis than the frame is long (millimetres read as metres)."""
+    if not machine.spatial:
+        return []
+    length = float(machine.frame.length)
+    z_f = float(machine.frame.z)
+    places: list[tuple[tuple[str | int, ...], float | None, float]] = [(("frame", "z"), machine.frame.z, 0.0)]
+    for i, m in enumerate(machine.mounts):
+        places += [(("mounts", i, "y"), m.y, 0.0), (("mounts", i, "z"), m.z, z_f)]
+    for i, lumped in enumerate(machine.frame.masses):
+        places += [(("frame", "masses", i, "y"), lumped.y, 0.0), (("frame", "masses", i, "z"), lumped.z, z_f)]
+    places += [(("rotor", "y"), machine.rotor.y, 0.0), (("rotor", "z"), machine.rotor.z, z_f)]
+    out = []
+    for key, value, axis in places:
+        if value is None or abs(float(value) - axis) <= length:
+            continue
+        v = float(value)
+        hint = f"; did you mean {v / 1e3:g} m ({v:g} mm)?" if abs(v / 1e3 - axis) <= length else ""
+        message = f"{key[-1]} = {v:g} m lies {abs(v - axis):.3g} m from the frame's axis, more than the frame's length ({length:g} m){hint}"
+        out.append(_warn(machine, "W114", key, message))
     return out
 
 

@@ -252,6 +252,10 @@ def _message(error: Any) -> str:
         return f"expected a TOML date such as 2027-06-30 (unquoted, no time of day), got {got}"
     message = str(error["msg"]).replace("Input should be", "must be")
     if kind in ("too_short", "too_long") and isinstance(value, (list, str)):
+        bound = (error.get("ctx") or {}).get("max_length" if kind == "too_long" else "min_length")
+        what = "entries" if isinstance(value, list) else "characters"
+        if bound is not None:
+            return f"has {len(value)} {what}; at {'most' if kind == 'too_long' else 'least'} {bound} allowed"
         return message + f" (it has {len(value)})"
     if not isinstance(value, (dict, list)):
         return message + f", got {value!r}"

@@ -256,6 +256,12 @@ def convert(text: str, kind: Kind) -> float:
     if len(text) > MAX_QUANTITY_LENGTH:
         raise ValueError(f"quantity string longer than {MAX_QUANTITY_LENGTH} characters")
     value, factors = _parse(text)
+    if kind.dims == KINDS["power"].dims and any(name.endswith("VA") for name, _ in factors):
+        # pint reads a volt-ampere as a watt; a generator's kVA rating is apparent power
+        raise ValueError(
+            f"{text.strip()!r} is apparent power (VA); give the rated active power in kW: kVA × cos φ (0.8 for a "
+            "generator's rating)"
+        )
     fast = _fast_value(value, factors, kind)
     if fast is not None:
         return fast

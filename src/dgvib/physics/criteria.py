@@ -115,6 +115,12 @@ WARNINGS: tuple[Rule, ...] = (
     Rule("W111", "selection", "", "a criterion weaker than the practice it stands for (separation, isolation ratio)"),
     Rule("W112", "plausibility", "", "a vibration amplitude above 10 mm (0-peak): no mounted set runs so"),
     Rule("W113", "plausibility", "", "a mount's static stiffness outside 0.25 – 1.05 × its dynamic one"),
+    Rule(
+        "W114",
+        "plausibility",
+        "",
+        "a lateral or vertical position further from the frame's axis than the frame is long",
+    ),
 )
 
 #: Static over dynamic stiffness of a mount: rubber is 1.2–1.4 (up to 2–3 for highly damped compounds)

@@ -268,7 +268,8 @@ def _forced_response(console: Any, r: Result) -> None:
     """The response to the rotor unbalance: amplitudes and the dynamic force per mount."""
     fe = r.excitation_hz
     resp = r.response
-    console.print(f"Forced response at {fe * 60:.0f} rpm, amplitudes 0-peak")
+    plane = " in the vertical plane (the response in space follows)" if r.spatial is not None else ""
+    console.print(f"Forced response at {fe * 60:.0f} rpm{plane}, amplitudes 0-peak")
     console.print(f"  unbalance force F0 = {resp.force:.4g} N  ({_escape(r.unbalance_basis)})")
     console.print(
         f"  A_φ = {_um(resp.A_phi)}, A_y = {_um(resp.A_y)}, A_α = {resp.A_alpha * 1e6:.3g} µrad; "
@@ -303,7 +304,8 @@ def _harmonic_loads(console: Any, r: Result) -> None:
     if len(r.harmonics) <= 1:
         return
     table = _table(
-        f"Every harmonic load at {r.excitation_hz * 60:.0f} rpm, amplitudes 0-peak (solved separately)",
+        f"Every harmonic load at {r.excitation_hz * 60:.0f} rpm, amplitudes 0-peak (solved separately"
+        + ("; vertical plane)" if r.spatial is not None else ")"),
         ("load", "left"),
         ("kind", "left"),
         ("Hz", "right"),
