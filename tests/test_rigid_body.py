@@ -432,3 +432,21 @@ def test_mount_forces_balance_the_load(s, load):
     f = rigid.mount_forces(q, s.mount_pos, k, centre) * s.counts[:, None]
     resultant = np.concatenate([f.sum(axis=0), np.cross(d, f).sum(axis=0)])
     assert_allclose(resultant, load, rtol=1e-8, atol=1e-8 * max(1.0, float(np.max(np.abs(load)))))
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.integers(1, 12).flatmap(
+        lambda n: st.lists(st.lists(st.floats(-0.05, 1.0), min_size=n, max_size=n), min_size=n, max_size=n)
+    )
+)
+def test_the_name_assignment_is_the_optimal_one(weights):
+    """largest_assignment against scipy.optimize's linear_sum_assignment (an independent solver): the same
+    largest total, zeros and slightly negative shares included."""
+    from scipy.optimize import linear_sum_assignment
+
+    w = np.asarray(weights)
+    rows, cols = rigid.largest_assignment(w)
+    assert sorted(cols) == list(range(w.shape[0])) and sorted(rows) == list(range(w.shape[0]))
+    r, c = linear_sum_assignment(-w)
+    assert w[rows, cols].sum() == pytest.approx(w[r, c].sum(), abs=1e-12)

@@ -111,9 +111,7 @@ class SpatialSet:
 def _names(coordinates: tuple[str, ...], shares: FloatArray) -> tuple[str, ...]:
     """Each mode's name, each once: the coordinate the assignment of coordinates to modes with the largest
     total share gives it (as :func:`rigid.mode_names`), in the words of the rigid-body modes."""
-    from scipy.optimize import linear_sum_assignment
-
-    rows, cols = linear_sum_assignment(-np.asarray(shares, dtype=float))
+    rows, cols = rigid.largest_assignment(shares)
     words = dict(zip(rigid.COORDINATES, rigid.MODE_NAMES))
     names = [""] * shares.shape[1]
     for j, k in zip(rows, cols):
@@ -681,21 +679,15 @@ def rated_torque(machine: Machine) -> float | None:
 
 def _static_motion(k6: FloatArray, load: FloatArray) -> FloatArray:
     """q of K_s·q = Q, refused (ModelError) when K_s is singular or so ill-conditioned that q has no digits."""
-    import warnings
-
-    from scipy.linalg import LinAlgWarning
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("error", LinAlgWarning)
-        try:
-            q = rigid.static_deflection(k6, load)
-        except (np.linalg.LinAlgError, LinAlgWarning):
-            raise ModelError(
-                "the static equilibrium in space cannot be solved: the mounts' static stiffness hardly restrains one "
-                "motion of the set (check static_stiffness and the mounts' positions) or spans magnitudes floating "
-                "point cannot hold",
-                key="mounts",
-            ) from None
+    try:
+        q = rigid.static_deflection(k6, load)
+    except np.linalg.LinAlgError:
+        raise ModelError(
+            "the static equilibrium in space cannot be solved: the mounts' static stiffness hardly restrains one "
+            "motion of the set (check static_stiffness and the mounts' positions) or spans magnitudes floating "
+            "point cannot hold",
+            key="mounts",
+        ) from None
     if not np.all(np.isfinite(q)):
         raise ModelError(OVERFLOW.format(what="the static equilibrium in space"), key="mounts")
     return np.asarray(q, dtype=float)

@@ -18,6 +18,10 @@ References
    rigid body" (the 6×6 stiffness of inclined mounts, coupled modes).
 .. [2] H. Goldstein, *Classical Mechanics*, 3rd ed., 2002, §5.3 (inertia
    tensor, parallel-axis theorem).
+.. [3] H. W. Kuhn, "The Hungarian method for the assignment problem", *Naval
+   Research Logistics Quarterly* 2 (1955) 83–97; the O(n³) form with
+   potentials: R. E. Burkard, M. Dell'Amico, S. Martello, *Assignment
+   Problems*, 2009, §4.4.
 """
 
 from __future__ import annotations
@@ -25,7 +29,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
 FloatArray = NDArray[np.float64]
@@ -34,6 +37,9 @@ FloatArray = NDArray[np.float64]
 COORDINATES = ("x", "y", "z", "rx", "ry", "rz")
 #: The usual name of a mode dominated by each coordinate.
 MODE_NAMES = ("surge", "sway", "bounce", "roll", "pitch", "yaw")
+
+#: Condition number from which a static stiffness counts as singular (the solution has no digits left).
+ILL_CONDITIONED = 1e13
 
 #: Eigenvalues of K·φ = λ·M·φ below −PSD_TOLERANCE·max|λ| are not round-off:
 #: K is then not positive semi-definite.
@@ -261,7 +267,7 @@ def _kinetic_energy_shares(mass: FloatArray, shapes: FloatArray) -> FloatArray:
 
 
 def rigid_body_modes(mass: ArrayLike, stiffness: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Rigid-body modes: K φ = ω² M φ (scipy.linalg.eigh), f = √λ/2π [1].
+    """Rigid-body modes: K φ = ω² M φ (through the Cholesky factor of M), f = √λ/2π [1].
 
     Eigenvalues within round-off below zero (|λ| ≤ PSD_TOLERANCE·max|λ|) are
     set to 0: an unrestrained motion. Each shape is M-normalised and signed so
@@ -287,7 +293,11 @@ def rigid_body_modes(mass: ArrayLike, stiffness: ArrayLike) -> tuple[FloatArray,
     """
     m = np.asarray(mass, dtype=float)
     k = np.asarray(stiffness, dtype=float)
-    lam, shapes = scipy.linalg.eigh(0.5 * (k + k.T), 0.5 * (m + m.T))
+    # K φ = λ M φ as the standard problem of L⁻¹ K L⁻ᵀ (M = L Lᵀ), in numpy: no scipy import for a 6 × 6.
+    chol = np.linalg.cholesky(0.5 * (m + m.T))
+    inv = np.linalg.inv(chol)
+    lam, y = np.linalg.eigh(inv @ (0.5 * (k + k.T)) @ inv.T)
+    shapes = inv.T @ y
     scale = float(np.max(np.abs(lam))) if lam.size else 0.0
     if lam[0] < -PSD_TOLERANCE * scale:
         raise np.linalg.LinAlgError(f"the stiffness matrix is not positive semi-definite (λ = {lam[0]:.3e})")
@@ -297,14 +307,53 @@ def rigid_body_modes(mass: ArrayLike, stiffness: ArrayLike) -> tuple[FloatArray,
     return np.sqrt(lam) / (2.0 * np.pi), shapes, _kinetic_energy_shares(m, shapes)
 
 
+def largest_assignment(weights: ArrayLike) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+    """(rows, cols): one column for each row of a square ``weights`` matrix, each column once, with the
+    largest total weight: the assignment problem, by the Hungarian method with potentials, O(n³) [3].
+
+    Written here, not taken from scipy.optimize: a check of a spatial file would otherwise import
+    scipy for a 6 × 6 to 16 × 16 problem, several times the analysis's own time.
+    """
+    cost = -np.asarray(weights, dtype=float)
+    n = cost.shape[0]
+    u, v = np.zeros(n + 1), np.zeros(n + 1)
+    match = np.zeros(n + 1, dtype=np.intp)  # match[j]: the row (1-based) given column j; 0: none
+    for i in range(1, n + 1):
+        match[0] = i
+        j0 = 0
+        least = np.full(n + 1, np.inf)
+        way = np.zeros(n + 1, dtype=np.intp)
+        used = np.zeros(n + 1, dtype=bool)
+        while match[j0] != 0:
+            used[j0] = True
+            i0 = match[j0]
+            free = ~used[1:]
+            reduced = cost[i0 - 1] - u[i0] - v[1:]
+            better = free & (reduced < least[1:])
+            least[1:][better] = reduced[better]
+            way[1:][better] = j0
+            candidates = np.where(free, least[1:], np.inf)
+            j1 = int(np.argmin(candidates)) + 1
+            delta = candidates[j1 - 1]
+            u[match[used]] += delta
+            v[used] -= delta
+            least[1:][free] -= delta
+            j0 = j1
+        while j0:
+            j1 = way[j0]
+            match[j0] = match[j1]
+            j0 = j1
+    rows = match[1:] - 1
+    order = np.argsort(rows)
+    return rows[order].astype(np.intp), np.arange(n, dtype=np.intp)[order]
+
+
 def mode_names(shares: ArrayLike) -> tuple[str, ...]:
     """Name of each mode (column of ``shares``) by its coordinate (:data:`MODE_NAMES`), each name once:
-    the assignment of coordinates to modes with the largest total share (scipy's linear_sum_assignment),
+    the assignment of coordinates to modes with the largest total share (:func:`largest_assignment`),
     so two strongly coupled modes are not both called "surge". Decoupled modes get their dominant one."""
-    from scipy.optimize import linear_sum_assignment
-
     s = np.asarray(shares, dtype=float)
-    rows, cols = linear_sum_assignment(-s)
+    rows, cols = largest_assignment(s)
     names = [""] * s.shape[1]
     for j, k in zip(rows, cols):
         names[int(k)] = MODE_NAMES[int(j)]
@@ -326,7 +375,12 @@ def static_deflection(stiffness: ArrayLike, load: ArrayLike) -> FloatArray:
     ndarray, shape (6,)
         q. [m, rad]
     """
-    return np.asarray(scipy.linalg.solve(np.asarray(stiffness, dtype=float), np.asarray(load, dtype=float)))
+    k = np.asarray(stiffness, dtype=float)
+    if not np.linalg.cond(k) < ILL_CONDITIONED:
+        raise np.linalg.LinAlgError(
+            f"the stiffness matrix is singular to working precision (condition ≥ {ILL_CONDITIONED:.0e})"
+        )
+    return np.asarray(np.linalg.solve(k, np.asarray(load, dtype=float)))
 
 
 def mount_deflections(q: ArrayLike, positions: ArrayLike, centre: ArrayLike) -> FloatArray:
