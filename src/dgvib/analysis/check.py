@@ -707,6 +707,32 @@ def _static_checks(machine: Machine, st: Static | None) -> tuple[Check, ...]:
     return tuple(out)
 
 
+@dataclass(frozen=True)
+class _Worst:
+    """One ``[[mounts]]`` entry's extremes over its physical mounts and the static cases, each with the
+    case it comes from: the largest compression [N] (M101), the longest three-axis deflection [m] (M102)
+    and the least compression [N] (M104)."""
+
+    load: tuple[float, str]
+    deflection: tuple[float, str]
+    least: tuple[float, str]
+
+
+def _worst_by_entry(machine: Machine, sp: Spatial) -> list[_Worst]:
+    entries = [m["entry"] for m in sp.mounts]
+    out = []
+    for i in range(len(machine.mounts)):
+        mine = [j for j, e in enumerate(entries) if e == i]
+        out.append(
+            _Worst(
+                load=max((c.loads[j][2], c.name) for c in sp.static for j in mine),
+                deflection=max((float(np.linalg.norm(c.deflections[j])), c.name) for c in sp.static for j in mine),
+                least=min((c.loads[j][2], c.name) for c in sp.static for j in mine),
+            )
+        )
+    return out
+
+
 def _static_in_space(machine: Machine, sp: Spatial) -> Static | None:
     """The one-line summary of the spatial statics: sag and pitch of the centre of mass and the level
     difference under gravity, and per ``[[mounts]]`` entry what M101 and M102 judge: the largest compression
@@ -714,18 +740,13 @@ def _static_in_space(machine: Machine, sp: Spatial) -> Static | None:
     if not sp.static:
         return None
     gravity = sp.static[0]
-    entries = [m["entry"] for m in sp.mounts]
-    loads, deflections = [], []
-    for i in range(len(machine.mounts)):
-        mine = [j for j, e in enumerate(entries) if e == i]
-        loads.append(max(c.loads[j][2] for c in sp.static for j in mine))
-        deflections.append(max(float(np.linalg.norm(c.deflections[j])) for c in sp.static for j in mine))
+    worst = _worst_by_entry(machine, sp)
     return Static(
         sag=-gravity.displacement[2],
         tilt=gravity.rotation[1],
-        loads=tuple(loads),
-        deflections=tuple(deflections),
-        level_difference=float(max(gravity.vertical) - min(gravity.vertical)),
+        loads=tuple(w.load[0] for w in worst),
+        deflections=tuple(w.deflection[0] for w in worst),
+        level_difference=gravity.level_difference,
     )
 
 
@@ -737,27 +758,22 @@ def _static_checks_in_space(machine: Machine, sp: Spatial) -> tuple[Check, ...]:
     if not sp.static:
         return ()
     lines = machine.source.tables if machine.source else {}
-    entries = [m["entry"] for m in sp.mounts]
     mean = float(np.mean([load[2] for load in sp.static[0].loads]))
     out: list[Check] = []
-    for i, m in enumerate(machine.mounts):
+    for i, (m, worst) in enumerate(zip(machine.mounts, _worst_by_entry(machine, sp))):
         key, line = f"mounts[{i}]", line_of(lines, ("mounts", i))
-        mine = [j for j, e in enumerate(entries) if e == i]
-        load, load_case = max((c.loads[j][2], c.name) for c in sp.static for j in mine)
         if m.rated_load is not None:
-            name = f"static load of {m.name} vs its rating ({load_case})"
-            out.append(_static_check("M101", name, m.name, load, m.rated_load, key, line, load_case))
+            load, case = worst.load
+            name = f"static load of {m.name} vs its rating ({case})"
+            out.append(_static_check("M101", name, m.name, load, m.rated_load, key, line, case))
         if m.max_deflection is not None:
-            defl, defl_case = max((float(np.linalg.norm(c.deflections[j])), c.name) for c in sp.static for j in mine)
-            name = f"static deflection of {m.name} vs its maximum ({defl_case})"
-            out.append(_static_check("M102", name, m.name, defl, m.max_deflection, key, line, defl_case))
-        least, least_case = min((c.loads[j][2], c.name) for c in sp.static for j in mine)
-        tension = _static_check(
-            "M104", f"{m.name} in compression ({least_case})", m.name, least, 0.0, key, line, least_case
-        )
+            defl, case = worst.deflection
+            name = f"static deflection of {m.name} vs its maximum ({case})"
+            out.append(_static_check("M102", name, m.name, defl, m.max_deflection, key, line, case))
+        least, case = worst.least
+        tension = _static_check("M104", f"{m.name} in compression ({case})", m.name, least, 0.0, key, line, case)
         out.append(replace(tension, status="pass" if least >= 0.0 else "fail", reference=mean))
-    gravity = sp.static[0]
-    level = float(max(gravity.vertical) - min(gravity.vertical))
+    level = sp.static[0].level_difference
     limit = machine.criteria.max_level_difference
     where = line_of(lines, ("mounts",))
     out.append(

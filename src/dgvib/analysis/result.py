@@ -240,6 +240,11 @@ class StaticCase:
     vertical: tuple[float, ...]
 
     @property
+    def level_difference(self) -> float:
+        """The spread of the mounts' levels (global z) in this case, max − min. [m]"""
+        return float(max(self.vertical) - min(self.vertical))
+
+    @property
     def tilt_words(self) -> str:
         """``roll 0.026° port down, pitch 0.004° +x end down, yaw 0.000°``: the angles in words.
 

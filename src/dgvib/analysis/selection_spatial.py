@@ -48,7 +48,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from dgvib.io.machine import Machine, Mount
+from dgvib.io.machine import Machine
 from dgvib.model import spatial
 from dgvib.model.mounted import MIN_RIGID_HZ
 from dgvib.physics import criteria, rigid
@@ -100,24 +100,13 @@ class SpatialTables:
     static: StaticTables
 
 
-def physical_mounts(entry: Mount, x: float) -> tuple[np.ndarray, np.ndarray]:
-    """Positions (n, 3) [m] and inclinations (n,) [rad] of the physical mounts of one ``[[mounts]]``
-    entry at ``x``: a ``count = 2`` entry is a pair at +|y| (inclined +θ) and −|y| (−θ), as
-    :func:`dgvib.model.spatial.mounts_in_space` builds them; otherwise one mount at y."""
-    theta = math.radians(float(entry.inclination))
-    y, z = float(entry.y or 0.0), float(entry.z)
-    if entry.count == 2:
-        return np.array([[x, abs(y), z], [x, -abs(y), z]]), np.array([theta, -theta])
-    return np.array([[x, y, z]]), np.array([theta])
-
-
 def unit_blocks(machine: Machine, entries: Sequence[int], xs: Sequence[float], centre: np.ndarray) -> np.ndarray:
     """B_x, B_y, B_z (3, 6, 6): the 6×6 stiffness at the centre of mass of the physical mounts of
     ``entries`` at positions ``xs`` with a unit stiffness along their own x, y or z axis and none
     along the others (:func:`dgvib.physics.rigid.stiffness_matrix`). [m⁰, m, m²]"""
     where, turn = [], []
     for i, x in zip(entries, xs):
-        p, t = physical_mounts(machine.mounts[i], float(x))
+        p, t, _ = spatial.entry_mounts(machine.mounts[i], float(x))
         where.append(p)
         turn.append(t)
     positions, theta = np.concatenate(where), np.concatenate(turn)
@@ -197,7 +186,7 @@ def mount_rows(machine: Machine, entries: Sequence[int], xs: Sequence[float], ce
     own axes, compression positive (Rᵀ T with the third row negated), and to its downward deflection (−T_z)."""
     out = []
     for i, x in zip(entries, xs):
-        p, t = physical_mounts(machine.mounts[i], float(x))
+        p, t, _ = spatial.entry_mounts(machine.mounts[i], float(x))
         transfer = rigid.transfer(p - centre)  # (m, 3, 6)
         local = np.einsum("mji,mjk->mik", rigid.rotation_about_x(t), transfer) * np.array([1.0, 1.0, -1.0])[:, None]
         out.append(np.concatenate([local, -transfer[:, 2:3, :]], axis=1))
@@ -261,7 +250,7 @@ def static_one(
         mount_type, xs, _ = g.choice(int(option))
         k = type_stiffnesses([mount_type])[0] * (mount_type.static / mount_type.stiffness)
         for i, x in zip(g.entries, xs):
-            p, t = physical_mounts(machine.mounts[i], float(x))
+            p, t, _ = spatial.entry_mounts(machine.mounts[i], float(x))
             where.append(p)
             turn.append(t)
             k_static.append(rigid.mount_stiffness(k[0], k[1], k[2], t))

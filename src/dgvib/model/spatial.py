@@ -30,7 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dgvib.errors import ModelError
-from dgvib.io.machine import LumpedMass, Machine
+from dgvib.io.machine import LumpedMass, Machine, Mount
 from dgvib.model import mounted
 from dgvib.physics import response, rigid
 from dgvib.physics.static import GRAVITY
@@ -174,19 +174,25 @@ def mounts_in_space(machine: Machine) -> tuple[FloatArray, FloatArray, FloatArra
     stiffnesses: list[FloatArray] = []
     eta: list[float] = []
     for m in machine.mounts:
+        where, theta, _ = entry_mounts(m)
         k = (float(m.stiffness_longitudinal or 0.0), float(m.stiffness_lateral or 0.0), float(m.stiffness or 0.0))
-        theta = math.radians(float(m.inclination))
-        at = (float(m.x), float(m.y or 0.0), float(m.z))
-        if m.count == 2:
-            where, ks = rigid.mirror_pair(at, *k, theta)
-            positions.extend(where)
-            stiffnesses.extend(ks)
-            eta.extend([m.loss_factor] * 2)
-        else:
-            positions.append(np.asarray(at))
-            stiffnesses.append(rigid.mount_stiffness(*k, theta))
-            eta.append(m.loss_factor)
+        positions.extend(where)
+        stiffnesses.extend(rigid.mount_stiffness(*k, theta))
+        eta.extend([m.loss_factor] * theta.size)
     return np.asarray(positions, dtype=float), np.asarray(stiffnesses, dtype=float), np.asarray(eta, dtype=float)
+
+
+def entry_mounts(entry: Mount, x: float | None = None) -> tuple[FloatArray, FloatArray, tuple[str, ...]]:
+    """The physical mounts of one ``[[mounts]]`` entry (at ``x``, default its own): positions (n, 3) [m],
+    inclinations (n,) [rad] and name suffixes. A ``count = 2`` entry is a mirror pair at +|y| (" port",
+    inclined +θ) and −|y| (" starboard", −θ); any other one mount at y ("")."""
+    theta = math.radians(float(entry.inclination))
+    at_x = float(entry.x) if x is None else float(x)
+    y, z = float(entry.y or 0.0), float(entry.z)
+    if entry.count == 2:
+        pair = np.array([[at_x, abs(y), z], [at_x, -abs(y), z]])
+        return pair, np.array([theta, -theta]), (" port", " starboard")
+    return np.array([[at_x, y, z]]), np.array([theta]), ("",)
 
 
 def _maps(modes: mounted.BendingModes, positions: FloatArray, centre: FloatArray, z_f: float) -> FloatArray:
@@ -618,15 +624,10 @@ def physical_mounts(machine: Machine) -> PhysicalMounts:
     names: list[str] = []
     theta: list[float] = []
     for i, m in enumerate(machine.mounts):
-        t = math.radians(float(m.inclination))
-        if m.count == 2:
-            entries += [i, i]
-            names += [f"{m.name} port", f"{m.name} starboard"]
-            theta += [t, -t]
-        else:
-            entries.append(i)
-            names.append(m.name)
-            theta.append(t)
+        _, turned, sides = entry_mounts(m)
+        entries += [i] * len(sides)
+        names += [f"{m.name}{side}" for side in sides]
+        theta += [float(t) for t in turned]
     seen: dict[str, int] = {}
     for entry, name in zip(entries, names):
         if seen.setdefault(name, entry) != entry:

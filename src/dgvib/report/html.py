@@ -542,7 +542,7 @@ def _static_in_space(sp: Spatial) -> str:
         out.append(
             f"<h3>Static equilibrium in space: {_e(case.name)}</h3>"
             f"<p>Centre of mass moves ({ux:.2f}, {uy:.2f}, {uz:.2f}) mm; {_e(case.tilt_words)}; "
-            f"level difference {(max(case.vertical) - min(case.vertical)) * 1e3:.2f} mm. Loads and deflections in "
+            f"level difference {case.level_difference * 1e3:.2f} mm. Loads and deflections in "
             "each mount's own axes.</p>" + _table(head, rows)
         )
     if sp.torque_reaction is not None:

@@ -440,7 +440,7 @@ def _spatial_static(console: Any, sp: Spatial) -> None:
         console.print(
             f"Static equilibrium in space, {_escape(case.name)}: centre of mass moves ({ux * 1e3:.2f}, {uy * 1e3:.2f}, "
             f"{uz * 1e3:.2f}) mm; {case.tilt_words}; "
-            f"level difference {(max(case.vertical) - min(case.vertical)) * 1e3:.2f} mm"
+            f"level difference {case.level_difference * 1e3:.2f} mm"
         )
     if sp.torque_reaction is not None:
         console.print(
