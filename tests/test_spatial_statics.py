@@ -366,3 +366,19 @@ def test_a_name_that_collides_with_a_pairs_mount_is_refused() -> None:
     with pytest.raises(ModelError, match="both be called") as caught:
         check(doc)
     assert caught.value.key == f"mounts[{len(doc['mounts']) - 1}].name"
+
+
+def test_each_loads_mount_forces_are_the_vertical_models_for_a_symmetric_set() -> None:
+    """A pitch couple on a set symmetric about its centre plane moves it in the vertical plane only: every
+    mount's |F_z| is the vertical-plane model's force in one mount of its entry, and F_y is round-off."""
+    plane = check(NINE)
+    space = check(in_space(NINE))
+    assert space.spatial is not None
+    couple = next(j for j, h in enumerate(plane.harmonics) if h.kind == "moment")
+    spatial_couple = space.spatial.harmonics[couple]
+    assert spatial_couple.kind == "pitch"
+    entries = [m["entry"] for m in space.spatial.mounts]
+    fz = [f[2] for f in spatial_couple.mount_forces]
+    expected = [plane.harmonics[couple].mount_forces[e] for e in entries]
+    np.testing.assert_allclose(fz, expected, rtol=1e-9)
+    assert max(f[1] for f in spatial_couple.mount_forces) <= 1e-9 * max(fz)
