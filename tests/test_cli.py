@@ -34,7 +34,7 @@ ANSI = re.compile(r"\x1b\[")
 
 SEPARATION_CODES = ("S101", "S102", "S103", "S201", "S202", "S203", "S205")
 ISOLATION_CODES = ("I101", "I102")
-SPATIAL_SEPARATION = ("S301", "S302", "S303", "S304", "S305", "S306")
+SPATIAL_SEPARATION = ("S301", "S302", "S303", "S304", "S305", "S306", "S315")
 SPATIAL_ISOLATION = ("I201", "I202", "I203", "I204", "I205", "I206")
 
 
@@ -324,6 +324,8 @@ def _frequency_of(code: str, f: dict) -> float:
         return f["coupled"][int(code[-1]) - 1]
     if code.startswith(("S30", "I20")):
         return f["rigid_body"][int(code[-1]) - 1]
+    if code == "S315":
+        return f["spatial_left_out"][0]
     raise AssertionError(f"unknown check code {code}")
 
 
@@ -331,8 +333,12 @@ def _judged_frequency(c: dict, f: dict) -> float:
     """The frequency a check judges: S204 names its coupled mode ("coupled mode 4 (bending 2)")."""
     if c["code"] == "S204":
         return f["coupled"][int(c["frequency_name"].split()[2]) - 1]
-    if c["code"] == "S310":  # "spatial coupled mode 7 (bending 1)": the six rigid-body modes come first
-        return f["spatial_bending"][int(c["frequency_name"].split()[3]) - 7]
+    if c["code"] in ("S310", "S311", "S312"):  # "spatial coupled mode 7 (bending 1)": by its name
+        name = c["frequency_name"].split("(")[1].rstrip(")")
+        family = {"bending": "spatial_bending", "lateral": "spatial_lateral", "torsion": "spatial_torsion"}[
+            name.split()[0]
+        ]
+        return f[family][f[family + "_names"].index(name)]
     return _frequency_of(c["code"], f)
 
 
@@ -362,7 +368,7 @@ def test_json_numbers_are_consistent(path):
     for c in checks:
         assert c["frequency_hz"] == pytest.approx(_judged_frequency(c, f), rel=1e-12), c
         fe, fn = c["excitation_hz"], c["frequency_hz"]
-        if c["code"] in (*separation, "S204", "S310"):
+        if c["code"] in (*separation, "S204", "S310", "S311", "S312", "S313", "S314"):
             assert c["margin"] == pytest.approx((fn - fe) / fe, rel=1e-9, abs=1e-12), c
             assert c["required"] == pytest.approx(exp["separation"])
             assert c["status"] == ("pass" if abs(c["margin"]) >= c["required"] else "fail"), c

@@ -258,7 +258,6 @@ def test_undamped_below_the_first_resonance_a_force_moves_its_point_in_phase(
 def test_mean_power_put_in_is_the_power_the_mounts_and_frame_dissipate() -> None:
     m, _, ss = ASYM
     forced = spatial.spatial_response(m, ss)
-    modes = ss.mounted.modes
     for r in forced.responses:
         ld = r.load
         omega = 2 * math.pi * ld.frequency_hz
@@ -268,8 +267,7 @@ def test_mean_power_put_in_is_the_power_the_mounts_and_frame_dissipate() -> None
         power_in = 0.5 * np.real(np.conj(ld.force) @ (1j * omega * moved) + np.conj(ld.couple) @ (1j * omega * turned))
         # Hysteretic spring f = k(1 + iη)δ: ½ ω Im(δ̄·f); the frame's modes C_k(1 + iη_f).
         mounts = 0.5 * omega * np.sum(np.imag(np.conj(r.mount_displacements) * r.mount_forces))
-        phi = r.amplitudes[6:]
-        frame = 0.5 * omega * m.frame.loss_factor * np.sum(modes.C * np.abs(phi) ** 2)
+        frame = 0.5 * omega * m.frame.loss_factor * np.sum(ss.frame_stiffness * np.abs(r.amplitudes) ** 2)
         assert power_in > 0
         assert power_in == pytest.approx(mounts + frame, rel=1e-9)
 

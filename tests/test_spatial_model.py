@@ -176,7 +176,6 @@ def test_mass_matrix_is_the_kinetic_energy_of_every_part() -> None:
     doc["frame"]["roll_inertia_per_length"] = [500.0]
     m = machine(doc)
     ss = spatial.spatial_set(m)
-    modes = ss.mounted.modes
     fr = m.frame
     n = ss.mr.shape[0]
     brute = np.zeros((n, n))
@@ -187,19 +186,20 @@ def test_mass_matrix_is_the_kinetic_energy_of_every_part() -> None:
     dx = np.concatenate([np.diff(c) for c in cells])
     mu = np.repeat(np.asarray(fr.mass_per_length, dtype=float), 2000)
     points = np.column_stack([x, np.zeros_like(x), np.full_like(x, ss.frame_z)])
-    phi = spatial._maps(modes, points, ss.centre, ss.frame_z)
+    phi = spatial.point_maps(ss, points)
     brute += np.einsum("p,pai,paj->ij", mu * dx, phi, phi)
     brute[4, 4] += float(np.sum(mu * dx**3 / 12.0))
     brute[5, 5] += float(np.sum(mu * dx**3 / 12.0))
     brute[3, 3] += float(np.sum(500.0 * dx))  # roll inertia of the frame's sections about its axis
     for lm in fr.masses:
         r = np.array([[lm.x, lm.y or 0.0, ss.frame_z if lm.z is None else lm.z]])
-        p = spatial._maps(modes, r, ss.centre, ss.frame_z)[0]
+        p = spatial.point_maps(ss, r)[0]
         brute += lm.mass * p.T @ p
         # Rotary: roll and yaw about its own centre; pitch θ_y − g'(x)φ (a deflection w turns it by −w').
+        g_slope = ss.model.vertical.slopes(np.array([lm.x])) @ ss.basis[ss.model.block("vertical"), 6:]
         rot_y = np.zeros(n)
         rot_y[4] = 1.0
-        rot_y[6:] = -modes.at([lm.x], derivative=True)[0]
+        rot_y[6:] = -g_slope[0]
         brute += lm.inertia * np.outer(rot_y, rot_y)
         brute[3, 3] += lm.inertia_roll
         brute[5, 5] += lm.inertia_yaw

@@ -50,8 +50,8 @@ def test_the_first_mode_has_one_node_and_no_rigid_roll() -> None:
     first = model.interpolate(shapes[:, 0], x)
     assert np.count_nonzero(np.diff(np.sign(first)) != 0) == 1
     # M-orthogonal to the roll of the whole frame, and M-orthonormal among themselves
-    np.testing.assert_allclose(shapes.T @ model.mass @ np.ones(shapes.shape[0]), 0.0, atol=1e-9)
-    np.testing.assert_allclose(shapes.T @ model.mass @ shapes, np.eye(3), atol=1e-9)
+    np.testing.assert_allclose(shapes.T @ model.mass_times(np.ones(shapes.shape[0])), 0.0, atol=1e-9)
+    np.testing.assert_allclose(shapes.T @ model.mass_times(shapes), np.eye(3), atol=1e-9)
 
 
 def test_an_inertia_at_the_middle_moves_only_the_modes_that_turn_there() -> None:
@@ -97,3 +97,14 @@ def test_asking_for_more_modes_than_the_mesh_has_is_refused() -> None:
     model = torsion.torsion_model([0.0, 1.0], [1.0], [1.0], elements=1)
     with pytest.raises(ValueError, match="at most"):
         torsion.free_torsion_modes(model, 3)
+
+
+def test_the_flexibility_is_the_exact_solve_of_the_assembled_model() -> None:
+    """K·(G·f) = f for every load once the held end's reaction is taken: the condensation is exact."""
+    model = torsion.torsion_model([0.0, 3.0, 7.0, LENGTH], [RHO_I], [GJ, 0.5 * GJ, 2 * GJ], elements=12)
+    k, _ = model.dense()
+    rng = np.random.default_rng(1)
+    f = rng.standard_normal((model.size, 3))
+    theta = model.flexibility(f)
+    np.testing.assert_allclose(theta[0], 0.0)
+    np.testing.assert_allclose((k @ theta)[1:], f[1:], rtol=1e-9, atol=1e-9 * np.abs(f).max())

@@ -19,6 +19,7 @@ from dgvib.analysis.result import (
     FORMAT_VERSION,
     Check,
     CheckStatus,
+    FrameInSpace,
     Frequencies,
     HarmonicResponse,
     IsoEvaluation,
@@ -37,7 +38,7 @@ from dgvib.errors import ModelError
 from dgvib.io.locate import line_of
 from dgvib.io.machine import Machine
 from dgvib.model import mounted, spatial
-from dgvib.physics import criteria, frame, response, static
+from dgvib.physics import criteria, frame, frame3d, response, static
 from dgvib.standards import iso8528
 
 TWO_PI = 2.0 * np.pi
@@ -166,6 +167,8 @@ def _spatial_numbers(result: Result) -> list[float]:
     if rb is None or sp is None:
         return []
     out = [*rb.frequencies_hz, *rb.coupled_hz, *sp.net_force_rms, *sp.net_moment_rms]
+    if result.frame_in_space is not None:
+        out += [*result.frame_in_space.full_fe_hz, *result.frame_in_space.reduction_error]
     out += [v for h in sp.harmonics for v in (*h.rigid.values(), *h.bending, h.largest_vertical, h.largest_lateral)]
     out += [v for f in sp.mount_forces_rms for v in f]
     out += [v for c in sp.static for v in (*c.displacement, *c.rotation, *(x for load in c.loads for x in load))]
@@ -181,11 +184,13 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
     freq = _frequencies(paper, ms.coupled.p, full, cutoff)
     ss = spatial.spatial_set(machine, ms) if machine.spatial else None
     rigid_body = _rigid_body(ss) if ss is not None else None
-    if rigid_body is not None:
+    frame_in_space = None
+    if ss is not None and rigid_body is not None:
         _require_spatial_scales(machine, rigid_body)
+        full_space = _full_fe_in_space(ss, cutoff)
+        frame_in_space = _frame_in_space(ss, full_space)
+        freq = _with_rigid_body(freq, rigid_body, ss, full_space, cutoff)
     in_space = _spatial(machine, ss) if ss is not None else None
-    if rigid_body is not None:
-        freq = _with_rigid_body(freq, rigid_body)
     modes = _modes(ms, freq)
     solved = [_solve_harmonic(machine, ms, h) for h in ms.harmonics]
     static_result, static_checks = _statics(machine, paper.constants.m, ms, in_space)
@@ -220,6 +225,7 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
         harmonics=tuple(s.response for s in solved),
         rigid_body=rigid_body,
         spatial=in_space,
+        frame_in_space=frame_in_space,
         warnings=plausibility.warnings(
             machine,
             paper.constants.m,
@@ -230,14 +236,70 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
     )
 
 
-def _with_rigid_body(freq: Frequencies, rigid_body: RigidBody) -> Frequencies:
-    """The frequencies with the spatial model's six rigid-body modes and its bending modes."""
+def _with_rigid_body(
+    freq: Frequencies, rigid_body: RigidBody, ss: spatial.SpatialSet, full_hz: np.ndarray, cutoff_hz: float
+) -> Frequencies:
+    """The frequencies with the spatial model's six rigid-body modes, its coupled modes of each family of the
+    frame (by name), the lateral and twist modes' partial frequencies, and the full 3-D FE modes it leaves out."""
+
+    def named(word: str) -> tuple[tuple[float, ...], tuple[str, ...]]:
+        pairs = [(f, n) for f, n in zip(rigid_body.coupled_hz, rigid_body.coupled_names) if n.startswith(word)]
+        return tuple(f for f, _ in pairs), tuple(n for _, n in pairs)
+
+    bending, lateral, twist = named("bending"), named("lateral"), named("torsion")
+    first_lateral = 6 + ss.bending
+    first_torsion = first_lateral + ss.lateral_count
+    left_out = [float(f) for f in full_hz[len(rigid_body.coupled_hz) :]]
     return replace(
         freq,
         rigid_body=rigid_body.frequencies_hz,
         rigid_body_names=tuple(m["name"] for m in rigid_body.modes),
-        spatial_bending=rigid_body.coupled_hz[6:],
-        spatial_bending_names=rigid_body.coupled_names[6:],
+        spatial_coupled_names=rigid_body.coupled_names,
+        spatial_bending=bending[0],
+        spatial_bending_names=bending[1],
+        spatial_lateral=lateral[0],
+        spatial_lateral_names=lateral[1],
+        spatial_torsion=twist[0],
+        spatial_torsion_names=twist[1],
+        lateral_partial=tuple(float(f) for f in ss.partial_hz[first_lateral:first_torsion]),
+        torsion_partial=tuple(float(f) for f in ss.partial_hz[first_torsion:]),
+        spatial_left_out=(left_out[0], *(f for f in left_out[1:] if f < cutoff_hz)),
+    )
+
+
+def _full_fe_in_space(ss: spatial.SpatialSet, cutoff_hz: float) -> np.ndarray:
+    """The lowest natural frequencies of the full 3-D FE frame on its three-axis mounts [Hz]: as many as the
+    spatial model has and 3 more at least, and on until one lies above ``cutoff_hz`` (so that S315 sees every
+    mode left out below it). The reduced model's modes start the solve (they only speed it)."""
+    count = ss.mr.shape[0] + 3
+    start = ss.basis @ ss.coupled.shapes
+    try:
+        while True:
+            lam, _ = frame3d.mounted_modes(ss.model, ss.positions, ss.stiffnesses, count, start=start)
+            f = np.sqrt(np.maximum(lam, 0.0)) / TWO_PI
+            if f[-1] >= cutoff_hz or count >= MAX_FULL_FE or count >= ss.model.size:
+                return np.asarray(f)
+            count = min(2 * count, MAX_FULL_FE)
+    except np.linalg.LinAlgError:
+        raise ModelError(
+            "the full FE model of the frame in space on its mounts has a mode without stiffness: the mounts do not "
+            "hold the frame",
+            key="mounts",
+        ) from None
+
+
+def _frame_in_space(ss: spatial.SpatialSet, full_hz: np.ndarray) -> FrameInSpace:
+    """The frame's lateral and twist modes and the full 3-D FE reference of the spatial model."""
+    coupled = ss.coupled.frequencies_hz
+    n = coupled.size
+    return FrameInSpace(
+        lateral_modes=ss.lateral_count,
+        torsion_modes=ss.torsion_count,
+        lateral_free_hz=tuple(float(f) for f in (ss.lateral.free_hz if ss.lateral is not None else ())),
+        torsion_free_hz=tuple(float(f) for f in (ss.torsion.free_hz if ss.torsion is not None else ())),
+        full_fe_hz=tuple(float(f) for f in full_hz[:n]),
+        reduction_error=_relative_errors(coupled, full_hz[:n]),
+        next_full_fe_hz=float(full_hz[n]) if full_hz.size > n else float("nan"),
     )
 
 
@@ -459,9 +521,20 @@ def _frequency_of(rule: criteria.Rule, freq: Frequencies, modes: tuple[Mode, ...
     if name.startswith("left_out_"):
         k = int(name.split("_")[-1])
         return freq.left_out[k], f"full-FE mode {len(freq.full_fe) + k + 1} (left out)"
-    if name.startswith("spatial_bending_"):
-        j = int(name.split("_")[-1])
-        return freq.spatial_bending[j], f"spatial coupled mode {j + 7} ({freq.spatial_bending_names[j]})"
+    for family in ("bending", "lateral", "torsion"):
+        if name.startswith(f"spatial_{family}_"):
+            j = int(name.split("_")[-1])
+            values, names = getattr(freq, f"spatial_{family}"), getattr(freq, f"spatial_{family}_names")
+            return values[j], f"spatial coupled mode {freq.spatial_coupled_names.index(names[j]) + 1} ({names[j]})"
+        if name.startswith(f"{family}_partial_"):
+            j = int(name.split("_")[-1])
+            return getattr(freq, f"{family}_partial")[j], f"partial {family} mode {j + 1}"
+    if name.startswith("spatial_left_out_"):
+        k = int(name.split("_")[-1])
+        return (
+            freq.spatial_left_out[k],
+            f"3-D FE mode {len(freq.rigid_body) + len(freq.spatial_bending) + len(freq.spatial_lateral) + len(freq.spatial_torsion) + k + 1} (left out)",
+        )
     if name.startswith("rigid_body_"):
         k = int(name[-1])
         return freq.rigid_body[k - 1], f"rigid-body mode {k} ({freq.rigid_body_names[k - 1]})"
@@ -476,8 +549,11 @@ def _judged(rule: criteria.Rule, freq: Frequencies, modes: tuple[Mode, ...]) -> 
     full-FE mode left out (the first, and every further one below f_cut)."""
     if rule.frequency == "left_out":
         return [replace(rule, frequency=f"left_out_{k}") for k in range(len(freq.left_out))]
-    if rule.frequency == "spatial_bending":
-        return [replace(rule, frequency=f"spatial_bending_{j}") for j in range(len(freq.spatial_bending))]
+    for many in ("spatial_bending", "spatial_lateral", "spatial_torsion", "lateral_partial", "torsion_partial"):
+        if rule.frequency == many:
+            return [replace(rule, frequency=f"{many}_{j}") for j in range(len(getattr(freq, many)))]
+    if rule.frequency == "spatial_left_out":
+        return [replace(rule, frequency=f"spatial_left_out_{k}") for k in range(len(freq.spatial_left_out))]
     if rule.frequency.startswith("rigid_body_"):
         return [rule] if len(freq.rigid_body) >= int(rule.frequency[-1]) else []  # the spatial model only
     if rule.frequency != "coupled_higher":
@@ -512,10 +588,14 @@ def _judge(
         # Where to look in the file: the frame for bending, the mounts for rigid-body motion,
         # [model] bending_modes for a mode the reduced model leaves out.
         bending = rule.frequency == "mounted_bending" or (rule.frequency.startswith("coupled_") and "bending" in label)
+        bending = bending or rule.frequency.startswith(("spatial_bending", "spatial_lateral", "spatial_torsion"))
+        bending = bending or rule.frequency.startswith(("lateral_partial", "torsion_partial"))
         key = "frame" if bending else "mounts"
         line = line_of(lines, ("frame",) if bending else ("mounts", 0))
         if rule.frequency.startswith("left_out"):
             key, line = "model.bending_modes", line_of(lines, ("model",)) or line_of(lines, ("frame",))
+        elif rule.frequency.startswith("spatial_left_out"):
+            key, line = "model", line_of(lines, ("model",)) or line_of(lines, ("frame",))
         if rule.kind == "separation":
             for e in exc:
                 margin = float(criteria.separation_margin(f, e.frequency))

@@ -583,15 +583,13 @@ def _spatial_scaled_frequencies(ss: SpatialSet, s: FloatArray) -> tuple[FloatArr
     times s[i], one row per factor. [Hz]
 
     K(s) = K_frame + s·K_mounts with K_mounts = Σ_i Φ_iᵀ k_i Φ_i over every physical mount and
-    K_frame = diag(0, C_k) (:func:`dgvib.model.spatial.spatial_set`); the rigid body's, the frame held
+    K_frame = diag(0, C_k) over every family's modes (:func:`dgvib.model.spatial.spatial_set`); the rigid body's, the frame held
     rigid, is s·K_mounts[:6, :6], the frame having no stiffness in the rigid coordinates.
     """
     phi = ss.mount_maps()
     k_mounts = np.einsum("nai,nab,nbj->ij", phi, ss.stiffnesses, phi)
     k_mounts = 0.5 * (k_mounts + k_mounts.T)
-    k_frame = np.zeros_like(k_mounts)
-    bending = np.arange(6, 6 + ss.bending)
-    k_frame[bending, bending] = ss.mounted.modes.C
+    k_frame = np.diag(ss.frame_stiffness)
     rigid_hz = np.empty((s.size, 6))
     coupled_hz = np.empty((s.size, k_mounts.shape[0]))
     for i, factor in enumerate(s):

@@ -46,6 +46,7 @@ RECORD_KEYS = (
     "checks",
     "warnings",
     "rigid_body",
+    "frame_in_space",
     "spatial",
     "selection",
     "risk",
@@ -75,9 +76,22 @@ class Frequencies:
     #: The six rigid-body modes of the spatial model (empty in the vertical plane), ascending, and their names.
     rigid_body: tuple[float, ...] = ()
     rigid_body_names: tuple[str, ...] = ()
-    #: The spatial coupled model's modes beyond the six lowest (the frame's bending in space), and names.
+    #: The spatial coupled model's modes named by the frame's vertical bending ("bending k"), and their names.
     spatial_bending: tuple[float, ...] = ()
     spatial_bending_names: tuple[str, ...] = ()
+    #: Every spatial coupled mode's name, ascending (the rigid-body words, "bending k", "lateral k", "torsion k").
+    spatial_coupled_names: tuple[str, ...] = ()
+    #: The spatial coupled modes named by its lateral bending ("lateral k") and torsion ("torsion k").
+    spatial_lateral: tuple[float, ...] = ()
+    spatial_lateral_names: tuple[str, ...] = ()
+    spatial_torsion: tuple[float, ...] = ()
+    spatial_torsion_names: tuple[str, ...] = ()
+    #: Each lateral bending and twist mode's partial frequency on the mounts (it alone moves; eq. 20 in space).
+    lateral_partial: tuple[float, ...] = ()
+    torsion_partial: tuple[float, ...] = ()
+    #: Modes of the full 3-D FE frame on its mounts the spatial model leaves out: the first, and every further
+    #: one below f_cut (S315).
+    spatial_left_out: tuple[float, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -220,6 +234,27 @@ class RigidBody:
     centre_of_mass: tuple[float, float, float]
     coupled_hz: tuple[float, ...]
     coupled_names: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class FrameInSpace:
+    """The frame's own modes in the spatial analysis, and the full FE reference (null in the vertical plane).
+
+    lateral_modes, torsion_modes: how many lateral bending and twist modes the reduced model keeps (0 where
+    the file gives no lateral_bending_stiffness or torsional_stiffness: the frame is rigid in that sense);
+    lateral_free_hz, torsion_free_hz: their free–free frequencies [Hz]; full_fe_hz: the lowest modes of the
+    full 3-D FE frame on its three-axis mounts, as many as the reduced model has [Hz]; reduction_error:
+    the reduced model's coupled frequencies relative to those, minus 1 (≥ 0: the reduced model is their
+    Ritz projection); next_full_fe_hz: the first mode it leaves out [Hz].
+    """
+
+    lateral_modes: int
+    torsion_modes: int
+    lateral_free_hz: tuple[float, ...]
+    torsion_free_hz: tuple[float, ...]
+    full_fe_hz: tuple[float, ...]
+    reduction_error: tuple[float, ...]
+    next_full_fe_hz: float
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -426,6 +461,8 @@ class Result:
     rigid_body: RigidBody | None = None
     #: The spatial analysis's forced response and statics, when every mount has y; else None.
     spatial: Spatial | None = None
+    #: The frame's lateral bending and torsion and the full 3-D FE reference, when every mount has y; else None.
+    frame_in_space: FrameInSpace | None = None
 
     @property
     def modes_kept(self) -> str:

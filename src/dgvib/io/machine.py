@@ -206,17 +206,28 @@ def _raise_all(problems: list[tuple[Key, str]]) -> None:
 
 
 def frame_problems(
-    stations: Sequence[float | None], mass_values: int | None, ej_values: int | None, roll_values: int | None = None
+    stations: Sequence[float | None],
+    mass_values: int | None,
+    ej_values: int | None,
+    roll_values: int | None = None,
+    lateral_values: int | None = None,
+    torsion_values: int | None = None,
 ) -> list[tuple[Key, str]]:
-    """Stations strictly increasing; one mass per length and one E·J per section; one roll inertia
-    per length per section, or one for all."""
+    """Stations strictly increasing; one mass per length and one E·J (vertical, lateral, torsional
+    when given) per section; one roll inertia per length per section, or one for all."""
     out: list[tuple[Key, str]] = []
     for i in range(1, len(stations)):
         a, b = stations[i - 1], stations[i]
         if a is not None and b is not None and not b > a:
             out.append((("stations", i), f"stations must be strictly increasing: {b:g} m follows {a:g} m"))
     sections = len(stations) - 1
-    for key, n in (("mass_per_length", mass_values), ("bending_stiffness", ej_values)):
+    per_section = (
+        ("mass_per_length", mass_values),
+        ("bending_stiffness", ej_values),
+        ("lateral_bending_stiffness", lateral_values),
+        ("torsional_stiffness", torsion_values),
+    )
+    for key, n in per_section:
         if n is not None and sections >= 1 and n != sections:
             message = f"has {n} values; expected {sections}, one per section between the {sections + 1} stations"
             out.append(((key,), message))
@@ -334,6 +345,39 @@ class Spatial:
 
     mounts: list[tuple[frozenset[str], float | None, float | None] | None]
     excitations: list[tuple[bool, str | None]]
+    #: The keys of :data:`ELASTIC_FRAME_KEYS` the file gives (in [frame] or [model]; a mode count other than "auto").
+    frame_keys: frozenset[str] = frozenset()
+
+
+#: The keys of the frame's lateral bending and torsion (issue 15), each with its table.
+ELASTIC_FRAME_KEYS = {
+    "lateral_bending_stiffness": "frame",
+    "torsional_stiffness": "frame",
+    "roll_inertia_per_length": "frame",
+    "lateral_modes": "model",
+    "torsion_modes": "model",
+}
+
+
+def elastic_frame_problems(view: Spatial, spatial: bool) -> list[tuple[Key, str]]:
+    """The frame's lateral bending and torsion belong to the spatial analysis: a vertical-plane file may
+    describe them (unused, as the frame's roll inertia) but not set their mode counts; a mode count needs
+    its stiffness, and torsion the frame's roll inertia per length."""
+    keys = view.frame_keys
+    if not spatial:
+        return [(("model", k), SPATIAL_ONLY) for k in ("lateral_modes", "torsion_modes") if k in keys]
+    out: list[tuple[Key, str]] = []
+    for count, stiffness in (("lateral_modes", "lateral_bending_stiffness"), ("torsion_modes", "torsional_stiffness")):
+        if count in keys and stiffness not in keys:
+            out.append((("model", count), f"needs [frame] {stiffness}: without it the frame is rigid in that sense"))
+    if "torsional_stiffness" in keys and "roll_inertia_per_length" not in keys:
+        out.append(
+            (
+                ("frame", "roll_inertia_per_length"),
+                "required with torsional_stiffness: the frame's own inertia in torsion (kg·m²/m about its axis)",
+            )
+        )
+    return out
 
 
 def spatial_problems(view: Spatial) -> list[tuple[Key, str]]:
@@ -413,7 +457,15 @@ def _raw_spatial(document: dict[str, Any]) -> Spatial:
         view.append((keys, _raw_value(m.get("z", 0.0)), _raw_value(m.get("inclination", 0.0), "angle")))
     loads = [e if isinstance(e, dict) else {} for e in excitations] if isinstance(excitations, list) else []
     axes = [e.get("moment_axis") for e in loads]
-    return Spatial(view, [("torque" in e, a if isinstance(a, str) else None) for e, a in zip(loads, axes)])
+    tables = {"frame": _table(document.get("frame")), "model": _table(document.get("model"))}
+    given = frozenset(k for k, table in ELASTIC_FRAME_KEYS.items() if tables[table].get(k, "auto") != "auto")
+    return Spatial(view, [("torque" in e, a if isinstance(a, str) else None) for e, a in zip(loads, axes)], given)
+
+
+def _raw_is_spatial(view: Spatial) -> bool:
+    """Whether an unvalidated document is spatial (every mount that reads gives y), as Machine.spatial."""
+    given = [m[0] for m in view.mounts if m is not None]
+    return bool(given) and all("y" in keys for keys in given)
 
 
 # --- raw values: what an unvalidated document holds, None or empty where it does not read ----
@@ -447,6 +499,8 @@ def _table_problems(document: dict[str, Any]) -> list[tuple[Key, str]]:
             _count(frame.get("mass_per_length")),
             _count(frame.get("bending_stiffness")),
             _count(frame.get("roll_inertia_per_length")),
+            _count(frame.get("lateral_bending_stiffness")),
+            _count(frame.get("torsional_stiffness")),
         )
         out += [(("frame", *key), message) for key, message in found]
     for i, m in enumerate(_entries(document.get("mounts"))):
@@ -482,6 +536,7 @@ def raw_cross_field(document: dict[str, Any]) -> list[tuple[Key, str]]:
         *cross_field_problems(_raw_layout(document)),
         *spatial_problems(_raw_spatial(document)),
         *static_problems(_raw_spatial(document)),
+        *elastic_frame_problems(_raw_spatial(document), _raw_is_spatial(_raw_spatial(document))),
     ]
 
 
@@ -661,10 +716,36 @@ class Frame(_Table):
         description="Mass moment of inertia per length about the frame's axis: one per section, or one for all [kg·m²/m]",
     )
 
+    lateral_bending_stiffness: (
+        list[_q("bending_stiffness", "Lateral bending stiffness E·J of a section", gt=0)] | None
+    ) = Field(  # type: ignore[valid-type]
+        default=None,
+        min_length=1,
+        max_length=MAX_ITEMS,
+        description="Spatial: E·J about the vertical axis (bending in the x–y plane), one per section; "
+        "without it the frame is rigid laterally [N·m²]",
+    )
+    torsional_stiffness: list[_q("bending_stiffness", "Torsional stiffness G·J_t of a section", gt=0)] | None = Field(  # type: ignore[valid-type]
+        default=None,
+        min_length=1,
+        max_length=MAX_ITEMS,
+        description="Spatial: G·J_t, one per section; without it the frame is rigid in torsion [N·m²]",
+    )
+
     @model_validator(mode="after")
     def _sections(self) -> Frame:
-        roll = None if self.roll_inertia_per_length is None else len(self.roll_inertia_per_length)
-        _raise_all(frame_problems(self.stations, len(self.mass_per_length), len(self.bending_stiffness), roll))
+        def count(v: list[float] | None) -> int | None:
+            return None if v is None else len(v)
+
+        found = frame_problems(
+            self.stations,
+            len(self.mass_per_length),
+            len(self.bending_stiffness),
+            count(self.roll_inertia_per_length),
+            count(self.lateral_bending_stiffness),
+            count(self.torsional_stiffness),
+        )
+        _raise_all(found)
         return self
 
     @property
@@ -820,26 +901,40 @@ def _mode_count(value: Any) -> int | str:
     return int(value)
 
 
+#: A number of modes: "auto" or 1 … MAX_BENDING_MODES.
+_ModeCount = Annotated[
+    int | Literal["auto"],
+    BeforeValidator(_mode_count),
+    WithJsonSchema(
+        {
+            "oneOf": [
+                {"type": "integer", "minimum": 1, "maximum": MAX_BENDING_MODES},
+                {"type": "string", "enum": ["auto"]},
+            ]
+        }
+    ),
+]
+
+
 class Model(_Table):
     """``[model]``: how the frame is reduced."""
 
-    bending_modes: Annotated[
-        int | Literal["auto"],
-        BeforeValidator(_mode_count),
-        WithJsonSchema(
-            {
-                "oneOf": [
-                    {"type": "integer", "minimum": 1, "maximum": MAX_BENDING_MODES},
-                    {"type": "string", "enum": ["auto"]},
-                ]
-            }
-        ),
-    ] = Field(
+    bending_modes: _ModeCount = Field(
         default="auto",
         description=(
             'Free-free bending modes in the reduced model: "auto" keeps every mode whose mounted frequency lies below '
             "1.5 × (1 + separation) × the highest excitation; N keeps N (1 = the paper's 3-DOF model, N + 2 coordinates)"
         ),
+    )
+    lateral_modes: _ModeCount = Field(
+        default="auto",
+        description='Spatial: free-free lateral bending modes in the reduced model ("auto": the cut-off rule, or N); '
+        "needs [frame] lateral_bending_stiffness",
+    )
+    torsion_modes: _ModeCount = Field(
+        default="auto",
+        description='Spatial: free-free torsion modes in the reduced model ("auto": the cut-off rule, or N); '
+        "needs [frame] torsional_stiffness",
     )
 
 
@@ -933,7 +1028,14 @@ class Machine(_Table):
     def _cross_field(self) -> Machine:
         # Every cross-field rule, each problem reported (not only the first).
         view = self._spatial_view()
-        _raise_all([*cross_field_problems(self._layout()), *spatial_problems(view), *static_problems(view)])
+        _raise_all(
+            [
+                *cross_field_problems(self._layout()),
+                *spatial_problems(view),
+                *static_problems(view),
+                *elastic_frame_problems(view, self.spatial),
+            ]
+        )
         return self
 
     def _spatial_view(self) -> Spatial:
@@ -943,6 +1045,11 @@ class Machine(_Table):
                 for m in self.mounts
             ],
             excitations=[(e.torque is not None, e.moment_axis) for e in self.excitations],
+            frame_keys=frozenset(
+                k
+                for k, table in ELASTIC_FRAME_KEYS.items()
+                if getattr(self.frame if table == "frame" else self.model, k) not in (None, "auto")
+            ),
         )
 
     def _layout(self) -> Layout:

@@ -191,6 +191,12 @@ _FOOTER = """\
 # Keys of [frame]:
 # z = 0.4                          # m, height of the frame's axis and its mass (default 0)
 # roll_inertia_per_length = [300]  # kg*m^2/m about the frame's axis: one per section, or one for all
+# lateral_bending_stiffness = [3.0e10]  # N*m^2, E*J about the vertical axis, one per section
+#                                  # (without it the frame is rigid laterally)
+# torsional_stiffness = [5.0e9]    # N*m^2, G*J_t, one per section (needs roll_inertia_per_length;
+#                                  # without it the frame is rigid in torsion)
+# Keys of [model]: lateral_modes and torsion_modes, "auto" (default: the cut-off rule) or N,
+# with the stiffness above (checks S311-S315)
 # Keys of a [[frame.masses]] entry (inertia stays the pitch inertia):
 # y = 0.0                          # m, lateral position of its centre (default 0)
 # z = 0.9                          # m, height of its centre (default: the frame's z)

@@ -1,27 +1,27 @@
-"""The spatial model: six rigid-body coordinates and the frame's vertical bending modes, coupled
-through three-axis mounts (docs/model.md §9).
+"""The spatial model: six rigid-body coordinates and the frame's free–free modes in space (vertical
+bending, and where the file gives their stiffness lateral bending and torsion), coupled through
+three-axis mounts and the lumped masses off the frame's axis (docs/model.md §9, §11).
 
-Coordinates q = (u_x, u_y, u_z, θ_x, θ_y, θ_z, φ_1 … φ_N): the rigid body's translations and
-rotations at its centre of mass C, then the modal coordinates of the free–free bending modes
-g_k(x) of :mod:`dgvib.model.mounted` (the same modes, so the vertical-plane analysis is the
-special case). A point (x, y, z) of the set moves by
+Coordinates q = (u_x, u_y, u_z, θ_x, θ_y, θ_z, φ_1 … φ_N, ψ_1 … ψ_L, τ_1 … τ_T): the rigid body's
+translations and rotations at its centre of mass C, then the modal coordinates of the vertical
+bending modes g_k(x) of :mod:`dgvib.model.mounted` (the same modes, so the vertical-plane analysis
+is the special case), of the lateral bending modes h_k(x) and of the twist modes θ_k(x). A point
+(x, y, z) of the set, Δz = z − z_f above the frame's axis, moves by
 
-    u + θ × (r − C)  +  (−(z − z_f)·g'(x)·φ, 0, g(x)·φ)
+    u + θ × (r − C)  +  (−Δz·g'φ − y·h'ψ,  hψ − Δz·θτ,  gφ + y·θτ)
 
-the second part the frame's bending: vertical g(x)φ, and the small longitudinal motion of a
-point at height z − z_f above the frame's axis from the slope (it couples surge and pitch with
-bending for mounts below the axis). The stiffness is K = Σ_i Φ_iᵀ k_i Φ_i + diag(0, C_k) over
-every physical mount (a pair at ±y counts twice), Φ_i the 3 × (6 + N) map of q to the mount's
-displacement; the mass matrix is the rigid body's diag(m, m, m) ⊕ I_C, the modal masses M_k,
-and the couplings of off-axis lumped masses with bending (roll: Σ m_i y_i g_k(x_i); surge,
-pitch, yaw and the bending block through the slope term). The frame's own mass lies on its
-axis and its modes are mass-orthogonal to bounce and pitch (paper eq. 12), so it adds no
-coupling.
+(:mod:`dgvib.physics.frame3d`). The reduced model is the Ritz projection of the full FE model of the
+frame in space on these motions: M_r = Rᵀ·M·R over the frame's line mass and every lumped mass's
+6 × 6 point mass, so every coupling (a mass above the axis couples sway, roll, lateral bending and
+torsion; one to port, bounce, vertical bending and torsion) is the kinetic energy's own, and
+K_r = diag(0, C) + Σ_i Φ_iᵀ k_i Φ_i over every physical mount (a pair at ±y counts twice), Φ_i the
+3 × (6 + N + L + T) map of q to the mount's displacement.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
 from typing import Literal
@@ -30,16 +30,42 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dgvib.errors import ModelError
-from dgvib.io.machine import LumpedMass, Machine, Mount
+from dgvib.io.machine import MAX_BENDING_MODES, LumpedMass, Machine, Mount
 from dgvib.model import mounted
-from dgvib.physics import response, rigid
+from dgvib.physics import frame, frame3d, response, rigid, torsion
 from dgvib.physics.static import GRAVITY
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
 
-#: Names of the six rigid-body coordinates, then "bending k".
+#: Names of the six rigid-body coordinates, then "bending k", "lateral k", "torsion k".
 RIGID = rigid.COORDINATES
+
+
+@dataclass(frozen=True)
+class FamilyModes:
+    """The first free–free modes of the frame in one family ("lateral" or "torsion").
+
+    shapes (family coordinates, k): each max = 1 over the nodes, positive at the first one (as g);
+    M, C: modal masses and stiffnesses [kg·m²… per unit shape: kg and N/m for lateral bending, kg·m²
+    and N·m/rad for torsion]; cutoff_hz: the cut-off that chose them ("auto"), None for a given count.
+    """
+
+    name: str
+    shapes: FloatArray
+    M: FloatArray
+    C: FloatArray
+    cutoff_hz: float | None = None
+
+    @property
+    def count(self) -> int:
+        """The number of modes."""
+        return int(self.shapes.shape[1])
+
+    @property
+    def free_hz(self) -> FloatArray:
+        """The free–free frequencies √(C/M)/2π. [Hz]"""
+        return np.asarray(np.sqrt(self.C / self.M) / (2.0 * math.pi))
 
 
 @dataclass(frozen=True)
@@ -55,11 +81,15 @@ class SpatialModes:
 
 @dataclass(frozen=True)
 class SpatialSet:
-    """The spatial reduced model of one machine (dimension 6 + N).
+    """The spatial reduced model of one machine (dimension 6 + N + L + T).
 
     mass [kg], centre [m] (3,) and inertia [kg·m²] (3, 3) of the whole set about its centre;
     positions [m] (n, 3) and stiffnesses [N/m] (n, 3, 3, global axes) of every physical mount,
-    with loss factors; mr, kr_undamped, kr the reduced mass and (real, damped) stiffness.
+    with loss factors; mr, kr_undamped, kr the reduced mass and (real, damped) stiffness; model:
+    the full FE model of the frame in space and basis its Ritz vectors (model size, 6 + N + L + T);
+    lateral and torsion the families' modes (None where the frame is rigid in that sense);
+    frame_stiffness (6 + N + L + T,) the frame's own stiffness in each coordinate (0 for the rigid
+    ones, C_k for every mode).
     """
 
     mounted: mounted.MountedSet
@@ -72,18 +102,38 @@ class SpatialSet:
     mr: FloatArray
     kr_undamped: FloatArray
     kr: ComplexArray
+    model: frame3d.Frame3D
+    basis: FloatArray
+    frame_stiffness: FloatArray
+    lateral: FamilyModes | None = None
+    torsion: FamilyModes | None = None
     #: Height of the frame's axis. [m]
     frame_z: float = 0.0
 
     @property
     def bending(self) -> int:
-        """N, the number of bending modes."""
+        """N, the number of vertical bending modes."""
         return self.mounted.modes.count
 
     @property
+    def lateral_count(self) -> int:
+        """L, the number of lateral bending modes (0 where the frame is rigid laterally)."""
+        return 0 if self.lateral is None else self.lateral.count
+
+    @property
+    def torsion_count(self) -> int:
+        """T, the number of twist modes (0 where the frame is rigid in torsion)."""
+        return 0 if self.torsion is None else self.torsion.count
+
+    @property
     def coordinates(self) -> tuple[str, ...]:
-        """x, y, z, rx, ry, rz, then "bending 1" … "bending N"."""
-        return (*RIGID, *(f"bending {k + 1}" for k in range(self.bending)))
+        """x, y, z, rx, ry, rz, then "bending 1" … "bending N", "lateral 1" …, "torsion 1" …."""
+        return (
+            *RIGID,
+            *(f"bending {k + 1}" for k in range(self.bending)),
+            *(f"lateral {k + 1}" for k in range(self.lateral_count)),
+            *(f"torsion {k + 1}" for k in range(self.torsion_count)),
+        )
 
     @cached_property
     def rigid_body(self) -> SpatialModes:
@@ -96,16 +146,22 @@ class SpatialSet:
 
     @cached_property
     def coupled(self) -> SpatialModes:
-        """The 6 + N coupled modes, each named once by its share of kinetic energy (:func:`_names`)."""
-        try:  # the same generalised eigenproblem as the rigid body's, of dimension 6 + N
+        """The 6 + N + L + T coupled modes, each named once by its share of kinetic energy (:func:`_names`)."""
+        try:  # the same generalised eigenproblem as the rigid body's, of the full dimension
             f, shapes, shares = rigid.rigid_body_modes(self.mr, self.kr_undamped)
         except np.linalg.LinAlgError:
             raise ModelError(mounted.NOT_HELD, key="mounts") from None
         return SpatialModes(f, shapes, shares, _names(self.coordinates, shares))
 
+    @cached_property
+    def partial_hz(self) -> FloatArray:
+        """Each coordinate's partial frequency √(K_jj/M_jj)/2π: it alone moves, every other held (the paper's
+        eq. 20 for a bending mode, in space). [Hz]"""
+        return np.asarray(np.sqrt(np.diagonal(self.kr_undamped) / np.diagonal(self.mr)) / (2.0 * math.pi))
+
     def mount_maps(self) -> FloatArray:
-        """Φ_i of every physical mount: (n, 3, 6 + N), q → the mount's displacement (global axes)."""
-        return _maps(self.mounted.modes, self.positions, self.centre, self.frame_z)
+        """Φ_i of every physical mount: (n, 3, 6 + N + L + T), q → the mount's displacement (global axes)."""
+        return point_maps(self, self.positions)
 
 
 def _names(coordinates: tuple[str, ...], shares: FloatArray) -> tuple[str, ...]:
@@ -195,49 +251,153 @@ def entry_mounts(entry: Mount, x: float | None = None) -> tuple[FloatArray, Floa
     return np.array([[at_x, y, z]]), np.array([theta]), ("",)
 
 
-def _maps(modes: mounted.BendingModes, positions: FloatArray, centre: FloatArray, z_f: float) -> FloatArray:
-    """Φ_i = [T(r_i − C) | B_i] (n, 3, 6 + N): rigid transfer, then bending (longitudinal from the slope, vertical)."""
-    g = modes.at(positions[:, 0])
-    slope = modes.at(positions[:, 0], derivative=True)
-    bend = np.zeros((positions.shape[0], 3, modes.count))
-    bend[:, 0, :] = -(positions[:, 2:3] - z_f) * slope
-    bend[:, 2, :] = g
-    return np.concatenate([rigid.transfer(positions - centre), bend], axis=2)
-
-
-def _mass_matrix(
-    machine: Machine, modes: mounted.BendingModes, mass: float, centre: FloatArray, inertia: FloatArray
-) -> FloatArray:
-    """diag(m, m, m) ⊕ I_C ⊕ diag(M_k), with the couplings of lumped masses off the frame's axis.
-
-    A lumped mass at r_i moves by T(d_i)·q_rigid + b_i·φ with b_i = (−(z_i − z_f)·g'(x_i), 0, g(x_i)).
-    The vertical terms of bounce and pitch with φ sum to zero over the whole set (the modes are
-    mass-orthogonal to them, eq. 12), and so does Σ m g, which leaves roll × bending as
-    Σ m_i y_i g_k(x_i); the longitudinal part b_x couples surge, pitch and yaw (Tᵀ rows x: 1,
-    ry: d_z, rz: −d_y) and adds Σ m_i b_x b_xᵀ to the bending block.
-    """
-    n = modes.count
-    out = np.zeros((6 + n, 6 + n))
-    out[:6, :6] = rigid.mass_matrix(mass, inertia)
-    out[6:, 6:] = np.diag(modes.M)
+def frame_in_space(machine: Machine, nodes: ArrayLike) -> frame3d.Frame3D:
+    """The full FE model of the machine's frame in space on ``nodes`` (the vertical model's): each family
+    with its stiffness, rigid where the file gives none (docs/model.md §11)."""
+    fr = machine.frame
     z_f = _frame_z(machine)
-    for m in machine.frame.masses:
-        y, z = _mass_position(m, z_f)[1:]
-        if y == 0.0 and z == z_f:
-            continue  # on the axis: all in the frame's FE model and the rigid body already
-        mi = float(m.mass)
-        g = modes.at([float(m.x)])[0]
-        b_x = -(z - z_f) * modes.at([float(m.x)], derivative=True)[0]
-        d_y, d_z = y - centre[1], z - centre[2]
-        coupling = np.zeros((6, n))
-        coupling[0] = mi * b_x
-        coupling[3] = mi * y * g
-        coupling[4] = mi * d_z * b_x
-        coupling[5] = -mi * d_y * b_x
-        out[:6, 6:] += coupling
-        out[6:, :6] += coupling.T
-        out[6:, 6:] += mi * np.outer(b_x, b_x)
-    return out
+    at = np.asarray(nodes, dtype=float)
+    sections = len(fr.stations) - 1
+    rho = np.broadcast_to(np.asarray(fr.roll_inertia_per_length or [0.0], dtype=float), (sections,))
+    h = np.diff(np.asarray(fr.stations, dtype=float))
+    mu = np.asarray(fr.mass_per_length, dtype=float)
+    vertical = frame3d.bending_family(frame.frame_model_on(at, fr.stations, mu, fr.bending_stiffness))
+    if fr.lateral_bending_stiffness is not None:
+        lateral = frame3d.bending_family(frame.frame_model_on(at, fr.stations, mu, fr.lateral_bending_stiffness))
+    else:
+        lateral = frame3d.rigid_bending_family(fr.stations, mu, float(fr.stations[0]))
+    if fr.torsional_stiffness is not None:
+        twist = frame3d.torsion_family(torsion.torsion_model(fr.stations, rho, fr.torsional_stiffness, ends=at))
+    else:
+        twist = frame3d.constant_family(float(rho @ h))
+    points = np.array([_mass_position(m, z_f) for m in fr.masses], dtype=float).reshape(-1, 3)
+    inertia = np.array(
+        [(m.mass, m.mass, m.mass, m.inertia_roll, m.inertia, m.inertia_yaw) for m in fr.masses], dtype=float
+    ).reshape(-1, 6)
+    return frame3d.Frame3D(
+        vertical=vertical,
+        lateral=lateral,
+        torsion=twist,
+        axial=frame3d.constant_family(float(mu @ h)),
+        frame_z=z_f,
+        mass_points=points,
+        mass_inertia=inertia,
+        total_mass=float(mu @ h) + float(inertia[:, 0].sum()),
+    )
+
+
+def _vertical_modes(machine: Machine, nodes: FloatArray, count: int) -> FamilyModes:
+    """The first ``count`` free–free vertical bending modes in space: as the vertical plane's, with every lumped
+    mass's inertia about the frame's axis in pitch (its own and m·(z − z_f)², the fore-and-aft motion of a mass
+    above the axis as the frame bends), as the twist modes take m·r². With every mass on the axis they are the
+    vertical plane's modes g_k; the reduced model converges much faster in space with them."""
+    fr = machine.frame
+    z_f = _frame_z(machine)
+    pitch = [float(m.inertia) + float(m.mass) * (_mass_position(m, z_f)[2] - z_f) ** 2 for m in fr.masses]
+    model = frame.frame_model_on(
+        nodes,
+        fr.stations,
+        fr.mass_per_length,
+        fr.bending_stiffness,
+        mass_x=[m.x for m in fr.masses],
+        mass=[m.mass for m in fr.masses],
+        inertia=pitch,
+    )
+    lam, shapes = _solved(lambda: frame.free_modes(model, count), "vertical bending")
+    g = np.column_stack([frame.normalise_shape(shapes[:, k]) for k in range(count)])
+    big_m = np.einsum("ik,ik->k", g, model.mass_times(g))
+    return FamilyModes("vertical", g, big_m, lam * big_m)
+
+
+def _lateral_modes(machine: Machine, nodes: FloatArray, count: int) -> FamilyModes:
+    """The first ``count`` free–free lateral bending modes: the vertical model's elements with E·J about
+    the vertical axis, every lumped mass with its inertia about the frame's axis in yaw (its own and m·y²,
+    the fore-and-aft motion of a mass to one side as the frame bends sideways: as :func:`_vertical_modes`)."""
+    fr = machine.frame
+    z_f = _frame_z(machine)
+    yaw = [float(m.inertia_yaw) + float(m.mass) * _mass_position(m, z_f)[1] ** 2 for m in fr.masses]
+    model = frame.frame_model_on(
+        nodes,
+        fr.stations,
+        fr.mass_per_length,
+        fr.lateral_bending_stiffness,
+        mass_x=[m.x for m in fr.masses],
+        mass=[m.mass for m in fr.masses],
+        inertia=yaw,
+    )
+    lam, shapes = _solved(lambda: frame.free_modes(model, count), "lateral bending")
+    h = np.column_stack([frame.normalise_shape(shapes[:, k]) for k in range(count)])
+    big_m = np.einsum("ik,ik->k", h, model.mass_times(h))
+    return FamilyModes("lateral", h, big_m, lam * big_m)
+
+
+def _torsion_modes(machine: Machine, nodes: FloatArray, count: int) -> FamilyModes:
+    """The first ``count`` free–free twist modes: roll inertia per length, and every lumped mass's roll
+    inertia about the frame's axis (its own and m·r², r its distance from the axis)."""
+    fr = machine.frame
+    z_f = _frame_z(machine)
+    about_axis = []
+    for m in fr.masses:
+        _, y, z = _mass_position(m, z_f)
+        about_axis.append(float(m.inertia_roll) + float(m.mass) * (y * y + (z - z_f) ** 2))
+    model = torsion.torsion_model(
+        fr.stations,
+        fr.roll_inertia_per_length or [0.0],
+        fr.torsional_stiffness,
+        mass_x=[m.x for m in fr.masses],
+        roll_inertia=about_axis,
+        ends=nodes,
+    )
+    if count >= model.size:
+        count = model.size - 1
+    lam, shapes = _solved(lambda: torsion.free_torsion_modes(model, count), "torsion")
+    t = np.column_stack([torsion.normalise_twist(shapes[:, k]) for k in range(count)])
+    big_m = np.einsum("ik,ik->k", t, model.mass_times(t))
+    return FamilyModes("torsion", t, big_m, lam * big_m)
+
+
+def _solved(solve: Callable[[], tuple[FloatArray, FloatArray]], what: str) -> tuple[FloatArray, FloatArray]:
+    try:
+        return solve()
+    except np.linalg.LinAlgError:
+        raise ModelError(
+            f"the frame's {what} modes cannot be solved in floating point (a stiffness or inertia far outside "
+            "engineering magnitudes)",
+            key="frame",
+        ) from None
+
+
+def _partial_hz(
+    model: frame3d.Frame3D, name: str, modes: FamilyModes, positions: FloatArray, k: FloatArray
+) -> FloatArray:
+    """Each family mode's partial frequency on the mounts, √((C + Σ_i φ_iᵀ k_i φ_i)/M)/2π (eq. 20 per mode). [Hz]"""
+    phi = model.maps(positions)[:, :, model.block(name)] @ modes.shapes  # (n, 3, k)
+    on_mounts = np.einsum("nak,nab,nbk->k", phi, k, phi)
+    return np.asarray(np.sqrt((modes.C + on_mounts) / modes.M) / (2.0 * math.pi))
+
+
+def _chosen(
+    machine: Machine,
+    wanted: int | str,
+    build: Callable[[int], FamilyModes],
+    model: frame3d.Frame3D,
+    positions: FloatArray,
+    k: FloatArray,
+) -> FamilyModes:
+    """A family's modes: ``wanted`` of them, or with "auto" every one whose partial frequency on the mounts
+    lies below f_cut (at least one), as :func:`dgvib.model.mounted.chosen_modes` for the vertical ones."""
+    if wanted != "auto":
+        return build(int(wanted))
+    cutoff = mounted.mode_cutoff_hz(machine, machine.rotor.speed)
+    trial = 2
+    while True:
+        modes = build(trial)
+        below = np.flatnonzero(_partial_hz(model, modes.name, modes, positions, k) < cutoff)
+        if below.size < modes.count or trial >= MAX_BENDING_MODES:
+            break
+        trial = min(2 * trial, MAX_BENDING_MODES)
+    keep = max(1, int(below[-1]) + 1 if below.size else 1)
+    return FamilyModes(modes.name, modes.shapes[:, :keep], modes.M[:keep], modes.C[:keep], cutoff)
 
 
 def _mass_position(m: LumpedMass, z_f: float) -> tuple[float, float, float]:
@@ -270,14 +430,37 @@ def spatial_set(machine: Machine, ms: mounted.MountedSet | None = None) -> Spati
     mass, centre, inertia = held_mass_properties(machine)
     positions, stiffnesses, eta = mounts_in_space(machine)
     _require_restrained(positions)
-    phi = _maps(modes, positions, centre, _frame_z(machine))
-    k_modal = np.zeros((6 + modes.count, 6 + modes.count))
-    k_modal[6:, 6:] = np.diag(modes.C)
+    nodes = modes.model.nodes
+    model = frame_in_space(machine, nodes)
+    fr, settings = machine.frame, machine.model
+    lateral = torsion_modes = None
+    if fr.lateral_bending_stiffness is not None:
+        lateral = _chosen(
+            machine, settings.lateral_modes, lambda n: _lateral_modes(machine, nodes, n), model, positions, stiffnesses
+        )
+    if fr.torsional_stiffness is not None:
+        torsion_modes = _chosen(
+            machine, settings.torsion_modes, lambda n: _torsion_modes(machine, nodes, n), model, positions, stiffnesses
+        )
+    on_axis = all(_mass_position(m, _frame_z(machine))[2] == _frame_z(machine) for m in fr.masses)
+    vertical = (
+        FamilyModes("vertical", modes.g, modes.M, modes.C) if on_axis else _vertical_modes(machine, nodes, modes.count)
+    )
+    columns = [model.rigid_motion(centre), model.embed("vertical", vertical.shapes)]
+    own = [np.zeros(6), vertical.C]
+    for name, family in (("lateral", lateral), ("torsion", torsion_modes)):
+        if family is not None:
+            columns.append(model.embed(name, family.shapes))
+            own.append(family.C)
+    basis = np.hstack(columns)
+    frame_stiffness = np.concatenate(own)
+    mr = basis.T @ model.mass_times(basis)
+    phi = np.einsum("nas,sj->naj", model.maps(positions), basis)
     per_mount = np.einsum("nai,nab,nbj->nij", phi, stiffnesses, phi)
-    k_real = k_modal + per_mount.sum(axis=0)
-    if not np.all(np.isfinite(k_real)):
+    k_real = np.diag(frame_stiffness) + per_mount.sum(axis=0)
+    if not (np.all(np.isfinite(k_real)) and np.all(np.isfinite(mr))):
         raise ModelError(OVERFLOW.format(what="the mounts' stiffness in space"), key="mounts")
-    k_damped = k_modal + np.einsum("n,nij->ij", 1.0 + 1j * eta, per_mount)
+    k_damped = np.diag(frame_stiffness) + np.einsum("n,nij->ij", 1.0 + 1j * eta, per_mount)
     return SpatialSet(
         mounted=ms,
         mass=mass,
@@ -286,9 +469,14 @@ def spatial_set(machine: Machine, ms: mounted.MountedSet | None = None) -> Spati
         positions=positions,
         stiffnesses=stiffnesses,
         loss_factors=eta,
-        mr=_mass_matrix(machine, modes, mass, centre, inertia),
+        mr=0.5 * (mr + mr.T),
         kr_undamped=0.5 * (k_real + k_real.T),
         kr=k_damped,
+        model=model,
+        basis=basis,
+        frame_stiffness=frame_stiffness,
+        lateral=lateral,
+        torsion=torsion_modes,
         frame_z=_frame_z(machine),
     )
 
@@ -350,21 +538,19 @@ class SpatialLoad:
 
 
 def point_maps(ss: SpatialSet, points: ArrayLike) -> FloatArray:
-    """Φ(r) (n, 3, 6 + N) at any points of the set: q → the point's displacement (the mounts' map)."""
+    """Φ(r) (n, 3, 6 + N + L + T) at any points of the set: q → the point's displacement (the mounts' map)."""
     p = np.asarray(points, dtype=float).reshape(-1, 3)
-    return _maps(ss.mounted.modes, p, ss.centre, ss.frame_z)
+    return np.asarray(np.einsum("nas,sj->naj", ss.model.maps(p), ss.basis))
 
 
 def rotation_map(ss: SpatialSet, x: float) -> FloatArray:
-    """R(x) (3, 6 + N): q → the small rotation of the frame's section at x, (θ_x, θ_y − Σ g_k'(x)φ_k, θ_z).
+    """R(x) (3, 6 + N + L + T): q → the small rotation of the frame's section at x, (θ_x + Σ θ_k(x)τ_k,
+    θ_y − Σ g_k'(x)φ_k, θ_z + Σ h_k'(x)ψ_k).
 
-    The bending part is the rotation about y of the section, −dw/dx; it is the rotation behind
-    the longitudinal term −(z − z_f)·g'(x)·φ of a point above the axis.
+    The bending part about y is the rotation −dw/dx behind the longitudinal term −(z − z_f)·g'(x)·φ of a
+    point above the axis; about z, +dv/dx behind −y·h'(x)·ψ.
     """
-    out = np.zeros((3, 6 + ss.bending))
-    out[:, 3:6] = np.eye(3)
-    out[1, 6:] = -ss.mounted.modes.at([float(x)], derivative=True)[0]
-    return out
+    return np.asarray(ss.model.rotations([float(x)])[0] @ ss.basis)
 
 
 def load_vector(
@@ -466,12 +652,9 @@ def spatial_loads(machine: Machine, ss: SpatialSet, rpm: float | None = None) ->
 
 def dynamic_stiffness(machine: Machine, ss: SpatialSet) -> ComplexArray:
     """The complex stiffness the forced response uses: ``ss.kr`` (mounts k_i(1 + iη_i)) with the
-    frame's structural damping, every bending stiffness C_k(1 + iη_frame) (docs/model.md §4.2, as the
-    vertical-plane model). [N/m, N, N·m]"""
-    out = np.array(ss.kr, dtype=complex)
-    k = np.arange(6, 6 + ss.bending)
-    out[k, k] += 1j * float(machine.frame.loss_factor) * ss.mounted.modes.C
-    return out
+    frame's structural damping, every mode's stiffness C_k(1 + iη_frame) in each family (docs/model.md
+    §4.2, as the vertical-plane model). [N/m, N, N·m]"""
+    return np.asarray(ss.kr + np.diag(1j * float(machine.frame.loss_factor) * ss.frame_stiffness), dtype=complex)
 
 
 #: Condition number of the mass-scaled dynamic stiffness from which the system counts as singular (§4.2).

@@ -37,6 +37,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -316,12 +317,14 @@ def _add_point(band: FloatArray, nodes: FloatArray, x: ArrayLike, weight: ArrayL
 
 
 def band_product(band: FloatArray, v: ArrayLike) -> FloatArray:
-    """A·v for a symmetric A in upper band storage; v of shape (n,) or (n, k)."""
+    """A·v for a symmetric A in upper band storage (``band[w + i − j, j] = A[i, j]``, w = rows − 1, the
+    half-bandwidth); v of shape (n,) or (n, k)."""
     x = np.asarray(v)
     d = band if x.ndim == 1 else band[:, :, None]
-    y = d[BAND] * x
-    for k in range(1, BAND + 1):
-        upper = d[BAND - k, k:]
+    width = band.shape[0] - 1
+    y = d[width] * x
+    for k in range(1, width + 1):
+        upper = d[width - k, k:]
         y[:-k] += upper * x[k:]
         y[k:] += upper * x[:-k]
     return np.asarray(y)
@@ -329,9 +332,10 @@ def band_product(band: FloatArray, v: ArrayLike) -> FloatArray:
 
 def band_dense(band: FloatArray) -> FloatArray:
     """The full symmetric matrix of upper band storage."""
-    a = np.diag(band[BAND])
-    for k in range(1, BAND + 1):
-        off = np.diag(band[BAND - k, k:], k)
+    width = band.shape[0] - 1
+    a = np.diag(band[width])
+    for k in range(1, width + 1):
+        off = np.diag(band[width - k, k:], k)
         a += off + off.T
     return np.asarray(a)
 
@@ -380,6 +384,16 @@ class FrameModel:
     def centre_of_mass(self) -> float:
         """Centre of mass, file coordinates. [m]"""
         return self.properties.centre
+
+    @property
+    def size(self) -> int:
+        """Degrees of freedom, two per node."""
+        return 2 * int(self.nodes.size)
+
+    @property
+    def scale(self) -> float:
+        """The eigen-solver's mass scale: the frame's total mass. [kg]"""
+        return float(self.properties.mass)
 
     @cached_property
     def rigid_mass(self) -> FloatArray:
@@ -438,6 +452,22 @@ def frame_model(
     """
     mx = np.asarray(mass_x, dtype=float).ravel()
     nodes = mesh_nodes(stations, np.concatenate([mx, np.asarray(points, dtype=float).ravel()]), elements)
+    return frame_model_on(nodes, stations, mass_per_length, bending_stiffness, mx, mass, inertia)
+
+
+def frame_model_on(
+    nodes: ArrayLike,
+    stations: ArrayLike,
+    mass_per_length: ArrayLike,
+    bending_stiffness: ArrayLike,
+    mass_x: ArrayLike = (),
+    mass: ArrayLike = (),
+    inertia: ArrayLike = (),
+) -> FrameModel:
+    """:func:`frame_model` on given nodes (another model's, every station among them): the same mesh for
+    the frame's bending in another plane, or its line mass alone."""
+    nodes = np.asarray(nodes, dtype=float).ravel()
+    mx = np.asarray(mass_x, dtype=float).ravel()
     section = section_of_elements(nodes, stations)
     mu = np.asarray(mass_per_length, dtype=float)[section]
     ej = np.asarray(bending_stiffness, dtype=float)[section]
@@ -458,32 +488,57 @@ def _m_orthonormal(y: FloatArray, mass_times: Callable[[FloatArray], FloatArray]
     every column is dominated by the lowest modes (by 1e7 on very soft mounts),
     and forming YᵀMY squares that. A column that is dependent to round-off is dropped.
     """
-    size = np.sqrt(np.einsum("ij,ij->j", y, mass_times(y)))
+    my = np.asarray(mass_times(y)).T.copy()
+    size = np.sqrt(np.einsum("ji,ij->j", my, y))
     # Rows, not columns: each basis vector contiguous, so the projections stream through memory.
     q = np.empty((y.shape[1], y.shape[0]))
     mq = np.empty_like(q)
     k = 0
     for j in range(y.shape[1]):
         v = np.ascontiguousarray(y[:, j])
+        mv = my[j]
         for _ in range(2):
-            v = v - (mq[:k] @ v) @ q[:k]
-        mv = mass_times(v)
-        norm = float(np.sqrt(max(v @ mv, 0.0)))
+            c = mq[:k] @ v
+            v = v - c @ q[:k]
+            mv = mv - c @ mq[:k]  # M·v carried along: one block product instead of one per column
+        norm2 = float(v @ mv)
+        if not norm2 > (1e-3 * size[j]) ** 2:
+            # Much of the column was projected away: M·v carried along has lost its digits, form it again.
+            mv = mass_times(v)
+            norm2 = float(v @ mv)
+        norm = float(np.sqrt(max(norm2, 0.0)))
         if norm > 1e-13 * size[j]:
             q[k], mq[k] = v / norm, mv / norm
             k += 1
     return q[:k].T, mq[:k].T
 
 
-def _lowest_modes(
-    model: FrameModel, solve: Callable[[FloatArray], FloatArray], count: int, tol: float = 1e-10
+class Eigenproblem(Protocol):
+    """What :func:`lowest_modes` needs of a model: its size, a mass scale [kg] and the product M·v."""
+
+    @property
+    def size(self) -> int: ...
+
+    @property
+    def scale(self) -> float: ...
+
+    def mass_times(self, v: ArrayLike) -> FloatArray: ...
+
+
+def lowest_modes(
+    model: Eigenproblem,
+    solve: Callable[[FloatArray], FloatArray],
+    count: int,
+    tol: float = 1e-10,
+    start: FloatArray | None = None,
 ) -> tuple[FloatArray, FloatArray]:
     """The ``count`` lowest eigenpairs of K·u = λ·M·u, given the solve u = K⁻¹·f.
 
     Subspace iteration with Rayleigh–Ritz for A = K⁻¹M, self-adjoint in the
     M-inner product, on a block of count + max(4, count/2) vectors: M-orthonormalise the
     block Q, form Z = A·Q and H = QᵀM·Z, take the Ritz pairs (μ = 1/λ, x = Q·c),
-    and continue with A·x = Z·c. No product with K is formed. It stops when every
+    and continue with A·x = Z·c (``start``: columns to begin the block with, good guesses at the
+    wanted modes; random columns fill it). No product with K is formed. It stops when every
     wanted pair has ‖A·x − μ·x‖_M <= ``tol``·μ (or the round-off floor
     16·eps·μ_1, where μ_1/μ is huge: a bending mode on very soft mounts); each
     eigenvalue is the Rayleigh quotient of its vector, exact to ~(that bound)².
@@ -494,10 +549,12 @@ def _lowest_modes(
     numpy.linalg.LinAlgError
         When the description is beyond floating point or the iteration stalls.
     """
-    n = 2 * model.nodes.size
+    n = model.size
     block = min(n, count + max(4, count // 2))
-    scale = model.properties.mass
-    if not (np.isfinite(scale) and scale > 0 and np.all(np.isfinite(model.mass / scale))):
+    scale = model.scale
+    with np.errstate(all="ignore"):
+        held = np.isfinite(scale) and scale > 0 and np.all(np.isfinite(model.mass_times(np.ones(n)) / scale))
+    if not held:
         raise np.linalg.LinAlgError("the frame's mass is beyond floating point")
 
     def mass_times(v: FloatArray) -> FloatArray:
@@ -506,6 +563,9 @@ def _lowest_modes(
     # A fixed start block: the same frame gives the same digits every run.
     rng = np.random.default_rng(0)
     y = rng.standard_normal((n, block))
+    if start is not None:  # good guesses (a reduced model's Ritz vectors) first: fewer steps, the same answer
+        guess = np.asarray(start, dtype=float)[:, : block - 1]
+        y[:, : guess.shape[1]] = guess / np.maximum(np.abs(guess).max(axis=0), 1e-300)
     with np.errstate(over="raise", invalid="raise", divide="raise"):
         try:
             for _ in range(SUBSPACE_STEPS):
@@ -537,7 +597,7 @@ SUBSPACE_STEPS = 120
 
 
 def _lanczos(
-    model: FrameModel,
+    model: Eigenproblem,
     solve: Callable[[FloatArray], FloatArray],
     count: int,
     mass_times: Callable[[FloatArray], FloatArray],
@@ -546,7 +606,7 @@ def _lanczos(
     """ARPACK's shift-invert Lanczos about 0 on the same solve (scipy, imported only here: it is slow to import)."""
     from scipy.sparse.linalg import ArpackError, LinearOperator, eigsh
 
-    n = 2 * model.nodes.size
+    n = model.size
     mass = LinearOperator((n, n), matvec=mass_times, dtype=float)  # type: ignore[call-arg]
     op = LinearOperator((n, n), matvec=lambda v: solve(v.reshape(n, 1))[:, 0], dtype=float)  # type: ignore[call-arg]
     try:
@@ -580,7 +640,7 @@ def free_modes(model: FrameModel, count: int = 1) -> tuple[FloatArray, FloatArra
         balanced = load - mass_r @ np.linalg.solve(mr, r.T @ load)
         return model.without_rigid(model.deflection(balanced))
 
-    lam, shapes = _lowest_modes(model, solve, count)
+    lam, shapes = lowest_modes(model, solve, count)
     return lam, model.without_rigid(shapes)
 
 
@@ -656,5 +716,5 @@ def mounted_modes(model: FrameModel, mount_x: ArrayLike, mount_stiffness: ArrayL
     numpy.linalg.LinAlgError
         When the springs leave a rigid motion unrestrained.
     """
-    lam, _ = _lowest_modes(model, mounted_solve(model, mount_x, mount_stiffness), count)
+    lam, _ = lowest_modes(model, mounted_solve(model, mount_x, mount_stiffness), count)
     return lam

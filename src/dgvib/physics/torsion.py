@@ -10,6 +10,13 @@ Quadratic elements converge as h⁴ in the eigenvalues: at the default mesh the 
 frequency of a uniform bar is within 1e-9 of the closed form and the fourth within 3e-7
 (tests/test_torsion.py).
 
+As in :mod:`dgvib.physics.frame`, no solve factorises the assembled stiffness: the flexibility
+(:meth:`TorsionModel.flexibility`) condenses each element's mid-node, which is exact (the
+condensed quadratic element is the linear one, G·J_t/h·[[1, −1], [−1, 1]], and half of the
+mid-node's load goes to each end), and integrates the torque along the frame from its first
+end, held. Every operation is O(elements); eigenpairs come from the same subspace iteration
+(:func:`dgvib.physics.frame.lowest_modes`).
+
 The free–free bar has one rigid mode, the roll of the whole frame (θ constant); the elastic
 modes are taken M-orthogonal to it, so the first has one node, like g_1's two.
 
@@ -26,10 +33,16 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
-from dgvib.physics.frame import DEFAULT_ELEMENTS, mesh_nodes, section_of_elements
+from dgvib.physics.frame import (
+    DEFAULT_ELEMENTS,
+    band_dense,
+    band_product,
+    lowest_modes,
+    mesh_nodes,
+    section_of_elements,
+)
 
 FloatArray = NDArray[np.float64]
 
@@ -38,14 +51,33 @@ _K_UNIT = np.array([[7.0, -8.0, 1.0], [-8.0, 16.0, -8.0], [1.0, -8.0, 7.0]]) / 3
 _M_UNIT = np.array([[4.0, 2.0, -1.0], [2.0, 16.0, 2.0], [-1.0, 2.0, 4.0]]) / 30.0
 
 
+#: Half-bandwidth of K and M: an element couples its end, mid and end twists.
+BAND = 2
+
+
 @dataclass(frozen=True)
 class TorsionModel:
-    """The frame in torsion: element ends [m] (file coordinates), and K [N·m/rad] and M [kg·m²] over the
-    2·elements + 1 nodal twists (ends and mid-points, in order)."""
+    """The frame in torsion over 2·elements + 1 nodal twists [rad] (ends and mid-points, in order).
+
+    ends [m] (file coordinates); torsional_stiffness G·J_t [N·m²] of each element; stiffness and mass
+    K [N·m/rad] and M [kg·m²] in upper band storage (:func:`dgvib.physics.frame.band_product`), M with
+    the lumped roll inertias about the frame's axis at their exact positions.
+    """
 
     ends: FloatArray
+    torsional_stiffness: FloatArray
     stiffness: FloatArray
     mass: FloatArray
+
+    @property
+    def size(self) -> int:
+        """Degrees of freedom: the twist at every element end and mid-point."""
+        return 2 * (int(self.ends.size) - 1) + 1
+
+    @property
+    def scale(self) -> float:
+        """The eigen-solver's scale: the frame's total roll inertia about its axis. [kg·m²]"""
+        return float(np.sum(self.mass_times(np.ones(self.size))))
 
     def rows(self, x: ArrayLike) -> FloatArray:
         """Rows evaluating a nodal shape at ``x`` (file coordinates): the quadratic shape functions. (len(x), dofs)"""
@@ -54,6 +86,50 @@ class TorsionModel:
     def interpolate(self, shapes: ArrayLike, x: ArrayLike) -> FloatArray:
         """Nodal shapes (dofs,) or (dofs, k) at ``x``."""
         return np.asarray(self.rows(x) @ np.asarray(shapes, dtype=float))
+
+    def mass_times(self, v: ArrayLike) -> FloatArray:
+        """M·v, v of shape (dofs,) or (dofs, k)."""
+        return band_product(self.mass, v)
+
+    def stiffness_times(self, v: ArrayLike) -> FloatArray:
+        """K·v (for checks: no solve uses K)."""
+        return band_product(self.stiffness, v)
+
+    def dense(self) -> tuple[FloatArray, FloatArray]:
+        """K and M as dense arrays, for small models and independent checks."""
+        return band_dense(self.stiffness), band_dense(self.mass)
+
+    def flexibility(self, load: ArrayLike) -> FloatArray:
+        """The twist under nodal torques with the first end held (θ = 0 there): K·θ = load there, exact.
+
+        ``load`` (dofs,) or (dofs, k) [N·m]; returns the same shape [rad].
+        """
+        f = np.asarray(load, dtype=float)
+        flat = f.ndim == 1
+        f = f.reshape(f.shape[0], -1)
+        h = np.diff(self.ends)[:, None]
+        gj = self.torsional_stiffness[:, None]
+        mid = f[1::2]
+        ends = f[0::2].copy()
+        ends[:-1] += 0.5 * mid
+        ends[1:] += 0.5 * mid
+        # The torque each element carries is the sum of the loads beyond it.
+        carried = np.cumsum(ends[::-1], axis=0)[::-1][1:]
+        theta_ends = np.vstack([np.zeros((1, f.shape[1])), np.cumsum(carried * h / gj, axis=0)])
+        out = np.empty_like(f)
+        out[0::2] = theta_ends
+        out[1::2] = 0.5 * (theta_ends[:-1] + theta_ends[1:]) + 3.0 * h * mid / (16.0 * gj)
+        return out[:, 0] if flat else out
+
+
+def _band(elements: int, factor: FloatArray, unit: FloatArray) -> FloatArray:
+    """Upper band storage of Σ_e factor_e·unit over the elements' (end, mid, end) twists."""
+    band = np.zeros((BAND + 1, 2 * elements + 1))
+    first = 2 * np.arange(elements)
+    for a in range(3):
+        for b in range(a, 3):
+            np.add.at(band[BAND - (b - a)], first + b, factor * unit[a, b])
+    return band
 
 
 def _rows(ends: FloatArray, x: ArrayLike) -> FloatArray:
@@ -75,6 +151,7 @@ def torsion_model(
     roll_inertia: ArrayLike = (),
     points: ArrayLike = (),
     elements: int = DEFAULT_ELEMENTS,
+    ends: ArrayLike | None = None,
 ) -> TorsionModel:
     """Build the torsion FE model of a frame.
 
@@ -91,29 +168,36 @@ def torsion_model(
         Positions that should be element ends: mounts, loads. [m]
     elements : int
         Most elements per frame length (as the bending model's mesh).
+    ends : array_like, optional
+        The element ends themselves (a bending model's nodes), instead of meshing.
     """
     mx = np.asarray(mass_x, dtype=float).ravel()
-    ends = mesh_nodes(stations, np.concatenate([mx, np.asarray(points, dtype=float).ravel()]), elements)
-    section = section_of_elements(ends, stations)
+    if ends is None:
+        at = mesh_nodes(stations, np.concatenate([mx, np.asarray(points, dtype=float).ravel()]), elements)
+    else:
+        at = np.asarray(ends, dtype=float).ravel()
+    section = section_of_elements(at, stations)
     sections = np.asarray(stations, dtype=float).size - 1
     rho = np.broadcast_to(np.asarray(roll_inertia_per_length, dtype=float).ravel(), (sections,))[section]
-    gj = np.asarray(torsional_stiffness, dtype=float).ravel()[section]
-    h = np.diff(ends)
-    dofs = 2 * h.size + 1
-    k = np.zeros((dofs, dofs))
-    m = np.zeros((dofs, dofs))
-    for e in range(h.size):
-        at = slice(2 * e, 2 * e + 3)
-        k[at, at] += _K_UNIT * (gj[e] / h[e])
-        m[at, at] += _M_UNIT * (rho[e] * h[e])
-    if mx.size:
-        rows = _rows(ends, mx)
-        m += rows.T @ (np.asarray(roll_inertia, dtype=float).ravel()[:, None] * rows)
-    return TorsionModel(ends, k, m)
+    gj = np.broadcast_to(np.asarray(torsional_stiffness, dtype=float).ravel(), (sections,))[section]
+    h = np.diff(at)
+    stiffness = _band(h.size, gj / h, _K_UNIT)
+    mass = _band(h.size, rho * h, _M_UNIT)
+    roll = np.asarray(roll_inertia, dtype=float).ravel()
+    if mx.size and roll.size:
+        e = np.clip(np.searchsorted(at, mx, side="right") - 1, 0, h.size - 1)
+        n = _rows(at, mx)[np.arange(mx.size)[:, None], 2 * e[:, None] + np.arange(3)[None, :]]
+        for a in range(3):
+            for b in range(a, 3):
+                np.add.at(mass[BAND - (b - a)], 2 * e + b, roll * n[:, a] * n[:, b])
+    return TorsionModel(at, np.array(gj), stiffness, mass)
 
 
 def free_torsion_modes(model: TorsionModel, count: int = 1) -> tuple[FloatArray, FloatArray]:
     """Lowest elastic twist modes of the free–free frame, M-orthogonal to its roll as a whole.
+
+    The operator is the flexibility on the M-orthogonal complement of the rigid roll (θ = 1
+    everywhere), as :func:`dgvib.physics.frame.free_modes` does for bending.
 
     Returns
     -------
@@ -126,17 +210,31 @@ def free_torsion_modes(model: TorsionModel, count: int = 1) -> tuple[FloatArray,
     ------
     ValueError
         When the model has fewer elastic modes than ``count``.
+    numpy.linalg.LinAlgError
+        When the description is beyond floating point.
     """
-    dofs = model.mass.shape[0]
+    dofs = model.size
     if not 1 <= count < dofs:
         raise ValueError(f"a torsion model of {dofs} nodes has at most {dofs - 1} elastic modes, not {count}")
-    # Reduce to the complement of the rigid roll (θ = 1 everywhere) so that no eigenvalue is a round-off 0.
     ones = np.ones(dofs)
-    basis = scipy.linalg.null_space((model.mass @ ones)[None, :])
-    k = basis.T @ model.stiffness @ basis
-    m = basis.T @ model.mass @ basis
-    lam, v = scipy.linalg.eigh(0.5 * (k + k.T), 0.5 * (m + m.T), subset_by_index=[0, count - 1])
-    return np.asarray(lam), np.asarray(basis @ v)
+    m_ones = model.mass_times(ones)
+    total = float(ones @ m_ones)
+
+    def without_roll(shapes: FloatArray) -> FloatArray:
+        return (
+            shapes - np.outer(ones, m_ones @ shapes / total)
+            if shapes.ndim == 2
+            else shapes - ones * (m_ones @ shapes / total)
+        )
+
+    def solve(load: FloatArray) -> FloatArray:
+        balanced = (
+            load - np.outer(m_ones, ones @ load / total) if load.ndim == 2 else load - m_ones * (ones @ load / total)
+        )
+        return without_roll(model.flexibility(balanced))
+
+    lam, shapes = lowest_modes(model, solve, count)
+    return lam, without_roll(shapes)
 
 
 def normalise_twist(shape: FloatArray) -> FloatArray:

@@ -229,9 +229,67 @@ def _rigid_body(console: Any, r: Result) -> None:
         table.add_row(f"{k + 1} {mode['name']}", f"{f:.2f}", *(str(round(100 * mode["shares"][c])) for c in coords))
     console.print(table)
     x, y, z = rb.centre_of_mass
+    console.print(f"  centre of mass at ({x:.3f}, {y:.3f}, {z:.3f}) m")
+    _frame_in_space(console, r)
+
+
+def _closest_check(r: Result, label: str) -> Check | None:
+    """The check of one frequency (by its label) with the smallest margin."""
+    found = [c for c in r.checks if c.frequency_name == label]
+    return min(found, key=lambda c: abs(c.margin)) if found else None
+
+
+def _frame_in_space(console: Any, r: Result) -> None:
+    """The spatial coupled modes (rigid body with the frame's vertical and lateral bending and torsion) beside
+    the full 3-D FE frame on its mounts, and the partial frequencies of the lateral and twist modes."""
+    rb, fs = r.rigid_body, r.frame_in_space
+    if rb is None or fs is None:
+        return
+    table = _table(
+        "The set in space with its elastic frame: coupled modes vs the full 3-D FE frame on its mounts",
+        ("mode", "left"),
+        ("Hz", "right"),
+        ("full 3-D FE Hz", "right"),
+        ("error", "right"),
+        ("closest margin", "right"),
+        ("code", "left"),
+        ("status", "left"),
+    )
+    for j, (f, name) in enumerate(zip(rb.coupled_hz, rb.coupled_names)):
+        check = _closest_check(r, f"spatial coupled mode {j + 1} ({name})")
+        full = fs.full_fe_hz[j] if j < len(fs.full_fe_hz) else float("nan")
+        err = fs.reduction_error[j] if j < len(fs.reduction_error) else float("nan")
+        table.add_row(
+            f"{j + 1} {_escape(name)}",
+            f"{f:.2f}",
+            f"{full:.2f}",
+            f"{err:+.1e}",
+            f"{check.margin:+.0%}" if check else "",
+            check.code if check else "",
+            _status(check.status) if check else "",
+        )
+    console.print(table)
+    f = r.frequencies
+    for family, values in (("lateral", f.lateral_partial), ("torsion", f.torsion_partial)):
+        if values:
+            parts = []
+            for k, hz in enumerate(values):
+                check = _closest_check(r, f"partial {family} mode {k + 1}")
+                verdict = f" {check.code} {check.margin:+.0%} {_status(check.status)}" if check else ""
+                parts.append(f"{family} {k + 1} {hz:.2f} Hz{verdict}")
+            console.print("  partial frequencies (the mode alone on the mounts): " + "; ".join(parts))
+    kept = f"{len(f.spatial_bending)} vertical, {fs.lateral_modes} lateral, {fs.torsion_modes} torsion modes"
+    if not fs.lateral_modes or not fs.torsion_modes:
+        rigid = [w for w, n in (("laterally", fs.lateral_modes), ("in torsion", fs.torsion_modes)) if not n]
+        kept += _escape(
+            f" (the frame rigid {' and '.join(rigid)}: give [frame] lateral_bending_stiffness, torsional_stiffness)"
+        )
+    left = ", ".join(f"{hz:.2f} Hz" for hz in f.spatial_left_out)
+    s315 = [c for c in r.checks if c.code == "S315"]
+    verdict = "clear of every excitation" if all(c.status != "fail" for c in s315) else "NOT clear of every excitation"
     console.print(
-        f"  centre of mass at ({x:.3f}, {y:.3f}, {z:.3f}) m; with the frame's bending: "
-        + ", ".join(f"{f:.2f} Hz ({n})" for f, n in zip(rb.coupled_hz, rb.coupled_names))
+        f"  reduced model: {kept}; largest error vs the full 3-D FE {max(fs.reduction_error, default=0.0):.1e}; "
+        f"modes left out ({left}) {verdict} (S315)"
     )
 
 
