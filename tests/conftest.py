@@ -268,7 +268,7 @@ def full_fe_harmonic(
 #: The keys that describe a set in space (issue 14), by table: without them a file is analysed in the
 #: vertical plane, and the 9L example is the paper's set.
 SPATIAL_KEYS: dict[str, tuple[str, ...]] = {
-    "frame": ("z", "roll_inertia_per_length"),
+    "frame": ("z", "roll_inertia_per_length", "lateral_bending_stiffness", "torsional_stiffness"),
     "masses": ("y", "z", "inertia_roll", "inertia_yaw"),
     "mounts": ("y", "z", "stiffness_lateral", "stiffness_longitudinal", "inclination"),
     "rotor": ("y", "z", "rotation"),

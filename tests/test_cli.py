@@ -339,6 +339,9 @@ def _judged_frequency(c: dict, f: dict) -> float:
             name.split()[0]
         ]
         return f[family][f[family + "_names"].index(name)]
+    if c["code"] in ("S313", "S314"):  # "partial lateral mode 2"
+        _, family, _, k = c["frequency_name"].split()
+        return f[f"{family}_partial"][int(k) - 1]
     return _frequency_of(c["code"], f)
 
 
@@ -385,7 +388,9 @@ def test_json_numbers_are_consistent(path):
     for code_ in isolation:
         assert len(seen[code_]) == 1
     higher = r["bending_modes"] - 1  # coupled modes 4 … N + 2, each under S204
-    higher += len(f["spatial_bending"])  # S310: the spatial coupled modes beyond the six rigid-body ones
+    # S310–S312: the spatial coupled modes of the frame's families; S313/S314: the partial lateral and twist ones
+    higher += sum(len(f.get(k, ())) for k in ("spatial_bending", "spatial_lateral", "spatial_torsion"))
+    higher += sum(len(f.get(k, ())) for k in ("lateral_partial", "torsion_partial"))
     assert len(checks) == (len(separation) + higher) * len(exp["excitations"]) + len(isolation)
     # M101/M102 for each entry with a rating or a largest deflection, M104 for each in space, one M103
     entries = tomllib.loads(path.read_text(encoding="utf-8"))["mounts"]

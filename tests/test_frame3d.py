@@ -256,3 +256,60 @@ def test_a_set_without_the_new_keys_keeps_its_model_and_judges_the_left_out_mode
     assert ss.mr.shape == (6 + ms.modes.count,) * 2
     full = full_fe_hz(ss, ss.mr.shape[0] + 2)
     assert np.all(ss.coupled.frequencies_hz >= full[: ss.mr.shape[0]] * (1 - 1e-12))
+
+
+def spatial_numbers(doc: dict[str, Any]) -> np.ndarray:
+    """The spatial coupled frequencies, the families' free–free ones and the full 3-D FE's. [Hz]"""
+    ss = spatial_set(doc)
+    assert ss.lateral is not None and ss.torsion is not None
+    full = full_fe_hz(ss, ss.mr.shape[0] + 2)
+    return np.concatenate([ss.coupled.frequencies_hz, ss.lateral.free_hz, ss.torsion.free_hz, full])
+
+
+def redescribed(
+    doc: dict[str, Any], k: int, shift: float, mirror: bool, order: list[int], kilo: bool
+) -> dict[str, Any]:
+    """The same set described otherwise: every section split in k, the x origin moved by ``shift``, mirrored in
+    y, the mounts in another order, the frame's stiffnesses in kN·m²."""
+    out = {key: (dict(v) if isinstance(v, dict) else v) for key, v in doc.items()}
+    fr = dict(doc["frame"])
+    st_ = fr["stations"]
+    fr["stations"] = [
+        *(float(x) + shift for a, b in zip(st_[:-1], st_[1:]) for x in np.linspace(a, b, k + 1)[:-1]),
+        st_[-1] + shift,
+    ]
+    for key in ("mass_per_length", "bending_stiffness", "lateral_bending_stiffness", "torsional_stiffness"):
+        values = [v for v in doc["frame"][key] for _ in range(k)]
+        if kilo and key != "mass_per_length":
+            fr[key] = [f"{v / 1e3!r} kN*m^2" for v in values]
+        else:
+            fr[key] = values
+    sign = -1.0 if mirror else 1.0
+    fr["masses"] = [m | {"x": m["x"] + shift, "y": sign * m.get("y", 0.0)} for m in doc["frame"]["masses"]]
+    out["frame"] = fr
+    mounts = [
+        m | {"x": m["x"] + shift} | ({"y": sign * m["y"]} if m.get("count", 1) == 1 else {}) for m in doc["mounts"]
+    ]
+    out["mounts"] = [mounts[i] for i in order]
+    out["rotor"] = doc["rotor"] | {"x": doc["rotor"]["x"] + shift}
+    return out
+
+
+@settings(max_examples=6, deadline=None)
+@given(
+    k=st.integers(1, 3),
+    shift=st.sampled_from([0.0, -3.25, 120.0]),
+    mirror=st.booleans(),
+    order=st.permutations(range(3)),
+    kilo=st.booleans(),
+)
+def test_the_elastic_frame_is_the_same_however_it_is_described(
+    k: int, shift: float, mirror: bool, order: list[int], kilo: bool
+) -> None:
+    """Sections split, origin shifted, mirrored in y, mounts reordered, units changed: the same frequencies (the
+    mesh follows the stations, so a split moves them by the discretisation's error only)."""
+    doc = rich_doc()
+    doc["model"] = {"bending_modes": 3, "lateral_modes": 2, "torsion_modes": 2}
+    base = spatial_numbers(doc)
+    other = spatial_numbers(redescribed(doc, k, shift, mirror, list(order), kilo))
+    np.testing.assert_allclose(other, base, rtol=1e-6 if k > 1 else 1e-9)

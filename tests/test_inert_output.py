@@ -340,7 +340,7 @@ def test_a_long_name_keeps_every_column_at_80(tmp_path: Path) -> None:
         lines = run("check", tmp_path / "long.toml", env=env, codes=(0,)).stdout.splitlines()
         # the further-excitations table; the forced response in space lists the firing torque later
         excitation = next(line for line in lines if line.startswith(word[:12]))
-        assert re.search(r"54\.00 .* 33\.02 .* -39% +S101 +pass", excitation), excitation
+        assert re.search(r"54\.00 .* 73\.07 .* \+35% +S311 +pass", excitation), excitation
         (mount,) = [line for line in lines if line.startswith("very long") and "0.400" in line]
         assert re.search(r"0\.400 +2 +2\.6 +\d+\.\d+$", mount.rstrip()), mount
 

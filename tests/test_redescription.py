@@ -28,14 +28,26 @@ MASS_RTOL = 1e-9
 
 
 def split(doc: dict[str, Any], k: int) -> dict[str, Any]:
-    """Each section split into k equal sub-sections with the same m and EJ."""
+    """Each section split into k equal sub-sections with the same values (every per-section key)."""
     out = copy.deepcopy(doc)
     fr = out["frame"]
-    st_, mu, ej = fr["stations"], fr["mass_per_length"], fr["bending_stiffness"]
+    st_ = fr["stations"]
+    sections = len(st_) - 1
     fr["stations"] = [*(float(x) for a, b in zip(st_[:-1], st_[1:]) for x in np.linspace(a, b, k + 1)[:-1]), st_[-1]]
-    fr["mass_per_length"] = [v for v in mu for _ in range(k)]
-    fr["bending_stiffness"] = [v for v in ej for _ in range(k)]
+    for key in PER_SECTION:
+        if key in fr and len(fr[key]) == sections:
+            fr[key] = [v for v in fr[key] for _ in range(k)]
     return out
+
+
+#: The [frame] keys with one value per section.
+PER_SECTION = (
+    "mass_per_length",
+    "bending_stiffness",
+    "lateral_bending_stiffness",
+    "torsional_stiffness",
+    "roll_inertia_per_length",
+)
 
 
 def with_stations(doc: dict[str, Any], positions: list[float]) -> dict[str, Any]:
@@ -49,8 +61,9 @@ def with_stations(doc: dict[str, Any], positions: list[float]) -> dict[str, Any]
             continue
         i = int(np.searchsorted(st_, x)) - 1
         st_ = np.insert(st_, i + 1, x)
-        fr["mass_per_length"].insert(i, fr["mass_per_length"][i])
-        fr["bending_stiffness"].insert(i, fr["bending_stiffness"][i])
+        for key in PER_SECTION:
+            if key in fr and len(fr[key]) == st_.size - 2:
+                fr[key].insert(i, fr[key][i])
     fr["stations"] = st_.tolist()
     return out
 

@@ -216,17 +216,17 @@ def spatial_pictures(inclined: dgvib.Machine) -> pictures.Pictures:
 def test_svgs_have_rigid_only_for_a_spatial_machine(spatial_pictures: pictures.Pictures, genset: dgvib.Machine) -> None:
     assert spatial_pictures.rigid is not None
     found = plots.svgs(spatial_pictures)
-    assert set(found) == {"modes", "response", "interference", "stiffness", "rigid"}
+    assert set(found) == {"modes", "response", "interference", "stiffness", "rigid", "elastic"}
     assert found["rigid"].startswith('<svg class="dgvib-rigid"') and 'id="dgvib-rigid-' in found["rigid"]
     vertical = pictures.pictures(genset, sweep=sweep(genset, points=9))
     assert vertical.rigid is None
-    assert "rigid" not in plots.svgs(vertical)
+    assert not {"rigid", "elastic"} & set(plots.svgs(vertical))
 
 
 def test_all_pictures_carry_the_rigid_modes_of_a_spatial_machine(spatial_pictures: pictures.Pictures) -> None:
     fig = plots.draw_all(spatial_pictures)
-    assert len(fig.subfigs) == 2  # the four, and the rigid-body modes beside them
-    four, side = fig.subfigs
-    assert len(four.subfigs) == 4 and len(side.axes) == 12
+    assert len(fig.subfigs) == 3  # the four, the rigid-body modes and the elastic modes beside them
+    four, side, elastic = fig.subfigs
+    assert len(four.subfigs) == 4 and len(side.axes) == 12 and elastic.axes
     pdf = plots.render(spatial_pictures, "pdf")
-    assert len(re.findall(rb"/Type\s*/Page\b", pdf)) == 5
+    assert len(re.findall(rb"/Type\s*/Page\b", pdf)) == 6  # the four, the rigid-body and the elastic modes

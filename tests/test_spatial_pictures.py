@@ -72,12 +72,18 @@ def test_stiffness_map_at_s_1_is_the_spatial_model(spatial_machine: dgvib.Machin
     assert d.spatial
     one = int(np.flatnonzero(d.scale == 1.0)[0])
     assert d.spatial_hz is not None and d.rigid_body_hz is not None
-    assert d.spatial_hz.shape == (d.scale.size, 6 + ss.bending)
+    assert d.spatial_hz.shape == (d.scale.size, ss.mr.shape[0])
     assert d.rigid_body_hz.shape == (d.scale.size, 6)
     assert_allclose(d.spatial_hz[one], ss.coupled.frequencies_hz, rtol=RTOL)
     assert_allclose(d.rigid_body_hz[one], ss.rigid_body.frequencies_hz, rtol=RTOL)
     assert d.spatial_names == ss.coupled.names and d.rigid_body_names == ss.rigid_body.names
-    assert d.spatial_names[6:] == tuple(f"bending {k + 1}" for k in range(ss.bending))
+    assert sorted(d.spatial_names[6:]) == sorted(
+        [
+            *(f"bending {k + 1}" for k in range(ss.bending)),
+            *(f"lateral {k + 1}" for k in range(ss.lateral_count)),
+            *(f"torsion {k + 1}" for k in range(ss.torsion_count)),
+        ]
+    )
     assert np.all(np.diff(d.spatial_hz, axis=1) >= 0.0) and np.all(np.diff(d.rigid_body_hz, axis=1) >= 0.0)
     # The vertical-plane curves are still there, unchanged in kind: the reduced model's N + 2.
     assert d.frequencies_hz.shape == (d.scale.size, ss.bending + 2)
@@ -147,7 +153,8 @@ def test_stiffness_map_draws_the_spatial_modes_and_the_vertical_plane_in_grey(ge
         assert_allclose(drawn.get_ydata(), d.frequencies_hz[:, j])
         assert drawn.get_color() == plots.PLANE_COLOUR and drawn.get_linestyle() == "--"
     legend = [t.get_text() for t in ax.get_legend().get_texts()]
-    assert "rigid-body mode 6 (roll)" in legend and "spatial coupled mode 9 (bending 3 at s = 1)" in legend
+    third = d.spatial_names.index("bending 3")
+    assert "rigid-body mode 6 (roll)" in legend and f"spatial coupled mode {third + 1} (bending 3 at s = 1)" in legend
     assert not any(t.startswith("coupled ") for t in legend)  # one grey entry for the vertical plane
     assert [t for t in legend if t.startswith("vertical-plane model")]
     one = int(np.flatnonzero(d.scale == 1.0)[0])
@@ -167,8 +174,17 @@ def test_campbell_of_a_spatial_machine_is_the_checks_frequencies(spatial_machine
     freq = result.frequencies
     d = pictures.interference_data(spatial_machine, result)
     assert d.spatial and d.rigid_count == 6
-    assert d.natural_hz == (*freq.rigid_body, *freq.spatial_bending)
-    assert d.names == (*freq.rigid_body_names, *freq.spatial_bending_names)
+    # the rigid-body modes, then every coupled mode of the frame's own families in ascending order
+    frame_modes = [
+        (f, n)
+        for f, n in zip(result.rigid_body.coupled_hz, result.rigid_body.coupled_names)
+        if n.split()[0] in ("bending", "lateral", "torsion")
+    ]
+    assert d.natural_hz == (*freq.rigid_body, *(f for f, _ in frame_modes))
+    assert d.names == (*freq.rigid_body_names, *(n for _, n in frame_modes))
+    assert sorted(d.names[6:]) == sorted(
+        (*freq.spatial_bending_names, *freq.spatial_lateral_names, *freq.spatial_torsion_names)
+    )
     ss = spatial_set(spatial_machine)
     assert_allclose(d.natural_hz[:6], ss.rigid_body.frequencies_hz, rtol=RTOL)
     assert_allclose(d.natural_hz[6:], ss.coupled.frequencies_hz[6:], rtol=RTOL)
@@ -216,7 +232,7 @@ def test_campbell_draws_the_spatial_modes_not_the_vertical_ones(genset: dgvib.Ma
     flat = [float(ln.get_ydata()[0]) for ln in ax.lines if len(ln.get_ydata()) == 2 and np.ptp(ln.get_ydata()) == 0]
     for f in d.natural_hz:
         assert any(np.isclose(f, g, rtol=0, atol=0) for g in flat), f
-    # The vertical-plane model's bending 3 (162.7 Hz in the example) is not drawn; S310's (146.9 Hz) is.
+    # The vertical-plane model's bending 3 (162.7 Hz in the example) is not drawn; S310's (147.4 Hz) is.
     vertical = result.frequencies.coupled[-1]
     assert not any(np.isclose(vertical, g, rtol=1e-6) for g in flat)
     texts = [t.get_text() for t in ax.texts]
@@ -225,7 +241,7 @@ def test_campbell_draws_the_spatial_modes_not_the_vertical_ones(genset: dgvib.Ma
         label = f"{kind} {j + 1} ({name}), {f:.2f} Hz"
         assert label in texts, (label, texts)
     # The labels name the modes as the checks do.
-    named = {c.frequency_name for c in result.checks if c.code.startswith(("S30", "S310"))}
+    named = {c.frequency_name for c in result.checks if c.code.startswith(("S30", "S310", "S311", "S312"))}
     assert named == {t.rsplit(",", 1)[0] for t in texts if t.startswith(("rigid-body mode", "spatial coupled mode"))}
     assert "in space" in ax.get_title(loc="left") and "replace" in ax.get_title(loc="left")
 
@@ -328,7 +344,7 @@ def test_all_pictures_share_one_spatial_set(genset: dgvib.Machine) -> None:
     one = int(np.flatnonzero(data.stiffness.scale == 1.0)[0])
     assert_allclose(data.stiffness.rigid_body_hz[one], data.rigid.frequencies_hz, rtol=RTOL)
     assert_allclose(data.interference.natural_hz[:6], data.rigid.frequencies_hz, rtol=RTOL)
-    assert set(plots.svgs(data)) == {"modes", "response", "interference", "stiffness", "rigid"}
+    assert set(plots.svgs(data)) == {"modes", "response", "interference", "stiffness", "rigid", "elastic"}
 
 
 def _invoke(*args: object):

@@ -169,7 +169,11 @@ def _spatial_numbers(result: Result) -> list[float]:
     out = [*rb.frequencies_hz, *rb.coupled_hz, *sp.net_force_rms, *sp.net_moment_rms]
     if result.frame_in_space is not None:
         out += [*result.frame_in_space.full_fe_hz, *result.frame_in_space.reduction_error]
-    out += [v for h in sp.harmonics for v in (*h.rigid.values(), *h.bending, h.largest_vertical, h.largest_lateral)]
+    out += [
+        v
+        for h in sp.harmonics
+        for v in (*h.rigid.values(), *h.bending, *h.lateral, *h.torsion, h.largest_vertical, h.largest_lateral)
+    ]
     out += [v for f in sp.mount_forces_rms for v in f]
     out += [v for c in sp.static for v in (*c.displacement, *c.rotation, *(x for load in c.loads for x in load))]
     return out
@@ -267,15 +271,20 @@ def _with_rigid_body(
     )
 
 
+#: Residual at which the full 3-D FE solve stops: its frequencies are then good to ~1e-12 (the error is about
+#: the residual's square), far below the reduction errors it measures.
+FULL_FE_TOL = 1e-6
+
+
 def _full_fe_in_space(ss: spatial.SpatialSet, cutoff_hz: float) -> np.ndarray:
     """The lowest natural frequencies of the full 3-D FE frame on its three-axis mounts [Hz]: as many as the
-    spatial model has and 3 more at least, and on until one lies above ``cutoff_hz`` (so that S315 sees every
+    spatial model has and 2 more at least, and on until one lies above ``cutoff_hz`` (so that S315 sees every
     mode left out below it). The reduced model's modes start the solve (they only speed it)."""
-    count = ss.mr.shape[0] + 3
-    start = ss.basis @ ss.coupled.shapes
+    count = ss.mr.shape[0] + 2
+    start = np.hstack([ss.basis @ ss.coupled.shapes, ss.spare if ss.spare is not None else ss.basis[:, :0]])
     try:
         while True:
-            lam, _ = frame3d.mounted_modes(ss.model, ss.positions, ss.stiffnesses, count, start=start)
+            lam, _ = frame3d.mounted_modes(ss.model, ss.positions, ss.stiffnesses, count, start=start, tol=FULL_FE_TOL)
             f = np.sqrt(np.maximum(lam, 0.0)) / TWO_PI
             if f[-1] >= cutoff_hz or count >= MAX_FULL_FE or count >= ss.model.size:
                 return np.asarray(f)
@@ -357,7 +366,9 @@ def _spatial(machine: Machine, ss: spatial.SpatialSet) -> Spatial:
             frequency_hz=r.load.frequency_hz,
             load=r.load.amplitude,
             rigid={c: float(abs(a)) for c, a in zip(spatial.RIGID, r.amplitudes[:6])},
-            bending=tuple(float(abs(a)) for a in r.amplitudes[6:]),
+            bending=tuple(float(abs(a)) for a in r.amplitudes[6 : 6 + ss.bending]),
+            lateral=tuple(float(abs(a)) for a in r.amplitudes[6 + ss.bending : 6 + ss.bending + ss.lateral_count]),
+            torsion=tuple(float(abs(a)) for a in r.amplitudes[6 + ss.bending + ss.lateral_count :]),
             largest_vertical=r.largest_vertical,
             largest_lateral=r.largest_lateral,
             mount_forces=tuple(_triple(np.abs(f)) for f in r.mount_forces),

@@ -35,7 +35,7 @@ from dgvib.analysis.result import ROTOR, Result
 from dgvib.errors import ModelError
 from dgvib.io.machine import Machine
 from dgvib.model.mounted import NOT_HELD, MountedSet, mounted_set
-from dgvib.model.spatial import SpatialSet, spatial_set
+from dgvib.model.spatial import SpatialSet, point_maps, rotation_map, spatial_set
 from dgvib.physics import reduced, rigid
 
 if TYPE_CHECKING:
@@ -44,7 +44,10 @@ if TYPE_CHECKING:
 
 FloatArray = NDArray[np.float64]
 Kind = Literal["modes", "response", "interference", "stiffness", "rigid", "all"]
-KINDS: tuple[str, ...] = ("modes", "response", "interference", "stiffness", "rigid", "all")
+#: The first word of a spatial coupled mode's name that is the frame's own (vertical, lateral bending, torsion).
+FRAME_FAMILIES = ("bending", "lateral", "torsion")
+
+KINDS: tuple[str, ...] = ("modes", "response", "interference", "stiffness", "rigid", "elastic", "all")
 
 #: Points along the frame for the mode shapes (FE nodes are added). [-]
 MODE_POINTS = 401
@@ -207,8 +210,8 @@ class InterferenceData:
     (:attr:`Result.frequencies.coupled`) and ``rigid_count`` is 0. For a machine
     analysed in space (every mount gives y) they are what the spatial checks judge:
     the six rigid-body modes (``Result.frequencies.rigid_body``: S301–S306, I201–I206),
-    then the frame's bending in space, spatial coupled modes 7 on
-    (``Result.frequencies.spatial_bending``: S310); ``rigid_count`` is 6. They
+    then the frame's modes in space, the spatial coupled modes named by its vertical or lateral
+    bending or torsion, in ascending order (S310–S312); ``rigid_count`` is 6. They
     replace the vertical-plane model's coupled modes, which are not drawn: its bounce
     and pitch lie on the spatial ones and its bending lines a few per cent off them,
     each with its own label and crossings, would crowd the diagram.
@@ -327,12 +330,59 @@ class RigidModesData:
 
 
 @dataclass(frozen=True)
+class ElasticModesData:
+    """The spatial model's coupled modes beyond the six rigid-body ones, as the motion of the frame's axis.
+
+    x (n,) [m]: stations along the axis, evenly over the frame (``length`` [m] from its first station),
+    the axis at (x, 0, frame_z [m]). Per drawn mode (rows, ascending frequency): numbers, the coupled
+    mode's number from 1 (7 on, as the checks count them); frequencies_hz [Hz]; names ("bending 1",
+    "lateral 1", "torsion 1", …); shapes (6 + N + L + T, modes): the M-normalised mode vectors
+    (:attr:`~dgvib.model.spatial.SpatialSet.coupled`), signs kept. lateral and vertical (modes, n) [m]:
+    the axis's displacement u_y(x) and u_z(x), the shape times ``scale`` (modes,) so that the largest of
+    |u_y|, |u_z| over the mode is fraction × length; twist (modes, n) [rad]: the section's rotation
+    θ_x(x) times ``twist_scale`` (modes,) so that its largest |θ_x|·radius is fraction × length as
+    well; radius [m]: half the mounts' lateral spread (0.1 × length when every mount is on the centre
+    line). A part that is round-off beside the other (:data:`NEGLIGIBLE_PART`) takes the other's scale.
+    mounts (n, 3) [m]: every physical mount, drawn at rest for reference.
+    """
+
+    picture: ClassVar[str] = "elastic"
+
+    machine: str
+    x: FloatArray
+    length: float
+    frame_z: float
+    numbers: tuple[int, ...]
+    frequencies_hz: FloatArray
+    names: tuple[str, ...]
+    shapes: FloatArray
+    lateral: FloatArray
+    vertical: FloatArray
+    twist: FloatArray
+    scale: FloatArray
+    twist_scale: FloatArray
+    fraction: float
+    radius: float
+    mounts: FloatArray
+
+    @property
+    def count(self) -> int:
+        """The number of drawn modes."""
+        return len(self.names)
+
+    @property
+    def relative_twist(self) -> FloatArray:
+        """twist_scale / scale per mode: how many times more the twist is magnified than the translations. [-]"""
+        return np.asarray(self.twist_scale / self.scale, dtype=float)
+
+
+@dataclass(frozen=True)
 class Pictures:
     """The data of every picture of one machine, and the sweep behind the response.
 
     ``response`` and ``sweep`` are None, with the reason in ``response_note``,
-    when the response cannot be computed (mounts without damping); ``rigid`` is
-    None for a machine analysed in the vertical plane.
+    when the response cannot be computed (mounts without damping); ``rigid`` and
+    ``elastic`` are None for a machine analysed in the vertical plane.
     """
 
     picture: ClassVar[str] = "all"
@@ -344,6 +394,7 @@ class Pictures:
     stiffness: StiffnessData
     sweep: Sweep | None = None
     rigid: RigidModesData | None = None
+    elastic: ElasticModesData | None = None
 
 
 @dataclass(frozen=True)
@@ -376,7 +427,7 @@ class DecompositionData:
     r2: float
 
 
-PictureData = ModesData | ResponseData | InterferenceData | StiffnessData | RigidModesData | Pictures
+PictureData = ModesData | ResponseData | InterferenceData | StiffnessData | RigidModesData | ElasticModesData | Pictures
 
 
 # ----------------------------------------------------------------------------- shared steps
@@ -522,9 +573,11 @@ def interference_data(machine: Machine, result: Result | None = None, *, top: fl
     sep = machine.criteria.separation
     top_rpm = top * rated
     freq = r.frequencies
-    if freq.rigid_body:  # analysed in space
-        natural = (*freq.rigid_body, *freq.spatial_bending)
-        names = (*freq.rigid_body_names, *freq.spatial_bending_names)
+    if freq.rigid_body and r.rigid_body is not None:  # in space: the rigid-body modes, then the frame's (coupled)
+        rb = r.rigid_body
+        frame_modes = [(f, n) for f, n in zip(rb.coupled_hz, rb.coupled_names) if n.split()[0] in FRAME_FAMILIES]
+        natural = (*freq.rigid_body, *(f for f, _ in frame_modes))
+        names = (*freq.rigid_body_names, *(n for _, n in frame_modes))
     else:
         natural, names = freq.coupled, tuple(m.name for m in r.modes)
     lines = excitation_lines(machine)
@@ -802,6 +855,7 @@ def pictures(
         stiffness=stiffness_data(machine, r, mounted=ms, spatial=ss),
         sweep=sweep,
         rigid=rigid_modes_data(machine, mounted=ms, spatial=ss),
+        elastic=elastic_modes_data(machine, mounted=ms, spatial=ss),
     )
 
 
@@ -825,6 +879,8 @@ def picture(
         if data is None:
             raise ModelError(NOT_SPATIAL, key="mounts")
         return data
+    if kind == "elastic":
+        return elastic_picture(machine)
     r = _analysed(machine, result)
     if kind == "modes":
         return modes_data(machine, r)
@@ -835,3 +891,129 @@ def picture(
     if kind == "response":
         return response_data(sweep if sweep is not None else run_sweep(machine))
     return pictures(machine, r, sweep=sweep)
+
+
+# ----------------------------------------------------------------------------- the elastic modes in space
+
+#: Points along the frame's axis of the elastic-mode picture, evenly spaced over the frame. [-]
+ELASTIC_POINTS = 201
+#: The elastic-mode picture moves the axis's farthest point by this fraction of the frame's length. [-]
+ELASTIC_DISPLACEMENT = 0.08
+#: A part of a mode's motion (the axis's translation, or its twist at the lever arm) smaller than this
+#: beside the other part is round-off, and is drawn on the other part's scale, not magnified. [-]
+NEGLIGIBLE_PART = 1e-6
+#: The names of the six rigid-body modes (:data:`dgvib.physics.rigid.MODE_NAMES`): every other coupled
+#: mode is one of the frame's (bending k, lateral k, torsion k).
+RIGID_BODY_NAMES = frozenset(rigid.MODE_NAMES)
+
+#: Why there is no elastic-mode picture of a machine analysed in the vertical plane.
+NOT_SPATIAL_ELASTIC = (
+    "the elastic mode picture is of the spatial model, and no mount gives y: give every [[mounts]] entry "
+    "its lateral position y (m), with stiffness_lateral and stiffness_longitudinal"
+)
+
+
+def elastic_modes(ss: SpatialSet) -> NDArray[np.int64]:
+    """Indices (from 0, ascending frequency) of the coupled modes that are not rigid-body modes: those
+    whose name is not one of the six rigid-body words (in practice modes 7 on)."""
+    return np.array([j for j, name in enumerate(ss.coupled.names) if name not in RIGID_BODY_NAMES], dtype=np.int64)
+
+
+def axis_motion(ss: SpatialSet, x: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Maps (len(x), 6 + N + L + T) from the reduced coordinates to the frame axis's lateral u_y [m],
+    vertical u_z [m] and twist θ_x [rad] at stations ``x`` [m] (:func:`~dgvib.model.spatial.point_maps`
+    at (x, 0, z_f), row 0 of :func:`~dgvib.model.spatial.rotation_map`)."""
+    points = np.column_stack([x, np.zeros_like(x), np.full_like(x, ss.frame_z)])
+    maps = point_maps(ss, points)
+    twist = np.stack([rotation_map(ss, float(at))[0] for at in x])
+    return maps[:, 1, :], maps[:, 2, :], twist
+
+
+def twist_radius(positions: FloatArray, length: float) -> float:
+    """The twist's lever arm [m]: half the mounts' lateral spread, (max y − min y)/2, or 0.1 × length
+    when every mount is on the centre line."""
+    half = 0.5 * float(np.ptp(positions[:, 1])) if positions.size else 0.0
+    return half if half > 0.0 else 0.1 * length
+
+
+def _part_scales(translation: float, rotation: float, target: float) -> tuple[float, float]:
+    """The factors on a mode that bring its largest translation [m] and its largest twist at the lever
+    arm [m] each to ``target`` [m]; a part that is round-off beside the other takes the other's."""
+    largest = max(translation, rotation)
+    s_u = target / translation if translation > NEGLIGIBLE_PART * largest else target / rotation
+    s_t = target / rotation if rotation > NEGLIGIBLE_PART * largest else s_u
+    return s_u, s_t
+
+
+def elastic_modes_data(
+    machine: Machine,
+    *,
+    mounted: MountedSet | None = None,
+    spatial: SpatialSet | None = None,
+    fraction: float = ELASTIC_DISPLACEMENT,
+    points: int = ELASTIC_POINTS,
+) -> ElasticModesData | None:
+    """The spatial coupled modes beyond the six rigid-body ones as the frame axis's lateral and vertical
+    displacement and twist along x, scaled to fraction × the frame's length (:class:`ElasticModesData`).
+
+    None for a machine analysed in the vertical plane (no mount gives y). ``spatial``: its
+    :class:`~dgvib.model.spatial.SpatialSet` (built when not given); ``points``: stations along the axis.
+
+    Raises
+    ------
+    ModelError
+        When the mounts do not hold the set (:attr:`~dgvib.model.spatial.SpatialSet.coupled`).
+    """
+    if not machine.spatial:
+        return None
+    ss = spatial if spatial is not None else spatial_set(machine, _mounted(machine, mounted))
+    stations = np.asarray(machine.frame.stations, dtype=float)
+    length = float(stations[-1] - stations[0])
+    x = np.linspace(float(stations[0]), float(stations[-1]), points)
+    chosen = elastic_modes(ss)
+    shapes = np.asarray(ss.coupled.shapes, dtype=float)[:, chosen]
+    lateral_map, vertical_map, twist_map = axis_motion(ss, x)
+    lateral, vertical, twist = lateral_map @ shapes, vertical_map @ shapes, twist_map @ shapes
+    radius = twist_radius(np.asarray(ss.positions, dtype=float), length)
+    factors = [
+        _part_scales(
+            float(max(np.max(np.abs(lateral[:, k]), initial=0.0), np.max(np.abs(vertical[:, k]), initial=0.0))),
+            float(np.max(np.abs(twist[:, k]), initial=0.0)) * radius,
+            fraction * length,
+        )
+        for k in range(chosen.size)
+    ]
+    scale = np.array([s for s, _ in factors], dtype=float)
+    twist_scale = np.array([s for _, s in factors], dtype=float)
+    return ElasticModesData(
+        machine=machine.machine.name,
+        x=x,
+        length=length,
+        frame_z=float(ss.frame_z),
+        numbers=tuple(int(j) + 1 for j in chosen),
+        frequencies_hz=np.asarray(ss.coupled.frequencies_hz, dtype=float)[chosen],
+        names=tuple(ss.coupled.names[int(j)] for j in chosen),
+        shapes=shapes,
+        lateral=(lateral * scale).T,
+        vertical=(vertical * scale).T,
+        twist=(twist * twist_scale).T,
+        scale=scale,
+        twist_scale=twist_scale,
+        fraction=fraction,
+        radius=radius,
+        mounts=np.asarray(ss.positions, dtype=float),
+    )
+
+
+def elastic_picture(machine: Machine, *, spatial: SpatialSet | None = None) -> ElasticModesData:
+    """:func:`elastic_modes_data`, refused for a machine analysed in the vertical plane.
+
+    Raises
+    ------
+    ModelError
+        When no mount gives y (:data:`NOT_SPATIAL_ELASTIC`), or the mounts do not hold the set.
+    """
+    data = elastic_modes_data(machine, spatial=spatial)
+    if data is None:
+        raise ModelError(NOT_SPATIAL_ELASTIC, key="mounts")
+    return data

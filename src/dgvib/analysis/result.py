@@ -296,7 +296,9 @@ class SpatialHarmonic:
     """One harmonic load's steady-state response in space at the rated speed (0-peak magnitudes).
 
     load: F0, the force [N], couple or torque [N·m]; rigid: |u_x|, |u_y|, |u_z| [m], |θ_x|, |θ_y|,
-    |θ_z| [rad] at the centre of mass; bending: |φ_k| [m]; largest_vertical and largest_lateral [m]:
+    |θ_z| [rad] at the centre of mass; bending: |φ_k| [m], lateral: |ψ_k| [m] and torsion: |τ_k| [rad]
+    the amplitudes of the frame's vertical, lateral and twist modes (empty where the frame is rigid in
+    that sense); largest_vertical and largest_lateral [m]:
     the largest vertical and lateral motion at a mount; mount_forces [N]: |F_x|, |F_y|, |F_z| of the
     dynamic force each physical mount passes to its seating (ship axes, in the order of
     :attr:`Spatial.mounts`).
@@ -311,6 +313,8 @@ class SpatialHarmonic:
     largest_vertical: float
     largest_lateral: float
     mount_forces: tuple[tuple[float, float, float], ...] = ()
+    lateral: tuple[float, ...] = ()
+    torsion: tuple[float, ...] = ()
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -334,6 +338,45 @@ class Spatial:
     largest_lateral_rms: float
     #: The rated torque's reaction in the static case "gravity + torque reaction", T = P/ω [N·m], or None.
     torque_reaction: float | None = None
+
+
+@dataclass(frozen=True)
+class SpatialModeRow:
+    """One spatial coupled mode beside the full 3-D FE frame: number (1 …), name, frequency and full-FE
+    frequency [Hz], reduction error (coupled / full − 1) and the check with the smallest margin (or None)."""
+
+    number: int
+    name: str
+    frequency_hz: float
+    full_fe_hz: float
+    reduction_error: float
+    check: Check | None
+
+
+def closest_check(result: Result, label: str) -> Check | None:
+    """The check of one frequency (by its label, ``Check.frequency_name``) with the smallest margin."""
+    found = [c for c in result.checks if c.frequency_name == label]
+    return min(found, key=lambda c: abs(c.margin)) if found else None
+
+
+def spatial_mode_rows(result: Result) -> tuple[SpatialModeRow, ...]:
+    """Every spatial coupled mode with its full 3-D FE reference and closest check (empty in the vertical plane),
+    for the reports."""
+    rb, fs = result.rigid_body, result.frame_in_space
+    if rb is None or fs is None:
+        return ()
+    nan = float("nan")
+    return tuple(
+        SpatialModeRow(
+            number=j + 1,
+            name=name,
+            frequency_hz=f,
+            full_fe_hz=fs.full_fe_hz[j] if j < len(fs.full_fe_hz) else nan,
+            reduction_error=fs.reduction_error[j] if j < len(fs.reduction_error) else nan,
+            check=closest_check(result, f"spatial coupled mode {j + 1} ({name})"),
+        )
+        for j, (f, name) in enumerate(zip(rb.coupled_hz, rb.coupled_names))
+    )
 
 
 def choice_text(select: Sequence[str], ignore: Sequence[str]) -> str:

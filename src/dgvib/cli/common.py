@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import sys
+import types
 from enum import Enum
 from pathlib import Path
 from typing import Annotated, NoReturn, Optional
@@ -18,8 +19,14 @@ from typing import Annotated, NoReturn, Optional
 # numpy is imported; a user's explicit setting wins.
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
-# dgvib uses no pydantic plugins; looking for them costs importlib.metadata (~25 ms a start).
+# dgvib uses no pydantic plugins. The setting alone does not save the look: pydantic imports its plugin
+# loader, and with it importlib.metadata (email, socket, …: 25–50 ms of every start), before it reads the
+# setting. Where plugins are off (the default here) the CLI gives it a loader that finds none, as it would.
 os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
+if os.environ["PYDANTIC_DISABLE_PLUGINS"] == "__all__" and "pydantic" not in sys.modules:
+    _no_plugins = types.ModuleType("pydantic.plugin._loader")
+    _no_plugins.get_plugins = lambda *args, **kwargs: ()  # type: ignore[attr-defined]
+    sys.modules.setdefault("pydantic.plugin._loader", _no_plugins)
 
 import typer  # noqa: E402
 

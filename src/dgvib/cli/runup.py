@@ -52,14 +52,18 @@ PLOT_EPILOG = (
     "interference (Campbell diagram: natural frequencies vs excitation orders, crossings in the operating band "
     "highlighted), stiffness (natural frequencies vs a factor on every mount stiffness, with the excitations' "
     "keep-clear bands), rigid (the six rigid-body modes of a spatial machine, every mount with y: each in plan x–y "
-    "and end elevation y–z, at rest and displaced), all (the four, and rigid for a spatial machine, in one figure; "
-    "as PDF one page each).\n\n"
-    "Exit status: 0 the file was written, 2 bad input, an ill-posed model (or --kind rigid for a machine analysed "
-    "in the vertical plane), or bad usage.\n\n"
+    "and end elevation y–z, at rest and displaced), elastic (the spatial coupled modes beyond the six rigid-body "
+    "ones, the frame's vertical bending, lateral bending and torsion: each as the frame axis's lateral displacement "
+    "in plan x–y, its vertical displacement in side elevation x–z and its twist θ_x along x, at rest and "
+    "displaced), all (the four, and rigid and elastic for a spatial machine, in one figure; as PDF one page "
+    "each).\n\n"
+    "Exit status: 0 the file was written, 2 bad input, an ill-posed model (or --kind rigid or --kind elastic for a "
+    "machine analysed in the vertical plane), or bad usage.\n\n"
     "Examples:\n\n"
     "  dgvib plot configs/genset-9l-720.toml --out genset.png\n\n"
     "  dgvib plot ship.toml --out campbell.svg --kind interference\n\n"
     "  dgvib plot ship.toml --out rigid.svg --kind rigid\n\n"
+    "  dgvib plot ship.toml --out elastic.svg --kind elastic\n\n"
     "  dgvib plot ship.toml --out review.pdf --force"
 )
 
@@ -84,6 +88,7 @@ class PlotKind(str, Enum):
     interference = "interference"
     stiffness = "stiffness"
     rigid = "rigid"
+    elastic = "elastic"
     all = "all"
 
 
@@ -205,7 +210,8 @@ def plot_command(
     pitch), the damped response over the default range of `dgvib sweep` (overall r.m.s. of
     every harmonic load; needs mount loss factors), and the natural frequencies
     with every mount stiffness scaled by 0.1 ... 10. A spatial machine (every
-    mount gives y) adds its six rigid-body modes in plan and end elevation.
+    mount gives y) adds its six rigid-body modes in plan and end elevation, and
+    its elastic modes (the frame's bending and torsion in space) along the frame.
     """
 
     def work() -> bytes:

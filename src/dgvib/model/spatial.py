@@ -48,7 +48,8 @@ class FamilyModes:
 
     shapes (family coordinates, k): each max = 1 over the nodes, positive at the first one (as g);
     M, C: modal masses and stiffnesses [kg·m²… per unit shape: kg and N/m for lateral bending, kg·m²
-    and N·m/rad for torsion]; cutoff_hz: the cut-off that chose them ("auto"), None for a given count.
+    and N·m/rad for torsion]; cutoff_hz: the cut-off that chose them ("auto"), None for a given count;
+    spare: the further modes solved on the way, not kept.
     """
 
     name: str
@@ -56,6 +57,8 @@ class FamilyModes:
     M: FloatArray
     C: FloatArray
     cutoff_hz: float | None = None
+    #: Further modes solved but not kept (shapes as ``shapes``): guesses that speed the full 3-D FE solve.
+    spare: FloatArray | None = None
 
     @property
     def count(self) -> int:
@@ -109,6 +112,9 @@ class SpatialSet:
     torsion: FamilyModes | None = None
     #: Height of the frame's axis. [m]
     frame_z: float = 0.0
+    #: Further free–free modes of the families (model coordinates), solved but not in the basis: guesses for
+    #: the full 3-D FE solve.
+    spare: FloatArray | None = None
 
     @property
     def bending(self) -> int:
@@ -286,6 +292,11 @@ def frame_in_space(machine: Machine, nodes: ArrayLike) -> frame3d.Frame3D:
     )
 
 
+#: Residual at which the families' free–free solves stop: their frequencies are then good to ~1e-14, and the
+#: shapes only span the Ritz basis (the projection is exact whatever they are).
+FAMILY_TOL = 1e-7
+
+
 def _vertical_modes(machine: Machine, nodes: FloatArray, count: int) -> FamilyModes:
     """The first ``count`` free–free vertical bending modes in space: as the vertical plane's, with every lumped
     mass's inertia about the frame's axis in pitch (its own and m·(z − z_f)², the fore-and-aft motion of a mass
@@ -303,10 +314,29 @@ def _vertical_modes(machine: Machine, nodes: FloatArray, count: int) -> FamilyMo
         mass=[m.mass for m in fr.masses],
         inertia=pitch,
     )
-    lam, shapes = _solved(lambda: frame.free_modes(model, count), "vertical bending")
+    start = _plane_guess(machine, nodes, count)
+    lam, shapes = _solved(lambda: frame.free_modes(model, count, start=start, tol=FAMILY_TOL), "vertical bending")
     g = np.column_stack([frame.normalise_shape(shapes[:, k]) for k in range(count)])
     big_m = np.einsum("ik,ik->k", g, model.mass_times(g))
     return FamilyModes("vertical", g, big_m, lam * big_m)
+
+
+def _plane_guess(machine: Machine, nodes: FloatArray, count: int) -> FloatArray:
+    """Guesses at a bending family's shapes on ``nodes``: a uniform free beam's, w = cosh + cos − σ(sinh + sin)
+    of λ_n(x − x_0)/L with λ_n ≈ (n + ½)π (they only speed the solve); slopes by the derivative."""
+    x0, x1 = float(machine.frame.stations[0]), float(machine.frame.stations[-1])
+    length = x1 - x0
+    s = (np.asarray(nodes, dtype=float) - x0) / length
+    out = np.empty((2 * s.size, count))
+    for k in range(count):
+        lam = (k + 1.5) * math.pi
+        sigma = (math.cosh(lam) - math.cos(lam)) / (math.sinh(lam) - math.sin(lam))
+        a = lam * s
+        w = np.cosh(a) + np.cos(a) - sigma * (np.sinh(a) + np.sin(a))
+        dw = lam / length * (np.sinh(a) - np.sin(a) - sigma * (np.cosh(a) + np.cos(a)))
+        scale = max(float(np.max(np.abs(w))), 1e-300)
+        out[0::2, k], out[1::2, k] = w / scale, dw / scale
+    return out
 
 
 def _lateral_modes(machine: Machine, nodes: FloatArray, count: int) -> FamilyModes:
@@ -325,7 +355,8 @@ def _lateral_modes(machine: Machine, nodes: FloatArray, count: int) -> FamilyMod
         mass=[m.mass for m in fr.masses],
         inertia=yaw,
     )
-    lam, shapes = _solved(lambda: frame.free_modes(model, count), "lateral bending")
+    start = _plane_guess(machine, nodes, count)
+    lam, shapes = _solved(lambda: frame.free_modes(model, count, start=start, tol=FAMILY_TOL), "lateral bending")
     h = np.column_stack([frame.normalise_shape(shapes[:, k]) for k in range(count)])
     big_m = np.einsum("ik,ik->k", h, model.mass_times(h))
     return FamilyModes("lateral", h, big_m, lam * big_m)
@@ -350,7 +381,7 @@ def _torsion_modes(machine: Machine, nodes: FloatArray, count: int) -> FamilyMod
     )
     if count >= model.size:
         count = model.size - 1
-    lam, shapes = _solved(lambda: torsion.free_torsion_modes(model, count), "torsion")
+    lam, shapes = _solved(lambda: torsion.free_torsion_modes(model, count, tol=FAMILY_TOL), "torsion")
     t = np.column_stack([torsion.normalise_twist(shapes[:, k]) for k in range(count)])
     big_m = np.einsum("ik,ik->k", t, model.mass_times(t))
     return FamilyModes("torsion", t, big_m, lam * big_m)
@@ -376,8 +407,32 @@ def _partial_hz(
     return np.asarray(np.sqrt((modes.C + on_mounts) / modes.M) / (2.0 * math.pi))
 
 
+def _first_trial(machine: Machine, model: frame3d.Frame3D, name: str, cutoff_hz: float) -> int:
+    """How many free–free modes to solve first for "auto": about those of a uniform free frame of the set's
+    length, mean stiffness and mass below 1.5 × the cut-off, and two more (doubled on while every one is
+    below it, so this only saves solves). Torsion: f_n = n·c/(2L), c² = G·J_t/(ρI_p + the masses' roll
+    inertia per length); lateral bending: f_n ≈ ((n + ½)π)²/(2πL²)·√(E·J/μ)."""
+    fr = machine.frame
+    h = np.diff(np.asarray(fr.stations, dtype=float))
+    length = float(h.sum())
+    with np.errstate(all="ignore"):
+        if name == "torsion":
+            inertia = float(np.sum(model.torsion.line_mass(np.ones(model.torsion.size)))) / length
+            gj = float(np.dot(np.asarray(fr.torsional_stiffness, dtype=float), h)) / length
+            estimate = 1.5 * cutoff_hz * 2.0 * length / np.sqrt(gj / inertia)
+        else:
+            ej = float(np.dot(np.asarray(fr.lateral_bending_stiffness or [1.0], dtype=float), h)) / length
+            mu = model.total_mass / length
+            root = np.sqrt(1.5 * cutoff_hz * 2.0 * math.pi * length**2 / np.sqrt(ej / mu))
+            estimate = root / math.pi - 0.5
+    if not np.isfinite(estimate):
+        return 2
+    return int(min(max(2, math.ceil(estimate) + 2), MAX_BENDING_MODES))
+
+
 def _chosen(
     machine: Machine,
+    name: str,
     wanted: int | str,
     build: Callable[[int], FamilyModes],
     model: frame3d.Frame3D,
@@ -387,17 +442,27 @@ def _chosen(
     """A family's modes: ``wanted`` of them, or with "auto" every one whose partial frequency on the mounts
     lies below f_cut (at least one), as :func:`dgvib.model.mounted.chosen_modes` for the vertical ones."""
     if wanted != "auto":
-        return build(int(wanted))
+        return _kept(build(int(wanted) + SPARE), int(wanted), None)
     cutoff = mounted.mode_cutoff_hz(machine, machine.rotor.speed)
-    trial = 2
+    trial = _first_trial(machine, model, name, cutoff)
     while True:
         modes = build(trial)
         below = np.flatnonzero(_partial_hz(model, modes.name, modes, positions, k) < cutoff)
         if below.size < modes.count or trial >= MAX_BENDING_MODES:
             break
         trial = min(2 * trial, MAX_BENDING_MODES)
-    keep = max(1, int(below[-1]) + 1 if below.size else 1)
-    return FamilyModes(modes.name, modes.shapes[:, :keep], modes.M[:keep], modes.C[:keep], cutoff)
+    return _kept(modes, max(1, int(below[-1]) + 1 if below.size else 1), cutoff)
+
+
+#: Modes solved beyond those kept, as guesses for the full 3-D FE solve.
+SPARE = 2
+
+
+def _kept(modes: FamilyModes, keep: int, cutoff: float | None) -> FamilyModes:
+    """The first ``keep`` of ``modes``, the rest as spare."""
+    return FamilyModes(
+        modes.name, modes.shapes[:, :keep], modes.M[:keep], modes.C[:keep], cutoff, spare=modes.shapes[:, keep:]
+    )
 
 
 def _mass_position(m: LumpedMass, z_f: float) -> tuple[float, float, float]:
@@ -420,47 +485,63 @@ def _require_restrained(positions: FloatArray) -> None:
         )
 
 
-def spatial_set(machine: Machine, ms: mounted.MountedSet | None = None) -> SpatialSet:
-    """The spatial model of a machine whose every mount has ``y`` (see the module notes).
+@dataclass(frozen=True)
+class _Families:
+    """The frame's modes in space that the reduced model keeps (None: the frame rigid in that sense)."""
 
-    ``ms``: the vertical-plane model of the same machine, for its bending modes (built when not given).
+    vertical: FamilyModes
+    lateral: FamilyModes | None
+    torsion: FamilyModes | None
+
+    def named(self) -> tuple[tuple[str, FamilyModes], ...]:
+        out = (("vertical", self.vertical), ("lateral", self.lateral), ("torsion", self.torsion))
+        return tuple((name, family) for name, family in out if family is not None)
+
+
+def _families(
+    machine: Machine, ms: mounted.MountedSet, model: frame3d.Frame3D, positions: FloatArray, stiffnesses: FloatArray
+) -> _Families:
+    """Each family's free–free modes: the vertical ones (the plane's when every mass is on the axis), the lateral
+    and twist ones where the file gives their stiffness, chosen by ``[model] lateral_modes``, ``torsion_modes``."""
+    fr, settings = machine.frame, machine.model
+    nodes = ms.modes.model.nodes
+    lateral = twist = None
+    if fr.lateral_bending_stiffness is not None:
+        build = lambda n: _lateral_modes(machine, nodes, n)  # noqa: E731
+        lateral = _chosen(machine, "lateral", settings.lateral_modes, build, model, positions, stiffnesses)
+    if fr.torsional_stiffness is not None:
+        build = lambda n: _torsion_modes(machine, nodes, n)  # noqa: E731
+        twist = _chosen(machine, "torsion", settings.torsion_modes, build, model, positions, stiffnesses)
+    modes = ms.modes
+    if all(_mass_position(m, _frame_z(machine))[2] == _frame_z(machine) for m in fr.masses):
+        vertical = FamilyModes("vertical", modes.g, modes.M, modes.C)
+    else:
+        vertical = _kept(_vertical_modes(machine, nodes, modes.count + SPARE), modes.count, None)
+    return _Families(vertical, lateral, twist)
+
+
+def spatial_set(machine: Machine, ms: mounted.MountedSet | None = None) -> SpatialSet:
+    """The spatial model of a machine whose every mount has ``y`` (see the module notes): the Ritz projection
+    of the full 3-D model (:func:`frame_in_space`) on the rigid-body motions and the families' modes.
+
+    ``ms``: the vertical-plane model of the same machine, for its bending modes and mesh (built when not given).
     """
     ms = ms if ms is not None else mounted.mounted_set(machine)
-    modes = ms.modes
     mass, centre, inertia = held_mass_properties(machine)
     positions, stiffnesses, eta = mounts_in_space(machine)
     _require_restrained(positions)
-    nodes = modes.model.nodes
-    model = frame_in_space(machine, nodes)
-    fr, settings = machine.frame, machine.model
-    lateral = torsion_modes = None
-    if fr.lateral_bending_stiffness is not None:
-        lateral = _chosen(
-            machine, settings.lateral_modes, lambda n: _lateral_modes(machine, nodes, n), model, positions, stiffnesses
-        )
-    if fr.torsional_stiffness is not None:
-        torsion_modes = _chosen(
-            machine, settings.torsion_modes, lambda n: _torsion_modes(machine, nodes, n), model, positions, stiffnesses
-        )
-    on_axis = all(_mass_position(m, _frame_z(machine))[2] == _frame_z(machine) for m in fr.masses)
-    vertical = (
-        FamilyModes("vertical", modes.g, modes.M, modes.C) if on_axis else _vertical_modes(machine, nodes, modes.count)
-    )
-    columns = [model.rigid_motion(centre), model.embed("vertical", vertical.shapes)]
-    own = [np.zeros(6), vertical.C]
-    for name, family in (("lateral", lateral), ("torsion", torsion_modes)):
-        if family is not None:
-            columns.append(model.embed(name, family.shapes))
-            own.append(family.C)
-    basis = np.hstack(columns)
-    frame_stiffness = np.concatenate(own)
+    model = frame_in_space(machine, ms.modes.model.nodes)
+    families = _families(machine, ms, model, positions, stiffnesses)
+    named = families.named()
+    basis = np.hstack([model.rigid_motion(centre), *(model.embed(name, f.shapes) for name, f in named)])
+    frame_stiffness = np.concatenate([np.zeros(6), *(f.C for _, f in named)])
+    spare = [model.embed(name, f.spare) for name, f in named if f.spare is not None and f.spare.size]
     mr = basis.T @ model.mass_times(basis)
     phi = np.einsum("nas,sj->naj", model.maps(positions), basis)
     per_mount = np.einsum("nai,nab,nbj->nij", phi, stiffnesses, phi)
     k_real = np.diag(frame_stiffness) + per_mount.sum(axis=0)
     if not (np.all(np.isfinite(k_real)) and np.all(np.isfinite(mr))):
         raise ModelError(OVERFLOW.format(what="the mounts' stiffness in space"), key="mounts")
-    k_damped = np.diag(frame_stiffness) + np.einsum("n,nij->ij", 1.0 + 1j * eta, per_mount)
     return SpatialSet(
         mounted=ms,
         mass=mass,
@@ -471,13 +552,14 @@ def spatial_set(machine: Machine, ms: mounted.MountedSet | None = None) -> Spati
         loss_factors=eta,
         mr=0.5 * (mr + mr.T),
         kr_undamped=0.5 * (k_real + k_real.T),
-        kr=k_damped,
+        kr=np.diag(frame_stiffness) + np.einsum("n,nij->ij", 1.0 + 1j * eta, per_mount),
         model=model,
         basis=basis,
         frame_stiffness=frame_stiffness,
-        lateral=lateral,
-        torsion=torsion_modes,
+        lateral=families.lateral,
+        torsion=families.torsion,
         frame_z=_frame_z(machine),
+        spare=np.hstack(spare) if spare else np.zeros((model.size, 0)),
     )
 
 

@@ -117,6 +117,129 @@ def element_mass(mass_per_length: ArrayLike, length: ArrayLike) -> FloatArray:
     return m * (mu * h / 420.0)[:, None, None]
 
 
+def _sorted_unique(values: FloatArray) -> FloatArray:
+    """np.unique of a flat float array, without the import of numpy.ma that np.unique makes (5 ms of start-up)."""
+    a = np.sort(values)
+    return a[np.concatenate([[True], a[1:] != a[:-1]])] if a.size else a
+
+
+def generic_block(rows: int, columns: int, offset: int = 0) -> FloatArray:
+    """A fixed block of columns with no special direction (Weyl sequences frac(i·√p_j) − ½ over the first
+    primes p_j): the subspace iteration's start, the same digits every run, without numpy.random's import."""
+    primes = _PRIMES[offset : offset + columns]
+    if primes.size < columns:  # more columns than the table: irrational multipliers all the same
+        primes = np.concatenate([primes, 1000.0 + np.arange(columns - primes.size) * np.pi])
+    i = np.arange(1, rows + 1, dtype=float)[:, None]
+    return np.asarray(np.modf(i * np.sqrt(primes)[None, :])[0] - 0.5)
+
+
+_PRIMES = np.array(
+    [
+        2,
+        3,
+        5,
+        7,
+        11,
+        13,
+        17,
+        19,
+        23,
+        29,
+        31,
+        37,
+        41,
+        43,
+        47,
+        53,
+        59,
+        61,
+        67,
+        71,
+        73,
+        79,
+        83,
+        89,
+        97,
+        101,
+        103,
+        107,
+        109,
+        113,
+        127,
+        131,
+        137,
+        139,
+        149,
+        151,
+        157,
+        163,
+        167,
+        173,
+        179,
+        181,
+        191,
+        193,
+        197,
+        199,
+        211,
+        223,
+        227,
+        229,
+        233,
+        239,
+        241,
+        251,
+        257,
+        263,
+        269,
+        271,
+        277,
+        281,
+        283,
+        293,
+        307,
+        311,
+        313,
+        317,
+        331,
+        337,
+        347,
+        349,
+        353,
+        359,
+        367,
+        373,
+        379,
+        383,
+        389,
+        397,
+        401,
+        409,
+        419,
+        421,
+        431,
+        433,
+        439,
+        443,
+        449,
+        457,
+        461,
+        463,
+        467,
+        479,
+        487,
+        491,
+        499,
+        503,
+        509,
+        521,
+        523,
+        541,
+    ],
+    dtype=float,
+)
+
+
 def mesh_nodes(stations: ArrayLike, points: ArrayLike = (), elements: int = DEFAULT_ELEMENTS) -> FloatArray:
     """Node positions: every station and point, with long intervals subdivided.
 
@@ -141,7 +264,7 @@ def mesh_nodes(stations: ArrayLike, points: ArrayLike = (), elements: int = DEFA
     st = np.asarray(stations, dtype=float)
     length = st[-1] - st[0]
     tol = COINCIDENT * length
-    pts = np.unique(np.asarray(points, dtype=float).ravel())
+    pts = _sorted_unique(np.asarray(points, dtype=float).ravel())
     pts = pts[(pts > st[0] + tol) & (pts < st[-1] - tol)]
     i = np.searchsorted(st, pts)
     pts = pts[np.minimum(pts - st[i - 1], st[i] - pts) > tol]
@@ -481,7 +604,39 @@ def frame_model_on(
     return FrameModel(nodes, ej, k, m, props, rigid_modes(nodes, props.centre))
 
 
+#: Smallest diagonal of the Cholesky factor of the column-scaled Gram matrix, relative to its largest, for
+#: which Cholesky QR is trusted (the columns well apart); below it Gram–Schmidt takes over.
+CHOLESKY_QR_FLOOR = 1e-4
+
+
 def _m_orthonormal(y: FloatArray, mass_times: Callable[[FloatArray], FloatArray]) -> tuple[FloatArray, FloatArray]:
+    """An M-orthonormal basis Q of span(Y) and M·Q.
+
+    Cholesky QR twice (two small factorisations, no product with M but the first) when the
+    columns, each scaled to unit M-norm, are well apart (:data:`CHOLESKY_QR_FLOOR`), as
+    subspace iteration's Ritz vectors are; else Gram–Schmidt twice (:func:`_gram_schmidt`).
+    """
+    my = np.asarray(mass_times(y))
+    size = np.sqrt(np.maximum(np.einsum("ij,ij->j", y, my), 0.0))
+    if np.all(size > 0.0) and np.all(np.isfinite(size)):
+        q, mq = y / size, my / size
+        for _ in range(2):
+            gram = q.T @ mq
+            try:
+                factor = np.linalg.cholesky(0.5 * (gram + gram.T))
+            except np.linalg.LinAlgError:
+                break
+            diagonal = np.abs(np.diagonal(factor))
+            if not diagonal.min() > CHOLESKY_QR_FLOOR * diagonal.max():
+                break
+            inverse = np.linalg.inv(factor).T  # small: cheaper than two solves with the long columns
+            q, mq = q @ inverse, mq @ inverse
+        else:
+            return q, mq
+    return _gram_schmidt(y, mass_times)
+
+
+def _gram_schmidt(y: FloatArray, mass_times: Callable[[FloatArray], FloatArray]) -> tuple[FloatArray, FloatArray]:
     """An M-orthonormal basis Q of span(Y) and M·Q, by Gram–Schmidt twice (CGS2).
 
     Stable where the Gram matrix YᵀMY is not: after a step of inverse iteration
@@ -561,8 +716,8 @@ def lowest_modes(
         return model.mass_times(v) / scale  # M per unit total mass keeps every norm finite
 
     # A fixed start block: the same frame gives the same digits every run.
-    rng = np.random.default_rng(0)
-    y = rng.standard_normal((n, block))
+    y = generic_block(n, block)
+    refills = block
     if start is not None:  # good guesses (a reduced model's Ritz vectors) first: fewer steps, the same answer
         guess = np.asarray(start, dtype=float)[:, : block - 1]
         y[:, : guess.shape[1]] = guess / np.maximum(np.abs(guess).max(axis=0), 1e-300)
@@ -571,7 +726,9 @@ def lowest_modes(
             for _ in range(SUBSPACE_STEPS):
                 q, mq = _m_orthonormal(y, mass_times)
                 if q.shape[1] < block:  # directions lost to round-off: refill them
-                    q, mq = _m_orthonormal(np.hstack([q, rng.standard_normal((n, block - q.shape[1]))]), mass_times)
+                    fill = generic_block(n, block - q.shape[1], refills)
+                    refills += fill.shape[1]
+                    q, mq = _m_orthonormal(np.hstack([q, fill]), mass_times)
                 z = solve(mq)
                 h = mq.T @ z
                 mu, c = np.linalg.eigh(0.5 * (h + h.T))
@@ -619,12 +776,16 @@ def _lanczos(
     return lam[order] / scale, vec / np.sqrt(scale)
 
 
-def free_modes(model: FrameModel, count: int = 1) -> tuple[FloatArray, FloatArray]:
+def free_modes(
+    model: FrameModel, count: int = 1, start: FloatArray | None = None, tol: float = 1e-10
+) -> tuple[FloatArray, FloatArray]:
     """Lowest elastic modes of the free–free frame.
 
     The operator is the flexibility on the M-orthogonal complement of the rigid
     modes: the inertia load is made self-equilibrated, then the rigid part of
-    the deflection is removed. The rigid modes are its null space.
+    the deflection is removed. The rigid modes are its null space. ``start``:
+    guesses at the shapes, which only speed the solve; ``tol``: the residual the
+    iteration stops at (:func:`lowest_modes`).
 
     Returns
     -------
@@ -640,7 +801,7 @@ def free_modes(model: FrameModel, count: int = 1) -> tuple[FloatArray, FloatArra
         balanced = load - mass_r @ np.linalg.solve(mr, r.T @ load)
         return model.without_rigid(model.deflection(balanced))
 
-    lam, shapes = lowest_modes(model, solve, count)
+    lam, shapes = lowest_modes(model, solve, count, tol=tol, start=start)
     return lam, model.without_rigid(shapes)
 
 

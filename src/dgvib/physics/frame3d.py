@@ -339,13 +339,19 @@ def mounted_solve(model: Frame3D, positions: ArrayLike, stiffnesses: ArrayLike) 
 
 
 def mounted_modes(
-    model: Frame3D, positions: ArrayLike, stiffnesses: ArrayLike, count: int, start: FloatArray | None = None
+    model: Frame3D,
+    positions: ArrayLike,
+    stiffnesses: ArrayLike,
+    count: int,
+    start: FloatArray | None = None,
+    tol: float = 1e-10,
 ) -> tuple[FloatArray, FloatArray]:
     """The ``count`` lowest natural modes of the full FE frame on three-axis springs.
 
     positions [m] (n, 3) and global stiffnesses [N/m] (n, 3, 3) of every spring. Returns the squared
     circular frequencies [rad²/s²] and the M-normalised shapes (size, count); ``start``: guesses at the
-    shapes (a reduced model's modes), which only speed the solve.
+    shapes (a reduced model's modes), which only speed the solve; ``tol``: the residual the subspace
+    iteration stops at (:func:`dgvib.physics.frame.lowest_modes`; a frequency's error is about its square).
 
     Raises
     ------
@@ -353,5 +359,5 @@ def mounted_modes(
         When the springs leave a rigid motion unrestrained, or the description is beyond floating point.
     """
     return frame_fe.lowest_modes(
-        model, mounted_solve(model, positions, stiffnesses), min(count, model.size), start=start
+        model, mounted_solve(model, positions, stiffnesses), min(count, model.size), tol=tol, start=start
     )

@@ -193,11 +193,13 @@ def torsion_model(
     return TorsionModel(at, np.array(gj), stiffness, mass)
 
 
-def free_torsion_modes(model: TorsionModel, count: int = 1) -> tuple[FloatArray, FloatArray]:
+def free_torsion_modes(model: TorsionModel, count: int = 1, tol: float = 1e-10) -> tuple[FloatArray, FloatArray]:
     """Lowest elastic twist modes of the free–free frame, M-orthogonal to its roll as a whole.
 
     The operator is the flexibility on the M-orthogonal complement of the rigid roll (θ = 1
-    everywhere), as :func:`dgvib.physics.frame.free_modes` does for bending.
+    everywhere), as :func:`dgvib.physics.frame.free_modes` does for bending; the uniform bar's
+    modes cos(nπ(x − x_0)/L) begin the iteration (they only speed it); ``tol`` as
+    :func:`dgvib.physics.frame.lowest_modes`.
 
     Returns
     -------
@@ -233,7 +235,12 @@ def free_torsion_modes(model: TorsionModel, count: int = 1) -> tuple[FloatArray,
         )
         return without_roll(model.flexibility(balanced))
 
-    lam, shapes = lowest_modes(model, solve, count)
+    x = np.empty(dofs)
+    x[0::2] = model.ends
+    x[1::2] = 0.5 * (model.ends[:-1] + model.ends[1:])
+    phase = (x - model.ends[0]) / (model.ends[-1] - model.ends[0]) * np.pi
+    start = np.cos(np.outer(phase, np.arange(1, count + 1)))
+    lam, shapes = lowest_modes(model, solve, count, tol=tol, start=start)
     return lam, without_roll(shapes)
 
 

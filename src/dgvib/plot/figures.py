@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any, Literal, cast
 import numpy as np
 
 from dgvib.analysis.result import ROTOR
+from dgvib.plot.elastic import draw_elastic
 from dgvib.plot.layout import Label, label_right, new_figure, root, settle, spread, target, x_fraction
 from dgvib.plot.modes import draw_modes
 from dgvib.plot.output import DPI, FORMATS, pdf_pages, to_bytes, to_svg, without_dates
@@ -48,6 +49,7 @@ __all__ = [
     "draw_no_response",
     "draw_response",
     "draw_rigid",
+    "draw_elastic",
     "draw_stiffness",
     "render",
     "svgs",
@@ -566,15 +568,23 @@ def _draw_response_or_note(data: Pictures, figure: Figure | SubFigure | None = N
 def draw_all(data: Pictures) -> Figure:
     """One figure with all four pictures (2 × 2); a note in place of a response that could not be computed.
 
-    A spatial machine's rigid-body modes stand in a third column beside them, as tall as the four.
+    A spatial machine's rigid-body modes and its elastic modes stand in columns beside them, as tall as the four.
     """
-    if data.rigid is None:
+    sides = [
+        (draw, part, width)
+        for draw, part, width in ((draw_rigid, data.rigid, 9.0), (draw_elastic, data.elastic, 11.0))
+        if part is not None
+    ]
+    if not sides:
         fig = new_figure((21.0, 15.0))
         four: Figure | SubFigure = fig
     else:
-        fig = new_figure((30.0, 15.0))
-        four, side = np.asarray(fig.subfigures(1, 2, width_ratios=[21.0, 9.0], wspace=0.02), dtype=object).ravel()
-        draw_rigid(data.rigid, side)
+        ratios = [21.0, *(width for _, _, width in sides)]
+        fig = new_figure((sum(ratios), 15.0))
+        columns = np.asarray(fig.subfigures(1, len(ratios), width_ratios=ratios, wspace=0.02), dtype=object).ravel()
+        four = columns[0]
+        for (draw, part, _), column in zip(sides, columns[1:]):
+            draw(part, column)
     a, b, c, d = np.asarray(four.subfigures(2, 2, hspace=0.02, wspace=0.02), dtype=object).ravel()
     draw_modes(data.modes, a)
     draw_interference(data.interference, b)
@@ -591,6 +601,7 @@ _DRAW: dict[str, Callable[[Any], Figure]] = {
     "interference": draw_interference,
     "stiffness": draw_stiffness,
     "rigid": draw_rigid,
+    "elastic": draw_elastic,
     "all": draw_all,
 }
 
@@ -623,7 +634,8 @@ def render(data: PictureData, fmt: str) -> bytes:
 
 
 def _pages(data: Pictures) -> bytes:
-    """The four pictures as a four-page PDF (each at a readable size); a spatial machine's rigid-body modes fifth."""
+    """The four pictures as a four-page PDF (each at a readable size); a spatial machine's rigid-body modes fifth
+    and its elastic modes sixth."""
     pages = [
         draw_modes(data.modes),
         draw_interference(data.interference),
@@ -632,14 +644,17 @@ def _pages(data: Pictures) -> bytes:
     ]
     if data.rigid is not None:
         pages.append(draw_rigid(data.rigid))
+    if data.elastic is not None:
+        pages.append(draw_elastic(data.elastic))
     return pdf_pages(pages)
 
 
 def svgs(data: Pictures) -> dict[str, str]:
-    """Every picture as an inline ``<svg>`` element, by key of :data:`dgvib.report.html.PICTURES`, and "rigid".
+    """Every picture as an inline ``<svg>`` element, by key of :data:`dgvib.report.html.PICTURES`, "rigid" and
+    "elastic".
 
     A response that could not be computed is left out (the page gives the reason); "rigid", the
-    rigid-body modes, is there for a spatial machine only.
+    rigid-body modes, and "elastic", the frame's modes in space, are there for a spatial machine only.
     """
     figures: dict[str, Figure | None] = {
         "modes": draw_modes(data.modes),
@@ -647,5 +662,6 @@ def svgs(data: Pictures) -> dict[str, str]:
         "interference": draw_interference(data.interference),
         "stiffness": draw_stiffness(data.stiffness),
         "rigid": draw_rigid(data.rigid) if data.rigid is not None else None,
+        "elastic": draw_elastic(data.elastic) if data.elastic is not None else None,
     }
     return {key: to_svg(fig, f"dgvib-{key}") for key, fig in figures.items() if fig is not None}

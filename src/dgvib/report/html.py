@@ -20,7 +20,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from html import escape
 from typing import TYPE_CHECKING, Any
 
-from dgvib.analysis.result import ROTOR, Check, Frequencies, Result, Spatial
+from dgvib.analysis.result import ROTOR, Check, Frequencies, Result, Spatial, closest_check, spatial_mode_rows
 from dgvib.inert import markup_lines, shown
 
 if TYPE_CHECKING:
@@ -33,6 +33,7 @@ PICTURES: tuple[tuple[str, str], ...] = (
     ("interference", "Interference (Campbell) diagram"),
     ("stiffness", "Stiffness map: natural frequencies vs a factor on every mount stiffness"),
     ("rigid", "Rigid-body modes in plan (x–y, from above) and end elevation (y–z, from +x)"),
+    ("elastic", "The frame's modes in space: its axis in plan (x–y), side elevation (x–z) and twist θ_x along x"),
 )
 
 _CSS = """
@@ -449,7 +450,6 @@ def _in_space(r: Result, svgs: Mapping[str, str]) -> str:
         ],
     )
     x, y, z = rb.centre_of_mass
-    coupled = ", ".join(f"{f:.2f} Hz ({_e(n)})" for f, n in zip(rb.coupled_hz, rb.coupled_names))
     loads = _table(
         [
             ("load", False),
@@ -477,13 +477,74 @@ def _in_space(r: Result, svgs: Mapping[str, str]) -> str:
     return (
         "<h3>Rigid-body modes (six degrees of freedom), kinetic energy by coordinate</h3>"
         + modes
-        + f"<p>Centre of mass at ({x:.3f}, {y:.3f}, {z:.3f}) m. With the frame's bending: {coupled}.</p>"
+        + f"<p>Centre of mass at ({x:.3f}, {y:.3f}, {z:.3f}) m.</p>"
         + _figure(svgs, "rigid")
+        + _elastic_frame(r)
+        + _figure(svgs, "elastic")
         + "<h3>Forced response in space at rated speed (0-peak)</h3>"
         + loads
         + f"<p>Overall r.m.s. at the mounts: vertical {sp.largest_vertical_rms * 1e6:.3g} µm, lateral "
         f"{sp.largest_lateral_rms * 1e6:.3g} µm. Into the seating: force ({fx:.4g}, {fy:.4g}, {fz:.4g}) N, moment "
         f"({mx:.4g}, {my:.4g}, {mz:.4g}) N·m about the centre of mass.</p>" + _mount_forces(sp) + _static_in_space(sp)
+    )
+
+
+def _elastic_frame(r: Result) -> str:
+    """The spatial coupled modes beside the full 3-D FE frame on its mounts, the partial frequencies of the
+    lateral and twist modes, and the modes the reduced model leaves out (S315)."""
+    fs = r.frame_in_space
+    if fs is None:
+        return ""
+    rows = []
+    for row in spatial_mode_rows(r):
+        c = row.check
+        rows.append(
+            (
+                c.status if c and c.status != "pass" else "",
+                [
+                    f"{row.number} {_e(row.name)}",
+                    f"{row.frequency_hz:.2f}",
+                    f"{row.full_fe_hz:.2f}",
+                    f"{row.reduction_error:+.1e}",
+                    f"{c.margin:+.0%}" if c else "",
+                    _e(c.code) if c else "",
+                    ("status", _e(c.status.upper())) if c else "",
+                ],
+            )
+        )
+    table = _table(
+        [
+            ("mode", False),
+            ("Hz", True),
+            ("full 3-D FE Hz", True),
+            ("error", True),
+            ("closest margin", True),
+            ("code", False),
+            ("status", False),
+        ],
+        rows,
+    )
+    f = r.frequencies
+    partial = []
+    for family, values in (("lateral", f.lateral_partial), ("torsion", f.torsion_partial)):
+        for k, hz in enumerate(values):
+            c = closest_check(r, f"partial {family} mode {k + 1}")
+            verdict = f" ({_e(c.code)} {c.margin:+.0%} {_e(c.status)})" if c else ""
+            partial.append(f"{family} {k + 1}: {hz:.2f} Hz{verdict}")
+    rigid = [w for w, n in (("laterally", fs.lateral_modes), ("in torsion", fs.torsion_modes)) if not n]
+    note = (
+        f" The frame is rigid {' and '.join(rigid)} (give [frame] lateral_bending_stiffness, torsional_stiffness)."
+        if rigid
+        else ""
+    )
+    left = ", ".join(f"{hz:.2f} Hz" for hz in f.spatial_left_out)
+    return (
+        "<h3>The set in space with its elastic frame: coupled modes vs the full 3-D FE frame on its mounts</h3>"
+        + table
+        + (f"<p>Partial frequencies (each mode alone on the mounts): {'; '.join(partial)}.</p>" if partial else "")
+        + f"<p>Reduced model: {len(f.spatial_bending)} vertical, {fs.lateral_modes} lateral and {fs.torsion_modes} "
+        f"torsion modes; largest error vs the full 3-D FE {max(fs.reduction_error, default=0.0):.1e}; modes left "
+        f"out: {left} (S315).{_e(note)}</p>"
     )
 
 

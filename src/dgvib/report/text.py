@@ -10,7 +10,17 @@ from collections.abc import Iterator, Mapping, Sequence
 from typing import IO, Any
 
 from dgvib.analysis.outcome import Outcome, selection_notes, summary_line
-from dgvib.analysis.result import ROTOR, Check, IsoEvaluation, MountResult, Result, Spatial, Static
+from dgvib.analysis.result import (
+    ROTOR,
+    Check,
+    IsoEvaluation,
+    MountResult,
+    Result,
+    Spatial,
+    Static,
+    closest_check,
+    spatial_mode_rows,
+)
 from dgvib.inert import shown, unforged
 from dgvib.io.machine import MAX_BENDING_MODES
 from dgvib.physics.criteria import DEFAULT_ISOLATION_RATIO, DEFAULT_SEPARATION
@@ -233,12 +243,6 @@ def _rigid_body(console: Any, r: Result) -> None:
     _frame_in_space(console, r)
 
 
-def _closest_check(r: Result, label: str) -> Check | None:
-    """The check of one frequency (by its label) with the smallest margin."""
-    found = [c for c in r.checks if c.frequency_name == label]
-    return min(found, key=lambda c: abs(c.margin)) if found else None
-
-
 def _frame_in_space(console: Any, r: Result) -> None:
     """The spatial coupled modes (rigid body with the frame's vertical and lateral bending and torsion) beside
     the full 3-D FE frame on its mounts, and the partial frequencies of the lateral and twist modes."""
@@ -255,15 +259,13 @@ def _frame_in_space(console: Any, r: Result) -> None:
         ("code", "left"),
         ("status", "left"),
     )
-    for j, (f, name) in enumerate(zip(rb.coupled_hz, rb.coupled_names)):
-        check = _closest_check(r, f"spatial coupled mode {j + 1} ({name})")
-        full = fs.full_fe_hz[j] if j < len(fs.full_fe_hz) else float("nan")
-        err = fs.reduction_error[j] if j < len(fs.reduction_error) else float("nan")
+    for row in spatial_mode_rows(r):
+        check = row.check
         table.add_row(
-            f"{j + 1} {_escape(name)}",
-            f"{f:.2f}",
-            f"{full:.2f}",
-            f"{err:+.1e}",
+            f"{row.number} {_escape(row.name)}",
+            f"{row.frequency_hz:.2f}",
+            f"{row.full_fe_hz:.2f}",
+            f"{row.reduction_error:+.1e}",
             f"{check.margin:+.0%}" if check else "",
             check.code if check else "",
             _status(check.status) if check else "",
@@ -274,7 +276,7 @@ def _frame_in_space(console: Any, r: Result) -> None:
         if values:
             parts = []
             for k, hz in enumerate(values):
-                check = _closest_check(r, f"partial {family} mode {k + 1}")
+                check = closest_check(r, f"partial {family} mode {k + 1}")
                 verdict = f" {check.code} {check.margin:+.0%} {_status(check.status)}" if check else ""
                 parts.append(f"{family} {k + 1} {hz:.2f} Hz{verdict}")
             console.print("  partial frequencies (the mode alone on the mounts): " + "; ".join(parts))
