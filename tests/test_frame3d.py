@@ -313,3 +313,77 @@ def test_the_elastic_frame_is_the_same_however_it_is_described(
     base = spatial_numbers(doc)
     other = spatial_numbers(redescribed(doc, k, shift, mirror, list(order), kilo))
     np.testing.assert_allclose(other, base, rtol=1e-6 if k > 1 else 1e-9)
+
+
+def test_modes_left_out_are_found_by_shape_not_by_rank() -> None:
+    """A uniform frame with four modes in each family: its fifth twist mode (5·c/2L) lies among the kept bending
+    and lateral modes. Matched by shape, every coupled mode sits beside its own full mode, and S315 judges the
+    twist mode left out: found by the designer probe, where ranks paired bending 3 with torsion 5."""
+    import dgvib
+
+    doc = uniform_doc(lateral_bending_stiffness=[EJ_LAT], torsional_stiffness=[GJ])
+    doc["model"] = {"bending_modes": 4, "lateral_modes": 4, "torsion_modes": 4}
+    fifth_twist = 5 * math.sqrt(GJ / RHO_I) / (2 * LENGTH)
+    doc["excitations"] = [{"name": "near the fifth twist", "frequency": round(fifth_twist, 1)}]
+    result = dgvib.analyse(Machine.model_validate(doc))
+    fs, f = result.frame_in_space, result.frequencies
+    assert fs is not None and result.rigid_body is not None
+    np.testing.assert_allclose(result.rigid_body.coupled_hz, fs.full_fe_hz, rtol=1e-4)
+    assert max(abs(e) for e in fs.reduction_error) < 1e-4
+    assert f.spatial_left_out[0] == pytest.approx(fifth_twist, rel=1e-5)
+    failing = [c for c in result.checks if c.code == "S315" and c.status == "fail"]
+    assert failing and failing[0].frequency_hz == pytest.approx(fifth_twist, rel=1e-5)
+    assert result.risk.message.startswith("a mode of the frame the reduced model leaves out fails (S315)")
+
+
+# --- found by the README-only attacker probe -------------------------------------------------------------
+
+
+def test_a_frame_with_more_modes_below_f_cut_than_solved_fails_s315() -> None:
+    """A frame nearly without torsional stiffness has hundreds of twist modes below f_cut: S315 fails for those
+    above the highest solved instead of passing them unjudged."""
+    import dgvib
+
+    doc = uniform_doc(torsional_stiffness=[3e4])
+    result = dgvib.analyse(Machine.model_validate(doc))
+    unresolved = [c for c in result.checks if c.code == "S315" and "not solved" in c.frequency_name]
+    assert len(unresolved) == 1 and unresolved[0].status == "fail" and result.status == "fail"
+
+
+@pytest.mark.parametrize(
+    ("change", "key"),
+    [
+        ({"roll_inertia_per_length": [5e-324]}, "frame.torsional_stiffness"),  # subnormal: a scale of inf, no E900
+        ({"roll_inertia_per_length": [0.0]}, "frame.roll_inertia_per_length"),
+        ({"torsional_stiffness": [1e-30]}, "frame.torsional_stiffness"),
+        ({"lateral_bending_stiffness": [1e30]}, "frame.lateral_bending_stiffness"),
+    ],
+)
+def test_absurd_frame_values_are_refused_naming_the_frame(change: dict[str, Any], key: str) -> None:
+    from dgvib.errors import ModelError
+
+    doc = uniform_doc(lateral_bending_stiffness=[EJ_LAT], torsional_stiffness=[GJ])
+    doc["frame"].update(change)
+    with pytest.raises(ModelError) as err:
+        spatial_set(doc)
+    assert err.value.key == key
+
+
+def test_one_section_almost_without_torsional_stiffness_is_refused() -> None:
+    """Twelve coupled twist modes at 1e-5 Hz had passed as '0.00 Hz … -100 % pass'."""
+    import dgvib
+    from dgvib.errors import ModelError
+
+    doc = rich_doc()
+    doc["frame"]["torsional_stiffness"] = [GJ, 1e-5]
+    with pytest.raises(ModelError, match="almost no stiffness") as err:
+        dgvib.analyse(Machine.model_validate(doc))
+    assert err.value.key == "frame.torsional_stiffness"
+
+
+def test_the_spatial_model_refuses_work_beyond_its_bound(monkeypatch: pytest.MonkeyPatch) -> None:
+    from dgvib.errors import ModelError
+
+    monkeypatch.setattr(spatial, "MAX_SPATIAL_WORK", 1000)
+    with pytest.raises(ModelError, match="beyond the analysis's bound"):
+        spatial_set(rich_doc())

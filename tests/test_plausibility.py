@@ -96,6 +96,12 @@ def mount_y_in_millimetres(doc: dict[str, Any]) -> dict[str, Any]:
     return doc
 
 
+def lateral_stiffness_in_kilonewton_square_metres(doc: dict[str, Any]) -> dict[str, Any]:
+    """The frame's lateral E·J written in kN·m² as plain numbers (read as N·m²: 1000 times too soft)."""
+    doc["frame"]["lateral_bending_stiffness"] = [v / 1e3 for v in doc["frame"]["lateral_bending_stiffness"]]
+    return doc
+
+
 def loss_factor_in_percent(doc: dict[str, Any]) -> dict[str, Any]:
     doc["mounts"][3]["loss_factor"] = 8
     return doc
@@ -114,6 +120,12 @@ SLIPS = {
     "couple-n-mm": (couple_in_newton_millimetres, {"W112"}, "excitations[0].moment", "this load's amplitude"),
     "static-mn-mm": (static_stiffness_in_mn_per_mm, {"W113"}, "mounts[2].static_stiffness", "check its unit"),
     "mount-y-mm": (mount_y_in_millimetres, {"W114"}, "mounts[0].y", "did you mean 0.7 m (700 mm)?"),
+    "lateral-kn-m2": (
+        lateral_stiffness_in_kilonewton_square_metres,
+        {"W115", "W108"},
+        "frame.lateral_bending_stiffness[0]",
+        "check its unit: N·m²",
+    ),
 }
 
 

@@ -38,7 +38,7 @@ from dgvib.errors import ModelError
 from dgvib.io.locate import line_of
 from dgvib.io.machine import Machine
 from dgvib.model import mounted, spatial
-from dgvib.physics import criteria, frame, frame3d, response, static
+from dgvib.physics import criteria, frame, frame3d, response, rigid, static
 from dgvib.standards import iso8528
 
 TWO_PI = 2.0 * np.pi
@@ -93,6 +93,21 @@ def _require_meaningful(result: Result, machine: Machine) -> None:
             "hardly restrain it (mounts almost at one position, or almost no stiffness); check mounts' x and stiffness",
             key="mounts",
         )
+    rb = result.rigid_body
+    frame_modes = (
+        [(f, n) for f, n in zip(rb.coupled_hz, rb.coupled_names) if n.split()[0] in _FRAME_WORDS] if rb else []
+    )
+    soft = [(f, n) for f, n in frame_modes if f < MIN_RIGID_HZ]
+    if soft:
+        f, name = soft[0]
+        key = {"bending": "bending_stiffness", "lateral": "lateral_bending_stiffness", "torsion": "torsional_stiffness"}
+        which = key[name.split()[0]]
+        raise ModelError(
+            f"the frame's mode {name!r} in space has a natural frequency of {f:.2g} Hz, below {MIN_RIGID_HZ:g} Hz: "
+            f"part of the frame has almost no stiffness in that sense (one section far softer than the rest?); check "
+            f"frame.{which} and its unit (N·m²)",
+            key=f"frame.{which}",
+        )
     length = machine.frame.stations[-1] - machine.frame.stations[0]
     for sh in result.spatial.harmonics if result.spatial is not None else ():
         largest = max(sh.largest_vertical, sh.largest_lateral)
@@ -110,6 +125,10 @@ def _require_meaningful(result: Result, machine: Machine) -> None:
                 "a linear vibration model has no meaning there; check the load's amplitude and unit",
                 key="rotor" if h.kind == "unbalance" else "excitations",
             )
+
+
+#: The first word of a spatial coupled mode's name that is the frame's own.
+_FRAME_WORDS = ("bending", "lateral", "torsion")
 
 
 def _require_spatial_scales(machine: Machine, rb: RigidBody) -> None:
@@ -168,7 +187,8 @@ def _spatial_numbers(result: Result) -> list[float]:
         return []
     out = [*rb.frequencies_hz, *rb.coupled_hz, *sp.net_force_rms, *sp.net_moment_rms]
     if result.frame_in_space is not None:
-        out += [*result.frame_in_space.full_fe_hz, *result.frame_in_space.reduction_error]
+        fs = result.frame_in_space  # None: a coupled mode far above the modes solved has no counterpart
+        out += [v for v in (*fs.full_fe_hz, *fs.reduction_error) if v is not None]
     out += [
         v
         for h in sp.harmonics
@@ -234,14 +254,14 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
             machine,
             paper.constants.m,
             (*freq.rigid, *freq.rigid_body),
-            reduction_error,
+            (*reduction_error, *_errors_below(frame_in_space, rigid_body, cutoff)),
             _amplitudes(machine, solved),
         ),
     )
 
 
 def _with_rigid_body(
-    freq: Frequencies, rigid_body: RigidBody, ss: spatial.SpatialSet, full_hz: np.ndarray, cutoff_hz: float
+    freq: Frequencies, rigid_body: RigidBody, ss: spatial.SpatialSet, full: _FullInSpace, cutoff_hz: float
 ) -> Frequencies:
     """The frequencies with the spatial model's six rigid-body modes, its coupled modes of each family of the
     frame (by name), the lateral and twist modes' partial frequencies, and the full 3-D FE modes it leaves out."""
@@ -253,7 +273,8 @@ def _with_rigid_body(
     bending, lateral, twist = named("bending"), named("lateral"), named("torsion")
     first_lateral = 6 + ss.bending
     first_torsion = first_lateral + ss.lateral_count
-    left_out = [float(f) for f in full_hz[len(rigid_body.coupled_hz) :]]
+    left_out = full.left_out_hz
+    judged = [0, *(k for k in range(1, len(left_out)) if left_out[k] < cutoff_hz)] if left_out else []
     return replace(
         freq,
         rigid_body=rigid_body.frequencies_hz,
@@ -267,7 +288,9 @@ def _with_rigid_body(
         spatial_torsion_names=twist[1],
         lateral_partial=tuple(float(f) for f in ss.partial_hz[first_lateral:first_torsion]),
         torsion_partial=tuple(float(f) for f in ss.partial_hz[first_torsion:]),
-        spatial_left_out=(left_out[0], *(f for f in left_out[1:] if f < cutoff_hz)),
+        spatial_left_out=tuple(left_out[k] for k in judged),
+        spatial_left_out_modes=tuple(full.left_out_numbers[k] for k in judged),
+        spatial_unresolved=() if full.unresolved_above_hz is None else (full.unresolved_above_hz,),
     )
 
 
@@ -276,39 +299,94 @@ def _with_rigid_body(
 FULL_FE_TOL = 1e-6
 
 
-def _full_fe_in_space(ss: spatial.SpatialSet, cutoff_hz: float) -> np.ndarray:
-    """The lowest natural frequencies of the full 3-D FE frame on its three-axis mounts [Hz]: as many as the
-    spatial model has and 2 more at least, and on until one lies above ``cutoff_hz`` (so that S315 sees every
-    mode left out below it). The reduced model's modes start the solve (they only speed it)."""
-    count = ss.mr.shape[0] + 2
-    start = np.hstack([ss.basis @ ss.coupled.shapes, ss.spare if ss.spare is not None else ss.basis[:, :0]])
+@dataclass(frozen=True)
+class _FullInSpace:
+    """The full 3-D FE modes beside the spatial model's: for each coupled mode its counterpart's frequency [Hz],
+    and the full modes no coupled mode is (left out), ascending [Hz]."""
+
+    matched_hz: np.ndarray
+    left_out_hz: tuple[float, ...]
+    #: Each left-out mode's number in the full model's ascending list (1 …).
+    left_out_numbers: tuple[int, ...] = ()
+    #: The highest full mode solved when more lie below f_cut than the solve takes (S315 then fails), else None. [Hz]
+    unresolved_above_hz: float | None = None
+
+
+def _full_fe_in_space(ss: spatial.SpatialSet, cutoff_hz: float) -> _FullInSpace:
+    """The full 3-D FE frame on its three-axis mounts, its modes matched to the spatial model's.
+
+    A family cut off below another's kept modes leaves full modes among the kept ones, so the two lists are not
+    matched by rank: each coupled mode (its Ritz vector R·c) takes the full mode it is most like, by the modal
+    assurance criterion in the mass inner product |φᵀ·M·R·c|², all at once (the largest total, an assignment
+    problem). The solve goes on (doubling the count) until the last full mode lies above ``cutoff_hz``, so that
+    every mode left out below f_cut is there; coupled modes far above the last have no counterpart (NaN).
+
+    Raises
+    ------
+    ModelError
+        When more than :data:`MAX_FULL_FE` (or the reduced model's count + 2) full modes lie below f_cut: S315
+        could not judge them all.
+    """
+    n = ss.mr.shape[0]
+    count = n + 2
+    ritz = ss.basis @ ss.coupled.shapes
+    start = np.hstack([ritz, ss.spare if ss.spare is not None else ss.basis[:, :0]])
+    top = cutoff_hz
+    most = max(MAX_FULL_FE, n + 2)
     try:
         while True:
-            lam, _ = frame3d.mounted_modes(ss.model, ss.positions, ss.stiffnesses, count, start=start, tol=FULL_FE_TOL)
+            lam, shapes = frame3d.mounted_modes(
+                ss.model, ss.positions, ss.stiffnesses, count, start=start, tol=FULL_FE_TOL
+            )
             f = np.sqrt(np.maximum(lam, 0.0)) / TWO_PI
-            if f[-1] >= cutoff_hz or count >= MAX_FULL_FE or count >= ss.model.size:
-                return np.asarray(f)
-            count = min(2 * count, MAX_FULL_FE)
+            if f[-1] >= top or count >= ss.model.size:
+                break
+            if count >= most:
+                break  # not every mode below f_cut solved: S315 fails (_unresolved), whatever the rest
+            count = min(2 * count, most)
     except np.linalg.LinAlgError:
         raise ModelError(
             "the full FE model of the frame in space on its mounts has a mode without stiffness: the mounts do not "
             "hold the frame",
             key="mounts",
         ) from None
+    # The coupled modes whose counterparts were solved: those up to a little above the highest full mode.
+    within = np.flatnonzero(ss.coupled.frequencies_hz <= 1.05 * f[-1])
+    mac = (ritz[:, within].T @ ss.model.mass_times(shapes)) ** 2  # both M-normalised: 1 for the same shape
+    weights = np.zeros((f.size, f.size))
+    weights[: within.size] = mac
+    rows, cols = rigid.largest_assignment(weights)
+    matched = np.full(n, np.nan)
+    taken: set[int] = set()
+    for r_, c_ in zip(rows, cols):
+        if r_ < within.size:
+            matched[within[r_]] = f[c_]
+            taken.add(int(c_))
+    unmatched = [k for k in range(f.size) if k not in taken]
+    unresolved = float(f[-1]) if f[-1] < top and f.size < ss.model.size else None
+    return _FullInSpace(
+        matched, tuple(float(f[k]) for k in unmatched), tuple(k + 1 for k in unmatched), unresolved_above_hz=unresolved
+    )
 
 
-def _frame_in_space(ss: spatial.SpatialSet, full_hz: np.ndarray) -> FrameInSpace:
+def _errors_below(fs: FrameInSpace | None, rb: RigidBody | None, cutoff_hz: float) -> tuple[float, ...]:
+    """The spatial model's reduction errors of the modes below f_cut (W108 judges them with the plane's)."""
+    if fs is None or rb is None:
+        return ()
+    return tuple(e for e, f in zip(fs.reduction_error, rb.coupled_hz) if f < cutoff_hz and e is not None)
+
+
+def _frame_in_space(ss: spatial.SpatialSet, full: _FullInSpace) -> FrameInSpace:
     """The frame's lateral and twist modes and the full 3-D FE reference of the spatial model."""
     coupled = ss.coupled.frequencies_hz
-    n = coupled.size
     return FrameInSpace(
         lateral_modes=ss.lateral_count,
         torsion_modes=ss.torsion_count,
         lateral_free_hz=tuple(float(f) for f in (ss.lateral.free_hz if ss.lateral is not None else ())),
         torsion_free_hz=tuple(float(f) for f in (ss.torsion.free_hz if ss.torsion is not None else ())),
-        full_fe_hz=tuple(float(f) for f in full_hz[:n]),
-        reduction_error=_relative_errors(coupled, full_hz[:n]),
-        next_full_fe_hz=float(full_hz[n]) if full_hz.size > n else float("nan"),
+        full_fe_hz=tuple(None if np.isnan(f) else float(f) for f in full.matched_hz),
+        reduction_error=tuple(None if np.isnan(e) else e for e in _relative_errors(coupled, full.matched_hz)),
+        next_full_fe_hz=full.left_out_hz[0] if full.left_out_hz else None,
     )
 
 
@@ -542,10 +620,7 @@ def _frequency_of(rule: criteria.Rule, freq: Frequencies, modes: tuple[Mode, ...
             return getattr(freq, f"{family}_partial")[j], f"partial {family} mode {j + 1}"
     if name.startswith("spatial_left_out_"):
         k = int(name.split("_")[-1])
-        return (
-            freq.spatial_left_out[k],
-            f"3-D FE mode {len(freq.rigid_body) + len(freq.spatial_bending) + len(freq.spatial_lateral) + len(freq.spatial_torsion) + k + 1} (left out)",
-        )
+        return freq.spatial_left_out[k], f"3-D FE mode {freq.spatial_left_out_modes[k]} (left out)"
     if name.startswith("rigid_body_"):
         k = int(name[-1])
         return freq.rigid_body[k - 1], f"rigid-body mode {k} ({freq.rigid_body_names[k - 1]})"
@@ -581,7 +656,29 @@ def _checks(machine: Machine, freq: Frequencies, modes: tuple[Mode, ...]) -> tup
         if rule.kind == "static":
             continue  # _static_checks
         out.extend(_judge(machine, rule, freq, modes, exc, lines))
+    out.extend(_unresolved(machine, highest, lines) for highest in freq.spatial_unresolved)
     return tuple(out)
+
+
+def _unresolved(machine: Machine, highest_hz: float, lines: dict[tuple[str | int, ...], int]) -> Check:
+    """S315 failing: more modes of the full 3-D FE frame lie below f_cut than the solve takes (a frame far softer
+    than a generating set's, or a unit slip), so the modes above the highest solved go unjudged."""
+    cutoff = mounted.mode_cutoff_hz(machine, machine.rotor.speed)
+    label = f"3-D FE modes above {highest_hz:.4g} Hz (not solved: more than {MAX_FULL_FE} below f_cut)"
+    return Check(
+        code="S315",
+        kind="separation",
+        name=f"{label} vs f_cut",
+        frequency_name=label,
+        frequency_hz=highest_hz,
+        excitation="f_cut",
+        excitation_hz=cutoff,
+        margin=(highest_hz - cutoff) / cutoff,
+        required=machine.criteria.separation,
+        status="fail",
+        key="frame",
+        line=line_of(lines, ("frame",)),
+    )
 
 
 def _judge(
@@ -606,7 +703,7 @@ def _judge(
         if rule.frequency.startswith("left_out"):
             key, line = "model.bending_modes", line_of(lines, ("model",)) or line_of(lines, ("frame",))
         elif rule.frequency.startswith("spatial_left_out"):
-            key, line = "model", line_of(lines, ("model",)) or line_of(lines, ("frame",))
+            key, line = "model", line_of(lines, ("model",))  # where the mode counts go, if the file has one
         if rule.kind == "separation":
             for e in exc:
                 margin = float(criteria.separation_margin(f, e.frequency))

@@ -63,6 +63,7 @@ def warnings(
         *_loss_factors(machine),
         *_static_ratios(machine),
         *_positions_in_space(machine),
+        *_frame_in_space(machine),
         *_reduction(machine, reduction_error),
     ]
     return tuple(found)
@@ -292,6 +293,29 @@ def _static_ratios(machine: Machine) -> list[PlausibilityWarning]:
     return out
 
 
+def _frame_in_space(machine: Machine) -> list[PlausibilityWarning]:
+    """W115: a section's lateral or torsional stiffness far from its vertical E·J (a unit slip: "3e4 kN*m^2"
+    read right, but "3e4" for 3e10 N·m²), each key once, at its most implausible section."""
+    if not machine.spatial:
+        return []
+    lo, hi = criteria.PLAUSIBLE_FRAME_RATIO
+    vertical = np.asarray(machine.frame.bending_stiffness, dtype=float)
+    out = []
+    for key in ("lateral_bending_stiffness", "torsional_stiffness"):
+        values = getattr(machine.frame, key)
+        if values is None:
+            continue
+        ratio = np.asarray(values, dtype=float) / vertical
+        worst = int(np.argmax(np.maximum(ratio / hi, lo / ratio)))
+        if not lo <= ratio[worst] <= hi:
+            message = (
+                f"is {ratio[worst]:.3g} × the section's vertical bending stiffness (a frame spans about 0.5 – 10; "
+                "check its unit: N·m²)"
+            )
+            out.append(_warn(machine, "W115", ("frame", key, worst), message))
+    return out
+
+
 def _positions_in_space(machine: Machine) -> list[PlausibilityWarning]:
     """W114: a y or z further from the frame's axis than the frame is long (millimetres read as metres)."""
     if not machine.spatial:
@@ -325,12 +349,16 @@ def _reduction(machine: Machine, reduction_error: tuple[float, ...]) -> list[Pla
         cause = 'check frame.bending_stiffness (N·m²), or raise [model] bending_modes (or use "auto")'
     else:
         cause = "check frame.bending_stiffness (N·m²)"
+    if machine.spatial and (machine.frame.lateral_bending_stiffness or machine.frame.torsional_stiffness):
+        cause += (
+            " and, in space, lateral_bending_stiffness, torsional_stiffness and [model] lateral_modes, torsion_modes"
+        )
     return [
         _warn(
             machine,
             "W108",
             ("frame", "bending_stiffness"),
-            f"the reduced model is up to {worst:.3g} (relative) off the full FE beam (plausible below 1e-2): the "
+            f"the reduced model is up to {worst:.3g} (relative) off the full FE model (plausible below 1e-2): the "
             f"frame is far softer than its mounts; {cause}",
         )
     ]

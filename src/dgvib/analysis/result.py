@@ -92,6 +92,10 @@ class Frequencies:
     #: Modes of the full 3-D FE frame on its mounts the spatial model leaves out: the first, and every further
     #: one below f_cut (S315).
     spatial_left_out: tuple[float, ...] = ()
+    #: Their numbers in the full 3-D FE model's ascending list.
+    spatial_left_out_modes: tuple[int, ...] = ()
+    #: The highest full 3-D FE mode solved when more lie below f_cut than the solve takes (S315 fails), else empty.
+    spatial_unresolved: tuple[float, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -243,7 +247,8 @@ class FrameInSpace:
     lateral_modes, torsion_modes: how many lateral bending and twist modes the reduced model keeps (0 where
     the file gives no lateral_bending_stiffness or torsional_stiffness: the frame is rigid in that sense);
     lateral_free_hz, torsion_free_hz: their free–free frequencies [Hz]; full_fe_hz: the lowest modes of the
-    full 3-D FE frame on its three-axis mounts, as many as the reduced model has [Hz]; reduction_error:
+    full 3-D FE frame on its three-axis mounts, each coupled mode's counterpart by shape (None, null in JSON, for
+    a coupled mode far above every full mode solved) [Hz]; reduction_error:
     the reduced model's coupled frequencies relative to those, minus 1 (≥ 0: the reduced model is their
     Ritz projection); next_full_fe_hz: the first mode it leaves out [Hz].
     """
@@ -252,9 +257,9 @@ class FrameInSpace:
     torsion_modes: int
     lateral_free_hz: tuple[float, ...]
     torsion_free_hz: tuple[float, ...]
-    full_fe_hz: tuple[float, ...]
-    reduction_error: tuple[float, ...]
-    next_full_fe_hz: float
+    full_fe_hz: tuple[float | None, ...]
+    reduction_error: tuple[float | None, ...]
+    next_full_fe_hz: float | None
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -353,10 +358,24 @@ class SpatialModeRow:
     check: Check | None
 
 
+def rigid_senses(fs: FrameInSpace) -> tuple[list[str], list[str]]:
+    """The senses the frame is rigid in ("laterally", "in torsion") and the keys that would make it elastic."""
+    senses = (
+        ("laterally", fs.lateral_modes, "lateral_bending_stiffness"),
+        ("in torsion", fs.torsion_modes, "torsional_stiffness"),
+    )
+    return [w for w, n, _ in senses if not n], [k for _, n, k in senses if not n]
+
+
 def closest_check(result: Result, label: str) -> Check | None:
     """The check of one frequency (by its label, ``Check.frequency_name``) with the smallest margin."""
     found = [c for c in result.checks if c.frequency_name == label]
     return min(found, key=lambda c: abs(c.margin)) if found else None
+
+
+def _or_nan(values: Sequence[float | None], j: int) -> float:
+    value = values[j] if j < len(values) else None
+    return float("nan") if value is None else value
 
 
 def spatial_mode_rows(result: Result) -> tuple[SpatialModeRow, ...]:
@@ -365,14 +384,13 @@ def spatial_mode_rows(result: Result) -> tuple[SpatialModeRow, ...]:
     rb, fs = result.rigid_body, result.frame_in_space
     if rb is None or fs is None:
         return ()
-    nan = float("nan")
     return tuple(
         SpatialModeRow(
             number=j + 1,
             name=name,
             frequency_hz=f,
-            full_fe_hz=fs.full_fe_hz[j] if j < len(fs.full_fe_hz) else nan,
-            reduction_error=fs.reduction_error[j] if j < len(fs.reduction_error) else nan,
+            full_fe_hz=_or_nan(fs.full_fe_hz, j),
+            reduction_error=_or_nan(fs.reduction_error, j),
             check=closest_check(result, f"spatial coupled mode {j + 1} ({name})"),
         )
         for j, (f, name) in enumerate(zip(rb.coupled_hz, rb.coupled_names))
@@ -603,12 +621,16 @@ def modes_kept(count: int, cutoff_hz: float | None, separation: float, *, capped
 _PARTIAL = ("S101", "S102", "S103", "I101", "I102")
 
 
+#: Checks of the frame's own modes (its bending and torsion, and the full FE's modes left out).
+_FRAME_CODES = ("S101", "S205", "S310", "S311", "S312", "S313", "S314", "S315")
+
+
 def risk_of(checks: tuple[Check, ...], separation: float) -> Risk:
     """The risk line: the worst failing check, or else the partial system nearest its limit (paper §5).
 
     The paper judges bending and rigid-body motion separately (S101–S103,
     I101–I102); the spatial analysis adds the six rigid-body modes (S301–S306,
-    I201–I206) and its bending modes (S310) as partial systems of the same kind.
+    I201–I206) and the frame's modes in space (S310–S315) as partial systems of the same kind.
     When any check fails, the line names the failure instead, so that it never
     points at a margin while another check fails.
     """
@@ -618,9 +640,15 @@ def risk_of(checks: tuple[Check, ...], separation: float) -> Risk:
     if not pool:
         return Risk("rigid", "no checks selected")
     worst = min(pool, key=lambda c: c.normalised_margin)
-    bending = worst.code in ("S101", "S205") or "bending" in worst.frequency_name
-    system: Literal["bending", "rigid"] = "bending" if bending else "rigid"
+    name = worst.frequency_name or ""
+    twist = worst.code in ("S312", "S314") or "torsion" in name
+    elastic = worst.code in _FRAME_CODES or twist or "bending" in name or "lateral" in name
+    system: Literal["bending", "rigid"] = "bending" if elastic else "rigid"
     what = {"bending": "bending of the frame", "rigid": "rigid-body motion on the mounts"}[system]
+    if twist:
+        what = "torsion of the frame"
+    elif worst.code in ("S205", "S315"):
+        what = "a mode of the frame the reduced model leaves out"
     if worst.kind == "static":
         what = "the mounts' static load and deflection"
     verdict = "fails" if worst.status == "fail" else "governs"

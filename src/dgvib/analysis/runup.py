@@ -27,6 +27,7 @@ from dgvib.io.locate import line_of
 from dgvib.io.machine import Machine
 from dgvib.model import mounted
 from dgvib.model.mounted import MountedSet, mounted_set
+from dgvib.model.spatial import SpatialSweep, spatial_set, spatial_sweep
 from dgvib.physics import frame, reduced, response
 
 FloatArray = NDArray[np.float64]
@@ -103,6 +104,8 @@ class Sweep:
     mode_cutoff_hz: float | None = None
     #: Plausibility warnings of the machine (as `check` gives them, but W108, which needs the full FE beam).
     warnings: tuple[PlausibilityWarning, ...] = ()
+    #: The response in space at the same speeds (every mount gives y), else None.
+    spatial: SpatialSweep | None = None
 
     @property
     def operating_band(self) -> tuple[float, float]:
@@ -446,6 +449,7 @@ def _sweep(
         bending_modes=ms.modes.count,
         mode_cutoff_hz=ms.cutoff_hz,
         warnings=_warnings(machine, ms),
+        spatial=spatial_sweep(machine, spatial_set(machine, ms), rpm) if machine.spatial else None,
     )
 
 

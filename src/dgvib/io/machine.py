@@ -233,6 +233,8 @@ def frame_problems(
             out.append(((key,), message))
     if roll_values is not None and sections >= 1 and roll_values not in (1, sections):
         message = f"has {roll_values} values; expected 1 (for every section) or {sections}, one per section"
+        if sections == 1:
+            message = f"has {roll_values} values; expected 1 (the frame has one section)"
         out.append((("roll_inertia_per_length",), message))
     return out
 

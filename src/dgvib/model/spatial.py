@@ -30,6 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dgvib.errors import ModelError
+from dgvib.io.locate import line_of
 from dgvib.io.machine import MAX_BENDING_MODES, LumpedMass, Machine, Mount
 from dgvib.model import mounted
 from dgvib.physics import frame, frame3d, response, rigid, torsion
@@ -115,6 +116,8 @@ class SpatialSet:
     #: Further free–free modes of the families (model coordinates), solved but not in the basis: guesses for
     #: the full 3-D FE solve.
     spare: FloatArray | None = None
+    #: Φ_i of every physical mount, (n, 3, 6 + N + L + T) (:meth:`mount_maps`; built with the model).
+    maps: FloatArray | None = None
 
     @property
     def bending(self) -> int:
@@ -167,7 +170,7 @@ class SpatialSet:
 
     def mount_maps(self) -> FloatArray:
         """Φ_i of every physical mount: (n, 3, 6 + N + L + T), q → the mount's displacement (global axes)."""
-        return point_maps(self, self.positions)
+        return self.maps if self.maps is not None else point_maps(self, self.positions)
 
 
 def _names(coordinates: tuple[str, ...], shares: FloatArray) -> tuple[str, ...]:
@@ -302,23 +305,31 @@ def _vertical_modes(machine: Machine, nodes: FloatArray, count: int) -> FamilyMo
     mass's inertia about the frame's axis in pitch (its own and m·(z − z_f)², the fore-and-aft motion of a mass
     above the axis as the frame bends), as the twist modes take m·r². With every mass on the axis they are the
     vertical plane's modes g_k; the reduced model converges much faster in space with them."""
-    fr = machine.frame
     z_f = _frame_z(machine)
-    pitch = [float(m.inertia) + float(m.mass) * (_mass_position(m, z_f)[2] - z_f) ** 2 for m in fr.masses]
+    pitch = [float(m.inertia) + float(m.mass) * (_mass_position(m, z_f)[2] - z_f) ** 2 for m in machine.frame.masses]
+    return _bending_modes(machine, nodes, count, "vertical", machine.frame.bending_stiffness, pitch)
+
+
+def _bending_modes(
+    machine: Machine, nodes: FloatArray, count: int, name: str, stiffness: ArrayLike, inertia: ArrayLike
+) -> FamilyModes:
+    """A bending family's first ``count`` free–free modes on ``nodes``: E·J ``stiffness`` per section, every lumped
+    mass on the axis with its rotary ``inertia`` [kg·m²], normalised like g; M [kg] and C = λ·M [N/m]."""
+    fr = machine.frame
     model = frame.frame_model_on(
         nodes,
         fr.stations,
         fr.mass_per_length,
-        fr.bending_stiffness,
+        stiffness,
         mass_x=[m.x for m in fr.masses],
         mass=[m.mass for m in fr.masses],
-        inertia=pitch,
+        inertia=inertia,
     )
     start = _plane_guess(machine, nodes, count)
-    lam, shapes = _solved(lambda: frame.free_modes(model, count, start=start, tol=FAMILY_TOL), "vertical bending")
+    lam, shapes = _solved(lambda: frame.free_modes(model, count, start=start, tol=FAMILY_TOL), f"{name} bending")
     g = np.column_stack([frame.normalise_shape(shapes[:, k]) for k in range(count)])
     big_m = np.einsum("ik,ik->k", g, model.mass_times(g))
-    return FamilyModes("vertical", g, big_m, lam * big_m)
+    return FamilyModes(name, g, big_m, lam * big_m)
 
 
 def _plane_guess(machine: Machine, nodes: FloatArray, count: int) -> FloatArray:
@@ -343,23 +354,10 @@ def _lateral_modes(machine: Machine, nodes: FloatArray, count: int) -> FamilyMod
     """The first ``count`` free–free lateral bending modes: the vertical model's elements with E·J about
     the vertical axis, every lumped mass with its inertia about the frame's axis in yaw (its own and m·y²,
     the fore-and-aft motion of a mass to one side as the frame bends sideways: as :func:`_vertical_modes`)."""
-    fr = machine.frame
     z_f = _frame_z(machine)
-    yaw = [float(m.inertia_yaw) + float(m.mass) * _mass_position(m, z_f)[1] ** 2 for m in fr.masses]
-    model = frame.frame_model_on(
-        nodes,
-        fr.stations,
-        fr.mass_per_length,
-        fr.lateral_bending_stiffness,
-        mass_x=[m.x for m in fr.masses],
-        mass=[m.mass for m in fr.masses],
-        inertia=yaw,
-    )
-    start = _plane_guess(machine, nodes, count)
-    lam, shapes = _solved(lambda: frame.free_modes(model, count, start=start, tol=FAMILY_TOL), "lateral bending")
-    h = np.column_stack([frame.normalise_shape(shapes[:, k]) for k in range(count)])
-    big_m = np.einsum("ik,ik->k", h, model.mass_times(h))
-    return FamilyModes("lateral", h, big_m, lam * big_m)
+    yaw = [float(m.inertia_yaw) + float(m.mass) * _mass_position(m, z_f)[1] ** 2 for m in machine.frame.masses]
+    stiffness = machine.frame.lateral_bending_stiffness or []
+    return _bending_modes(machine, nodes, count, "lateral", stiffness, yaw)
 
 
 def _torsion_modes(machine: Machine, nodes: FloatArray, count: int) -> FamilyModes:
@@ -520,17 +518,87 @@ def _families(
     return _Families(vertical, lateral, twist)
 
 
+#: Highest first lateral or twist mode over the rotor frequency the spatial model holds: its dense solves keep
+#: their digits up to a condition number of ~1e13, (f_mode / f_rigid)², and real frames lie below 100.
+MAX_ELASTIC_RATIO = 1e5
+
+
+def _require_elastic_scales(machine: Machine) -> None:
+    """Refuse, before any solve, a lateral or torsional stiffness whose first mode floating point cannot hold
+    beside the rotor (as :func:`dgvib.model.mounted.require_solvable_scales` does for the vertical one), and
+    torsion without inertia: a uniform free frame of the set's length and mean properties gives the scale,
+    λ₁ = 4.730 for bending, f_1 = c/(2L) for torsion."""
+    fr = machine.frame
+    h = np.diff(np.asarray(fr.stations, dtype=float))
+    length = float(h.sum())
+    mu = float(np.dot(np.asarray(fr.mass_per_length, dtype=float), h)) / length
+    rotor = machine.rotor.speed / 60.0
+    lines = machine.source.lines if machine.source else None
+    rho = np.broadcast_to(np.asarray(fr.roll_inertia_per_length or [0.0], dtype=float), h.shape)
+    if fr.torsional_stiffness is not None and not np.all(rho > 0.0):
+        k = int(np.argmin(rho))
+        raise ModelError(
+            f"section {k} has no roll inertia per length: the frame's twist there has no inertia; give "
+            "roll_inertia_per_length > 0 on every section (kg·m²/m about the frame's axis) with torsional_stiffness",
+            key="frame.roll_inertia_per_length",
+            line=line_of(lines, ("frame", "roll_inertia_per_length")) if lines else None,
+        )
+    with np.errstate(all="ignore"):  # numpy floats: a subnormal or overflowing scale is inf or 0, not an exception
+        scales = {}
+        if fr.lateral_bending_stiffness is not None:
+            ej = np.dot(np.asarray(fr.lateral_bending_stiffness, dtype=float), h) / length
+            scales["lateral_bending_stiffness"] = float(
+                4.730**2 / (2 * math.pi * length**2) * np.sqrt(ej / np.float64(mu))
+            )
+        if fr.torsional_stiffness is not None:
+            gj = np.dot(np.asarray(fr.torsional_stiffness, dtype=float), h) / length
+            scales["torsional_stiffness"] = float(np.sqrt(gj / (np.dot(rho, h) / length)) / (2 * length))
+    for key, f1 in scales.items():
+        what = "lateral bending" if key.startswith("lateral") else "torsion"
+        if np.isfinite(f1) and rotor / mounted.MAX_FREQUENCY_RATIO <= f1 <= MAX_ELASTIC_RATIO * rotor:
+            continue
+        beyond = "almost no stiffness" if np.isfinite(f1) and f1 < rotor else "a stiffness far too large"
+        inertia = "frame.roll_inertia_per_length (kg·m²/m)" if what == "torsion" else "frame.mass_per_length (kg/m)"
+        raise ModelError(
+            f"the frame's first {what} mode would lie at about {f1:.2g} Hz: {beyond} for a frame of its length and mass; "
+            f"check frame.{key} (N·m²) and {inertia}, and their units",
+            key=f"frame.{key}",
+            line=line_of(lines, ("frame", key)) if lines else None,
+        )
+
+
+#: Most (physical mounts + lumped masses) × degrees of freedom of the full 3-D model: each such point's map is
+#: a row of the model's size, and the solve's flexibility one column per spring (8 bytes each), so this
+#: bounds the spatial analysis's memory at about 100 MB (README, "Hostile input and limits").
+MAX_SPATIAL_WORK = 4_000_000
+
+
+def _require_bounded(machine: Machine, model: frame3d.Frame3D, mounts: int) -> None:
+    """Refuse a spatial file whose full 3-D model would need more than :data:`MAX_SPATIAL_WORK` (E004)."""
+    points = mounts + len(machine.frame.masses)
+    if points * model.size > MAX_SPATIAL_WORK:
+        raise ModelError(
+            f"the spatial model of {mounts} physical mounts and {len(machine.frame.masses)} lumped masses on a frame "
+            f"of {model.size} degrees of freedom (its stations, mounts and masses make the mesh) is beyond the "
+            f"analysis's bound of {MAX_SPATIAL_WORK:.0e} points × degrees of freedom (about 100 MB): fewer mounts "
+            "or stations, or the vertical-plane analysis (no mount y)",
+            key="mounts",
+        )
+
+
 def spatial_set(machine: Machine, ms: mounted.MountedSet | None = None) -> SpatialSet:
     """The spatial model of a machine whose every mount has ``y`` (see the module notes): the Ritz projection
     of the full 3-D model (:func:`frame_in_space`) on the rigid-body motions and the families' modes.
 
     ``ms``: the vertical-plane model of the same machine, for its bending modes and mesh (built when not given).
     """
+    _require_elastic_scales(machine)
     ms = ms if ms is not None else mounted.mounted_set(machine)
     mass, centre, inertia = held_mass_properties(machine)
     positions, stiffnesses, eta = mounts_in_space(machine)
     _require_restrained(positions)
     model = frame_in_space(machine, ms.modes.model.nodes)
+    _require_bounded(machine, model, positions.shape[0])
     families = _families(machine, ms, model, positions, stiffnesses)
     named = families.named()
     basis = np.hstack([model.rigid_motion(centre), *(model.embed(name, f.shapes) for name, f in named)])
@@ -560,6 +628,7 @@ def spatial_set(machine: Machine, ms: mounted.MountedSet | None = None) -> Spati
         torsion=families.torsion,
         frame_z=_frame_z(machine),
         spare=np.hstack(spare) if spare else np.zeros((model.size, 0)),
+        maps=phi,
     )
 
 
@@ -991,3 +1060,94 @@ def static_cases(machine: Machine, ss: SpatialSet) -> tuple[StaticCase, ...]:
         local_forces = np.einsum("nji,nj->ni", axes, forces) * np.array([1.0, 1.0, -1.0])
         out.append(StaticCase(name, q, local_forces, local_moved, -moved[:, 2]))
     return tuple(out)
+
+
+# --- the response in space over a range of speeds (issue 15 point 4: the sweep) ---
+
+
+@dataclass(frozen=True)
+class SpatialSweep:
+    """The spatial model's damped response over speed: overall r.m.s. over every load at each speed.
+
+    rpm (S,); largest_vertical, largest_lateral (S,) [m]: the largest vertical and lateral motion at a
+    mount; largest_mount_force (S,) [N]: the largest force vector's length a mount passes to its seating;
+    net_force (S, 3) [N] and net_moment (S, 3) [N·m, about the centre of mass] into the seating; modes:
+    the coupled modes' names and frequencies [Hz].
+    """
+
+    rpm: FloatArray
+    largest_vertical: FloatArray
+    largest_lateral: FloatArray
+    largest_mount_force: FloatArray
+    net_force: FloatArray
+    net_moment: FloatArray
+    mode_names: tuple[str, ...]
+    natural_frequencies: FloatArray
+
+
+#: Working memory of one block of speeds in :func:`spatial_sweep`. [bytes]
+SWEEP_BLOCK_BYTES = 32 * 2**20
+
+
+def spatial_sweep(machine: Machine, ss: SpatialSet, rpm: ArrayLike) -> SpatialSweep:
+    """The response in space at every shaft speed of ``rpm``: (K(1 + iη) − ω²M)·A = Q(n) per load, each load's Q
+    its pattern at rated speed (:func:`spatial_loads`) times its speed law, combined over loads by the one rule
+    (:func:`dgvib.physics.response.overall_rms`), in blocks of speeds whose working memory is about
+    :data:`SWEEP_BLOCK_BYTES`, the batched solves of numpy.
+
+    Raises
+    ------
+    ModelError
+        When the response overflows floating point (values far outside engineering magnitudes).
+    """
+    n = np.asarray(rpm, dtype=float).ravel()
+    rated = machine.rotor.speed
+    loads = spatial_loads(machine, ss, rated)
+    k = dynamic_stiffness(machine, ss)
+    phi = ss.mount_maps()
+    springs = (1.0 + 1j * ss.loss_factors)[:, None, None] * ss.stiffnesses
+    arms = ss.positions - ss.centre
+    groups = mounted.coherent_groups([ld.harmonic for ld in loads])
+    size = ss.mr.shape[0]
+    per_speed = len(loads) * (size * size + 8 * phi.shape[0] * 3 + 12) * 16
+    block = max(1, min(n.size, SWEEP_BLOCK_BYTES // max(per_speed, 1)))
+    parts: list[tuple[FloatArray, ...]] = []
+    for start in range(0, n.size, block):
+        speeds = n[start : start + block]
+        f = np.empty((len(loads), speeds.size))
+        moved = np.empty((len(loads), speeds.size, *phi.shape[:2]), dtype=complex)
+        forces = np.empty_like(moved)
+        for h, load in enumerate(loads):
+            scale = load.harmonic.load_at(speeds, rated) / (load.amplitude or 1.0) if load.amplitude else 0.0 * speeds
+            f[h] = load.harmonic.frequency_at(speeds)
+            omega2 = (2.0 * math.pi * f[h]) ** 2
+            dyn = k[None, :, :] - omega2[:, None, None] * ss.mr[None, :, :]
+            amplitudes = np.linalg.solve(dyn, (np.asarray(scale)[:, None] * load.q[None, :])[:, :, None])[:, :, 0]
+            moved[h] = np.einsum("naj,sj->sna", phi, amplitudes)
+            forces[h] = np.einsum("nab,snb->sna", springs, moved[h])
+        disp_rms = response.overall_rms(moved, f, groups)  # (S, n, 3)
+        force_rms = response.overall_rms(forces, f, groups)
+        net_force = response.overall_rms(forces.sum(axis=2), f, groups)
+        net_moment = response.overall_rms(np.cross(arms[None, None], forces).sum(axis=2), f, groups)
+        parts.append(
+            (
+                disp_rms[:, :, 2].max(axis=1),
+                disp_rms[:, :, 1].max(axis=1),
+                np.sqrt((force_rms**2).sum(axis=2)).max(axis=1),
+                net_force,
+                net_moment,
+            )
+        )
+    vertical, lateral, largest_force, net_force, net_moment = (np.concatenate(p) for p in zip(*parts))
+    if not all(np.all(np.isfinite(v)) for v in (vertical, lateral, largest_force, net_force, net_moment)):
+        raise ModelError(OVERFLOW.format(what="the response in space over speed"), key="mounts")
+    return SpatialSweep(
+        rpm=n,
+        largest_vertical=vertical,
+        largest_lateral=lateral,
+        largest_mount_force=largest_force,
+        net_force=net_force,
+        net_moment=net_moment,
+        mode_names=ss.coupled.names,
+        natural_frequencies=ss.coupled.frequencies_hz,
+    )

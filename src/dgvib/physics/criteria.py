@@ -152,7 +152,17 @@ WARNINGS: tuple[Rule, ...] = (
         "",
         "a lateral or vertical position further from the frame's axis than the frame is long",
     ),
+    Rule(
+        "W115",
+        "plausibility",
+        "",
+        "a section's lateral bending or torsional stiffness outside 0.02 – 50 × its vertical E·J",
+    ),
 )
+
+#: A section's lateral E·J and G·J_t over its vertical E·J: a generating set's frame, a few times wider than it
+#: is high with its engine block, spans about 0.5 – 10; outside this range W115 (a unit slip: kN·m² for N·m²). [-]
+PLAUSIBLE_FRAME_RATIO = (0.02, 50.0)
 
 #: Static over dynamic stiffness of a mount: rubber is 1.2–1.4 (up to 2–3 for highly damped compounds)
 #: times stiffer dynamically, a steel spring alike; outside this range W113 (a unit slip). [-]

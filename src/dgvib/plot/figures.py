@@ -264,7 +264,7 @@ def natural_label(rigid_count: int, j: int, name: str, f: float) -> str:
 _INTERFERENCE_TITLES = {
     False: "Interference (Campbell) diagram: natural frequencies vs excitations",
     True: "Interference (Campbell) diagram in space: natural frequencies vs excitations\n"
-    "the spatial model's rigid-body and bending modes (S301–S306, S310) replace the vertical-plane coupled modes",
+    "the spatial model's rigid-body modes and the frame's (S301–S306, S310–S312) replace the vertical-plane coupled modes",
 }
 
 
@@ -503,7 +503,7 @@ _STIFFNESS_TEXT = {
     ),
     True: (
         "Stiffness map in space: natural frequencies vs mount stiffness (frame unchanged)\n"
-        "the spatial model's rigid-body and bending modes (I201–I206, S301–S306, S310) in colour; "
+        "the spatial model's rigid-body modes and the frame's (I201–I206, S301–S306, S310–S312) in colour; "
         "grey dashed: the vertical-plane model",
         "factor s on every mount's three stiffnesses (vertical, lateral, longitudinal) [-]",
     ),

@@ -20,7 +20,16 @@ from collections.abc import Iterable, Mapping, Sequence
 from html import escape
 from typing import TYPE_CHECKING, Any
 
-from dgvib.analysis.result import ROTOR, Check, Frequencies, Result, Spatial, closest_check, spatial_mode_rows
+from dgvib.analysis.result import (
+    ROTOR,
+    Check,
+    Frequencies,
+    Result,
+    Spatial,
+    closest_check,
+    rigid_senses,
+    spatial_mode_rows,
+)
 from dgvib.inert import markup_lines, shown
 
 if TYPE_CHECKING:
@@ -504,8 +513,8 @@ def _elastic_frame(r: Result) -> str:
                 [
                     f"{row.number} {_e(row.name)}",
                     f"{row.frequency_hz:.2f}",
-                    f"{row.full_fe_hz:.2f}",
-                    f"{row.reduction_error:+.1e}",
+                    f"{row.full_fe_hz:.2f}" if row.full_fe_hz == row.full_fe_hz else "–",
+                    f"{row.reduction_error:+.1e}" if row.reduction_error == row.reduction_error else "–",
                     f"{c.margin:+.0%}" if c else "",
                     _e(c.code) if c else "",
                     ("status", _e(c.status.upper())) if c else "",
@@ -531,19 +540,15 @@ def _elastic_frame(r: Result) -> str:
             c = closest_check(r, f"partial {family} mode {k + 1}")
             verdict = f" ({_e(c.code)} {c.margin:+.0%} {_e(c.status)})" if c else ""
             partial.append(f"{family} {k + 1}: {hz:.2f} Hz{verdict}")
-    rigid = [w for w, n in (("laterally", fs.lateral_modes), ("in torsion", fs.torsion_modes)) if not n]
-    note = (
-        f" The frame is rigid {' and '.join(rigid)} (give [frame] lateral_bending_stiffness, torsional_stiffness)."
-        if rigid
-        else ""
-    )
+    rigid, missing = rigid_senses(fs)
+    note = f" The frame is rigid {' and '.join(rigid)} (give [frame] {' and '.join(missing)})." if rigid else ""
     left = ", ".join(f"{hz:.2f} Hz" for hz in f.spatial_left_out)
     return (
         "<h3>The set in space with its elastic frame: coupled modes vs the full 3-D FE frame on its mounts</h3>"
         + table
         + (f"<p>Partial frequencies (each mode alone on the mounts): {'; '.join(partial)}.</p>" if partial else "")
         + f"<p>Reduced model: {len(f.spatial_bending)} vertical, {fs.lateral_modes} lateral and {fs.torsion_modes} "
-        f"torsion modes; largest error vs the full 3-D FE {max(fs.reduction_error, default=0.0):.1e}; modes left "
+        f"torsion modes; largest error vs the full 3-D FE {max((e for e in fs.reduction_error if e is not None), default=0.0):.1e}; modes left "
         f"out: {left} (S315).{_e(note)}</p>"
     )
 

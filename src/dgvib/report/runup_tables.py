@@ -67,6 +67,7 @@ def to_dict(s: Sweep) -> dict[str, Any]:
             }
             for i in range(s.rpm.size)
         ],
+        "spatial": _spatial(s),
         "peaks": [
             {
                 "rpm": p.rpm,
@@ -80,6 +81,36 @@ def to_dict(s: Sweep) -> dict[str, Any]:
             for p in s.peaks
         ],
         "provenance": {"dgvib": __version__},
+    }
+
+
+def _spatial(s: Sweep) -> dict[str, Any] | None:
+    """The response in space over the same speeds (null in the vertical plane)."""
+    sp = s.spatial
+    if sp is None:
+        return None
+    return {
+        "units": {
+            "largest_vertical_rms": "m (at a mount)",
+            "largest_lateral_rms": "m (at a mount)",
+            "largest_mount_force_rms": "N (the longest force vector of one mount)",
+            "net_force_rms": "N (x, y, z into the seating)",
+            "net_moment_rms": "N·m (about the centre of mass)",
+        },
+        "natural_frequencies_hz": [
+            {"mode": m, "frequency_hz": float(f)} for m, f in zip(sp.mode_names, sp.natural_frequencies)
+        ],
+        "points": [
+            {
+                "rpm": float(sp.rpm[i]),
+                "largest_vertical_rms": float(sp.largest_vertical[i]),
+                "largest_lateral_rms": float(sp.largest_lateral[i]),
+                "largest_mount_force_rms": float(sp.largest_mount_force[i]),
+                "net_force_rms": [float(v) for v in sp.net_force[i]],
+                "net_moment_rms": [float(v) for v in sp.net_moment[i]],
+            }
+            for i in range(sp.rpm.size)
+        ],
     }
 
 
@@ -106,6 +137,7 @@ def render_csv(s: Sweep) -> str:
             "mount_force_sum_rms_N",
             "exciting_force_rms_N",
             "transmissibility",
+            *(_SPATIAL_COLUMNS if s.spatial is not None else ()),
         ]
     )
     for i in range(s.rpm.size):
@@ -122,9 +154,28 @@ def render_csv(s: Sweep) -> str:
                 f"{s.mount_force_sum[i]:.6g}",
                 f"{s.exciting_force[i]:.6g}",
                 f"{t:.6g}" if math.isfinite(t) else "",
+                *(_spatial_row(s, i) if s.spatial is not None else ()),
             ]
         )
     return unforged(buf.getvalue())
+
+
+#: The CSV's columns of the response in space (a spatial file).
+_SPATIAL_COLUMNS = (
+    "space_largest_vertical_rms_m",
+    "space_largest_lateral_rms_m",
+    "space_largest_mount_force_rms_N",
+    "space_net_force_x_rms_N",
+    "space_net_force_y_rms_N",
+    "space_net_force_z_rms_N",
+)
+
+
+def _spatial_row(s: Sweep, i: int) -> tuple[str, ...]:
+    sp = s.spatial
+    assert sp is not None
+    values = (sp.largest_vertical[i], sp.largest_lateral[i], sp.largest_mount_force[i], *sp.net_force[i])
+    return tuple(f"{v:.6g}" for v in values)
 
 
 def render_text(s: Sweep, file: IO[str], *, color: bool, width: int | None = None) -> None:
@@ -132,6 +183,7 @@ def render_text(s: Sweep, file: IO[str], *, color: bool, width: int | None = Non
     console = _console(file, color=color, width=width)
     _heading(console, s)
     _speed_table(console, s)
+    _spatial_table(console, s)
     _peaks(console, s)
 
 
@@ -188,6 +240,28 @@ def _speed_table(console: Any, s: Sweep) -> None:
         )
     console.print(table)
     console.print("  * inside the operating band rated × (1 ± separation)")
+
+
+def _spatial_table(console: Any, s: Sweep) -> None:
+    """The response in space over speed (a spatial file): the largest motion at a mount, the largest mount force
+    and the net force into the seating, overall r.m.s. over the loads."""
+    sp = s.spatial
+    if sp is None:
+        return
+    columns = ("rpm", "mount z µm", "mount y µm", "mount |F| N", "ΣF_x N", "ΣF_y N", "ΣF_z N")
+    table = _table(
+        "In space (every mode of the spatial model), overall r.m.s. over the loads", [(c, "right") for c in columns]
+    )
+    for i in range(sp.rpm.size):
+        add_row(
+            table,
+            f"{sp.rpm[i]:.0f}" + (" *" if s.in_band(float(sp.rpm[i])) else ""),
+            f"{sp.largest_vertical[i] * 1e6:.3g}",
+            f"{sp.largest_lateral[i] * 1e6:.3g}",
+            f"{sp.largest_mount_force[i]:.4g}",
+            *(f"{v:.4g}" for v in sp.net_force[i]),
+        )
+    console.print(table)
 
 
 def _peaks(console: Any, s: Sweep) -> None:

@@ -19,6 +19,7 @@ from dgvib.analysis.result import (
     Spatial,
     Static,
     closest_check,
+    rigid_senses,
     spatial_mode_rows,
 )
 from dgvib.inert import shown, unforged
@@ -264,8 +265,8 @@ def _frame_in_space(console: Any, r: Result) -> None:
         table.add_row(
             f"{row.number} {_escape(row.name)}",
             f"{row.frequency_hz:.2f}",
-            f"{row.full_fe_hz:.2f}",
-            f"{row.reduction_error:+.1e}",
+            f"{row.full_fe_hz:.2f}" if row.full_fe_hz == row.full_fe_hz else "–",
+            f"{row.reduction_error:+.1e}" if row.reduction_error == row.reduction_error else "–",
             f"{check.margin:+.0%}" if check else "",
             check.code if check else "",
             _status(check.status) if check else "",
@@ -282,15 +283,13 @@ def _frame_in_space(console: Any, r: Result) -> None:
             console.print("  partial frequencies (the mode alone on the mounts): " + "; ".join(parts))
     kept = f"{len(f.spatial_bending)} vertical, {fs.lateral_modes} lateral, {fs.torsion_modes} torsion modes"
     if not fs.lateral_modes or not fs.torsion_modes:
-        rigid = [w for w, n in (("laterally", fs.lateral_modes), ("in torsion", fs.torsion_modes)) if not n]
-        kept += _escape(
-            f" (the frame rigid {' and '.join(rigid)}: give [frame] lateral_bending_stiffness, torsional_stiffness)"
-        )
+        rigid, missing = rigid_senses(fs)
+        kept += _escape(f" (the frame rigid {' and '.join(rigid)}: give [frame] {' and '.join(missing)})")
     left = ", ".join(f"{hz:.2f} Hz" for hz in f.spatial_left_out)
     s315 = [c for c in r.checks if c.code == "S315"]
     verdict = "clear of every excitation" if all(c.status != "fail" for c in s315) else "NOT clear of every excitation"
     console.print(
-        f"  reduced model: {kept}; largest error vs the full 3-D FE {max(fs.reduction_error, default=0.0):.1e}; "
+        f"  reduced model: {kept}; largest error vs the full 3-D FE {max((e for e in fs.reduction_error if e is not None), default=0.0):.1e}; "
         f"modes left out ({left}) {verdict} (S315)"
     )
 
