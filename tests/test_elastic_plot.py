@@ -101,8 +101,7 @@ def test_the_axis_motion_is_the_mode_vector_through_the_point_maps(
         shape = ss.coupled.shapes[:, data.numbers[k] - 1]
         u_y, u_z = maps[:, 1, :] @ shape, maps[:, 2, :] @ shape
         theta = turns @ shape
-        s = target / max(np.abs(u_y).max(), np.abs(u_z).max())
-        s_t = target / (np.abs(theta).max() * radius)
+        s = s_t = target / max(np.abs(u_y).max(), np.abs(u_z).max(), np.abs(theta).max() * radius)
         # The mode vector's own sign: a positive factor on it.
         assert_allclose(data.lateral[k], s * u_y, rtol=1e-9, atol=1e-12 * target)
         assert_allclose(data.vertical[k], s * u_z, rtol=1e-9, atol=1e-12 * target)
@@ -114,10 +113,10 @@ def test_the_scaling_rule(twisting: dgvib.Machine, data: pictures.ElasticModesDa
     for d in (data, pictures.elastic_modes_data(twisting, fraction=0.05)):
         assert d is not None
         target = d.fraction * d.length
-        largest = np.maximum(np.abs(d.lateral).max(axis=1), np.abs(d.vertical).max(axis=1))
-        assert_allclose(largest, target, rtol=1e-12)
-        assert_allclose(np.abs(d.twist).max(axis=1) * d.radius, target, rtol=1e-12)
-        assert np.all(d.scale > 0) and np.all(d.twist_scale > 0)
+        translation = np.maximum(np.abs(d.lateral).max(axis=1), np.abs(d.vertical).max(axis=1))
+        # one scale for the whole mode: the larger of its translation and its twist at the lever arm is the target
+        assert_allclose(np.maximum(translation, np.abs(d.twist).max(axis=1) * d.radius), target, rtol=1e-12)
+        assert np.all(d.scale > 0) and np.all(d.twist_scale == d.scale)
         assert_allclose(d.relative_twist, d.twist_scale / d.scale, rtol=0)
 
 

@@ -338,11 +338,10 @@ class ElasticModesData:
     mode's number from 1 (7 on, as the checks count them); frequencies_hz [Hz]; names ("bending 1",
     "lateral 1", "torsion 1", …); shapes (6 + N + L + T, modes): the M-normalised mode vectors
     (:attr:`~dgvib.model.spatial.SpatialSet.coupled`), signs kept. lateral and vertical (modes, n) [m]:
-    the axis's displacement u_y(x) and u_z(x), the shape times ``scale`` (modes,) so that the largest of
-    |u_y|, |u_z| over the mode is fraction × length; twist (modes, n) [rad]: the section's rotation
-    θ_x(x) times ``twist_scale`` (modes,) so that its largest |θ_x|·radius is fraction × length as
-    well; radius [m]: half the mounts' lateral spread (0.1 × length when every mount is on the centre
-    line). A part that is round-off beside the other (:data:`NEGLIGIBLE_PART`) takes the other's scale.
+    the axis's displacement u_y(x) and u_z(x), the shape times ``scale`` (modes,); twist (modes, n) [rad]:
+    the section's rotation θ_x(x) times ``twist_scale``, equal to ``scale``: one factor per mode, so that
+    the larger of its largest |u_y|, |u_z| and its largest |θ_x|·radius is fraction × length; radius [m]:
+    half the mounts' lateral spread (0.1 × length when every mount is on the centre line).
     mounts (n, 3) [m]: every physical mount, drawn at rest for reference.
     """
 
@@ -899,9 +898,6 @@ def picture(
 ELASTIC_POINTS = 201
 #: The elastic-mode picture moves the axis's farthest point by this fraction of the frame's length. [-]
 ELASTIC_DISPLACEMENT = 0.08
-#: A part of a mode's motion (the axis's translation, or its twist at the lever arm) smaller than this
-#: beside the other part is round-off, and is drawn on the other part's scale, not magnified. [-]
-NEGLIGIBLE_PART = 1e-6
 #: The names of the six rigid-body modes (:data:`dgvib.physics.rigid.MODE_NAMES`): every other coupled
 #: mode is one of the frame's (bending k, lateral k, torsion k).
 RIGID_BODY_NAMES = frozenset(rigid.MODE_NAMES)
@@ -937,12 +933,12 @@ def twist_radius(positions: FloatArray, length: float) -> float:
 
 
 def _part_scales(translation: float, rotation: float, target: float) -> tuple[float, float]:
-    """The factors on a mode that bring its largest translation [m] and its largest twist at the lever
-    arm [m] each to ``target`` [m]; a part that is round-off beside the other takes the other's."""
-    largest = max(translation, rotation)
-    s_u = target / translation if translation > NEGLIGIBLE_PART * largest else target / rotation
-    s_t = target / rotation if rotation > NEGLIGIBLE_PART * largest else s_u
-    return s_u, s_t
+    """The factors on a mode's translations and twist: one for both, that brings the larger of its largest
+    translation [m] and its largest twist at the lever arm [m] to ``target`` [m]. A bending mode's twist is
+    then drawn as small as it is, not magnified to look like a torsion mode's (the attacker probe misread
+    "×262")."""
+    s = target / max(translation, rotation, 1e-300)
+    return s, s
 
 
 def elastic_modes_data(

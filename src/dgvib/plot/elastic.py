@@ -91,8 +91,8 @@ def _footer(data: ElasticModesData, rows: int) -> str:
     text = (
         f"grey: the frame's axis at rest, mounts ■; colour: displaced by the mode shape, its farthest point by "
         f"{data.fraction:.0%} of the frame's {data.length:.2f} m\n"
-        f"twist θ_x scaled so that θ_x × {data.radius:.2f} m (half the mounts' lateral spread) peaks at the same; "
-        "×k: the twist drawn k times larger, beside the translations u, than the mode has it"
+        f"twist θ_x on the same scale: θ_x × {data.radius:.2f} m (half the mounts' lateral spread) against the "
+        "translations u, so a bending mode's twist is drawn as small as it is"
     )
     if data.count > rows:
         left = ", ".join(
