@@ -99,11 +99,11 @@ def _require_meaningful(result: Result, machine: Machine) -> None:
     )
     soft = [(f, n) for f, n in frame_modes if f < MIN_RIGID_HZ]
     if soft:
-        f, name = soft[0]
+        lowest, name = soft[0]
         key = {"bending": "bending_stiffness", "lateral": "lateral_bending_stiffness", "torsion": "torsional_stiffness"}
         which = key[name.split()[0]]
         raise ModelError(
-            f"the frame's mode {name!r} in space has a natural frequency of {f:.2g} Hz, below {MIN_RIGID_HZ:g} Hz: "
+            f"the frame's mode {name!r} in space has a natural frequency of {lowest:.2g} Hz, below {MIN_RIGID_HZ:g} Hz: "
             f"part of the frame has almost no stiffness in that sense (one section far softer than the rest?); check "
             f"frame.{which} and its unit (N·m²)",
             key=f"frame.{which}",

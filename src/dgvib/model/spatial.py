@@ -372,7 +372,7 @@ def _torsion_modes(machine: Machine, nodes: FloatArray, count: int) -> FamilyMod
     model = torsion.torsion_model(
         fr.stations,
         fr.roll_inertia_per_length or [0.0],
-        fr.torsional_stiffness,
+        fr.torsional_stiffness or [],
         mass_x=[m.x for m in fr.masses],
         roll_inertia=about_axis,
         ends=nodes,
