@@ -294,9 +294,9 @@ def _with_rigid_body(
     )
 
 
-#: Residual at which the full 3-D FE solve stops: its frequencies are then good to ~1e-12 (the error is about
+#: Residual at which the full 3-D FE solve stops: its frequencies are then good to ~1e-10 (the error is about
 #: the residual's square), far below the reduction errors it measures.
-FULL_FE_TOL = 1e-6
+FULL_FE_TOL = 1e-5
 
 
 @dataclass(frozen=True)

@@ -295,9 +295,9 @@ def frame_in_space(machine: Machine, nodes: ArrayLike) -> frame3d.Frame3D:
     )
 
 
-#: Residual at which the families' free–free solves stop: their frequencies are then good to ~1e-14, and the
+#: Residual at which the families' free–free solves stop: their frequencies are then good to ~1e-12, and the
 #: shapes only span the Ritz basis (the projection is exact whatever they are).
-FAMILY_TOL = 1e-7
+FAMILY_TOL = 1e-6
 
 
 def _vertical_modes(machine: Machine, nodes: FloatArray, count: int) -> FamilyModes:
@@ -766,7 +766,7 @@ def spatial_loads(machine: Machine, ss: SpatialSet, rpm: float | None = None) ->
     """
     n = machine.rotor.speed if rpm is None else float(rpm)
     z_f = ss.frame_z
-    out: list[SpatialLoad] = []
+    parts: list[tuple[mounted.Harmonic, SpatialKind, float, FloatArray, ComplexArray, ComplexArray]] = []
     for harmonic, kind in spatial_harmonics(machine):
         amplitude = float(harmonic.load_at(n, machine.rotor.speed))
         force = np.zeros(3, dtype=complex)
@@ -785,20 +785,25 @@ def spatial_loads(machine: Machine, ss: SpatialSet, rpm: float | None = None) ->
             else:
                 point = np.array([harmonic.x, *shaft_position(machine)[1:]])
                 couple[0] = amplitude
-        out.append(
-            SpatialLoad(
-                name=harmonic.name,
-                kind=kind,
-                harmonic=harmonic,
-                frequency_hz=float(harmonic.frequency_at(n)),
-                amplitude=amplitude,
-                point=point,
-                force=force,
-                couple=couple,
-                q=load_vector(ss, point, force, couple),
-            )
+        parts.append((harmonic, kind, amplitude, point, force, couple))
+    # Every load's maps at once (Q = Φ(r)ᵀ F + R(x)ᵀ M, as :func:`load_vector`): one pass over the model.
+    points = np.array([p[3] for p in parts], dtype=float).reshape(-1, 3)
+    maps = point_maps(ss, points)
+    turns = np.einsum("nas,sj->naj", ss.model.rotations(points[:, 0]), ss.basis)
+    return tuple(
+        SpatialLoad(
+            name=harmonic.name,
+            kind=kind,
+            harmonic=harmonic,
+            frequency_hz=float(harmonic.frequency_at(n)),
+            amplitude=amplitude,
+            point=point,
+            force=force,
+            couple=couple,
+            q=np.asarray(maps[i].T @ force + turns[i].T @ couple, dtype=complex),
         )
-    return tuple(out)
+        for i, (harmonic, kind, amplitude, point, force, couple) in enumerate(parts)
+    )
 
 
 def dynamic_stiffness(machine: Machine, ss: SpatialSet) -> ComplexArray:
