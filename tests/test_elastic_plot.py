@@ -183,7 +183,7 @@ def test_at_most_twelve_rows_and_a_note(data: pictures.ElasticModesData) -> None
     assert many > MAX_ROWS
     twice = {
         name: np.concatenate([getattr(data, name)] * 2)
-        for name in ("frequencies_hz", "lateral", "vertical", "twist", "scale", "twist_scale")
+        for name in ("frequencies_hz", "lateral", "vertical", "twist", "scale")
     }
     doubled = replace(data, names=data.names * 2, numbers=data.numbers * 2, **twice)
     fig = draw_elastic(doubled)

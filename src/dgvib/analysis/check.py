@@ -94,10 +94,7 @@ def _require_meaningful(result: Result, machine: Machine) -> None:
             key="mounts",
         )
     rb = result.rigid_body
-    frame_modes = (
-        [(f, n) for f, n in zip(rb.coupled_hz, rb.coupled_names) if n.split()[0] in _FRAME_WORDS] if rb else []
-    )
-    soft = [(f, n) for f, n in frame_modes if f < MIN_RIGID_HZ]
+    soft = [(f, n) for f, n in (rb.frame_modes if rb else ()) if f < MIN_RIGID_HZ]
     if soft:
         lowest, name = soft[0]
         key = {"bending": "bending_stiffness", "lateral": "lateral_bending_stiffness", "torsion": "torsional_stiffness"}
@@ -125,10 +122,6 @@ def _require_meaningful(result: Result, machine: Machine) -> None:
                 "a linear vibration model has no meaning there; check the load's amplitude and unit",
                 key="rotor" if h.kind == "unbalance" else "excitations",
             )
-
-
-#: The first word of a spatial coupled mode's name that is the frame's own.
-_FRAME_WORDS = ("bending", "lateral", "torsion")
 
 
 def _require_spatial_scales(machine: Machine, rb: RigidBody) -> None:

@@ -35,7 +35,7 @@ from dgvib.analysis.result import ROTOR, Result
 from dgvib.errors import ModelError
 from dgvib.io.machine import Machine
 from dgvib.model.mounted import NOT_HELD, MountedSet, mounted_set
-from dgvib.model.spatial import SpatialSet, point_maps, rotation_map, spatial_set
+from dgvib.model.spatial import SpatialSet, point_maps, spatial_set
 from dgvib.physics import reduced, rigid
 
 if TYPE_CHECKING:
@@ -43,10 +43,7 @@ if TYPE_CHECKING:
     from dgvib.analysis.runup import Sweep
 
 FloatArray = NDArray[np.float64]
-Kind = Literal["modes", "response", "interference", "stiffness", "rigid", "all"]
-#: The first word of a spatial coupled mode's name that is the frame's own (vertical, lateral bending, torsion).
-FRAME_FAMILIES = ("bending", "lateral", "torsion")
-
+Kind = Literal["modes", "response", "interference", "stiffness", "rigid", "elastic", "all"]
 KINDS: tuple[str, ...] = ("modes", "response", "interference", "stiffness", "rigid", "elastic", "all")
 
 #: Points along the frame for the mode shapes (FE nodes are added). [-]
@@ -359,7 +356,6 @@ class ElasticModesData:
     vertical: FloatArray
     twist: FloatArray
     scale: FloatArray
-    twist_scale: FloatArray
     fraction: float
     radius: float
     mounts: FloatArray
@@ -370,8 +366,13 @@ class ElasticModesData:
         return len(self.names)
 
     @property
+    def twist_scale(self) -> FloatArray:
+        """The twist's factor per mode: the translations' (``scale``), one scale for the whole mode. [-]"""
+        return self.scale
+
+    @property
     def relative_twist(self) -> FloatArray:
-        """twist_scale / scale per mode: how many times more the twist is magnified than the translations. [-]"""
+        """twist_scale / scale per mode: 1, the twist drawn on the translations' scale. [-]"""
         return np.asarray(self.twist_scale / self.scale, dtype=float)
 
 
@@ -574,7 +575,7 @@ def interference_data(machine: Machine, result: Result | None = None, *, top: fl
     freq = r.frequencies
     if freq.rigid_body and r.rigid_body is not None:  # in space: the rigid-body modes, then the frame's (coupled)
         rb = r.rigid_body
-        frame_modes = [(f, n) for f, n in zip(rb.coupled_hz, rb.coupled_names) if n.split()[0] in FRAME_FAMILIES]
+        frame_modes = rb.frame_modes
         natural = (*freq.rigid_body, *(f for f, _ in frame_modes))
         names = (*freq.rigid_body_names, *(n for _, n in frame_modes))
     else:
@@ -918,10 +919,10 @@ def elastic_modes(ss: SpatialSet) -> NDArray[np.int64]:
 def axis_motion(ss: SpatialSet, x: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Maps (len(x), 6 + N + L + T) from the reduced coordinates to the frame axis's lateral u_y [m],
     vertical u_z [m] and twist θ_x [rad] at stations ``x`` [m] (:func:`~dgvib.model.spatial.point_maps`
-    at (x, 0, z_f), row 0 of :func:`~dgvib.model.spatial.rotation_map`)."""
+    at (x, 0, z_f), row 0 of :func:`~dgvib.model.spatial.rotation_map` at every x)."""
     points = np.column_stack([x, np.zeros_like(x), np.full_like(x, ss.frame_z)])
     maps = point_maps(ss, points)
-    twist = np.stack([rotation_map(ss, float(at))[0] for at in x])
+    twist = ss.model.rotations(x)[:, 0, :] @ ss.basis  # every station at once
     return maps[:, 1, :], maps[:, 2, :], twist
 
 
@@ -930,15 +931,6 @@ def twist_radius(positions: FloatArray, length: float) -> float:
     when every mount is on the centre line."""
     half = 0.5 * float(np.ptp(positions[:, 1])) if positions.size else 0.0
     return half if half > 0.0 else 0.1 * length
-
-
-def _part_scales(translation: float, rotation: float, target: float) -> tuple[float, float]:
-    """The factors on a mode's translations and twist: one for both, that brings the larger of its largest
-    translation [m] and its largest twist at the lever arm [m] to ``target`` [m]. A bending mode's twist is
-    then drawn as small as it is, not magnified to look like a torsion mode's (the attacker probe misread
-    "×262")."""
-    s = target / max(translation, rotation, 1e-300)
-    return s, s
 
 
 def elastic_modes_data(
@@ -971,16 +963,10 @@ def elastic_modes_data(
     lateral_map, vertical_map, twist_map = axis_motion(ss, x)
     lateral, vertical, twist = lateral_map @ shapes, vertical_map @ shapes, twist_map @ shapes
     radius = twist_radius(np.asarray(ss.positions, dtype=float), length)
-    factors = [
-        _part_scales(
-            float(max(np.max(np.abs(lateral[:, k]), initial=0.0), np.max(np.abs(vertical[:, k]), initial=0.0))),
-            float(np.max(np.abs(twist[:, k]), initial=0.0)) * radius,
-            fraction * length,
-        )
-        for k in range(chosen.size)
-    ]
-    scale = np.array([s for s, _ in factors], dtype=float)
-    twist_scale = np.array([s for _, s in factors], dtype=float)
+    # One factor per mode for translations and twist: the larger of its largest |u| and |θ|·radius goes to the
+    # target, so a bending mode's twist is drawn as small as it is (the attacker probe misread "×262").
+    reach = np.max(np.concatenate([np.abs(lateral), np.abs(vertical), np.abs(twist) * radius]), axis=0, initial=0.0)
+    scale = fraction * length / np.maximum(reach, 1e-300)
     return ElasticModesData(
         machine=machine.machine.name,
         x=x,
@@ -992,9 +978,8 @@ def elastic_modes_data(
         shapes=shapes,
         lateral=(lateral * scale).T,
         vertical=(vertical * scale).T,
-        twist=(twist * twist_scale).T,
+        twist=(twist * scale).T,
         scale=scale,
-        twist_scale=twist_scale,
         fraction=fraction,
         radius=radius,
         mounts=np.asarray(ss.positions, dtype=float),

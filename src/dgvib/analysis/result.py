@@ -239,6 +239,16 @@ class RigidBody:
     coupled_hz: tuple[float, ...]
     coupled_names: tuple[str, ...]
 
+    @property
+    def frame_modes(self) -> tuple[tuple[float, str], ...]:
+        """(frequency [Hz], name) of every coupled mode that is the frame's own (named by one of
+        :data:`FRAME_FAMILIES`), ascending."""
+        return tuple((f, n) for f, n in zip(self.coupled_hz, self.coupled_names) if n.split()[0] in FRAME_FAMILIES)
+
+
+#: The first word of a spatial coupled mode's name that is the frame's own: vertical, lateral bending, torsion.
+FRAME_FAMILIES = ("bending", "lateral", "torsion")
+
 
 @dataclass(frozen=True)
 class FrameInSpace:

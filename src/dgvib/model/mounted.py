@@ -420,7 +420,7 @@ def _frequency_scales(machine: Machine) -> dict[str, float]:
     k_total = sum(float(m.vertical_stiffness or 0.0) * m.count for m in machine.mounts)
     with np.errstate(all="ignore"):
         rigid = np.sqrt(np.float64(k_total) / props.mass) / (2 * np.pi)
-        bending = 4.730**2 / (2 * np.pi * length**2) * np.sqrt(np.float64(ej) / (props.mass / length))
+        bending = frame.uniform_free_bending_hz(length, ej, props.mass / length)
     return {"rigid": float(rigid), "bending": float(bending), "rotor": machine.rotor.speed / 60.0}
 
 

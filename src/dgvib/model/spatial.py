@@ -405,24 +405,29 @@ def _partial_hz(
     return np.asarray(np.sqrt((modes.C + on_mounts) / modes.M) / (2.0 * math.pi))
 
 
-def _first_trial(machine: Machine, model: frame3d.Frame3D, name: str, cutoff_hz: float) -> int:
-    """How many free–free modes to solve first for "auto": about those of a uniform free frame of the set's
-    length, mean stiffness and mass below 1.5 × the cut-off, and two more (doubled on while every one is
-    below it, so this only saves solves). Torsion: f_n = n·c/(2L), c² = G·J_t/(ρI_p + the masses' roll
-    inertia per length); lateral bending: f_n ≈ ((n + ½)π)²/(2πL²)·√(E·J/μ)."""
+def _uniform_first_hz(machine: Machine, name: str) -> float:
+    """The first lateral ("lateral") or twist ("torsion") mode of a uniform free frame of the set's length and
+    the frame's mean stiffness and line mass or roll inertia per length: a scale before any solve. [Hz]"""
     fr = machine.frame
     h = np.diff(np.asarray(fr.stations, dtype=float))
     length = float(h.sum())
+
+    def mean(values: ArrayLike) -> float:
+        return float(np.dot(np.broadcast_to(np.asarray(values, dtype=float), h.shape), h)) / length
+
+    if name == "torsion":
+        gj, rho = mean(fr.torsional_stiffness or [0.0]), mean(fr.roll_inertia_per_length or [0.0])
+        return torsion.uniform_free_twist_hz(length, gj, rho)
+    return frame.uniform_free_bending_hz(length, mean(fr.lateral_bending_stiffness or [0.0]), mean(fr.mass_per_length))
+
+
+def _first_trial(machine: Machine, name: str, cutoff_hz: float) -> int:
+    """How many free–free modes to solve first for "auto": about those of a uniform free frame below 1.5 × the
+    cut-off (:func:`_uniform_first_hz`), and two more (doubled on while every one is below it, so this only
+    saves solves). Torsion: f_n = n·f_1; bending: f_n ≈ f_1·((n + ½)π/λ₁)²."""
     with np.errstate(all="ignore"):
-        if name == "torsion":
-            inertia = float(np.sum(model.torsion.line_mass(np.ones(model.torsion.size)))) / length
-            gj = float(np.dot(np.asarray(fr.torsional_stiffness, dtype=float), h)) / length
-            estimate = 1.5 * cutoff_hz * 2.0 * length / np.sqrt(gj / inertia)
-        else:
-            ej = float(np.dot(np.asarray(fr.lateral_bending_stiffness or [1.0], dtype=float), h)) / length
-            mu = model.total_mass / length
-            root = np.sqrt(1.5 * cutoff_hz * 2.0 * math.pi * length**2 / np.sqrt(ej / mu))
-            estimate = root / math.pi - 0.5
+        ratio = 1.5 * cutoff_hz / _uniform_first_hz(machine, name)
+        estimate = ratio if name == "torsion" else frame.UNIFORM_FREE_ROOT / math.pi * np.sqrt(ratio) - 0.5
     if not np.isfinite(estimate):
         return 2
     return int(min(max(2, math.ceil(estimate) + 2), MAX_BENDING_MODES))
@@ -442,7 +447,7 @@ def _chosen(
     if wanted != "auto":
         return _kept(build(int(wanted) + SPARE), int(wanted), None)
     cutoff = mounted.mode_cutoff_hz(machine, machine.rotor.speed)
-    trial = _first_trial(machine, model, name, cutoff)
+    trial = _first_trial(machine, name, cutoff)
     while True:
         modes = build(trial)
         below = np.flatnonzero(_partial_hz(model, modes.name, modes, positions, k) < cutoff)
@@ -530,8 +535,6 @@ def _require_elastic_scales(machine: Machine) -> None:
     λ₁ = 4.730 for bending, f_1 = c/(2L) for torsion."""
     fr = machine.frame
     h = np.diff(np.asarray(fr.stations, dtype=float))
-    length = float(h.sum())
-    mu = float(np.dot(np.asarray(fr.mass_per_length, dtype=float), h)) / length
     rotor = machine.rotor.speed / 60.0
     lines = machine.source.lines if machine.source else None
     rho = np.broadcast_to(np.asarray(fr.roll_inertia_per_length or [0.0], dtype=float), h.shape)
@@ -543,16 +546,11 @@ def _require_elastic_scales(machine: Machine) -> None:
             key="frame.roll_inertia_per_length",
             line=line_of(lines, ("frame", "roll_inertia_per_length")) if lines else None,
         )
-    with np.errstate(all="ignore"):  # numpy floats: a subnormal or overflowing scale is inf or 0, not an exception
-        scales = {}
-        if fr.lateral_bending_stiffness is not None:
-            ej = np.dot(np.asarray(fr.lateral_bending_stiffness, dtype=float), h) / length
-            scales["lateral_bending_stiffness"] = float(
-                4.730**2 / (2 * math.pi * length**2) * np.sqrt(ej / np.float64(mu))
-            )
-        if fr.torsional_stiffness is not None:
-            gj = np.dot(np.asarray(fr.torsional_stiffness, dtype=float), h) / length
-            scales["torsional_stiffness"] = float(np.sqrt(gj / (np.dot(rho, h) / length)) / (2 * length))
+    scales = {
+        key: _uniform_first_hz(machine, name)
+        for key, name in (("lateral_bending_stiffness", "lateral"), ("torsional_stiffness", "torsion"))
+        if getattr(fr, key) is not None
+    }
     for key, f1 in scales.items():
         what = "lateral bending" if key.startswith("lateral") else "torsion"
         if np.isfinite(f1) and rotor / mounted.MAX_FREQUENCY_RATIO <= f1 <= MAX_ELASTIC_RATIO * rotor:
@@ -708,11 +706,18 @@ def load_vector(
     ss: SpatialSet, point: ArrayLike, force: ArrayLike, couple: ArrayLike = (0.0, 0.0, 0.0)
 ) -> ComplexArray:
     """Generalised load of a force F at ``point`` and a couple M at the same section, by virtual work:
-    Q = Φ(r)ᵀ F + R(x)ᵀ M (:func:`point_maps`, :func:`rotation_map`). [N, N·m], shape (6 + N,)"""
-    p = np.asarray(point, dtype=float).reshape(3)
-    f = np.asarray(force, dtype=complex).reshape(3)
-    m = np.asarray(couple, dtype=complex).reshape(3)
-    return np.asarray(point_maps(ss, p)[0].T @ f + rotation_map(ss, float(p[0])).T @ m, dtype=complex)
+    Q = Φ(r)ᵀ F + R(x)ᵀ M (:func:`point_maps`, :func:`rotation_map`). [N, N·m], shape (6 + N + L + T,)"""
+    return load_vectors(ss, [point], [force], [couple])[0]
+
+
+def load_vectors(ss: SpatialSet, points: ArrayLike, forces: ArrayLike, couples: ArrayLike) -> ComplexArray:
+    """:func:`load_vector` of many loads at once, points (k, 3) [m], forces and couples (k, 3): one pass over the
+    model's maps. [N, N·m], shape (k, 6 + N + L + T)"""
+    p = np.asarray(points, dtype=float).reshape(-1, 3)
+    f = np.asarray(forces, dtype=complex).reshape(-1, 3)
+    m = np.asarray(couples, dtype=complex).reshape(-1, 3)
+    turns = np.einsum("nas,sj->naj", ss.model.rotations(p[:, 0]), ss.basis)
+    return np.asarray(np.einsum("naj,na->nj", point_maps(ss, p), f) + np.einsum("naj,na->nj", turns, m))
 
 
 def shaft_position(machine: Machine) -> FloatArray:
@@ -786,10 +791,7 @@ def spatial_loads(machine: Machine, ss: SpatialSet, rpm: float | None = None) ->
                 point = np.array([harmonic.x, *shaft_position(machine)[1:]])
                 couple[0] = amplitude
         parts.append((harmonic, kind, amplitude, point, force, couple))
-    # Every load's maps at once (Q = Φ(r)ᵀ F + R(x)ᵀ M, as :func:`load_vector`): one pass over the model.
-    points = np.array([p[3] for p in parts], dtype=float).reshape(-1, 3)
-    maps = point_maps(ss, points)
-    turns = np.einsum("nas,sj->naj", ss.model.rotations(points[:, 0]), ss.basis)
+    q = load_vectors(ss, [p[3] for p in parts], [p[4] for p in parts], [p[5] for p in parts])
     return tuple(
         SpatialLoad(
             name=harmonic.name,
@@ -800,7 +802,7 @@ def spatial_loads(machine: Machine, ss: SpatialSet, rpm: float | None = None) ->
             point=point,
             force=force,
             couple=couple,
-            q=np.asarray(maps[i].T @ force + turns[i].T @ couple, dtype=complex),
+            q=q[i],
         )
         for i, (harmonic, kind, amplitude, point, force, couple) in enumerate(parts)
     )
@@ -1123,7 +1125,7 @@ def spatial_sweep(machine: Machine, ss: SpatialSet, rpm: ArrayLike) -> SpatialSw
         moved = np.empty((len(loads), speeds.size, *phi.shape[:2]), dtype=complex)
         forces = np.empty_like(moved)
         for h, load in enumerate(loads):
-            scale = load.harmonic.load_at(speeds, rated) / (load.amplitude or 1.0) if load.amplitude else 0.0 * speeds
+            scale = load.harmonic.load_at(speeds, rated) / load.amplitude if load.amplitude else np.zeros_like(speeds)
             f[h] = load.harmonic.frequency_at(speeds)
             omega2 = (2.0 * math.pi * f[h]) ** 2
             dyn = k[None, :, :] - omega2[:, None, None] * ss.mr[None, :, :]

@@ -312,6 +312,19 @@ def mass_properties(
     return MassProperties(total, centre, float(second.sum() + mm @ (mx - centre) ** 2 + mj.sum()))
 
 
+#: λ₁L of the first free–free mode of a uniform beam (cosh λ · cos λ = 1).
+UNIFORM_FREE_ROOT = 4.730040745
+
+
+def uniform_free_bending_hz(length: float, bending_stiffness: float, mass_per_length: float) -> float:
+    """First free–free bending frequency of a uniform beam, λ₁²/(2πL²)·√(E·J/μ) [Hz]: a frequency scale of a
+    frame from its length [m], mean E·J [N·m²] and mass per length [kg/m]; inf or 0, not an exception, where
+    the values are beyond floating point."""
+    with np.errstate(all="ignore"):
+        ratio = np.float64(bending_stiffness) / np.float64(mass_per_length)
+        return float(UNIFORM_FREE_ROOT**2 / (2.0 * np.pi * length**2) * np.sqrt(ratio))
+
+
 def section_of_elements(nodes: FloatArray, stations: ArrayLike) -> NDArray[np.int64]:
     """Index of the section each element lies in (every station is a node)."""
     st = np.asarray(stations, dtype=float)

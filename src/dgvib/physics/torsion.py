@@ -193,6 +193,14 @@ def torsion_model(
     return TorsionModel(at, np.array(gj), stiffness, mass)
 
 
+def uniform_free_twist_hz(length: float, torsional_stiffness: float, inertia_per_length: float) -> float:
+    """First free–free twist frequency of a uniform bar, √(G·J_t/ρI_p)/(2L) [Hz] [2]: a frequency scale of a
+    frame from its length [m], mean G·J_t [N·m²] and roll inertia per length [kg·m²/m]; inf or 0, not an
+    exception, where the values are beyond floating point."""
+    with np.errstate(all="ignore"):
+        return float(np.sqrt(np.float64(torsional_stiffness) / np.float64(inertia_per_length)) / (2.0 * length))
+
+
 def free_torsion_modes(model: TorsionModel, count: int = 1, tol: float = 1e-10) -> tuple[FloatArray, FloatArray]:
     """Lowest elastic twist modes of the free–free frame, M-orthogonal to its roll as a whole.
 

@@ -40,20 +40,11 @@ _PANELS: tuple[tuple[str, float], ...] = (
 )
 #: Room around the drawn motion, as a fraction of the largest drawn displacement. [-]
 _PAD = 0.25
-#: A relative twist scale within this of 1 is "the same scale". [-]
-_SAME = 0.05
 
 
 def mode_title(number: int, name: str, f: float) -> str:
     """Title of the row of coupled mode ``number`` (from 1) named ``name`` at ``f`` [Hz]: "mode 7: bending 1, 32.22 Hz"."""
     return f"mode {number}: {literal(name)}, {f:.2f} Hz"
-
-
-def twist_note(relative: float) -> str:
-    """The twist panel's note on its scale beside the translations' (``relative``: twist_scale / scale)."""
-    if abs(relative - 1.0) <= _SAME:
-        return "same scale as u"
-    return f"×{relative:.3g} rel. to u"
 
 
 def draw_elastic(data: ElasticModesData, figure: Figure | SubFigure | None = None) -> Figure:
@@ -151,7 +142,7 @@ def _draw_row(axes: tuple[Axes, Axes, Axes], data: ElasticModesData, k: int, lim
             ax.set_xlabel("x along the frame [m]", fontsize=_FONT)
         ax.set_title(view, fontsize=_FONT, loc="right", color=GREY)
     plan.set_title(mode_title(data.numbers[k], data.names[k], float(data.frequencies_hz[k])), fontsize=9, loc="left")
-    twist.set_title(twist_note(float(data.relative_twist[k])), fontsize=_FONT, loc="left", color=GREY)
+    twist.set_title("same scale as u", fontsize=_FONT, loc="left", color=GREY)
 
 
 def _draw_axis(ax: Axes, x: FloatArray, rest: float, moved: FloatArray, colour: str) -> None:
