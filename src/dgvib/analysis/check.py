@@ -287,8 +287,8 @@ def _with_rigid_body(
     )
 
 
-#: Residual at which the full 3-D FE solve stops: its frequencies are then good to ~1e-10 (the error is about
-#: the residual's square), far below the reduction errors it measures.
+#: Residual at which the full FE solves (in the plane and in space) stop: their frequencies are then good to
+#: ~1e-10 (the error is about the residual's square), far below the reduction errors they measure.
 FULL_FE_TOL = 1e-5
 
 
@@ -488,7 +488,7 @@ def _full_fe(ms: mounted.MountedSet, cutoff_hz: float) -> np.ndarray:
     try:
         while True:
             c = ms.mount_stiffness.real * ms.counts
-            p = np.sqrt(frame.mounted_modes(ms.modes.model, ms.mount_x, c, count))
+            p = np.sqrt(frame.mounted_modes(ms.modes.model, ms.mount_x, c, count, tol=FULL_FE_TOL))
             if p[-1] >= TWO_PI * cutoff_hz or count >= MAX_FULL_FE:
                 return p
             count = min(2 * count, MAX_FULL_FE)

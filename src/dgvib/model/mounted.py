@@ -364,6 +364,33 @@ class MountedSet:
         return self.harmonics[0]
 
 
+def uniform_first_hz(
+    stations: ArrayLike, bending_stiffness: ArrayLike, mass_per_length: ArrayLike, masses: Sequence[object] = ()
+) -> float:
+    """The first bending mode of a uniform free frame of the set's length, mean E·J [N·m²] and mean line mass
+    with the lumped ``masses`` spread over it (each has ``.mass`` [kg]): a frequency scale before any solve. [Hz]"""
+    h = np.diff(np.asarray(stations, dtype=float))
+    length = float(h.sum())
+    with np.errstate(all="ignore"):  # a value beyond floating point gives inf or 0, which the callers judge
+        ej = np.dot(np.broadcast_to(np.asarray(bending_stiffness, dtype=float), h.shape), h) / length
+        mu = np.dot(np.broadcast_to(np.asarray(mass_per_length, dtype=float), h.shape), h)
+        mu = (mu + np.sum([float(getattr(m, "mass", 0.0)) for m in masses])) / length
+    return frame.uniform_free_bending_hz(length, float(ej), float(mu))
+
+
+def first_trial(first_hz: float, cutoff_hz: float, torsion: bool = False, beyond: int = 1) -> int:
+    """How many free–free modes "auto" solves first: those of a uniform free frame with its first mode at
+    ``first_hz`` (:func:`uniform_first_hz`) that lie below the cut-off, and ``beyond`` more (doubled on while
+    every one is below f_cut: the estimate only saves solves). Torsion: f_n = n·f_1; bending:
+    f_n ≈ f_1·((n + ½)π/λ₁)², within 2 % of the 9L's frame modes with the lumped masses spread along."""
+    with np.errstate(all="ignore"):
+        ratio = cutoff_hz / first_hz
+        estimate = ratio if torsion else frame.UNIFORM_FREE_ROOT / np.pi * np.sqrt(ratio) - 0.5
+    if not np.isfinite(estimate):
+        return 2
+    return int(min(max(2, np.floor(estimate) + beyond), MAX_BENDING_MODES))
+
+
 def highest_excitation(machine: Machine, rpm: float) -> float:
     """The highest excitation frequency at shaft speed ``rpm``: every order and every fixed frequency. [Hz]"""
     return max(e.frequency for e in excitations(machine, rpm))
@@ -389,7 +416,8 @@ def chosen_modes(
         return bending_modes(machine, points, int(wanted), elements), None
     cutoff = mode_cutoff_hz(machine, top_rpm)
     x_mount = np.array([m.x for m in machine.mounts])
-    trial = 2  # most sets need one to three modes; doubled while every one is below f_cut
+    fr = machine.frame
+    trial = first_trial(uniform_first_hz(fr.stations, fr.bending_stiffness, fr.mass_per_length, fr.masses), cutoff)
     while True:
         modes = bending_modes(machine, points, trial, elements)
         below = np.flatnonzero(modes.mounted_frequencies(x_mount, stiffness) / (2.0 * np.pi) < cutoff)
@@ -414,14 +442,11 @@ def _frequency_scales(machine: Machine) -> dict[str, float]:
     props = frame.mass_properties(
         fr.stations, fr.mass_per_length, [m.x for m in fr.masses], [m.mass for m in fr.masses]
     )
-    length = fr.stations[-1] - fr.stations[0]
-    h = np.diff(fr.stations)
-    ej = float(np.dot(np.broadcast_to(np.asarray(fr.bending_stiffness, dtype=float), h.shape), h) / length)
     k_total = sum(float(m.vertical_stiffness or 0.0) * m.count for m in machine.mounts)
     with np.errstate(all="ignore"):
         rigid = np.sqrt(np.float64(k_total) / props.mass) / (2 * np.pi)
-        bending = frame.uniform_free_bending_hz(length, ej, props.mass / length)
-    return {"rigid": float(rigid), "bending": float(bending), "rotor": machine.rotor.speed / 60.0}
+    bending = uniform_first_hz(fr.stations, fr.bending_stiffness, fr.mass_per_length, fr.masses)
+    return {"rigid": float(rigid), "bending": bending, "rotor": machine.rotor.speed / 60.0}
 
 
 _SCALE_WORDS = {

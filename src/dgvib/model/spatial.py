@@ -407,30 +407,19 @@ def _partial_hz(
 
 def _uniform_first_hz(machine: Machine, name: str) -> float:
     """The first lateral ("lateral") or twist ("torsion") mode of a uniform free frame of the set's length and
-    the frame's mean stiffness and line mass or roll inertia per length: a scale before any solve. [Hz]"""
+    the frame's mean stiffness and line mass (the lumped masses spread along) or roll inertia per length: a
+    scale before any solve. [Hz]"""
     fr = machine.frame
-    h = np.diff(np.asarray(fr.stations, dtype=float))
-    length = float(h.sum())
-
-    def mean(values: ArrayLike) -> float:
-        return float(np.dot(np.broadcast_to(np.asarray(values, dtype=float), h.shape), h)) / length
-
     if name == "torsion":
+        h = np.diff(np.asarray(fr.stations, dtype=float))
+        length = float(h.sum())
+
+        def mean(values: ArrayLike) -> float:
+            return float(np.dot(np.broadcast_to(np.asarray(values, dtype=float), h.shape), h)) / length
+
         gj, rho = mean(fr.torsional_stiffness or [0.0]), mean(fr.roll_inertia_per_length or [0.0])
         return torsion.uniform_free_twist_hz(length, gj, rho)
-    return frame.uniform_free_bending_hz(length, mean(fr.lateral_bending_stiffness or [0.0]), mean(fr.mass_per_length))
-
-
-def _first_trial(machine: Machine, name: str, cutoff_hz: float) -> int:
-    """How many free–free modes to solve first for "auto": about those of a uniform free frame below 1.5 × the
-    cut-off (:func:`_uniform_first_hz`), and two more (doubled on while every one is below it, so this only
-    saves solves). Torsion: f_n = n·f_1; bending: f_n ≈ f_1·((n + ½)π/λ₁)²."""
-    with np.errstate(all="ignore"):
-        ratio = 1.5 * cutoff_hz / _uniform_first_hz(machine, name)
-        estimate = ratio if name == "torsion" else frame.UNIFORM_FREE_ROOT / math.pi * np.sqrt(ratio) - 0.5
-    if not np.isfinite(estimate):
-        return 2
-    return int(min(max(2, math.ceil(estimate) + 2), MAX_BENDING_MODES))
+    return mounted.uniform_first_hz(fr.stations, fr.lateral_bending_stiffness or [0.0], fr.mass_per_length, fr.masses)
 
 
 def _chosen(
@@ -447,7 +436,7 @@ def _chosen(
     if wanted != "auto":
         return _kept(build(int(wanted) + SPARE), int(wanted), None)
     cutoff = mounted.mode_cutoff_hz(machine, machine.rotor.speed)
-    trial = _first_trial(machine, name, cutoff)
+    trial = mounted.first_trial(_uniform_first_hz(machine, name), cutoff, torsion=name == "torsion", beyond=SPARE)
     while True:
         modes = build(trial)
         below = np.flatnonzero(_partial_hz(model, modes.name, modes, positions, k) < cutoff)

@@ -269,7 +269,7 @@ def mesh_nodes(stations: ArrayLike, points: ArrayLike = (), elements: int = DEFA
     i = np.searchsorted(st, pts)
     pts = pts[np.minimum(pts - st[i - 1], st[i] - pts) > tol]
     pts = pts[np.concatenate([[True], np.diff(pts) > tol])] if pts.size else pts
-    breaks = np.union1d(st, pts)
+    breaks = _sorted_unique(np.concatenate([st, pts]))
     pieces = np.maximum(1, np.ceil(elements * np.diff(breaks) / length - 1e-9).astype(int))
     first = np.repeat(np.cumsum(pieces) - pieces, pieces)
     step = np.repeat(np.diff(breaks) / pieces, pieces)
@@ -622,14 +622,16 @@ def frame_model_on(
 CHOLESKY_QR_FLOOR = 1e-4
 
 
-def _m_orthonormal(y: FloatArray, mass_times: Callable[[FloatArray], FloatArray]) -> tuple[FloatArray, FloatArray]:
-    """An M-orthonormal basis Q of span(Y) and M·Q.
+def _m_orthonormal(
+    y: FloatArray, mass_times: Callable[[FloatArray], FloatArray], my: FloatArray | None = None
+) -> tuple[FloatArray, FloatArray]:
+    """An M-orthonormal basis Q of span(Y) and M·Q (``my``: M·Y when the caller has it).
 
     Cholesky QR twice (two small factorisations, no product with M but the first) when the
     columns, each scaled to unit M-norm, are well apart (:data:`CHOLESKY_QR_FLOOR`), as
     subspace iteration's Ritz vectors are; else Gram–Schmidt twice (:func:`_gram_schmidt`).
     """
-    my = np.asarray(mass_times(y))
+    my = np.asarray(mass_times(y)) if my is None else my
     size = np.sqrt(np.maximum(np.einsum("ij,ij->j", y, my), 0.0))
     if np.all(size > 0.0) and np.all(np.isfinite(size)):
         q, mq = y / size, my / size
@@ -736,8 +738,9 @@ def lowest_modes(
         y[:, : guess.shape[1]] = guess / np.maximum(np.abs(guess).max(axis=0), 1e-300)
     with np.errstate(over="raise", invalid="raise", divide="raise"):
         try:
+            my = None
             for _ in range(SUBSPACE_STEPS):
-                q, mq = _m_orthonormal(y, mass_times)
+                q, mq = _m_orthonormal(y, mass_times, my)
                 if q.shape[1] < block:  # directions lost to round-off: refill them
                     fill = generic_block(n, block - q.shape[1], refills)
                     refills += fill.shape[1]
@@ -747,11 +750,15 @@ def lowest_modes(
                 mu, c = np.linalg.eigh(0.5 * (h + h.T))
                 mu, c = mu[::-1], c[:, ::-1]
                 x, y = q @ c, z @ c
+                # One product with M a step: M·y serves the quotients, the residuals (M·x = M·Q·c is
+                # known) and the next step's orthonormalisation.
+                my = mass_times(y)
                 # Rayleigh quotients: eigh(H) gives the small μ only to eps·μ_1 absolute,
                 # the quotient of each Ritz vector to eps·μ relative (its error is quadratic).
-                mu = np.einsum("ij,ij->j", x[:, :count], mass_times(y[:, :count]))
+                mu = np.einsum("ij,ij->j", x[:, :count], my[:, :count])
                 r = y[:, :count] - x[:, :count] * mu
-                residual = np.sqrt(np.einsum("ij,ij->j", r, mass_times(r))) / mu
+                mr = my[:, :count] - (mq @ c[:, :count]) * mu
+                residual = np.sqrt(np.abs(np.einsum("ij,ij->j", r, mr))) / mu
                 # Round-off in x (eps) comes back from A amplified by μ_1/μ: that is the floor.
                 if np.all(residual <= np.maximum(tol, 16 * np.finfo(float).eps * mu[0] / mu)):
                     return 1.0 / (mu * scale), x[:, :count] / np.sqrt(scale)
@@ -867,7 +874,9 @@ def mounted_solve(
     return solve
 
 
-def mounted_modes(model: FrameModel, mount_x: ArrayLike, mount_stiffness: ArrayLike, count: int = 3) -> FloatArray:
+def mounted_modes(
+    model: FrameModel, mount_x: ArrayLike, mount_stiffness: ArrayLike, count: int = 3, tol: float = 1e-10
+) -> FloatArray:
     """Lowest natural frequencies² of the full FE frame on vertical springs.
 
     Parameters
@@ -879,6 +888,8 @@ def mounted_modes(model: FrameModel, mount_x: ArrayLike, mount_stiffness: ArrayL
         Total stiffness at each position (count × one mount). [N/m]
     count : int
         Number of frequencies.
+    tol : float
+        Residual the iteration stops at (:func:`lowest_modes`); each frequency² is good to about its square.
 
     Returns
     -------
@@ -890,5 +901,5 @@ def mounted_modes(model: FrameModel, mount_x: ArrayLike, mount_stiffness: ArrayL
     numpy.linalg.LinAlgError
         When the springs leave a rigid motion unrestrained.
     """
-    lam, _ = lowest_modes(model, mounted_solve(model, mount_x, mount_stiffness), count)
+    lam, _ = lowest_modes(model, mounted_solve(model, mount_x, mount_stiffness), count, tol=tol)
     return lam
