@@ -270,9 +270,10 @@ def full_fe_harmonic(
 SPATIAL_KEYS: dict[str, tuple[str, ...]] = {
     "frame": ("z", "roll_inertia_per_length", "lateral_bending_stiffness", "torsional_stiffness"),
     "masses": ("y", "z", "inertia_roll", "inertia_yaw"),
-    "mounts": ("y", "z", "stiffness_lateral", "stiffness_longitudinal", "inclination"),
+    "mounts": ("y", "z", "stiffness_lateral", "stiffness_longitudinal", "inclination", "max_load", "clearance"),
     "rotor": ("y", "z", "rotation"),
     "excitations": ("moment_axis", "torque"),
+    "machine": ("service", "short_circuit_factor", "ship_length"),
 }
 #: The mounts' static keys (they add the M1xx checks).
 STATIC_KEYS = ("static_stiffness", "rated_load", "max_deflection")
@@ -289,11 +290,13 @@ def vertical_plane(doc: dict[str, Any], *, statics: bool = False) -> dict[str, A
         "mounts": out.get("mounts", []),
         "rotor": [out.get("rotor", {})],
         "excitations": out.get("excitations", []),
+        "machine": [out.get("machine", {})],
     }
     for table, keys in SPATIAL_KEYS.items():
         for part in parts[table]:
             for key in keys:
                 part.pop(key, None)
+    out.pop("load_cases", None)
     for m in out.get("mounts", []) if not statics else []:
         for key in STATIC_KEYS:
             m.pop(key, None)

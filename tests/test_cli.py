@@ -392,10 +392,19 @@ def test_json_numbers_are_consistent(path):
     higher += sum(len(f.get(k, ())) for k in ("spatial_bending", "spatial_lateral", "spatial_torsion"))
     higher += sum(len(f.get(k, ())) for k in ("lateral_partial", "torsion_partial"))
     assert len(checks) == (len(separation) + higher) * len(exp["excitations"]) + len(isolation)
-    # M101/M102 for each entry with a rating or a largest deflection, M104 for each in space, one M103
+    # M101/M102 for each entry with a rating or a largest deflection, M104 for each in space (unless
+    # tension_allowed), M105 for each in space with a max_load or rated_load (the class rules' peak cases),
+    # M106 for each with a clearance, one M103
     entries = tomllib.loads(path.read_text(encoding="utf-8"))["mounts"]
     if all("static_stiffness" in m for m in entries):
-        per_entry = sum(("rated_load" in m) + ("max_deflection" in m) + spatial for m in entries)
+        per_entry = sum(
+            ("rated_load" in m)
+            + ("max_deflection" in m)
+            + spatial * (not m.get("tension_allowed", False))
+            + spatial * ("max_load" in m or "rated_load" in m)
+            + ("clearance" in m)
+            for m in entries
+        )
         assert len(statics) == per_entry + 1
     else:
         assert statics == []

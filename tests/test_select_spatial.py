@@ -46,6 +46,7 @@ FILLED = {
     "static_stiffness",
     "rated_load",
     "max_deflection",
+    "max_load",
 }
 #: Check codes of the six rigid-body modes.
 RIGID_CODES = {*(f"S30{k}" for k in range(1, 7)), *(f"I20{k}" for k in range(1, 7))}
@@ -54,10 +55,15 @@ RIGID_CODES = {*(f"S30{k}" for k in range(1, 7)), *(f"I20{k}" for k in range(1, 
 # ---------------------------------------------------------------- helpers
 
 
-def left_to_select(doc: dict[str, Any]) -> dict[str, Any]:
+def left_to_select(doc: dict[str, Any], class_cases: bool = False) -> dict[str, Any]:
     """``doc`` with its grouped mounts left to `dgvib select` (no stiffness of any axis, no loss factor;
     y, z and inclination stay), judged with one bending mode, the search's own: select and check judge
-    the same checks."""
+    the same checks. Its load cases are gravity and the rated torque (with power), unless
+    ``class_cases``: the class rules' inclinations, under which few of the catalogue's types hold."""
+    if class_cases:
+        doc.pop("load_cases", None)
+    else:
+        doc["load_cases"] = [{"name": "rated torque", "torque": "rated"}] if "power" in doc["machine"] else []
     for m in doc["mounts"]:
         if "group" in m:
             for key in ("stiffness", "stiffness_lateral", "stiffness_longitudinal", "loss_factor"):
@@ -74,14 +80,14 @@ def template(select: list[dict[str, Any]] | None = None) -> dict[str, Any]:
     return doc
 
 
-def grouped(path: Path, groups: list[str]) -> dict[str, Any]:
+def grouped(path: Path, groups: list[str], class_cases: bool = False) -> dict[str, Any]:
     """``path``'s document with its mounts in ``groups`` (one name per entry), left to `dgvib select`
     (the file's own [[select.group]] choices dropped)."""
     doc = tomllib.loads(path.read_text(encoding="utf-8"))
     doc.pop("select", None)
     for m, g in zip(doc["mounts"], groups, strict=True):
         m["group"] = g
-    return left_to_select(doc)
+    return left_to_select(doc, class_cases)
 
 
 def write_doc(path: Path, doc: dict[str, Any]) -> Path:
@@ -209,8 +215,14 @@ def test_kernel_margins_are_checks_margins_of_the_filled_file(shipped_space: Any
 
 def test_vectorised_and_single_design_paths_agree(tmp_path: Path) -> None:
     """evaluate (batched eigvalsh, LDLᵀ) and evaluate_one (scipy's eigh, dense solves) to 1e-12, on a
-    set with the torque case, single mounts at ±y and a group whose entries are inclined differently."""
+    set with static and peak load cases (a heel with trim, a roll with its period about an axis above, the
+    torque), single mounts at ±y and a group whose entries are inclined differently."""
     doc = grouped(INCLINED, ["A"] * 3 + ["B"] * 4 + ["C"] * 3)
+    doc["load_cases"] = [
+        {"name": "heel", "heel": 5.0, "trim": -2.0},
+        {"name": "roll", "roll": 10.0, "roll_period": 9.0, "roll_axis_z": 3.0},
+        {"name": "rated torque", "torque": "rated"},
+    ]
     for i, m in enumerate(doc["mounts"]):
         if i in (3, 5):  # two of B's entries inclined otherwise
             m["inclination"] = 30.0
@@ -228,7 +240,8 @@ def test_vectorised_and_single_design_paths_agree(tmp_path: Path) -> None:
         ]
     }
     space = space_of(write_doc(tmp_path / "ship.toml", doc))
-    assert space.spatial is not None and space.spatial.static.loads.shape == (2, 6)  # with the torque
+    assert space.spatial is not None and space.spatial.static.loads.shape == (4, 6)
+    assert list(space.spatial.static.steady) == [True, True, False, True]
     rng = np.random.default_rng(20260611)
     with np.errstate(all="ignore"):
         every = selection_kernel.evaluate(space, np.arange(space.size))
@@ -422,6 +435,27 @@ def test_select_feasibility_is_check_feasibility(tmp_path: Path) -> None:
         d = selection.analyse_design(space, document, int(i))
         fails = sorted({c.code for c in d.result.checks if c.status == "fail"})
         assert d.feasible == bool(i in set(ok)), (int(i), fails)
+
+
+def test_the_class_rules_cases_are_judged_as_check_judges_them(tmp_path: Path) -> None:
+    """In the class rules' load cases (static heel and trim vs rated_load, peak roll and pitch vs max_load)
+    the search's static margin is check's on the filled-in file, for designs near and far from feasible."""
+    doc = tomllib.loads(SPATIAL.read_text(encoding="utf-8"))
+    doc.pop("load_cases")
+    doc["model"] = {"bending_modes": 1}
+    path = write_doc(tmp_path / "class.toml", doc)
+    space = space_of(path)
+    assert space.spatial is not None and not space.spatial.static.steady.all()
+    with np.errstate(all="ignore"):
+        vec = selection_kernel.evaluate(space, np.arange(space.size))
+    order = np.argsort(-vec["static_margin"])
+    sample = np.unique(np.concatenate([order[:6], np.random.default_rng(5).integers(0, space.size, 6)]))
+    for i in sample:
+        d = selection.analyse_design(space, doc, int(i))
+        codes = {c.code for c in d.result.checks}
+        assert {"M101", "M105"} <= codes
+        # To the 7 significant digits the filled-in file holds its stiffnesses in.
+        assert vec["static_margin"][i] == pytest.approx(static_margin_of(d.result.checks), rel=1e-6, abs=1e-6)
 
 
 # ---------------------------------------------------------------- 4. catalogue order

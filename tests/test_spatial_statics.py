@@ -47,8 +47,11 @@ def with_statics(doc: dict[str, Any]) -> dict[str, Any]:
 
 
 def in_space(doc: dict[str, Any], half_width: float = 0.9, z: float = 0.0, inclination: float = 0.0) -> dict[str, Any]:
-    """``doc`` with every mount a mirror pair at ±half_width and height z, conical three-axis stiffnesses."""
+    """``doc`` with every mount a mirror pair at ±half_width and height z, conical three-axis stiffnesses,
+    in its own load cases: gravity and, with power, the rated torque (not the class rules' inclinations,
+    which tests/test_load_cases.py studies)."""
     out = copy.deepcopy(doc)
+    out["load_cases"] = [{"name": "gravity + torque reaction", "torque": "rated"}] if "power" in out["machine"] else []
     out["frame"]["roll_inertia_per_length"] = [1200.0]
     for i, m in enumerate(out["mounts"]):
         k = float(Machine.model_validate(doc).mounts[i].stiffness or 0.0)
@@ -222,6 +225,7 @@ def test_json_carries_the_spatial_record_and_null_in_the_plane() -> None:
         "largest_vertical_rms",
         "largest_lateral_rms",
         "torque_reaction",
+        "load_cases_from",
     }
     assert sp["torque_reaction"] == pytest.approx(NINE["machine"]["power"] * 1e3 / (2 * math.pi * SPEED / 60.0))
     rotor = sp["harmonics"][0]
@@ -263,7 +267,7 @@ def test_the_html_report_of_a_spatial_file_shows_it_in_space(tmp_path: Path) -> 
     assert "Rigid-body modes in plan" in page  # the picture's caption
     assert "Forced response in space" in page
     for case in ("gravity", "gravity + torque reaction"):
-        assert f"Static equilibrium in space: {case}" in page
+        assert f"Load case (static): {case}" in page
     r = check(in_space(with_statics(NINE), inclination=20.0))
     assert r.spatial is not None
     assert all(m["name"] in page for m in r.spatial.mounts)
@@ -294,6 +298,7 @@ def test_a_mass_to_one_side_sinks_that_side_in_words(side: float, words: str) ->
     """A heavy mass off the centre line: the side it is on goes down (roll), as the report says in words."""
     doc = in_space(with_statics(NINE))
     doc["machine"].pop("power")  # gravity alone
+    doc["load_cases"] = []
     doc["frame"]["masses"][1]["y"] = side
     r = check(doc)
     assert r.spatial is not None

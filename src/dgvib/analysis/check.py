@@ -37,7 +37,7 @@ from dgvib.analysis.result import (
 from dgvib.errors import ModelError
 from dgvib.io.locate import line_of
 from dgvib.io.machine import Machine
-from dgvib.model import mounted, spatial
+from dgvib.model import loadcases, mounted, spatial
 from dgvib.physics import criteria, frame, frame3d, response, rigid, static
 from dgvib.standards import iso8528
 
@@ -454,6 +454,8 @@ def _spatial(machine: Machine, ss: spatial.SpatialSet) -> Spatial:
             loads=tuple(_triple(v) for v in c.loads),
             deflections=tuple(_triple(v) for v in c.deflections),
             vertical=tuple(float(v) for v in c.vertical),
+            peak=c.peak,
+            entry=c.entry,
         )
         for c in spatial.static_cases(machine, ss)
     )
@@ -469,7 +471,8 @@ def _spatial(machine: Machine, ss: spatial.SpatialSet) -> Spatial:
         net_moment_rms=_triple(forced.net_moment_rms),
         largest_vertical_rms=forced.largest_vertical_rms,
         largest_lateral_rms=forced.largest_lateral_rms,
-        torque_reaction=spatial.rated_torque(machine) if len(static_cases) > 1 else None,
+        torque_reaction=spatial.rated_torque(machine) if static_cases else None,
+        load_cases_from=loadcases.source_words(machine) if static_cases else None,
     )
 
 
@@ -890,25 +893,38 @@ def _static_checks(machine: Machine, st: Static | None) -> tuple[Check, ...]:
 
 @dataclass(frozen=True)
 class _Worst:
-    """One ``[[mounts]]`` entry's extremes over its physical mounts and the static cases, each with the
-    case it comes from: the largest compression [N] (M101), the longest three-axis deflection [m] (M102)
-    and the least compression [N] (M104)."""
+    """One ``[[mounts]]`` entry's extremes over its physical mounts and the load cases, each with the case it
+    comes from (None where no case of that kind exists): the largest compression [N] in the static cases
+    (M101) and in the peak ones (M105), the longest three-axis deflection [m] in the static cases (M102),
+    the least compression [N] in any case (M104) and the largest travel from the upright position along
+    one of the mount's own axes [m] in any case (M106)."""
 
     load: tuple[float, str]
+    peak_load: tuple[float, str] | None
     deflection: tuple[float, str]
     least: tuple[float, str]
+    travel: tuple[float, str]
 
 
 def _worst_by_entry(machine: Machine, sp: Spatial) -> list[_Worst]:
     entries = [m["entry"] for m in sp.mounts]
+    upright = sp.static[0].deflections
+    steady = [c for c in sp.static if not c.peak]
+    peaks = [c for c in sp.static if c.peak]
     out = []
     for i in range(len(machine.mounts)):
         mine = [j for j, e in enumerate(entries) if e == i]
         out.append(
             _Worst(
-                load=max((c.loads[j][2], c.name) for c in sp.static for j in mine),
-                deflection=max((float(np.linalg.norm(c.deflections[j])), c.name) for c in sp.static for j in mine),
+                load=max((c.loads[j][2], c.name) for c in steady for j in mine),
+                peak_load=max((c.loads[j][2], c.name) for c in peaks for j in mine) if peaks else None,
+                deflection=max((float(np.linalg.norm(c.deflections[j])), c.name) for c in steady for j in mine),
                 least=min((c.loads[j][2], c.name) for c in sp.static for j in mine),
+                travel=max(
+                    (float(np.max(np.abs(np.subtract(c.deflections[j], upright[j])))), c.name)
+                    for c in sp.static
+                    for j in mine
+                ),
             )
         )
     return out
@@ -932,10 +948,12 @@ def _static_in_space(machine: Machine, sp: Spatial) -> Static | None:
 
 
 def _static_checks_in_space(machine: Machine, sp: Spatial) -> tuple[Check, ...]:
-    """M101–M104 on the three-axis statics, each entry judged by its worst mount in the worst case:
-    M101 the compression load vs rated_load, M102 the deflection's length in its three axes vs
-    max_deflection, M103 the levels under gravity, M104 no mount in tension (gravity, and with the
-    torque reaction)."""
+    """M101–M106 on the three-axis statics of the load cases, each entry judged by its worst mount in the
+    worst case: M101 the compression vs rated_load in the static cases, M105 in the peak cases vs max_load
+    (vs rated_load where the mount gives no max_load: a peak is never left unjudged), M102 the deflection's
+    length in its three axes vs max_deflection in the static cases, M103 the levels under gravity, M104 no
+    mount in tension in any case (unless tension_allowed), M106 the travel from upright along each of the
+    mount's own axes vs its clearance in any case."""
     if not sp.static:
         return ()
     lines = machine.source.tables if machine.source else {}
@@ -951,9 +969,19 @@ def _static_checks_in_space(machine: Machine, sp: Spatial) -> tuple[Check, ...]:
             defl, case = worst.deflection
             name = f"static deflection of {m.name} vs its maximum ({case})"
             out.append(_static_check("M102", name, m.name, defl, m.max_deflection, key, line, case))
-        least, case = worst.least
-        tension = _static_check("M104", f"{m.name} in compression ({case})", m.name, least, 0.0, key, line, case)
-        out.append(replace(tension, status="pass" if least >= 0.0 else "fail", reference=mean))
+        if worst.peak_load is not None and (m.max_load is not None or m.rated_load is not None):
+            load, case = worst.peak_load
+            limit, what = (m.max_load, "max_load") if m.max_load is not None else (m.rated_load, "rated_load")
+            name = f"peak load of {m.name} vs its {what} ({case})"
+            out.append(_static_check("M105", name, m.name, load, float(limit or 0.0), key, line, case))
+        if m.clearance is not None:
+            travel, case = worst.travel
+            name = f"travel of {m.name} from upright vs its clearance ({case})"
+            out.append(_static_check("M106", name, m.name, travel, m.clearance, key, line, case))
+        if not m.tension_allowed:
+            least, case = worst.least
+            tension = _static_check("M104", f"{m.name} in compression ({case})", m.name, least, 0.0, key, line, case)
+            out.append(replace(tension, status="pass" if least >= 0.0 else "fail", reference=mean))
     level = sp.static[0].level_difference
     limit = machine.criteria.max_level_difference
     where = line_of(lines, ("mounts",))

@@ -274,7 +274,7 @@ class FrameInSpace:
 
 @dataclass(frozen=True, kw_only=True)
 class StaticCase:
-    """The set at rest under one static load in space (gravity; gravity + torque reaction).
+    """The set at rest under one load case in space (gravity first; docs/model.md §10 "Load cases").
 
     displacement [m] and rotation [rad] of the centre of mass (x, y, z; roll, pitch, yaw); loads [N]
     and deflections [m] of every physical mount in its own axes (longitudinal, lateral, compression),
@@ -288,6 +288,10 @@ class StaticCase:
     loads: tuple[tuple[float, float, float], ...]
     deflections: tuple[tuple[float, float, float], ...]
     vertical: tuple[float, ...]
+    #: A peak case (dynamic angles, accelerations, the short-circuit torque), judged against max_load.
+    peak: bool = False
+    #: Its index in the file's ``[[load_cases]]``; None for gravity and the class rules' default cases.
+    entry: int | None = None
 
     @property
     def level_difference(self) -> float:
@@ -351,8 +355,10 @@ class Spatial:
     net_moment_rms: tuple[float, float, float]
     largest_vertical_rms: float
     largest_lateral_rms: float
-    #: The rated torque's reaction in the static case "gravity + torque reaction", T = P/ω [N·m], or None.
+    #: The rated torque T = P/ω [N·m] whose reaction the torque cases take (a multiple of), or None.
     torque_reaction: float | None = None
+    #: Where the load cases come from: the file's [[load_cases]], or the class rules' row (in words).
+    load_cases_from: str | None = None
 
 
 @dataclass(frozen=True)

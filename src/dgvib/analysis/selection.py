@@ -152,6 +152,8 @@ def filled_values(space: Space, options: Sequence[int]) -> dict[tuple[str | int,
             values[(*key, "static_stiffness")] = rounded(float(mount_type.static))
             values[(*key, "rated_load")] = rounded(float(mount_type.rated_load))
             values[(*key, "max_deflection")] = rounded(float(mount_type.max_deflection))
+            if spatial:  # the limit its peak load cases were judged against, so that `check` judges the same
+                values[(*key, "max_load")] = rounded(mount_type.peak_load)
             if len(group.x_options) > 1:
                 values[(*key, "x")] = rounded(float(x))
     return values

@@ -20,10 +20,12 @@ numpy's batched ``eigvalsh`` gives the six λ = ω² of a whole chunk of candida
 functions of `dgvib check` (:mod:`dgvib.physics.criteria`), so they are the check's S301–S306
 and I201–I206 margins of the written file.
 
-The statics are those of `dgvib check` in space too (M101–M104, docs/model.md §10 "In space"):
+The statics are those of `dgvib check` in space too (M101–M105, docs/model.md §10 "In space"):
 the set as a rigid body on the mounts' static stiffnesses (each mount's three dynamic ones
-scaled by its type's static / dynamic ratio), under gravity and, with ``[machine] power``,
-gravity and the rated torque's reaction. The static K is linear in the stiffnesses as well
+scaled by its type's static / dynamic ratio), in every load case of `dgvib check`
+(:mod:`dgvib.model.loadcases`: gravity, the file's or the class rules' inclinations, the torques);
+a type's rated_load bounds the peak cases' loads too, as the check does for a mount without
+max_load (a catalogue gives none), and its max_deflection the static cases' deflections. The static K is linear in the stiffnesses as well
 (tabulated likewise, in N/m), each candidate's K q = F is solved by an LDLᵀ factorisation
 vectorised over the candidates (:func:`solve_spd`), and every physical mount's deflection in its
 own axes is a fixed 4 × 6 map of q per position option (:func:`static_metrics`). They agree with
@@ -49,10 +51,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from dgvib.io.machine import Machine
-from dgvib.model import spatial
+from dgvib.model import loadcases, spatial
 from dgvib.model.mounted import MIN_RIGID_HZ
 from dgvib.physics import criteria, rigid
-from dgvib.physics.static import GRAVITY
 
 if TYPE_CHECKING:
     from dgvib.analysis.selection_kernel import Group
@@ -65,19 +66,23 @@ LOWER = np.tril_indices(6)
 class StaticTables:
     """What :func:`static_metrics` gathers from, built once per design space.
 
-    loads (cases, 6): the static loads at the centre of mass [N, N·m], gravity first; blocks: per
+    loads (cases, 6): the loads of the load cases at the centre of mass [N, N·m], gravity first; steady
+    (cases,): True for a static case, False for a peak one (whose deflection M102 does not judge); blocks: per
     group, (21, options) the lower triangle of its static 6×6 stiffness K_s,g [N/m, N, N·m];
     rows: per group, (position options, 4, mounts, 6) the map of q to each physical mount's
     deflection in its own axes (x, y, compression) and its downward deflection in global z;
-    compression, rated, maxd: per group, (options,) one mount's static stiffness along its own
-    axis [N/m], rated load [N] and largest deflection [m]; mounts: the number of physical mounts.
+    compression, rated, peak, maxd: per group, (options,) one mount's static stiffness along its own
+    axis [N/m], rated load [N], peak load limit [N] (max_load, or rated_load without one) and largest
+    deflection [m]; mounts: the number of physical mounts.
     """
 
     loads: np.ndarray
+    steady: np.ndarray
     blocks: tuple[np.ndarray, ...]
     rows: tuple[np.ndarray, ...]
     compression: tuple[np.ndarray, ...]
     rated: tuple[np.ndarray, ...]
+    peak: tuple[np.ndarray, ...]
     maxd: tuple[np.ndarray, ...]
     mounts: int
 
@@ -152,33 +157,42 @@ def spatial_tables(machine: Machine, groups: Sequence[Group]) -> SpatialTables:
         rows.append(np.stack([mount_rows(machine, g.entries, xs, centre) for xs in g.x_options]))
     # Per option (type-major): each type's figure once per position option.
     per_group = [[np.repeat(np.array(v), len(g.x_options)) for v in _type_figures(g)] for g in groups]
-    compression, rated, maxd = (tuple(v) for v in zip(*per_group))
+    compression, rated, peak, maxd = (tuple(v) for v in zip(*per_group))
+    loads, steady = static_loads(machine, mass, centre, inertia)
     static = StaticTables(
-        loads=static_loads(machine, mass),
+        loads=loads,
+        steady=steady,
         blocks=tuple(static_blocks),
         rows=tuple(rows),
         compression=compression,
         rated=rated,
+        peak=peak,
         maxd=maxd,
         mounts=sum(r.shape[2] for r in rows),
     )
     return SpatialTables(m, np.asarray(centre, dtype=float), factor, tuple(blocks), tuple(axes), static)
 
 
-def _type_figures(g: Group) -> tuple[list[float], list[float], list[float]]:
-    """Per type of the group: one mount's static stiffness along its axis [N/m], rated load [N], largest
-    deflection [m]."""
-    return [t.static for t in g.types], [t.rated_load for t in g.types], [t.max_deflection for t in g.types]
+def _type_figures(g: Group) -> tuple[list[float], list[float], list[float], list[float]]:
+    """Per type of the group: one mount's static stiffness along its axis [N/m], rated load [N], peak load
+    limit [N] and largest deflection [m]."""
+    types = g.types
+    return (
+        [t.static for t in types],
+        [t.rated_load for t in types],
+        [t.peak_load for t in types],
+        [t.max_deflection for t in types],
+    )
 
 
-def static_loads(machine: Machine, mass: float) -> np.ndarray:
-    """(cases, 6): gravity at the centre of mass, and with ``[machine] power`` gravity and the rated torque's
-    reaction −σ·T about x, the cases of :func:`dgvib.model.spatial.static_cases`. [N, N·m]"""
-    weight = np.array([0.0, 0.0, -mass * GRAVITY, 0.0, 0.0, 0.0])
-    torque = spatial.rated_torque(machine)
-    if torque is None:
-        return weight[None, :]
-    return np.stack([weight, weight + np.array([0, 0, 0, -spatial.rotation_sign(machine) * torque, 0, 0])])
+def static_loads(
+    machine: Machine, mass: float, centre: np.ndarray, inertia: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """(cases, 6): the loads at the centre of mass of every load case of `dgvib check`
+    (:func:`dgvib.model.loadcases.case_loads`, gravity first) [N, N·m], and (cases,) which are static
+    (not peak) cases."""
+    specs, loads = loadcases.case_loads(machine, mass, centre, inertia, spatial.torque_reaction(machine))
+    return loads, np.array([not s.peak for s in specs])
 
 
 def mount_rows(machine: Machine, entries: Sequence[int], xs: Sequence[float], centre: np.ndarray) -> np.ndarray:
@@ -254,7 +268,7 @@ def static_one(
             where.append(p)
             turn.append(t)
             k_static.append(rigid.mount_stiffness(k[0], k[1], k[2], t))
-            limits += [(mount_type.rated_load, mount_type.max_deflection)] * t.size
+            limits += [(mount_type.rated_load, mount_type.peak_load, mount_type.max_deflection)] * t.size
     positions, theta, k_global = np.concatenate(where), np.concatenate(turn), np.concatenate(k_static)
     k6 = rigid.stiffness_matrix(positions, k_global, np.ones(theta.size), tables.centre)
     axes = rigid.rotation_about_x(theta)
@@ -272,11 +286,13 @@ def static_one(
             "static_margin": -math.inf,
             **dict.fromkeys(("max_load", "max_deflection", "level_difference"), math.nan),
         }
-    rated, maxd = np.array(limits).T
-    load, length = np.array(loads), np.array(lengths)  # (cases, mounts)
+    rated, peak, maxd = np.array(limits).T
+    steady = tables.static.steady
+    load, length = np.array(loads), np.array(lengths)[steady]  # (cases, mounts)
     mean = float(np.mean(loads[0]))
     margins = [
-        *criteria.normalised_margin("static", load.max(axis=0), rated),
+        *criteria.normalised_margin("static", load[steady].max(axis=0), rated),
+        *(criteria.normalised_margin("static", load[~steady].max(axis=0), peak) if not steady.all() else []),
         *criteria.normalised_margin("static", length.max(axis=0), maxd),
         float(criteria.normalised_margin("static", np.ptp(vertical[0]), limit)),
         float(criteria.compression_margin(load.min(), mean)),
@@ -366,8 +382,9 @@ def static_metrics(
     load_use, defl_use, worst_load, worst_defl = (np.full(n, -np.inf) for _ in range(4))
     least, high, low = np.full(n, np.inf), np.full(n, -np.inf), np.full(n, np.inf)
     total = np.zeros(n)  # Σ compression under gravity, for the mean share
-    for rows, compression, rated, maxd, option in zip(
-        tables.rows, tables.compression, tables.rated, tables.maxd, digits
+    steady = tables.steady
+    for rows, compression, rated, peak, maxd, option in zip(
+        tables.rows, tables.compression, tables.rated, tables.peak, tables.maxd, digits
     ):
         # One type per group: each figure is one number per candidate, and k > 0 keeps the order of
         # the mounts' compressions, so the group's largest load is k × its largest compression.
@@ -376,12 +393,16 @@ def static_metrics(
         # (4·mounts, cases·n): x, y, compression, downward, mount by mount, case by case.
         moved = _moved(every, rows, option if np.ndim(option) == 0 else np.tile(option, cases))
         along = moved[2 * m : 3 * m]
-        top = along.max(axis=0).reshape(cases, n).max(axis=0)
+        by_case = along.max(axis=0).reshape(cases, n)
+        top = by_case.max(axis=0)
         worst_load = np.maximum(worst_load, k * top)
-        load_use = np.maximum(load_use, k_rated * top)
+        # Static cases against rated_load, peak cases against the peak limit (M101, M105).
+        load_use = np.maximum(load_use, k_rated * by_case[steady].max(axis=0))
+        if not steady.all():
+            load_use = np.maximum(load_use, np.take(compression / peak, option) * by_case[~steady].max(axis=0))
         least = np.minimum(least, k * along.min(axis=0).reshape(cases, n).min(axis=0))
         square = moved[:m] ** 2 + moved[m : 2 * m] ** 2 + along * along
-        length = np.sqrt(square.max(axis=0).reshape(cases, n).max(axis=0))
+        length = np.sqrt(square.max(axis=0).reshape(cases, n)[tables.steady].max(axis=0))
         worst_defl = np.maximum(worst_defl, length)
         defl_use = np.maximum(defl_use, length / dm)
         # Gravity, the first case: the levels and the mean share.

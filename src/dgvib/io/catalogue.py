@@ -16,6 +16,7 @@ A catalogue file (TOML) looks like::
     loss_factor = 0.1
     rated_load = "40 kN"            # static
     max_deflection = "20 mm"        # static
+    max_load = "60 kN"              # optional peak (the load cases' peak cases); default rated_load
     cost = 420                      # any currency, plain number
 
 Quantities are plain numbers in SI (N/m, N, m) or strings with a unit, exactly as in
@@ -119,6 +120,10 @@ class CatalogueMount(_Table):
     loss_factor: _q("dimensionless", "Loss factor η of the rubber, C(1 + iη)", ge=0, le=10) = 0.0  # type: ignore[valid-type]
     rated_load: _q("force", "Rated static load of ONE mount", gt=0)  # type: ignore[valid-type]
     max_deflection: _q("length", "Largest allowed static deflection", gt=0)  # type: ignore[valid-type]
+    max_load: (
+        _q("force", "Largest peak compression load of ONE mount, for the peak load cases (default: rated_load)", gt=0)
+        | None
+    ) = None  # type: ignore[valid-type]
     cost: Cost | None = None
     description: Text | None = Field(default=None, description="Free text")
     #: The catalogue file and the index of this ``[[mount]]`` in it (for messages).
@@ -126,6 +131,10 @@ class CatalogueMount(_Table):
 
     @model_validator(mode="after")
     def _one_static_form(self) -> CatalogueMount:
+        if self.max_load is not None and self.max_load < self.rated_load:
+            raise KeyedError(
+                ("max_load",), f"is below rated_load ({self.rated_load:g} N): a peak limit is at least the static one"
+            )
         if self.static_stiffness is not None and self.dynamic_ratio is not None:
             raise KeyedError(("dynamic_ratio",), "give either static_stiffness or dynamic_ratio, not both")
         if self.static_stiffness is not None:
@@ -138,6 +147,11 @@ class CatalogueMount(_Table):
                     f"{MIN_DYNAMIC_RATIO:g} and {MAX_DYNAMIC_RATIO:g} (rubber: 1.2–1.4)",
                 )
         return self
+
+    @property
+    def peak_load(self) -> float:
+        """The largest compression of ONE mount in a peak load case: max_load, or rated_load without one. [N]"""
+        return float(self.max_load if self.max_load is not None else self.rated_load)
 
     @property
     def ratio(self) -> float:
@@ -194,6 +208,7 @@ class CatalogueMount(_Table):
             "loss_factor": self.loss_factor,
             "rated_load": self.rated_load,
             "max_deflection": self.max_deflection,
+            "max_load": self.max_load,
             "cost": self.cost,
         }
 
@@ -326,6 +341,7 @@ def _differences(a: CatalogueMount, b: CatalogueMount) -> list[str]:
         "static": "N/m",
         "rated_load": "N",
         "max_deflection": "m",
+        "max_load": "N",
     }
     out = []
     for field, x in a.data().items():

@@ -332,6 +332,28 @@ SPATIAL_MOUNT_KEYS = (
     "static_stiffness",
     "rated_load",
     "max_deflection",
+    "max_load",
+    "clearance",
+    "tension_allowed",
+)
+#: The keys of ``[machine]`` that only the load cases in space use (issue 16).
+SHIP_KEYS = ("service", "short_circuit_factor", "ship_length")
+#: The keys of a ``[[load_cases]]`` entry, and those that make it a peak case (judged against max_load).
+LOAD_CASE_KEYS = (
+    "name",
+    "heel",
+    "trim",
+    "roll",
+    "roll_period",
+    "roll_axis_z",
+    "pitch",
+    "pitch_period",
+    "pitch_axis_x",
+    "pitch_axis_z",
+    "acceleration_vertical",
+    "acceleration_transverse",
+    "acceleration_longitudinal",
+    "torque",
 )
 
 
@@ -349,6 +371,10 @@ class Spatial:
     excitations: list[tuple[bool, str | None]]
     #: The keys of :data:`ELASTIC_FRAME_KEYS` the file gives (in [frame] or [model]; a mode count other than "auto").
     frame_keys: frozenset[str] = frozenset()
+    #: The keys of :data:`SHIP_KEYS` and ``power`` that ``[machine]`` gives.
+    machine_keys: frozenset[str] = frozenset()
+    #: Per ``[[load_cases]]`` entry the keys it gives and its torque (None: not a table); None: no load_cases key.
+    load_cases: list[tuple[frozenset[str], object] | None] | None = None
 
 
 #: The keys of the frame's lateral bending and torsion (issue 15), each with its table.
@@ -359,6 +385,37 @@ ELASTIC_FRAME_KEYS = {
     "lateral_modes": "model",
     "torsion_modes": "model",
 }
+
+
+def load_case_problems(view: Spatial, spatial: bool) -> list[tuple[Key, str]]:
+    """Load cases belong to the spatial statics (a heel needs the mounts' lateral stiffness); a case gives a
+    load; a torque case needs ``[machine] power`` (and the short-circuit one its factor); a period or an axis
+    needs its angle."""
+    if not spatial:
+        out = [(("machine", k), SPATIAL_ONLY) for k in SHIP_KEYS if k in view.machine_keys]
+        return out + ([(("load_cases",), SPATIAL_ONLY)] if view.load_cases is not None else [])
+    out = []
+    for j, case in enumerate(view.load_cases or []):
+        if case is None:
+            continue
+        keys, torque = case
+        if not keys - {"name"}:
+            out.append((("load_cases", j), "gives no load: add heel, trim, roll, pitch, an acceleration or a torque"))
+        for extra, angle in (
+            ("roll_period", "roll"),
+            ("roll_axis_z", "roll_period"),
+            ("pitch_period", "pitch"),
+            ("pitch_axis_x", "pitch_period"),
+            ("pitch_axis_z", "pitch_period"),
+        ):
+            if extra in keys and angle not in keys:
+                out.append((("load_cases", j, extra), f"only used with {angle} (give {angle}, or leave {extra} out)"))
+        if torque in ("rated", "short_circuit") and "power" not in view.machine_keys:
+            out.append((("load_cases", j, "torque"), "needs [machine] power: the rated torque is P/ω"))
+        if torque == "short_circuit" and "short_circuit_factor" not in view.machine_keys:
+            message = "needs [machine] short_circuit_factor (the generator maker's, typically 5–8 × the rated torque)"
+            out.append((("load_cases", j, "torque"), message))
+    return out
 
 
 def elastic_frame_problems(view: Spatial, spatial: bool) -> list[tuple[Key, str]]:
@@ -408,7 +465,9 @@ def static_problems(view: Spatial) -> list[tuple[Key, str]]:
     mount's static_stiffness: without one the rating would go unjudged, and the gate green. An entry
     whose type `dgvib select` still has to choose (a group, no stiffness) gets it from the catalogue."""
     given = [(i, m[0]) for i, m in enumerate(view.mounts) if m is not None]
-    rated = [(i, k) for i, keys in given for k in ("rated_load", "max_deflection") if k in keys]
+    rated = [
+        (i, k) for i, keys in given for k in ("rated_load", "max_deflection", "max_load", "clearance") if k in keys
+    ]
     if not rated:
         return []
     i0, k0 = rated[0]
@@ -431,7 +490,8 @@ def _vertical_plane_problems(view: Spatial) -> list[tuple[Key, str]]:
         if mount is None:
             continue
         keys, z, inclination = mount
-        out += [(("mounts", i, k), SPATIAL_ONLY) for k in ("stiffness_lateral", "stiffness_longitudinal") if k in keys]
+        only_in_space = ("stiffness_lateral", "stiffness_longitudinal", "max_load", "clearance", "tension_allowed")
+        out += [(("mounts", i, k), SPATIAL_ONLY) for k in only_in_space if k in keys]
         if z is not None and z != 0:
             out.append((("mounts", i, "z"), f"z = {z:g} m is {SPATIAL_ONLY} (or leave z out)"))
         if inclination is not None and inclination != 0:
@@ -461,7 +521,23 @@ def _raw_spatial(document: dict[str, Any]) -> Spatial:
     axes = [e.get("moment_axis") for e in loads]
     tables = {"frame": _table(document.get("frame")), "model": _table(document.get("model"))}
     given = frozenset(k for k, table in ELASTIC_FRAME_KEYS.items() if tables[table].get(k, "auto") != "auto")
-    return Spatial(view, [("torque" in e, a if isinstance(a, str) else None) for e, a in zip(loads, axes)], given)
+    machine = _table(document.get("machine"))
+    raw_cases = document.get("load_cases")
+    cases: list[tuple[frozenset[str], object] | None] | None = None
+    if isinstance(raw_cases, list):
+        cases = [
+            (frozenset(k for k in LOAD_CASE_KEYS if k in c), c.get("torque")) if isinstance(c, dict) else None
+            for c in raw_cases
+        ]
+    elif "load_cases" in document:
+        cases = []  # its own error; the key is there
+    return Spatial(
+        view,
+        [("torque" in e, a if isinstance(a, str) else None) for e, a in zip(loads, axes)],
+        given,
+        machine_keys=frozenset(k for k in (*SHIP_KEYS, "power") if k in machine),
+        load_cases=cases,
+    )
 
 
 def _raw_is_spatial(view: Spatial) -> bool:
@@ -539,6 +615,7 @@ def raw_cross_field(document: dict[str, Any]) -> list[tuple[Key, str]]:
         *spatial_problems(_raw_spatial(document)),
         *static_problems(_raw_spatial(document)),
         *elastic_frame_problems(_raw_spatial(document), _raw_is_spatial(_raw_spatial(document))),
+        *load_case_problems(_raw_spatial(document), _raw_is_spatial(_raw_spatial(document))),
     ]
 
 
@@ -571,6 +648,7 @@ def _raw_layout(document: dict[str, Any]) -> Layout:
             ("mounts", ("mounts",), [_text(m.get("name")) for m in mounts]),
             ("frame.masses", ("frame", "masses"), [_text(m.get("name")) for m in masses]),
             ("excitations", ("excitations",), [_text(e.get("name")) for e in excitations]),
+            ("load_cases", ("load_cases",), [_text(c.get("name")) for c in _entries(document.get("load_cases"))]),
         ],
         placed=[
             *((("frame", "masses", i, "x"), _raw_length(m.get("x"))) for i, m in enumerate(masses)),
@@ -679,6 +757,28 @@ class MachineInfo(_Table):
     name: Name = Field(description="Name of the generating set")
     description: StrictStr | None = Field(default=None, max_length=10_000, description="Free text")
     power: _q("power", "Rated power at cos φ = 0.8, selects the ISO 8528-9 limit row", gt=0, le=1e6) | None = None  # type: ignore[valid-type]
+    service: Literal["main", "auxiliary", "emergency"] | None = Field(
+        default=None,
+        description='Spatial: the class rules\' inclination row of the default load cases: "main" or "auxiliary" '
+        'machinery (the default) or an "emergency" generating set',
+    )
+    short_circuit_factor: (
+        _q(
+            "dimensionless",
+            "Spatial: the generator's short-circuit torque over its rated torque (maker's)",
+            gt=1,
+            le=20,
+        )
+        | None
+    ) = None  # type: ignore[valid-type]
+    ship_length: (
+        _q(
+            "length",
+            "Spatial: the ship's length; above 100 m the static trim of the class rules is 500/L degrees",
+            gt=0,
+        )
+        | None
+    ) = None  # type: ignore[valid-type]
 
 
 class LumpedMass(_Table):
@@ -800,12 +900,26 @@ class Mount(_Table):
     ) = None  # type: ignore[valid-type]
     rated_load: _q("force", "Rated static load of ONE mount", gt=0) | None = None  # type: ignore[valid-type]
     max_deflection: _q("length", "Largest allowed static deflection", gt=0) | None = None  # type: ignore[valid-type]
+    max_load: (
+        _q("force", "Spatial: largest allowed peak compression load of ONE mount, for the peak load cases", gt=0) | None
+    ) = None  # type: ignore[valid-type]
+    clearance: (
+        _q("length", "Spatial: free travel of ONE mount to its buffer or snubber from its upright position", gt=0)
+        | None
+    ) = None  # type: ignore[valid-type]
+    tension_allowed: bool | None = Field(
+        default=None, description="Spatial: the mount may be pulled (bonded and rated for it): no tension check"
+    )
 
     @model_validator(mode="after")
     def _stiffness_or_group(self) -> Mount:
         found = mount_problems(
             self.stiffness is not None, self.group is not None, self.y is not None, self.y, self.count
         )
+        if self.max_load is not None and self.rated_load is not None and self.max_load < self.rated_load:
+            found.append(
+                (("max_load",), f"is below rated_load ({self.rated_load:g} N): a peak limit is at least the static one")
+            )
         _raise_all(found)
         return self
 
@@ -918,6 +1032,62 @@ _ModeCount = Annotated[
 ]
 
 
+#: Most ``[[load_cases]]`` entries.
+MAX_LOAD_CASES = 100
+
+
+def _angle(what: str) -> Any:
+    return _q("angle", what, ge=-45, le=45) | None
+
+
+class LoadCase(_Table):
+    """``[[load_cases]]``: one load case of the set at rest on its mounts (spatial analysis), with gravity.
+
+    Every key it gives acts at once. A case with a dynamic angle (roll, pitch), an acceleration or the
+    short-circuit torque is a peak case: its mount loads are judged against ``max_load``; the others
+    against ``rated_load``. Signs: heel and roll positive with the port (+y) side down, trim and pitch
+    with the +x end down; an acceleration is the ship's at the set, and loads the set the other way.
+    """
+
+    name: Name = Field(description="Name of the case, as the report shows it")
+    heel: _angle("Static heel, positive with the port (+y) side down") = None  # type: ignore[valid-type]
+    trim: _angle("Static trim, positive with the +x end down") = None  # type: ignore[valid-type]
+    roll: _angle("Dynamic roll amplitude, positive with the port (+y) side down at the extreme") = None  # type: ignore[valid-type]
+    roll_period: (
+        _q("time", "Roll period: adds the inertia of the roll's angular acceleration", gt=0, le=1000) | None
+    ) = None  # type: ignore[valid-type]
+    roll_axis_z: Length | None = Field(
+        default=None, description="Height of the ship's roll axis (at y = 0; default: through the set's centre of mass)"
+    )
+    pitch: _angle("Dynamic pitch amplitude, positive with the +x end down at the extreme") = None  # type: ignore[valid-type]
+    pitch_period: (
+        _q("time", "Pitch period: adds the inertia of the pitch's angular acceleration", gt=0, le=1000) | None
+    ) = None  # type: ignore[valid-type]
+    pitch_axis_x: Length | None = Field(
+        default=None, description="Position of the ship's pitch axis along x (default: the set's centre of mass)"
+    )
+    pitch_axis_z: Length | None = Field(
+        default=None, description="Height of the ship's pitch axis (default: the set's centre of mass)"
+    )
+    acceleration_vertical: _q("acceleration", "The ship's upward acceleration at the set", ge=-10, le=10) | None = None  # type: ignore[valid-type]
+    acceleration_transverse: (
+        _q("acceleration", "The ship's acceleration to port (+y) at the set", ge=-10, le=10) | None
+    ) = None  # type: ignore[valid-type]
+    acceleration_longitudinal: (
+        _q("acceleration", "The ship's acceleration along +x at the set", ge=-10, le=10) | None
+    ) = None  # type: ignore[valid-type]
+    torque: Literal["rated", "short_circuit"] | None = Field(
+        default=None,
+        description='The generator torque\'s reaction: "rated" (P/ω) or "short_circuit" (short_circuit_factor × P/ω, a peak)',
+    )
+
+    @property
+    def peak(self) -> bool:
+        """A transient case (dynamic angles, accelerations, the short-circuit torque): judged against max_load."""
+        dynamic = (self.roll, self.pitch, self.acceleration_vertical, self.acceleration_transverse)
+        return any(v is not None for v in (*dynamic, self.acceleration_longitudinal)) or self.torque == "short_circuit"
+
+
 class Model(_Table):
     """``[model]``: how the frame is reduced."""
 
@@ -1006,6 +1176,12 @@ class Machine(_Table):
     model: Model = Field(default_factory=Model, description="Reduced-model options")
     criteria: Criteria = Field(default_factory=Criteria, description="Acceptance criteria")
     waivers: list[Waiver] = Field(default_factory=list, max_length=1000, description="Signed-off exceptions")
+    load_cases: list[LoadCase] | None = Field(
+        default=None,
+        max_length=MAX_LOAD_CASES,
+        description="Spatial: the static and peak load cases (default: the class rules' inclinations for "
+        "[machine] service, and the torques [machine] power and short_circuit_factor give)",
+    )
     select: Select = Field(default_factory=Select, description="Design space for `dgvib select`")
     _source: Source | None = PrivateAttr(default=None)
 
@@ -1036,6 +1212,7 @@ class Machine(_Table):
                 *spatial_problems(view),
                 *static_problems(view),
                 *elastic_frame_problems(view, self.spatial),
+                *load_case_problems(view, self.spatial),
             ]
         )
         return self
@@ -1052,6 +1229,12 @@ class Machine(_Table):
                 for k, table in ELASTIC_FRAME_KEYS.items()
                 if getattr(self.frame if table == "frame" else self.model, k) not in (None, "auto")
             ),
+            machine_keys=frozenset(k for k in (*SHIP_KEYS, "power") if getattr(self.machine, k) is not None),
+            load_cases=None
+            if self.load_cases is None
+            else [
+                (frozenset(k for k in LOAD_CASE_KEYS if getattr(c, k) is not None), c.torque) for c in self.load_cases
+            ],
         )
 
     def _layout(self) -> Layout:
@@ -1061,6 +1244,7 @@ class Machine(_Table):
                 ("mounts", ("mounts",), [m.name for m in self.mounts]),
                 ("frame.masses", ("frame", "masses"), [m.name for m in self.frame.masses]),
                 ("excitations", ("excitations",), [e.name for e in self.excitations]),
+                ("load_cases", ("load_cases",), [c.name for c in self.load_cases or []]),
             ],
             placed=[
                 *((("frame", "masses", i, "x"), m.x) for i, m in enumerate(self.frame.masses)),

@@ -208,6 +208,33 @@ _FOOTER = """\
 # torque = 8e3                     # N*m, a roll moment about the shaft axis (the torque
 #                                  # fluctuation reaction), 0-peak; x optional
 # moment_axis = "yaw"              # with moment: "pitch" (default) or "yaw" (a free couple about z)
+# Load cases in space (with static_stiffness on every mount): without [[load_cases]] the
+# class rules' inclinations are checked (auxiliary machinery: 15 deg heel with 5 deg trim,
+# static, vs rated_load; 22.5 deg roll with 7.5 deg pitch, peak, vs max_load), and with
+# power the rated torque. Keys of [machine]:
+# service = "auxiliary"            # or "main"; "emergency": 22.5 deg heel, 10 deg trim
+# short_circuit_factor = 7         # the generator's short-circuit / rated torque (a peak case)
+# ship_length = 120                # m; above 100 m the static trim is 500/L degrees
+# Keys of a [[mounts]] entry:
+# max_load = 60e3                  # N, peak compression of ONE mount (check M105)
+# clearance = 0.015                # m, free travel to its snubber from upright (check M106)
+# tension_allowed = false          # true: bonded and rated to be pulled (no M104)
+# Cases of your own replace the defaults; every key of a case acts at once, with gravity:
+# [[load_cases]]
+# name = "roll in a seaway"
+# heel = 0                         # deg, static, port (+y) side down
+# trim = 0                         # deg, static, +x end down
+# roll = 22.5                      # deg, dynamic amplitude (a peak case)
+# roll_period = 10                 # s: adds the roll's angular acceleration
+# roll_axis_z = 4.0                # m, height of the ship's roll axis (default: the centre of mass)
+# pitch = 7.5                      # deg, dynamic amplitude (a peak case)
+# pitch_period = 6                 # s
+# pitch_axis_x = 30.0              # m, the ship's pitch axis (default: the centre of mass)
+# pitch_axis_z = 4.0               # m
+# acceleration_vertical = 0.3      # g, the ship's, up: the set weighs 1.3 x its weight
+# acceleration_transverse = 0.0    # g, to port
+# acceleration_longitudinal = 0.0  # g, along +x
+# torque = "rated"                 # or "short_circuit" (short_circuit_factor x rated)
 """
 
 

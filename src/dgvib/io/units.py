@@ -81,6 +81,9 @@ KINDS: dict[str, Kind] = {
     "frequency": Kind("Hz", "Hz", (0, 0, -1), rate=True),
     "dimensionless": Kind("", "–", (0, 0, 0)),
     "angle": Kind("degree", "deg", (0, 0, 0), math.pi / 180.0, angle=True),
+    "time": Kind("s", "s", (0, 0, 1)),
+    # Ship motions are stated in g: a plain number is in standard gravity, "3 m/s^2" is converted.
+    "acceleration": Kind("standard_gravity", "g", (0, 1, -2), 9.80665),
 }
 
 # Fast path for the everyday units, so that a file with "4.5 kN/mm" does not pay

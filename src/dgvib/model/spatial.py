@@ -32,9 +32,8 @@ from numpy.typing import ArrayLike, NDArray
 from dgvib.errors import ModelError
 from dgvib.io.locate import line_of
 from dgvib.io.machine import MAX_BENDING_MODES, LumpedMass, Machine, Mount
-from dgvib.model import mounted
+from dgvib.model import loadcases, mounted
 from dgvib.physics import frame, frame3d, response, rigid, torsion
-from dgvib.physics.static import GRAVITY
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
@@ -985,6 +984,9 @@ class StaticCase:
     loads: FloatArray
     deflections: FloatArray
     vertical: FloatArray
+    #: A peak case (judged against max_load), and its index in ``[[load_cases]]`` (None: gravity, class rules).
+    peak: bool = False
+    entry: int | None = None
 
 
 def static_stiffnesses(machine: Machine, ss: SpatialSet) -> FloatArray | None:
@@ -1025,8 +1027,8 @@ def _static_motion(k6: FloatArray, load: FloatArray) -> FloatArray:
 
 
 def static_cases(machine: Machine, ss: SpatialSet) -> tuple[StaticCase, ...]:
-    """Gravity, and gravity with the rated torque reaction (when ``[machine] power`` is given); empty when
-    an entry has no static_stiffness.
+    """Every load case of :func:`dgvib.model.loadcases.case_specs` (gravity first); empty when an entry has
+    no static_stiffness.
 
     The torque reaction is that of the engine's block, −σ·T about +x (opposite the shaft's sense of
     rotation, :func:`rotation_sign`). On one rigid common frame the generator's stator takes +σ·T and
@@ -1038,24 +1040,24 @@ def static_cases(machine: Machine, ss: SpatialSet) -> tuple[StaticCase, ...]:
         return ()
     ones = np.ones(ss.positions.shape[0])
     k6 = rigid.stiffness_matrix(ss.positions, k_static, ones, ss.centre)
-    weight = np.array([0.0, 0.0, -ss.mass * GRAVITY, 0.0, 0.0, 0.0])
-    cases = [("gravity", weight)]
-    torque = rated_torque(machine)
-    if torque is not None:
-        cases.append(
-            ("gravity + torque reaction", weight + np.array([0, 0, 0, -rotation_sign(machine) * torque, 0, 0]))
-        )
+    specs, loads = loadcases.case_loads(machine, ss.mass, ss.centre, ss.inertia, torque_reaction(machine))
     axes = rigid.rotation_about_x(physical_mounts(machine).inclinations)
     out = []
-    for name, load in cases:
+    for spec, load in zip(specs, loads):
         q = _static_motion(k6, load)
         moved = rigid.mount_deflections(q, ss.positions, ss.centre)
         forces = rigid.mount_forces(q, ss.positions, k_static, ss.centre)
         # In the mount's own axes; compression is the top moving down its third axis.
         local_moved = np.einsum("nji,nj->ni", axes, moved) * np.array([1.0, 1.0, -1.0])
         local_forces = np.einsum("nji,nj->ni", axes, forces) * np.array([1.0, 1.0, -1.0])
-        out.append(StaticCase(name, q, local_forces, local_moved, -moved[:, 2]))
+        out.append(StaticCase(spec.name, q, local_forces, local_moved, -moved[:, 2], spec.peak, spec.entry))
     return tuple(out)
+
+
+def torque_reaction(machine: Machine) -> float:
+    """The rated torque's reaction about +x, −σ·P/ω [N·m]; 0 without ``[machine] power``."""
+    torque = rated_torque(machine)
+    return 0.0 if torque is None else -rotation_sign(machine) * torque
 
 
 # --- the response in space over a range of speeds (issue 15 point 4: the sweep) ---

@@ -120,7 +120,13 @@ RULES: tuple[Rule, ...] = (
     Rule("M101", "static", "load", "static load of each mount at most its rated load"),
     Rule("M102", "static", "deflection", "static deflection of each mount at most its maximum"),
     Rule("M103", "static", "level", "static deflections of all mounts within the level difference one shim takes up"),
-    Rule("M104", "static", "tension", "no mount in tension under gravity and the torque reaction (spatial analysis)"),
+    Rule(
+        "M104", "static", "tension", "no mount in tension in any load case, unless tension_allowed (spatial analysis)"
+    ),
+    Rule(
+        "M105", "static", "peak_load", "peak load of each mount in the peak load cases at most its max_load (spatial)"
+    ),
+    Rule("M106", "static", "clearance", "travel of each mount from upright in every load case within its clearance"),
 )
 
 RULES_BY_CODE = {rule.code: rule for rule in RULES}

@@ -132,7 +132,7 @@ def margin_text(c: Check) -> tuple[str, str]:
         return f"{c.margin:+.1%}", f"outside ±{c.required:.0%}"
     if c.kind == "isolation":
         return f"{c.margin:.2f}", f"≥ {c.required:g}"
-    if c.code == "M101":
+    if c.code in ("M101", "M105"):
         return f"{(c.value or 0.0) / 1e3:.3g} kN", f"≤ {c.required / 1e3:.3g} kN"
     if c.code == "M104":
         return f"least {(c.value or 0.0) / 1e3:.3g} kN", "≥ 0 kN (no tension)"
@@ -582,7 +582,10 @@ def _static_in_space(sp: Spatial) -> str:
     """Each static case: the set's motion and each mount's loads and deflections in its own axes."""
     if not sp.static:
         return "<p>No static cases: give every [[mounts]] entry a static_stiffness.</p>"
-    out = []
+    out = [
+        f"<p>Load cases from {_e(sp.load_cases_from or 'the file')}: static cases judged against each mount's "
+        "rated_load, peak cases against its max_load (its rated_load where it gives none).</p>"
+    ]
     for case in sp.static:
         ux, uy, uz = (v * 1e3 for v in case.displacement)
         rows = [
@@ -606,7 +609,7 @@ def _static_in_space(sp: Spatial) -> str:
             ("compression mm", True),
         ]
         out.append(
-            f"<h3>Static equilibrium in space: {_e(case.name)}</h3>"
+            f"<h3>Load case ({'peak' if case.peak else 'static'}): {_e(case.name)}</h3>"
             f"<p>Centre of mass moves ({ux:.2f}, {uy:.2f}, {uz:.2f}) mm; {_e(case.tilt_words)}; "
             f"level difference {case.level_difference * 1e3:.2f} mm. Loads and deflections in "
             "each mount's own axes.</p>" + _table(head, rows)

@@ -493,34 +493,71 @@ def _spatial_response(console: Any, sp: Spatial) -> None:
 
 
 def _spatial_static(console: Any, sp: Spatial) -> None:
-    """The static cases in space: the set's sag and angles, and each mount's loads and deflection in its own axes."""
+    """The load cases in space: one line per case (the set's motion, its extreme mount), then per mount its
+    load upright and its extremes over the static and the peak cases (JSON and HTML hold every value)."""
+    names = [m["name"] for m in sp.mounts]
+    console.print(
+        f"Load cases in space, from {_escape(sp.load_cases_from or 'the file')}: static cases judged against rated_load, peak cases against max_load"
+    )
+    table = _table(
+        None,
+        ("case", "left"),
+        ("kind", "left"),
+        ("moves mm (x, y, z)", "right"),
+        ("largest kN", "right"),
+        ("at", "left"),
+        ("least kN", "right"),
+        ("at", "left"),
+    )
     for case in sp.static:
-        ux, uy, uz = case.displacement
-        console.print(
-            f"Static equilibrium in space, {_escape(case.name)}: centre of mass moves ({ux * 1e3:.2f}, {uy * 1e3:.2f}, "
-            f"{uz * 1e3:.2f}) mm; {case.tilt_words}; "
-            f"level difference {case.level_difference * 1e3:.2f} mm"
+        compression = [load[2] for load in case.loads]
+        top, low = (f(range(len(names)), key=compression.__getitem__) for f in (max, min))
+        moves = ", ".join(f"{v * 1e3:.2f}" for v in case.displacement)
+        add_row(
+            table,
+            _escape(case.name),
+            "peak" if case.peak else "static",
+            f"({moves})",
+            f"{compression[top] / 1e3:.1f}",
+            _escape(names[top]),
+            f"{compression[low] / 1e3:.1f}",
+            _escape(names[low]),
         )
+    console.print(table)
     if sp.torque_reaction is not None:
         console.print(
             f"  torque reaction T = P/ω = {sp.torque_reaction / 1e3:.3g} kN·m about x, against the shaft's sense of "
             "rotation (the engine block's; on one rigid common frame the generator's cancels it: conservative)"
         )
-    columns = [("mount", "left")]
-    for k, _ in enumerate(sp.static):
-        tag = "gravity" if k == 0 else "+ torque"
-        columns += [(f"{tag} kN", "right"), ("lateral kN", "right"), ("mm", "right")]
+    _mounts_in_cases(console, sp)
+
+
+def _mounts_in_cases(console: Any, sp: Spatial) -> None:
+    """Per mount its compression upright and its extremes over the static and the peak load cases."""
+    names = [m["name"] for m in sp.mounts]
+    upright = sp.static[0]
+    steady = [c for c in sp.static if not c.peak]
+    peaks = [c for c in sp.static if c.peak]
+    columns = [("mount", "left"), ("upright kN", "right"), ("static max kN", "right")]
+    columns += [("peak max kN", "right")] if peaks else []
+    columns += [("least kN", "right"), ("lateral max kN", "right"), ("deflection mm", "right"), ("travel mm", "right")]
     table = _table(None, *columns)
-    for j, mount in enumerate(sp.mounts):
-        cells = [_escape(mount["name"])]
-        for case in sp.static:
-            load, moved = case.loads[j], case.deflections[j]
-            cells += [_kn(load[2], load), _kn(load[1], load), f"{math.hypot(*moved) * 1e3:.2f}"]
+    for j, name in enumerate(names):
+        cells = [_escape(name), f"{upright.loads[j][2] / 1e3:.1f}", f"{max(c.loads[j][2] for c in steady) / 1e3:.1f}"]
+        cells += [f"{max(c.loads[j][2] for c in peaks) / 1e3:.1f}"] if peaks else []
+        travel = max(max(abs(a - b) for a, b in zip(c.deflections[j], upright.deflections[j])) for c in sp.static)
+        cells += [
+            f"{min(c.loads[j][2] for c in sp.static) / 1e3:.1f}",
+            f"{max(abs(c.loads[j][1]) for c in sp.static) / 1e3:.1f}",
+            f"{max(math.hypot(*c.deflections[j]) for c in steady) * 1e3:.2f}",
+            f"{travel * 1e3:.2f}",
+        ]
         add_row(table, *cells)
     console.print(table)
     console.print(
-        "  per case (" + "; ".join(_escape(c.name) for c in sp.static) + "): compression and lateral load in each "
-        "mount's own axes, and its deflection (the length of its three-axis vector)"
+        "  per mount in its own axes: compression upright, its largest in the static and the peak cases, its least "
+        "(below 0: tension), the largest lateral load, the longest deflection in the static cases (its three-axis "
+        "vector), and the largest travel from upright along one of its axes in any case (against its clearance)"
     )
 
 
@@ -625,6 +662,8 @@ def margin_text(c: Check) -> str:
     if c.kind == "static":
         if c.code == "M101":
             return f"static load {(c.value or 0.0) / 1e3:.3g} kN (rated {c.required / 1e3:.3g} kN)"
+        if c.code == "M105":
+            return f"peak load {(c.value or 0.0) / 1e3:.3g} kN (at most {c.required / 1e3:.3g} kN)"
         if c.code == "M104":
             least = c.required - (c.value or 0.0)
             return (
