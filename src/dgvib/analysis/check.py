@@ -22,6 +22,7 @@ from dgvib.analysis.result import (
     FrameInSpace,
     Frequencies,
     HarmonicResponse,
+    Inputs,
     IsoEvaluation,
     Mode,
     MountResult,
@@ -243,6 +244,7 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
         rigid_body=rigid_body,
         spatial=in_space,
         frame_in_space=frame_in_space,
+        inputs=_inputs(machine, paper.constants.m),
         warnings=plausibility.warnings(
             machine,
             paper.constants.m,
@@ -473,6 +475,26 @@ def _spatial(machine: Machine, ss: spatial.SpatialSet) -> Spatial:
         largest_lateral_rms=forced.largest_lateral_rms,
         torque_reaction=spatial.rated_torque(machine) if static_cases else None,
         load_cases_from=loadcases.source_words(machine) if static_cases else None,
+    )
+
+
+def _inputs(machine: Machine, mass: float) -> Inputs:
+    """The inputs a design review reads beside the result: the key figures and every mount entry as given."""
+    fr, rotor = machine.frame, machine.rotor
+    return Inputs(
+        review=machine.review.model_dump(exclude_none=True),
+        machine={
+            "length": fr.length,
+            "sections": len(fr.stations) - 1,
+            "frame_mass": mass - sum(float(m.mass) for m in fr.masses),
+            "lumped_masses": [{"name": m.name, "x": float(m.x), "mass": float(m.mass)} for m in fr.masses],
+            "power_kw": None if machine.machine.power is None else float(machine.machine.power),
+            "service": machine.machine.service or "auxiliary",
+            "analysis": "spatial" if machine.spatial else "vertical plane",
+        },
+        rotor={k: v for k, v in rotor.model_dump(exclude_none=True).items() if not isinstance(v, dict)},
+        mounts=tuple(m.model_dump(exclude_none=True) for m in machine.mounts),
+        model=machine.model.model_dump(),
     )
 
 

@@ -51,6 +51,7 @@ RECORD_KEYS = (
     "selection",
     "risk",
     "unbalance_basis",
+    "inputs",
     "provenance",
 )
 
@@ -497,6 +498,21 @@ class Risk:
     message: str
 
 
+@dataclass(frozen=True)
+class Inputs:
+    """What produced the result, echoed for a design review: ``review`` ([review] project, revision, author,
+    checked_by, as given); ``machine`` the key figures (length [m], sections, frame mass [kg], lumped masses
+    [{name, x [m], mass [kg]}], rated power [kW] or None, service, analysis "vertical plane" or "spatial"); ``rotor`` (speed
+    [rpm], x [m], mass [kg], unbalance [kg·m] or balance grade [mm/s] as given); ``mounts`` every ``[[mounts]]``
+    entry as the file gives it, in SI (N/m, N, m, degrees); ``model`` the reduced model's settings as given."""
+
+    review: dict[str, str]
+    machine: dict[str, Any]
+    rotor: dict[str, Any]
+    mounts: tuple[dict[str, Any], ...]
+    model: dict[str, Any]
+
+
 @dataclass(frozen=True, kw_only=True)
 class Result:
     """Everything ``dgvib check`` reports for one machine."""
@@ -540,6 +556,8 @@ class Result:
     spatial: Spatial | None = None
     #: The frame's lateral bending and torsion and the full 3-D FE reference, when every mount has y; else None.
     frame_in_space: FrameInSpace | None = None
+    #: The inputs that produced the result (for the review's echo), or None.
+    inputs: Inputs | None = None
 
     @property
     def modes_kept(self) -> str:

@@ -184,7 +184,9 @@ def check(
     else:
         outcomes = _collect(stream, len(targets))
         left_out = _skipped_by_kind(skipped)
-        _report(outcomes, fmt, output, force, quiet=(quiet or in_ci()) and not verbose, skipped=left_out)
+        _report(
+            outcomes, fmt, output, force, quiet=(quiet or in_ci()) and not verbose, skipped=left_out, inputs=verbose
+        )
     raise typer.Exit(0 if exit_zero else exit_status(outcomes))
 
 
@@ -286,6 +288,7 @@ def _report(
     *,
     quiet: bool,
     skipped: dict[str, int] | None = None,
+    inputs: bool = False,
 ) -> None:
     # Each problem on stderr, one line each, for the log (a text report written to a file
     # carries them too: the file must stand on its own).
@@ -294,7 +297,7 @@ def _report(
             if o.error is not None:
                 typer.echo(o.error.report(), err=True)
     if fmt is Format.text:
-        _text_report(outcomes, output, force, quiet=quiet, skipped=skipped)
+        _text_report(outcomes, output, force, quiet=quiet, skipped=skipped, inputs=inputs)
         return
     from importlib import import_module
 
@@ -307,7 +310,13 @@ def _report(
 
 
 def _text_report(
-    outcomes: list[Outcome], output: Path | None, force: bool, *, quiet: bool, skipped: dict[str, int] | None = None
+    outcomes: list[Outcome],
+    output: Path | None,
+    force: bool,
+    *,
+    quiet: bool,
+    skipped: dict[str, int] | None = None,
+    inputs: bool = False,
 ) -> None:
     import io
 
@@ -315,10 +324,10 @@ def _text_report(
 
     if to_stdout(output):
         # The problems of a bad file are on stderr already: not twice on a terminal.
-        text_report.render(outcomes, sys.stdout, color=use_color(), concise=quiet, skipped=skipped)
+        text_report.render(outcomes, sys.stdout, color=use_color(), concise=quiet, skipped=skipped, inputs=inputs)
         return
     buffer = io.StringIO()
-    text_report.render(outcomes, buffer, color=False, concise=quiet, problems=True, skipped=skipped)
+    text_report.render(outcomes, buffer, color=False, concise=quiet, problems=True, skipped=skipped, inputs=inputs)
     emit(buffer.getvalue(), output, force)
 
 

@@ -1162,6 +1162,15 @@ class Waiver(_Table):
         return self
 
 
+class Review(_Table):
+    """``[review]``: who made and who checked the design, for the report's header (all optional)."""
+
+    project: Name | None = Field(default=None, description="Project (ship, hull number)")
+    revision: Name | None = Field(default=None, description="Revision of the design")
+    author: Name | None = Field(default=None, description="Who made the design")
+    checked_by: Name | None = Field(default=None, description="Who checked it")
+
+
 class Machine(_Table):
     """A resiliently mounted generating set, as described by a machine file (format 1)."""
 
@@ -1183,6 +1192,7 @@ class Machine(_Table):
         "[machine] service, and the torques [machine] power and short_circuit_factor give)",
     )
     select: Select = Field(default_factory=Select, description="Design space for `dgvib select`")
+    review: Review = Field(default_factory=Review, description="Project, revision, author and checker, for the reports")
     _source: Source | None = PrivateAttr(default=None)
 
     def attach_source(self, source: Source) -> None:

@@ -165,6 +165,13 @@ _FOOTER = """\
 # expires = 2027-06-30
 # excitation = "2nd order"
 
+# [review] Who made and who checked the design (optional), shown in the report's header:
+# [review]
+# project = "Hull 1234, auxiliary genset 2"
+# revision = "B"
+# author = "A. Designer"
+# checked_by = "C. Checker"
+
 # The design space of `dgvib select` (optional), one [[select.group]] per group:
 # [select]
 # [[select.group]] The design space of `dgvib select` for one group of mounts:

@@ -687,6 +687,62 @@ def _provenance(r: Result, judged_on: dt.date | None) -> str:
     return _kv(rows)
 
 
+def _review(r: Result) -> str:
+    """``[review]`` project, revision, author and checker, for the header (empty without any)."""
+    review = r.inputs.review if r.inputs is not None else {}
+    words = {"project": "Project", "revision": "Revision", "author": "Author", "checked_by": "Checked by"}
+    if not review:
+        return ""
+    return "<p>" + " · ".join(f"{words[k]}: <strong>{_e(v)}</strong>" for k, v in review.items()) + "</p>"
+
+
+def _inputs(r: Result) -> str:
+    """The inputs that produced the result: every mount entry as the file gives it, the rotor, the model's
+    settings and the criteria."""
+    if r.inputs is None:
+        return ""
+    i = r.inputs
+    m = i.machine
+
+    def given(e: Mapping[str, Any], key: str, scale: float, fmt: str = ".4g") -> str:
+        return "–" if e.get(key) is None else format(float(e[key]) * scale, fmt)
+
+    keys = [
+        ("x", 1.0, "g", "x m"),
+        ("y", 1.0, "g", "y m"),
+        ("z", 1.0, "g", "z m"),
+        ("stiffness", 1e-6, ".4g", "k kN/mm"),
+        ("stiffness_lateral", 1e-6, ".4g", "k lateral kN/mm"),
+        ("stiffness_longitudinal", 1e-6, ".4g", "k longitudinal kN/mm"),
+        ("static_stiffness", 1e-6, ".4g", "static kN/mm"),
+        ("loss_factor", 1.0, "g", "η"),
+        ("inclination", 1.0, "g", "inclination °"),
+        ("rated_load", 1e-3, ".4g", "rated load kN"),
+        ("max_load", 1e-3, ".4g", "max load kN"),
+        ("max_deflection", 1e3, ".4g", "max deflection mm"),
+        ("clearance", 1e3, ".4g", "clearance mm"),
+    ]
+    rows = [
+        ("", [_e(e["name"]), _e(e.get("type", "–")), str(e["count"]), *(given(e, k, sc, f) for k, sc, f, _ in keys)])
+        for e in i.mounts
+    ]
+    head = [("mount", False), ("type", False), ("count", True), *((label, True) for *_, label in keys)]
+    masses = ", ".join(f"{_e(x['name'])} {x['mass'] / 1e3:.4g} t at x = {x['x']:g} m" for x in m["lumped_masses"])
+    rotor = ", ".join(f"{_e(k)} {_e(v)}" for k, v in i.rotor.items())
+    facts = _kv(
+        [
+            ("frame", f"{m['length']:g} m in {m['sections']} sections, {m['frame_mass'] / 1e3:.4g} t"),
+            ("lumped masses", masses or "none"),
+            ("rated power", "–" if m["power_kw"] is None else f"{m['power_kw']:g} kW"),
+            ("analysis", f"{_e(m['analysis'])}, service {_e(m['service'])}"),
+            ("rotor", rotor),
+            ("model", ", ".join(f"{_e(k)} = {_e(v)}" for k, v in i.model.items())),
+            ("criteria", ", ".join(f"{_e(k)} = {v:g}" for k, v in r.criteria.items())),
+        ]
+    )
+    return "<h3>Inputs</h3>" + facts + "<p>Every [[mounts]] entry as the file gives it:</p>" + _table(head, rows)
+
+
 # ----------------------------------------------------------------------------- page
 
 
@@ -750,12 +806,13 @@ def render(
         f"<style>{_CSS}</style></head><body>",
         f"<header><h1>{_e(r.machine)}</h1>",
         f'<p class="muted">{_e(description)}</p>' if description else "",
-        f"<p>Vibration design review {badge}</p></header>",
+        f"<p>Vibration design review {badge}</p>{_review(r)}</header>",
         f'<div class="{risk_cls}"><strong>Risk:</strong> {_e(r.risk.message)}</div>',
         "<h2>Provenance</h2>",
         _provenance(r, judged_on),
         "<h2>Machine</h2>",
         summary,
+        _inputs(r),
         "<h2>Checks</h2>",
         _checks(r),
         _warnings(r),

@@ -46,6 +46,7 @@ def render(
     concise: bool = False,
     problems: bool = False,
     skipped: Mapping[str, int] | None = None,
+    inputs: bool = False,
 ) -> None:
     """Write the report of every file, then a one-line summary when there are several.
 
@@ -53,6 +54,7 @@ def render(
     summary, for CI logs. ``problems``: every problem of a file that could not be
     evaluated, each at its line (for a report written to a file; on a terminal they
     are on stderr). ``skipped``: what directory searches left out, by kind, for the summary.
+    ``inputs``: echo the inputs that produced each result (``--verbose``: the review's record).
     """
     if concise:
         _concise(outcomes, file, problems, skipped)
@@ -65,6 +67,8 @@ def render(
             console.print()
         if outcome.result is not None:
             _result(console, outcome.result, outcome.file)
+            if inputs:
+                _inputs(console, outcome.result, outcome.sha256)
         elif outcome.error is not None:
             # The one-line message goes to stderr (cli); here a pointer only.
             console.print(
@@ -157,9 +161,76 @@ def _heading(console: Any, r: Result, file: str) -> None:
         f"  mass {r.mass / 1000:.3g} t, centre of mass at x = {r.centre_of_mass:.3f} m; "
         f"rotor {fe * 60:.0f} rpm = {fe:.2f} Hz"
     )
+    review = r.inputs.review if r.inputs is not None else {}
+    if review:
+        console.print("  " + "; ".join(f"{_REVIEW[k]} {_escape(v)}" for k, v in review.items()))
     note = r.selection.note
     if note is not None:
         console.print(f"  {_escape(note)}")
+
+
+_REVIEW = {"project": "project", "revision": "revision", "author": "author", "checked_by": "checked by"}
+#: The units of ``[rotor]``'s values as the inputs echo them (the file's own).
+ROTOR_UNITS = {"speed": "rpm", "x": "m", "y": "m", "z": "m", "mass": "kg", "unbalance": "kg·m", "balance_grade": "mm/s"}
+
+
+def _inputs(console: Any, r: Result, sha256: str | None) -> None:
+    """The inputs that produced the result: the file's SHA-256, key figures, every mount entry, the criteria,
+    the model's settings and the selection that applied."""
+    if r.inputs is None:
+        return
+    i = r.inputs
+    m = i.machine
+    console.print()
+    console.print(f"Inputs (SHA-256 of the file {sha256 or r.provenance.get('sha256') or '–'})")
+    masses = ", ".join(f"{_escape(x['name'])} {x['mass'] / 1e3:.4g} t at x = {x['x']:g} m" for x in m["lumped_masses"])
+    power = "–" if m["power_kw"] is None else f"{m['power_kw']:g} kW"
+    console.print(
+        f"  frame {m['length']:g} m in {m['sections']} sections, {m['frame_mass'] / 1e3:.4g} t; lumped masses: "
+        f"{masses or 'none'}; rated power {power}; {m['analysis']} analysis, service {m['service']}"
+    )
+    rotor = ", ".join(
+        f"{k} {v:g} {ROTOR_UNITS.get(k, '')}".rstrip() if isinstance(v, float) else f"{k} {_escape(str(v))}"
+        for k, v in i.rotor.items()
+    )
+    console.print(f"  rotor: {rotor}")
+    table = _table(
+        None,
+        ("mount", "left"),
+        ("type", "left"),
+        ("count", "right"),
+        ("x, y, z m", "right"),
+        ("k, k_lat, k_long kN/mm", "right"),
+        ("static kN/mm", "right"),
+        ("η", "right"),
+        ("incl. °", "right"),
+        ("rated, max kN", "right"),
+        ("max defl., clearance mm", "right"),
+    )
+    for e in i.mounts:
+        add_row(
+            table,
+            _escape(e["name"]),
+            _escape(e.get("type", "–")),
+            str(e["count"]),
+            _listed((e.get("x"), e.get("y"), e.get("z")), 1.0, "{:g}"),
+            _listed((e.get("stiffness"), e.get("stiffness_lateral"), e.get("stiffness_longitudinal")), 1e-6, "{:.4g}"),
+            _listed((e.get("static_stiffness"),), 1e-6, "{:.4g}"),
+            f"{e.get('loss_factor', 0.0):g}",
+            f"{e.get('inclination', 0.0):g}",
+            _listed((e.get("rated_load"), e.get("max_load")), 1e-3, "{:.4g}"),
+            _listed((e.get("max_deflection"), e.get("clearance")), 1e3, "{:.4g}"),
+        )
+    console.print(table)
+    criteria = ", ".join(f"{k} {v:g}" for k, v in r.criteria.items())
+    model = ", ".join(f"{k} {v}" for k, v in i.model.items())
+    console.print(f"  criteria: {criteria} (m for the level difference); model: {model}")
+    console.print(f"  selection: {_escape(r.selection.note or 'every check')}{'; strict' if r.strict else ''}")
+
+
+def _listed(values: Sequence[float | None], scale: float, fmt: str) -> str:
+    """``a / b / c`` of the values given (scaled), ``–`` for one not given."""
+    return " / ".join("–" if v is None else fmt.format(v * scale) for v in values)
 
 
 def _natural_frequencies(console: Any, r: Result) -> None:
