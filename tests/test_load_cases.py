@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import copy
 import math
+import re
 from typing import Any
 
 import numpy as np
@@ -130,8 +131,17 @@ def test_the_default_cases_are_the_class_table(machine: dict[str, Any], angles: 
     peak = {(s.roll, s.pitch) for s in specs if s.peak}
     assert static == {(a * heel, b * trim) for a in (1, -1) for b in (1, -1)}
     assert peak == {(a * roll, b * pitch) for a in (1, -1) for b in (1, -1)}
+    # With power every inclination runs at the rated torque; the short circuit on an upright ship.
     with_torque = loadcases.case_specs(Machine.model_validate(spatial_nine(power=4500.0, short_circuit_factor=6.0)))
-    assert [(s.torque, s.peak) for s in with_torque if s.torque] == [(1.0, False), (6.0, True)]
+    assert [(s.torque, s.peak) for s in with_torque] == [
+        (0.0, False),
+        *[(1.0, False)] * 4,
+        *[(1.0, True)] * 4,
+        (6.0, True),
+    ]
+    without = spatial_nine()
+    without["machine"].pop("power")
+    assert all(s.torque == 0.0 for s in loadcases.case_specs(Machine.model_validate(without)))  # no power
 
 
 def test_an_empty_list_leaves_gravity_alone() -> None:
@@ -244,6 +254,13 @@ def _toml_with(extra: str, spatial_file: bool = True) -> str:
             "unique",
         ),
         ('[[load_cases]]\nname = "p"\nacceleration_vertical = "3 kg"\n', "load_cases[0].acceleration_vertical", ""),
+        ('[[load_cases]]\nname = "p"\nheel = 30\nroll = 20\n', "load_cases[0].roll", "beyond ±45°"),
+        ('[[load_cases]]\nname = "p"\nroll = 10\nroll_period = 0.001\n', "load_cases[0].roll_period", "1"),
+        (
+            '[[load_cases]]\nname = "p"\nroll = 10\nroll_period = 8\nroll_axis_z = 1e6\n',
+            "load_cases[0].roll_axis_z",
+            "100",
+        ),
     ],
 )
 def test_bad_load_cases_name_the_key(extra: str, key: str, words: str) -> None:
@@ -258,3 +275,33 @@ def test_load_cases_belong_to_the_spatial_analysis() -> None:
         loads(_toml_with('[[load_cases]]\nname = "h"\nheel = 15\n', spatial_file=False), "plane.toml")
     found = [err.value, *err.value.others]
     assert any(e.key == "load_cases" and "spatial" in e.message for e in found)
+
+
+def test_what_the_load_cases_would_leave_unused_is_refused() -> None:
+    """A key the load cases would ignore is an error, never a silent no-op."""
+    base = _toml_with("")
+    own = '[[load_cases]]\nname = "h"\nheel = 5\n'
+    cases = {
+        "machine.service": base.replace("power = 4500", 'power = 4500\nservice = "emergency"') + own,
+        "machine.short_circuit_factor": base.replace("power = 4500", "power = 4500\nshort_circuit_factor = 7") + own,
+        "load_cases": re.sub(
+            r"^static_stiffness = .*\n",
+            "",
+            re.sub(r"^(rated_load|max_deflection|max_load|clearance) = .*\n", "", base, flags=re.M),
+            flags=re.M,
+        )
+        + own,
+    }
+    for key, text in cases.items():
+        with pytest.raises(InputError) as err:
+            loads(text, "ship.toml")
+        assert key in {e.key for e in (err.value, *err.value.others)}, key
+    loads(base.replace("power = 4500", "power = 4500\nshort_circuit_factor = 7"), "ship.toml")  # the defaults use it
+
+
+def test_an_acceleration_in_g() -> None:
+    doc = spatial_nine()
+    doc["load_cases"] = [{"name": "a", "acceleration_vertical": "0.3 g"}, {"name": "b", "acceleration_vertical": 0.3}]
+    r = check(doc)
+    assert r.spatial is not None
+    np.testing.assert_allclose(r.spatial.static[1].loads, r.spatial.static[2].loads, rtol=1e-15)

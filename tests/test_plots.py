@@ -346,7 +346,7 @@ def test_decomposition_picture_is_the_fit() -> None:
 
 #: What the drawing and page code may import at run time: the result records and each other, no analysis.
 #: dgvib.inert: the rule that makes text from files inert (labels, titles), which every renderer uses.
-RENDERER_IMPORTS = ("dgvib.analysis.result", "dgvib.plot.", "dgvib.inert")
+RENDERER_IMPORTS = ("dgvib.analysis.result", "dgvib.plot.", "dgvib.inert", "dgvib.report.wording")
 
 
 def _runtime_imports(path: Path) -> list[tuple[str, list[str]]]:

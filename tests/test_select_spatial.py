@@ -437,12 +437,16 @@ def test_select_feasibility_is_check_feasibility(tmp_path: Path) -> None:
         assert d.feasible == bool(i in set(ok)), (int(i), fails)
 
 
-def test_the_class_rules_cases_are_judged_as_check_judges_them(tmp_path: Path) -> None:
-    """In the class rules' load cases (static heel and trim vs rated_load, peak roll and pitch vs max_load)
-    the search's static margin is check's on the filled-in file, for designs near and far from feasible."""
-    doc = tomllib.loads(SPATIAL.read_text(encoding="utf-8"))
-    doc.pop("load_cases")
-    doc["model"] = {"bending_modes": 1}
+@pytest.mark.parametrize("extra", ["class rules", "clearance and tension"])
+def test_the_load_cases_are_judged_as_check_judges_them(tmp_path: Path, extra: str) -> None:
+    """In the class rules' load cases (static heel and trim vs rated_load, peak roll and pitch vs max_load),
+    and with an entry's clearance (M106) and another's tension_allowed (no M104), the search's static margin
+    is check's on the filled-in file, for designs near and far from feasible."""
+    doc = left_to_select(tomllib.loads(SPATIAL.read_text(encoding="utf-8")), class_cases=True)
+    if extra != "class rules":
+        doc["load_cases"] = [{"name": "heel", "heel": 8.0}, {"name": "roll", "roll": 12.0, "roll_period": 8.0}]
+        doc["mounts"][0]["clearance"] = 0.004
+        doc["mounts"][3]["tension_allowed"] = True
     path = write_doc(tmp_path / "class.toml", doc)
     space = space_of(path)
     assert space.spatial is not None and not space.spatial.static.steady.all()
@@ -453,7 +457,7 @@ def test_the_class_rules_cases_are_judged_as_check_judges_them(tmp_path: Path) -
     for i in sample:
         d = selection.analyse_design(space, doc, int(i))
         codes = {c.code for c in d.result.checks}
-        assert {"M101", "M105"} <= codes
+        assert {"M101", "M105"} <= codes and (extra == "class rules" or "M106" in codes)
         # To the 7 significant digits the filled-in file holds its stiffnesses in.
         assert vec["static_margin"][i] == pytest.approx(static_margin_of(d.result.checks), rel=1e-6, abs=1e-6)
 

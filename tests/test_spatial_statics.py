@@ -51,7 +51,10 @@ def in_space(doc: dict[str, Any], half_width: float = 0.9, z: float = 0.0, incli
     in its own load cases: gravity and, with power, the rated torque (not the class rules' inclinations,
     which tests/test_load_cases.py studies)."""
     out = copy.deepcopy(doc)
-    out["load_cases"] = [{"name": "gravity + torque reaction", "torque": "rated"}] if "power" in out["machine"] else []
+    if all("static_stiffness" in m for m in out["mounts"]):
+        out["load_cases"] = (
+            [{"name": "gravity + torque reaction", "torque": "rated"}] if "power" in out["machine"] else []
+        )
     out["frame"]["roll_inertia_per_length"] = [1200.0]
     for i, m in enumerate(out["mounts"]):
         k = float(Machine.model_validate(doc).mounts[i].stiffness or 0.0)

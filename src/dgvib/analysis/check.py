@@ -458,6 +458,8 @@ def _spatial(machine: Machine, ss: spatial.SpatialSet) -> Spatial:
             vertical=tuple(float(v) for v in c.vertical),
             peak=c.peak,
             entry=c.entry,
+            definition=c.definition,
+            torque=c.torque,
         )
         for c in spatial.static_cases(machine, ss)
     )
@@ -473,7 +475,7 @@ def _spatial(machine: Machine, ss: spatial.SpatialSet) -> Spatial:
         net_moment_rms=_triple(forced.net_moment_rms),
         largest_vertical_rms=forced.largest_vertical_rms,
         largest_lateral_rms=forced.largest_lateral_rms,
-        torque_reaction=spatial.rated_torque(machine) if static_cases else None,
+        torque_reaction=spatial.rated_torque(machine) if any(c.torque for c in static_cases) else None,
         load_cases_from=loadcases.source_words(machine) if static_cases else None,
     )
 

@@ -293,6 +293,9 @@ class StaticCase:
     peak: bool = False
     #: Its index in the file's ``[[load_cases]]``; None for gravity and the class rules' default cases.
     entry: int | None = None
+    #: What loads the set, in words ("heel 15°, trim 5°, rated torque"), and the torque's multiple of the rated.
+    definition: str = "gravity alone"
+    torque: float = 0.0
 
     @property
     def level_difference(self) -> float:
@@ -684,9 +687,20 @@ def risk_of(checks: tuple[Check, ...], separation: float) -> Risk:
     elif worst.code in ("S205", "S315"):
         what = "a mode of the frame the reduced model leaves out"
     if worst.kind == "static":
-        what = "the mounts' static load and deflection"
+        what = _STATIC_WORDS.get(worst.code, "the mounts' statics")
     verdict = "fails" if worst.status == "fail" else "governs"
     return Risk(system, f"{what} {verdict} ({worst.code}): {_risk_detail(worst, separation)}")
+
+
+#: What each static check judges, for the risk line.
+_STATIC_WORDS = {
+    "M101": "a mount's static load",
+    "M102": "a mount's static deflection",
+    "M103": "the mounts' level difference",
+    "M104": "a mount in tension",
+    "M105": "a mount's peak load",
+    "M106": "a mount's travel to its snubber",
+}
 
 
 def _risk_detail(c: Check, separation: float) -> str:

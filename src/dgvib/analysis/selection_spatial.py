@@ -73,7 +73,9 @@ class StaticTables:
     deflection in its own axes (x, y, compression) and its downward deflection in global z;
     compression, rated, peak, maxd: per group, (options,) one mount's static stiffness along its own
     axis [N/m], rated load [N], peak load limit [N] (max_load, or rated_load without one) and largest
-    deflection [m]; mounts: the number of physical mounts.
+    deflection [m]; clearance: per group, (mounts,) each physical mount's clearance, its entry's (inf
+    without one: M106 judges an entry with one); pulled: per group, (mounts,) True where the entry has
+    tension_allowed (no M104); mounts: the number of physical mounts.
     """
 
     loads: np.ndarray
@@ -84,6 +86,8 @@ class StaticTables:
     rated: tuple[np.ndarray, ...]
     peak: tuple[np.ndarray, ...]
     maxd: tuple[np.ndarray, ...]
+    clearance: tuple[np.ndarray, ...]
+    pulled: tuple[np.ndarray, ...]
     mounts: int
 
 
@@ -143,7 +147,7 @@ def spatial_tables(machine: Machine, groups: Sequence[Group]) -> SpatialTables:
     mass, centre, inertia = spatial.held_mass_properties(machine)
     m = rigid.mass_matrix(mass, inertia)
     factor = np.linalg.inv(np.linalg.cholesky(m))
-    blocks, axes, static_blocks, rows = [], [], [], []
+    blocks, axes, static_blocks, rows, clearances, pulled = [], [], [], [], [], []
     for g in groups:
         b = np.stack([unit_blocks(machine, g.entries, xs, centre) for xs in g.x_options])  # (X, 3, 6, 6)
         scaled = np.einsum("ij,xajk,lk->xail", factor, b, factor)  # L⁻¹ B Lᵀ⁻¹
@@ -155,6 +159,8 @@ def spatial_tables(machine: Machine, groups: Sequence[Group]) -> SpatialTables:
         per_static = np.einsum("ta,xaij->txij", k * ratio, b).reshape(-1, 6, 6)
         static_blocks.append(np.ascontiguousarray(per_static[:, LOWER[0], LOWER[1]].T))
         rows.append(np.stack([mount_rows(machine, g.entries, xs, centre) for xs in g.x_options]))
+        clearances.append(mount_clearances(machine, g.entries, g.x_options[0]))
+        pulled.append(mount_clearances(machine, g.entries, g.x_options[0], "tension_allowed") > 0)
     # Per option (type-major): each type's figure once per position option.
     per_group = [[np.repeat(np.array(v), len(g.x_options)) for v in _type_figures(g)] for g in groups]
     compression, rated, peak, maxd = (tuple(v) for v in zip(*per_group))
@@ -168,6 +174,8 @@ def spatial_tables(machine: Machine, groups: Sequence[Group]) -> SpatialTables:
         rated=rated,
         peak=peak,
         maxd=maxd,
+        clearance=tuple(clearances),
+        pulled=tuple(pulled),
         mounts=sum(r.shape[2] for r in rows),
     )
     return SpatialTables(m, np.asarray(centre, dtype=float), factor, tuple(blocks), tuple(axes), static)
@@ -193,6 +201,22 @@ def static_loads(
     (not peak) cases."""
     specs, loads = loadcases.case_loads(machine, mass, centre, inertia, spatial.torque_reaction(machine))
     return loads, np.array([not s.peak for s in specs])
+
+
+def mount_clearances(
+    machine: Machine, entries: Sequence[int], xs: Sequence[float], key: str = "clearance"
+) -> np.ndarray:
+    """(mounts,): every physical mount's clearance [m], its entry's, inf where the entry gives none (``key``
+    "tension_allowed": 1 where the entry allows tension, else 0)."""
+    out = []
+    for i, x in zip(entries, xs):
+        p, _, _ = spatial.entry_mounts(machine.mounts[i], float(x))
+        value = getattr(machine.mounts[i], key)
+        if key == "tension_allowed":
+            out.append(np.full(len(p), 1.0 if value else 0.0))
+        else:
+            out.append(np.full(len(p), math.inf if value is None else float(value)))
+    return np.concatenate(out)
 
 
 def mount_rows(machine: Machine, entries: Sequence[int], xs: Sequence[float], centre: np.ndarray) -> np.ndarray:
@@ -259,7 +283,7 @@ def static_one(
     """:func:`static_metrics` of one design by the single-design path: the 6×6 static stiffness of every
     physical mount (:func:`dgvib.physics.rigid.stiffness_matrix`), a dense solve per case and the mounts'
     loads and deflections in their own axes, as :func:`dgvib.model.spatial.static_cases` works them out."""
-    where, turn, k_static, limits = [], [], [], []
+    where, turn, k_static, limits, clearance, pulled = [], [], [], [], [], []
     for g, option in zip(groups, options):
         mount_type, xs, _ = g.choice(int(option))
         k = type_stiffnesses([mount_type])[0] * (mount_type.static / mount_type.stiffness)
@@ -269,17 +293,21 @@ def static_one(
             turn.append(t)
             k_static.append(rigid.mount_stiffness(k[0], k[1], k[2], t))
             limits += [(mount_type.rated_load, mount_type.peak_load, mount_type.max_deflection)] * t.size
+            clear = machine.mounts[i].clearance
+            clearance += [math.inf if clear is None else float(clear)] * t.size
+            pulled += [bool(machine.mounts[i].tension_allowed)] * t.size
     positions, theta, k_global = np.concatenate(where), np.concatenate(turn), np.concatenate(k_static)
     k6 = rigid.stiffness_matrix(positions, k_global, np.ones(theta.size), tables.centre)
     axes = rigid.rotation_about_x(theta)
-    loads, lengths, vertical = [], [], []
+    loads, lengths, vertical, local = [], [], [], []
     try:
         for load in tables.static.loads:
             q = rigid.static_deflection(k6, load)
             moved = rigid.mount_deflections(q, positions, tables.centre)
             forces = rigid.mount_forces(q, positions, k_global, tables.centre)
             loads.append(-np.einsum("nj,nj->n", axes[:, :, 2], forces))  # compression along each mount's axis
-            lengths.append(np.linalg.norm(np.einsum("nji,nj->ni", axes, moved), axis=1))
+            local.append(np.einsum("nji,nj->ni", axes, moved))
+            lengths.append(np.linalg.norm(local[-1], axis=1))
             vertical.append(-moved[:, 2])
     except np.linalg.LinAlgError:  # nothing holds the set: `dgvib check` refuses it
         return {
@@ -289,13 +317,16 @@ def static_one(
     rated, peak, maxd = np.array(limits).T
     steady = tables.static.steady
     load, length = np.array(loads), np.array(lengths)[steady]  # (cases, mounts)
+    travel = np.abs(np.array(local) - local[0]).max(axis=(0, 2))  # from upright, along one own axis
+    held = ~np.array(pulled)
     mean = float(np.mean(loads[0]))
     margins = [
         *criteria.normalised_margin("static", load[steady].max(axis=0), rated),
         *(criteria.normalised_margin("static", load[~steady].max(axis=0), peak) if not steady.all() else []),
         *criteria.normalised_margin("static", length.max(axis=0), maxd),
+        *criteria.normalised_margin("static", travel, np.array(clearance)),
         float(criteria.normalised_margin("static", np.ptp(vertical[0]), limit)),
-        float(criteria.compression_margin(load.min(), mean)),
+        *([float(criteria.compression_margin(load[:, held].min(), mean))] if held.any() else []),
     ]
     worst = min(margins)
     return {
@@ -383,8 +414,9 @@ def static_metrics(
     least, high, low = np.full(n, np.inf), np.full(n, -np.inf), np.full(n, np.inf)
     total = np.zeros(n)  # Σ compression under gravity, for the mean share
     steady = tables.steady
-    for rows, compression, rated, peak, maxd, option in zip(
-        tables.rows, tables.compression, tables.rated, tables.peak, tables.maxd, digits
+    travel_use = np.full(n, -np.inf)
+    for rows, compression, rated, peak, maxd, clearance, pulled, option in zip(
+        tables.rows, tables.compression, tables.rated, tables.peak, tables.maxd, tables.clearance, tables.pulled, digits
     ):
         # One type per group: each figure is one number per candidate, and k > 0 keeps the order of
         # the mounts' compressions, so the group's largest load is k × its largest compression.
@@ -400,7 +432,12 @@ def static_metrics(
         load_use = np.maximum(load_use, k_rated * by_case[steady].max(axis=0))
         if not steady.all():
             load_use = np.maximum(load_use, np.take(compression / peak, option) * by_case[~steady].max(axis=0))
-        least = np.minimum(least, k * along.min(axis=0).reshape(cases, n).min(axis=0))
+        if not pulled.all():  # M104 for the mounts that may not be pulled
+            least = np.minimum(least, k * along[~pulled].min(axis=0).reshape(cases, n).min(axis=0))
+        if np.isfinite(clearance).any():  # M106: the travel from upright along each own axis
+            own = moved[: 3 * m].reshape(3, m, cases, n)
+            travel = np.abs(own - own[:, :, :1]).max(axis=(0, 2))  # (m, n)
+            travel_use = np.maximum(travel_use, (travel / clearance[:, None]).max(axis=0))
         square = moved[:m] ** 2 + moved[m : 2 * m] ** 2 + along * along
         length = np.sqrt(square.max(axis=0).reshape(cases, n)[tables.steady].max(axis=0))
         worst_defl = np.maximum(worst_defl, length)
@@ -412,7 +449,7 @@ def static_metrics(
     mean = total / tables.mounts
     level = high - low
     margin = np.minimum(
-        np.minimum(1.0 - load_use, 1.0 - defl_use),
+        np.minimum(np.minimum(1.0 - load_use, 1.0 - defl_use), 1.0 - travel_use),
         np.minimum(
             criteria.normalised_margin("static", level, limit),
             criteria.compression_margin(least, mean),

@@ -394,7 +394,20 @@ def load_case_problems(view: Spatial, spatial: bool) -> list[tuple[Key, str]]:
     if not spatial:
         out = [(("machine", k), SPATIAL_ONLY) for k in SHIP_KEYS if k in view.machine_keys]
         return out + ([(("load_cases",), SPATIAL_ONLY)] if view.load_cases is not None else [])
+    given = [m[0] for m in view.mounts if m is not None]
+    # An entry in a group gets its static stiffness from the catalogue in `dgvib select`.
+    if any("static_stiffness" not in keys and "group" not in keys for keys in given):
+        needs = "needs static_stiffness on every mount: the load cases are solved on the static equilibrium"
+        out = [(("machine", k), needs) for k in SHIP_KEYS if k in view.machine_keys]
+        return out + ([(("load_cases",), needs)] if view.load_cases is not None else [])
     out = []
+    if view.load_cases is not None:
+        own = "used only by the default load cases, and this file gives its own [[load_cases]]"
+        out += [(("machine", k), own) for k in ("service", "ship_length") if k in view.machine_keys]
+        short = any(case is not None and case[1] == "short_circuit" for case in view.load_cases)
+        if "short_circuit_factor" in view.machine_keys and not short:
+            message = 'no [[load_cases]] entry has torque = "short_circuit": the factor would go unused'
+            out.append((("machine", "short_circuit_factor"), message))
     for j, case in enumerate(view.load_cases or []):
         if case is None:
             continue
@@ -1036,8 +1049,17 @@ _ModeCount = Annotated[
 MAX_LOAD_CASES = 100
 
 
+#: Largest inclination of a load case, static and dynamic together, about either axis [deg]: beyond the
+#: class rules' 22.5° with margin; a ship that lists further has capsized, not loaded its mounts.
+MAX_TILT = 45.0
+#: Shortest roll or pitch period [s]: ships roll in 5–30 s and pitch in 3–15 s.
+MIN_PERIOD = 1.0
+#: How far a ship's roll or pitch axis may lie from the file's origin, in height and along x [m].
+_AXIS_Z, _AXIS_X = {"ge": -100.0, "le": 100.0}, {"ge": -500.0, "le": 500.0}
+
+
 def _angle(what: str) -> Any:
-    return _q("angle", what, ge=-45, le=45) | None
+    return _q("angle", what, ge=-MAX_TILT, le=MAX_TILT) | None
 
 
 class LoadCase(_Table):
@@ -1054,21 +1076,19 @@ class LoadCase(_Table):
     trim: _angle("Static trim, positive with the +x end down") = None  # type: ignore[valid-type]
     roll: _angle("Dynamic roll amplitude, positive with the port (+y) side down at the extreme") = None  # type: ignore[valid-type]
     roll_period: (
-        _q("time", "Roll period: adds the inertia of the roll's angular acceleration", gt=0, le=1000) | None
+        _q("time", "Roll period: adds the inertia of the roll's angular acceleration", ge=MIN_PERIOD, le=1000) | None
     ) = None  # type: ignore[valid-type]
-    roll_axis_z: Length | None = Field(
-        default=None, description="Height of the ship's roll axis (at y = 0; default: through the set's centre of mass)"
-    )
+    roll_axis_z: (
+        _q("length", "Height of the ship's roll axis (at y = 0; default: through the centre of mass)", **_AXIS_Z) | None
+    ) = None  # type: ignore[valid-type]
     pitch: _angle("Dynamic pitch amplitude, positive with the +x end down at the extreme") = None  # type: ignore[valid-type]
     pitch_period: (
-        _q("time", "Pitch period: adds the inertia of the pitch's angular acceleration", gt=0, le=1000) | None
+        _q("time", "Pitch period: adds the inertia of the pitch's angular acceleration", ge=MIN_PERIOD, le=1000) | None
     ) = None  # type: ignore[valid-type]
-    pitch_axis_x: Length | None = Field(
-        default=None, description="Position of the ship's pitch axis along x (default: the set's centre of mass)"
-    )
-    pitch_axis_z: Length | None = Field(
-        default=None, description="Height of the ship's pitch axis (default: the set's centre of mass)"
-    )
+    pitch_axis_x: (
+        _q("length", "Position of the ship's pitch axis along x (default: the centre of mass)", **_AXIS_X) | None
+    ) = None  # type: ignore[valid-type]
+    pitch_axis_z: _q("length", "Height of the ship's pitch axis (default: the centre of mass)", **_AXIS_Z) | None = None  # type: ignore[valid-type]
     acceleration_vertical: _q("acceleration", "The ship's upward acceleration at the set", ge=-10, le=10) | None = None  # type: ignore[valid-type]
     acceleration_transverse: (
         _q("acceleration", "The ship's acceleration to port (+y) at the set", ge=-10, le=10) | None
@@ -1080,6 +1100,15 @@ class LoadCase(_Table):
         default=None,
         description='The generator torque\'s reaction: "rated" (P/ω) or "short_circuit" (short_circuit_factor × P/ω, a peak)',
     )
+
+    @model_validator(mode="after")
+    def _tilt(self) -> LoadCase:
+        for static, dynamic in (("heel", "roll"), ("trim", "pitch")):
+            total = float(getattr(self, static) or 0.0) + float(getattr(self, dynamic) or 0.0)
+            if abs(total) > MAX_TILT:
+                message = f"{static} + {dynamic} = {total:g}° tilts the set beyond ±{MAX_TILT:g}°"
+                raise KeyedError((dynamic if getattr(self, dynamic) is not None else static,), message)
+        return self
 
     @property
     def peak(self) -> bool:

@@ -246,6 +246,10 @@ def _registry() -> Any:
     return pint.UnitRegistry()
 
 
+#: "0.3 g" or "0.3 G" for an acceleration: standard gravity, not the gram (a mass).
+_IN_G = re.compile(r"(\s*[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*[gG]\s*")
+
+
 def convert(text: str, kind: Kind) -> float:
     """Convert ``"<number> <unit>"`` to a float in ``kind.unit``.
 
@@ -258,6 +262,8 @@ def convert(text: str, kind: Kind) -> float:
         raise ValueError("empty string; expected a number or a quantity such as '2500 mm'")
     if len(text) > MAX_QUANTITY_LENGTH:
         raise ValueError(f"quantity string longer than {MAX_QUANTITY_LENGTH} characters")
+    if kind.dims == (0, 1, -2) and (in_g := _IN_G.fullmatch(text)) is not None:
+        return float(in_g.group(1)) * 9.80665 / kind.scale
     value, factors = _parse(text)
     if kind.dims == KINDS["power"].dims and any(name.endswith("VA") for name, _ in factors):
         # pint reads a volt-ampere as a watt; a generator's kVA rating is apparent power

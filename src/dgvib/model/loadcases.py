@@ -52,14 +52,18 @@ GRAVITY_CASE = CaseSpec("gravity", peak=False)
 
 
 def _side(angle: float, positive: str, negative: str) -> str:
-    return f"{abs(angle):g}° {positive if angle >= 0 else negative}"
+    return f"{abs(angle):.3g}° {positive if angle >= 0 else negative}"
 
 
 def class_cases(machine: Machine) -> tuple[CaseSpec, ...]:
     """The default cases: the class table's row for ``[machine] service`` in the four sign combinations of
-    heel and trim (static) and of roll and pitch (peak), and the torques ``[machine]`` gives."""
+    heel and trim (static) and of roll and pitch (peak), each with the rated torque when ``[machine] power``
+    gives it (the set runs at rated load on a heeled ship), and the short-circuit torque on an upright ship
+    with ``short_circuit_factor``."""
     info = machine.machine
     row = inclinations(info.service or "auxiliary", None if info.ship_length is None else float(info.ship_length))
+    rated = 1.0 if info.power is not None else 0.0
+    with_torque = ", rated torque" if rated else ""
     out: list[CaseSpec] = []
     for dynamic in (False, True):
         a, b = (row.roll, row.pitch) if dynamic else (row.heel, row.trim)
@@ -68,14 +72,13 @@ def class_cases(machine: Machine) -> tuple[CaseSpec, ...]:
                 words = ("roll", "pitch") if dynamic else ("heel", "trim")
                 name = (
                     f"{words[0]} {_side(sa * a, 'port down', 'starboard down')}, "
-                    f"{words[1]} {_side(sb * b, '+x end down', '-x end down')}"
+                    f"{words[1]} {_side(sb * b, '+x end down', '-x end down')}{with_torque}"
                 )
                 if dynamic:
-                    out.append(CaseSpec(name, peak=True, roll=sa * a, pitch=sb * b))
+                    out.append(CaseSpec(name, peak=True, roll=sa * a, pitch=sb * b, torque=rated))
                 else:
-                    out.append(CaseSpec(name, peak=False, heel=sa * a, trim=sb * b))
+                    out.append(CaseSpec(name, peak=False, heel=sa * a, trim=sb * b, torque=rated))
     if info.power is not None:
-        out.append(CaseSpec("rated torque", peak=False, torque=1.0))
         if info.short_circuit_factor is not None:
             factor = float(info.short_circuit_factor)
             out.append(CaseSpec(f"short-circuit torque ({factor:g} × rated)", peak=True, torque=factor))
@@ -109,8 +112,38 @@ def _from_file(j: int, case: LoadCase, machine: Machine) -> CaseSpec:
     )
 
 
+def describe(spec: CaseSpec) -> str:
+    """What a case loads the set with, in words: "heel 15°, roll 22.5° (period 10 s, axis at z = 4 m), …"."""
+    parts = [f"{k} {v:.4g}°" for k, v in (("heel", spec.heel), ("trim", spec.trim)) if v]
+    for name, angle, period, axis in (
+        ("roll", spec.roll, spec.roll_period, None if spec.roll_axis_z is None else f"z = {spec.roll_axis_z:g} m"),
+        ("pitch", spec.pitch, spec.pitch_period, _pitch_axis(spec)),
+    ):
+        if angle:
+            extra = "" if period is None else f" (period {period:g} s, axis {axis or 'through the centre of mass'})"
+            parts.append(f"{name} {angle:.4g}°{extra}")
+    parts += [
+        f"{word} acceleration {a:+.3g} g"
+        for word, a in zip(("longitudinal", "transverse", "vertical"), spec.acceleration)
+        if a
+    ]
+    if spec.torque:
+        parts.append("rated torque" if spec.torque == 1.0 else f"{spec.torque:g} × rated torque")
+    return ", ".join(parts) or "gravity alone"
+
+
+def _pitch_axis(spec: CaseSpec) -> str | None:
+    if spec.pitch_axis_x is None and spec.pitch_axis_z is None:
+        return None
+    x = "the centre's x" if spec.pitch_axis_x is None else f"x = {spec.pitch_axis_x:g} m"
+    z = "the centre's z" if spec.pitch_axis_z is None else f"z = {spec.pitch_axis_z:g} m"
+    return f"{x}, {z}"
+
+
 def source_words(machine: Machine) -> str:
     """Where the cases come from, in words for the reports."""
+    if machine.load_cases == []:
+        return "the file's load_cases = [] (gravity alone)"
     if machine.load_cases is not None:
         return "the file's [[load_cases]]"
     service = machine.machine.service or "auxiliary"

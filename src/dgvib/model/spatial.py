@@ -987,6 +987,9 @@ class StaticCase:
     #: A peak case (judged against max_load), and its index in ``[[load_cases]]`` (None: gravity, class rules).
     peak: bool = False
     entry: int | None = None
+    #: What loads the set, in words, and the torque reaction as a multiple of the rated torque.
+    definition: str = "gravity alone"
+    torque: float = 0.0
 
 
 def static_stiffnesses(machine: Machine, ss: SpatialSet) -> FloatArray | None:
@@ -1050,7 +1053,19 @@ def static_cases(machine: Machine, ss: SpatialSet) -> tuple[StaticCase, ...]:
         # In the mount's own axes; compression is the top moving down its third axis.
         local_moved = np.einsum("nji,nj->ni", axes, moved) * np.array([1.0, 1.0, -1.0])
         local_forces = np.einsum("nji,nj->ni", axes, forces) * np.array([1.0, 1.0, -1.0])
-        out.append(StaticCase(spec.name, q, local_forces, local_moved, -moved[:, 2], spec.peak, spec.entry))
+        out.append(
+            StaticCase(
+                spec.name,
+                q,
+                local_forces,
+                local_moved,
+                -moved[:, 2],
+                spec.peak,
+                spec.entry,
+                loadcases.describe(spec),
+                spec.torque,
+            )
+        )
     return tuple(out)
 
 

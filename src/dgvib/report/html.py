@@ -31,6 +31,7 @@ from dgvib.analysis.result import (
     spatial_mode_rows,
 )
 from dgvib.inert import markup_lines, shown
+from dgvib.report.wording import apart
 
 if TYPE_CHECKING:
     from dgvib.analysis.runup import Sweep
@@ -132,11 +133,12 @@ def margin_text(c: Check) -> tuple[str, str]:
         return f"{c.margin:+.1%}", f"outside ±{c.required:.0%}"
     if c.kind == "isolation":
         return f"{c.margin:.2f}", f"≥ {c.required:g}"
-    if c.code in ("M101", "M105"):
-        return f"{(c.value or 0.0) / 1e3:.3g} kN", f"≤ {c.required / 1e3:.3g} kN"
     if c.code == "M104":
         return f"least {(c.value or 0.0) / 1e3:.3g} kN", "≥ 0 kN (no tension)"
-    return f"{(c.value or 0.0) * 1e3:.3g} mm", f"≤ {c.required * 1e3:.3g} mm"
+    kn = c.code in ("M101", "M105")
+    value, limit = apart(c.value or 0.0, c.required, 1e-3 if kn else 1e3)
+    unit = "kN" if kn else "mm"
+    return f"{value} {unit}", f"≤ {limit} {unit}"
 
 
 def _warnings(r: Result) -> str:
@@ -610,7 +612,8 @@ def _static_in_space(sp: Spatial) -> str:
         ]
         out.append(
             f"<h3>Load case ({'peak' if case.peak else 'static'}): {_e(case.name)}</h3>"
-            f"<p>Centre of mass moves ({ux:.2f}, {uy:.2f}, {uz:.2f}) mm; {_e(case.tilt_words)}; "
+            f"<p>Loads: {_e(case.definition)}. The centre of mass moves ({ux:.2f}, {uy:.2f}, {uz:.2f}) mm; "
+            f"the set on its mounts turns {_e(case.tilt_words)}; "
             f"level difference {case.level_difference * 1e3:.2f} mm. Loads and deflections in "
             "each mount's own axes.</p>" + _table(head, rows)
         )

@@ -171,7 +171,9 @@ def render_text(rep: Report, file: IO[str], *, color: bool) -> None:
     _designs(console, rep)
     _pareto_front(console, rep)
     console.print(
-        "  margin: smallest frequency margin over all checks, as a fraction of the required one (0 = at the limit)"
+        "  margin: smallest frequency margin over all checks, as a fraction of the required one (0 = at the limit); "
+        "static load and deflection: the largest of one mount in the static load cases (the peak cases' loads are "
+        "judged by M105, in the fails column)"
     )
 
 
@@ -183,8 +185,8 @@ _DESIGN_COLUMNS = (
     "p_T1 Hz",
     "p_T2 Hz",
     "margin",
-    "max load kN",
-    "max defl mm",
+    "static load kN",
+    "static defl mm",
     "level mm",
     "Σ|F| N",
     "net |ΣF| N",

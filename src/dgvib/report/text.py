@@ -26,6 +26,7 @@ from dgvib.inert import shown, unforged
 from dgvib.io.machine import MAX_BENDING_MODES
 from dgvib.physics.criteria import DEFAULT_ISOLATION_RATIO, DEFAULT_SEPARATION
 from dgvib.report.console import add_row, literal
+from dgvib.report.wording import apart
 
 _STATUS_STYLE = {
     "pass": "bold green",
@@ -567,13 +568,16 @@ def _spatial_static(console: Any, sp: Spatial) -> None:
     """The load cases in space: one line per case (the set's motion, its extreme mount), then per mount its
     load upright and its extremes over the static and the peak cases (JSON and HTML hold every value)."""
     names = [m["name"] for m in sp.mounts]
+    console.print(f"Load cases in space, from {_escape(sp.load_cases_from or 'the file')}")
     console.print(
-        f"Load cases in space, from {_escape(sp.load_cases_from or 'the file')}: static cases judged against rated_load, peak cases against max_load"
+        "  static cases judged against rated_load and max_deflection (M101, M102), peak cases against max_load "
+        "(M105; rated_load without one), every case for tension (M104) and for the travel from upright (M106)"
     )
+    own = any(case.entry is not None for case in sp.static)
+    columns = [("case", "left"), *([("loads", "left")] if own else []), ("kind", "left")]
     table = _table(
         None,
-        ("case", "left"),
-        ("kind", "left"),
+        *columns,
         ("moves mm (x, y, z)", "right"),
         ("largest kN", "right"),
         ("at", "left"),
@@ -587,6 +591,7 @@ def _spatial_static(console: Any, sp: Spatial) -> None:
         add_row(
             table,
             _escape(case.name),
+            *([_escape(case.definition)] if own else []),
             "peak" if case.peak else "static",
             f"({moves})",
             f"{compression[top] / 1e3:.1f}",
@@ -625,8 +630,9 @@ def _mounts_in_cases(console: Any, sp: Spatial) -> None:
         ]
         add_row(table, *cells)
     console.print(table)
+    peak = "its largest in the static and the peak cases" if peaks else "its largest in the static cases"
     console.print(
-        "  per mount in its own axes: compression upright, its largest in the static and the peak cases, its least "
+        f"  per mount in its own axes: compression upright, {peak}, its least "
         "(below 0: tension), the largest lateral load, the longest deflection in the static cases (its three-axis "
         "vector), and the largest travel from upright along one of its axes in any case (against its clearance)"
     )
@@ -731,16 +737,20 @@ def margin_text(c: Check) -> str:
     if c.kind == "separation":
         return f"{c.frequency_hz:.2f} Hz is only {_pct(c.margin)} from {c.excitation_hz:.2f} Hz; it must lie outside ±{c.required:.0%}"
     if c.kind == "static":
-        if c.code == "M101":
-            return f"static load {(c.value or 0.0) / 1e3:.3g} kN (rated {c.required / 1e3:.3g} kN)"
-        if c.code == "M105":
-            return f"peak load {(c.value or 0.0) / 1e3:.3g} kN (at most {c.required / 1e3:.3g} kN)"
+        value = c.value or 0.0
         if c.code == "M104":
-            least = c.required - (c.value or 0.0)
             return (
-                f"least compression {least / 1e3:.3g} kN against a mean of {c.required / 1e3:.3g} kN (below 0: tension)"
+                f"least compression {value / 1e3:.3g} kN (below 0: tension) against a mean of "
+                f"{(c.reference or 0.0) / 1e3:.3g} kN"
             )
-        return f"{(c.value or 0.0) * 1e3:.3g} mm (at most {c.required * 1e3:.3g} mm)"
+        kn = c.code in ("M101", "M105")
+        shown, limit = apart(value, c.required, 1e-3 if kn else 1e3)
+        unit = "kN" if kn else "mm"
+        if c.code == "M101":
+            return f"static load {shown} kN (rated {limit} kN)"
+        if c.code == "M105":
+            return f"peak load {shown} kN (at most {limit} kN)"
+        return f"{shown} {unit} (at most {limit} {unit})"
     return f"ratio {c.margin:.2f} (at least {c.required:g} required)"
 
 
