@@ -39,6 +39,9 @@ class Options:
     stdin_filename: str = "<stdin>"
     today: dt.date | None = None
     analyse: bool = True
+    #: Monte Carlo draws of the mounts' stiffness tolerances (beside all soft and all stiff), and their seed.
+    samples: int = 0
+    seed: int = 0
 
 
 @dataclass(frozen=True)
@@ -105,7 +108,7 @@ def analyse_machine(path: str | os.PathLike[str], options: Options = Options()) 
     from dgvib.analysis.check import analyse
 
     loaded = read_machine(path, options)
-    result = analyse(loaded.machine, today=options.today)
+    result = analyse(loaded.machine, today=options.today, samples=options.samples, seed=options.seed)
     return loaded.machine, _selected(result, options, loaded.settings)
 
 
@@ -224,7 +227,11 @@ def _evaluate_bytes(raw: bytes, name: str, sha: str, options: Options) -> Outcom
     loaded = read(raw, name, options)
     if is_template(loaded.machine):
         raise template_error(name)
-    result = _selected(analyse(loaded.machine, today=options.today), options, loaded.settings)
+    result = _selected(
+        analyse(loaded.machine, today=options.today, samples=options.samples, seed=options.seed),
+        options,
+        loaded.settings,
+    )
     return Outcome(name, result=result, sha256=sha)
 
 

@@ -10,11 +10,12 @@ from __future__ import annotations
 
 import datetime as dt
 from dataclasses import dataclass, replace
+from typing import Literal
 
 import numpy as np
 
 from dgvib import __version__
-from dgvib.analysis import plausibility
+from dgvib.analysis import plausibility, tolerance
 from dgvib.analysis.result import (
     FORMAT_VERSION,
     Check,
@@ -33,6 +34,7 @@ from dgvib.analysis.result import (
     SpatialHarmonic,
     Static,
     StaticCase,
+    Tolerance,
     risk_of,
 )
 from dgvib.errors import ModelError
@@ -45,7 +47,14 @@ from dgvib.standards import iso8528
 TWO_PI = 2.0 * np.pi
 
 
-def analyse(machine: Machine, *, elements: int = frame.DEFAULT_ELEMENTS, today: dt.date | None = None) -> Result:
+def analyse(
+    machine: Machine,
+    *,
+    elements: int = frame.DEFAULT_ELEMENTS,
+    today: dt.date | None = None,
+    samples: int = 0,
+    seed: int = 0,
+) -> Result:
     """The design check of one machine: frequencies, margins, forced response, static loads.
 
     Parameters
@@ -56,6 +65,9 @@ def analyse(machine: Machine, *, elements: int = frame.DEFAULT_ELEMENTS, today: 
         Target number of finite elements along the frame.
     today : datetime.date, optional
         The date waivers are judged on (default: today).
+    samples, seed : int
+        With stiffness tolerances on the mounts, Monte Carlo draws beside the all-soft and all-stiff
+        analyses that bound every frequency (:mod:`dgvib.analysis.tolerance`), and their seed.
 
     Raises
     ------
@@ -68,7 +80,43 @@ def analyse(machine: Machine, *, elements: int = frame.DEFAULT_ELEMENTS, today: 
         result = _analyse(machine, elements, today)
     _require_finite(result)
     _require_meaningful(result, machine)
+    found = tolerance.bounds(machine)
+    if found is not None:
+        result = _over_tolerance(machine, result, found, samples, seed, elements, today)
     return result
+
+
+#: Most Monte Carlo draws of the stiffness tolerance one check may ask for (README, limits).
+MAX_SAMPLES = 10_000
+
+
+def _over_tolerance(
+    machine: Machine,
+    nominal: Result,
+    found: tuple[np.ndarray, np.ndarray],
+    samples: int,
+    seed: int,
+    elements: int,
+    today: dt.date | None,
+) -> Result:
+    """The frequency and isolation checks judged over the mounts' stiffness tolerances (the module notes of
+    :mod:`dgvib.analysis.tolerance`), waived anew."""
+    low, high = found
+    runs = tolerance.cases(low, high, min(max(samples, 0), MAX_SAMPLES), seed)
+    others = []
+    for name, multipliers in runs:
+        try:
+            with np.errstate(all="ignore"):
+                others.append((name, _analyse(tolerance.scaled(machine, multipliers, nominal), elements, today)))
+        except ModelError as exc:
+            raise ModelError(
+                f"with the mounts' stiffness tolerance, {name}: {exc.message}", key=exc.key, line=exc.line
+            ) from None
+    record = Tolerance(tuple(low), tuple(high), tuple(name for name, _ in runs), samples=len(runs) - 2, seed=seed)
+    result = tolerance.judged(nominal, others, record)
+    checks = _waive(machine, result.checks, today or dt.date.today())
+    status: Literal["pass", "fail"] = "fail" if any(c.status == "fail" for c in checks) else "pass"
+    return replace(result, checks=checks, status=status, risk=risk_of(checks, machine.criteria.separation))
 
 
 #: Lowest rigid-body frequency with a meaning: below it the mounts carry nothing. [Hz]

@@ -51,6 +51,7 @@ RECORD_KEYS = (
     "selection",
     "risk",
     "unbalance_basis",
+    "tolerance",
     "inputs",
     "provenance",
 )
@@ -197,6 +198,11 @@ class Check:
     #: M104 only: the mean compression load [N] that its value (the least one, at least ``required`` = 0) is
     #: measured against.
     reference: float | None = None
+    #: With stiffness tolerances: the frequency at the nominal stiffness [Hz], its range over every stiffness
+    #: the mounts may have [Hz], and the case that gave the worst margin (the check is judged there).
+    nominal_hz: float | None = None
+    frequency_range_hz: tuple[float, float] | None = None
+    worst_case: str | None = None
 
     @property
     def normalised_margin(self) -> float:
@@ -502,6 +508,19 @@ class Risk:
 
 
 @dataclass(frozen=True)
+class Tolerance:
+    """The stiffnesses the frequency and isolation checks were judged over: each ``[[mounts]]`` entry's
+    dynamic stiffness times a multiplier in [low, high] (per entry); ``cases`` the analyses run beside the
+    nominal one ("all soft", "all stiff", "sample 1" …), ``samples`` and ``seed`` of the Monte Carlo."""
+
+    low: tuple[float, ...]
+    high: tuple[float, ...]
+    cases: tuple[str, ...]
+    samples: int = 0
+    seed: int = 0
+
+
+@dataclass(frozen=True)
 class Inputs:
     """What produced the result, echoed for a design review: ``review`` ([review] project, revision, author,
     checked_by, as given); ``machine`` the key figures (length [m], sections, frame mass [kg], lumped masses
@@ -561,6 +580,8 @@ class Result:
     frame_in_space: FrameInSpace | None = None
     #: The inputs that produced the result (for the review's echo), or None.
     inputs: Inputs | None = None
+    #: The stiffness tolerances the frequency and isolation checks were judged over, or None without any.
+    tolerance: Tolerance | None = None
 
     @property
     def modes_kept(self) -> str:
@@ -730,3 +751,15 @@ def _plain(value: Any) -> Any:
     if isinstance(value, dict):
         return {k: _plain(v) for k, v in value.items()}
     return value
+
+
+def worst_over_tolerance(checks: Sequence[Check]) -> list[Check]:
+    """Per judged frequency (code and name), its check with the smallest margin over the tolerance."""
+    worst: dict[tuple[str, str], Check] = {}
+    for c in checks:
+        if c.frequency_range_hz is None:
+            continue
+        key = (c.code, c.frequency_name)
+        if key not in worst or c.normalised_margin < worst[key].normalised_margin:
+            worst[key] = c
+    return list(worst.values())

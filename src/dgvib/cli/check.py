@@ -146,6 +146,16 @@ def check(
     stdin_filename: Annotated[
         str, typer.Option(metavar="NAME", help="Name for the file read from stdin (-), for messages and settings.")
     ] = "<stdin>",
+    samples: Annotated[
+        int,
+        typer.Option(
+            min=0,
+            max=10_000,
+            metavar="N",
+            help="Monte Carlo draws of the mounts' stiffness tolerances, beside all soft and all stiff.",
+        ),
+    ] = 0,
+    seed: Annotated[int, typer.Option(metavar="S", help="Seed of the --samples draws.")] = 0,
     show_settings: Annotated[
         bool, typer.Option("--show-settings", help="Print the settings that apply to each file, and exit.")
     ] = False,
@@ -168,6 +178,8 @@ def check(
         strict=True if strict else None,
         stdin=read_stdin(paths),
         stdin_filename=stdin_filename,
+        samples=samples,
+        seed=seed,
     )
     skipped: list[Skipped] = []
     _refuse_empty_selection(options)

@@ -869,6 +869,15 @@ class Frame(_Table):
         return self.stations[-1] - self.stations[0]
 
 
+#: Largest stiffness tolerance a mount may give (±50 %), and most stiffness factors.
+MAX_TOLERANCE = 0.5
+MAX_FACTORS = 16
+if TYPE_CHECKING:
+    _Factor = float
+else:
+    _Factor = _q("dimensionless", "A multiplier of the dynamic stiffness", ge=0.2, le=5)
+
+
 class Mount(_Table):
     """``[[mounts]]``: identical resilient mounts at one position along the frame.
 
@@ -922,6 +931,21 @@ class Mount(_Table):
     ) = None  # type: ignore[valid-type]
     tension_allowed: bool | None = Field(
         default=None, description="Spatial: the mount may be pulled (bonded and rated for it): no tension check"
+    )
+    tolerance: (
+        _q(
+            "dimensionless",
+            "Manufacturing tolerance of the dynamic stiffness, ± (0.15 for ±15 %)",
+            ge=0,
+            le=MAX_TOLERANCE,
+        )
+        | None
+    ) = None  # type: ignore[valid-type]
+    stiffness_factors: list[_Factor] | None = Field(  # type: ignore[valid-type]
+        default=None,
+        min_length=1,
+        max_length=MAX_FACTORS,
+        description="Multipliers of the dynamic stiffness to cover (temperature, ageing), e.g. [0.85, 1.2]",
     )
 
     @model_validator(mode="after")

@@ -131,6 +131,9 @@ _FOOTER = """\
 #                              # and deflections are reported
 # rated_load = 40e3            # N, rated static load of ONE mount (check M101)
 # max_deflection = 0.012       # m, largest static deflection (check M102)
+# tolerance = 0.15             # +-15 % on the dynamic stiffness: the frequency checks are
+#                              # judged over it (all soft ... all stiff)
+# stiffness_factors = [0.85, 1.2]  # further multipliers to cover (temperature, ageing)
 
 # A further excitation at a fixed frequency, e.g.:
 # [[excitations]]

@@ -29,6 +29,7 @@ from dgvib.analysis.result import (
     closest_check,
     rigid_senses,
     spatial_mode_rows,
+    worst_over_tolerance,
 )
 from dgvib.inert import markup_lines, shown
 from dgvib.report.wording import apart
@@ -690,6 +691,45 @@ def _provenance(r: Result, judged_on: dt.date | None) -> str:
     return _kv(rows)
 
 
+def _tolerance(r: Result) -> str:
+    """With stiffness tolerances: each judged frequency's range over them, at its worst excitation."""
+    if r.tolerance is None:
+        return ""
+    t = r.tolerance
+    rows = []
+    for c in worst_over_tolerance(r.checks):
+        low, high = c.frequency_range_hz or (0.0, 0.0)
+        worth = f"{c.margin:.2f}" if c.kind == "isolation" else f"{c.margin or 0.0:+.0%}"
+        cells = [
+            _e(c.frequency_name),
+            f"{c.nominal_hz or 0.0:.2f}",
+            f"{low:.2f}–{high:.2f}",
+            _e(c.excitation),
+            worth,
+            _e(c.worst_case or ""),
+            _e(c.code),
+            _e(c.status),
+        ]
+        rows.append((c.status, cells))
+    head = [
+        ("frequency", False),
+        ("nominal Hz", True),
+        ("range Hz", True),
+        ("worst against", False),
+        ("margin", True),
+        ("at", False),
+        ("code", False),
+        ("status", False),
+    ]
+    samples = f" and {t.samples} Monte Carlo samples (seed {t.seed})" if t.samples else ""
+    return (
+        f"<h3>Over the mounts' stiffness tolerance</h3><p>Each entry's dynamic stiffness × {min(t.low):.3g} … "
+        f"{max(t.high):.3g}: all soft, all stiff{samples}. Every frequency is non-decreasing in every mount "
+        "stiffness (Weyl's monotonicity theorem), so all soft and all stiff bound it; each check is judged at the "
+        "worst stiffness in that range.</p>" + _table(head, rows)
+    )
+
+
 def _review(r: Result) -> str:
     """``[review]`` project, revision, author and checker, for the header (empty without any)."""
     review = r.inputs.review if r.inputs is not None else {}
@@ -821,6 +861,7 @@ def render(
         _warnings(r),
         "<h2>Natural frequencies</h2>",
         _frequencies(r),
+        _tolerance(r),
         _figure(svgs, "modes"),
         f"<h2>Forced response at {fe * 60:.0f} rpm (0-peak)</h2>",
         _harmonics(r),

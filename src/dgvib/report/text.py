@@ -21,6 +21,7 @@ from dgvib.analysis.result import (
     closest_check,
     rigid_senses,
     spatial_mode_rows,
+    worst_over_tolerance,
 )
 from dgvib.inert import shown, unforged
 from dgvib.io.machine import MAX_BENDING_MODES
@@ -125,6 +126,7 @@ def _result(console: Any, r: Result, file: str) -> None:
     _natural_frequencies(console, r)
     _reduction(console, r, r.criteria.get("separation", DEFAULT_SEPARATION))
     _isolation(console, r)
+    _tolerance(console, r)
     _rigid_body(console, r)
     _further_excitations(console, r)
     _forced_response(console, r)
@@ -140,6 +142,44 @@ def _result(console: Any, r: Result, file: str) -> None:
     _waivers(console, r)
     _warnings(console, r, file)
     _verdict(console, r)
+
+
+def _tolerance(console: Any, r: Result) -> None:
+    """With stiffness tolerances: each judged frequency's range over them, at its worst excitation."""
+    if r.tolerance is None:
+        return
+    t = r.tolerance
+    extra = f" and {t.samples} samples (seed {t.seed})" if t.samples else ""
+    table = _table(
+        f"Over the mounts' stiffness tolerance: × {min(t.low):.3g} … {max(t.high):.3g} (all soft, all stiff{extra})",
+        ("frequency", "left"),
+        ("nominal Hz", "right"),
+        ("range Hz", "right"),
+        ("worst vs", "left"),
+        ("margin", "right"),
+        ("at", "left"),
+        ("code", "left"),
+        ("status", "left"),
+    )
+    for c in worst_over_tolerance(r.checks):
+        low, high = c.frequency_range_hz or (0.0, 0.0)
+        worth = f"{c.margin:.2f}" if c.kind == "isolation" else _pct(c.margin or 0.0)
+        add_row(
+            table,
+            _escape(c.frequency_name),
+            f"{c.nominal_hz or 0.0:.2f}",
+            f"{low:.2f}–{high:.2f}",
+            _escape(c.excitation),
+            worth,
+            _escape(c.worst_case or ""),
+            c.code,
+            _status(c.status),
+        )
+    console.print(table)
+    console.print(
+        "  every frequency is non-decreasing in every mount stiffness (Weyl), so all soft and all stiff bound it; "
+        "the checks above are judged at the worst stiffness in that range (isolation ratios at the highest frequency)"
+    )
 
 
 def _warnings(console: Any, r: Result, file: str) -> None:
