@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from dgvib.errors import InputError
@@ -69,6 +69,7 @@ def resultant(doc: dict[str, Any], case: int) -> tuple[np.ndarray, np.ndarray]:
 @settings(max_examples=10, deadline=None)
 @given(heel=st.floats(-30.0, 30.0), trim=st.floats(-10.0, 10.0))
 def test_a_heel_and_trim_load_the_mounts_with_the_weight_turned(heel: float, trim: float) -> None:
+    assume(heel or trim)  # a case of zeros loads nothing and is refused
     doc = spatial_nine()
     doc["load_cases"] = [{"name": "inclined", "heel": heel, "trim": trim}]
     force, moment = resultant(doc, 1)

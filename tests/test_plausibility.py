@@ -107,8 +107,15 @@ def loss_factor_in_percent(doc: dict[str, Any]) -> dict[str, Any]:
     return doc
 
 
+def own_mild_load_cases(doc: dict[str, Any]) -> dict[str, Any]:
+    """The class rules' cases replaced by one mild heel (a pull request that would drop them unseen)."""
+    doc["load_cases"] = [{"name": "slight list", "heel": 3.0}]
+    return doc
+
+
 #: (slip, the warnings it must raise, the key of the first, words of its hint)
 SLIPS = {
+    "own-load-cases": (own_mild_load_cases, {"W116"}, "load_cases", "the class table asks 15°"),
     "stiffness-4": (mounts_in_n_per_m, {"W104", "W105"}, "mounts[0].stiffness", "did you mean 2.6 kN/mm?"),
     "positions-mm": (positions_in_mm, {"W101", "W102"}, "frame.stations", "did you mean 10.8 m?"),
     "bending-stiffness-8": (soft_frame, {"W108"}, "frame.bending_stiffness", "frame.bending_stiffness"),

@@ -539,13 +539,20 @@ def _inputs(machine: Machine, mass: float) -> Inputs:
             "frame_mass": mass - sum(float(m.mass) for m in fr.masses),
             "lumped_masses": [{"name": m.name, "x": float(m.x), "mass": float(m.mass)} for m in fr.masses],
             "power_kw": None if machine.machine.power is None else float(machine.machine.power),
-            "service": machine.machine.service or "auxiliary",
+            # The class rules' row the default load cases take; None when the file gives its own cases.
+            "service": (machine.machine.service or "auxiliary") if machine.load_cases is None else None,
+            "short_circuit_factor": _or_none(machine.machine.short_circuit_factor),
+            "ship_length": _or_none(machine.machine.ship_length),
             "analysis": "spatial" if machine.spatial else "vertical plane",
         },
         rotor={k: v for k, v in rotor.model_dump(exclude_none=True).items() if not isinstance(v, dict)},
         mounts=tuple(m.model_dump(exclude_none=True) for m in machine.mounts),
         model=machine.model.model_dump(),
     )
+
+
+def _or_none(value: object) -> float | None:
+    return None if value is None else float(value)  # type: ignore[arg-type]
 
 
 def _triple(v: np.ndarray) -> tuple[float, float, float]:

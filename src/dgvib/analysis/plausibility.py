@@ -17,6 +17,7 @@ from dgvib.analysis.result import PlausibilityWarning
 from dgvib.io.locate import line_of
 from dgvib.io.machine import MAX_BENDING_MODES, Machine
 from dgvib.physics import criteria
+from dgvib.standards.inclinations import inclinations
 
 #: Standard gravity for the static sag. [m/s²]
 G = 9.80665
@@ -64,6 +65,7 @@ def warnings(
         *_static_ratios(machine),
         *_positions_in_space(machine),
         *_frame_in_space(machine),
+        *_class_inclinations(machine),
         *_reduction(machine, reduction_error),
     ]
     return tuple(found)
@@ -314,6 +316,26 @@ def _frame_in_space(machine: Machine) -> list[PlausibilityWarning]:
             )
             out.append(_warn(machine, "W115", ("frame", key, worst), message))
     return out
+
+
+def _class_inclinations(machine: Machine) -> list[PlausibilityWarning]:
+    """W116: the file's [[load_cases]] (or load_cases = []) replace the class rules' cases and tilt the set
+    less than their table asks (auxiliary machinery: 15° heel, 5° trim static; 22.5°, 7.5° dynamic): a gate
+    that one line could turn green must say so."""
+    cases = machine.load_cases
+    if cases is None or not machine.spatial:
+        return []
+    row = inclinations("auxiliary")
+    heel = max((abs(float(c.heel or 0.0) + float(c.roll or 0.0)) for c in cases), default=0.0)
+    trim = max((abs(float(c.trim or 0.0) + float(c.pitch or 0.0)) for c in cases), default=0.0)
+    if heel >= row.heel and trim >= row.trim:
+        return []
+    message = (
+        f"replace the class rules' cases and tilt the set at most {heel:g}° athwartships and {trim:g}° fore-and-aft; "
+        f"the class table asks {row.heel:g}° and {row.trim:g}° static, {row.roll:g}° and {row.pitch:g}° dynamic "
+        "for main and auxiliary machinery (leave load_cases out to check them)"
+    )
+    return [_warn(machine, "W116", ("load_cases",), message)]
 
 
 def _positions_in_space(machine: Machine) -> list[PlausibilityWarning]:

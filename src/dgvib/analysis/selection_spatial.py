@@ -400,7 +400,7 @@ def static_metrics(
     tables: StaticTables, digits: Sequence[Any], n: int, limit: float, lower: np.ndarray | None = None
 ) -> dict[str, np.ndarray]:
     """The spatial statics of the candidates with options ``digits`` (per group an array of n, or one int),
-    judged as `dgvib check` judges them (M101–M104): ``static_margin``, the smallest normalised margin
+    judged as `dgvib check` judges them (M101–M106): ``static_margin``, the smallest normalised margin
     (1 − value / limit, ≥ 0 passes), and ``max_load`` (the largest compression [N]), ``max_deflection`` (the
     largest deflection in a mount's three axes [m]), ``level_difference`` (under gravity [m]).
 
@@ -409,43 +409,43 @@ def static_metrics(
     """
     q = solve_spd(static_lower(tables.blocks, digits, n) if lower is None else lower, tables.loads)  # (6, cases, n)
     cases = q.shape[1]
-    every = q.reshape(6, cases * n)  # the cases side by side: one product and one pass per group
     load_use, defl_use, worst_load, worst_defl = (np.full(n, -np.inf) for _ in range(4))
-    least, high, low = np.full(n, np.inf), np.full(n, -np.inf), np.full(n, np.inf)
-    total = np.zeros(n)  # Σ compression under gravity, for the mean share
-    steady = tables.steady
-    travel_use = np.full(n, -np.inf)
-    for rows, compression, rated, peak, maxd, clearance, pulled, option in zip(
-        tables.rows, tables.compression, tables.rated, tables.peak, tables.maxd, tables.clearance, tables.pulled, digits
-    ):
-        # One type per group: each figure is one number per candidate, and k > 0 keeps the order of
-        # the mounts' compressions, so the group's largest load is k × its largest compression.
-        k, k_rated, dm = np.take(compression, option), np.take(compression / rated, option), np.take(maxd, option)
-        m = rows.shape[2]
-        # (4·mounts, cases·n): x, y, compression, downward, mount by mount, case by case.
-        moved = _moved(every, rows, option if np.ndim(option) == 0 else np.tile(option, cases))
-        along = moved[2 * m : 3 * m]
-        by_case = along.max(axis=0).reshape(cases, n)
-        top = by_case.max(axis=0)
-        worst_load = np.maximum(worst_load, k * top)
-        # Static cases against rated_load, peak cases against the peak limit (M101, M105).
-        load_use = np.maximum(load_use, k_rated * by_case[steady].max(axis=0))
-        if not steady.all():
-            load_use = np.maximum(load_use, np.take(compression / peak, option) * by_case[~steady].max(axis=0))
-        if not pulled.all():  # M104 for the mounts that may not be pulled
-            least = np.minimum(least, k * along[~pulled].min(axis=0).reshape(cases, n).min(axis=0))
-        if np.isfinite(clearance).any():  # M106: the travel from upright along each own axis
-            own = moved[: 3 * m].reshape(3, m, cases, n)
-            travel = np.abs(own - own[:, :, :1]).max(axis=(0, 2))  # (m, n)
-            travel_use = np.maximum(travel_use, (travel / clearance[:, None]).max(axis=0))
-        square = moved[:m] ** 2 + moved[m : 2 * m] ** 2 + along * along
-        length = np.sqrt(square.max(axis=0).reshape(cases, n)[tables.steady].max(axis=0))
-        worst_defl = np.maximum(worst_defl, length)
-        defl_use = np.maximum(defl_use, length / dm)
-        # Gravity, the first case: the levels and the mean share.
-        total += k * along[:, :n].sum(axis=0)
-        down = moved[3 * m :, :n]
-        high, low = np.maximum(high, down.max(axis=0)), np.minimum(low, down.min(axis=0))
+    least, travel_use = np.full(n, np.inf), np.full(n, -np.inf)
+    groups = _groups(tables, digits)
+    total, high, low, upright = _upright(q[:, 0, :], groups, n)
+    # The cases in batches side by side (one product and one pass per group and batch), the batch's columns
+    # bounded so that memory does not grow with the number of load cases.
+    batch = max(1, CASE_COLUMNS // max(n, 1))
+    for a in range(0, cases, batch):
+        b = min(cases, a + batch)
+        every = q[:, a:b, :].reshape(6, (b - a) * n)
+        steady = tables.steady[a:b]
+        for (rows, compression, rated, peak, maxd, clearance, pulled, option), own_up in zip(groups, upright):
+            # One type per group: each figure is one number per candidate, and k > 0 keeps the order of
+            # the mounts' compressions, so the group's largest load is k × its largest compression.
+            k, dm = np.take(compression, option), np.take(maxd, option)
+            m = rows.shape[2]
+            # (4·mounts, cases·n): x, y, compression, downward, mount by mount, case by case.
+            moved = _moved(every, rows, option if np.ndim(option) == 0 else np.tile(option, b - a))
+            along = moved[2 * m : 3 * m]
+            by_case = along.max(axis=0).reshape(b - a, n)
+            worst_load = np.maximum(worst_load, k * by_case.max(axis=0))
+            # Static cases against rated_load, peak cases against the peak limit (M101, M105).
+            if steady.any():
+                load_use = np.maximum(load_use, np.take(compression / rated, option) * by_case[steady].max(axis=0))
+            if not steady.all():
+                load_use = np.maximum(load_use, np.take(compression / peak, option) * by_case[~steady].max(axis=0))
+            if not pulled.all():  # M104 for the mounts that may not be pulled
+                least = np.minimum(least, k * along[~pulled].min(axis=0).reshape(b - a, n).min(axis=0))
+            if np.isfinite(clearance).any():  # M106: the travel from upright along each own axis
+                own = moved[: 3 * m].reshape(3, m, b - a, n)
+                travel = np.abs(own - own_up.reshape(3, m, 1, n)).max(axis=(0, 2))  # (m, n)
+                travel_use = np.maximum(travel_use, (travel / clearance[:, None]).max(axis=0))
+            if steady.any():
+                square = moved[:m] ** 2 + moved[m : 2 * m] ** 2 + along * along
+                length = np.sqrt(square.max(axis=0).reshape(b - a, n)[steady].max(axis=0))
+                worst_defl = np.maximum(worst_defl, length)
+                defl_use = np.maximum(defl_use, length / dm)
     mean = total / tables.mounts
     level = high - low
     margin = np.minimum(
@@ -461,6 +461,33 @@ def static_metrics(
         "max_deflection": worst_defl,
         "level_difference": level,
     }
+
+
+def _groups(tables: StaticTables, digits: Sequence[Any]) -> list[tuple[Any, ...]]:
+    """Per group: its rows, compression, rated, peak, maxd, clearance, pulled tables and its options."""
+    t = tables
+    return list(zip(t.rows, t.compression, t.rated, t.peak, t.maxd, t.clearance, t.pulled, digits))
+
+
+def _upright(
+    q: np.ndarray, groups: Sequence[Any], n: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[np.ndarray]]:
+    """Gravity, the first case, alone: Σ compression (for the mean share), the highest and lowest mount level,
+    and per group the mounts' deflections in their own axes (the upright position the travel is from)."""
+    total, high, low = np.zeros(n), np.full(n, -np.inf), np.full(n, np.inf)
+    upright = []
+    for rows, compression, *_, option in groups:
+        moved = _moved(q, rows, option)
+        m = rows.shape[2]
+        total += np.take(compression, option) * moved[2 * m : 3 * m].sum(axis=0)
+        down = moved[3 * m :]
+        high, low = np.maximum(high, down.max(axis=0)), np.minimum(low, down.min(axis=0))
+        upright.append(moved[: 3 * m])
+    return total, high, low, upright
+
+
+#: Candidate × load-case columns the statics work on at once (each column some 4 × mounts floats).
+CASE_COLUMNS = 65_536
 
 
 def _moved(q: np.ndarray, rows: np.ndarray, option: Any) -> np.ndarray:

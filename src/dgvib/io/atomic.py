@@ -22,6 +22,12 @@ def refuse_to_clobber(path: str | os.PathLike[str], *, force: bool, option: str 
     if os.path.isdir(name):
         where = f"for {option}" if option else "to write"
         raise InputError(f"is a directory; give a file name {where}", file=name, code="E001")
+    if os.path.islink(name):
+        # A rename would replace the link itself (a dangling one too), not what it points to.
+        raise InputError("is a symbolic link; not replaced (give the file it points to)", file=name, code="E001")
+    if os.path.lexists(name) and not os.path.isfile(name):
+        # A device (/dev/null), a FIFO or a socket: a rename would put an ordinary file in its place.
+        raise InputError("is not a regular file (a device, a pipe); not replaced", file=name, code="E001")
     if os.path.exists(name) and not force:
         raise InputError("exists; not overwritten (use --force to replace it)", file=name, code="E001")
 
@@ -55,8 +61,9 @@ def write_atomic(path: str | os.PathLike[str], text: str | bytes, *, force: bool
             fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
-        if not force and os.path.exists(name):
+        if not force and os.path.lexists(name):
             raise InputError("appeared while writing; not overwritten (use --force)", file=name, code="E001")
+        refuse_to_clobber(name, force=True)  # and nothing but a regular file took its place meanwhile
         os.replace(tmp, name)
     except BaseException:
         if tmp is not None:

@@ -1102,7 +1102,9 @@ def _entry(key: str, value: Value, written: str) -> str:
 
 
 def _string(text: str) -> str:
-    """A TOML basic string (control and bidi characters escaped) that no CI runner reads as a command."""
+    """A TOML basic string (control and bidi characters escaped) that no CI runner reads as a command; a file
+    name's undecodable bytes (surrogate escapes, which TOML cannot hold) written as \\xNN."""
+    text = text.encode("utf-8", "surrogateescape").decode("utf-8", "backslashreplace")
     return toml_basic(text).replace("##[", "##\\u005B")
 
 

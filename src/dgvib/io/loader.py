@@ -258,8 +258,21 @@ def _message(error: Any) -> str:
             return f"has {len(value)} {what}; at {'most' if kind == 'too_long' else 'least'} {bound} allowed"
         return message + f" (it has {len(value)})"
     if not isinstance(value, (dict, list)):
-        return message + f", got {value!r}"
+        return message + f", got {_short(value)}"
     return message
+
+
+#: Characters of a rejected value a message repeats; a longer one is cut, with its length.
+SHOWN_VALUE = 60
+
+
+def _short(value: Any) -> str:
+    """``repr(value)``, cut to :data:`SHOWN_VALUE` characters (a 9 MB name must not become a 9 MB message)."""
+    text = repr(value)
+    if len(text) <= SHOWN_VALUE:
+        return text
+    size = f"{len(value)} characters" if isinstance(value, str) else f"{len(text)} characters written"
+    return f"{text[: SHOWN_VALUE - 1]}… ({size})"
 
 
 def _unknown_key(root: type[BaseModel], path: Path) -> str:
@@ -302,7 +315,7 @@ def _describe(value: Any) -> str:
     kind = toml_type(value)
     if isinstance(value, (dict, list)):
         return kind
-    return f"{kind} {value!r}"
+    return f"{kind} {_short(value)}"
 
 
 def _toml_error_line(message: str) -> int | None:

@@ -28,6 +28,7 @@ from pydantic import (
     ConfigDict,
     Field,
     PrivateAttr,
+    StrictBool,
     StrictStr,
     WithJsonSchema,
     model_validator,
@@ -117,6 +118,30 @@ class Layout:
         return 0.0 if self.span is None else 1e-9 * (self.span[1] - self.span[0])
 
 
+def _case_name_problems(layout: Layout, excitations: list[str | None]) -> list[tuple[Key, str]]:
+    """A load case's name is what its checks are "against" (as an excitation's name is, which waivers
+    match): none may be an excitation's, the rotor's or "gravity", nor differ from another only in case or
+    spaces."""
+    cases = next((names for table, _, names in layout.names if table == "load_cases"), [])
+    taken = {n for n in excitations if n is not None} | {ROTOR, "gravity"}
+    out: list[tuple[Key, str]] = []
+    folded: dict[str, int] = {}
+    for j, name in enumerate(cases):
+        if name is None:
+            continue
+        key: Key = ("load_cases", j, "name")
+        if name != name.strip():
+            out.append((key, "has spaces at its start or end"))
+        elif name in taken:
+            out.append(
+                (key, f"{name!r} is an excitation's name or dgvib's own ('gravity', the rotor's): choose another")
+            )
+        first = folded.setdefault(name.strip().casefold(), j)
+        if first != j and cases[first] != name:
+            out.append((key, f"differs from load_cases[{first}].name only in case or spaces"))
+    return out
+
+
 def cross_field_problems(layout: Layout) -> list[tuple[Key, str]]:
     """(key path, message) of every broken cross-field rule: positions on the frame, names
     unique, waivers naming an excitation, [[select.group]] consistent, pitch restrained."""
@@ -135,6 +160,7 @@ def cross_field_problems(layout: Layout) -> list[tuple[Key, str]]:
                 out.append(((*path, i, "name"), message))
             first.setdefault(name, i)
     excitations = next(names for table, _, names in layout.names if table == "excitations")
+    out += _case_name_problems(layout, excitations)
     if None not in excitations:
         known = {n for n in excitations if n is not None} | {ROTOR}
         for i, wanted in enumerate(layout.waiver_excitations):
@@ -401,6 +427,9 @@ def load_case_problems(view: Spatial, spatial: bool) -> list[tuple[Key, str]]:
         out = [(("machine", k), needs) for k in SHIP_KEYS if k in view.machine_keys]
         return out + ([(("load_cases",), needs)] if view.load_cases is not None else [])
     out = []
+    if "short_circuit_factor" in view.machine_keys and "power" not in view.machine_keys:
+        message = "needs [machine] power: the short-circuit torque is this factor × the rated torque P/ω"
+        out.append((("machine", "short_circuit_factor"), message))
     if view.load_cases is not None:
         own = "used only by the default load cases, and this file gives its own [[load_cases]]"
         out += [(("machine", k), own) for k in ("service", "ship_length") if k in view.machine_keys]
@@ -478,9 +507,8 @@ def static_problems(view: Spatial) -> list[tuple[Key, str]]:
     mount's static_stiffness: without one the rating would go unjudged, and the gate green. An entry
     whose type `dgvib select` still has to choose (a group, no stiffness) gets it from the catalogue."""
     given = [(i, m[0]) for i, m in enumerate(view.mounts) if m is not None]
-    rated = [
-        (i, k) for i, keys in given for k in ("rated_load", "max_deflection", "max_load", "clearance") if k in keys
-    ]
+    judged = ("rated_load", "max_deflection", "max_load", "clearance", "tension_allowed")
+    rated = [(i, k) for i, keys in given for k in judged if k in keys]
     if not rated:
         return []
     i0, k0 = rated[0]
@@ -789,6 +817,7 @@ class MachineInfo(_Table):
             "length",
             "Spatial: the ship's length; above 100 m the static trim of the class rules is 500/L degrees",
             gt=0,
+            le=600,  # the longest ships are some 460 m
         )
         | None
     ) = None  # type: ignore[valid-type]
@@ -926,10 +955,15 @@ class Mount(_Table):
         _q("force", "Spatial: largest allowed peak compression load of ONE mount, for the peak load cases", gt=0) | None
     ) = None  # type: ignore[valid-type]
     clearance: (
-        _q("length", "Spatial: free travel of ONE mount to its buffer or snubber from its upright position", gt=0)
+        _q(
+            "length",
+            "Spatial: free travel of ONE mount to its buffer or snubber from its upright position",
+            ge=1e-4,
+            le=1,
+        )
         | None
     ) = None  # type: ignore[valid-type]
-    tension_allowed: bool | None = Field(
+    tension_allowed: StrictBool | None = Field(
         default=None, description="Spatial: the mount may be pulled (bonded and rated for it): no tension check"
     )
     tolerance: (
@@ -1127,12 +1161,19 @@ class LoadCase(_Table):
 
     @model_validator(mode="after")
     def _tilt(self) -> LoadCase:
+        if self.torque is None and not any((self.heel, self.trim, self.roll, self.pitch, *self._accelerations)):
+            # Keys that are all 0 would make a case that judges the upright ship under another name.
+            raise KeyedError(("name",), "gives no load (every angle and acceleration is 0, and no torque)")
         for static, dynamic in (("heel", "roll"), ("trim", "pitch")):
             total = float(getattr(self, static) or 0.0) + float(getattr(self, dynamic) or 0.0)
             if abs(total) > MAX_TILT:
                 message = f"{static} + {dynamic} = {total:g}° tilts the set beyond ±{MAX_TILT:g}°"
                 raise KeyedError((dynamic if getattr(self, dynamic) is not None else static,), message)
         return self
+
+    @property
+    def _accelerations(self) -> tuple[float | None, float | None, float | None]:
+        return (self.acceleration_vertical, self.acceleration_transverse, self.acceleration_longitudinal)
 
     @property
     def peak(self) -> bool:

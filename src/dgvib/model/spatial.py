@@ -555,7 +555,7 @@ def _require_elastic_scales(machine: Machine) -> None:
 
 #: Most (physical mounts + lumped masses) × degrees of freedom of the full 3-D model: each such point's map is
 #: a row of the model's size, and the solve's flexibility one column per spring (8 bytes each), so this
-#: bounds the spatial analysis's memory at about 100 MB (README, "Hostile input and limits").
+#: bounds the spatial analysis's memory at about 700 MB (390 MB measured at 2.2e6) (README, "Hostile input and limits").
 MAX_SPATIAL_WORK = 4_000_000
 
 
@@ -566,7 +566,7 @@ def _require_bounded(machine: Machine, model: frame3d.Frame3D, mounts: int) -> N
         raise ModelError(
             f"the spatial model of {mounts} physical mounts and {len(machine.frame.masses)} lumped masses on a frame "
             f"of {model.size} degrees of freedom (its stations, mounts and masses make the mesh) is beyond the "
-            f"analysis's bound of {MAX_SPATIAL_WORK:.0e} points × degrees of freedom (about 100 MB): fewer mounts "
+            f"analysis's bound of {MAX_SPATIAL_WORK:.0e} points × degrees of freedom (about 700 MB): fewer mounts "
             "or stations, or the vertical-plane analysis (no mount y)",
             key="mounts",
         )

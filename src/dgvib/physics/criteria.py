@@ -164,6 +164,12 @@ WARNINGS: tuple[Rule, ...] = (
         "",
         "a section's lateral bending or torsional stiffness outside 0.02 – 50 × its vertical E·J",
     ),
+    Rule(
+        "W116",
+        "plausibility",
+        "",
+        "the file's load cases replace the class rules' and reach less heel or trim than their table asks",
+    ),
 )
 
 #: A section's lateral E·J and G·J_t over its vertical E·J: a generating set's frame, a few times wider than it

@@ -777,7 +777,12 @@ def _inputs(r: Result) -> str:
             ("frame", f"{m['length']:g} m in {m['sections']} sections, {m['frame_mass'] / 1e3:.4g} t"),
             ("lumped masses", masses or "none"),
             ("rated power", "–" if m["power_kw"] is None else f"{m['power_kw']:g} kW"),
-            ("analysis", f"{_e(m['analysis'])}, service {_e(m['service'])}"),
+            (
+                "analysis",
+                f"{_e(m['analysis'])}, " + (f"service {_e(m['service'])}" if m["service"] else "own load cases"),
+            ),
+            ("short-circuit factor", "–" if m["short_circuit_factor"] is None else f"{m['short_circuit_factor']:g}"),
+            ("ship length", "–" if m["ship_length"] is None else f"{m['ship_length']:g} m"),
             ("rotor", rotor),
             ("model", ", ".join(f"{_e(k)} = {_e(v)}" for k, v in i.model.items())),
             ("criteria", ", ".join(f"{_e(k)} = {v:g}" for k, v in r.criteria.items())),

@@ -228,7 +228,10 @@ def _inputs(console: Any, r: Result, sha256: str | None) -> None:
     power = "–" if m["power_kw"] is None else f"{m['power_kw']:g} kW"
     console.print(
         f"  frame {m['length']:g} m in {m['sections']} sections, {m['frame_mass'] / 1e3:.4g} t; lumped masses: "
-        f"{masses or 'none'}; rated power {power}; {m['analysis']} analysis, service {m['service']}"
+        f"{masses or 'none'}; rated power {power}; {m['analysis']} analysis"
+        + (f", service {m['service']}" if m["service"] else ", the file's own load cases")
+        + (f", short-circuit factor {m['short_circuit_factor']:g}" if m["short_circuit_factor"] else "")
+        + (f", ship length {m['ship_length']:g} m" if m["ship_length"] else "")
     )
     rotor = ", ".join(
         f"{k} {v:g} {ROTOR_UNITS.get(k, '')}".rstrip() if isinstance(v, float) else f"{k} {_escape(str(v))}"
@@ -267,6 +270,9 @@ def _inputs(console: Any, r: Result, sha256: str | None) -> None:
     model = ", ".join(f"{k} {v}" for k, v in i.model.items())
     console.print(f"  criteria: {criteria} (m for the level difference); model: {model}")
     console.print(f"  selection: {_escape(r.selection.note or 'every check')}{'; strict' if r.strict else ''}")
+    if r.spatial is not None and r.spatial.static:
+        cases = "; ".join(f"{_escape(c.name)}: {_escape(c.definition)}" for c in r.spatial.static)
+        console.print(f"  load cases ({_escape(r.spatial.load_cases_from or '')}): {cases}")
 
 
 def _listed(values: Sequence[float | None], scale: float, fmt: str) -> str:
@@ -753,7 +759,7 @@ def _reduction(console: Any, r: Result, separation: float) -> None:
 
 
 #: Columns of words that may wrap; every other column is a number, a code or a status.
-_TEXT_COLUMNS = ("frequency", "excitation", "closest", "mount", "load", "point")
+_TEXT_COLUMNS = ("frequency", "excitation", "closest", "mount", "load", "point", "case", "loads", "at", "worst vs")
 
 
 def _table(title: str | None, *columns: tuple[str, str]) -> Any:
