@@ -735,9 +735,9 @@ def test_decimal_point_and_comma_in_a_semicolon_file(table: Table) -> None:
 def test_every_catalogue_key_has_its_column() -> None:
     """A key added to the catalogue format needs its header names in TARGETS (and the README's table)."""
     from dgvib.io.catalogue import CatalogueMount
-    from dgvib.io.catalogue_csv import KEY_ORDER, TARGETS
+    from dgvib.io.catalogue_csv import KEY_ORDER, NO_COLUMN, TARGETS
 
-    assert set(KEY_ORDER) == set(CatalogueMount.model_fields) == {t.key for t in TARGETS}
+    assert set(KEY_ORDER) == set(CatalogueMount.model_fields) - set(NO_COLUMN) == {t.key for t in TARGETS}
     readme = (CONFIGS.parent / "README.md").read_text(encoding="utf-8")
     section = readme[readme.index("## Importing a maker's table") :]
     assert all(f"| `{key}`" in section for key in KEY_ORDER)

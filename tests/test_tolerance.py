@@ -182,3 +182,29 @@ def test_the_cli_samples_and_seed(tmp_path: Path) -> None:
     assert runs[2]["tolerance"]["samples"] == 0
     text_report = CliRunner().invoke(app, ["check", str(path)], env={"NO_COLOR": "1"}).stdout
     assert "Over the mounts' stiffness tolerance" in text_report
+
+
+def test_select_writes_a_types_tolerance_and_check_judges_the_design_over_it(tmp_path: Path) -> None:
+    import re as regex
+
+    from typer.testing import CliRunner
+
+    from dgvib.cli import app
+
+    text = (ROOT / "configs" / "catalogues" / "illustrative-conical.toml").read_text(encoding="utf-8")
+    catalogue = tmp_path / "spread.toml"
+    catalogue.write_text(
+        regex.sub(r"^(rated_load = .*)$", r"\1\ntolerance = 0.05\nstiffness_factors = [0.95]", text, flags=regex.M),
+        encoding="utf-8",
+    )
+    out = tmp_path / "best.toml"
+    args = ["select", str(ROOT / "configs" / "genset-9l-720-select.toml"), "-c", str(catalogue), "--top", "1"]
+    result = CliRunner().invoke(app, [*args, "--jobs", "1", "--write", str(out)])
+    assert result.exit_code in (0, 1), result.output
+    if not out.exists():
+        pytest.skip("no design held within the spread: nothing written to check")
+    written = tomllib.loads(out.read_text(encoding="utf-8"))
+    grouped = [m for m in written["mounts"] if "group" in m]
+    assert grouped and all(m["tolerance"] == 0.05 and m["stiffness_factors"] == [0.95] for m in grouped)
+    r = analyse(loads(out.read_text(encoding="utf-8"), str(out)))
+    assert r.tolerance is not None and min(r.tolerance.low) == pytest.approx(0.95 * 0.95)

@@ -57,7 +57,7 @@ def cases(low: np.ndarray, high: np.ndarray, samples: int = 0, seed: int = 0) ->
     return out
 
 
-def scaled(machine: Machine, multipliers: Sequence[float], nominal: Result) -> Machine:
+def scaled(machine: Machine, multipliers: Sequence[float] | np.ndarray, nominal: Result) -> Machine:
     """``machine`` with each entry's dynamic stiffnesses times its multiplier, and the reduced model's mode
     counts fixed at the nominal analysis's (so that every case judges the same modes)."""
     mounts = [_times(m, float(f)) for m, f in zip(machine.mounts, multipliers)]

@@ -40,7 +40,7 @@ from pydantic_core import PydanticCustomError
 from dgvib.errors import InputError
 from dgvib.io.loader import parse, read_bytes, validate_as
 from dgvib.io.locate import line_of
-from dgvib.io.machine import MAX_ITEMS, KeyedError, Name, Source, _q, _Table, toml_type
+from dgvib.io.machine import MAX_ITEMS, KeyedError, Name, Source, _Factor, _q, _Table, toml_type
 
 __all__ = [
     "DEFAULT_DYNAMIC_RATIO",
@@ -124,6 +124,12 @@ class CatalogueMount(_Table):
         _q("force", "Largest peak compression load of ONE mount, for the peak load cases (default: rated_load)", gt=0)
         | None
     ) = None  # type: ignore[valid-type]
+    tolerance: (
+        _q("dimensionless", "Manufacturing tolerance of the dynamic stiffness, ± (0.15 for ±15 %)", ge=0, le=0.5) | None
+    ) = None  # type: ignore[valid-type]
+    stiffness_factors: list[_Factor] | None = Field(  # type: ignore[valid-type]
+        default=None, min_length=1, max_length=16, description="Multipliers of the dynamic stiffness to cover"
+    )
     cost: Cost | None = None
     description: Text | None = Field(default=None, description="Free text")
     #: The catalogue file and the index of this ``[[mount]]`` in it (for messages).

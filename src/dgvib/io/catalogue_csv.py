@@ -55,7 +55,7 @@ from dgvib import __version__
 from dgvib.errors import InputError
 from dgvib.inert import shown, toml_basic, unforged
 from dgvib.io.catalogue import DEFAULT_DYNAMIC_RATIO, Catalogue, CatalogueMount, loads_catalogue
-from dgvib.io.loader import decode
+from dgvib.io.loader import decode, read_bytes
 from dgvib.io.units import KINDS, convert
 
 __all__ = [
@@ -209,6 +209,13 @@ _ALL_TARGETS: tuple[Target, ...] = (
         example="Max load [kN]",
     ),
     Target(
+        "tolerance",
+        "dimensionless",
+        "the manufacturing tolerance of the dynamic stiffness, ± (0.15 for ±15 %)",
+        ("tolerance", "stiffness tolerance", "tol", "tolerance of stiffness", "stiffness tol"),
+        example="Tolerance",
+    ),
+    Target(
         "cost",
         "cost",
         "the price of one mount",
@@ -224,6 +231,8 @@ _ALL_TARGETS: tuple[Target, ...] = (
 )
 #: The columns this dgvib reads: those of the keys its catalogue format has.
 TARGETS = tuple(t for t in _ALL_TARGETS if t.key in CatalogueMount.model_fields)
+#: Catalogue keys no CSV column gives: a list (the stiffness factors) has no cell of its own.
+NO_COLUMN = ("stiffness_factors",)
 #: The catalogue keys in the order each ``[[mount]]`` table is written.
 #: (tests/test_catalogue_import.py: every catalogue key has its column, so a new key is importable.)
 KEY_ORDER = tuple(k for k in CatalogueMount.model_fields if any(t.key == k for t in TARGETS))
@@ -354,27 +363,7 @@ def load_catalogue_csv(
 
 def read_table(file: str) -> bytes:
     """The bytes of a CSV table, refusing directories and files above :data:`MAX_BYTES` before reading them."""
-    try:
-        if os.path.isdir(file):
-            raise InputError("is a directory, not a CSV table", file=file, code="E001")
-        size = os.stat(file).st_size
-        if size > MAX_BYTES:
-            raise InputError(_too_big(size), file=file, code="E001")
-        with open(file, "rb") as fh:
-            data = fh.read(MAX_BYTES + 1)
-    except FileNotFoundError:
-        raise InputError("no such file", file=file, code="E001") from None
-    except PermissionError:
-        raise InputError("permission denied: cannot read the file", file=file, code="E001") from None
-    except OSError as exc:
-        raise InputError(f"cannot read the file ({exc.strerror or exc})", file=file, code="E001") from None
-    if len(data) > MAX_BYTES:
-        raise InputError(_too_big(len(data)), file=file, code="E001")
-    return data
-
-
-def _too_big(size: int) -> str:
-    return f"file is {size / 2**20:.1f} MiB; CSV tables are limited to {MAX_BYTES // 2**20} MiB"
+    return read_bytes(file, MAX_BYTES, "CSV table")
 
 
 def loads_catalogue_csv(
@@ -398,8 +387,9 @@ def loads_catalogue_csv(
         E001 for a file that cannot be read as text (too large, empty, not UTF-8), else E003.
     """
     raw = data.encode() if isinstance(data, str) else data
-    if len(raw) > MAX_BYTES:
-        raise InputError(_too_big(len(raw)), file=file, code="E001")
+    if len(raw) > MAX_BYTES:  # text given directly (stdin, the Python API)
+        message = f"file is {len(raw) / 2**20:.1f} MiB; CSV tables are limited to {MAX_BYTES // 2**20} MiB"
+        raise InputError(message, file=file, code="E001")
     sha = hashlib.sha256(raw).hexdigest()
     delimiter, records, comments = _records(_text(raw, file), file)
     if not records:

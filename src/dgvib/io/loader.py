@@ -24,31 +24,33 @@ ModelT = TypeVar("ModelT", bound=BaseModel)
 MAX_FILE_BYTES = 10 * 1024 * 1024
 
 
-def read_bytes(path: str | os.PathLike[str]) -> bytes:
-    """Read a file, refusing directories, unreadable and oversized files with an InputError."""
+def read_bytes(path: str | os.PathLike[str], limit: int = MAX_FILE_BYTES, what: str = "machine file") -> bytes:
+    """Read a file, refusing directories, unreadable files and files above ``limit`` bytes with an InputError
+    (``what`` the file is, for the messages)."""
     name = os.fspath(path)
+
+    def too_big(size: float) -> InputError:
+        message = f"file is {size / 2**20:.1f} MiB; {what}s are limited to {limit // 2**20} MiB"
+        return InputError(message, file=name, code="E001")
+
     try:
         size = os.stat(name).st_size
         if os.path.isdir(name):
-            raise InputError("is a directory, not a machine file", file=name, code="E001")
-        if size > MAX_FILE_BYTES:
-            raise InputError(
-                f"file is {size / 2**20:.1f} MiB; machine files are limited to {MAX_FILE_BYTES // 2**20} MiB",
-                file=name,
-                code="E001",
-            )
+            raise InputError(f"is a directory, not a {what}", file=name, code="E001")
+        if size > limit:
+            raise too_big(size)
         with open(name, "rb") as fh:
-            data = fh.read(MAX_FILE_BYTES + 1)
+            data = fh.read(limit + 1)  # a file that grows, or a device, is cut off here
     except FileNotFoundError:
         raise InputError("no such file", file=name, code="E001") from None
     except PermissionError:
         raise InputError("permission denied: cannot read the file", file=name, code="E001") from None
     except IsADirectoryError:
-        raise InputError("is a directory, not a machine file", file=name, code="E001") from None
+        raise InputError(f"is a directory, not a {what}", file=name, code="E001") from None
     except OSError as exc:
         raise InputError(f"cannot read the file ({exc.strerror or exc})", file=name, code="E001") from None
-    if len(data) > MAX_FILE_BYTES:
-        raise InputError(f"file exceeds {MAX_FILE_BYTES // 2**20} MiB", file=name, code="E001")
+    if len(data) > limit:
+        raise too_big(len(data))
     return data
 
 
