@@ -208,3 +208,45 @@ def test_select_writes_a_types_tolerance_and_check_judges_the_design_over_it(tmp
     assert grouped and all(m["tolerance"] == 0.05 and m["stiffness_factors"] == [0.95] for m in grouped)
     r = analyse(loads(out.read_text(encoding="utf-8"), str(out)))
     assert r.tolerance is not None and min(r.tolerance.low) == pytest.approx(0.95 * 0.95)
+
+
+def test_the_designers_wider_tolerance_survives_select(tmp_path: Path) -> None:
+    """An entry's ±15 % is never narrowed to its type's ±5 % by --write; the factors of both are kept."""
+    import re as regex
+
+    from typer.testing import CliRunner
+
+    from dgvib.cli import app
+
+    text = (ROOT / "configs" / "catalogues" / "illustrative-conical.toml").read_text(encoding="utf-8")
+    catalogue = tmp_path / "spread.toml"
+    catalogue.write_text(regex.sub(r"^(rated_load = .*)$", r"\1\ntolerance = 0.05", text, flags=regex.M), "utf-8")
+    machine = (ROOT / "configs" / "genset-9l-720-select.toml").read_text(encoding="utf-8")
+    machine = regex.sub(
+        r"^(\[\[mounts\]\])$", r"\1\ntolerance = 0.15\nstiffness_factors = [1.02]", machine, flags=regex.M
+    )
+    path = tmp_path / "ship.toml"
+    path.write_text(machine, encoding="utf-8")
+    out = tmp_path / "best.toml"
+    CliRunner().invoke(
+        app, ["select", str(path), "-c", str(catalogue), "--top", "40", "--jobs", "1", "--write", str(out)]
+    )
+    if not out.exists():
+        pytest.skip("no design held within the spread: nothing written")
+    written = tomllib.loads(out.read_text(encoding="utf-8"))
+    assert all(m["tolerance"] == 0.15 and m["stiffness_factors"] == [1.02] for m in written["mounts"])
+
+
+def test_messages_say_the_tolerance_judged_them_and_bad_flags_are_usage_errors(tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from dgvib.cli import app
+
+    text = (ROOT / "configs" / "genset-9l-720.toml").read_text(encoding="utf-8")
+    path = tmp_path / "ship.toml"
+    path.write_text(text.replace("loss_factor = 0.1\n", "loss_factor = 0.1\ntolerance = 0.15\n"), encoding="utf-8")
+    quiet = CliRunner().invoke(app, ["check", str(path), "-q"]).output
+    assert "(over the stiffness tolerance:" in quiet and "judged at all stiff" in quiet
+    assert CliRunner().invoke(app, ["check", str(path), "--seed", "-1"]).exit_code == 2
+    plain = CliRunner().invoke(app, ["check", str(ROOT / "configs" / "uniform-beam.toml"), "--samples", "3", "-q"])
+    assert "no mount gives a tolerance" in plain.output

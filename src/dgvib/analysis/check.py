@@ -103,17 +103,17 @@ def _over_tolerance(
     :mod:`dgvib.analysis.tolerance`), waived anew."""
     low, high = found
     runs = tolerance.cases(low, high, min(max(samples, 0), MAX_SAMPLES), seed)
-    others = []
-    for name, multipliers in runs:
+    spread = tolerance.Spread(nominal)
+    for name, multipliers in runs:  # each analysis folded in and dropped: memory does not grow with samples
         try:
             with np.errstate(all="ignore"):
-                others.append((name, _analyse(tolerance.scaled(machine, multipliers, nominal), elements, today)))
+                spread.add(name, _analyse(tolerance.scaled(machine, multipliers, nominal), elements, today))
         except ModelError as exc:
             raise ModelError(
                 f"with the mounts' stiffness tolerance, {name}: {exc.message}", key=exc.key, line=exc.line
             ) from None
     record = Tolerance(tuple(low), tuple(high), tuple(name for name, _ in runs), samples=len(runs) - 2, seed=seed)
-    result = tolerance.judged(nominal, others, record)
+    result = tolerance.judged(spread, record)
     checks = _waive(machine, result.checks, today or dt.date.today())
     status: Literal["pass", "fail"] = "fail" if any(c.status == "fail" for c in checks) else "pass"
     return replace(result, checks=checks, status=status, risk=risk_of(checks, machine.criteria.separation))

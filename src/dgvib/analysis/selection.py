@@ -154,11 +154,15 @@ def filled_values(space: Space, options: Sequence[int]) -> dict[tuple[str | int,
             values[(*key, "max_deflection")] = rounded(float(mount_type.max_deflection))
             if spatial:  # the limit its peak load cases were judged against, so that `check` judges the same
                 values[(*key, "max_load")] = rounded(mount_type.peak_load)
-            # The type's spread, which `check` judges the written design over (the search ranks nominally).
-            if mount_type.tolerance is not None:
-                values[(*key, "tolerance")] = rounded(float(mount_type.tolerance))
-            if mount_type.stiffness_factors is not None:
-                values[(*key, "stiffness_factors")] = [rounded(float(f)) for f in mount_type.stiffness_factors]
+            # The type's spread and the entry's own, the wider of the two (a designer's wider tolerance is never
+            # narrowed by the catalogue's), which `check` judges the written design over.
+            entry = space.machine.mounts[i]
+            spread = [t for t in (mount_type.tolerance, entry.tolerance) if t is not None]
+            if spread:
+                values[(*key, "tolerance")] = rounded(max(float(t) for t in spread))
+            factors = {float(f) for f in (*(mount_type.stiffness_factors or ()), *(entry.stiffness_factors or ()))}
+            if factors:
+                values[(*key, "stiffness_factors")] = [rounded(f) for f in sorted(factors)]
             if len(group.x_options) > 1:
                 values[(*key, "x")] = rounded(float(x))
     return values

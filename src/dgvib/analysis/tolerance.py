@@ -88,39 +88,62 @@ def _key(checks: Sequence[Check]) -> dict[tuple[str, str, int], Check]:
     return out
 
 
-def judged(nominal: Result, others: Sequence[tuple[str, Result]], tolerance: Tolerance) -> Result:
-    """``nominal`` with each frequency and isolation check judged at its worst over ``others`` (and nominal):
-    the range of its frequency, the case of the worst margin, the status there (pass or fail, before any
-    waiver: the caller waives anew); status and risk anew."""
-    by_case = [(name, _key(r.checks)) for name, r in others]
+class Spread:
+    """Each frequency check's frequency over the analyses of a tolerance, folded in one at a time (memory does
+    not grow with the number of samples): its lowest and highest value, and the one nearest its excitation,
+    each with the case that gave it."""
+
+    def __init__(self, nominal: Result) -> None:
+        self.nominal = nominal
+        self.checks = {k: c for k, c in _key(nominal.checks).items() if _judged(c)}
+        self.low = {k: (float(c.frequency_hz or 0.0), "nominal") for k, c in self.checks.items()}
+        self.high = dict(self.low)
+        self.near = dict(self.low)
+
+    def add(self, name: str, result: Result) -> None:
+        """Fold in one more analysis, ``name`` ("all soft", "sample 3" …)."""
+        for key, c in _key(result.checks).items():
+            if key not in self.checks or c.frequency_hz is None:
+                continue
+            f, fe = float(c.frequency_hz), float(self.checks[key].excitation_hz or 0.0)
+            if f < self.low[key][0]:
+                self.low[key] = (f, name)
+            if f > self.high[key][0]:
+                self.high[key] = (f, name)
+            if abs(f - fe) < abs(self.near[key][0] - fe):
+                self.near[key] = (f, name)
+
+
+def _judged(c: Check) -> bool:
+    return c.kind != "static" and c.frequency_hz is not None and c.excitation_hz is not None
+
+
+def judged(spread: Spread, tolerance: Tolerance) -> Result:
+    """The nominal result with each frequency and isolation check judged at its worst over the spread: the
+    range of its frequency, the case of the worst margin, the status there (pass or fail, before any waiver:
+    the caller waives anew); status and risk anew."""
+    nominal = spread.nominal
     out = []
     for key, c in _key(nominal.checks).items():
-        if c.kind == "static" or c.frequency_hz is None or c.excitation_hz is None:
-            out.append(c)
-            continue
-        seen = [("nominal", float(c.frequency_hz))]
-        for name, o in by_case:
-            f = o[key].frequency_hz if key in o else None
-            if f is not None:
-                seen.append((name, float(f)))
-        out.append(_worst(c, seen))
+        out.append(_worst(c, spread.low[key], spread.high[key], spread.near[key]) if key in spread.checks else c)
     checks = tuple(out)
     status: Literal["pass", "fail"] = "fail" if any(c.status == "fail" for c in checks) else "pass"
     separation = nominal.criteria.get("separation", criteria.DEFAULT_SEPARATION)
     return replace(nominal, checks=checks, status=status, risk=risk_of(checks, separation), tolerance=tolerance)
 
 
-def _worst(c: Check, seen: Sequence[tuple[str, float]]) -> Check:
-    """The check at the worst frequency of ``seen`` (name, Hz) or between them."""
+def _worst(c: Check, low: tuple[float, str], high: tuple[float, str], near: tuple[float, str]) -> Check:
+    """The check at the worst frequency of its range: the highest for isolation, else the excitation itself when
+    the range holds it, else the value nearest it; each (Hz, the case that gave it)."""
     fe = float(c.excitation_hz or 0.0)
-    lo, hi = min(f for _, f in seen), max(f for _, f in seen)
+    lo, hi = low[0], high[0]
     if c.kind == "isolation":
-        name, f = max(seen, key=lambda s: s[1])
+        f, name = high
         margin = fe / f
     elif lo <= fe <= hi:
         name, f, margin = "a stiffness between all soft and all stiff", fe, 0.0
     else:
-        name, f = min(seen, key=lambda s: abs(s[1] - fe))
+        f, name = near
         margin = (f - fe) / fe
     judged = criteria.normalised_margin(c.kind, margin, c.required)
     return replace(

@@ -9,7 +9,7 @@ from __future__ import annotations
 import dataclasses
 import os
 import sys
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from enum import Enum
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Optional
@@ -155,7 +155,7 @@ def check(
             help="Monte Carlo draws of the mounts' stiffness tolerances, beside all soft and all stiff.",
         ),
     ] = 0,
-    seed: Annotated[int, typer.Option(metavar="S", help="Seed of the --samples draws.")] = 0,
+    seed: Annotated[int, typer.Option(min=0, metavar="S", help="Seed of the --samples draws.")] = 0,
     show_settings: Annotated[
         bool, typer.Option("--show-settings", help="Print the settings that apply to each file, and exit.")
     ] = False,
@@ -191,6 +191,8 @@ def check(
         raise typer.Exit(0)
     fmt = format or (Format.github if os.environ.get("GITHUB_ACTIONS") == "true" else Format.text)
     stream = evaluate_all(targets, options, jobs or os.cpu_count() or 1)
+    if samples:
+        stream = _sampled(stream, samples)
     if fmt is Format.json_lines and output is None:
         outcomes = _stream_json_lines(stream)
     else:
@@ -200,6 +202,14 @@ def check(
             outcomes, fmt, output, force, quiet=(quiet or in_ci()) and not verbose, skipped=left_out, inputs=verbose
         )
     raise typer.Exit(0 if exit_zero else exit_status(outcomes))
+
+
+def _sampled(stream: Iterable[Outcome], samples: int) -> Iterator[Outcome]:
+    """The outcomes; on stderr, for each analysed file whose mounts give no tolerance, that --samples drew nothing."""
+    for o in stream:
+        if o.result is not None and o.result.tolerance is None:
+            say(f"dgvib: {o.file}: --samples {samples}: no mount gives a tolerance or stiffness_factors; nothing drawn")
+        yield o
 
 
 def _skipped_by_kind(skipped: Sequence[Skipped]) -> dict[str, int]:

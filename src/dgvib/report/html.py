@@ -723,8 +723,8 @@ def _tolerance(r: Result) -> str:
     ]
     samples = f" and {t.samples} Monte Carlo samples (seed {t.seed})" if t.samples else ""
     return (
-        f"<h3>Over the mounts' stiffness tolerance</h3><p>Each entry's dynamic stiffness × {min(t.low):.3g} … "
-        f"{max(t.high):.3g}: all soft, all stiff{samples}. Every frequency is non-decreasing in every mount "
+        f"<h3>Over the mounts' stiffness tolerance</h3><p>Each entry's dynamic stiffness within its own range "
+        f"(from × {min(t.low):.3g} to × {max(t.high):.3g} over the entries): all soft, all stiff{samples}. Every frequency is non-decreasing in every mount "
         "stiffness (Weyl's monotonicity theorem), so all soft and all stiff bound it; each check is judged at the "
         "worst stiffness in that range.</p>" + _table(head, rows)
     )
@@ -764,6 +764,7 @@ def _inputs(r: Result) -> str:
         ("max_load", 1e-3, ".4g", "max load kN"),
         ("max_deflection", 1e3, ".4g", "max deflection mm"),
         ("clearance", 1e3, ".4g", "clearance mm"),
+        ("tolerance", 100.0, ".3g", "tolerance ±%"),
     ]
     rows = [
         ("", [_e(e["name"]), _e(e.get("type", "–")), str(e["count"]), *(given(e, k, sc, f) for k, sc, f, _ in keys)])

@@ -217,7 +217,8 @@ def _heading(console: Any, rep: Report) -> None:
     if rep.feasible and rep.confirmed < len(rep.designs):
         console.print(
             f"  note: {len(rep.designs) - rep.confirmed} of the {len(rep.designs)} designs below fail `dgvib check` "
-            "(the search uses one bending mode, the re-analysis the file's [model] bending_modes)",
+            "(the search uses one bending mode and the nominal stiffness, the re-analysis the file's [model] "
+            "bending_modes and the mounts' stiffness tolerances; see each design's failing checks; --top N for more)",
             markup=False,
         )
 

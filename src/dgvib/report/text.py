@@ -150,8 +150,14 @@ def _tolerance(console: Any, r: Result) -> None:
         return
     t = r.tolerance
     extra = f" and {t.samples} samples (seed {t.seed})" if t.samples else ""
+    spans = sorted({(lo, hi) for lo, hi in zip(t.low, t.high)})
+    box = (
+        f"× {spans[0][0]:.3g} … {spans[0][1]:.3g}"
+        if len(spans) == 1
+        else f"each entry within its own (from × {min(t.low):.3g} to × {max(t.high):.3g})"
+    )
     table = _table(
-        f"Over the mounts' stiffness tolerance: × {min(t.low):.3g} … {max(t.high):.3g} (all soft, all stiff{extra})",
+        f"Over the mounts' stiffness tolerance: every dynamic stiffness {box} (all soft, all stiff{extra})",
         ("frequency", "left"),
         ("nominal Hz", "right"),
         ("range Hz", "right"),
@@ -250,6 +256,7 @@ def _inputs(console: Any, r: Result, sha256: str | None) -> None:
         ("incl. °", "right"),
         ("rated, max kN", "right"),
         ("max defl., clearance mm", "right"),
+        ("tolerance, factors", "right"),
     )
     for e in i.mounts:
         add_row(
@@ -264,6 +271,7 @@ def _inputs(console: Any, r: Result, sha256: str | None) -> None:
             f"{e.get('inclination', 0.0):g}",
             _listed((e.get("rated_load"), e.get("max_load")), 1e-3, "{:.4g}"),
             _listed((e.get("max_deflection"), e.get("clearance")), 1e3, "{:.4g}"),
+            _spread(e),
         )
     console.print(table)
     criteria = ", ".join(f"{k} {v:g}" for k, v in r.criteria.items())
@@ -273,6 +281,13 @@ def _inputs(console: Any, r: Result, sha256: str | None) -> None:
     if r.spatial is not None and r.spatial.static:
         cases = "; ".join(f"{_escape(c.name)}: {_escape(c.definition)}" for c in r.spatial.static)
         console.print(f"  load cases ({_escape(r.spatial.load_cases_from or '')}): {cases}")
+
+
+def _spread(entry: Mapping[str, Any]) -> str:
+    """``±15 % × 0.9, 1.25`` of an entry's stiffness tolerance and factors, ``–`` without either."""
+    parts = [f"±{entry['tolerance']:.0%}"] if entry.get("tolerance") is not None else []
+    parts += ["× " + ", ".join(f"{f:g}" for f in entry["stiffness_factors"])] if entry.get("stiffness_factors") else []
+    return " ".join(parts) or "–"
 
 
 def _listed(values: Sequence[float | None], scale: float, fmt: str) -> str:
@@ -304,6 +319,11 @@ def _natural_frequencies(console: Any, r: Result) -> None:
         add_row(table, *cells)
     console.print(table)
     console.print("  coupled modes named by their largest share of kinetic energy")
+    if r.tolerance is not None:
+        console.print(
+            "  the frequencies are nominal; every margin and status is judged over the mounts' stiffness tolerance, at "
+            "its worst (the table 'Over the mounts' stiffness tolerance' below)"
+        )
 
 
 def _frequency_rows(r: Result) -> Iterator[tuple[str, float, Check | None]]:
@@ -779,9 +799,23 @@ def _um(metres: float) -> str:
 
 
 def margin_text(c: Check) -> str:
-    """What a check found, in words, for any kind of check."""
+    """What a check found, in words, for any kind of check (with the stiffness tolerance that made it so)."""
+    return _found(c) + _over_tolerance(c)
+
+
+def _over_tolerance(c: Check) -> str:
+    if c.frequency_range_hz is None:
+        return ""
+    low, high = c.frequency_range_hz
+    return (
+        f" (over the stiffness tolerance: {low:.2f}–{high:.2f} Hz, nominal {c.nominal_hz or 0.0:.2f} Hz; "
+        f"judged at {c.worst_case})"
+    )
+
+
+def _found(c: Check) -> str:
     if c.kind == "separation":
-        return f"{c.frequency_hz:.2f} Hz is only {_pct(c.margin)} from {c.excitation_hz:.2f} Hz; it must lie outside ±{c.required:.0%}"
+        return f"{c.frequency_hz:.2f} Hz is only {_pct(c.margin or 0.0)} from {c.excitation_hz:.2f} Hz; it must lie outside ±{c.required:.0%}"
     if c.kind == "static":
         value = c.value or 0.0
         if c.code == "M104":
