@@ -15,7 +15,7 @@ from typing import Literal
 import numpy as np
 
 from dgvib import __version__
-from dgvib.analysis import plausibility, tolerance
+from dgvib.analysis import plausibility
 from dgvib.analysis.result import (
     FORMAT_VERSION,
     Check,
@@ -80,9 +80,12 @@ def analyse(
         result = _analyse(machine, elements, today)
     _require_finite(result)
     _require_meaningful(result, machine)
-    found = tolerance.bounds(machine)
-    if found is not None:
-        result = _over_tolerance(machine, result, found, samples, seed, elements, today)
+    if any(m.tolerance is not None or m.stiffness_factors is not None for m in machine.mounts):
+        from dgvib.analysis import tolerance  # only a file with tolerances needs it
+
+        found = tolerance.bounds(machine)
+        if found is not None:
+            result = _over_tolerance(machine, result, found, samples, seed, elements, today)
     return result
 
 
@@ -101,6 +104,8 @@ def _over_tolerance(
 ) -> Result:
     """The frequency and isolation checks judged over the mounts' stiffness tolerances (the module notes of
     :mod:`dgvib.analysis.tolerance`), waived anew."""
+    from dgvib.analysis import tolerance
+
     low, high = found
     runs = tolerance.cases(low, high, min(max(samples, 0), MAX_SAMPLES), seed)
     spread = tolerance.Spread(nominal)

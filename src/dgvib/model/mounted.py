@@ -100,7 +100,8 @@ def bending_modes(
         elements=elements,
     )
     try:
-        lam, shapes = frame.free_modes(fm, count)
+        start = frame.uniform_free_shapes(fm.nodes, fr.stations[0], fr.stations[-1], count)
+        lam, shapes = frame.free_modes(fm, count, start=start)
     except np.linalg.LinAlgError:
         raise ModelError(
             "the frame's bending modes cannot be solved in floating point (a mass or stiffness far outside"

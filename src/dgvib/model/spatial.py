@@ -324,29 +324,11 @@ def _bending_modes(
         mass=[m.mass for m in fr.masses],
         inertia=inertia,
     )
-    start = _plane_guess(machine, nodes, count)
+    start = frame.uniform_free_shapes(nodes, fr.stations[0], fr.stations[-1], count)
     lam, shapes = _solved(lambda: frame.free_modes(model, count, start=start, tol=FAMILY_TOL), f"{name} bending")
     g = np.column_stack([frame.normalise_shape(shapes[:, k]) for k in range(count)])
     big_m = np.einsum("ik,ik->k", g, model.mass_times(g))
     return FamilyModes(name, g, big_m, lam * big_m)
-
-
-def _plane_guess(machine: Machine, nodes: FloatArray, count: int) -> FloatArray:
-    """Guesses at a bending family's shapes on ``nodes``: a uniform free beam's, w = cosh + cos − σ(sinh + sin)
-    of λ_n(x − x_0)/L with λ_n ≈ (n + ½)π (they only speed the solve); slopes by the derivative."""
-    x0, x1 = float(machine.frame.stations[0]), float(machine.frame.stations[-1])
-    length = x1 - x0
-    s = (np.asarray(nodes, dtype=float) - x0) / length
-    out = np.empty((2 * s.size, count))
-    for k in range(count):
-        lam = (k + 1.5) * math.pi
-        sigma = (math.cosh(lam) - math.cos(lam)) / (math.sinh(lam) - math.sin(lam))
-        a = lam * s
-        w = np.cosh(a) + np.cos(a) - sigma * (np.sinh(a) + np.sin(a))
-        dw = lam / length * (np.sinh(a) - np.sin(a) - sigma * (np.cosh(a) + np.cos(a)))
-        scale = max(float(np.max(np.abs(w))), 1e-300)
-        out[0::2, k], out[1::2, k] = w / scale, dw / scale
-    return out
 
 
 def _lateral_modes(machine: Machine, nodes: FloatArray, count: int) -> FamilyModes:
@@ -435,7 +417,8 @@ def _chosen(
     if wanted != "auto":
         return _kept(build(int(wanted) + SPARE), int(wanted), None)
     cutoff = mounted.mode_cutoff_hz(machine, machine.rotor.speed)
-    trial = mounted.first_trial(_uniform_first_hz(machine, name), cutoff, torsion=name == "torsion", beyond=SPARE)
+    # One spare more than an explicit count gets: the 9L's full 3-D solve then needs 5 steps instead of 6.
+    trial = mounted.first_trial(_uniform_first_hz(machine, name), cutoff, torsion=name == "torsion", beyond=SPARE + 1)
     while True:
         modes = build(trial)
         below = np.flatnonzero(_partial_hz(model, modes.name, modes, positions, k) < cutoff)

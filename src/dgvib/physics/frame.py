@@ -325,6 +325,24 @@ def uniform_free_bending_hz(length: float, bending_stiffness: float, mass_per_le
         return float(UNIFORM_FREE_ROOT**2 / (2.0 * np.pi * length**2) * np.sqrt(ratio))
 
 
+def uniform_free_shapes(nodes: ArrayLike, x0: float, x1: float, count: int) -> FloatArray:
+    """The first ``count`` free–free bending shapes of a uniform beam from x0 to x1 [m] on ``nodes``, in DOF
+    space (w and its slope at each node): w = cosh + cos − σ(sinh + sin) of λ_n(x − x0)/L, λ_n ≈ (n + ½)π,
+    each scaled to max|w| = 1. Guesses at a frame's modes: they only speed the solve."""
+    length = float(x1) - float(x0)
+    s = (np.asarray(nodes, dtype=float) - float(x0)) / length
+    out = np.empty((2 * s.size, count))
+    for k in range(count):
+        lam = (k + 1.5) * np.pi
+        sigma = (np.cosh(lam) - np.cos(lam)) / (np.sinh(lam) - np.sin(lam))
+        a = lam * s
+        w = np.cosh(a) + np.cos(a) - sigma * (np.sinh(a) + np.sin(a))
+        dw = lam / length * (np.sinh(a) - np.sin(a) - sigma * (np.cosh(a) + np.cos(a)))
+        scale = max(float(np.max(np.abs(w))), 1e-300)
+        out[0::2, k], out[1::2, k] = w / scale, dw / scale
+    return out
+
+
 def section_of_elements(nodes: FloatArray, stations: ArrayLike) -> NDArray[np.int64]:
     """Index of the section each element lies in (every station is a node)."""
     st = np.asarray(stations, dtype=float)
@@ -821,7 +839,7 @@ def free_modes(
         balanced = load - mass_r @ np.linalg.solve(mr, r.T @ load)
         return model.without_rigid(model.deflection(balanced))
 
-    lam, shapes = lowest_modes(model, solve, count, tol=tol, start=start)
+    lam, shapes = lowest_modes(model, solve, count, tol=tol)
     return lam, model.without_rigid(shapes)
 
 
@@ -875,7 +893,11 @@ def mounted_solve(
 
 
 def mounted_modes(
-    model: FrameModel, mount_x: ArrayLike, mount_stiffness: ArrayLike, count: int = 3, tol: float = 1e-10
+    model: FrameModel,
+    mount_x: ArrayLike,
+    mount_stiffness: ArrayLike,
+    count: int = 3,
+    tol: float = 1e-10,
 ) -> FloatArray:
     """Lowest natural frequencies² of the full FE frame on vertical springs.
 
