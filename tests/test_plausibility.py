@@ -113,8 +113,16 @@ def own_mild_load_cases(doc: dict[str, Any]) -> dict[str, Any]:
     return doc
 
 
+def rating_in_meganewtons(doc: dict[str, Any]) -> dict[str, Any]:
+    """rated_load = "60 MN" for 60 kN: a rating no design reaches, M101 off."""
+    doc["mounts"][0]["rated_load"] = "60 MN"
+    doc["mounts"][0]["max_load"] = "70 MN"
+    return doc
+
+
 #: (slip, the warnings it must raise, the key of the first, words of its hint)
 SLIPS = {
+    "rating-mn": (rating_in_meganewtons, {"W117"}, "mounts[0].rated_load", "check its unit: N"),
     "own-load-cases": (own_mild_load_cases, {"W116"}, "load_cases", "the class table asks 15°"),
     "stiffness-4": (mounts_in_n_per_m, {"W104", "W105"}, "mounts[0].stiffness", "did you mean 2.6 kN/mm?"),
     "positions-mm": (positions_in_mm, {"W101", "W102"}, "frame.stations", "did you mean 10.8 m?"),

@@ -17,6 +17,7 @@ from dgvib.analysis.result import PlausibilityWarning
 from dgvib.io.locate import line_of
 from dgvib.io.machine import MAX_BENDING_MODES, Machine
 from dgvib.physics import criteria
+from dgvib.physics.static import GRAVITY
 from dgvib.standards.inclinations import inclinations
 
 #: Standard gravity for the static sag. [m/s²]
@@ -66,6 +67,7 @@ def warnings(
         *_positions_in_space(machine),
         *_frame_in_space(machine),
         *_class_inclinations(machine),
+        *_ratings(machine, mass),
         *_reduction(machine, reduction_error),
     ]
     return tuple(found)
@@ -336,6 +338,29 @@ def _class_inclinations(machine: Machine) -> list[PlausibilityWarning]:
         "for main and auxiliary machinery (leave load_cases out to check them)"
     )
     return [_warn(machine, "W116", ("load_cases",), message)]
+
+
+def _ratings(machine: Machine, mass: float) -> list[PlausibilityWarning]:
+    """W117: a load rating far above the mount's share of the weight, or a travel limit of decimetres: a limit
+    no design reaches turns its check off (a unit slip: "60 MN", "20 m")."""
+    mounts = sum(m.count for m in machine.mounts)
+    share = mass * GRAVITY / max(mounts, 1)
+    out = []
+    for i, m in enumerate(machine.mounts):
+        for key, room in (("rated_load", criteria.IMPLAUSIBLE_RATING), ("max_load", 2 * criteria.IMPLAUSIBLE_RATING)):
+            value = getattr(m, key)
+            if value is not None and value > room * share:
+                message = (
+                    f"is {value / share:.3g} × the mount's share of the weight ({share / 1e3:.3g} kN): a limit no design "
+                    "reaches (check its unit: N)"
+                )
+                out.append(_warn(machine, "W117", ("mounts", i, key), message))
+        for key in ("max_deflection", "clearance"):
+            value = getattr(m, key)
+            if value is not None and value > criteria.IMPLAUSIBLE_TRAVEL:
+                message = f"is {value:g} m: rubber mounts deflect millimetres to a few centimetres (check its unit: m)"
+                out.append(_warn(machine, "W117", ("mounts", i, key), message))
+    return out
 
 
 def _positions_in_space(machine: Machine) -> list[PlausibilityWarning]:

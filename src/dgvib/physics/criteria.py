@@ -170,7 +170,19 @@ WARNINGS: tuple[Rule, ...] = (
         "",
         "the file's load cases replace the class rules' and reach less heel or trim than their table asks",
     ),
+    Rule(
+        "W117",
+        "plausibility",
+        "",
+        "a mount's rating more than 20 × (max_load 40 ×) its share of the weight, or a travel limit over 0.2 m",
+    ),
 )
+
+#: A mount's rated_load over its share of the set's weight above which W117 (a unit slip: "60 MN" for kN); a
+#: max_load gets twice the room. Genset mounts are chosen near 0.5 – 0.9 of their rating upright. [-]
+IMPLAUSIBLE_RATING = 20.0
+#: A max_deflection or clearance above which W117: rubber mounts deflect millimetres to a few centimetres. [m]
+IMPLAUSIBLE_TRAVEL = 0.2
 
 #: A section's lateral E·J and G·J_t over its vertical E·J: a generating set's frame, a few times wider than it
 #: is high with its engine block, spans about 0.5 – 10; outside this range W115 (a unit slip: kN·m² for N·m²). [-]
