@@ -1,4 +1,5 @@
-"""The tree is formatted and linted as pyproject.toml says (ruff: format, imports, complexity, arguments)."""
+"""The tree is formatted, linted and type-checked as pyproject.toml says (ruff: format, imports, complexity,
+arguments; mypy: the package's annotations)."""
 
 from __future__ import annotations
 
@@ -27,4 +28,18 @@ def test_the_tree_is_formatted() -> None:
 def test_ruff_finds_nothing() -> None:
     """Includes C90 (complexity at most 15) and PLR0913 (at most 8 arguments) with their documented exceptions."""
     out = ruff("check", "src", "tests", "benchmarks")
+    assert out.returncode == 0, out.stdout + out.stderr
+
+
+def test_the_package_type_checks(tmp_path: Path) -> None:
+    """mypy on src/dgvib with pyproject's settings (the pydantic plugin): type hints that hold, not decoration."""
+    if shutil.which("mypy", path=str(Path(sys.executable).parent)) is None:
+        pytest.fail("mypy is not installed: it is part of the test extra (pip install '.[test]')")
+    out = subprocess.run(
+        [sys.executable, "-m", "mypy", "--cache-dir", str(tmp_path / "mypy"), "src/dgvib"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert out.returncode == 0, out.stdout + out.stderr

@@ -292,7 +292,7 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
         mode_cutoff_hz=ms.cutoff_hz,
         excitations={e.name: e.frequency for e in mounted.excitations(machine)},
         criteria={k: float(v) for k, v in machine.criteria.model_dump().items()},
-        paper_reduction_error=_relative_errors(paper.coupled, full),
+        paper_reduction_error=_three(_relative_errors(paper.coupled, full)),
         harmonics=tuple(s.response for s in solved),
         rigid_body=rigid_body,
         spatial=in_space,
@@ -584,6 +584,11 @@ def _full_fe(ms: mounted.MountedSet, cutoff_hz: float) -> np.ndarray:
             "the full FE model of the frame on its mounts has a mode without stiffness: the mounts do not hold the frame",
             key="mounts",
         ) from None
+
+
+def _three(errors: tuple[float, ...]) -> tuple[float, float, float]:
+    """The paper's 3-DOF model's three errors (its three frequencies)."""
+    return (errors[0], errors[1], errors[2])
 
 
 def _relative_errors(reduced: np.ndarray, full: np.ndarray) -> tuple[float, ...]:

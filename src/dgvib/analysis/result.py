@@ -396,7 +396,7 @@ def rigid_senses(fs: FrameInSpace) -> tuple[list[str], list[str]]:
 def closest_check(result: Result, label: str) -> Check | None:
     """The check of one frequency (by its label, ``Check.frequency_name``) with the smallest margin."""
     found = [c for c in result.checks if c.frequency_name == label]
-    return min(found, key=lambda c: abs(c.margin)) if found else None
+    return min(found, key=lambda c: abs(c.margin or 0.0)) if found else None
 
 
 def _or_nan(values: Sequence[float | None], j: int) -> float:

@@ -233,7 +233,7 @@ def calibrate_command(
         result = _calibrate(machine, survey, measured)
         # A factor on its bound, or checks the calibration breaks: the file is not written unless forced.
         written = write is not None and (force or not result.failures)
-        if written:
+        if written and write is not None:
             _write_calibrated(result, write, force)
     except UsageError as exc:
         fail(exc)

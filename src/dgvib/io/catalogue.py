@@ -105,7 +105,7 @@ class CatalogueMount(_Table):
     stiffness_longitudinal: (
         _q("stiffness", "Dynamic stiffness of ONE mount along its own x axis (spatial analysis)", gt=0) | None  # type: ignore[valid-type]
     ) = None
-    static_stiffness: _q("stiffness", "Vertical static stiffness of ONE mount (or give dynamic_ratio)", gt=0) | None = (
+    static_stiffness: _q("stiffness", "Vertical static stiffness of ONE mount (or give dynamic_ratio)", gt=0) | None = (  # type: ignore[valid-type]
         None  # type: ignore[valid-type]
     )
     dynamic_ratio: (
@@ -121,11 +121,11 @@ class CatalogueMount(_Table):
     rated_load: _q("force", "Rated static load of ONE mount", gt=0)  # type: ignore[valid-type]
     max_deflection: _q("length", "Largest allowed static deflection", gt=0)  # type: ignore[valid-type]
     max_load: (
-        _q("force", "Largest peak compression load of ONE mount, for the peak load cases (default: rated_load)", gt=0)
+        _q("force", "Largest peak compression load of ONE mount, for the peak load cases (default: rated_load)", gt=0)  # type: ignore[valid-type]
         | None
     ) = None  # type: ignore[valid-type]
     tolerance: (
-        _q("dimensionless", "Manufacturing tolerance of the dynamic stiffness, ± (0.15 for ±15 %)", ge=0, le=0.5) | None
+        _q("dimensionless", "Manufacturing tolerance of the dynamic stiffness, ± (0.15 for ±15 %)", ge=0, le=0.5) | None  # type: ignore[valid-type]
     ) = None  # type: ignore[valid-type]
     stiffness_factors: list[_Factor] | None = Field(  # type: ignore[valid-type]
         default=None, min_length=1, max_length=16, description="Multipliers of the dynamic stiffness to cover"

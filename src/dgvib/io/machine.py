@@ -418,15 +418,15 @@ def load_case_problems(view: Spatial, spatial: bool) -> list[tuple[Key, str]]:
     load; a torque case needs ``[machine] power`` (and the short-circuit one its factor); a period or an axis
     needs its angle."""
     if not spatial:
-        out = [(("machine", k), SPATIAL_ONLY) for k in SHIP_KEYS if k in view.machine_keys]
-        return out + ([(("load_cases",), SPATIAL_ONLY)] if view.load_cases is not None else [])
+        plane: list[tuple[Key, str]] = [(("machine", k), SPATIAL_ONLY) for k in SHIP_KEYS if k in view.machine_keys]
+        return plane + ([(("load_cases",), SPATIAL_ONLY)] if view.load_cases is not None else [])
     given = [m[0] for m in view.mounts if m is not None]
     # An entry in a group gets its static stiffness from the catalogue in `dgvib select`.
     if any("static_stiffness" not in keys and "group" not in keys for keys in given):
         needs = "needs static_stiffness on every mount: the load cases are solved on the static equilibrium"
-        out = [(("machine", k), needs) for k in SHIP_KEYS if k in view.machine_keys]
-        return out + ([(("load_cases",), needs)] if view.load_cases is not None else [])
-    out = []
+        refused: list[tuple[Key, str]] = [(("machine", k), needs) for k in SHIP_KEYS if k in view.machine_keys]
+        return refused + ([(("load_cases",), needs)] if view.load_cases is not None else [])
+    out: list[tuple[Key, str]] = []
     if "short_circuit_factor" in view.machine_keys and "power" not in view.machine_keys:
         message = "needs [machine] power: the short-circuit torque is this factor × the rated torque P/ω"
         out.append((("machine", "short_circuit_factor"), message))
@@ -804,7 +804,7 @@ class MachineInfo(_Table):
         'machinery (the default) or an "emergency" generating set',
     )
     short_circuit_factor: (
-        _q(
+        _q(  # type: ignore[valid-type]
             "dimensionless",
             "Spatial: the generator's short-circuit torque over its rated torque (maker's)",
             gt=1,
@@ -813,7 +813,7 @@ class MachineInfo(_Table):
         | None
     ) = None  # type: ignore[valid-type]
     ship_length: (
-        _q(
+        _q(  # type: ignore[valid-type]
             "length",
             "Spatial: the ship's length; above 100 m the static trim of the class rules is 500/L degrees",
             gt=0,
@@ -861,7 +861,7 @@ class Frame(_Table):
     )
 
     lateral_bending_stiffness: (
-        list[_q("bending_stiffness", "Lateral bending stiffness E·J of a section", gt=0)] | None
+        list[_q("bending_stiffness", "Lateral bending stiffness E·J of a section", gt=0)] | None  # type: ignore[valid-type]
     ) = Field(  # type: ignore[valid-type]
         default=None,
         min_length=1,
@@ -918,7 +918,7 @@ class Mount(_Table):
     name: Name = Field(description="Name of the mount position")
     x: Length = Field(description="Position [m]")
     stiffness: (
-        _q(
+        _q(  # type: ignore[valid-type]
             "stiffness",
             "Dynamic stiffness of ONE mount along its own vertical (compression) axis; "
             "may be left to `dgvib select` in a group",
@@ -947,15 +947,15 @@ class Mount(_Table):
         default=None, description="Catalogue type name of the mount (informational; `dgvib select --write` fills it)"
     )
     static_stiffness: (
-        _q("stiffness", "Static stiffness of ONE mount, for the static loads and deflections", gt=0) | None
+        _q("stiffness", "Static stiffness of ONE mount, for the static loads and deflections", gt=0) | None  # type: ignore[valid-type]
     ) = None  # type: ignore[valid-type]
     rated_load: _q("force", "Rated static load of ONE mount", gt=0) | None = None  # type: ignore[valid-type]
     max_deflection: _q("length", "Largest allowed static deflection", gt=0) | None = None  # type: ignore[valid-type]
     max_load: (
-        _q("force", "Spatial: largest allowed peak compression load of ONE mount, for the peak load cases", gt=0) | None
+        _q("force", "Spatial: largest allowed peak compression load of ONE mount, for the peak load cases", gt=0) | None  # type: ignore[valid-type]
     ) = None  # type: ignore[valid-type]
     clearance: (
-        _q(
+        _q(  # type: ignore[valid-type]
             "length",
             "Spatial: free travel of ONE mount to its buffer or snubber from its upright position",
             ge=1e-4,
@@ -967,7 +967,7 @@ class Mount(_Table):
         default=None, description="Spatial: the mount may be pulled (bonded and rated for it): no tension check"
     )
     tolerance: (
-        _q(
+        _q(  # type: ignore[valid-type]
             "dimensionless",
             "Manufacturing tolerance of the dynamic stiffness, ± (0.15 for ±15 %)",
             ge=0,
@@ -1016,7 +1016,7 @@ class Rotor(_Table):
     unbalance: _q("unbalance", "Residual unbalance U = m_u·e", gt=0) | None = None  # type: ignore[valid-type]
     mass: _q("mass", "Rotor mass, with balance_grade", gt=0) | None = None  # type: ignore[valid-type]
     balance_grade: (
-        _q("balance_grade", "ISO 21940-11 balance grade G, with mass (default G 6.3 up to 950 rpm, G 2.5 above)", gt=0)
+        _q("balance_grade", "ISO 21940-11 balance grade G, with mass (default G 6.3 up to 950 rpm, G 2.5 above)", gt=0)  # type: ignore[valid-type]
         | None
     ) = None  # type: ignore[valid-type]
     y: Length | None = Field(default=None, description="Lateral position of the shaft axis (default 0)")
@@ -1134,25 +1134,25 @@ class LoadCase(_Table):
     trim: _angle("Static trim, positive with the +x end down") = None  # type: ignore[valid-type]
     roll: _angle("Dynamic roll amplitude, positive with the port (+y) side down at the extreme") = None  # type: ignore[valid-type]
     roll_period: (
-        _q("time", "Roll period: adds the inertia of the roll's angular acceleration", ge=MIN_PERIOD, le=1000) | None
+        _q("time", "Roll period: adds the inertia of the roll's angular acceleration", ge=MIN_PERIOD, le=1000) | None  # type: ignore[valid-type]
     ) = None  # type: ignore[valid-type]
     roll_axis_z: (
-        _q("length", "Height of the ship's roll axis (at y = 0; default: through the centre of mass)", **_AXIS_Z) | None
+        _q("length", "Height of the ship's roll axis (at y = 0; default: through the centre of mass)", **_AXIS_Z) | None  # type: ignore[valid-type]
     ) = None  # type: ignore[valid-type]
     pitch: _angle("Dynamic pitch amplitude, positive with the +x end down at the extreme") = None  # type: ignore[valid-type]
     pitch_period: (
-        _q("time", "Pitch period: adds the inertia of the pitch's angular acceleration", ge=MIN_PERIOD, le=1000) | None
+        _q("time", "Pitch period: adds the inertia of the pitch's angular acceleration", ge=MIN_PERIOD, le=1000) | None  # type: ignore[valid-type]
     ) = None  # type: ignore[valid-type]
     pitch_axis_x: (
-        _q("length", "Position of the ship's pitch axis along x (default: the centre of mass)", **_AXIS_X) | None
+        _q("length", "Position of the ship's pitch axis along x (default: the centre of mass)", **_AXIS_X) | None  # type: ignore[valid-type]
     ) = None  # type: ignore[valid-type]
     pitch_axis_z: _q("length", "Height of the ship's pitch axis (default: the centre of mass)", **_AXIS_Z) | None = None  # type: ignore[valid-type]
     acceleration_vertical: _q("acceleration", "The ship's upward acceleration at the set", ge=-10, le=10) | None = None  # type: ignore[valid-type]
     acceleration_transverse: (
-        _q("acceleration", "The ship's acceleration to port (+y) at the set", ge=-10, le=10) | None
+        _q("acceleration", "The ship's acceleration to port (+y) at the set", ge=-10, le=10) | None  # type: ignore[valid-type]
     ) = None  # type: ignore[valid-type]
     acceleration_longitudinal: (
-        _q("acceleration", "The ship's acceleration along +x at the set", ge=-10, le=10) | None
+        _q("acceleration", "The ship's acceleration along +x at the set", ge=-10, le=10) | None  # type: ignore[valid-type]
     ) = None  # type: ignore[valid-type]
     torque: Literal["rated", "short_circuit"] | None = Field(
         default=None,
@@ -1207,13 +1207,13 @@ class Model(_Table):
 class Criteria(_Table):
     """``[criteria]``: acceptance criteria."""
 
-    separation: _q(
+    separation: _q(  # type: ignore[valid-type]
         "dimensionless", "Required relative separation of every natural frequency from every excitation", gt=0, lt=1
     ) = DEFAULT_SEPARATION  # type: ignore[valid-type]
-    isolation_ratio: _q("dimensionless", "Required rotor frequency / rigid-body frequency", gt=0, le=100) = (
+    isolation_ratio: _q("dimensionless", "Required rotor frequency / rigid-body frequency", gt=0, le=100) = (  # type: ignore[valid-type]
         DEFAULT_ISOLATION_RATIO  # type: ignore[valid-type]
     )
-    max_level_difference: _q(
+    max_level_difference: _q(  # type: ignore[valid-type]
         "length", "Largest difference of static deflection between mounts (one shim each)", gt=0, le=1
     ) = DEFAULT_LEVEL_DIFFERENCE  # type: ignore[valid-type]
 

@@ -41,7 +41,10 @@ from __future__ import annotations
 import copy
 import json
 import typing
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from pydantic import BaseModel
 
 __all__ = ["DRAFT", "QUANTITY_PATTERN", "machine_schema", "schema_text"]
 
@@ -80,11 +83,12 @@ def file_schema(kind: str = "machine") -> dict[str, Any]:
     from dgvib.io.machine import Machine
     from dgvib.io.settings import SettingsFile
 
-    model, title = {
+    choices: dict[str, tuple[type[BaseModel], str]] = {
         "machine": (Machine, "dgvib machine description, format 1"),
         "catalogue": (Catalogue, "dgvib mount catalogue, format 1"),
         "settings": (SettingsFile, "dgvib project settings (dgvib.toml, or [tool.dgvib] of pyproject.toml)"),
-    }[kind]
+    }
+    model, title = choices[kind]
     raw = model.model_json_schema(ref_template="#/definitions/{model}")
     models = _models(model)
     definitions = raw.pop("$defs", {})

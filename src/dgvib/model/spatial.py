@@ -678,7 +678,7 @@ def load_vector(
 ) -> ComplexArray:
     """Generalised load of a force F at ``point`` and a couple M at the same section, by virtual work:
     Q = Φ(r)ᵀ F + R(x)ᵀ M (:func:`point_maps`, :func:`rotation_map`). [N, N·m], shape (6 + N + L + T,)"""
-    return load_vectors(ss, [point], [force], [couple])[0]
+    return load_vectors(ss, np.atleast_2d(point), np.atleast_2d(force), np.atleast_2d(couple))[0]
 
 
 def load_vectors(ss: SpatialSet, points: ArrayLike, forces: ArrayLike, couples: ArrayLike) -> ComplexArray:

@@ -28,7 +28,7 @@ DEFAULT_LEVEL_DIFFERENCE = 0.002
 #: this multiple of (1 + separation) × the highest excitation (docs/model.md §3.7).
 CUTOFF_FACTOR = 1.5
 
-Kind = Literal["separation", "isolation", "static", "plausibility"]
+Kind = Literal["separation", "isolation", "static", "plausibility", "selection"]
 
 
 @dataclass(frozen=True)

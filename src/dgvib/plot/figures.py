@@ -584,7 +584,7 @@ def draw_all(data: Pictures) -> Figure:
         columns = np.asarray(fig.subfigures(1, len(ratios), width_ratios=ratios, wspace=0.02), dtype=object).ravel()
         four = columns[0]
         for (draw, part, _), column in zip(sides, columns[1:]):
-            draw(part, column)
+            draw(part, column)  # type: ignore[arg-type]  # each draw gets its own part (the pairs above)
     a, b, c, d = np.asarray(four.subfigures(2, 2, hspace=0.02, wspace=0.02), dtype=object).ravel()
     draw_modes(data.modes, a)
     draw_interference(data.interference, b)

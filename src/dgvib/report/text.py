@@ -315,7 +315,7 @@ def _natural_frequencies(console: Any, r: Result) -> None:
         if check is None:
             cells += ["", "", "", ""]
         else:
-            cells += [_pct(check.margin), f"±{check.required:.0%}", check.code, _status(check.status)]
+            cells += [_pct(check.margin or 0.0), f"±{check.required:.0%}", check.code, _status(check.status)]
         add_row(table, *cells)
     console.print(table)
     console.print("  coupled modes named by their largest share of kinetic energy")
@@ -454,7 +454,7 @@ def _further_excitations(console: Any, r: Result) -> None:
             f"{c.excitation_hz:.2f}",
             _escape(c.frequency_name),
             f"{c.frequency_hz:.2f}",
-            _pct(c.margin),
+            _pct(c.margin or 0.0),
             c.code,
             _status(c.status),
         )
@@ -843,8 +843,8 @@ def _other_excitations(r: Result) -> list[Check]:
         key = c.excitation
         if (
             key not in best
-            or abs(c.margin) < abs(best[key].margin)
-            or (math.isclose(abs(c.margin), abs(best[key].margin)) and c.status == "fail")
+            or abs(c.margin or 0.0) < abs(best[key].margin or 0.0)
+            or (math.isclose(abs(c.margin or 0.0), abs(best[key].margin or 0.0)) and c.status == "fail")
         ):
             best[key] = c
     return list(best.values())
