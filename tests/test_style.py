@@ -3,6 +3,7 @@ arguments; mypy: the package's annotations)."""
 
 from __future__ import annotations
 
+import os
 import shutil
 import subprocess
 import sys
@@ -32,7 +33,12 @@ def test_ruff_finds_nothing() -> None:
 
 
 def test_the_package_type_checks(tmp_path: Path) -> None:
-    """mypy on src/dgvib with pyproject's settings (the pydantic plugin): type hints that hold, not decoration."""
+    """mypy on src/dgvib with pyproject's settings (the pydantic plugin): type hints that hold, not decoration.
+
+    Against the current releases' type stubs: the floors job (.ci/run, DGVIB_FLOORS) proves the floors at run
+    time, and numpy's or pydantic's older stubs describe the same calls differently."""
+    if os.environ.get("DGVIB_FLOORS"):
+        pytest.skip("the dependency floors' type stubs: the hints are checked against the current releases")
     if shutil.which("mypy", path=str(Path(sys.executable).parent)) is None:
         pytest.fail("mypy is not installed: it is part of the test extra (pip install '.[test]')")
     out = subprocess.run(
