@@ -81,11 +81,7 @@ def analyse(
     _require_finite(result)
     _require_meaningful(result, machine)
     if any(m.tolerance is not None or m.stiffness_factors is not None for m in machine.mounts):
-        from dgvib.analysis import tolerance  # only a file with tolerances needs it
-
-        found = tolerance.bounds(machine)
-        if found is not None:
-            result = _over_tolerance(machine, result, found, samples, seed, elements, today)
+        result = _over_tolerance(machine, result, samples, seed, elements, today)
     return result
 
 
@@ -96,7 +92,6 @@ MAX_SAMPLES = 10_000
 def _over_tolerance(
     machine: Machine,
     nominal: Result,
-    found: tuple[np.ndarray, np.ndarray],
     samples: int,
     seed: int,
     elements: int,
@@ -104,8 +99,11 @@ def _over_tolerance(
 ) -> Result:
     """The frequency and isolation checks judged over the mounts' stiffness tolerances (the module notes of
     :mod:`dgvib.analysis.tolerance`), waived anew."""
-    from dgvib.analysis import tolerance
+    from dgvib.analysis import tolerance  # only a file with tolerances needs it
 
+    found = tolerance.bounds(machine)
+    if found is None:
+        return nominal
     low, high = found
     runs = tolerance.cases(low, high, min(max(samples, 0), MAX_SAMPLES), seed)
     spread = tolerance.Spread(nominal)

@@ -370,13 +370,19 @@ def uniform_first_hz(
 ) -> float:
     """The first bending mode of a uniform free frame of the set's length, mean E·J [N·m²] and mean line mass
     with the lumped ``masses`` spread over it (each has ``.mass`` [kg]): a frequency scale before any solve. [Hz]"""
-    h = np.diff(np.asarray(stations, dtype=float))
-    length = float(h.sum())
+    length = float(np.ptp(np.asarray(stations, dtype=float)))
     with np.errstate(all="ignore"):  # a value beyond floating point gives inf or 0, which the callers judge
-        ej = np.dot(np.broadcast_to(np.asarray(bending_stiffness, dtype=float), h.shape), h) / length
-        mu = np.dot(np.broadcast_to(np.asarray(mass_per_length, dtype=float), h.shape), h)
-        mu = (mu + np.sum([float(getattr(m, "mass", 0.0)) for m in masses])) / length
-    return frame.uniform_free_bending_hz(length, float(ej), float(mu))
+        lumped = np.sum([float(getattr(m, "mass", 0.0)) for m in masses]) / length
+        mu = section_mean(stations, mass_per_length) + lumped
+    return frame.uniform_free_bending_hz(length, section_mean(stations, bending_stiffness), float(mu))
+
+
+def section_mean(stations: ArrayLike, values: ArrayLike) -> float:
+    """The length-weighted mean of per-section ``values`` (one, or one per section) over the frame; inf or 0,
+    not an exception, beyond floating point."""
+    h = np.diff(np.asarray(stations, dtype=float))
+    with np.errstate(all="ignore"):
+        return float(np.dot(np.broadcast_to(np.asarray(values, dtype=float), h.shape), h) / h.sum())
 
 
 def first_trial(first_hz: float, cutoff_hz: float, torsion: bool = False, beyond: int = 1) -> int:

@@ -392,14 +392,9 @@ def _uniform_first_hz(machine: Machine, name: str) -> float:
     scale before any solve. [Hz]"""
     fr = machine.frame
     if name == "torsion":
-        h = np.diff(np.asarray(fr.stations, dtype=float))
-        length = float(h.sum())
-
-        def mean(values: ArrayLike) -> float:
-            return float(np.dot(np.broadcast_to(np.asarray(values, dtype=float), h.shape), h)) / length
-
-        gj, rho = mean(fr.torsional_stiffness or [0.0]), mean(fr.roll_inertia_per_length or [0.0])
-        return torsion.uniform_free_twist_hz(length, gj, rho)
+        gj = mounted.section_mean(fr.stations, fr.torsional_stiffness or [0.0])
+        rho = mounted.section_mean(fr.stations, fr.roll_inertia_per_length or [0.0])
+        return torsion.uniform_free_twist_hz(fr.length, gj, rho)
     return mounted.uniform_first_hz(fr.stations, fr.lateral_bending_stiffness or [0.0], fr.mass_per_length, fr.masses)
 
 
