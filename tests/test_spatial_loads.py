@@ -231,7 +231,9 @@ def test_maxwell_betti_reciprocity_and_superposition(
     scale = max(np.linalg.norm(phi_a @ from_b), np.linalg.norm(phi_b @ from_a))
     assert abs(u_ab - u_ba) <= 1e-9 * scale
     both = spatial.solve_amplitudes(ss, k, omega, spatial.load_vector(ss, a, e_a) + c * spatial.load_vector(ss, b, e_b))
-    np.testing.assert_allclose(both, from_a + c * from_b, rtol=0, atol=1e-9 * np.abs(both).max() + 1e-300)
+    # Round-off scales with the parts, not with their sum (a load and its negative cancel to ~0).
+    parts = np.abs(from_a).max() + abs(c) * np.abs(from_b).max()
+    np.testing.assert_allclose(both, from_a + c * from_b, rtol=0, atol=1e-9 * parts + 1e-300)
 
 
 # --- energy -------------------------------------------------------------------------------------
