@@ -120,8 +120,15 @@ def rating_in_meganewtons(doc: dict[str, Any]) -> dict[str, Any]:
     return doc
 
 
+def table_measured_short(doc: dict[str, Any]) -> dict[str, Any]:
+    """A maker's stiffness table measured to 20 Hz, taken at the set's modes and orders above it."""
+    doc["mounts"][0]["stiffness"] = {"frequency": [2, 20], "value": ["2.4 kN/mm", "2.7 kN/mm"]}
+    return doc
+
+
 #: (slip, the warnings it must raise, the key of the first, words of its hint)
 SLIPS = {
+    "table-short": (table_measured_short, {"W118"}, "mounts[0].stiffness", "extend the table with the maker's data"),
     "rating-mn": (rating_in_meganewtons, {"W117"}, "mounts[0].rated_load", "check its unit: N"),
     "own-load-cases": (own_mild_load_cases, {"W116"}, "load_cases", "the class table asks 15°"),
     "stiffness-4": (mounts_in_n_per_m, {"W104", "W105"}, "mounts[0].stiffness", "did you mean 2.6 kN/mm?"),

@@ -32,6 +32,7 @@ import tomli_w
 
 import dgvib
 from dgvib.errors import InputError
+from dgvib.io.machine import FREQUENCY_KEYS
 from dgvib.io.schema import DRAFT, QUANTITY_PATTERN, machine_schema, schema_text
 from dgvib.io.template import template
 
@@ -245,6 +246,10 @@ GOOD: dict[str, Callable[[dict[str, Any]], None]] = {
     ),
     "format-and-criteria": lambda d: d.update(format=1, criteria={"separation": "20 %", "isolation_ratio": 3}),
     "spatial": lambda d: _spatial(d),
+    "frequency-tables": lambda d: d["mounts"][0].update(
+        stiffness={"frequency": [40, "2 Hz", 10.0], "value": ["3 kN/mm", 2.2e6, "2.5e3 N/mm"]},
+        loss_factor={"frequency": [2, 100], "value": [0.08, "0.15"]},
+    ),
     "vertical-plane-descriptions": lambda d: (
         d["frame"].update(z=0.4, roll_inertia_per_length=[300.0]),
         d["rotor"].update(y=0.0, z="900 mm", rotation="clockwise"),
@@ -346,6 +351,12 @@ BAD: dict[str, Callable[[dict[str, Any]], None]] = {
     "negative-stiffness-string": _set(("mounts", 0, "stiffness"), "-2.5 kN/mm"),
     "zero-mass-per-length": _set(("frame", "mass_per_length"), [0.0]),
     "negative-loss-factor": _set(("mounts", 0, "loss_factor"), -0.1),
+    "table-one-point": _set(("mounts", 0, "stiffness"), {"frequency": [5], "value": [2e6]}),
+    "table-negative-value": _set(("mounts", 0, "stiffness"), {"frequency": [5, 10], "value": [2e6, -1.0]}),
+    "table-zero-frequency": _set(("mounts", 0, "stiffness"), {"frequency": [0, 10], "value": [2e6, 2e6]}),
+    "table-extra-key": _set(("mounts", 0, "stiffness"), {"frequency": [5, 10], "value": [2e6, 2e6], "unit": "N/m"}),
+    "table-no-values": _set(("mounts", 0, "stiffness"), {"frequency": [5, 10]}),
+    "table-loss-factor-above-10": _set(("mounts", 0, "loss_factor"), {"frequency": [5, 10], "value": [0.1, 11]}),
     "separation-one": _set(("criteria",), {"separation": 1.0}),
     "missing-rotor": _delete("rotor"),
     "missing-frame": _delete("frame"),
@@ -497,7 +508,16 @@ def test_every_quantity_states_its_unit(schema: dict[str, Any]) -> None:
         if "anyOf" not in node:
             continue
         quantities += 1
-        assert [o["type"] for o in node["anyOf"]] == ["number", "string"], (table, key)
+        # A mount's dynamic properties may also be a table over frequency of the same quantity.
+        table_too = table == "[[mounts]]" and key in FREQUENCY_KEYS
+        assert [o["type"] for o in node["anyOf"]] == ["number", "string", *(["object"] if table_too else [])], (
+            table,
+            key,
+        )
+        if table_too:
+            columns = node["anyOf"][2]["properties"]
+            assert columns["value"]["items"]["anyOf"] == node["anyOf"][:2]
+            assert columns["frequency"]["items"]["anyOf"][0]["exclusiveMinimum"] == 0
         assert "pattern" in node["anyOf"][1], (table, key)
         assert re.search(r"\[[^\]]+\]$", prop["description"]), (table, key, prop["description"])
     assert quantities >= 18

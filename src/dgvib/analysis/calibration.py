@@ -33,8 +33,9 @@ import numpy as np
 from dgvib.analysis import correlation
 from dgvib.analysis.result import Result
 from dgvib.errors import InputError
-from dgvib.io.machine import Machine
+from dgvib.io.machine import Machine, scalar
 from dgvib.io.survey import Points, Survey
+from dgvib.model import mounted
 
 #: Bounds of both factors. [-]
 BOUNDS = (0.1, 10.0)
@@ -209,7 +210,7 @@ def scaled_values(
                 file=machine.source.file if machine.source else None,
                 key=f"mounts[{i}].stiffness",
             )
-        values[("mounts", i, "stiffness")] = keep(float(mount.stiffness) * float(mount_factor))
+        values[("mounts", i, "stiffness")] = keep(float(scalar(mount.stiffness) or 0.0) * float(mount_factor))
         # The rubber's stiffness in every direction: a spatial file keeps its mounts' proportions.
         for key in ("stiffness_lateral", "stiffness_longitudinal"):
             if getattr(mount, key) is not None:
@@ -415,6 +416,7 @@ def calibrate(
     """
     from dgvib.analysis.check import analyse
 
+    mounted.require_numbers(machine, "`dgvib calibrate` (it scales one stiffness per mount)")
     measured = _measured_frequencies(frequencies)
     pts = survey_points(survey, machine) if survey is not None and use_shape else None
     m = len(measured) + (0 if pts is None else pts.x.size * (2 if pts.phase is not None else 1))

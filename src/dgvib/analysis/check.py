@@ -9,8 +9,10 @@ No I/O and no rendering here.
 from __future__ import annotations
 
 import datetime as dt
-from dataclasses import dataclass, replace
-from typing import Literal
+from collections.abc import Callable
+from dataclasses import dataclass, fields, replace
+from functools import partial
+from typing import Any, Literal
 
 import numpy as np
 
@@ -22,6 +24,7 @@ from dgvib.analysis.result import (
     CheckStatus,
     FrameInSpace,
     Frequencies,
+    FrequencyTables,
     HarmonicResponse,
     Inputs,
     IsoEvaluation,
@@ -39,7 +42,7 @@ from dgvib.analysis.result import (
 )
 from dgvib.errors import ModelError
 from dgvib.io.locate import line_of
-from dgvib.io.machine import Machine
+from dgvib.io.machine import Machine, scalar
 from dgvib.model import loadcases, mounted, spatial
 from dgvib.physics import criteria, frame, frame3d, response, rigid, static
 from dgvib.standards import iso8528
@@ -244,29 +247,30 @@ def _spatial_numbers(result: Result) -> list[float]:
     return out
 
 
-def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
-    """Run the design check on one machine (see :func:`analyse`)."""
+def _analyse(given: Machine, elements: int, today: dt.date | None) -> Result:
+    """Run the design check on one machine (see :func:`analyse`).
+
+    A machine whose mounts give tables over frequency is modelled with them at the rotor's frequency, its
+    natural frequencies each with the stiffness at itself (:mod:`dgvib.analysis.self_consistent`) and the
+    response to each load with the stiffness at the load's frequency.
+    """
+    machine = given.at_frequency(given.rotor.speed / 60.0)
     ms = mounted.mounted_set(machine, elements)
-    paper = mounted.paper_model(ms, machine.rotor.x)
     cutoff = mounted.mode_cutoff_hz(machine, machine.rotor.speed)
-    full = _full_fe(ms, cutoff)
-    freq = _frequencies(paper, ms.coupled.p, full, cutoff)
+    paper, full, freq = _in_plane(machine, ms, cutoff)
     ss = spatial.spatial_set(machine, ms) if machine.spatial else None
-    rigid_body = _rigid_body(ss) if ss is not None else None
-    frame_in_space = None
-    if ss is not None and rigid_body is not None:
-        _require_spatial_scales(machine, rigid_body)
-        full_space = _full_fe_in_space(ss, cutoff)
-        frame_in_space = _frame_in_space(ss, full_space)
-        freq = _with_rigid_body(freq, rigid_body, ss, full_space, cutoff)
-    in_space = _spatial(machine, ss) if ss is not None else None
+    freq, rigid_body, frame_in_space = _in_space(machine, ss, freq, cutoff)
+    at = _Stiffened(given, machine, ms, ss)
+    if given.frequency_dependent:
+        freq, rigid_body, frame_in_space = _self_consistent(at, cutoff, freq, rigid_body, frame_in_space)
+    in_space = _spatial(machine, ss, at.in_space if given.frequency_dependent else None) if ss is not None else None
     modes = _modes(ms, freq)
-    solved = [_solve_harmonic(machine, ms, h) for h in ms.harmonics]
+    solved = [_solve_harmonic(*at.plane(float(h.frequency_at(machine.rotor.speed))), h) for h in ms.harmonics]
     static_result, static_checks = _statics(machine, paper.constants.m, ms, in_space)
     checks = _checks(machine, freq, modes) + static_checks
     checks = _waive(machine, checks, today or dt.date.today())
     source = machine.source
-    reduction_error = _relative_errors(ms.coupled.p, full)
+    reduction_error = _relative_errors(np.array(freq.coupled), np.array(freq.full_fe))
     return Result(
         file=source.file if source else None,
         machine=machine.machine.name,
@@ -281,7 +285,7 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
         response=_rotor_response(ms, solved[0]),
         static=static_result,
         iso8528=_iso8528(machine, ms, solved),
-        mounts=tuple(MountResult(m.name, m.x, m.count, float(m.stiffness or 0.0)) for m in machine.mounts),
+        mounts=tuple(MountResult(m.name, m.x, m.count, float(scalar(m.stiffness) or 0.0)) for m in machine.mounts),
         checks=checks,
         risk=risk_of(checks, machine.criteria.separation),
         unbalance_basis=mounted.rotor_unbalance(machine)[1],
@@ -295,15 +299,166 @@ def _analyse(machine: Machine, elements: int, today: dt.date | None) -> Result:
         rigid_body=rigid_body,
         spatial=in_space,
         frame_in_space=frame_in_space,
-        inputs=_inputs(machine, paper.constants.m),
+        inputs=_inputs(given, paper.constants.m),
         warnings=plausibility.warnings(
             machine,
             paper.constants.m,
             (*freq.rigid, *freq.rigid_body),
             (*reduction_error, *_errors_below(frame_in_space, rigid_body, cutoff)),
             _amplitudes(machine, solved),
-        ),
+        )
+        + plausibility.table_reach(given, *_used_hz(checks, machine)),
+        frequency_tables=_tables(at) if given.frequency_dependent else None,
     )
+
+
+def _tables(at: _Stiffened) -> FrequencyTables:
+    from dgvib.analysis import self_consistent
+
+    return FrequencyTables(model_at_hz=at.rotor_hz, tolerance=self_consistent.TOLERANCE)
+
+
+def _used_hz(checks: tuple[Check, ...], machine: Machine) -> tuple[list[float], list[float]]:
+    """The frequencies a check takes the mounts' tables at [Hz]: the natural frequencies it judges, the loads'."""
+    judged = [c.frequency_hz for c in checks if c.kind != "static" and c.frequency_hz is not None]
+    return judged, [e.frequency for e in mounted.excitations(machine)]
+
+
+def _in_plane(
+    machine: Machine, ms: mounted.MountedSet, cutoff_hz: float, full_fe: bool = True
+) -> tuple[mounted.PaperModel, np.ndarray, Frequencies]:
+    """The vertical-plane model's natural frequencies: the paper's model, the full FE beam's [rad/s], and both
+    with the reduced model's as :class:`Frequencies` (``full_fe`` False: the full FE's left NaN, not solved)."""
+    paper = mounted.paper_model(ms, machine.rotor.x)
+    full = _full_fe(ms, cutoff_hz) if full_fe else np.full(ms.coupled.p.size + 1, np.nan)
+    return paper, full, _frequencies(paper, ms.coupled.p, full, cutoff_hz)
+
+
+def _in_space(
+    machine: Machine, ss: spatial.SpatialSet | None, freq: Frequencies, cutoff_hz: float, full_fe: bool = True
+) -> tuple[Frequencies, RigidBody | None, FrameInSpace | None]:
+    """``freq`` with the spatial model's natural frequencies, its rigid-body modes and its full 3-D FE reference
+    (unchanged, None, None in the vertical plane; ``full_fe`` False: the reference left NaN, not solved)."""
+    if ss is None:
+        return freq, None, None
+    rigid_body = _rigid_body(ss)
+    _require_spatial_scales(machine, rigid_body)
+    full_space = _full_fe_in_space(ss, cutoff_hz) if full_fe else _FullInSpace(np.full(ss.mr.shape[0], np.nan), ())
+    return _with_rigid_body(freq, rigid_body, ss, full_space, cutoff_hz), rigid_body, _frame_in_space(ss, full_space)
+
+
+class _Stiffened:
+    """A machine's models with its mounts' tables taken at a frequency: :func:`mounted.restiffened` and
+    :func:`spatial.restiffened` of the models at the rotor's frequency (no eigen-solve), each built once.
+    Without tables every frequency gives those models themselves."""
+
+    def __init__(self, given: Machine, machine: Machine, ms: mounted.MountedSet, ss: spatial.SpatialSet | None) -> None:
+        self.given, self.machine, self.ms, self.ss = given, machine, ms, ss
+        self.rotor_hz = given.rotor.speed / 60.0
+        self._built: dict[float, tuple[Machine, mounted.MountedSet, spatial.SpatialSet | None]] = {}
+
+    def models(self, f: float) -> tuple[Machine, mounted.MountedSet, spatial.SpatialSet | None]:
+        """The machine and its models with the tables at ``f`` [Hz]."""
+        if not self.given.frequency_dependent or f == self.rotor_hz:
+            return self.machine, self.ms, self.ss
+        if f not in self._built:
+            machine = self.given.at_frequency(f)
+            ms = mounted.restiffened(self.ms, machine)
+            self._built[f] = (machine, ms, None if self.ss is None else spatial.restiffened(self.ss, machine, ms))
+        return self._built[f]
+
+    def plane(self, f: float) -> tuple[Machine, mounted.MountedSet]:
+        machine, ms, _ = self.models(f)
+        return machine, ms
+
+    def in_space(self, f: float) -> spatial.SpatialSet:
+        ss = self.models(f)[2]
+        assert ss is not None
+        return ss
+
+
+#: The numbers of each record of :func:`_in_space` that are natural frequencies with the mounts' stiffness in them.
+_NATURAL = {
+    "freq": tuple(f.name for f in fields(Frequencies) if not f.name.endswith(("_names", "_modes"))),
+    "rigid_body": ("frequencies_hz", "coupled_hz"),
+    "frame_in_space": ("full_fe_hz", "next_full_fe_hz"),
+}
+#: Which solve gives a number: the plane's full FE, the full 3-D FE, or the reduced models (the rest).
+_FROM_FULL_FE = {
+    ("freq", "full_fe"): "plane",
+    ("freq", "next_full_fe"): "plane",
+    ("freq", "left_out"): "plane",
+    ("freq", "spatial_left_out"): "space",
+    ("freq", "spatial_unresolved"): "space",
+    ("frame_in_space", "full_fe_hz"): "space",
+    ("frame_in_space", "next_full_fe_hz"): "space",
+}
+
+
+def _self_consistent(
+    at: _Stiffened,
+    cutoff_hz: float,
+    freq: Frequencies,
+    rigid_body: RigidBody | None,
+    frame_in_space: FrameInSpace | None,
+) -> tuple[Frequencies, RigidBody | None, FrameInSpace | None]:
+    """Every natural frequency with the mounts' tables at itself (:mod:`dgvib.analysis.self_consistent`),
+    from the values at the rotor's frequency; the full 3-D FE reduction errors anew from those.
+
+    Each evaluation solves only what the number needs: the reduced models' frequencies (small dense
+    eigenproblems), the plane's full FE or the full 3-D FE, each on the models restiffened at that frequency."""
+    from dgvib.analysis import self_consistent as sc
+
+    Key = tuple[str, sc.Slot]
+    records = {"freq": freq, "rigid_body": rigid_body, "frame_in_space": frame_in_space}
+
+    def flat(parts: dict[str, Any]) -> dict[Key, float]:
+        return {
+            (n, slot): v for n, r in parts.items() if r is not None for slot, v in sc.numbers(r, _NATURAL[n]).items()
+        }
+
+    start = flat(records)
+    found: dict[tuple[str, float], dict[Key, float]] = {}
+
+    def numbers_at(solve: str, f: float) -> dict[Key, float]:
+        if (solve, f) not in found:  # the models at f are not kept: only their numbers
+            machine = at.given.at_frequency(f)
+            ms = mounted.restiffened(at.ms, machine)
+            ss = None if at.ss is None else spatial.restiffened(at.ss, machine, ms)
+            _, _, plane = _in_plane(machine, ms, cutoff_hz, full_fe=solve == "plane")
+            found[(solve, f)] = flat(
+                dict(zip(records, _in_space(machine, ss, plane, cutoff_hz, full_fe=solve == "space")))
+            )
+        return found[(solve, f)]
+
+    solved: dict[Key, float] = {}
+    for key, value in start.items():
+        if not value > 0:
+            continue
+        solve = _FROM_FULL_FE.get((key[0], key[1][0]), "reduced")
+        try:
+            solved[key] = sc.fixed_point(partial(_slot_at, partial(numbers_at, solve), key), value)
+        except sc.NotConverged as exc:
+            raise ModelError(
+                f"the natural frequency {key[1][0]} near {value:.4g} Hz with the mounts' stiffness tables at its own "
+                f"frequency: {exc}",
+                key="mounts",
+            ) from None
+    out = {
+        n: sc.with_numbers(r, {slot: v for (p, slot), v in solved.items() if p == n}) if r is not None else None
+        for n, r in records.items()
+    }
+    fs, rb = out["frame_in_space"], out["rigid_body"]
+    if isinstance(fs, FrameInSpace) and isinstance(rb, RigidBody):
+        matched = np.array([np.nan if f is None else f for f in fs.full_fe_hz])
+        errors = _relative_errors(np.array(rb.coupled_hz), matched)
+        fs = replace(fs, reduction_error=tuple(None if np.isnan(e) else e for e in errors))
+    assert isinstance(out["freq"], Frequencies)
+    return out["freq"], rb if isinstance(rb, RigidBody) else None, fs if isinstance(fs, FrameInSpace) else None
+
+
+def _slot_at(numbers_at: Callable[[float], dict[Any, float]], key: Any, f: float) -> float | None:
+    return numbers_at(f).get(key)
 
 
 def _with_rigid_body(
@@ -479,9 +634,12 @@ def _rigid_body(ss: spatial.SpatialSet) -> RigidBody:
     )
 
 
-def _spatial(machine: Machine, ss: spatial.SpatialSet) -> Spatial:
-    """The spatial model's forced response to every load at the rated speed, and its static cases."""
-    forced = spatial.spatial_response(machine, ss)
+def _spatial(
+    machine: Machine, ss: spatial.SpatialSet, at: Callable[[float], spatial.SpatialSet] | None = None
+) -> Spatial:
+    """The spatial model's forced response to every load at the rated speed (``at``: the model with the mounts'
+    tables at a load's frequency), and its static cases."""
+    forced = spatial.spatial_response(machine, ss, at=at)
     physical = spatial.physical_mounts(machine)
     harmonics = tuple(
         SpatialHarmonic(

@@ -33,7 +33,7 @@ from numpy.typing import NDArray
 
 from dgvib.analysis.result import ROTOR, Result
 from dgvib.errors import ModelError
-from dgvib.io.machine import Machine
+from dgvib.io.machine import Machine, scalar
 from dgvib.model.mounted import NOT_HELD, MountedSet, mounted_set
 from dgvib.model.spatial import SpatialSet, point_maps, spatial_set
 from dgvib.physics import reduced, rigid
@@ -459,8 +459,23 @@ def run_sweep(machine: Machine, points: int = SWEEP_POINTS) -> Sweep:
     return sweep(machine, points=points, with_peaks=True)
 
 
+#: Why a machine whose mounts give tables over frequency has no run-up picture.
+TABLES_NOTE = (
+    "the mounts' stiffness is a table over frequency, and the run-up (`dgvib sweep`) takes numbers only for now: "
+    "no run-up is drawn"
+)
+
+
+def _at_rotor(machine: Machine) -> Machine:
+    """The machine with its mounts' tables at the rotor's frequency: the models whose mode shapes the pictures
+    draw (the check's natural frequencies each take the stiffness at their own frequency)."""
+    return machine.at_frequency(machine.rotor.speed / 60.0)
+
+
 def sweep_or_note(machine: Machine, points: int = SWEEP_POINTS) -> tuple[Sweep | None, str]:
     """The run-up, or None and the reason why it is impossible (:func:`run_sweep`)."""
+    if machine.frequency_dependent:
+        return None, TABLES_NOTE
     try:
         return run_sweep(machine, points), ""
     except ModelError as exc:
@@ -506,7 +521,8 @@ def modes_data(
         stations=stations,
         centre_of_mass=ms.centre_of_mass,
         mounts=tuple(
-            Mark(m.name, m.x, float(m.stiffness or 0.0), m.count, "mount", m.loss_factor) for m in machine.mounts
+            Mark(m.name, m.x, float(scalar(m.stiffness) or 0.0), m.count, "mount", float(scalar(m.loss_factor) or 0.0))
+            for m in machine.mounts
         ),
         masses=tuple(Mark(m.name, m.x, m.mass, 1, "mass") for m in fr.masses),
         loads=tuple(Mark(h.name, h.x, 0.0, 1, h.kind) for h in ms.harmonics),
@@ -694,7 +710,7 @@ def stiffness_data(
     bands = tuple(
         Band(e.name, e.frequency, e.frequency * (1.0 - sep), e.frequency * (1.0 + sep)) for e in excitations(machine)
     )
-    stiff = {float(m.stiffness or 0.0) for m in machine.mounts}
+    stiff = {float(scalar(m.stiffness) or 0.0) for m in machine.mounts}
     return StiffnessData(
         machine=r.machine,
         scale=s,
@@ -842,11 +858,12 @@ def pictures(
     the vertical plane gives ``rigid = None``.
     """
     r = _analysed(machine, result)
-    ms = mounted_set(machine)
-    ss = spatial_set(machine, ms) if machine.spatial else None
     note = ""
     if sweep is None:
         sweep, note = sweep_or_note(machine, sweep_points)
+    machine = _at_rotor(machine)
+    ms = mounted_set(machine)
+    ss = spatial_set(machine, ms) if machine.spatial else None
     return Pictures(
         modes=modes_data(machine, r, mounted=ms),
         response=response_data(sweep) if sweep is not None else None,
@@ -874,6 +891,12 @@ def picture(
     """
     if kind not in KINDS:
         raise ValueError(f"unknown kind {kind!r}; use one of {', '.join(KINDS)}")
+    if kind == "response" and sweep is None:
+        return response_data(run_sweep(machine))  # a machine with frequency tables: refused by the sweep
+    r = _analysed(machine, result)
+    if kind == "all":
+        return pictures(machine, r, sweep=sweep)
+    machine = _at_rotor(machine)
     if kind == "rigid":
         data = rigid_modes_data(machine)
         if data is None:
@@ -881,16 +904,14 @@ def picture(
         return data
     if kind == "elastic":
         return elastic_picture(machine)
-    r = _analysed(machine, result)
     if kind == "modes":
         return modes_data(machine, r)
     if kind == "interference":
         return interference_data(machine, r)
     if kind == "stiffness":
         return stiffness_data(machine, r)
-    if kind == "response":
-        return response_data(sweep if sweep is not None else run_sweep(machine))
-    return pictures(machine, r, sweep=sweep)
+    assert sweep is not None and kind == "response"
+    return response_data(sweep)
 
 
 # ----------------------------------------------------------------------------- the elastic modes in space

@@ -15,7 +15,7 @@ import numpy as np
 
 from dgvib.analysis.result import PlausibilityWarning
 from dgvib.io.locate import line_of
-from dgvib.io.machine import MAX_BENDING_MODES, Machine
+from dgvib.io.machine import MAX_BENDING_MODES, Machine, scalar
 from dgvib.physics import criteria
 from dgvib.physics.static import GRAVITY
 from dgvib.standards.inclinations import inclinations
@@ -164,7 +164,7 @@ def _sag(machine: Machine, mass: float) -> list[PlausibilityWarning]:
     share = mass * G / sum(m.count for m in machine.mounts)  # weight per physical mount [N]
     out = []
     for i, m in enumerate(machine.mounts):
-        c = float(m.stiffness or 0.0)
+        c = float(scalar(m.stiffness) or 0.0)
         sag = share / c
         if not _outside(sag, criteria.PLAUSIBLE_SAG):
             continue
@@ -269,7 +269,9 @@ def _grade(machine: Machine) -> list[PlausibilityWarning]:
 
 def _loss_factors(machine: Machine) -> list[PlausibilityWarning]:
     places: list[tuple[tuple[str | int, ...], float]] = [(("frame", "loss_factor"), float(machine.frame.loss_factor))]
-    places += [(("mounts", i, "loss_factor"), float(m.loss_factor)) for i, m in enumerate(machine.mounts)]
+    places += [
+        (("mounts", i, "loss_factor"), float(scalar(m.loss_factor) or 0.0)) for i, m in enumerate(machine.mounts)
+    ]
     out = []
     for key, eta in places:
         if eta > criteria.PLAUSIBLE_LOSS_FACTOR:
@@ -285,9 +287,10 @@ def _static_ratios(machine: Machine) -> list[PlausibilityWarning]:
     lo, hi = criteria.PLAUSIBLE_STATIC_RATIO
     out = []
     for i, m in enumerate(machine.mounts):
-        if m.static_stiffness is None or not m.stiffness:
+        k = scalar(m.stiffness)
+        if m.static_stiffness is None or not k:
             continue
-        ratio = float(m.static_stiffness) / float(m.stiffness)
+        ratio = float(m.static_stiffness) / k
         if not lo <= ratio <= hi:
             message = (
                 f"static_stiffness is {ratio:.3g} × the dynamic stiffness (rubber is 1.2 – 1.4 times stiffer "
@@ -409,3 +412,34 @@ def _reduction(machine: Machine, reduction_error: tuple[float, ...]) -> list[Pla
             f"frame is far softer than its mounts; {cause}",
         )
     ]
+
+
+def table_reach(
+    machine: Machine, natural_hz: Sequence[float], load_hz: Sequence[float]
+) -> tuple[PlausibilityWarning, ...]:
+    """W118: a table over frequency that does not reach every frequency the check takes it at: a stiffness at the
+    natural frequencies it judges and the loads' frequencies, a loss factor at the loads' [Hz] (beyond its ends
+    the end value is held). One warning for each property and range, at its first entry."""
+    seen: dict[tuple[str, tuple[float, float]], list[int]] = {}
+    for i, m in enumerate(machine.mounts):
+        for key, table in m.tables.items():
+            seen.setdefault((key, table.span), []).append(i)
+    out = []
+    for (key, (low, high)), entries in seen.items():
+        used = set(load_hz) if key == "loss_factor" else {*natural_hz, *load_hz}
+        outside = sorted(f for f in used if not low <= f <= high)
+        if not outside:
+            continue
+        which = (
+            f"{outside[0]:.4g} Hz"
+            if len(outside) == 1
+            else f"{len(outside)} frequencies, {outside[0]:.4g} to {outside[-1]:.4g} Hz"
+        )
+        n = len(entries) - 1
+        more = f" (and on {n} more {'entry' if n == 1 else 'entries'} with that range)" if n else ""
+        message = (
+            f"the table covers {low:g} to {high:g} Hz{more}, and the check takes it at {which}: the value at the "
+            "nearer end is held there; extend the table with the maker's data"
+        )
+        out.append(_warn(machine, "W118", ("mounts", entries[0], key), message))
+    return tuple(out)

@@ -52,6 +52,7 @@ RECORD_KEYS = (
     "risk",
     "unbalance_basis",
     "tolerance",
+    "frequency_tables",
     "inputs",
     "provenance",
 )
@@ -521,6 +522,17 @@ class Tolerance:
 
 
 @dataclass(frozen=True)
+class FrequencyTables:
+    """How the mounts' tables over frequency were taken: every natural frequency with the tables at itself
+    (self-consistent to ``tolerance``, relative), every load's response with them at the load's frequency,
+    and the model whose mode shapes, statics and mount stiffnesses the result reports at ``model_at_hz``, the
+    rotor's frequency [Hz]."""
+
+    model_at_hz: float
+    tolerance: float
+
+
+@dataclass(frozen=True)
 class Inputs:
     """What produced the result, echoed for a design review: ``review`` ([review] project, revision, author,
     checked_by, as given); ``machine`` the key figures (length [m], sections, frame mass [kg], lumped masses
@@ -582,6 +594,8 @@ class Result:
     inputs: Inputs | None = None
     #: The stiffness tolerances the frequency and isolation checks were judged over, or None without any.
     tolerance: Tolerance | None = None
+    #: How the mounts' tables over frequency were taken, or None when every mount property is a number.
+    frequency_tables: FrequencyTables | None = None
 
     @property
     def modes_kept(self) -> str:

@@ -102,6 +102,7 @@ def design_space(machine: Machine, catalogue: dict[str, CatalogueMount], element
     """
     if not catalogue:
         raise InputError("no mount types: give at least one --catalogue with [[mount]] entries", code="E003")
+    mounted.require_numbers(machine, "`dgvib select`")
     groups = _groups(machine, catalogue)
     if machine.spatial:
         for g in groups:

@@ -28,7 +28,7 @@ from typing import Literal
 import numpy as np
 
 from dgvib.analysis.result import Check, Result, Tolerance, risk_of
-from dgvib.io.machine import Machine, Mount
+from dgvib.io.machine import FrequencyTable, Machine, Mount
 from dgvib.physics import criteria
 
 #: The stiffness keys a multiplier scales (the dynamic ones: the static stiffness is the statics').
@@ -74,7 +74,12 @@ def scaled(machine: Machine, multipliers: Sequence[float] | np.ndarray, nominal:
 
 
 def _times(m: Mount, factor: float) -> Mount:
-    return m.model_copy(update={k: float(getattr(m, k)) * factor for k in SCALED if getattr(m, k) is not None})
+    """The entry with its dynamic stiffness times ``factor`` (a table: every value)."""
+    return m.model_copy(update={k: _scaled(v, factor) for k in SCALED if (v := getattr(m, k)) is not None})
+
+
+def _scaled(value: float | FrequencyTable, factor: float) -> float | FrequencyTable:
+    return value.scaled(factor) if isinstance(value, FrequencyTable) else float(value) * factor
 
 
 def _key(checks: Sequence[Check]) -> dict[tuple[str, str, int], Check]:

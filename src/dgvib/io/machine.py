@@ -14,6 +14,7 @@ only the spatial analysis uses are refused there (:func:`spatial_problems`).
 
 from __future__ import annotations
 
+import bisect
 import datetime as dt
 import difflib
 import math
@@ -27,13 +28,15 @@ from pydantic import (
     BeforeValidator,
     ConfigDict,
     Field,
+    PlainSerializer,
+    PlainValidator,
     PrivateAttr,
     StrictBool,
     StrictStr,
     WithJsonSchema,
     model_validator,
 )
-from pydantic_core import PydanticCustomError
+from pydantic_core import PydanticCustomError, PydanticKnownError
 
 from dgvib.io.units import KINDS, convert
 from dgvib.physics.criteria import DEFAULT_ISOLATION_RATIO, DEFAULT_LEVEL_DIFFERENCE, DEFAULT_SEPARATION, RULES_BY_CODE
@@ -907,6 +910,181 @@ else:
     _Factor = _q("dimensionless", "A multiplier of the dynamic stiffness", ge=0.2, le=5)
 
 
+#: Most points of a frequency table: a maker's measurement over frequency (ISO 10846) has a few dozen.
+MAX_TABLE_POINTS = 64
+#: A dynamic stiffness table may rise with frequency more slowly than this, d ln k / d ln f between any two
+#: points (rubber: 0.05–0.3). Below 2 each natural frequency found with the stiffness at its own frequency is
+#: unique (docs/model.md, "Frequency-dependent stiffness").
+MAX_LOG_SLOPE = 2.0
+
+
+class FrequencyTable(_Table):
+    """A mount property over frequency, as makers measure it (ISO 10846): straight lines between the points,
+    the end values held beyond them. frequency [Hz], ascending; value in the unit of the key it is given for."""
+
+    frequency: tuple[float, ...]
+    value: tuple[float, ...]
+
+    def at(self, f: float) -> float:
+        """The value at ``f`` [Hz]: linear between the two points around it, the end value beyond the table."""
+        fs, vs = self.frequency, self.value
+        if f <= fs[0]:
+            return vs[0]
+        if f >= fs[-1]:
+            return vs[-1]
+        k = bisect.bisect_right(fs, f)
+        t = (f - fs[k - 1]) / (fs[k] - fs[k - 1])
+        return vs[k - 1] + t * (vs[k] - vs[k - 1])
+
+    def scaled(self, factor: float) -> FrequencyTable:
+        """Every value times ``factor`` (a stiffness tolerance)."""
+        return FrequencyTable(frequency=self.frequency, value=tuple(v * factor for v in self.value))
+
+    @property
+    def span(self) -> tuple[float, float]:
+        """The first and last frequency of the table. [Hz]"""
+        return self.frequency[0], self.frequency[-1]
+
+
+#: What a mount property may be: a number, or a table over frequency.
+Dependent = float | FrequencyTable
+
+#: The ``[[mounts]]`` keys that may be a table over frequency (the dynamic ones).
+FREQUENCY_KEYS = ("stiffness", "stiffness_lateral", "stiffness_longitudinal", "loss_factor")
+
+
+def _bounded(value: float, gt: float | None = None, ge: float | None = None, le: float | None = None) -> float:
+    """``value`` within the bounds, else pydantic's own error for it (the messages read as for any number)."""
+    if not math.isfinite(value):
+        raise PydanticKnownError("finite_number")
+    if gt is not None and not value > gt:
+        raise PydanticKnownError("greater_than", {"gt": gt})
+    if ge is not None and not value >= ge:
+        raise PydanticKnownError("greater_than_equal", {"ge": ge})
+    if le is not None and not value <= le:
+        raise PydanticKnownError("less_than_equal", {"le": le})
+    return value
+
+
+def _table_of(
+    value: dict[str, Any], parse: Callable[[Any], float], bounds: dict[str, float], steep: bool
+) -> FrequencyTable:
+    """A ``{frequency = [...], value = [...]}`` table read and checked; each problem keyed below the table."""
+    unknown = sorted(set(value) - {"frequency", "value"})
+    if unknown:
+        raise KeyedError(
+            (unknown[0],),
+            "unknown key: a table here is a frequency table {frequency = [...], value = [...]}; a number's unit goes "
+            'in a string ("2.5 kN/mm")',
+        )
+    for key in ("frequency", "value"):
+        if key not in value:
+            raise KeyedError((key,), "required key is missing (a table is {frequency = [...], value = [...]})")
+        if not isinstance(value[key], list):
+            raise KeyedError((key,), f"expected an array, got {toml_type(value[key])}")
+    raw_f, raw_v = value["frequency"], value["value"]
+    if not 2 <= len(raw_f) <= MAX_TABLE_POINTS:
+        raise KeyedError(("frequency",), f"has {len(raw_f)} entries; 2 to {MAX_TABLE_POINTS} allowed")
+    if len(raw_v) != len(raw_f):
+        raise KeyedError(("value",), f"has {len(raw_v)} entries, frequency {len(raw_f)}: one value per frequency")
+    hz, values = _quantity("frequency"), []
+    points = []
+    for i, (f, v) in enumerate(zip(raw_f, raw_v)):
+        try:
+            fi = _bounded(hz(f), gt=0.0, le=1e5)
+        except (PydanticCustomError, PydanticKnownError) as exc:
+            raise KeyedError(("frequency", i), _said(exc, f)) from None
+        try:
+            vi = _bounded(parse(v), **bounds)
+        except (PydanticCustomError, PydanticKnownError) as exc:
+            raise KeyedError(("value", i), _said(exc, v)) from None
+        points.append((fi, vi, i))
+        values.append(vi)
+    # The same measurement listed in any order is the same table.
+    points.sort()
+    for (f0, v0, i0), (f1, v1, i1) in zip(points, points[1:]):
+        if f1 == f0:
+            raise KeyedError(("frequency", max(i0, i1)), f"repeats {f1:g} Hz: one value per frequency")
+        if steep and v0 > 0 and v1 > 0 and math.log(v1 / v0) / math.log(f1 / f0) >= MAX_LOG_SLOPE:
+            raise KeyedError(
+                ("value", i1),
+                f"rises from {v0:.4g} at {f0:g} Hz to {v1:.4g} at {f1:g} Hz, as f^{math.log(v1 / v0) / math.log(f1 / f0):.2g}: "
+                f"a dynamic stiffness rises more slowly than f^{MAX_LOG_SLOPE:g} (rubber: f^0.05 to f^0.3); check the "
+                "values and their unit",
+            )
+    return FrequencyTable(frequency=tuple(p[0] for p in points), value=tuple(p[1] for p in points))
+
+
+def _said(exc: PydanticCustomError | PydanticKnownError, value: Any) -> str:
+    message = exc.message().replace("Input should be", "must be")
+    return message if isinstance(exc, PydanticCustomError) else f"{message}, got {value!r}"[:200]
+
+
+class _TableInput(_Table):
+    """A frequency table as a file writes it (the JSON Schema's view: numbers or strings with a unit)."""
+
+    frequency: list[float | str] = Field(description="Frequencies of the measurement [Hz]")
+    value: list[float | str] = Field(description="The value at each frequency")
+
+
+def _dumped(value: Dependent) -> float | dict[str, list[float]]:
+    """A number as itself, a table as the file writes it ({frequency = [...], value = [...]}, SI units)."""
+    if isinstance(value, FrequencyTable):
+        return {"frequency": list(value.frequency), "value": list(value.value)}
+    return value
+
+
+def _dependent(kind: str, description: str, *, steep: bool = False, **bounds: float) -> Any:
+    """A mount property that may be a number (as :func:`_q`) or a :class:`FrequencyTable` of such numbers
+    over frequency; ``steep``: refuse a table rising as fast as f^:data:`MAX_LOG_SLOPE` (a stiffness)."""
+    parse = _quantity(kind)
+
+    def validate(value: Any) -> Dependent:
+        if isinstance(value, FrequencyTable):
+            return value
+        if isinstance(value, dict):
+            return _table_of(value, parse, bounds, steep)
+        return _bounded(parse(value), **bounds)
+
+    unit = KINDS[kind].label
+    number = Annotated[float, Field(allow_inf_nan=False, **bounds)]
+    return Annotated[
+        Dependent,
+        PlainValidator(validate, json_schema_input_type=number | str | _TableInput),
+        PlainSerializer(_dumped, return_type=float | dict[str, list[float]]),
+        KINDS[kind],  # for the JSON Schema's unit (dgvib.io.schema)
+        Field(
+            description=f"{description}; a number, or a table over frequency {{frequency = [...], value = [...]}} [{unit}]"
+        ),
+    ]
+
+
+def scalar(value: Dependent | None) -> float | None:
+    """A mount property that must be a number here: the analyses take tables at a frequency
+    (:meth:`Machine.at_frequency`) before they build a model."""
+    if isinstance(value, FrequencyTable):
+        raise TypeError("a frequency table reached a model builder: take the machine at a frequency first")
+    return value
+
+
+if TYPE_CHECKING:
+    _Vertical = Dependent
+    _Lateral = Dependent
+    _Longitudinal = Dependent
+    _Loss = Dependent
+else:
+    _Vertical = _dependent(
+        "stiffness",
+        "Dynamic stiffness of ONE mount along its own vertical (compression) axis; may be left to `dgvib select` "
+        "in a group",
+        steep=True,
+        gt=0,
+    )
+    _Lateral = _dependent("stiffness", "Dynamic stiffness of ONE mount along its own y axis", steep=True, gt=0)
+    _Longitudinal = _dependent("stiffness", "Dynamic stiffness of ONE mount along its own x axis", steep=True, gt=0)
+    _Loss = _dependent("dimensionless", "Loss factor η of the rubber, C(1 + iη)", ge=0, le=10)
+
+
 class Mount(_Table):
     """``[[mounts]]``: identical resilient mounts at one position along the frame.
 
@@ -917,15 +1095,7 @@ class Mount(_Table):
 
     name: Name = Field(description="Name of the mount position")
     x: Length = Field(description="Position [m]")
-    stiffness: (
-        _q(  # type: ignore[valid-type]
-            "stiffness",
-            "Dynamic stiffness of ONE mount along its own vertical (compression) axis; "
-            "may be left to `dgvib select` in a group",
-            gt=0,
-        )
-        | None
-    ) = None  # type: ignore[valid-type]
+    stiffness: _Vertical | None = None
     count: Count = Field(
         default=1,
         description="Number of identical mounts at this x (port + starboard); with y: 1 (at y) or 2 (a pair at ±y)",
@@ -936,10 +1106,10 @@ class Mount(_Table):
         "given on every mount, the analysis is spatial",
     )
     z: Length = Field(default=0.0, description="Height of the elastic centre (spatial analysis; 0: the mount plane)")
-    stiffness_lateral: _q("stiffness", "Dynamic stiffness of ONE mount along its own y axis", gt=0) | None = None  # type: ignore[valid-type]
-    stiffness_longitudinal: _q("stiffness", "Dynamic stiffness of ONE mount along its own x axis", gt=0) | None = None  # type: ignore[valid-type]
+    stiffness_lateral: _Lateral | None = None
+    stiffness_longitudinal: _Longitudinal | None = None
     inclination: _q("angle", "Rotation of its axes about x; a pair: +θ at +y, −θ at −y", gt=-90, lt=90) = 0.0  # type: ignore[valid-type]
-    loss_factor: _q("dimensionless", "Loss factor η of the rubber, C(1 + iη)", ge=0, le=10) = 0.0  # type: ignore[valid-type]
+    loss_factor: _Loss = 0.0
     group: Name | None = Field(
         default=None, description="Entries of one group get the same mount type in `dgvib select`"
     )
@@ -999,13 +1169,24 @@ class Mount(_Table):
         """The stiffness of ONE mount along the set's vertical: an inclined mount's compression and
         lateral stiffness turned by its inclination θ, k cos²θ + k_lat sin²θ (as the spatial model's
         k_zz). [N/m] The vertical-plane model uses it, so both views agree on the vertical."""
-        if self.stiffness is None:
+        k = scalar(self.stiffness)
+        if k is None:
             return None
         if not self.inclination:
-            return float(self.stiffness)
+            return float(k)
         theta = math.radians(float(self.inclination))
-        lateral = float(self.stiffness_lateral or 0.0)
-        return float(self.stiffness) * math.cos(theta) ** 2 + lateral * math.sin(theta) ** 2
+        lateral = float(scalar(self.stiffness_lateral) or 0.0)
+        return float(k) * math.cos(theta) ** 2 + lateral * math.sin(theta) ** 2
+
+    @property
+    def tables(self) -> dict[str, FrequencyTable]:
+        """The properties this entry gives over frequency, by key (:data:`FREQUENCY_KEYS`)."""
+        return {k: v for k in FREQUENCY_KEYS if isinstance(v := getattr(self, k), FrequencyTable)}
+
+    def at_frequency(self, f: float) -> Mount:
+        """This entry with every table taken at ``f`` [Hz] (itself when it has none)."""
+        tables = self.tables
+        return self.model_copy(update={k: t.at(f) for k, t in tables.items()}) if tables else self
 
 
 class Rotor(_Table):
@@ -1305,6 +1486,20 @@ class Machine(_Table):
     def spatial(self) -> bool:
         """True when every mount gives y: the set is analysed in space, not in the vertical plane."""
         return all(m.y is not None for m in self.mounts)
+
+    @property
+    def frequency_dependent(self) -> bool:
+        """True when a mount gives a property as a table over frequency (:class:`FrequencyTable`)."""
+        return any(m.tables for m in self.mounts)
+
+    def at_frequency(self, f: float) -> Machine:
+        """This machine with every mount's tables taken at ``f`` [Hz], its source kept (itself without tables)."""
+        if not self.frequency_dependent:
+            return self
+        out = self.model_copy(update={"mounts": [m.at_frequency(f) for m in self.mounts]})
+        if self._source is not None:
+            out.attach_source(self._source)
+        return out
 
     @model_validator(mode="after")
     def _cross_field(self) -> Machine:

@@ -92,6 +92,8 @@ def file_schema(kind: str = "machine") -> dict[str, Any]:
     raw = model.model_json_schema(ref_template="#/definitions/{model}")
     models = _models(model)
     definitions = raw.pop("$defs", {})
+    # A frequency table is written out where a key takes one (:func:`_frequency_table`), not referenced.
+    definitions.pop(TABLE_INPUT, None)
 
     schema: dict[str, Any] = {"$schema": DRAFT}
     root = _table(raw, model, definitions)
@@ -138,7 +140,9 @@ def _property(key: str, prop: dict[str, Any], field: Any, definitions: dict[str,
         prop.setdefault("description", _clean(target.get("description", "")))
     if "const" in prop:
         prop["enum"] = [prop.pop("const")]
-    if _is_quantity(prop):
+    if _takes_table(prop):
+        prop = _frequency_table(prop, kind)
+    elif _is_quantity(prop):
         prop = _quantity(prop, kind)
     elif prop.get("type") == "array" and _is_quantity(prop.get("items", {})):
         prop["items"] = _quantity(prop["items"], kind)
@@ -188,6 +192,44 @@ def _quantity(node: dict[str, Any], kind: Any) -> dict[str, Any]:
     }
     out = {k: v for k, v in node.items() if k != "anyOf"}
     out["anyOf"] = [number, string]
+    return out
+
+
+#: The model of a frequency table as a file writes it (:class:`dgvib.io.machine._TableInput`).
+TABLE_INPUT = "_TableInput"
+
+
+def _takes_table(node: dict[str, Any]) -> bool:
+    return any(o.get("$ref", "").endswith(f"/{TABLE_INPUT}") for o in node.get("anyOf", ()))
+
+
+def _frequency_table(node: dict[str, Any], kind: Any) -> dict[str, Any]:
+    """A mount property that is a quantity or a table ``{frequency = [...], value = [...]}`` of such quantities
+    (:func:`dgvib.io.machine._dependent`): every number and string checked as the plain quantity's."""
+    from dgvib.io.machine import MAX_TABLE_POINTS
+    from dgvib.io.units import KINDS
+
+    number = next(o for o in node["anyOf"] if o.get("type") == "number")
+    short = {
+        s: number[k] for s, k in _BOUNDS.items() if k in number
+    }  # back to pydantic's gt/ge/…: _quantity moves them
+    value = _quantity({"anyOf": copy.deepcopy(_NUMBER_AND_STRING), **short}, kind)
+    frequency = _quantity({"anyOf": copy.deepcopy(_NUMBER_AND_STRING), "gt": 0}, KINDS["frequency"])
+
+    def column(items: dict[str, Any], what: str) -> dict[str, Any]:
+        return {"type": "array", "items": items, "minItems": 2, "maxItems": MAX_TABLE_POINTS, "description": what}
+
+    table = {
+        "type": "object",
+        "additionalProperties": False,
+        "required": ["frequency", "value"],
+        "properties": {
+            "frequency": column(frequency, "Frequencies of the measurement [Hz]"),
+            "value": column(value, "The value at each frequency"),
+        },
+    }
+    out = {k: v for k, v in node.items() if k != "anyOf"}
+    out["anyOf"] = [*value["anyOf"], table]
     return out
 
 
@@ -243,6 +285,8 @@ def _kind(annotation: Any, metadata: list[Any]) -> Any:
     from dgvib.io.units import Kind
 
     for meta in [*metadata, *getattr(annotation, "__metadata__", ())]:
+        if isinstance(meta, Kind):
+            return meta
         if isinstance(meta, BeforeValidator):
             for cell in getattr(meta.func, "__closure__", None) or ():
                 try:

@@ -16,14 +16,14 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from functools import cached_property
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dgvib.errors import InputError, ModelError
 from dgvib.io.locate import line_of
-from dgvib.io.machine import MAX_BENDING_MODES, ROTOR, Machine
+from dgvib.io.machine import MAX_BENDING_MODES, ROTOR, Machine, scalar
 from dgvib.physics import criteria, frame, modal, reduced, response
 from dgvib.standards import iso21940
 
@@ -492,6 +492,25 @@ def require_solvable_scales(machine: Machine) -> None:
         raise ModelError(message, key="frame" if high == "bending" else "mounts" if high == "rigid" else "rotor")
 
 
+def require_numbers(machine: Machine, what: str = "this command") -> None:
+    """Refuse a machine whose mounts give a property as a table over frequency where ``what`` needs numbers
+    (``dgvib check`` takes the tables: it takes them at a frequency before it builds a model).
+
+    Raises
+    ------
+    InputError
+        Naming the first table, its key and line.
+    """
+    for i, m in enumerate(machine.mounts):
+        for key in m.tables:
+            raise InputError(
+                f"a table over frequency: {what} takes a number here for now (the value at the frequencies of "
+                "interest); `dgvib check` takes the table",
+                key=f"mounts[{i}].{key}",
+                line=line_of(machine.source.lines, ("mounts", i, key)) if machine.source else None,
+            )
+
+
 def mounted_set(
     machine: Machine,
     elements: int = frame.DEFAULT_ELEMENTS,
@@ -508,6 +527,7 @@ def mounted_set(
     InputError
         When a mount has no stiffness yet (a group left to ``dgvib select``).
     """
+    require_numbers(machine)
     mounts = machine.mounts
     for i, m in enumerate(mounts):
         if m.stiffness is None:
@@ -521,7 +541,7 @@ def mounted_set(
     x_mount = np.array([m.x for m in mounts])
     counts = np.array([m.count for m in mounts], dtype=float)
     per_mount = response.complex_stiffness(
-        [float(m.vertical_stiffness or 0.0) for m in mounts], [m.loss_factor for m in mounts]
+        [float(m.vertical_stiffness or 0.0) for m in mounts], [float(scalar(m.loss_factor) or 0.0) for m in mounts]
     )
     points = [*x_mount, *(h.x for h in loads)]
     if bending is not None:
@@ -535,18 +555,39 @@ def mounted_set(
         mount_x=x_mount,
         mount_rows=psi,
         counts=counts,
-        mount_stiffness=per_mount,
-        # Frame damping E·J(1 + iη): every free–free mode's stiffness C_k becomes C_k(1 + iη).
-        kr=np.asarray(
-            reduced.reduced_stiffness(modes.C * (1.0 + 1j * machine.frame.loss_factor), psi, per_mount * counts),
-            dtype=complex,
-        ),
-        kr_undamped=np.asarray(reduced.reduced_stiffness(modes.C, psi, per_mount.real * counts), dtype=float),
+        **_stiffness_parts(machine, modes, psi, counts, per_mount),
         mr=reduced.reduced_mass(modes.M, modes.m, modes.J),
         harmonics=loads,
         rated_rpm=machine.rotor.speed,
         cutoff_hz=cutoff,
     )
+
+
+def _stiffness_parts(
+    machine: Machine, modes: BendingModes, psi: FloatArray, counts: FloatArray, per_mount: ComplexArray
+) -> dict[str, Any]:
+    """The parts of a :class:`MountedSet` the mounts' stiffness makes: the complex stiffness of one mount of each
+    entry and the reduced stiffness, damped and real."""
+    return {
+        "mount_stiffness": per_mount,
+        # Frame damping E·J(1 + iη): every free–free mode's stiffness C_k becomes C_k(1 + iη).
+        "kr": np.asarray(
+            reduced.reduced_stiffness(modes.C * (1.0 + 1j * machine.frame.loss_factor), psi, per_mount * counts),
+            dtype=complex,
+        ),
+        "kr_undamped": np.asarray(reduced.reduced_stiffness(modes.C, psi, per_mount.real * counts), dtype=float),
+    }
+
+
+def restiffened(ms: MountedSet, machine: Machine) -> MountedSet:
+    """``ms`` with the mounts' dynamic stiffness and loss factor of ``machine`` (the same machine with its
+    frequency tables taken at another frequency): the frame's modes, the mesh and the loads stay. Exactly
+    :func:`mounted_set` with ``bending = ms.modes.count`` on the same mesh, without its eigen-solves."""
+    per_mount = response.complex_stiffness(
+        [float(m.vertical_stiffness or 0.0) for m in machine.mounts],
+        [float(scalar(m.loss_factor) or 0.0) for m in machine.mounts],
+    )
+    return replace(ms, **_stiffness_parts(machine, ms.modes, ms.mount_rows, ms.counts, per_mount))
 
 
 @dataclass(frozen=True, kw_only=True)

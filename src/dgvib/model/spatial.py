@@ -22,16 +22,16 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cached_property
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dgvib.errors import ModelError
 from dgvib.io.locate import line_of
-from dgvib.io.machine import MAX_BENDING_MODES, LumpedMass, Machine, Mount
+from dgvib.io.machine import MAX_BENDING_MODES, LumpedMass, Machine, Mount, scalar
 from dgvib.model import loadcases, mounted
 from dgvib.physics import frame, frame3d, response, rigid, torsion
 
@@ -239,10 +239,10 @@ def mounts_in_space(machine: Machine) -> tuple[FloatArray, FloatArray, FloatArra
     eta: list[float] = []
     for m in machine.mounts:
         where, theta, _ = entry_mounts(m)
-        k = (float(m.stiffness_longitudinal or 0.0), float(m.stiffness_lateral or 0.0), float(m.stiffness or 0.0))
+        k = [float(scalar(v) or 0.0) for v in (m.stiffness_longitudinal, m.stiffness_lateral, m.stiffness)]
         positions.extend(where)
-        stiffnesses.extend(rigid.mount_stiffness(*k, theta))
-        eta.extend([m.loss_factor] * theta.size)
+        stiffnesses.extend(rigid.mount_stiffness(k[0], k[1], k[2], theta))
+        eta.extend([float(scalar(m.loss_factor) or 0.0)] * theta.size)
     return np.asarray(positions, dtype=float), np.asarray(stiffnesses, dtype=float), np.asarray(eta, dtype=float)
 
 
@@ -570,9 +570,7 @@ def spatial_set(machine: Machine, ms: mounted.MountedSet | None = None) -> Spati
     spare = [model.embed(name, f.spare) for name, f in named if f.spare is not None and f.spare.size]
     mr = basis.T @ model.mass_times(basis)
     phi = np.einsum("nas,sj->naj", model.maps(positions), basis)
-    per_mount = np.einsum("nai,nab,nbj->nij", phi, stiffnesses, phi)
-    k_real = np.diag(frame_stiffness) + per_mount.sum(axis=0)
-    if not (np.all(np.isfinite(k_real)) and np.all(np.isfinite(mr))):
+    if not np.all(np.isfinite(mr)):
         raise ModelError(OVERFLOW.format(what="the mounts' stiffness in space"), key="mounts")
     return SpatialSet(
         mounted=ms,
@@ -580,11 +578,8 @@ def spatial_set(machine: Machine, ms: mounted.MountedSet | None = None) -> Spati
         centre=centre,
         inertia=inertia,
         positions=positions,
-        stiffnesses=stiffnesses,
-        loss_factors=eta,
+        **_stiffness_parts(phi, stiffnesses, eta, frame_stiffness),
         mr=0.5 * (mr + mr.T),
-        kr_undamped=0.5 * (k_real + k_real.T),
-        kr=np.diag(frame_stiffness) + np.einsum("n,nij->ij", 1.0 + 1j * eta, per_mount),
         model=model,
         basis=basis,
         frame_stiffness=frame_stiffness,
@@ -594,6 +589,33 @@ def spatial_set(machine: Machine, ms: mounted.MountedSet | None = None) -> Spati
         spare=np.hstack(spare) if spare else np.zeros((model.size, 0)),
         maps=phi,
     )
+
+
+def _stiffness_parts(
+    phi: FloatArray, stiffnesses: FloatArray, eta: FloatArray, frame_stiffness: FloatArray
+) -> dict[str, Any]:
+    """The parts of a :class:`SpatialSet` the mounts' stiffness makes, from their maps Φ_i, stiffness (n, 3, 3) and
+    loss factors: those, and the reduced stiffness, real and damped."""
+    per_mount = np.einsum("nai,nab,nbj->nij", phi, stiffnesses, phi)
+    k_real = np.diag(frame_stiffness) + per_mount.sum(axis=0)
+    if not np.all(np.isfinite(k_real)):
+        raise ModelError(OVERFLOW.format(what="the mounts' stiffness in space"), key="mounts")
+    return {
+        "stiffnesses": stiffnesses,
+        "loss_factors": eta,
+        "kr_undamped": 0.5 * (k_real + k_real.T),
+        "kr": np.diag(frame_stiffness) + np.einsum("n,nij->ij", 1.0 + 1j * eta, per_mount),
+    }
+
+
+def restiffened(ss: SpatialSet, machine: Machine, ms: mounted.MountedSet | None = None) -> SpatialSet:
+    """``ss`` with the mounts' dynamic stiffness and loss factors of ``machine`` (the same machine with its
+    frequency tables taken at another frequency; ``ms``: its vertical-plane model, :func:`mounted.restiffened`):
+    the frame's modes, the basis and the mass stay. Exactly :func:`spatial_set` of that machine with the same mode
+    counts, without its eigen-solves."""
+    _, stiffnesses, eta = mounts_in_space(machine)
+    parts = _stiffness_parts(ss.mount_maps(), stiffnesses, eta, ss.frame_stiffness)
+    return replace(ss, mounted=ms if ms is not None else mounted.restiffened(ss.mounted, machine), **parts)
 
 
 # --- harmonic loads and the forced response in space (docs/model.md §9 "Loads"; issue 14 point 3) ---
@@ -897,9 +919,15 @@ class SpatialForcedResponse:
         return float(np.max(self._rms(np.stack([r.mount_displacements[:, 1] for r in self.responses]))))
 
 
-def spatial_response(machine: Machine, ss: SpatialSet, rpm: float | None = None) -> SpatialForcedResponse:
+def spatial_response(
+    machine: Machine,
+    ss: SpatialSet,
+    rpm: float | None = None,
+    at: Callable[[float], SpatialSet] | None = None,
+) -> SpatialForcedResponse:
     """The forced response of the spatial model to every harmonic load at shaft speed ``rpm`` (default:
-    rated): (K − ω²M)·A = Q per load (:func:`spatial_loads`, :func:`dynamic_stiffness`).
+    rated): (K − ω²M)·A = Q per load (:func:`spatial_loads`, :func:`dynamic_stiffness`); ``at(f)``: the model
+    with the mounts' stiffness at a load's frequency f [Hz] (frequency tables; default ``ss`` for every load).
 
     Raises
     ------
@@ -907,8 +935,14 @@ def spatial_response(machine: Machine, ss: SpatialSet, rpm: float | None = None)
         At an undamped resonance of any load (:func:`solve_amplitudes`).
     """
     n = machine.rotor.speed if rpm is None else float(rpm)
-    k = dynamic_stiffness(machine, ss)
-    return SpatialForcedResponse(n, tuple(respond(ss, k, load) for load in spatial_loads(machine, ss, n)))
+    if at is None:
+        k = dynamic_stiffness(machine, ss)
+        return SpatialForcedResponse(n, tuple(respond(ss, k, load) for load in spatial_loads(machine, ss, n)))
+    out = []
+    for load in spatial_loads(machine, ss, n):
+        own = at(load.frequency_hz)
+        out.append(respond(own, dynamic_stiffness(machine, own), load))
+    return SpatialForcedResponse(n, tuple(out))
 
 
 # --- statics in space (docs/model.md §10 "In space"; issue 14 point 3) ---
@@ -974,11 +1008,12 @@ def static_stiffnesses(machine: Machine, ss: SpatialSet) -> FloatArray | None:
     """The static global 3×3 stiffness of every physical mount [N/m], (n, 3, 3): the dynamic one scaled
     by the entry's static_stiffness / stiffness (one ratio for the three axes); None when an entry has
     no static_stiffness (as the vertical-plane statics)."""
-    ratios = []
+    ratios: list[float] = []
     for m in machine.mounts:
-        if m.static_stiffness is None or not m.stiffness:
+        k = scalar(m.stiffness)
+        if m.static_stiffness is None or not k:
             return None
-        ratios.append(float(m.static_stiffness) / float(m.stiffness))
+        ratios.append(float(m.static_stiffness) / k)
     per_mount = np.asarray([ratios[i] for i in physical_mounts(machine).entries])
     return np.asarray(per_mount[:, None, None] * ss.stiffnesses, dtype=float)
 

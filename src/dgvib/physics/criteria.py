@@ -176,6 +176,12 @@ WARNINGS: tuple[Rule, ...] = (
         "",
         "a mount's rating more than 20 × (max_load 40 ×) its share of the weight, or a travel limit over 0.2 m",
     ),
+    Rule(
+        "W118",
+        "plausibility",
+        "",
+        "a mount's table over frequency does not reach a frequency the check takes it at: its end value is held",
+    ),
 )
 
 #: A mount's rated_load over its share of the set's weight above which W117 (a unit slip: "60 MN" for kN); a

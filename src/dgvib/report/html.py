@@ -32,7 +32,8 @@ from dgvib.analysis.result import (
     worst_over_tolerance,
 )
 from dgvib.inert import markup_lines, shown
-from dgvib.report.wording import apart
+from dgvib.report.wording import apart, sentence, tables_note
+from dgvib.report.wording import given as as_given
 
 if TYPE_CHECKING:
     from dgvib.analysis.runup import Sweep
@@ -203,6 +204,11 @@ def _frequencies(r: Result) -> str:
         " + bounce + pitch) against the full FE beam on the mounts</h3>"
         f'{_coupled_modes(r)}<p class="muted">Reduction error = reduced / full FE − 1 (a Ritz reduction is never lower); '
         f"largest {worst:.1e}. Paper 3-DOF error: the paper's model with one bending mode.</p>"
+        + (
+            f"<p>{_e(sentence(tables_note(t.model_at_hz, t.tolerance)))}</p>"
+            if (t := r.frequency_tables) is not None
+            else ""
+        )
     )
 
 
@@ -748,7 +754,7 @@ def _inputs(r: Result) -> str:
     m = i.machine
 
     def given(e: Mapping[str, Any], key: str, scale: float, fmt: str = ".4g") -> str:
-        return "–" if e.get(key) is None else format(float(e[key]) * scale, fmt)
+        return as_given(e.get(key), scale, "{:" + fmt + "}")
 
     keys = [
         ("x", 1.0, "g", "x m"),

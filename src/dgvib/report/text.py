@@ -26,6 +26,7 @@ from dgvib.analysis.result import (
 from dgvib.inert import shown, unforged
 from dgvib.io.machine import MAX_BENDING_MODES
 from dgvib.physics.criteria import DEFAULT_ISOLATION_RATIO, DEFAULT_SEPARATION
+from dgvib.report import wording
 from dgvib.report.console import add_row, literal
 from dgvib.report.wording import apart
 
@@ -267,7 +268,7 @@ def _inputs(console: Any, r: Result, sha256: str | None) -> None:
             _listed((e.get("x"), e.get("y"), e.get("z")), 1.0, "{:g}"),
             _listed((e.get("stiffness"), e.get("stiffness_lateral"), e.get("stiffness_longitudinal")), 1e-6, "{:.4g}"),
             _listed((e.get("static_stiffness"),), 1e-6, "{:.4g}"),
-            f"{e.get('loss_factor', 0.0):g}",
+            wording.given(e.get("loss_factor", 0.0), 1.0, "{:g}"),
             f"{e.get('inclination', 0.0):g}",
             _listed((e.get("rated_load"), e.get("max_load")), 1e-3, "{:.4g}"),
             _listed((e.get("max_deflection"), e.get("clearance")), 1e3, "{:.4g}"),
@@ -290,9 +291,9 @@ def _spread(entry: Mapping[str, Any]) -> str:
     return " ".join(parts) or "–"
 
 
-def _listed(values: Sequence[float | None], scale: float, fmt: str) -> str:
+def _listed(values: Sequence[Any], scale: float, fmt: str) -> str:
     """``a / b / c`` of the values given (scaled), ``–`` for one not given."""
-    return " / ".join("–" if v is None else fmt.format(v * scale) for v in values)
+    return " / ".join(wording.given(v, scale, fmt) for v in values)
 
 
 def _natural_frequencies(console: Any, r: Result) -> None:
@@ -319,6 +320,8 @@ def _natural_frequencies(console: Any, r: Result) -> None:
         add_row(table, *cells)
     console.print(table)
     console.print("  coupled modes named by their largest share of kinetic energy")
+    if r.frequency_tables is not None:
+        console.print("  " + wording.tables_note(r.frequency_tables.model_at_hz, r.frequency_tables.tolerance))
     if r.tolerance is not None:
         console.print(
             "  the frequencies are nominal; every margin and status is judged over the mounts' stiffness tolerance, at "
