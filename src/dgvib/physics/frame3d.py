@@ -151,6 +151,9 @@ def constant_family(inertia: float) -> Family:
 
 #: The families in the order of the coordinates.
 FAMILIES = ("vertical", "lateral", "torsion", "axial")
+#: Most numbers of one :meth:`Frame3D.maps` that is kept for the next call with the same points (1 MB): the
+#: mounts' and masses' maps, not a picture's thousands of stations (the spatial work's memory bound).
+MAPS_KEPT = 131_072
 
 
 @dataclass(frozen=True)
@@ -171,6 +174,9 @@ class Frame3D:
     mass_inertia: FloatArray
     total_mass: float
     _slices: dict[str, slice] = field(init=False, repr=False, compare=False)
+    #: :meth:`maps` of the points last asked for, by their bytes: the mounts' map is asked for by the families'
+    #: partial frequencies, the projection and the solve alike.
+    _maps: dict[bytes, FloatArray] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         at, out = 0, {}
@@ -179,6 +185,7 @@ class Frame3D:
             out[name] = slice(at, at + n)
             at += n
         object.__setattr__(self, "_slices", out)
+        object.__setattr__(self, "_maps", {})
 
     @property
     def size(self) -> int:
@@ -195,18 +202,31 @@ class Frame3D:
         return self._slices[name]
 
     def maps(self, points: ArrayLike) -> FloatArray:
-        """Translation rows (n, 3, size): coordinates → the displacement of points fixed to the frame. [m]"""
-        p = np.asarray(points, dtype=float).reshape(-1, 3)
+        """Translation rows (n, 3, size): coordinates → the displacement of points fixed to the frame. [m]
+
+        Read-only: the maps of a few points (up to :data:`MAPS_KEPT` numbers) are kept and shared.
+        """
+        p = np.ascontiguousarray(points, dtype=float).reshape(-1, 3)
+        key = p.tobytes()
+        kept = self._maps.get(key)
+        if kept is not None:
+            return kept
         x, y, dz = p[:, 0], p[:, 1][:, None], (p[:, 2] - self.frame_z)[:, None]
         out = np.zeros((p.shape[0], 3, self.size))
         v, lat, t, a = (self.block(n) for n in FAMILIES)
+        twist = self.torsion.values(x)
         out[:, 0, v] = -dz * self.vertical.slopes(x)
         out[:, 0, lat] = -y * self.lateral.slopes(x)
         out[:, 0, a] = self.axial.values(x)
         out[:, 1, lat] = self.lateral.values(x)
-        out[:, 1, t] = -dz * self.torsion.values(x)
+        out[:, 1, t] = -dz * twist
         out[:, 2, v] = self.vertical.values(x)
-        out[:, 2, t] = y * self.torsion.values(x)
+        out[:, 2, t] = y * twist
+        out.setflags(write=False)
+        if out.size <= MAPS_KEPT:
+            if len(self._maps) >= 4:  # a few point sets: mounts, lumped masses, loads
+                self._maps.pop(next(iter(self._maps)))
+            self._maps[key] = out
         return out
 
     def rotations(self, x: ArrayLike) -> FloatArray:
