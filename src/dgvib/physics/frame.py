@@ -423,26 +423,68 @@ def static_deflection(nodes: FloatArray, bending_stiffness: FloatArray, load: Ar
     ndarray, same shape as ``load``
         (w, θ) with w = 0 at both ends. [m, rad]
     """
+    return _deflection(beam_geometry(nodes, bending_stiffness), load)
+
+
+@dataclass(frozen=True)
+class BeamGeometry:
+    """What :func:`static_deflection` needs of a mesh, column vectors over the elements (n − 1, 1):
+    lengths h [m], h² [m²], left and right ends from the first node [m], E·J [N·m²]; over the nodes
+    (n, 1), positions from the first node [m]; and the span [m]."""
+
+    h: FloatArray
+    h2: FloatArray
+    x_left: FloatArray
+    x_right: FloatArray
+    bending_stiffness: FloatArray
+    x_nodes: FloatArray
+    span: float
+
+
+def beam_geometry(nodes: FloatArray, bending_stiffness: FloatArray) -> BeamGeometry:
+    """The mesh constants of :func:`static_deflection`, formed once per model instead of once per solve."""
+    nodes = np.asarray(nodes, dtype=float)
+    h = np.diff(nodes)[:, None]
+    return BeamGeometry(
+        h=h,
+        h2=h * h,
+        x_left=(nodes[:-1] - nodes[0])[:, None],
+        x_right=(nodes[1:] - nodes[0])[:, None],
+        bending_stiffness=np.asarray(bending_stiffness, dtype=float)[:, None],
+        x_nodes=(nodes - nodes[0])[:, None],
+        span=float(nodes[-1] - nodes[0]),
+    )
+
+
+def _deflection(geo: BeamGeometry, load: ArrayLike) -> FloatArray:
+    """:func:`static_deflection` on a mesh's constants: the same operations in the same order (the same
+    digits), with no array formed twice; its cost is numpy's per-call overhead, so every call counts."""
     g = np.asarray(load, dtype=float)
     flat = g.ndim == 1
     g = g.reshape(g.shape[0], -1)
     force, couple = g[0::2], g[1::2]
-    h = np.diff(nodes)[:, None]
-    shear = np.cumsum(force, axis=0)[:-1]
+    h = geo.h
+    cols = g.shape[1]
+    shear = np.cumsum(force[:-1], axis=0)
+    moment = shear * h
     # Moment at the right end of each element, then at its left end (no reactions yet).
-    m_right = np.cumsum(shear * h, axis=0) - np.cumsum(couple, axis=0)[:-1]
-    m_left = m_right - shear * h
+    m_right = np.cumsum(moment, axis=0)
+    m_right -= np.cumsum(couple[:-1], axis=0)
+    m_left = m_right - moment
     # The reaction at the first end makes the moment beyond the last end vanish.
-    reaction = -(m_right[-1] - couple[-1]) / (nodes[-1] - nodes[0])
-    x_left, x_right = (nodes[:-1] - nodes[0])[:, None], (nodes[1:] - nodes[0])[:, None]
-    k_left = (m_left + reaction * x_left) / bending_stiffness[:, None]
-    k_right = (m_right + reaction * x_right) / bending_stiffness[:, None]
-    theta = np.vstack([np.zeros((1, g.shape[1])), np.cumsum(h * (k_left + k_right) / 2.0, axis=0)])
-    w = np.vstack([np.zeros((1, g.shape[1])), np.cumsum(theta[:-1] * h + h * h * (2 * k_left + k_right) / 6.0, axis=0)])
+    reaction = -(m_right[-1] - couple[-1]) / geo.span
+    k_left = (m_left + reaction * geo.x_left) / geo.bending_stiffness
+    k_right = (m_right + reaction * geo.x_right) / geo.bending_stiffness
+    theta = np.empty((h.shape[0] + 1, cols))
+    theta[0] = 0.0
+    np.cumsum(h * (k_left + k_right) / 2.0, axis=0, out=theta[1:])
+    w = np.empty_like(theta)
+    w[0] = 0.0
+    np.cumsum(theta[:-1] * h + geo.h2 * (2 * k_left + k_right) / 6.0, axis=0, out=w[1:])
     # The slope at the first end that brings the last end back to w = 0.
-    tilt = -w[-1] / (nodes[-1] - nodes[0])
+    tilt = -w[-1] / geo.span
     out = np.empty_like(g)
-    out[0::2] = w + tilt * (nodes - nodes[0])[:, None]
+    out[0::2] = w + tilt * geo.x_nodes
     out[1::2] = theta + tilt
     return out[:, 0] if flat else out
 
@@ -566,9 +608,14 @@ class FrameModel:
         """DOF-space shapes (or slopes) at ``x`` (file coordinates)."""
         return interpolate(self.nodes, shapes, x, derivative)
 
+    @cached_property
+    def geometry(self) -> BeamGeometry:
+        """The mesh constants of :meth:`deflection`, formed once."""
+        return beam_geometry(self.nodes, self.bending_stiffness)
+
     def deflection(self, load: ArrayLike) -> FloatArray:
         """Static deflection under nodal loads, simply supported at the frame's ends (:func:`static_deflection`)."""
-        return static_deflection(self.nodes, self.bending_stiffness, load)
+        return _deflection(self.geometry, load)
 
     def without_rigid(self, shapes: FloatArray) -> FloatArray:
         """Shapes minus their rigid part: M-orthogonal to R (paper eq. 12: m1 = m2 = 0)."""
