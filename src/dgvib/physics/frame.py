@@ -687,6 +687,10 @@ def frame_model_on(
 CHOLESKY_QR_FLOOR = 1e-4
 
 
+#: Largest ‖G − I‖_F of the column-scaled Gram matrix for which one Cholesky QR pass is enough.
+ONE_PASS_GRAM = 0.5
+
+
 def _m_orthonormal(
     y: FloatArray, mass_times: Callable[[FloatArray], FloatArray], my: FloatArray | None = None
 ) -> tuple[FloatArray, FloatArray]:
@@ -694,14 +698,20 @@ def _m_orthonormal(
 
     Cholesky QR twice (two small factorisations, no product with M but the first) when the
     columns, each scaled to unit M-norm, are well apart (:data:`CHOLESKY_QR_FLOOR`), as
-    subspace iteration's Ritz vectors are; else Gram–Schmidt twice (:func:`_gram_schmidt`).
+    subspace iteration's Ritz vectors are, once when they are nearly M-orthonormal already
+    (:data:`ONE_PASS_GRAM`); else Gram–Schmidt twice (:func:`_gram_schmidt`).
     """
     my = np.asarray(mass_times(y)) if my is None else my
     size = np.sqrt(np.maximum(np.einsum("ij,ij->j", y, my), 0.0))
     if np.all(size > 0.0) and np.all(np.isfinite(size)):
         q, mq = y / size, my / size
-        for _ in range(2):
-            gram = q.T @ mq
+        gram = q.T @ mq
+        # Columns nearly M-orthonormal already (‖G − I‖_F <= ½, so cond(G) <= 3): one pass leaves them
+        # orthonormal to round-off, as the second would (its loss of orthogonality is ~eps·cond(G)).
+        passes = 1 if np.linalg.norm(gram - np.eye(gram.shape[0])) <= ONE_PASS_GRAM else 2
+        for step in range(passes):
+            if step:
+                gram = q.T @ mq
             try:
                 factor = np.linalg.cholesky(0.5 * (gram + gram.T))
             except np.linalg.LinAlgError:
@@ -881,12 +891,16 @@ def free_modes(
     """
     r, mr = model.rigid, model.rigid_mass
     mass_r = model.mass_times(r)
+    # Both projections through M·R, formed once: (M·R)ᵀ·u is Rᵀ·M·u without a product with M a step.
+    inverse = np.linalg.inv(mr)
+    balance, rigid_part = mass_r @ inverse, r @ inverse
 
     def solve(load: FloatArray) -> FloatArray:
-        balanced = load - mass_r @ np.linalg.solve(mr, r.T @ load)
-        return model.without_rigid(model.deflection(balanced))
+        balanced = load - balance @ (r.T @ load)
+        u = model.deflection(balanced)
+        return u - rigid_part @ (mass_r.T @ u)
 
-    lam, shapes = lowest_modes(model, solve, count, tol=tol)
+    lam, shapes = lowest_modes(model, solve, count, tol=tol, start=start)
     return lam, model.without_rigid(shapes)
 
 
