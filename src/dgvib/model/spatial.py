@@ -502,7 +502,10 @@ def _require_elastic_scales(machine: Machine) -> None:
     fr = machine.frame
     h = np.diff(np.asarray(fr.stations, dtype=float))
     rotor = machine.rotor.speed / 60.0
-    lines = machine.source.lines if machine.source else None
+
+    def line(key: str) -> int | None:  # the file's key lines, found only for a message (a ms a file otherwise)
+        return line_of(machine.source.lines, ("frame", key)) if machine.source else None
+
     rho = np.broadcast_to(np.asarray(fr.roll_inertia_per_length or [0.0], dtype=float), h.shape)
     if fr.torsional_stiffness is not None and not np.all(rho > 0.0):
         k = int(np.argmin(rho))
@@ -510,7 +513,7 @@ def _require_elastic_scales(machine: Machine) -> None:
             f"section {k} has no roll inertia per length: the frame's twist there has no inertia; give "
             "roll_inertia_per_length > 0 on every section (kg·m²/m about the frame's axis) with torsional_stiffness",
             key="frame.roll_inertia_per_length",
-            line=line_of(lines, ("frame", "roll_inertia_per_length")) if lines else None,
+            line=line("roll_inertia_per_length"),
         )
     scales = {
         key: _uniform_first_hz(machine, name)
@@ -527,7 +530,7 @@ def _require_elastic_scales(machine: Machine) -> None:
             f"the frame's first {what} mode would lie at about {f1:.2g} Hz: {beyond} for a frame of its length and mass; "
             f"check frame.{key} (N·m²) and {inertia}, and their units",
             key=f"frame.{key}",
-            line=line_of(lines, ("frame", key)) if lines else None,
+            line=line(key),
         )
 
 

@@ -496,10 +496,11 @@ BAND = 3
 def _banded(nodes: FloatArray, element: FloatArray) -> FloatArray:
     """Upper band storage, ``band[BAND + i − j, j] = A[i, j]`` for i ≤ j, of element matrices (n − 1, 4, 4)."""
     band = np.zeros((BAND + 1, 2 * nodes.size))
-    first = 2 * np.arange(nodes.size - 1)
+    elements = nodes.size - 1
     for a in range(4):
         for b in range(a, 4):
-            np.add.at(band[BAND - (b - a)], first + b, element[:, a, b])
+            # One entry per element, every second column: a strided slice adds as np.add.at would.
+            band[BAND - (b - a), b : b + 2 * elements : 2] += element[:, a, b]
     return band
 
 
@@ -953,6 +954,10 @@ def mounted_solve(
     return solve
 
 
+#: Uniform free–free shapes among the start of :func:`mounted_modes`.
+MOUNTED_START_SHAPES = 6
+
+
 def mounted_modes(
     model: FrameModel,
     mount_x: ArrayLike,
@@ -984,5 +989,10 @@ def mounted_modes(
     numpy.linalg.LinAlgError
         When the springs leave a rigid motion unrestrained.
     """
-    lam, _ = lowest_modes(model, mounted_solve(model, mount_x, mount_stiffness), count, tol=tol)
+    # The set rigid on its springs (bounce, pitch) and a uniform free frame's first bending shapes begin the
+    # block: the lowest mounted modes are close to them, and a start only speeds the solve (beyond the sixth
+    # the closed form loses its digits to cosh − sinh, and the block's generic columns do as well).
+    bending = uniform_free_shapes(model.nodes, model.nodes[0], model.nodes[-1], min(count, MOUNTED_START_SHAPES))
+    start = np.hstack([model.rigid, bending])
+    lam, _ = lowest_modes(model, mounted_solve(model, mount_x, mount_stiffness), count, tol=tol, start=start)
     return lam

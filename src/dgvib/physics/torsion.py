@@ -125,10 +125,10 @@ class TorsionModel:
 def _band(elements: int, factor: FloatArray, unit: FloatArray) -> FloatArray:
     """Upper band storage of Σ_e factor_e·unit over the elements' (end, mid, end) twists."""
     band = np.zeros((BAND + 1, 2 * elements + 1))
-    first = 2 * np.arange(elements)
     for a in range(3):
         for b in range(a, 3):
-            np.add.at(band[BAND - (b - a)], first + b, factor * unit[a, b])
+            # One entry per element, every second column: a strided slice adds as np.add.at would.
+            band[BAND - (b - a), b : b + 2 * elements : 2] += factor * unit[a, b]
     return band
 
 
