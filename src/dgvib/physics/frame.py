@@ -423,26 +423,68 @@ def static_deflection(nodes: FloatArray, bending_stiffness: FloatArray, load: Ar
     ndarray, same shape as ``load``
         (w, θ) with w = 0 at both ends. [m, rad]
     """
+    return _deflection(beam_geometry(nodes, bending_stiffness), load)
+
+
+@dataclass(frozen=True)
+class BeamGeometry:
+    """What :func:`static_deflection` needs of a mesh, column vectors over the elements (n − 1, 1):
+    lengths h [m], h² [m²], left and right ends from the first node [m], E·J [N·m²]; over the nodes
+    (n, 1), positions from the first node [m]; and the span [m]."""
+
+    h: FloatArray
+    h2: FloatArray
+    x_left: FloatArray
+    x_right: FloatArray
+    bending_stiffness: FloatArray
+    x_nodes: FloatArray
+    span: float
+
+
+def beam_geometry(nodes: FloatArray, bending_stiffness: FloatArray) -> BeamGeometry:
+    """The mesh constants of :func:`static_deflection`, formed once per model instead of once per solve."""
+    nodes = np.asarray(nodes, dtype=float)
+    h = np.diff(nodes)[:, None]
+    return BeamGeometry(
+        h=h,
+        h2=h * h,
+        x_left=(nodes[:-1] - nodes[0])[:, None],
+        x_right=(nodes[1:] - nodes[0])[:, None],
+        bending_stiffness=np.asarray(bending_stiffness, dtype=float)[:, None],
+        x_nodes=(nodes - nodes[0])[:, None],
+        span=float(nodes[-1] - nodes[0]),
+    )
+
+
+def _deflection(geo: BeamGeometry, load: ArrayLike) -> FloatArray:
+    """:func:`static_deflection` on a mesh's constants: the same operations in the same order (the same
+    digits), with no array formed twice; its cost is numpy's per-call overhead, so every call counts."""
     g = np.asarray(load, dtype=float)
     flat = g.ndim == 1
     g = g.reshape(g.shape[0], -1)
     force, couple = g[0::2], g[1::2]
-    h = np.diff(nodes)[:, None]
-    shear = np.cumsum(force, axis=0)[:-1]
+    h = geo.h
+    cols = g.shape[1]
+    shear = np.cumsum(force[:-1], axis=0)
+    moment = shear * h
     # Moment at the right end of each element, then at its left end (no reactions yet).
-    m_right = np.cumsum(shear * h, axis=0) - np.cumsum(couple, axis=0)[:-1]
-    m_left = m_right - shear * h
+    m_right = np.cumsum(moment, axis=0)
+    m_right -= np.cumsum(couple[:-1], axis=0)
+    m_left = m_right - moment
     # The reaction at the first end makes the moment beyond the last end vanish.
-    reaction = -(m_right[-1] - couple[-1]) / (nodes[-1] - nodes[0])
-    x_left, x_right = (nodes[:-1] - nodes[0])[:, None], (nodes[1:] - nodes[0])[:, None]
-    k_left = (m_left + reaction * x_left) / bending_stiffness[:, None]
-    k_right = (m_right + reaction * x_right) / bending_stiffness[:, None]
-    theta = np.vstack([np.zeros((1, g.shape[1])), np.cumsum(h * (k_left + k_right) / 2.0, axis=0)])
-    w = np.vstack([np.zeros((1, g.shape[1])), np.cumsum(theta[:-1] * h + h * h * (2 * k_left + k_right) / 6.0, axis=0)])
+    reaction = -(m_right[-1] - couple[-1]) / geo.span
+    k_left = (m_left + reaction * geo.x_left) / geo.bending_stiffness
+    k_right = (m_right + reaction * geo.x_right) / geo.bending_stiffness
+    theta = np.empty((h.shape[0] + 1, cols))
+    theta[0] = 0.0
+    np.cumsum(h * (k_left + k_right) / 2.0, axis=0, out=theta[1:])
+    w = np.empty_like(theta)
+    w[0] = 0.0
+    np.cumsum(theta[:-1] * h + geo.h2 * (2 * k_left + k_right) / 6.0, axis=0, out=w[1:])
     # The slope at the first end that brings the last end back to w = 0.
-    tilt = -w[-1] / (nodes[-1] - nodes[0])
+    tilt = -w[-1] / geo.span
     out = np.empty_like(g)
-    out[0::2] = w + tilt * (nodes - nodes[0])[:, None]
+    out[0::2] = w + tilt * geo.x_nodes
     out[1::2] = theta + tilt
     return out[:, 0] if flat else out
 
@@ -454,10 +496,11 @@ BAND = 3
 def _banded(nodes: FloatArray, element: FloatArray) -> FloatArray:
     """Upper band storage, ``band[BAND + i − j, j] = A[i, j]`` for i ≤ j, of element matrices (n − 1, 4, 4)."""
     band = np.zeros((BAND + 1, 2 * nodes.size))
-    first = 2 * np.arange(nodes.size - 1)
+    elements = nodes.size - 1
     for a in range(4):
         for b in range(a, 4):
-            np.add.at(band[BAND - (b - a)], first + b, element[:, a, b])
+            # One entry per element, every second column: a strided slice adds as np.add.at would.
+            band[BAND - (b - a), b : b + 2 * elements : 2] += element[:, a, b]
     return band
 
 
@@ -566,9 +609,14 @@ class FrameModel:
         """DOF-space shapes (or slopes) at ``x`` (file coordinates)."""
         return interpolate(self.nodes, shapes, x, derivative)
 
+    @cached_property
+    def geometry(self) -> BeamGeometry:
+        """The mesh constants of :meth:`deflection`, formed once."""
+        return beam_geometry(self.nodes, self.bending_stiffness)
+
     def deflection(self, load: ArrayLike) -> FloatArray:
         """Static deflection under nodal loads, simply supported at the frame's ends (:func:`static_deflection`)."""
-        return static_deflection(self.nodes, self.bending_stiffness, load)
+        return _deflection(self.geometry, load)
 
     def without_rigid(self, shapes: FloatArray) -> FloatArray:
         """Shapes minus their rigid part: M-orthogonal to R (paper eq. 12: m1 = m2 = 0)."""
@@ -640,6 +688,10 @@ def frame_model_on(
 CHOLESKY_QR_FLOOR = 1e-4
 
 
+#: Largest ‖G − I‖_F of the column-scaled Gram matrix for which one Cholesky QR pass is enough.
+ONE_PASS_GRAM = 0.5
+
+
 def _m_orthonormal(
     y: FloatArray, mass_times: Callable[[FloatArray], FloatArray], my: FloatArray | None = None
 ) -> tuple[FloatArray, FloatArray]:
@@ -647,14 +699,20 @@ def _m_orthonormal(
 
     Cholesky QR twice (two small factorisations, no product with M but the first) when the
     columns, each scaled to unit M-norm, are well apart (:data:`CHOLESKY_QR_FLOOR`), as
-    subspace iteration's Ritz vectors are; else Gram–Schmidt twice (:func:`_gram_schmidt`).
+    subspace iteration's Ritz vectors are, once when they are nearly M-orthonormal already
+    (:data:`ONE_PASS_GRAM`); else Gram–Schmidt twice (:func:`_gram_schmidt`).
     """
     my = np.asarray(mass_times(y)) if my is None else my
     size = np.sqrt(np.maximum(np.einsum("ij,ij->j", y, my), 0.0))
     if np.all(size > 0.0) and np.all(np.isfinite(size)):
         q, mq = y / size, my / size
-        for _ in range(2):
-            gram = q.T @ mq
+        gram = q.T @ mq
+        # Columns nearly M-orthonormal already (‖G − I‖_F <= ½, so cond(G) <= 3): one pass leaves them
+        # orthonormal to round-off, as the second would (its loss of orthogonality is ~eps·cond(G)).
+        passes = 1 if np.linalg.norm(gram - np.eye(gram.shape[0])) <= ONE_PASS_GRAM else 2
+        for step in range(passes):
+            if step:
+                gram = q.T @ mq
             try:
                 factor = np.linalg.cholesky(0.5 * (gram + gram.T))
             except np.linalg.LinAlgError:
@@ -834,12 +892,16 @@ def free_modes(
     """
     r, mr = model.rigid, model.rigid_mass
     mass_r = model.mass_times(r)
+    # Both projections through M·R, formed once: (M·R)ᵀ·u is Rᵀ·M·u without a product with M a step.
+    inverse = np.linalg.inv(mr)
+    balance, rigid_part = mass_r @ inverse, r @ inverse
 
     def solve(load: FloatArray) -> FloatArray:
-        balanced = load - mass_r @ np.linalg.solve(mr, r.T @ load)
-        return model.without_rigid(model.deflection(balanced))
+        balanced = load - balance @ (r.T @ load)
+        u = model.deflection(balanced)
+        return u - rigid_part @ (mass_r.T @ u)
 
-    lam, shapes = lowest_modes(model, solve, count, tol=tol)
+    lam, shapes = lowest_modes(model, solve, count, tol=tol, start=start)
     return lam, model.without_rigid(shapes)
 
 
@@ -892,6 +954,10 @@ def mounted_solve(
     return solve
 
 
+#: Uniform free–free shapes among the start of :func:`mounted_modes`.
+MOUNTED_START_SHAPES = 6
+
+
 def mounted_modes(
     model: FrameModel,
     mount_x: ArrayLike,
@@ -923,5 +989,10 @@ def mounted_modes(
     numpy.linalg.LinAlgError
         When the springs leave a rigid motion unrestrained.
     """
-    lam, _ = lowest_modes(model, mounted_solve(model, mount_x, mount_stiffness), count, tol=tol)
+    # The set rigid on its springs (bounce, pitch) and a uniform free frame's first bending shapes begin the
+    # block: the lowest mounted modes are close to them, and a start only speeds the solve (beyond the sixth
+    # the closed form loses its digits to cosh − sinh, and the block's generic columns do as well).
+    bending = uniform_free_shapes(model.nodes, model.nodes[0], model.nodes[-1], min(count, MOUNTED_START_SHAPES))
+    start = np.hstack([model.rigid, bending])
+    lam, _ = lowest_modes(model, mounted_solve(model, mount_x, mount_stiffness), count, tol=tol, start=start)
     return lam
