@@ -27,12 +27,12 @@ from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 from dgvib import analyse
-from dgvib.analysis import self_consistent
 from dgvib.analysis.result import Result
 from dgvib.cli import app
 from dgvib.errors import InputError
 from dgvib.io.loader import loads
 from dgvib.io.machine import MAX_TABLE_POINTS, FrequencyTable, Machine
+from dgvib.physics import self_consistent
 
 ROOT = Path(__file__).resolve().parent.parent
 NINE = tomllib.loads((ROOT / "configs" / "genset-9l-720.toml").read_text(encoding="utf-8"))
@@ -349,15 +349,7 @@ def table_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return path
 
 
-@pytest.mark.parametrize(
-    "args",
-    [
-        ["sweep"],
-        ["calibrate", "--frequencies", "4.0"],
-        ["plot", "--kind", "response", "-o", "{tmp}/r.png"],
-    ],
-    ids=["sweep", "calibrate", "plot-response"],
-)
+@pytest.mark.parametrize("args", [["calibrate", "--frequencies", "4.0"]], ids=["calibrate"])
 def test_commands_that_take_numbers_refuse_a_table_clearly(table_file: Path, args: list[str]) -> None:
     argv = [a.replace("{tmp}", str(table_file.parent)) for a in args]
     result = CliRunner().invoke(app, [argv[0], str(table_file), *argv[1:]], catch_exceptions=False)
@@ -376,5 +368,61 @@ def test_check_report_and_pictures_take_a_table(table_file: Path) -> None:
     page = runner.invoke(app, ["report", str(table_file), "-o", str(html)], catch_exceptions=False)
     assert page.exit_code == 0, page.output
     body = html.read_text(encoding="utf-8")
-    assert "the run-up (`dgvib sweep`) takes numbers only for now" in body
+    assert "Run-up" in body and "No run-up" not in body
     assert "The mounts&#x27; stiffness is a table over frequency: each natural frequency is solved" in body
+
+
+# --- the run-up ---------------------------------------------------------------------------------------------
+
+
+def one_load(doc: dict[str, Any]) -> dict[str, Any]:
+    """``doc`` with the rotor's unbalance as its only load: each speed has one frequency."""
+    out = copy.deepcopy(doc)
+    out.pop("excitations", None)
+    return out
+
+
+@pytest.fixture(scope="module")
+def swept() -> tuple[dict[str, Any], Any]:
+    from dgvib.analysis.runup import sweep
+
+    doc = one_load(SLOPED)
+    return doc, sweep(Machine.model_validate(doc), 0.0, 900.0, 7)
+
+
+def test_the_run_up_at_each_speed_is_the_machine_at_that_frequency(swept: tuple[dict[str, Any], Any]) -> None:
+    """Each row of the sweep is that of the machine written with the tables' values at its speed's frequency."""
+    from dgvib.analysis.runup import sweep
+
+    doc, s = swept
+    assert s.spatial is not None
+    for k, n in enumerate(s.rpm):
+        if n == 0:
+            continue
+        own = sweep(Machine.model_validate(nine_at(doc, n / 60.0)), 0.0, 900.0, 7)
+        assert own.spatial is not None and own.rpm[k] == n
+        for name in ("displacement", "velocity", "mount_forces", "net_hull_force", "largest_displacement"):
+            np.testing.assert_allclose(getattr(s, name)[k], getattr(own, name)[k], rtol=1e-10, err_msg=name)
+        for name in ("largest_vertical", "largest_lateral", "largest_mount_force", "net_force", "net_moment"):
+            np.testing.assert_allclose(
+                getattr(s.spatial, name)[k], getattr(own.spatial, name)[k], rtol=1e-10, err_msg=name
+            )
+
+
+def test_the_run_up_natural_frequencies_are_the_check_s(swept: tuple[dict[str, Any], Any]) -> None:
+    doc, s = swept
+    r = analyse(Machine.model_validate(doc))
+    assert r.rigid_body is not None and s.spatial is not None
+    np.testing.assert_allclose(s.natural_frequencies, r.frequencies.coupled, rtol=1e-9)
+    np.testing.assert_allclose(s.spatial.natural_frequencies, r.rigid_body.coupled_hz, rtol=1e-9)
+
+
+def test_a_flat_table_sweeps_as_the_number() -> None:
+    from dgvib.analysis.runup import sweep
+
+    flat = sweep(beam(table([1, 5000], [2.5e6, 2.5e6]), eta=table([1, 5000], [0.1, 0.1])), 0.0, 900.0, 31)
+    number = sweep(beam("2.5e6"), 0.0, 900.0, 31)
+    for name in ("displacement", "mount_forces", "net_hull_force", "largest_displacement", "transmissibility"):
+        np.testing.assert_allclose(getattr(flat, name), getattr(number, name), rtol=1e-12, err_msg=name)
+    assert flat.natural_frequencies == number.natural_frequencies
+    assert [p.rpm for p in flat.peaks] == pytest.approx([p.rpm for p in number.peaks], rel=1e-9)

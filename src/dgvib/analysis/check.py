@@ -9,10 +9,11 @@ No I/O and no rendering here.
 from __future__ import annotations
 
 import datetime as dt
+import math
 from collections.abc import Callable
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, fields, is_dataclass, replace
 from functools import partial
-from typing import Any, Literal
+from typing import Any, Literal, TypeVar
 
 import numpy as np
 
@@ -313,7 +314,7 @@ def _analyse(given: Machine, elements: int, today: dt.date | None) -> Result:
 
 
 def _tables(at: _Stiffened) -> FrequencyTables:
-    from dgvib.analysis import self_consistent
+    from dgvib.physics import self_consistent
 
     return FrequencyTables(model_at_hz=at.rotor_hz, tolerance=self_consistent.TOLERANCE)
 
@@ -407,15 +408,13 @@ def _self_consistent(
 
     Each evaluation solves only what the number needs: the reduced models' frequencies (small dense
     eigenproblems), the plane's full FE or the full 3-D FE, each on the models restiffened at that frequency."""
-    from dgvib.analysis import self_consistent as sc
+    from dgvib.physics import self_consistent as sc
 
-    Key = tuple[str, sc.Slot]
+    Key = tuple[str, _Slot]
     records = {"freq": freq, "rigid_body": rigid_body, "frame_in_space": frame_in_space}
 
     def flat(parts: dict[str, Any]) -> dict[Key, float]:
-        return {
-            (n, slot): v for n, r in parts.items() if r is not None for slot, v in sc.numbers(r, _NATURAL[n]).items()
-        }
+        return {(n, slot): v for n, r in parts.items() if r is not None for slot, v in _numbers(r, _NATURAL[n]).items()}
 
     start = flat(records)
     found: dict[tuple[str, float], dict[Key, float]] = {}
@@ -445,7 +444,7 @@ def _self_consistent(
                 key="mounts",
             ) from None
     out = {
-        n: sc.with_numbers(r, {slot: v for (p, slot), v in solved.items() if p == n}) if r is not None else None
+        n: _with_numbers(r, {slot: v for (p, slot), v in solved.items() if p == n}) if r is not None else None
         for n, r in records.items()
     }
     fs, rb = out["frame_in_space"], out["rigid_body"]
@@ -455,6 +454,40 @@ def _self_consistent(
         fs = replace(fs, reduction_error=tuple(None if np.isnan(e) else e for e in errors))
     assert isinstance(out["freq"], Frequencies)
     return out["freq"], rb if isinstance(rb, RigidBody) else None, fs if isinstance(fs, FrameInSpace) else None
+
+
+#: Where a number sits in a result record: (field, index within a tuple field, or -1 for a plain number).
+_Slot = tuple[str, int]
+_T = TypeVar("_T")
+
+
+def _numbers(record: Any, names: tuple[str, ...]) -> dict[_Slot, float]:
+    """The floats of a dataclass's fields ``names``: plain ones, and each float within a tuple (None and NaN left
+    out: a mode without a counterpart, a number not solved)."""
+    out: dict[_Slot, float] = {}
+    for name in names:
+        value = getattr(record, name)
+        if isinstance(value, float) and not math.isnan(value):
+            out[(name, -1)] = value
+        elif isinstance(value, tuple):
+            for i, v in enumerate(value):
+                if isinstance(v, float) and not math.isnan(v):
+                    out[(name, i)] = v
+    return out
+
+
+def _with_numbers(record: _T, values: dict[_Slot, float]) -> _T:
+    """``record`` with the numbers at the given slots replaced (the inverse of :func:`_numbers`)."""
+    assert is_dataclass(record) and not isinstance(record, type)
+    changes: dict[str, Any] = {}
+    for (name, index), v in values.items():
+        if index < 0:
+            changes[name] = v
+        else:
+            current = list(changes.get(name, getattr(record, name)))
+            current[index] = v
+            changes[name] = tuple(current)
+    return replace(record, **changes)  # type: ignore[type-var]
 
 
 def _slot_at(numbers_at: Callable[[float], dict[Any, float]], key: Any, f: float) -> float | None:

@@ -459,13 +459,6 @@ def run_sweep(machine: Machine, points: int = SWEEP_POINTS) -> Sweep:
     return sweep(machine, points=points, with_peaks=True)
 
 
-#: Why a machine whose mounts give tables over frequency has no run-up picture.
-TABLES_NOTE = (
-    "the mounts' stiffness is a table over frequency, and the run-up (`dgvib sweep`) takes numbers only for now: "
-    "no run-up is drawn"
-)
-
-
 def _at_rotor(machine: Machine) -> Machine:
     """The machine with its mounts' tables at the rotor's frequency: the models whose mode shapes the pictures
     draw (the check's natural frequencies each take the stiffness at their own frequency)."""
@@ -474,8 +467,6 @@ def _at_rotor(machine: Machine) -> Machine:
 
 def sweep_or_note(machine: Machine, points: int = SWEEP_POINTS) -> tuple[Sweep | None, str]:
     """The run-up, or None and the reason why it is impossible (:func:`run_sweep`)."""
-    if machine.frequency_dependent:
-        return None, TABLES_NOTE
     try:
         return run_sweep(machine, points), ""
     except ModelError as exc:

@@ -27,6 +27,7 @@ from dgvib.io.locate import line_of
 from dgvib.io.machine import Machine
 from dgvib.model import mounted
 from dgvib.model.mounted import MountedSet, mounted_set
+from dgvib.model.over_frequency import PlaneOverFrequency, SpaceOverFrequency
 from dgvib.model.spatial import SpatialSweep, spatial_set, spatial_sweep
 from dgvib.physics import frame, reduced, response
 
@@ -177,8 +178,10 @@ class _Solver:
     batched solve, not one per load.
     """
 
-    def __init__(self, ms: MountedSet, x: FloatArray, named: int) -> None:
+    def __init__(self, ms: MountedSet, x: FloatArray, named: int, over: PlaneOverFrequency | None = None) -> None:
         self.ms = ms
+        #: The mounts' tables over frequency (each load solved with its own stiffness), or None.
+        self.over = over
         self.named = named
         self.rows = ms.rows(x)  # (points, D), once: not once per load and speed
         self.groups = mounted.coherent_groups(ms.harmonics)
@@ -187,7 +190,8 @@ class _Solver:
         self.shapes = [ms.load(replace(h, amplitude=1.0, speed_law="constant"), [0.0])[0] for h in ms.harmonics]
         self.pairs = block_pairs(x.size, self.rows.shape[1], ms.mount_x.size)
         self.search_block = search_speeds(x.size, self.rows.shape[1])
-        self.modal = response.ModalSolve.of(ms.kr, ms.mr)
+        # With tables every frequency has its own stiffness: no one set of eigenvectors serves them all.
+        self.modal = response.ModalSolve.of(ms.kr, ms.mr) if over is None else None
         # ψᵀ·Q·ψ = Σ_{d ≤ e} w_de·Q_de·ψ_d·ψ_e (w = 1 on the diagonal, 2 off it): one product per block.
         self.triangle = np.triu_indices(self.rows.shape[1])
         self.point_chunk = max(1, BLOCK_BYTES // (8 * self.triangle[0].size))
@@ -208,7 +212,8 @@ class _Solver:
             if np.any(unsure):
                 a[unsure] = reduced.harmonic_amplitudes(ms.kr, ms.mr, omega[unsure], load[unsure])
         else:
-            a = reduced.harmonic_amplitudes(ms.kr, ms.mr, omega, load)
+            kr = ms.kr if self.over is None else self.over.kr(omega / (2.0 * np.pi))
+            a = reduced.harmonic_amplitudes(kr, ms.mr, omega, load)
         a = a.reshape(len(hs), rpm.size, -1)
         finite = [bool(np.all(np.isfinite(part))) for part in a]
         if not all(finite):
@@ -295,7 +300,11 @@ class _Solver:
         for hs, a, y in self._chunks(rpm):
             f, g = self._frequencies(hs, rpm), self.groups[hs]
             peak[hs] = np.nan_to_num(y.max(axis=2), nan=np.inf).max(axis=1)
-            fm = ms.mount_forces(a)
+            if self.over is None:
+                fm = ms.mount_forces(a)
+            else:  # C_i(1 + iη_i) at each load's frequency
+                c = self.over.mount_stiffness(f.ravel()).reshape(*f.shape, -1)
+                fm = c * (a @ ms.mount_rows.T)
             exc = np.stack(
                 [
                     ms.harmonics[h].load_at(rpm, ms.rated_rpm) if ms.harmonics[h].kind != "moment" else 0 * rpm
@@ -398,16 +407,18 @@ def _sweep(
     machine: Machine, start: float, top: float, points: int, elements: int, with_peaks: bool, progress: Progress | None
 ) -> Sweep:
     rated = machine.rotor.speed
+    given, machine = machine, machine.at_frequency(rated / 60.0)
     # "auto" keeps the modes up to the cut-off of the highest excitation at the top of the range.
     ms = mounted_set(machine, elements, top_rpm=top)
+    over = PlaneOverFrequency(given, ms) if given.frequency_dependent else None
     locations = mounted.locations(machine)
     named = len(locations)
     # The named locations first, then the frame's fine points for "largest along the frame".
     x = np.concatenate([[loc for _, loc in locations], mounted.frame_points(ms.modes.model.nodes)])
     point_names = [n for n, _ in locations] + [f"x = {v:.2f} m" for v in x[named:]]
-    natural = ms.coupled.p / (2.0 * np.pi)
+    natural = ms.coupled.p / (2.0 * np.pi) if over is None else over.natural_hz()
     mode_names = tuple(f"coupled {j + 1} ({name})" for j, name in enumerate(ms.coupled.names))
-    solver = _Solver(ms, x, named)
+    solver = _Solver(ms, x, named, over)
     # The peaks do not depend on the table's speeds: they are searched on their own grid.
     peaks = _peaks(solver, start, top, point_names, natural, mode_names)
     rpm = np.linspace(start, top, points)
@@ -449,8 +460,17 @@ def _sweep(
         bending_modes=ms.modes.count,
         mode_cutoff_hz=ms.cutoff_hz,
         warnings=_warnings(machine, ms),
-        spatial=spatial_sweep(machine, spatial_set(machine, ms), rpm) if machine.spatial else None,
+        spatial=_in_space(given, machine, ms, rpm) if machine.spatial else None,
     )
+
+
+def _in_space(given: Machine, machine: Machine, ms: MountedSet, rpm: FloatArray) -> SpatialSweep:
+    """The sweep in space; with the mounts' tables over frequency, each load with its own stiffness."""
+    ss = spatial_set(machine, ms)
+    if not given.frequency_dependent:
+        return spatial_sweep(machine, ss, rpm)
+    over = SpaceOverFrequency(given, ss)
+    return spatial_sweep(machine, ss, rpm, over=over.stiffness, natural_hz=over.natural_hz())
 
 
 def _warnings(machine: Machine, ms: MountedSet) -> tuple[PlausibilityWarning, ...]:

@@ -228,6 +228,10 @@ def held_mass_properties(machine: Machine) -> tuple[float, FloatArray, FloatArra
 OVERFLOW = "{what} overflows floating point: a position, a stiffness or an inertia in the file is far outside engineering magnitudes"
 
 
+#: A mount's stiffness keys along its own x, y and z axes.
+MOUNT_AXES = ("stiffness_longitudinal", "stiffness_lateral", "stiffness")
+
+
 def mounts_in_space(machine: Machine) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Every physical mount: positions (n, 3) [m], global stiffness (n, 3, 3) [N/m] and loss factor (n,).
 
@@ -239,7 +243,7 @@ def mounts_in_space(machine: Machine) -> tuple[FloatArray, FloatArray, FloatArra
     eta: list[float] = []
     for m in machine.mounts:
         where, theta, _ = entry_mounts(m)
-        k = [float(scalar(v) or 0.0) for v in (m.stiffness_longitudinal, m.stiffness_lateral, m.stiffness)]
+        k = [float(scalar(getattr(m, key)) or 0.0) for key in MOUNT_AXES]
         positions.extend(where)
         stiffnesses.extend(rigid.mount_stiffness(k[0], k[1], k[2], theta))
         eta.extend([float(scalar(m.loss_factor) or 0.0)] * theta.size)
@@ -1118,11 +1122,20 @@ class SpatialSweep:
 SWEEP_BLOCK_BYTES = 32 * 2**20
 
 
-def spatial_sweep(machine: Machine, ss: SpatialSet, rpm: ArrayLike) -> SpatialSweep:
+def spatial_sweep(
+    machine: Machine,
+    ss: SpatialSet,
+    rpm: ArrayLike,
+    over: Callable[[FloatArray], tuple[ComplexArray, ComplexArray]] | None = None,
+    natural_hz: FloatArray | None = None,
+) -> SpatialSweep:
     """The response in space at every shaft speed of ``rpm``: (K(1 + iη) − ω²M)·A = Q(n) per load, each load's Q
     its pattern at rated speed (:func:`spatial_loads`) times its speed law, combined over loads by the one rule
     (:func:`dgvib.physics.response.overall_rms`), in blocks of speeds whose working memory is about
-    :data:`SWEEP_BLOCK_BYTES`, the batched solves of numpy.
+    :data:`SWEEP_BLOCK_BYTES`, the batched solves of numpy. ``over(f)``: the reduced stiffness and the mounts'
+    springs at each load frequency f [Hz] (the mounts' tables over frequency,
+    :class:`dgvib.model.over_frequency.SpaceOverFrequency`), and ``natural_hz`` the coupled modes' frequencies
+    to report (default: ``ss``'s).
 
     Raises
     ------
@@ -1138,7 +1151,9 @@ def spatial_sweep(machine: Machine, ss: SpatialSet, rpm: ArrayLike) -> SpatialSw
     arms = ss.positions - ss.centre
     groups = mounted.coherent_groups([ld.harmonic for ld in loads])
     size = ss.mr.shape[0]
-    per_speed = len(loads) * (size * size + 8 * phi.shape[0] * 3 + 12) * 16
+    # With tables, each speed has its own stiffness and springs: twice the matrix, and the springs.
+    tables = 0 if over is None else size * size + 9 * phi.shape[0]
+    per_speed = len(loads) * (size * size + 8 * phi.shape[0] * 3 + 12 + tables) * 16
     block = max(1, min(n.size, SWEEP_BLOCK_BYTES // max(per_speed, 1)))
     parts: list[tuple[FloatArray, ...]] = []
     for start in range(0, n.size, block):
@@ -1150,10 +1165,17 @@ def spatial_sweep(machine: Machine, ss: SpatialSet, rpm: ArrayLike) -> SpatialSw
             scale = load.harmonic.load_at(speeds, rated) / load.amplitude if load.amplitude else np.zeros_like(speeds)
             f[h] = load.harmonic.frequency_at(speeds)
             omega2 = (2.0 * math.pi * f[h]) ** 2
-            dyn = k[None, :, :] - omega2[:, None, None] * ss.mr[None, :, :]
+            if over is None:
+                dyn = k[None, :, :] - omega2[:, None, None] * ss.mr[None, :, :]
+            else:
+                at_f, springs_at_f = over(f[h])
+                dyn = at_f - omega2[:, None, None] * ss.mr[None, :, :]
             amplitudes = np.linalg.solve(dyn, (np.asarray(scale)[:, None] * load.q[None, :])[:, :, None])[:, :, 0]
             moved[h] = np.einsum("naj,sj->sna", phi, amplitudes)
-            forces[h] = np.einsum("nab,snb->sna", springs, moved[h])
+            if over is None:
+                forces[h] = np.einsum("nab,snb->sna", springs, moved[h])
+            else:
+                forces[h] = np.einsum("snab,snb->sna", springs_at_f, moved[h])
         disp_rms = response.overall_rms(moved, f, groups)  # (S, n, 3)
         force_rms = response.overall_rms(forces, f, groups)
         net_force = response.overall_rms(forces.sum(axis=2), f, groups)
@@ -1178,5 +1200,5 @@ def spatial_sweep(machine: Machine, ss: SpatialSet, rpm: ArrayLike) -> SpatialSw
         net_force=net_force,
         net_moment=net_moment,
         mode_names=ss.coupled.names,
-        natural_frequencies=ss.coupled.frequencies_hz,
+        natural_frequencies=ss.coupled.frequencies_hz if natural_hz is None else natural_hz,
     )

@@ -138,8 +138,9 @@ def harmonic_amplitudes(kr: ArrayLike, mr: ArrayLike, omega: ArrayLike, load: Ar
 
     Parameters
     ----------
-    kr : array_like, shape (D, D)
-        Complex reduced stiffness (mount damping C(1 + iη)).
+    kr : array_like, shape (D, D) or (k, D, D)
+        Complex reduced stiffness (mount damping C(1 + iη)); one per frequency where the mounts' stiffness
+        depends on it.
     mr : array_like, shape (D, D)
         Reduced mass.
     omega : array_like, shape (k,)
@@ -154,7 +155,8 @@ def harmonic_amplitudes(kr: ArrayLike, mr: ArrayLike, omega: ArrayLike, load: Ar
         the dynamic stiffness is singular (undamped resonance).
     """
     w = np.atleast_1d(np.asarray(omega, dtype=float))
-    dyn = np.asarray(kr, dtype=complex)[None] - (w * w)[:, None, None] * np.asarray(mr, dtype=float)[None]
+    k = np.asarray(kr, dtype=complex)
+    dyn = (k if k.ndim == 3 else k[None]) - (w * w)[:, None, None] * np.asarray(mr, dtype=float)[None]
     q = np.asarray(load, dtype=complex).reshape(w.size, -1)
     out = np.full(q.shape, np.nan + 0j)
     # Refuse near-singular systems rather than print round-off as amplitudes;

@@ -23,18 +23,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import is_dataclass, replace
-from typing import Any, TypeVar
 
 #: Relative mismatch |ln F(f) − ln f| at which a natural frequency counts as self-consistent.
 TOLERANCE = 1e-10
 #: Most evaluations of one frequency's iteration (contraction rate below ½ for rubber: some 4–8 are needed).
 MAX_STEPS = 60
-
-T = TypeVar("T")
-
-#: Where a number sits in a result: (field, index within a tuple field, or -1 for a plain number).
-Slot = tuple[str, int]
 
 
 class NotConverged(ArithmeticError):
@@ -70,32 +63,3 @@ def fixed_point(frequency_at: Callable[[float], float | None], start: float) -> 
         previous = (x, g)
         x += step
     raise NotConverged(f"not self-consistent after {MAX_STEPS} evaluations (last mismatch {g:.2g})")
-
-
-def numbers(record: Any, names: tuple[str, ...]) -> dict[Slot, float]:
-    """The floats of a dataclass's fields ``names``: plain ones, and each float within a tuple (None and NaN left
-    out: a mode without a counterpart, a number not solved)."""
-    out: dict[Slot, float] = {}
-    for name in names:
-        value = getattr(record, name)
-        if isinstance(value, float) and not math.isnan(value):
-            out[(name, -1)] = value
-        elif isinstance(value, tuple):
-            for i, v in enumerate(value):
-                if isinstance(v, float) and not math.isnan(v):
-                    out[(name, i)] = v
-    return out
-
-
-def with_numbers(record: T, values: dict[Slot, float]) -> T:
-    """``record`` with the numbers at the given slots replaced (the inverse of :func:`numbers`)."""
-    assert is_dataclass(record) and not isinstance(record, type)
-    changes: dict[str, Any] = {}
-    for (name, index), v in values.items():
-        if index < 0:
-            changes[name] = v
-        else:
-            current = list(changes.get(name, getattr(record, name)))
-            current[index] = v
-            changes[name] = tuple(current)
-    return replace(record, **changes)  # type: ignore[type-var]
