@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -37,9 +37,9 @@ from dgvib.analysis.selection_kernel import (
 )
 from dgvib.errors import InputError
 from dgvib.io.catalogue import CatalogueMount
-from dgvib.io.machine import Machine
+from dgvib.io.machine import Machine, Mount
 from dgvib.model import mounted
-from dgvib.model.mounted import bending_mode, excitations
+from dgvib.model.mounted import BendingMode, bending_mode, excitations
 from dgvib.physics import response
 
 __all__ = ["OBJECTIVES", "Design", "Objective", "Space", "analyse_design", "design_space", "search"]
@@ -110,10 +110,18 @@ def design_space(machine: Machine, catalogue: dict[str, CatalogueMount], element
                 t.require_spatial()
     points = sorted({x for g in groups for opt in g.x_options for x in opt} | {machine.rotor.x})
     mode = bending_mode(machine, points, elements) if elements else bending_mode(machine, points)
+    space = _space(machine, groups, mode)
+    ends = _tolerance_ends(machine, groups)
+    if ends is None:
+        return space
+    return replace(space, spread=(_space(machine, ends[0], mode), _space(machine, ends[1], mode)))
+
+
+def _space(machine: Machine, groups: Sequence[Group], mode: BendingMode) -> Space:
+    """The design space of ``groups`` on the frame's bending mode ``mode``: every per-option table."""
     x_c = mode.model.centre_of_mass
     counts = np.array([m.count for m in machine.mounts], dtype=float)
     turn = np.radians([float(m.inclination) for m in machine.mounts]) if machine.spatial else None
-    tables = tuple(table(g, mode, x_c, counts, turn) for g in groups)
     omega = float(response.circular_frequency(machine.rotor.speed))
     return Space(
         machine=machine,
@@ -125,9 +133,37 @@ def design_space(machine: Machine, catalogue: dict[str, CatalogueMount], element
         omega=omega,
         g_xf=float(mode.at([machine.rotor.x])[0]),
         x_f=machine.rotor.x - x_c,
-        tables=tables,
+        tables=tuple(table(g, mode, x_c, counts, turn) for g in groups),
         spatial=selection_spatial.spatial_tables(machine, groups) if machine.spatial else None,
     )
+
+
+def tolerance_bounds(mount_type: CatalogueMount, entries: Sequence[Mount]) -> tuple[float, float]:
+    """The lowest and highest multiplier of ``mount_type``'s dynamic stiffness on a group of ``entries``: the
+    widest of its tolerance and theirs, and every factor of both (what `--write` gives each entry, :func:`filled_values`;
+    the widest of the group's where its entries give different ones)."""
+    t = max(float(v) for v in (mount_type.tolerance, *(e.tolerance for e in entries), 0.0) if v is not None)
+    factors = [
+        1.0,
+        *(float(f) for f in mount_type.stiffness_factors or ()),
+        *(float(f) for e in entries for f in e.stiffness_factors or ()),
+    ]
+    return (1.0 - t) * min(factors), (1.0 + t) * max(factors)
+
+
+def _tolerance_ends(machine: Machine, groups: Sequence[Group]) -> tuple[list[Group], list[Group]] | None:
+    """The groups with every type's dynamic stiffness at the low and at the high end of its tolerance (its static
+    stiffness kept: the statics stay nominal, as `dgvib check` judges them); None without any tolerance."""
+    given = any(t.tolerance is not None or t.stiffness_factors is not None for g in groups for t in g.types)
+    if not given and all(m.tolerance is None and m.stiffness_factors is None for m in machine.mounts):
+        return None
+    soft, stiff = [], []
+    for g in groups:
+        entries = [machine.mounts[i] for i in g.entries]
+        ends = [tolerance_bounds(t, entries) for t in g.types]
+        soft.append(replace(g, types=tuple(t.scaled(lo) for t, (lo, _) in zip(g.types, ends))))
+        stiff.append(replace(g, types=tuple(t.scaled(hi) for t, (_, hi) in zip(g.types, ends))))
+    return soft, stiff
 
 
 def filled_values(space: Space, options: Sequence[int]) -> dict[tuple[str | int, ...], Any]:

@@ -78,6 +78,10 @@ class Space:
     tables: tuple[dict[str, np.ndarray], ...] = field(repr=False)
     #: The spatial model's tables (six rigid-body modes, statics), for a machine analysed in space (else None).
     spatial: selection_spatial.SpatialTables | None = field(default=None, repr=False)
+    #: With stiffness tolerances: the same space with every type's dynamic stiffness at the low and at the high
+    #: end of its group's tolerance (all soft, all stiff), whose frequencies bound every candidate's (Weyl's
+    #: monotonicity, :mod:`dgvib.analysis.tolerance`); the frequency margins are judged over that range.
+    spread: tuple[Space, Space] | None = field(default=None, repr=False)
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -285,6 +289,9 @@ def _evaluate(
     # Solved while the sums are fresh in cache (it reads them all again).
     amp = _forced_response(space, sums)
     out = _frequency_margins(space, p, pt1, pt2, coupled)
+    if space.spread is not None:  # judged over the tolerance: all soft and all stiff bound each frequency
+        soft, stiff = (plane_hz(s, digits) for s in space.spread)
+        out["margin"] = np.nan_to_num(interval_margin(space, soft, stiff, isolation=(1, 2)), nan=-np.inf)
     # The search ranks by Σ|F| alone; the reported designs get both hull forces from `dgvib check`.
     out.update(mount_force_sum=_mount_force_sum(space, digits, amp, n), cost=sums["cost"])
     if space.spatial is None:
@@ -349,10 +356,56 @@ def rigid_body_hz(space: Space, digits: Sequence[Any], lower: np.ndarray | None 
 
 
 def rigid_body_margin(space: Space, digits: Sequence[Any], lower: np.ndarray | None = None) -> np.ndarray:
-    """The smallest normalised margin of S301–S306 and I201–I206 of those candidates (≥ 0 passes)."""
-    return selection_spatial.rigid_body_margin(
-        rigid_body_hz(space, digits, lower), space.excitation_hz, space.machine.criteria
+    """The smallest normalised margin of S301–S306 and I201–I206 of those candidates (≥ 0 passes); over the
+    stiffness tolerance where the space has one (:attr:`Space.spread`)."""
+    if space.spread is None:
+        return selection_spatial.rigid_body_margin(
+            rigid_body_hz(space, digits, lower), space.excitation_hz, space.machine.criteria
+        )
+    soft, stiff = (rigid_body_hz(s, digits) for s in space.spread)
+    return _rigid_over_tolerance(space, soft, stiff)
+
+
+def _rigid_over_tolerance(space: Space, soft: np.ndarray, stiff: np.ndarray) -> np.ndarray:
+    """:func:`selection_spatial.rigid_body_margin` over each mode's range [all soft, all stiff] (n, 6) [Hz]; −∞
+    where all soft leaves a mode below :data:`dgvib.model.mounted.MIN_RIGID_HZ` (`dgvib check` refuses it)."""
+    margin = np.nan_to_num(interval_margin(space, soft, stiff, isolation=tuple(range(6))), nan=-np.inf)
+    margin[soft.min(axis=1) < selection_spatial.MIN_RIGID_HZ] = -np.inf
+    return margin
+
+
+def plane_hz(space: Space, digits: Sequence[Any]) -> np.ndarray:
+    """The six frequencies of :data:`METRICS` [Hz] (n, 6) of the candidates with options ``digits``: the
+    mounted bending p, the partial systems p_T1, p_T2 and the three coupled modes."""
+    n = max((np.size(d) for d in digits if np.ndim(d)), default=1)
+    sums = {key: np.zeros(n) for key in ("C0", "Cx", "K", "Cg2", "C2", "C3")}
+    for table, option in zip(space.tables, digits):
+        for key in sums:
+            sums[key] += np.take(table[key], option)
+    mode = space.mode
+    c1 = mode.C + sums["Cg2"]
+    p = modal.mounted_bending_frequency(c1, mode.M)
+    pt1, pt2 = modal.rigid_body_frequencies(mode.m, mode.J, sums["C0"], sums["Cx"], sums["K"])
+    coupled = modal.coupled_frequencies(
+        (c1, sums["C2"], sums["C3"], sums["C0"], sums["Cx"], sums["K"]), (mode.M, mode.m, mode.J)
     )
+    return np.column_stack([p, pt1, pt2, coupled]) / (2.0 * np.pi)
+
+
+def interval_margin(space: Space, low: np.ndarray, high: np.ndarray, isolation: tuple[int, ...]) -> np.ndarray:
+    """The smallest normalised margin (≥ 0 passes) of frequencies that may lie anywhere in [low, high] (n, m)
+    [Hz], as `dgvib check` judges a tolerance: a separation check at the end nearer each excitation, margin 0
+    when the range holds it; the isolation of columns ``isolation`` at the highest frequency."""
+    crit = space.machine.criteria
+    fe = space.excitation_hz[None, None, :]
+    lo, hi = low[:, :, None], high[:, :, None]
+    nearer = np.where(np.abs(lo - fe) <= np.abs(hi - fe), lo, hi)
+    signed = np.where((lo <= fe) & (fe <= hi), 0.0, (nearer - fe) / fe)
+    sep = criteria.normalised_margin("separation", signed, crit.separation).min(axis=(1, 2))
+    with np.errstate(divide="ignore"):
+        ratio = criteria.isolation_ratio(space.excitation_hz[0], high[:, list(isolation)])
+    iso = criteria.normalised_margin("isolation", ratio, crit.isolation_ratio).min(axis=1)
+    return np.asarray(np.minimum(sep, iso), dtype=float)
 
 
 def _forced_response(space: Space, sums: dict[str, np.ndarray]) -> np.ndarray:
@@ -539,11 +592,23 @@ def evaluate_one(space: Space, options: Sequence[int]) -> dict[str, float]:
     e = {"rated": rated[None, :], "maxd": maxd[None, :], "cost": np.array([cost])}
     out = _judge(space, freqs, np.array([total]), load[None, :], defl[None, :], np.array([np.ptp(defl)]), e)
     one = {k: float(v[0]) for k, v in out.items()}
+    if space.spread is not None:  # over the tolerance, each end by the same single-design path
+        soft, stiff = (evaluate_one(s, options) for s in space.spread)
+        ends = [np.array([[end[name] for name in METRICS[:6]]]) for end in (soft, stiff)]
+        one["margin"] = float(np.nan_to_num(interval_margin(space, ends[0], ends[1], isolation=(1, 2)), nan=-np.inf)[0])
     if space.spatial is not None:  # the statics and the six rigid-body modes in space
         limit = machine.criteria.max_level_difference
         one.update(selection_spatial.static_one(machine, space.spatial, space.groups, options, limit))
-        f = selection_spatial.rigid_body_frequencies_one(space.spatial, space.groups, options)
-        rb = selection_spatial.rigid_body_margin(f[None, :], space.excitation_hz, machine.criteria)
+        if space.spread is None:
+            f = selection_spatial.rigid_body_frequencies_one(space.spatial, space.groups, options)
+            rb = selection_spatial.rigid_body_margin(f[None, :], space.excitation_hz, machine.criteria)
+        else:
+            soft_hz, stiff_hz = (
+                selection_spatial.rigid_body_frequencies_one(s.spatial, s.groups, options)[None, :]
+                for s in space.spread
+                if s.spatial is not None
+            )
+            rb = _rigid_over_tolerance(space, soft_hz, stiff_hz)
         one["rigid_body_margin"] = float(rb[0])
         one["margin"] = min(one["margin"], one["rigid_body_margin"])
     return one

@@ -203,6 +203,7 @@ def _summary(problem: Problem, catalogue: list[Path], objective: Objective, foun
         pareto=found.front,
         interrupted=found.scan.interrupted,
         search_seconds=found.seconds,
+        over_tolerance=space.spread is not None,
     )
 
 

@@ -35,6 +35,8 @@ class Report:
     pareto: tuple[Design, ...]
     interrupted: bool
     search_seconds: float
+    #: The search judged the frequency margins over the mounts' stiffness tolerance (all soft … all stiff).
+    over_tolerance: bool = False
 
     @property
     def confirmed(self) -> int:
@@ -81,6 +83,7 @@ def document(rep: Report) -> dict[str, Any]:
         "feasible": rep.feasible,
         "confirmed": rep.confirmed,
         "interrupted": rep.interrupted,
+        "margins_over_tolerance": rep.over_tolerance,
         "groups": [{"name": n, "types": t, "position_options": x} for n, t, x in rep.groups],
         "designs": [design_record(d, i + 1) for i, d in enumerate(rep.designs)],
         "pareto": [
@@ -170,6 +173,11 @@ def render_text(rep: Report, file: IO[str], *, color: bool) -> None:
     _heading(console, rep)
     _designs(console, rep)
     _pareto_front(console, rep)
+    if rep.over_tolerance:
+        console.print(
+            "  ranked over the stiffness tolerance: each frequency anywhere between all soft and all stiff (the wider of "
+            "each entry's and each type's tolerance and their factors), as `dgvib check` judges the written design"
+        )
     console.print(
         "  margin: smallest frequency margin over all checks, as a fraction of the required one (0 = at the limit); "
         "static load and deflection: the largest of one mount in the static load cases (the peak cases' loads are "
@@ -217,8 +225,8 @@ def _heading(console: Any, rep: Report) -> None:
     if rep.feasible and rep.confirmed < len(rep.designs):
         console.print(
             f"  note: {len(rep.designs) - rep.confirmed} of the {len(rep.designs)} designs below fail `dgvib check` "
-            "(the search uses one bending mode and the nominal stiffness, the re-analysis the file's [model] "
-            "bending_modes and the mounts' stiffness tolerances; see each design's failing checks; --top N for more)",
+            "(the search uses one bending mode, the re-analysis the file's [model] bending_modes; see each "
+            "design's failing checks; --top N for more)",
             markup=False,
         )
 
