@@ -129,6 +129,9 @@ def test_a_table_reads_units_and_any_order_of_its_points() -> None:
         (table([5, 10], [2e6, -1]), "mounts[0].stiffness.value[1]", "greater than 0"),
         (table([5, 10], [2e6, "2 kg"]), "mounts[0].stiffness.value[1]", "N/m"),
         (table([5, 10], [2e6, 2e7]), "mounts[0].stiffness.value[1]", "rises more slowly than f^2"),
+        # f^1.96 from end to end, but f^2.9 at 2 Hz on the straight line: three roots for the bounce (attacker probe).
+        (table([1, 2, 4, 200], [1.8753e6, 1.8753e6, 7.3137e6, 7.3137e6]), "mounts[0].stiffness.value[2]", "f^2.9"),
+        ("{frequency = [5, 10], valeu = [1e6, 1e6]}", "mounts[0].stiffness.valeu", "did you mean 'value'?"),
         ("{frequency = [5, 10]}", "mounts[0].stiffness.value", "required key is missing"),
         ("{frequency = [5, 10], value = [1e6, 1e6], unit = 'N/m'}", "mounts[0].stiffness.unit", "unknown key"),
         ("{frequency = 5, value = [1e6, 1e6]}", "mounts[0].stiffness.frequency", "expected an array"),
@@ -426,3 +429,106 @@ def test_a_flat_table_sweeps_as_the_number() -> None:
         np.testing.assert_allclose(getattr(flat, name), getattr(number, name), rtol=1e-12, err_msg=name)
     assert flat.natural_frequencies == number.natural_frequencies
     assert [p.rpm for p in flat.peaks] == pytest.approx([p.rpm for p in number.peaks], rel=1e-9)
+
+
+# --- found by trying it (README-only probes) ---------------------------------------------------------------------
+
+
+def test_a_steeply_falling_table_still_gives_the_one_self_consistent_frequency() -> None:
+    """Falling by a factor of 100 in an octave: fixed-point steps overshoot, the bracketed root finder does not."""
+    m = beam(table([1, 2, 3, 100], [1e8, 1e6, 0.9e6, 0.8e6]), "2e6")
+    r = analyse(m)
+    f = r.frequencies.rigid[0]
+    by_hand = loads(BEAM.format(left=repr(m.mounts[0].stiffness.at(f)), right="2e6", eta="0.1"))  # type: ignore[union-attr]
+    assert analyse(by_hand).frequencies.rigid[0] == pytest.approx(f, rel=1e-9)
+    assert "W119" in {w.code for w in r.warnings}
+
+
+@given(
+    a=st.floats(1.0, 1e4),
+    fall=st.floats(0.0, 50.0),
+    knee=st.floats(0.5, 50.0),
+    start=st.floats(0.01, 1e3),
+)
+def test_the_fixed_point_of_any_falling_law(a: float, fall: float, knee: float, start: float) -> None:
+    """F(f) = √a / (1 + (f/knee)^fall): F falls as steeply as f^−fall, g = ln F − ln f falls strictly, one root."""
+
+    def frequency(f: float) -> float:
+        return math.sqrt(a) / (1.0 + (f / knee) ** fall)
+
+    found = self_consistent.fixed_point(frequency, start)
+    assert math.log(frequency(found)) - math.log(found) == pytest.approx(0.0, abs=1e-9)
+
+
+def test_w118_counts_loads_not_bare_excitation_lines_and_the_tolerance_ends() -> None:
+    text = BEAM.format(left=table([2.1, 13], [2.4e6, 2.5e6]), right=table([2.1, 13], [2.4e6, 2.5e6]), eta="0.1")
+    text += '[[excitations]]\nname = "grid line"\nfrequency = 150\n'
+    machine = loads(text)
+    warned = [w for w in analyse(machine).warnings if w.code == "W118"]
+    assert all("150 Hz" not in w.message for w in warned)  # a separation line, not a load
+    doc = tomllib.loads(text)
+    for m in doc["mounts"]:
+        m["tolerance"] = 0.15
+    soft = analyse(Machine.model_validate(doc))
+    assert soft.tolerance is not None
+    lowest = min(lo for c in soft.checks if (rng := c.frequency_range_hz) is not None for lo in rng)
+    assert lowest < 2.1  # all soft takes the table below its first point
+    assert any(f"{lowest:.4g} Hz" in w.message or "frequencies" in w.message for w in soft.warnings if w.code == "W118")
+
+
+def test_a_loss_factor_table_alone_is_said_so() -> None:
+    r = analyse(beam("2.5e6", eta=table([1, 5000], [0.08, 0.12])))
+    assert r.frequency_tables is not None and not r.frequency_tables.stiffness
+    assert r.frequencies.rigid == analyse(beam("2.5e6")).frequencies.rigid  # the modes do not see η
+
+
+def test_pictures_are_labelled_with_the_check_s_frequencies(sloped: Result) -> None:
+    from dgvib.analysis import pictures
+
+    machine = Machine.model_validate(SLOPED)
+    assert sloped.rigid_body is not None
+    rigid = pictures.picture(machine, "rigid", result=sloped)
+    modes = pictures.picture(machine, "modes", result=sloped)
+    elastic = pictures.picture(machine, "elastic", result=sloped)
+    stiffness = pictures.picture(machine, "stiffness", result=sloped)
+    assert list(rigid.frequencies_hz) == list(sloped.rigid_body.frequencies_hz)  # type: ignore[union-attr]
+    assert list(modes.frequencies_hz) == list(sloped.frequencies.coupled)  # type: ignore[union-attr]
+    numbers = np.asarray(elastic.numbers) - 1  # type: ignore[union-attr]
+    assert list(elastic.frequencies_hz) == [sloped.rigid_body.coupled_hz[j] for j in numbers]  # type: ignore[union-attr]
+    one = int(np.argmin(np.abs(stiffness.scale - 1.0)))  # type: ignore[union-attr]
+    np.testing.assert_allclose(stiffness.frequencies_hz[one], sloped.frequencies.coupled, rtol=1e-9)  # type: ignore[union-attr]
+    np.testing.assert_allclose(stiffness.rigid_body_hz[one], sloped.rigid_body.frequencies_hz, rtol=1e-9)  # type: ignore[union-attr]
+
+
+def test_the_sweep_says_it_takes_tables_and_warns_where_they_do_not_reach() -> None:
+    from dgvib.analysis.runup import sweep
+
+    short = one_load(nine_with({"stiffness": {"frequency": [5, 30], "value": ["2.5 kN/mm", "2.8 kN/mm"]}}))
+    s = sweep(Machine.model_validate(short), 0.0, 900.0, 5)
+    assert s.frequency_tables
+    assert [w.key for w in s.warnings if w.code == "W118"] == ["mounts[0].stiffness"]
+
+
+def test_calibrate_names_the_file_and_takes_a_loss_factor_table(tmp_path: Path) -> None:
+    import tomli_w
+
+    path = tmp_path / "beam.toml"
+    path.write_text(BEAM.format(left=table([1, 50], [2e6, 2.4e6]), right="2e6", eta="0.1"), encoding="utf-8")
+    refused = CliRunner().invoke(app, ["calibrate", str(path), "--frequencies", "2.0"], catch_exceptions=False)
+    assert refused.exit_code == 2 and f"{path}:" in refused.output, refused.output
+    doc = tomllib.loads(BEAM.format(left="2e6", right="2e6", eta=table([1, 50], [0.08, 0.12])))
+    path.write_text(tomli_w.dumps(doc), encoding="utf-8")
+    taken = CliRunner().invoke(app, ["calibrate", str(path), "--frequencies", "2.0,3.0"], catch_exceptions=False)
+    assert taken.exit_code in (0, 1), taken.output
+
+
+def test_every_problem_of_a_table_is_reported_at_once() -> None:
+    with pytest.raises(InputError) as err:
+        beam('{frequency = [2, -10], value = [-1, "x"], valu = 3}', "2e6")
+    keys = [e.key for e in (err.value, *err.value.others)]  # type: ignore[attr-defined]
+    assert keys == [
+        "mounts[0].stiffness.valu",
+        "mounts[0].stiffness.frequency[1]",
+        "mounts[0].stiffness.value[0]",
+        "mounts[0].stiffness.value[1]",
+    ]

@@ -126,8 +126,15 @@ def table_measured_short(doc: dict[str, Any]) -> dict[str, Any]:
     return doc
 
 
+def table_reversed(doc: dict[str, Any]) -> dict[str, Any]:
+    """A maker's stiffness table with its values in reverse order: stiffness falling with frequency."""
+    doc["mounts"][0]["stiffness"] = {"frequency": [2, 300], "value": ["3.0 kN/mm", "2.4 kN/mm"]}
+    return doc
+
+
 #: (slip, the warnings it must raise, the key of the first, words of its hint)
 SLIPS = {
+    "table-reversed": (table_reversed, {"W119"}, "mounts[0].stiffness", "in the order of the frequencies"),
     "table-short": (table_measured_short, {"W118"}, "mounts[0].stiffness", "extend the table with the maker's data"),
     "rating-mn": (rating_in_meganewtons, {"W117"}, "mounts[0].rated_load", "check its unit: N"),
     "own-load-cases": (own_mild_load_cases, {"W116"}, "load_cases", "the class table asks 15°"),

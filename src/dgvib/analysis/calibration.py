@@ -416,7 +416,8 @@ def calibrate(
     """
     from dgvib.analysis.check import analyse
 
-    mounted.require_numbers(machine, "`dgvib calibrate` (it scales one stiffness per mount)")
+    stiffness = ("stiffness", "stiffness_lateral", "stiffness_longitudinal")
+    mounted.require_numbers(machine, "`dgvib calibrate` (it scales one stiffness per mount)", stiffness)
     measured = _measured_frequencies(frequencies)
     pts = survey_points(survey, machine) if survey is not None and use_shape else None
     m = len(measured) + (0 if pts is None else pts.x.size * (2 if pts.phase is not None else 1))

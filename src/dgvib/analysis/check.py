@@ -86,7 +86,7 @@ def analyse(
     _require_meaningful(result, machine)
     if any(m.tolerance is not None or m.stiffness_factors is not None for m in machine.mounts):
         result = _over_tolerance(machine, result, samples, seed, elements, today)
-    return result
+    return _with_table_reach(machine, result) if machine.frequency_dependent else result
 
 
 #: Most Monte Carlo draws of the stiffness tolerance one check may ask for (README, limits).
@@ -307,8 +307,7 @@ def _analyse(given: Machine, elements: int, today: dt.date | None) -> Result:
             (*freq.rigid, *freq.rigid_body),
             (*reduction_error, *_errors_below(frame_in_space, rigid_body, cutoff)),
             _amplitudes(machine, solved),
-        )
-        + plausibility.table_reach(given, *_used_hz(checks, machine)),
+        ),
         frequency_tables=_tables(at) if given.frequency_dependent else None,
     )
 
@@ -316,13 +315,20 @@ def _analyse(given: Machine, elements: int, today: dt.date | None) -> Result:
 def _tables(at: _Stiffened) -> FrequencyTables:
     from dgvib.physics import self_consistent
 
-    return FrequencyTables(model_at_hz=at.rotor_hz, tolerance=self_consistent.TOLERANCE)
+    stiffness = any(k != "loss_factor" for m in at.given.mounts for k in m.tables)
+    return FrequencyTables(model_at_hz=at.rotor_hz, convergence=self_consistent.TOLERANCE, stiffness=stiffness)
 
 
-def _used_hz(checks: tuple[Check, ...], machine: Machine) -> tuple[list[float], list[float]]:
-    """The frequencies a check takes the mounts' tables at [Hz]: the natural frequencies it judges, the loads'."""
-    judged = [c.frequency_hz for c in checks if c.kind != "static" and c.frequency_hz is not None]
-    return judged, [e.frequency for e in mounted.excitations(machine)]
+def _with_table_reach(machine: Machine, result: Result) -> Result:
+    """``result`` with the warnings about its tables: W118 for every one that does not reach a frequency the check
+    took it at (each natural frequency it judged, over a stiffness tolerance both ends of its range, and each
+    load's), W119 for a stiffness falling with frequency."""
+    judged: list[float] = []
+    for c in result.checks:
+        if c.kind != "static" and c.frequency_hz is not None:
+            judged += [c.frequency_hz, *(c.frequency_range_hz or ())]
+    loads = [h.frequency_hz for h in result.harmonics]
+    return replace(result, warnings=result.warnings + plausibility.tables(machine, judged, loads))
 
 
 def _in_plane(
@@ -438,10 +444,12 @@ def _self_consistent(
         try:
             solved[key] = sc.fixed_point(partial(_slot_at, partial(numbers_at, solve), key), value)
         except sc.NotConverged as exc:
+            where, line = _first_table(at.given)
             raise ModelError(
-                f"the natural frequency {key[1][0]} near {value:.4g} Hz with the mounts' stiffness tables at its own "
-                f"frequency: {exc}",
-                key="mounts",
+                f"the natural frequency {key[1][0]} (near {value:.4g} Hz with the tables at the rotor's frequency) "
+                f"with the mounts' stiffness tables at its own frequency: {exc}",
+                key=where,
+                line=line,
             ) from None
     out = {
         n: _with_numbers(r, {slot: v for (p, slot), v in solved.items() if p == n}) if r is not None else None
@@ -488,6 +496,14 @@ def _with_numbers(record: _T, values: dict[_Slot, float]) -> _T:
             current[index] = v
             changes[name] = tuple(current)
     return replace(record, **changes)  # type: ignore[type-var]
+
+
+def _first_table(machine: Machine) -> tuple[str, int | None]:
+    """The key and line of the first mount table over frequency (the one a message about them names)."""
+    for i, m in enumerate(machine.mounts):
+        for key in m.tables:
+            return f"mounts[{i}].{key}", line_of(machine.source.lines, ("mounts", i, key)) if machine.source else None
+    return "mounts", None
 
 
 def _slot_at(numbers_at: Callable[[float], dict[Any, float]], key: Any, f: float) -> float | None:

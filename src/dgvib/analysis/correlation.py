@@ -75,7 +75,8 @@ def model_shape(machine: Machine, survey: Survey, x: np.ndarray) -> ModelShape:
     factor = survey.displacement_factor(frequency)
     if factor is None:  # pragma: no cover - the frequency is always known here
         raise ModelError("the survey's quantity needs a frequency", key="frequency")
-    ms = mounted.mounted_set(machine)
+    # The mounts' tables over frequency, if any, at the frequency the survey is compared at.
+    ms = mounted.mounted_set(machine.at_frequency(frequency))
     with np.errstate(all="ignore"):
         amp = rotor_response(ms, frequency) / factor
         values = ms.deflection(amp, x)

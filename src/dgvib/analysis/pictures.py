@@ -25,8 +25,8 @@ overall r.m.s. over every harmonic load (:mod:`dgvib.analysis.runup`).
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, ClassVar, Literal
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING, ClassVar, Literal, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -442,7 +442,7 @@ def _analysed(machine: Machine, result: Result | None) -> Result:
 
 
 def _mounted(machine: Machine, mounted: MountedSet | None) -> MountedSet:
-    return mounted if mounted is not None else mounted_set(machine)
+    return mounted if mounted is not None else mounted_set(_at_rotor(machine))
 
 
 def run_sweep(machine: Machine, points: int = SWEEP_POINTS) -> Sweep:
@@ -638,6 +638,41 @@ def _scaled_frequencies(ms: MountedSet, s: FloatArray) -> FloatArray:
     return out
 
 
+#: Factors of the stiffness map of a machine whose mounts give tables over frequency: fewer, each frequency on
+#: it being a self-consistent solve of its own (the curves are smooth).
+TABLE_STIFFNESS_SCALES = np.unique(np.append(np.logspace(-1.0, 1.0, 25), 1.0))
+
+
+def _rotor_hz(machine: Machine) -> float:
+    return machine.rotor.speed / 60.0
+
+
+def _tables_scaled_frequencies(
+    machine: Machine, ms: MountedSet, ss: SpatialSet | None, s: FloatArray
+) -> tuple[FloatArray, FloatArray | None, FloatArray | None]:
+    """:func:`_scaled_frequencies` and :func:`_spatial_scaled_frequencies` of a machine whose mounts give tables
+    over frequency: with every table (and number) times s[i], each frequency with the scaled tables at itself
+    (:mod:`dgvib.model.over_frequency`), each factor's solve started from the previous factor's answer."""
+    from dgvib.analysis.tolerance import times
+    from dgvib.model.over_frequency import PlaneOverFrequency, SpaceOverFrequency
+
+    plane = np.empty((s.size, ms.mr.shape[0]))
+    rigid_hz = np.empty((s.size, 6)) if ss is not None else None
+    coupled_hz = np.empty((s.size, ss.mr.shape[0])) if ss is not None else None
+    starts: list[FloatArray | None] = [None, None, None]
+    try:
+        for i, factor in enumerate(s):
+            scaled = machine.model_copy(update={"mounts": [times(m, float(factor)) for m in machine.mounts]})
+            plane[i] = starts[0] = PlaneOverFrequency(scaled, ms).natural_hz(starts[0])
+            if ss is not None and rigid_hz is not None and coupled_hz is not None:
+                space = SpaceOverFrequency(scaled, ss)
+                rigid_hz[i] = starts[1] = space.natural_hz(starts[1], rigid=True)
+                coupled_hz[i] = starts[2] = space.natural_hz(starts[2])
+    except np.linalg.LinAlgError:
+        raise ModelError(NOT_HELD, key="mounts") from None
+    return plane, rigid_hz, coupled_hz
+
+
 def _spatial_scaled_frequencies(ss: SpatialSet, s: FloatArray) -> tuple[FloatArray, FloatArray]:
     """The six rigid-body and the 6 + N spatial coupled frequencies with every mount's three stiffnesses
     times s[i], one row per factor. [Hz]
@@ -691,17 +726,24 @@ def stiffness_data(
     s = np.asarray(STIFFNESS_SCALES if scales is None else scales, dtype=float)
     if s.ndim != 1 or s.size == 0 or not np.all(np.isfinite(s) & (s > 0)):
         raise ValueError("scales must be positive and finite")
-    out = _scaled_frequencies(ms, s)
+    ss = (
+        (spatial if spatial is not None else spatial_set(machine.at_frequency(_rotor_hz(machine)), ms))
+        if machine.spatial
+        else None
+    )
     rigid_hz = coupled_hz = None
-    ss = None
-    if machine.spatial:
-        ss = spatial if spatial is not None else spatial_set(machine, ms)
-        rigid_hz, coupled_hz = _spatial_scaled_frequencies(ss, s)
+    if machine.frequency_dependent:  # each frequency with the scaled tables at itself, as check's
+        s = s if scales is not None else TABLE_STIFFNESS_SCALES
+        out, rigid_hz, coupled_hz = _tables_scaled_frequencies(machine, ms, ss, s)
+    else:
+        out = _scaled_frequencies(ms, s)
+        if ss is not None:
+            rigid_hz, coupled_hz = _spatial_scaled_frequencies(ss, s)
     sep = machine.criteria.separation
     bands = tuple(
         Band(e.name, e.frequency, e.frequency * (1.0 - sep), e.frequency * (1.0 + sep)) for e in excitations(machine)
     )
-    stiff = {float(scalar(m.stiffness) or 0.0) for m in machine.mounts}
+    stiff = {m.stiffness if isinstance(m.stiffness, float) else None for m in machine.mounts}  # a table: none
     return StiffnessData(
         machine=r.machine,
         scale=s,
@@ -846,25 +888,44 @@ def pictures(
 
     A sweep that is impossible (no mount damping: unbounded resonances) gives
     ``response = None`` and the reason in ``response_note``; a machine analysed in
-    the vertical plane gives ``rigid = None``.
+    the vertical plane gives ``rigid = None``. A machine whose mounts give tables over
+    frequency has its mode shapes drawn from the models at the rotor's frequency and
+    labelled with the check's frequencies, each with the tables at itself.
     """
     r = _analysed(machine, result)
     note = ""
     if sweep is None:
         sweep, note = sweep_or_note(machine, sweep_points)
-    machine = _at_rotor(machine)
-    ms = mounted_set(machine)
-    ss = spatial_set(machine, ms) if machine.spatial else None
+    model = _at_rotor(machine)
+    ms = mounted_set(model)
+    ss = spatial_set(model, ms) if model.spatial else None
     return Pictures(
-        modes=modes_data(machine, r, mounted=ms),
+        modes=_labelled(machine, r, modes_data(model, r, mounted=ms)),
         response=response_data(sweep) if sweep is not None else None,
         response_note=note,
-        interference=interference_data(machine, r),
+        interference=interference_data(model, r),
         stiffness=stiffness_data(machine, r, mounted=ms, spatial=ss),
         sweep=sweep,
-        rigid=rigid_modes_data(machine, mounted=ms, spatial=ss),
-        elastic=elastic_modes_data(machine, mounted=ms, spatial=ss),
+        rigid=_labelled(machine, r, rigid_modes_data(model, mounted=ms, spatial=ss)),
+        elastic=_labelled(machine, r, elastic_modes_data(model, mounted=ms, spatial=ss)),
     )
+
+
+_Labelled = TypeVar("_Labelled", bound="ModesData | RigidModesData | ElasticModesData | None")
+
+
+def _labelled(machine: Machine, r: Result, data: _Labelled) -> _Labelled:
+    """``data`` labelled with the check's frequencies where the mounts give tables over frequency (its shapes
+    are the models' at the rotor's frequency, its own frequencies theirs too); else as it is."""
+    if data is None or not machine.frequency_dependent:
+        return data
+    if isinstance(data, ModesData):
+        return replace(data, frequencies_hz=np.asarray(r.frequencies.coupled, dtype=float))
+    assert r.rigid_body is not None
+    if isinstance(data, RigidModesData):
+        return replace(data, frequencies_hz=np.asarray(r.rigid_body.frequencies_hz, dtype=float))
+    coupled = np.asarray(r.rigid_body.coupled_hz, dtype=float)
+    return replace(data, frequencies_hz=coupled[np.asarray(data.numbers, dtype=int) - 1])
 
 
 def picture(
@@ -882,27 +943,25 @@ def picture(
     """
     if kind not in KINDS:
         raise ValueError(f"unknown kind {kind!r}; use one of {', '.join(KINDS)}")
-    if kind == "response" and sweep is None:
-        return response_data(run_sweep(machine))  # a machine with frequency tables: refused by the sweep
-    r = _analysed(machine, result)
-    if kind == "all":
-        return pictures(machine, r, sweep=sweep)
-    machine = _at_rotor(machine)
-    if kind == "rigid":
-        data = rigid_modes_data(machine)
+    if kind == "response":
+        return response_data(sweep if sweep is not None else run_sweep(machine))
+    model = _at_rotor(machine)
+    if kind in ("rigid", "elastic"):
+        data: RigidModesData | ElasticModesData | None = (
+            rigid_modes_data(model) if kind == "rigid" else elastic_modes_data(model)
+        )
         if data is None:
-            raise ModelError(NOT_SPATIAL, key="mounts")
-        return data
-    if kind == "elastic":
-        return elastic_picture(machine)
+            raise ModelError(NOT_SPATIAL if kind == "rigid" else NOT_SPATIAL_ELASTIC, key="mounts")
+        # Labelled with the check's frequencies where the tables make them differ from the model's.
+        return _labelled(machine, _analysed(machine, result), data) if machine.frequency_dependent else data
+    r = _analysed(machine, result)
     if kind == "modes":
-        return modes_data(machine, r)
+        return _labelled(machine, r, modes_data(model, r))
     if kind == "interference":
-        return interference_data(machine, r)
+        return interference_data(model, r)
     if kind == "stiffness":
         return stiffness_data(machine, r)
-    assert sweep is not None and kind == "response"
-    return response_data(sweep)
+    return pictures(machine, r, sweep=sweep)
 
 
 # ----------------------------------------------------------------------------- the elastic modes in space

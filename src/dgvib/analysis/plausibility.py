@@ -414,6 +414,12 @@ def _reduction(machine: Machine, reduction_error: tuple[float, ...]) -> list[Pla
     ]
 
 
+def tables(machine: Machine, natural_hz: Sequence[float], load_hz: Sequence[float]) -> tuple[PlausibilityWarning, ...]:
+    """The warnings about the mounts' tables over frequency (the analyses see them taken at a frequency): W118
+    (:func:`table_reach`) and W119 (:func:`_falling_tables`)."""
+    return (*table_reach(machine, natural_hz, load_hz), *_falling_tables(machine))
+
+
 def table_reach(
     machine: Machine, natural_hz: Sequence[float], load_hz: Sequence[float]
 ) -> tuple[PlausibilityWarning, ...]:
@@ -443,3 +449,21 @@ def table_reach(
         )
         out.append(_warn(machine, "W118", ("mounts", entries[0], key), message))
     return tuple(out)
+
+
+def _falling_tables(machine: Machine) -> list[PlausibilityWarning]:
+    """W119: a dynamic stiffness table whose value at its highest frequency is below the one at its lowest: a
+    rubber mount stiffens with frequency (its storage modulus rises), so the columns are likely swapped or
+    reversed. (The analysis takes it as given: the natural frequencies are unique either way.)"""
+    out = []
+    for i, m in enumerate(machine.mounts):
+        for key, table in m.tables.items():
+            if key == "loss_factor" or not table.value[-1] < table.value[0]:
+                continue
+            (f0, f1), (v0, v1) = table.span, (table.value[0], table.value[-1])
+            message = (
+                f"falls from {v0:.4g} N/m at {f0:g} Hz to {v1:.4g} N/m at {f1:g} Hz: a rubber mount stiffens with "
+                "frequency; are the values in the order of the frequencies?"
+            )
+            out.append(_warn(machine, "W119", ("mounts", i, key), message))
+    return out

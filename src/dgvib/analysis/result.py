@@ -524,12 +524,14 @@ class Tolerance:
 @dataclass(frozen=True)
 class FrequencyTables:
     """How the mounts' tables over frequency were taken: every natural frequency with the tables at itself
-    (self-consistent to ``tolerance``, relative), every load's response with them at the load's frequency,
-    and the model whose mode shapes, statics and mount stiffnesses the result reports at ``model_at_hz``, the
-    rotor's frequency [Hz]."""
+    (self-consistent to ``convergence``, the relative mismatch |ln F(f) − ln f| it stops at), every load's
+    response with them at the load's frequency, and the model whose mode shapes, statics and mount stiffnesses
+    the result reports at ``model_at_hz``, the rotor's frequency [Hz]; ``stiffness``: a stiffness is a table
+    (else only loss factors are)."""
 
     model_at_hz: float
-    tolerance: float
+    convergence: float
+    stiffness: bool = True
 
 
 @dataclass(frozen=True)

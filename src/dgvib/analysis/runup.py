@@ -107,6 +107,9 @@ class Sweep:
     warnings: tuple[PlausibilityWarning, ...] = ()
     #: The response in space at the same speeds (every mount gives y), else None.
     spatial: SpatialSweep | None = None
+    #: The mounts give tables over frequency: each load at each speed with them at its frequency, each natural
+    #: frequency with them at itself.
+    frequency_tables: bool = False
 
     @property
     def operating_band(self) -> tuple[float, float]:
@@ -433,6 +436,7 @@ def _sweep(
             key=culprit.where,
             line=line_of(machine.source.lines, culprit.key) if machine.source else None,
         )
+    in_space = _in_space(given, machine, ms, rpm) if machine.spatial else None  # after the plane's overflow check
     with np.errstate(invalid="ignore", divide="ignore"):
         transmissibility = np.where(solved.exciting_force > 0, solved.net_hull_force / solved.exciting_force, np.nan)
     source = machine.source
@@ -459,9 +463,24 @@ def _sweep(
         peaks=peaks,
         bending_modes=ms.modes.count,
         mode_cutoff_hz=ms.cutoff_hz,
-        warnings=_warnings(machine, ms),
-        spatial=_in_space(given, machine, ms, rpm) if machine.spatial else None,
+        warnings=_warnings(machine, ms) + _table_reach(given, natural, in_space, ms, start, top),
+        frequency_tables=given.frequency_dependent,
+        spatial=in_space,
     )
+
+
+def _table_reach(
+    given: Machine, natural: FloatArray, in_space: SpatialSweep | None, ms: MountedSet, start: float, top: float
+) -> tuple[PlausibilityWarning, ...]:
+    """W118 for a table that does not reach a frequency the sweep takes it at: the natural frequencies, and each
+    load's frequencies from the bottom of the range to its top."""
+    if not given.frequency_dependent:
+        return ()
+    from dgvib.analysis import plausibility
+
+    hz = [*natural, *(in_space.natural_frequencies if in_space is not None else ())]
+    loads = [float(f) for h in ms.harmonics for f in h.frequency_at([start, top]) if f > 0]
+    return plausibility.tables(given, [float(f) for f in hz], loads)
 
 
 def _in_space(given: Machine, machine: Machine, ms: MountedSet, rpm: FloatArray) -> SpatialSweep:

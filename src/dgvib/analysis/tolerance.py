@@ -60,7 +60,7 @@ def cases(low: np.ndarray, high: np.ndarray, samples: int = 0, seed: int = 0) ->
 def scaled(machine: Machine, multipliers: Sequence[float] | np.ndarray, nominal: Result) -> Machine:
     """``machine`` with each entry's dynamic stiffnesses times its multiplier, and the reduced model's mode
     counts fixed at the nominal analysis's (so that every case judges the same modes)."""
-    mounts = [_times(m, float(f)) for m, f in zip(machine.mounts, multipliers)]
+    mounts = [times(m, float(f)) for m, f in zip(machine.mounts, multipliers)]
     counts = {"bending_modes": nominal.bending_modes}
     freq = nominal.frequencies
     if machine.frame.lateral_bending_stiffness is not None and freq.lateral_partial:
@@ -73,7 +73,7 @@ def scaled(machine: Machine, multipliers: Sequence[float] | np.ndarray, nominal:
     return out
 
 
-def _times(m: Mount, factor: float) -> Mount:
+def times(m: Mount, factor: float) -> Mount:
     """The entry with its dynamic stiffness times ``factor`` (a table: every value)."""
     return m.model_copy(update={k: _scaled(v, factor) for k in SCALED if (v := getattr(m, k)) is not None})
 

@@ -912,9 +912,9 @@ else:
 
 #: Most points of a frequency table: a maker's measurement over frequency (ISO 10846) has a few dozen.
 MAX_TABLE_POINTS = 64
-#: A dynamic stiffness table may rise with frequency more slowly than this, d ln k / d ln f between any two
-#: points (rubber: 0.05–0.3). Below 2 each natural frequency found with the stiffness at its own frequency is
-#: unique (docs/model.md, "Frequency-dependent stiffness").
+#: A dynamic stiffness table may rise with frequency more slowly than this, d ln k / d ln f anywhere on its straight
+#: segments (rubber: 0.05–0.3). Below 2 each natural frequency found with the stiffness at its own frequency is
+#: unique (docs/model.md §12).
 MAX_LOG_SLOPE = 2.0
 
 
@@ -969,50 +969,87 @@ def _bounded(value: float, gt: float | None = None, ge: float | None = None, le:
 def _table_of(
     value: dict[str, Any], parse: Callable[[Any], float], bounds: dict[str, float], steep: bool
 ) -> FrequencyTable:
-    """A ``{frequency = [...], value = [...]}`` table read and checked; each problem keyed below the table."""
-    unknown = sorted(set(value) - {"frequency", "value"})
-    if unknown:
-        raise KeyedError(
-            (unknown[0],),
-            "unknown key: a table here is a frequency table {frequency = [...], value = [...]}; a number's unit goes "
-            'in a string ("2.5 kN/mm")',
+    """A ``{frequency = [...], value = [...]}`` table read and checked; every problem keyed below the table."""
+    found = _shape_problems(value)
+    raw_f, raw_v = value.get("frequency"), value.get("value")
+    hz = _quantity("frequency")
+    for name, column, read, limits in (
+        ("frequency", raw_f, hz, {"gt": 0.0, "le": 1e5}),
+        ("value", raw_v, parse, bounds),
+    ):
+        for i, v in enumerate(column if isinstance(column, list) else ()):
+            try:
+                _bounded(read(v), **limits)
+            except (PydanticCustomError, PydanticKnownError) as exc:
+                found.append(((name, i), _said(exc, v)))
+    points: list[tuple[float, float, int]] = []
+    if not found and isinstance(raw_f, list) and isinstance(raw_v, list):
+        # The same measurement listed in any order is the same table.
+        points = sorted(
+            (_bounded(hz(f), gt=0.0, le=1e5), _bounded(parse(v), **bounds), i)
+            for i, (f, v) in enumerate(zip(raw_f, raw_v))
         )
-    for key in ("frequency", "value"):
-        if key not in value:
-            raise KeyedError((key,), "required key is missing (a table is {frequency = [...], value = [...]})")
-        if not isinstance(value[key], list):
-            raise KeyedError((key,), f"expected an array, got {toml_type(value[key])}")
-    raw_f, raw_v = value["frequency"], value["value"]
-    if not 2 <= len(raw_f) <= MAX_TABLE_POINTS:
-        raise KeyedError(("frequency",), f"has {len(raw_f)} entries; 2 to {MAX_TABLE_POINTS} allowed")
-    if len(raw_v) != len(raw_f):
-        raise KeyedError(("value",), f"has {len(raw_v)} entries, frequency {len(raw_f)}: one value per frequency")
-    hz, values = _quantity("frequency"), []
-    points = []
-    for i, (f, v) in enumerate(zip(raw_f, raw_v)):
-        try:
-            fi = _bounded(hz(f), gt=0.0, le=1e5)
-        except (PydanticCustomError, PydanticKnownError) as exc:
-            raise KeyedError(("frequency", i), _said(exc, f)) from None
-        try:
-            vi = _bounded(parse(v), **bounds)
-        except (PydanticCustomError, PydanticKnownError) as exc:
-            raise KeyedError(("value", i), _said(exc, v)) from None
-        points.append((fi, vi, i))
-        values.append(vi)
-    # The same measurement listed in any order is the same table.
-    points.sort()
+        found += _segment_problems(points, steep)
+    if found:
+        (where, message), *rest = found
+        raise KeyedError(where, message, tuple(KeyedError(k, m) for k, m in rest))
+    return FrequencyTable(frequency=tuple(p[0] for p in points), value=tuple(p[1] for p in points))
+
+
+def _shape_problems(value: dict[str, Any]) -> list[tuple[Key, str]]:
+    """A frequency table's keys and columns: ``frequency`` and ``value``, arrays of one length, 2 to
+    :data:`MAX_TABLE_POINTS` entries."""
+    found: list[tuple[Key, str]] = []
+    for extra in sorted(set(value) - {"frequency", "value"}):
+        close = difflib.get_close_matches(str(extra), ["frequency", "value"], n=1, cutoff=0.6)
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        found.append(
+            (
+                (extra,),
+                f"unknown key{hint}: a table here is a frequency table {{frequency = [...], value = [...]}}; a "
+                'number\'s unit goes in a string ("2.5 kN/mm")',
+            )
+        )
+    for name in ("frequency", "value"):
+        if name not in value:
+            found.append(((name,), "required key is missing (a table is {frequency = [...], value = [...]})"))
+        elif not isinstance(value[name], list):
+            found.append(((name,), f"expected an array, got {toml_type(value[name])}"))
+    raw_f, raw_v = value.get("frequency"), value.get("value")
+    if isinstance(raw_f, list) and not 2 <= len(raw_f) <= MAX_TABLE_POINTS:
+        found.append((("frequency",), f"has {_entries_count(len(raw_f))}; 2 to {MAX_TABLE_POINTS} allowed"))
+    if isinstance(raw_f, list) and isinstance(raw_v, list) and len(raw_v) != len(raw_f):
+        found.append((("value",), f"has {_entries_count(len(raw_v))}, frequency {len(raw_f)}: one value per frequency"))
+    return found
+
+
+def _segment_problems(points: list[tuple[float, float, int]], steep: bool) -> list[tuple[Key, str]]:
+    """A frequency twice, and (``steep``: a stiffness) a straight segment rising as steeply as f^2 anywhere: on
+    k(f) = k0 + b·(f − f0) the local d ln k / d ln f = b·f / k(f) is largest at one of its ends."""
+    found: list[tuple[Key, str]] = []
     for (f0, v0, i0), (f1, v1, i1) in zip(points, points[1:]):
         if f1 == f0:
-            raise KeyedError(("frequency", max(i0, i1)), f"repeats {f1:g} Hz: one value per frequency")
-        if steep and v0 > 0 and v1 > 0 and math.log(v1 / v0) / math.log(f1 / f0) >= MAX_LOG_SLOPE:
-            raise KeyedError(
-                ("value", i1),
-                f"rises from {v0:.4g} at {f0:g} Hz to {v1:.4g} at {f1:g} Hz, as f^{math.log(v1 / v0) / math.log(f1 / f0):.2g}: "
-                f"a dynamic stiffness rises more slowly than f^{MAX_LOG_SLOPE:g} (rubber: f^0.05 to f^0.3); check the "
-                "values and their unit",
+            found.append((("frequency", max(i0, i1)), f"repeats {f1:g} Hz: one value per frequency"))
+            continue
+        if not (steep and v1 > v0 > 0):
+            continue
+        b = (v1 - v0) / (f1 - f0)
+        local = max(b * f0 / v0, b * f1 / v1)
+        if local >= MAX_LOG_SLOPE:
+            found.append(
+                (
+                    ("value", i1),
+                    f"rises from {v0:.4g} at {f0:g} Hz to {v1:.4g} at {f1:g} Hz, on the straight line between them "
+                    f"as steeply as f^{local:.4g}: a dynamic stiffness rises more slowly than f^{MAX_LOG_SLOPE:g} "
+                    "(rubber: f^0.05 to f^0.3), or a mode could have several natural frequencies; check the values "
+                    "and their unit, or add points",
+                )
             )
-    return FrequencyTable(frequency=tuple(p[0] for p in points), value=tuple(p[1] for p in points))
+    return found
+
+
+def _entries_count(n: int) -> str:
+    return f"{n} entry" if n == 1 else f"{n} entries"
 
 
 def _said(exc: PydanticCustomError | PydanticKnownError, value: Any) -> str:

@@ -492,7 +492,7 @@ def require_solvable_scales(machine: Machine) -> None:
         raise ModelError(message, key="frame" if high == "bending" else "mounts" if high == "rigid" else "rotor")
 
 
-def require_numbers(machine: Machine, what: str = "this command") -> None:
+def require_numbers(machine: Machine, what: str = "this command", keys: tuple[str, ...] | None = None) -> None:
     """Refuse a machine whose mounts give a property as a table over frequency where ``what`` needs numbers
     (``dgvib check`` takes the tables: it takes them at a frequency before it builds a model).
 
@@ -502,10 +502,11 @@ def require_numbers(machine: Machine, what: str = "this command") -> None:
         Naming the first table, its key and line.
     """
     for i, m in enumerate(machine.mounts):
-        for key in m.tables:
+        for key in m.tables if keys is None else [k for k in m.tables if k in keys]:
             raise InputError(
                 f"a table over frequency: {what} takes a number here for now (the value at the frequencies of "
                 "interest); `dgvib check` takes the table",
+                file=machine.source.file if machine.source else None,
                 key=f"mounts[{i}].{key}",
                 line=line_of(machine.source.lines, ("mounts", i, key)) if machine.source else None,
             )

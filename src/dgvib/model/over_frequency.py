@@ -81,11 +81,12 @@ class PlaneOverFrequency:
         psi = ms.mount_rows
         return np.asarray(frame[None] + np.einsum("si,id,ie->sde", c, psi, psi, optimize=True), dtype=complex)
 
-    def natural_hz(self) -> FloatArray:
-        """The coupled modes' frequencies, each with the tables at itself (:mod:`dgvib.physics.self_consistent`). [Hz]"""
+    def natural_hz(self, start: FloatArray | None = None) -> FloatArray:
+        """The coupled modes' frequencies, each with the tables at itself (:mod:`dgvib.physics.self_consistent`),
+        from ``start`` (default: the model's own) [Hz]."""
         from dgvib.physics.self_consistent import fixed_point
 
-        start = self.ms.coupled.p / (2.0 * math.pi)
+        start = self.ms.coupled.p / (2.0 * math.pi) if start is None else start
 
         def frequency(j: int, f: float) -> float:
             at_f = mounted.restiffened(self.ms, self.machine.at_frequency(f))
@@ -121,17 +122,18 @@ class SpaceOverFrequency:
         mounts = np.einsum("naj,snab,nbk->sjk", phi, springs, phi, optimize=True)
         return np.asarray(frame[None] + mounts, dtype=complex), springs
 
-    def natural_hz(self) -> FloatArray:
-        """The coupled modes' frequencies in space, each with the tables at itself. [Hz]"""
+    def natural_hz(self, start: FloatArray | None = None, rigid: bool = False) -> FloatArray:
+        """The coupled modes' frequencies in space (``rigid``: the six rigid-body modes'), each with the tables
+        at itself, from ``start`` (default: the model's own). [Hz]"""
         from dgvib.physics.self_consistent import fixed_point
 
         ss = self.ss
 
         def frequency(j: int, f: float) -> float:
             machine = self.machine.at_frequency(f)
-            return float(
-                spatial.restiffened(ss, machine, mounted.restiffened(ss.mounted, machine)).coupled.frequencies_hz[j]
-            )
+            at_f = spatial.restiffened(ss, machine, mounted.restiffened(ss.mounted, machine))
+            return float((at_f.rigid_body if rigid else at_f.coupled).frequencies_hz[j])
 
-        start = ss.coupled.frequencies_hz
+        if start is None:
+            start = (ss.rigid_body if rigid else ss.coupled).frequencies_hz
         return np.array([fixed_point(partial(frequency, j), float(v)) for j, v in enumerate(start)])

@@ -182,6 +182,12 @@ WARNINGS: tuple[Rule, ...] = (
         "",
         "a mount's table over frequency does not reach a frequency the check takes it at: its end value is held",
     ),
+    Rule(
+        "W119",
+        "plausibility",
+        "",
+        "a mount's dynamic stiffness table falls with frequency: rubber stiffens with frequency (columns swapped?)",
+    ),
 )
 
 #: A mount's rated_load over its share of the set's weight above which W117 (a unit slip: "60 MN" for kN); a

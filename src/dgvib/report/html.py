@@ -205,7 +205,7 @@ def _frequencies(r: Result) -> str:
         f'{_coupled_modes(r)}<p class="muted">Reduction error = reduced / full FE − 1 (a Ritz reduction is never lower); '
         f"largest {worst:.1e}. Paper 3-DOF error: the paper's model with one bending mode.</p>"
         + (
-            f"<p>{_e(sentence(tables_note(t.model_at_hz, t.tolerance)))}</p>"
+            f"<p>{_e(sentence(tables_note(t.model_at_hz, t.convergence, t.stiffness)))}</p>"
             if (t := r.frequency_tables) is not None
             else ""
         )
@@ -771,6 +771,7 @@ def _inputs(r: Result) -> str:
         ("max_deflection", 1e3, ".4g", "max deflection mm"),
         ("clearance", 1e3, ".4g", "clearance mm"),
         ("tolerance", 100.0, ".3g", "tolerance ±%"),
+        ("stiffness_factors", 1.0, "g", "factors"),
     ]
     rows = [
         ("", [_e(e["name"]), _e(e.get("type", "–")), str(e["count"]), *(given(e, k, sc, f) for k, sc, f, _ in keys)])

@@ -51,6 +51,7 @@ def to_dict(s: Sweep) -> dict[str, Any]:
         "natural_frequencies_hz": [{"mode": m, "frequency_hz": f} for m, f in zip(s.mode_names, s.natural_frequencies)],
         "bending_modes": s.bending_modes,
         "mode_cutoff_hz": s.mode_cutoff_hz,
+        "frequency_tables": s.frequency_tables,
         "warnings": [{"code": w.code, "message": w.message, "key": w.key, "line": w.line} for w in s.warnings],
         "points": [
             {
@@ -216,6 +217,11 @@ def _heading(console: Any, s: Sweep) -> None:
         )
     )
     console.print(f"  reduced model: {literal(s.modes_kept)}")
+    if s.frequency_tables:
+        console.print(
+            "  the mounts' tables over frequency: each load at each speed with them at its frequency, each natural "
+            "frequency with them at itself"
+        )
     for w in s.warnings:
         where = f"line {w.line}, " if w.line else ""
         console.print(f"  [bold yellow]{w.code} warning[/] ({where}{literal(w.key)}): {literal(w.message)}")

@@ -80,7 +80,7 @@ def rules() -> list[dict[str, Any]]:
                 "name": f"plausibility-{rule.code.lower()}",
                 "shortDescription": {"text": rule.summary},
                 "fullDescription": {
-                    "text": f"{rule.code}: {rule.summary}: an input a generating set cannot have, often a unit slip."
+                    "text": f"{rule.code}: {rule.summary} (a plausibility warning: it fails the run only when strict)."
                 },
                 "helpUri": HELP_URI["plausibility"],
                 "defaultConfiguration": {"level": "warning"},

@@ -321,7 +321,12 @@ def _natural_frequencies(console: Any, r: Result) -> None:
     console.print(table)
     console.print("  coupled modes named by their largest share of kinetic energy")
     if r.frequency_tables is not None:
-        console.print("  " + wording.tables_note(r.frequency_tables.model_at_hz, r.frequency_tables.tolerance))
+        console.print(
+            "  "
+            + wording.tables_note(
+                r.frequency_tables.model_at_hz, r.frequency_tables.convergence, r.frequency_tables.stiffness
+            )
+        )
     if r.tolerance is not None:
         console.print(
             "  the frequencies are nominal; every margin and status is judged over the mounts' stiffness tolerance, at "
