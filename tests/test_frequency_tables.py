@@ -434,14 +434,19 @@ def test_a_flat_table_sweeps_as_the_number() -> None:
 # --- found by trying it (README-only probes) ---------------------------------------------------------------------
 
 
-def test_a_steeply_falling_table_still_gives_the_one_self_consistent_frequency() -> None:
-    """Falling by a factor of 100 in an octave: fixed-point steps overshoot, the bracketed root finder does not."""
-    m = beam(table([1, 2, 3, 100], [1e8, 1e6, 0.9e6, 0.8e6]), "2e6")
+def test_a_falling_table_gives_the_one_self_consistent_frequency_and_a_near_step_is_refused() -> None:
+    """Falling as f^-1.9 where it falls most: the root is unique and well posed; falling as a near step (the
+    probes' 1e8 -> 1e6 N/m in an octave, 5e7 -> 1e5 in 1e-13 Hz) it is beyond floating point: refused."""
+    m = beam(table([1, 2, 100], [3.0e6, 1.58e6, 1.5e6]), "2e6")
     r = analyse(m)
     f = r.frequencies.rigid[0]
     by_hand = loads(BEAM.format(left=repr(m.mounts[0].stiffness.at(f)), right="2e6", eta="0.1"))  # type: ignore[union-attr]
     assert analyse(by_hand).frequencies.rigid[0] == pytest.approx(f, rel=1e-9)
     assert "W119" in {w.code for w in r.warnings}
+    for steep in (table([1, 2, 3, 100], [1e8, 1e6, 0.9e6, 0.8e6]), table([2.5, 2.5000000000001], [5e7, 1e5])):
+        with pytest.raises(InputError, match="falls from") as err:
+            beam(steep, "2e6")
+        assert err.value.key is not None and err.value.key.startswith("mounts[0].stiffness.value[")
 
 
 @given(

@@ -205,3 +205,83 @@ def test_entries_tolerance_joins_the_types(plane: dgvib.Machine) -> None:
     a = selection_kernel.evaluate(selection.design_space(widest, catalogue(0.1)), np.arange(30))
     b = selection_kernel.evaluate(selection.design_space(plane, catalogue(0.25)), np.arange(30))
     np.testing.assert_allclose(a["margin"], b["margin"], rtol=0, atol=1e-12)
+
+
+SELECT_EXAMPLE = ROOT / "configs" / "genset-9l-720-select.toml"
+
+
+def _select_and_check(tmp_path: Path, doc: dict[str, Any]) -> tuple[Any, dict[str, Any], dgvib.Machine]:
+    from typer.testing import CliRunner
+
+    from dgvib.cli import app
+
+    ship = tmp_path / "ship.toml"
+    ship.write_text(tomli_w.dumps(doc), encoding="utf-8")
+    best = tmp_path / "best.toml"
+    run = CliRunner().invoke(
+        app,
+        [
+            "select",
+            str(ship),
+            "--catalogue",
+            str(CATALOGUE),
+            "--objective",
+            "margin",
+            "--write",
+            str(best),
+            "--format",
+            "json",
+        ],
+    )
+    import json
+
+    return run, json.loads(run.stdout), dgvib.load(best) if best.exists() else None  # type: ignore[return-value]
+
+
+def test_entries_with_their_own_tolerances_are_judged_each_at_its_own(tmp_path: Path) -> None:
+    """The re-probe's false red: M3 ±10 % × 1.4 and M5 ±25 % in one group, the rest without; the search judges
+    each entry over its own box, as `check` judges the written file (no longer the group's widest)."""
+    doc = tomllib.loads(SELECT_EXAMPLE.read_text(encoding="utf-8"))
+    doc["model"] = {"bending_modes": 1}
+    doc["mounts"][2].update(tolerance=0.1, stiffness_factors=[1.4])
+    doc["mounts"][4].update(tolerance=0.25)
+    run, report, written = _select_and_check(tmp_path, doc)
+    assert run.exit_code == 0, run.output
+    assert report["feasible"] > 0 and report["margins_over_tolerance"]
+    result = dgvib.analyse(written)
+    judged = [c for c in result.checks if c.kind != "static" and c.frequency_hz is not None]
+    worst = min(float(criteria.normalised_margin(c.kind, c.margin or 0.0, c.required)) for c in judged)
+    assert result.status == "pass"
+    assert worst == pytest.approx(report["designs"][0]["margin"], abs=1e-6)
+
+
+def test_one_explicit_position_option_is_the_one_written(tmp_path: Path) -> None:
+    """The re-probe found a group's single x_options entry evaluated but not written."""
+    doc = tomllib.loads(SELECT_EXAMPLE.read_text(encoding="utf-8"))
+    doc["select"]["group"][0]["x_options"] = [[8.0, 9.1, 10.2]]
+    run, report, written = _select_and_check(tmp_path, doc)
+    assert run.exit_code == 0, run.output
+    name = doc["select"]["group"][0]["name"]
+    entries = [i for i, m in enumerate(doc["mounts"]) if m.get("group") == name]
+    assert [written.mounts[i].x for i in entries] == [8.0, 9.1, 10.2]
+    assert report["designs"][0]["positions"] == {name: [8.0, 9.1, 10.2]}
+
+
+@pytest.mark.parametrize("path", [PLANE_NINE, SPATIAL_NINE], ids=["plane", "spatial"])
+def test_vectorised_and_single_design_paths_agree_with_entry_tolerances(path: Path) -> None:
+    doc = plane_doc() if path == PLANE_NINE else tomllib.loads(path.read_text(encoding="utf-8"))
+    doc["mounts"][0].update(tolerance=0.3)
+    doc["mounts"][1].update(stiffness_factors=[0.8, 1.3])
+    machine = machine_of(doc)
+    space = selection.design_space(machine, catalogue(0.05))
+    idx = np.arange(0, space.size, max(1, space.size // 60))
+    vec = selection_kernel.evaluate(space, idx)
+    for j, i in enumerate(idx):
+        one = selection_kernel.evaluate_one(space, space.options(int(i)))
+        assert abs(one["margin"] - vec["margin"][j]) <= 1e-9, (int(i), one["margin"], vec["margin"][j])
+
+
+def machine_of(doc: dict[str, Any]) -> dgvib.Machine:
+    from dgvib.io.loader import loads
+
+    return loads(tomli_w.dumps(doc))

@@ -138,31 +138,31 @@ def _space(machine: Machine, groups: Sequence[Group], mode: BendingMode) -> Spac
     )
 
 
-def tolerance_bounds(mount_type: CatalogueMount, entries: Sequence[Mount]) -> tuple[float, float]:
-    """The lowest and highest multiplier of ``mount_type``'s dynamic stiffness on a group of ``entries``: the
-    widest of its tolerance and theirs, and every factor of both (what `--write` gives each entry, :func:`filled_values`;
-    the widest of the group's where its entries give different ones)."""
-    t = max(float(v) for v in (mount_type.tolerance, *(e.tolerance for e in entries), 0.0) if v is not None)
+def tolerance_bounds(mount_type: CatalogueMount, entry: Mount) -> tuple[float, float]:
+    """The lowest and highest multiplier of ``mount_type``'s dynamic stiffness at ``entry``: the wider of its
+    tolerance and the entry's, and every factor of both (what `--write` gives the entry, :func:`filled_values`,
+    and `dgvib check` judges it over)."""
+    t = max(float(v) for v in (mount_type.tolerance, entry.tolerance, 0.0) if v is not None)
     factors = [
         1.0,
         *(float(f) for f in mount_type.stiffness_factors or ()),
-        *(float(f) for e in entries for f in e.stiffness_factors or ()),
+        *(float(f) for f in entry.stiffness_factors or ()),
     ]
     return (1.0 - t) * min(factors), (1.0 + t) * max(factors)
 
 
 def _tolerance_ends(machine: Machine, groups: Sequence[Group]) -> tuple[list[Group], list[Group]] | None:
-    """The groups with every type's dynamic stiffness at the low and at the high end of its tolerance (its static
-    stiffness kept: the statics stay nominal, as `dgvib check` judges them); None without any tolerance."""
+    """The groups with every type's dynamic stiffness at each entry at the low and at the high end of its tolerance
+    there (:func:`tolerance_bounds`; the static stiffness as it is: the statics stay nominal, as `dgvib check`
+    judges them); None without any tolerance."""
     given = any(t.tolerance is not None or t.stiffness_factors is not None for g in groups for t in g.types)
     if not given and all(m.tolerance is None and m.stiffness_factors is None for m in machine.mounts):
         return None
     soft, stiff = [], []
     for g in groups:
-        entries = [machine.mounts[i] for i in g.entries]
-        ends = [tolerance_bounds(t, entries) for t in g.types]
-        soft.append(replace(g, types=tuple(t.scaled(lo) for t, (lo, _) in zip(g.types, ends))))
-        stiff.append(replace(g, types=tuple(t.scaled(hi) for t, (_, hi) in zip(g.types, ends))))
+        ends = np.array([[tolerance_bounds(t, machine.mounts[i]) for i in g.entries] for t in g.types])  # (T, E, 2)
+        soft.append(replace(g, multipliers=ends[:, :, 0]))
+        stiff.append(replace(g, multipliers=ends[:, :, 1]))
     return soft, stiff
 
 
@@ -200,7 +200,7 @@ def filled_values(space: Space, options: Sequence[int]) -> dict[tuple[str | int,
             factors = {float(f) for f in (*(mount_type.stiffness_factors or ()), *(entry.stiffness_factors or ()))}
             if factors:
                 values[(*key, "stiffness_factors")] = [rounded(f) for f in sorted(factors)]
-            if len(group.x_options) > 1:
+            if float(x) != float(entry.x):  # the design's position, also a group's one explicit option
                 values[(*key, "x")] = rounded(float(x))
     return values
 
@@ -221,8 +221,13 @@ def assignment(space: Space, options: Sequence[int]) -> dict[str, str]:
 
 
 def positions(space: Space, options: Sequence[int]) -> dict[str, list[float]]:
-    """{group: x of its entries} for groups with position options."""
-    return {g.name: list(g.choice(int(o))[1]) for g, o in zip(space.groups, options) if len(g.x_options) > 1}
+    """{group: x of its entries} for groups with position options (one option other than the file's own too)."""
+    own = {g.name: tuple(float(space.machine.mounts[i].x) for i in g.entries) for g in space.groups}
+    return {
+        g.name: list(g.choice(int(o))[1])
+        for g, o in zip(space.groups, options)
+        if len(g.x_options) > 1 or tuple(map(float, g.x_options[0])) != own[g.name]
+    }
 
 
 #: The signals that end a run (the CLI turns them into exceptions in the parent).

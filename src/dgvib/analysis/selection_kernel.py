@@ -50,6 +50,9 @@ class Group:
     entries: tuple[int, ...]
     types: tuple[CatalogueMount, ...]
     x_options: tuple[tuple[float, ...], ...]
+    #: Multipliers of each type's dynamic stiffness at each entry, (types, entries): an end of the stiffness
+    #: tolerance (:attr:`Space.spread`); None: the types' own stiffness.
+    multipliers: np.ndarray | None = field(default=None, repr=False, compare=False)
 
     @property
     def options(self) -> int:
@@ -127,6 +130,9 @@ def table(
     table: dict[str, Any] = {}
     for w, c in parts:
         nw = n * w
+        if group.multipliers is not None:  # an end of the tolerance: each entry's own multiplier of each type
+            _accumulate_per_entry(table, group.multipliers, c, eta, nw, xo, go)
+            continue
         geometry = {
             "C0": np.full(len(xo), nw.sum()),
             "Cx": xo @ nw,
@@ -159,6 +165,31 @@ def table(
     table["x"], table["g"], table["count"] = xo, go, n
     table["basis"] = np.stack([go, np.ones_like(go), xo], axis=1)
     return table
+
+
+def _accumulate_per_entry(
+    table: dict[str, Any],
+    multipliers: np.ndarray,
+    c: np.ndarray,
+    eta: np.ndarray,
+    nw: np.ndarray,
+    xo: np.ndarray,
+    go: np.ndarray,
+) -> None:
+    """:func:`table`'s dynamic sums where each entry has its own multiplier of each type's stiffness
+    (``multipliers`` (types, entries)): Σ_e m_te·n_e·w_e·(1, x, x², g², g, g·x)_e, times the type's c."""
+    summands = {
+        "C0": np.broadcast_to(nw, xo.shape),
+        "Cx": xo * nw,
+        "K": xo * xo * nw,
+        "Cg2": go * go * nw,
+        "C2": go * nw,
+        "C3": go * xo * nw,
+    }
+    for key, per_entry in summands.items():
+        sums = multipliers @ per_entry.T  # (types, position options)
+        _accumulate(table, key, (c[:, None] * sums).ravel())
+        _accumulate(table, "z" + key, ((c * (1.0 + 1j * eta))[:, None] * sums).ravel())
 
 
 def _accumulate(table: dict[str, Any], key: str, values: np.ndarray) -> None:
@@ -561,8 +592,11 @@ def evaluate_one(space: Space, options: Sequence[int]) -> dict[str, float]:
     x_c = mode.model.centre_of_mass
     for group, option in zip(space.groups, options):
         mount_type, xs, _ = group.choice(int(option))
-        for i, xi in zip(group.entries, xs):
+        t = int(option) // len(group.x_options)
+        for j, (i, xi) in enumerate(zip(group.entries, xs)):
             c[i], eta[i], cs[i] = _vertical(machine.mounts[i], mount_type), mount_type.loss_factor, mount_type.static
+            if group.multipliers is not None:  # an end of the stiffness tolerance
+                c[i] *= group.multipliers[t, j]
             rated[i], maxd[i], x[i] = mount_type.rated_load, mount_type.max_deflection, xi - x_c
             cost += (mount_type.cost if mount_type.cost is not None else math.nan) * space.counts[i]
     g = mode.at(x + x_c)
@@ -599,19 +633,23 @@ def evaluate_one(space: Space, options: Sequence[int]) -> dict[str, float]:
     if space.spatial is not None:  # the statics and the six rigid-body modes in space
         limit = machine.criteria.max_level_difference
         one.update(selection_spatial.static_one(machine, space.spatial, space.groups, options, limit))
-        if space.spread is None:
-            f = selection_spatial.rigid_body_frequencies_one(space.spatial, space.groups, options)
-            rb = selection_spatial.rigid_body_margin(f[None, :], space.excitation_hz, machine.criteria)
-        else:
-            soft_hz, stiff_hz = (
-                selection_spatial.rigid_body_frequencies_one(s.spatial, s.groups, options)[None, :]
-                for s in space.spread
-                if s.spatial is not None
-            )
-            rb = _rigid_over_tolerance(space, soft_hz, stiff_hz)
-        one["rigid_body_margin"] = float(rb[0])
+        one["rigid_body_margin"] = _rigid_body_margin_one(space, options)
         one["margin"] = min(one["margin"], one["rigid_body_margin"])
     return one
+
+
+def _rigid_body_margin_one(space: Space, options: Sequence[int]) -> float:
+    """:func:`rigid_body_margin` of one design by the single-design path (over the tolerance where it has one)."""
+    assert space.spatial is not None
+    if space.spread is None:
+        f = selection_spatial.rigid_body_frequencies_one(space.spatial, space.groups, options)
+        return float(selection_spatial.rigid_body_margin(f[None, :], space.excitation_hz, space.machine.criteria)[0])
+    soft, stiff = (
+        selection_spatial.rigid_body_frequencies_one(s.spatial, s.groups, options)[None, :]
+        for s in space.spread
+        if s.spatial is not None
+    )
+    return float(_rigid_over_tolerance(space, soft, stiff)[0])
 
 
 def _vertical(entry: Any, mount_type: CatalogueMount) -> float:

@@ -129,6 +129,16 @@ def unit_blocks(machine: Machine, entries: Sequence[int], xs: Sequence[float], c
     return out
 
 
+def per_entry_blocks(machine: Machine, group: Group, centre: np.ndarray) -> np.ndarray:
+    """:func:`unit_blocks` of each entry of ``group`` alone at each position option: (X, E, 3, 6, 6)."""
+    return np.stack(
+        [
+            np.stack([unit_blocks(machine, [i], [x], centre) for i, x in zip(group.entries, xs)])
+            for xs in group.x_options
+        ]
+    )
+
+
 def type_stiffnesses(types: Sequence[Any]) -> np.ndarray:
     """(types, 3): each catalogue type's (k_long, k_lat, k_vert) of ONE mount. [N/m]"""
     return np.array(
@@ -150,11 +160,17 @@ def spatial_tables(machine: Machine, groups: Sequence[Group]) -> SpatialTables:
     blocks, axes, static_blocks, rows, clearances, pulled = [], [], [], [], [], []
     for g in groups:
         b = np.stack([unit_blocks(machine, g.entries, xs, centre) for xs in g.x_options])  # (X, 3, 6, 6)
-        scaled = np.einsum("ij,xajk,lk->xail", factor, b, factor)  # L⁻¹ B Lᵀ⁻¹
         k = type_stiffnesses(g.types)  # (T, 3)
-        per_option = np.einsum("ta,xaij->txij", k, scaled).reshape(-1, 6, 6)  # type-major options
+        if g.multipliers is None:
+            scaled = np.einsum("ij,xajk,lk->xail", factor, b, factor)  # L⁻¹ B Lᵀ⁻¹
+            per_option = np.einsum("ta,xaij->txij", k, scaled).reshape(-1, 6, 6)  # type-major options
+            axes.append(b)
+        else:  # an end of the stiffness tolerance: each entry's blocks with its own multiplier of each type
+            each = per_entry_blocks(machine, g, centre)  # (X, E, 3, 6, 6)
+            scaled = np.einsum("ij,xeajk,lk->xeail", factor, each, factor)
+            per_option = np.einsum("te,ta,xeaij->txij", g.multipliers, k, scaled).reshape(-1, 6, 6)
+            axes.append(each)
         blocks.append(np.ascontiguousarray(per_option[:, LOWER[0], LOWER[1]]))
-        axes.append(b)
         ratio = np.array([t.static / t.stiffness for t in g.types])[:, None]
         per_static = np.einsum("ta,xaij->txij", k * ratio, b).reshape(-1, 6, 6)
         static_blocks.append(np.ascontiguousarray(per_static[:, LOWER[0], LOWER[1]].T))
@@ -273,7 +289,11 @@ def rigid_body_frequencies_one(tables: SpatialTables, groups: Sequence[Group], o
     k = np.zeros((6, 6))
     for g, axes, option in zip(groups, tables.axes, options):
         t, p = divmod(int(option), len(g.x_options))
-        k += np.einsum("a,aij->ij", type_stiffnesses([g.types[t]])[0], axes[p])
+        stiffness = type_stiffnesses([g.types[t]])[0]
+        if g.multipliers is None:
+            k += np.einsum("a,aij->ij", stiffness, axes[p])
+        else:  # each entry with its own multiplier (axes per entry)
+            k += np.einsum("e,a,eaij->ij", g.multipliers[t], stiffness, axes[p])
     return rigid.rigid_body_modes(tables.mass, k)[0]
 
 

@@ -181,18 +181,6 @@ class CatalogueMount(_Table):
             return self.static_stiffness
         return self.stiffness / (self.dynamic_ratio if self.dynamic_ratio is not None else DEFAULT_DYNAMIC_RATIO)
 
-    def scaled(self, factor: float) -> CatalogueMount:
-        """This type with its dynamic stiffness (every axis) times ``factor`` and its static stiffness as it is (an
-        end of its stiffness tolerance); its origin kept for messages."""
-        update: dict[str, float | None] = {"static_stiffness": self.static, "dynamic_ratio": None}
-        for key in ("stiffness", "stiffness_lateral", "stiffness_longitudinal"):
-            value = getattr(self, key)
-            if value is not None:
-                update[key] = float(value) * factor
-        out = self.model_copy(update=update)
-        out.attach_origin(*self._origin)
-        return out
-
     def attach_origin(self, source: Source | None, index: int) -> None:
         """Record the catalogue file this type was read from and its ``[[mount]]`` index in it (for messages)."""
         self._origin = (source, index)

@@ -912,9 +912,10 @@ else:
 
 #: Most points of a frequency table: a maker's measurement over frequency (ISO 10846) has a few dozen.
 MAX_TABLE_POINTS = 64
-#: A dynamic stiffness table may rise with frequency more slowly than this, d ln k / d ln f anywhere on its straight
-#: segments (rubber: 0.05–0.3). Below 2 each natural frequency found with the stiffness at its own frequency is
-#: unique (docs/model.md §12).
+#: A dynamic stiffness table may rise (or fall) with frequency more slowly than this, |d ln k / d ln f| anywhere on
+#: its straight segments (rubber rises as 0.05–0.3). Rising below 2, each natural frequency found with the
+#: stiffness at its own frequency is unique; falling above −2 too, and the iteration a contraction
+#: (docs/model.md §12): a steeper fall is a step the frequencies cannot resolve in floating point.
 MAX_LOG_SLOPE = 2.0
 
 
@@ -1024,18 +1025,29 @@ def _shape_problems(value: dict[str, Any]) -> list[tuple[Key, str]]:
 
 
 def _segment_problems(points: list[tuple[float, float, int]], steep: bool) -> list[tuple[Key, str]]:
-    """A frequency twice, and (``steep``: a stiffness) a straight segment rising as steeply as f^2 anywhere: on
-    k(f) = k0 + b·(f − f0) the local d ln k / d ln f = b·f / k(f) is largest at one of its ends."""
+    """A frequency twice, and (``steep``: a stiffness) a straight segment rising or falling as steeply as f^±2
+    anywhere: on k(f) = k0 + b·(f − f0) the local d ln k / d ln f = b·f / k(f) is largest in size at one of its
+    ends."""
     found: list[tuple[Key, str]] = []
     for (f0, v0, i0), (f1, v1, i1) in zip(points, points[1:]):
         if f1 == f0:
             found.append((("frequency", max(i0, i1)), f"repeats {f1:g} Hz: one value per frequency"))
             continue
-        if not (steep and v1 > v0 > 0):
+        if not steep or v1 == v0:
             continue
         b = (v1 - v0) / (f1 - f0)
-        local = max(b * f0 / v0, b * f1 / v1)
-        if local >= MAX_LOG_SLOPE:
+        local = max(b * f0 / v0, b * f1 / v1, key=abs)
+        if local <= -MAX_LOG_SLOPE:
+            found.append(
+                (
+                    ("value", i1),
+                    f"falls from {v0:.4g} at {f0:g} Hz to {v1:.4g} at {f1:g} Hz, on the straight line between them "
+                    f"as steeply as f^{local:.4g}: a dynamic stiffness does not fall (rubber stiffens with "
+                    f"frequency), and one falling faster than f^-{MAX_LOG_SLOPE:g} leaves the natural frequencies "
+                    "beyond floating point; check the order of the values, or add points",
+                )
+            )
+        elif local >= MAX_LOG_SLOPE:
             found.append(
                 (
                     ("value", i1),
