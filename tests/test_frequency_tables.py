@@ -537,3 +537,19 @@ def test_every_problem_of_a_table_is_reported_at_once() -> None:
         "mounts[0].stiffness.value[0]",
         "mounts[0].stiffness.value[1]",
     ]
+
+
+@given(
+    points=st.lists(
+        st.tuples(st.floats(0.1, 500.0), st.floats(1e5, 1e7)), min_size=2, max_size=8, unique_by=lambda p: p[0]
+    ),
+    f=st.lists(st.floats(0.01, 1000.0), min_size=1, max_size=20),
+)
+def test_the_batched_reading_of_a_table_is_its_own_bit_for_bit(
+    points: list[tuple[float, float]], f: list[float]
+) -> None:
+    from dgvib.model.over_frequency import table_at
+
+    points.sort()
+    t = FrequencyTable(frequency=tuple(p[0] for p in points), value=tuple(p[1] for p in points))
+    assert table_at(t, np.array(f)).tolist() == [t.at(x) for x in f]

@@ -252,7 +252,7 @@ def _analyse(given: Machine, elements: int, today: dt.date | None) -> Result:
     """Run the design check on one machine (see :func:`analyse`).
 
     A machine whose mounts give tables over frequency is modelled with them at the rotor's frequency, its
-    natural frequencies each with the stiffness at itself (:mod:`dgvib.analysis.self_consistent`) and the
+    natural frequencies each with the stiffness at itself (:mod:`dgvib.physics.self_consistent`) and the
     response to each load with the stiffness at the load's frequency.
     """
     machine = given.at_frequency(given.rotor.speed / 60.0)
@@ -409,7 +409,7 @@ def _self_consistent(
     rigid_body: RigidBody | None,
     frame_in_space: FrameInSpace | None,
 ) -> tuple[Frequencies, RigidBody | None, FrameInSpace | None]:
-    """Every natural frequency with the mounts' tables at itself (:mod:`dgvib.analysis.self_consistent`),
+    """Every natural frequency with the mounts' tables at itself (:mod:`dgvib.physics.self_consistent`),
     from the values at the rotor's frequency; the full 3-D FE reduction errors anew from those.
 
     Each evaluation solves only what the number needs: the reduced models' frequencies (small dense
