@@ -367,8 +367,11 @@ def test_check_report_and_pictures_take_a_table(table_file: Path) -> None:
     assert text.exit_code == 0, text.output
     assert "each natural frequency is solved with the stiffness at itself" in text.output
     assert "2.3–3.6 @ 1–300 Hz" in text.output
+    # The page of a small machine with a table (the spatial pictures' labels: test_pictures_are_labelled_…).
+    small = table_file.parent / "beam.toml"
+    small.write_text(BEAM.format(left=table([1, 5000], [2.2e6, 3.0e6]), right="2.5e6", eta="0.1"), encoding="utf-8")
     html = table_file.parent / "report.html"
-    page = runner.invoke(app, ["report", str(table_file), "-o", str(html)], catch_exceptions=False)
+    page = runner.invoke(app, ["report", str(small), "-o", str(html)], catch_exceptions=False)
     assert page.exit_code == 0, page.output
     body = html.read_text(encoding="utf-8")
     assert "Run-up" in body and "No run-up" not in body
