@@ -250,3 +250,14 @@ def test_messages_say_the_tolerance_judged_them_and_bad_flags_are_usage_errors(t
     assert CliRunner().invoke(app, ["check", str(path), "--seed", "-1"]).exit_code == 2
     plain = CliRunner().invoke(app, ["check", str(ROOT / "configs" / "uniform-beam.toml"), "--samples", "3", "-q"])
     assert "no mount gives a tolerance" in plain.output
+
+
+def test_a_range_is_judged_at_its_worst() -> None:
+    """Check's rule over a stiffness tolerance, and select's: 0 when the range holds the excitation, else the
+    nearer end's (f − f_e)/f_e."""
+    from dgvib.physics.criteria import separation_margin_over
+
+    assert separation_margin_over(10.0, 14.0, 12.0) == 0.0
+    assert separation_margin_over(13.0, 20.0, 12.0) == pytest.approx(1.0 / 12.0)
+    assert separation_margin_over(5.0, 9.0, 12.0) == pytest.approx(-3.0 / 12.0)
+    assert separation_margin_over(5.0, 5.0, 12.0) == pytest.approx(-7.0 / 12.0)

@@ -369,10 +369,14 @@ class _Stiffened:
         if not self.given.frequency_dependent or f == self.rotor_hz:
             return self.machine, self.ms, self.ss
         if f not in self._built:
-            machine = self.given.at_frequency(f)
-            ms = mounted.restiffened(self.ms, machine)
-            self._built[f] = (machine, ms, None if self.ss is None else spatial.restiffened(self.ss, machine, ms))
+            self._built[f] = self.build(f)
         return self._built[f]
+
+    def build(self, f: float) -> tuple[Machine, mounted.MountedSet, spatial.SpatialSet | None]:
+        """:meth:`models` at ``f`` built anew, not kept."""
+        machine = self.given.at_frequency(f)
+        ms = mounted.restiffened(self.ms, machine)
+        return machine, ms, None if self.ss is None else spatial.restiffened(self.ss, machine, ms)
 
     def plane(self, f: float) -> tuple[Machine, mounted.MountedSet]:
         machine, ms, _ = self.models(f)
@@ -427,9 +431,7 @@ def _self_consistent(
 
     def numbers_at(solve: str, f: float) -> dict[Key, float]:
         if (solve, f) not in found:  # the models at f are not kept: only their numbers
-            machine = at.given.at_frequency(f)
-            ms = mounted.restiffened(at.ms, machine)
-            ss = None if at.ss is None else spatial.restiffened(at.ss, machine, ms)
+            machine, ms, ss = at.build(f)
             _, _, plane = _in_plane(machine, ms, cutoff_hz, full_fe=solve == "plane")
             found[(solve, f)] = flat(
                 dict(zip(records, _in_space(machine, ss, plane, cutoff_hz, full_fe=solve == "space")))

@@ -643,10 +643,6 @@ def _scaled_frequencies(ms: MountedSet, s: FloatArray) -> FloatArray:
 TABLE_STIFFNESS_SCALES = np.unique(np.append(np.logspace(-1.0, 1.0, 25), 1.0))
 
 
-def _rotor_hz(machine: Machine) -> float:
-    return machine.rotor.speed / 60.0
-
-
 def _tables_scaled_frequencies(
     machine: Machine, ms: MountedSet, ss: SpatialSet | None, s: FloatArray
 ) -> tuple[FloatArray, FloatArray | None, FloatArray | None]:
@@ -726,11 +722,7 @@ def stiffness_data(
     s = np.asarray(STIFFNESS_SCALES if scales is None else scales, dtype=float)
     if s.ndim != 1 or s.size == 0 or not np.all(np.isfinite(s) & (s > 0)):
         raise ValueError("scales must be positive and finite")
-    ss = (
-        (spatial if spatial is not None else spatial_set(machine.at_frequency(_rotor_hz(machine)), ms))
-        if machine.spatial
-        else None
-    )
+    ss = (spatial if spatial is not None else spatial_set(_at_rotor(machine), ms)) if machine.spatial else None
     rigid_hz = coupled_hz = None
     if machine.frequency_dependent:  # each frequency with the scaled tables at itself, as check's
         s = s if scales is not None else TABLE_STIFFNESS_SCALES

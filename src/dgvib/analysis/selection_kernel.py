@@ -428,10 +428,7 @@ def interval_margin(space: Space, low: np.ndarray, high: np.ndarray, isolation: 
     [Hz], as `dgvib check` judges a tolerance: a separation check at the end nearer each excitation, margin 0
     when the range holds it; the isolation of columns ``isolation`` at the highest frequency."""
     crit = space.machine.criteria
-    fe = space.excitation_hz[None, None, :]
-    lo, hi = low[:, :, None], high[:, :, None]
-    nearer = np.where(np.abs(lo - fe) <= np.abs(hi - fe), lo, hi)
-    signed = np.where((lo <= fe) & (fe <= hi), 0.0, (nearer - fe) / fe)
+    signed = criteria.separation_margin_over(low[:, :, None], high[:, :, None], space.excitation_hz[None, None, :])
     sep = criteria.normalised_margin("separation", signed, crit.separation).min(axis=(1, 2))
     with np.errstate(divide="ignore"):
         ratio = criteria.isolation_ratio(space.excitation_hz[0], high[:, list(isolation)])

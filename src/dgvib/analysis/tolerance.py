@@ -145,11 +145,10 @@ def _worst(c: Check, low: tuple[float, str], high: tuple[float, str], near: tupl
     if c.kind == "isolation":
         f, name = high
         margin = fe / f
-    elif lo <= fe <= hi:
-        name, f, margin = "a stiffness between all soft and all stiff", fe, 0.0
     else:
-        f, name = near
-        margin = (f - fe) / fe
+        inside = lo <= fe <= hi
+        f, name = (fe, "a stiffness between all soft and all stiff") if inside else near
+        margin = float(criteria.separation_margin_over(lo, hi, fe))
     judged = criteria.normalised_margin(c.kind, margin, c.required)
     return replace(
         c,

@@ -248,6 +248,14 @@ def separation_margin(frequency: ArrayLike, excitation: ArrayLike) -> NDArray[np
     return (np.asarray(frequency, dtype=float) - fe) / fe
 
 
+def separation_margin_over(low: ArrayLike, high: ArrayLike, excitation: ArrayLike) -> NDArray[np.float64]:
+    """:func:`separation_margin` of a frequency anywhere in [low, high] at its worst: 0 when the range holds the
+    excitation (a resonance the range allows), else that of the end nearer it. [-]"""
+    lo, hi, fe = (np.asarray(v, dtype=float) for v in (low, high, excitation))
+    nearer = np.where(np.abs(lo - fe) <= np.abs(hi - fe), lo, hi)
+    return np.asarray(np.where((lo <= fe) & (fe <= hi), 0.0, separation_margin(nearer, fe)), dtype=float)
+
+
 def separation_passes(margin: ArrayLike, required: float) -> NDArray[np.bool_]:
     """A frequency is clear when it lies outside f_e·(1 ± required)."""
     return np.abs(np.asarray(margin, dtype=float)) >= required
